@@ -1,0 +1,89 @@
+//! Loss-of-effectiveness estimation, eqs. (30)–(31), from commanded vs measured rotor speed.
+//!
+//! Eq. (30) defines the loss on rotor *speed*, `LE = (ω_d − ω)/ω_d`, while eq. (33) scales
+//! *thrust*; thrust goes with ω², so the thrust effectiveness seen from speeds is
+//! `k = (ω/ω_d)²` (= (1 − LE)²). That is what this estimator reports.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{check_closed, check_open, ParamError};
+
+/// Estimator settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EstimatorConfig {
+    /// Time constant of the first-order low-pass on the raw ratio (ω/ω_d)², s.
+    pub time_constant: f64,
+    /// Below this commanded speed the ratio is too noisy to trust and the estimate is held, rad/s.
+    pub min_command_speed: f64,
+    /// Activation threshold on the estimated loss 1 − k: below it the rotor is taken as healthy
+    /// (k = 1), so measurement noise does not perturb a healthy allocation.
+    pub activation_threshold: f64,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        EstimatorConfig {
+            time_constant: 0.05,
+            min_command_speed: 50.0,
+            activation_threshold: 0.05,
+        }
+    }
+}
+
+impl EstimatorConfig {
+    /// Refuses out-of-range settings, naming the field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_open("estimator.time_constant", self.time_constant, 0.0, 1e6)?;
+        check_closed("estimator.min_command_speed", self.min_command_speed, 0.0, 1e6)?;
+        check_closed("estimator.activation_threshold", self.activation_threshold, 0.0, 1.0)?;
+        Ok(())
+    }
+}
+
+/// Filtered effectiveness per rotor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EstimatorState {
+    /// Low-pass filtered thrust effectiveness k̂_i ∈ [0, 1].
+    pub k_hat: [f64; 4],
+}
+
+impl Default for EstimatorState {
+    fn default() -> Self {
+        EstimatorState { k_hat: [1.0; 4] }
+    }
+}
+
+impl EstimatorState {
+    /// Folds in one sample: `measured` speeds at the end of an interval of length `dt` over which
+    /// `commanded` was held. Rotors commanded below the minimum speed keep their estimate.
+    pub fn update(
+        &mut self,
+        config: &EstimatorConfig,
+        commanded: &[f64; 4],
+        measured: &[f64; 4],
+        dt: f64,
+    ) {
+        // Exact discretisation of a first-order lag for a sample held over dt, so the estimate's
+        // dynamics do not depend on the communication step.
+        let gain = 1.0 - (-dt / config.time_constant).exp();
+        for i in 0..4 {
+            if commanded[i] > config.min_command_speed && commanded[i] > 0.0 {
+                let ratio = (measured[i].max(0.0) / commanded[i]).powi(2).min(1.0);
+                self.k_hat[i] += gain * (ratio - self.k_hat[i]);
+                self.k_hat[i] = self.k_hat[i].clamp(0.0, 1.0);
+            }
+        }
+    }
+
+    /// The effectiveness the allocator should use: k̂, or 1 where the loss is below threshold.
+    pub fn effectiveness(&self, config: &EstimatorConfig) -> [f64; 4] {
+        self.k_hat.map(|k| {
+            if 1.0 - k < config.activation_threshold {
+                1.0
+            } else {
+                k
+            }
+        })
+    }
+}

@@ -1,0 +1,2 @@
+//! Rigid-body quadrotor plant (rapier3d, f64) and the co-simulation host that closes the loop
+//! around `FtStaController.fmu`.
