@@ -19,7 +19,7 @@ fn main() -> ExitCode {
     let Some(task) = args.first() else {
         return usage();
     };
-    let result = match task.as_str() {
+    let result: Result<(), String> = match task.as_str() {
         _ => return usage(),
     };
     #[allow(unreachable_code)]
