@@ -32,4 +32,8 @@ pub trait Plant {
     fn step(&mut self, dt: f64);
     /// The true state now.
     fn state(&self) -> PlantState;
+    /// Time at which the vehicle touched the ground, if it has (only with a ground enabled).
+    fn crashed_at(&self) -> Option<f64> {
+        None
+    }
 }
