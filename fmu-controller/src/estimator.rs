@@ -8,6 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::params::{check_closed, check_open, ParamError};
 
+/// Upper bound on one raw sample (ω/ω_d)² and on the filtered ratio.
+const MAX_RATIO: f64 = 1.5;
+
 /// Estimator settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -44,7 +47,8 @@ impl EstimatorConfig {
 /// Filtered effectiveness per rotor.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EstimatorState {
-    /// Low-pass filtered thrust effectiveness k̂_i ∈ [0, 1].
+    /// Low-pass filtered ratio (ω/ω_d)² per rotor, in [0, 1.5]. Not clipped at 1 before the
+    /// filter: clipping noisy samples at 1 would bias a healthy rotor's estimate low.
     pub k_hat: [f64; 4],
 }
 
@@ -69,16 +73,19 @@ impl EstimatorState {
         let gain = 1.0 - (-dt / config.time_constant).exp();
         for i in 0..4 {
             if commanded[i] > config.min_command_speed && commanded[i] > 0.0 {
-                let ratio = (measured[i].max(0.0) / commanded[i]).powi(2).min(1.0);
+                // Bounded so one wild sample cannot drag the filter far.
+                let ratio = (measured[i].max(0.0) / commanded[i]).powi(2).min(MAX_RATIO);
                 self.k_hat[i] += gain * (ratio - self.k_hat[i]);
-                self.k_hat[i] = self.k_hat[i].clamp(0.0, 1.0);
+                self.k_hat[i] = self.k_hat[i].clamp(0.0, MAX_RATIO);
             }
         }
     }
 
-    /// The effectiveness the allocator should use: k̂, or 1 where the loss is below threshold.
+    /// The effectiveness the allocator should use: k̂ clipped to [0, 1], or 1 where the loss is
+    /// below the activation threshold.
     pub fn effectiveness(&self, config: &EstimatorConfig) -> [f64; 4] {
         self.k_hat.map(|k| {
+            let k = k.min(1.0);
             if 1.0 - k < config.activation_threshold {
                 1.0
             } else {

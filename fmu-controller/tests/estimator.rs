@@ -1,0 +1,75 @@
+//! Loss-of-effectiveness estimator, eqs. (30)–(31) with k = (ω/ω_d)², against the analytic
+//! response of its first-order filter and under seeded measurement noise.
+
+use fmu_controller::{EstimatorConfig, EstimatorState};
+use rand::{rngs::StdRng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+
+const DT: f64 = 1e-3;
+
+#[test]
+fn converges_to_true_effectiveness_after_a_step_fault() {
+    let cfg = EstimatorConfig::default();
+    let mut est = EstimatorState::default();
+    let cmd = [380.0, 360.0, 350.0, 420.0];
+    let k_true: f64 = 0.4;
+    // A `speed` fault on rotor 4: it spins at √k·command, so (ω/ω_d)² = k exactly.
+    let meas = [cmd[0], cmd[1], cmd[2], k_true.sqrt() * cmd[3]];
+    let mut t = 0.0;
+    let mut settled_at = None;
+    while t < 1.0 {
+        est.update(&cfg, &cmd, &meas, DT);
+        t += DT;
+        let k = est.effectiveness(&cfg)[3];
+        if settled_at.is_none() && (k - k_true).abs() < 0.01 {
+            settled_at = Some(t);
+        }
+        // Analytic first-order response: k̂(t) = k + (1 − k)·exp(−t/τ), exact for the
+        // exp-discretised filter at any step; 1e-12 is rounding over 1000 updates.
+        let analytic = k_true + (1.0 - k_true) * (-t / cfg.time_constant).exp();
+        assert!((est.k_hat[3] - analytic).abs() < 1e-12, "t={t} {} vs {analytic}", est.k_hat[3]);
+    }
+    // Within 1 % of k after τ·ln(0.6/0.01) = 0.205 s (analytic); one sample of slack.
+    let settled = settled_at.unwrap();
+    let bound = cfg.time_constant * (0.6f64 / 0.01).ln() + DT;
+    println!("estimator within 0.01 of k4 = 0.4 after {settled:.3} s (analytic {bound:.3} s)");
+    assert!(settled <= bound + 1e-9, "{settled}");
+    assert_eq!(&est.effectiveness(&cfg)[..3], &[1.0, 1.0, 1.0]);
+}
+
+#[test]
+fn healthy_rotor_stays_at_one_under_noise_and_low_commands_hold_the_estimate() {
+    let cfg = EstimatorConfig::default();
+    let mut est = EstimatorState::default();
+    let mut rng = StdRng::seed_from_u64(7);
+    // 5 rad/s rms speed-sensor noise at 360 rad/s: 2.8 % rms on each raw (ω/ω_d)² sample.
+    let noise = Normal::new(0.0, 5.0).unwrap();
+    let cmd = [360.0; 4];
+    let mut worst: f64 = 1.0;
+    for _ in 0..20_000 {
+        let meas = cmd.map(|c| c + noise.sample(&mut rng));
+        est.update(&cfg, &cmd, &meas, DT);
+        for k in est.effectiveness(&cfg) {
+            worst = worst.min(k);
+        }
+    }
+    let max_dev = est.k_hat.iter().map(|k| (k - 1.0).abs()).fold(0.0, f64::max);
+    println!("healthy rotors under noise: effectiveness in use never below {worst}, |k̂ − 1| now {max_dev:.4}");
+    // The filter averages ~2τ/dt = 100 samples: 0.28 % rms, so the 5 % activation threshold is
+    // ~18 standard deviations away; the effectiveness in use must stay exactly 1.
+    assert_eq!(worst, 1.0);
+    // Below the minimum command the ratio is not trusted: the estimate is held.
+    let held = est.k_hat;
+    est.update(&cfg, &[10.0; 4], &[0.0; 4], DT);
+    assert_eq!(est.k_hat, held);
+}
+
+#[test]
+fn bad_settings_name_the_field() {
+    let mut cfg = EstimatorConfig::default();
+    cfg.time_constant = 0.0;
+    assert!(cfg.validate().unwrap_err().to_string().contains("estimator.time_constant"));
+    let mut cfg = EstimatorConfig::default();
+    cfg.activation_threshold = 1.5;
+    assert!(cfg.validate().unwrap_err().to_string().contains("estimator.activation_threshold"));
+}
