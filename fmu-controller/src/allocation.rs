@@ -77,6 +77,10 @@ pub struct Allocation {
     pub roll_pitch_scale: f64,
     /// Factor applied to the thrust request (1 = met).
     pub thrust_scale: f64,
+    /// Axes (thrust, roll, pitch, yaw) over which the live rotors have no authority at all
+    /// (yaw with three live rotors; roll, pitch and yaw with fewer): their achieved value is a
+    /// by-product, not an attempt.
+    pub uncontrolled: [bool; 4],
 }
 
 /// Allocator for one vehicle: holds B of eq. (6) and the rotor limit.
@@ -111,7 +115,7 @@ impl Allocator {
         let k = k.map(|x| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 });
         let m = self.b * Matrix4::from_diagonal(&Vector4::from(k));
         if u.iter().any(|x| !x.is_finite()) {
-            return self.finish(&m, u, [0.0; 4], true, true, 0.0, 0.0);
+            return self.finish_with(&m, u, [0.0; 4], true, true, 0.0, 0.0, [true; 4]);
         }
         let thrust = u[0].max(0.0);
         let live: Vec<usize> = (0..4).filter(|&i| k[i] >= DEAD_ROTOR_THRESHOLD).collect();
@@ -220,7 +224,7 @@ impl Allocator {
         for (j, &i) in live.iter().enumerate() {
             a[i] = a_live[j];
         }
-        self.finish(m, u, a, true, true, c, t)
+        self.finish_with(m, u, a, true, true, c, t, [false, false, false, true])
     }
 
     fn allocate_thrust_only(
@@ -240,7 +244,7 @@ impl Allocator {
             }
             t_scale = if thrust > 0.0 { share * per_unit / thrust } else { 1.0 };
         }
-        self.finish(m, u, a, true, true, 0.0, t_scale)
+        self.finish_with(m, u, a, true, true, 0.0, t_scale, [false, true, true, true])
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -253,6 +257,21 @@ impl Allocator {
         yaw_given_up: bool,
         roll_pitch_scale: f64,
         thrust_scale: f64,
+    ) -> Allocation {
+        self.finish_with(m, u, a, saturated, yaw_given_up, roll_pitch_scale, thrust_scale, [false; 4])
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn finish_with(
+        &self,
+        m: &Matrix4<f64>,
+        u: &[f64; 4],
+        a: [f64; 4],
+        saturated: bool,
+        yaw_given_up: bool,
+        roll_pitch_scale: f64,
+        thrust_scale: f64,
+        uncontrolled: [bool; 4],
     ) -> Allocation {
         let omega_squared = a.map(|x| x.clamp(0.0, self.max_speed_squared));
         let omega = omega_squared.map(|x| x.sqrt().min(self.max_speed));
@@ -269,6 +288,7 @@ impl Allocator {
             yaw_given_up,
             roll_pitch_scale,
             thrust_scale,
+            uncontrolled,
         }
     }
 }

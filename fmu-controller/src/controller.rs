@@ -245,6 +245,8 @@ struct Evaluation {
     outputs: ControllerOutputs,
     /// Requested − achieved per channel, in U units.
     shortfall: [f64; 4],
+    /// Channels the allocator had no authority over this sample.
+    uncontrolled: [bool; 4],
 }
 
 impl FlightController {
@@ -336,7 +338,9 @@ impl FlightController {
             let rate = law.integral_rate(gains, eval.outputs.s[i]);
             // Conditional integration: while the allocator cannot deliver this axis in the
             // direction the integral pushes, hold it (no wind-up during rotor saturation).
-            let winds_up = eval.outputs.saturated && rate * eval.shortfall[i] > 0.0;
+            // An axis with no authority at all (yaw with a dead rotor) holds its integral too.
+            let winds_up = eval.uncontrolled[i]
+                || (eval.outputs.saturated && rate * eval.shortfall[i] > 0.0);
             if !winds_up {
                 next.sta_integral[i] += rate * dt;
             }
@@ -443,6 +447,7 @@ impl FlightController {
                 saturated: alloc.saturated,
             },
             shortfall,
+            uncontrolled: alloc.uncontrolled,
         }
     }
 }
