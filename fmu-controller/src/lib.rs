@@ -1,8 +1,5 @@
-//! Fault-tolerant super-twisting sliding-mode controller with control allocation for a
-//! quadrotor (Karahan, Inal, Kasnakoglu), as a plain Rust library.
-//!
-//! (The full statement of the method and the resolution of the paper's inconsistencies is
-//! below, in "The method as implemented".)
+#![doc = include_str!("method.md")]
+#![warn(missing_docs)]
 
 pub mod allocation;
 pub mod controller;
