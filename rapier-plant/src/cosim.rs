@@ -1,0 +1,229 @@
+//! The co-simulation master: a fixed communication step around any FMU that declares the
+//! controller's variables, and any [`Plant`].
+//!
+//! Per step, at t = i·h: plant state at t → sensor model → FMU inputs (state, measured rotor
+//! speeds, references with their derivatives, `k_ext` = the plant's true effectiveness when
+//! `allocation` = 2) → `fmi2DoStep(t, h)` → `omega_cmd` → `plant.set_rotor_commands` →
+//! `plant.step(h)` (the plant does its own substeps). Sample i records the state at t_i and the
+//! command computed from it. A run ends early as crashed on ground contact, a non-finite state
+//! or command, or an FMU error.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use crate::fmu::contract::{
+    set_start_value, ControllerInputValues, ControllerOutputValues, ControllerPorts,
+};
+use crate::fmu::{ffi, Fmu, FmuError, LogRouter};
+use crate::plant::{Plant, PlantState};
+use crate::scenario::Scenario;
+use crate::sensors::SensorModel;
+
+/// One communication point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time t_i, s.
+    pub t: f64,
+    /// True plant state at t_i.
+    pub state: PlantState,
+    /// References z, φ, θ, ψ at t_i (m, rad).
+    pub reference: [f64; 4],
+    /// FMU outputs after `fmi2DoStep(t_i, h)`: the command held over [t_i, t_i + h).
+    pub outputs: ControllerOutputValues,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "outcome", rename_all = "lowercase")]
+pub enum Outcome {
+    /// Ran for the whole duration.
+    Completed,
+    /// Stopped early.
+    Crashed {
+        /// When, s.
+        time: f64,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A run's record.
+#[derive(Debug, Clone)]
+pub struct RunRecord {
+    /// Communication points, in time order.
+    pub samples: Vec<Sample>,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// FMU messages at warning or worse, one per line.
+    pub fmu_problems: String,
+}
+
+/// The master could not start the run (a failure during the run is a crash, not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum CosimError {
+    /// Connecting, instantiating or initialising the FMU failed.
+    #[error("{0}")]
+    Fmu(#[from] FmuError),
+}
+
+/// Called after every communication step with the number of steps done.
+pub type Progress<'a> = &'a dyn Fn(usize);
+
+fn state_is_finite(s: &PlantState) -> bool {
+    s.position
+        .iter()
+        .chain(&s.velocity)
+        .chain(&s.euler)
+        .chain(&s.body_rates)
+        .chain(&s.rotor_speeds)
+        .all(|v| v.is_finite())
+}
+
+fn inputs_from(
+    measured: &PlantState,
+    truth: &PlantState,
+    scenario: &Scenario,
+    t: f64,
+    pass_true_effectiveness: bool,
+) -> ControllerInputValues {
+    let refs = scenario.references_at(t);
+    ControllerInputValues {
+        position: measured.position,
+        velocity: measured.velocity,
+        euler: measured.euler,
+        body_rates: measured.body_rates,
+        omega_meas: measured.rotor_speeds,
+        reference: refs.map(|r| r.value),
+        reference_rate: refs.map(|r| r.rate),
+        reference_accel: refs.map(|r| r.accel),
+        k_ext: if pass_true_effectiveness {
+            truth.rotor_effectiveness
+        } else {
+            [1.0; 4]
+        },
+    }
+}
+
+/// Runs `scenario` with `fmu` as the controller around `plant` (already built at the
+/// scenario's initial state). FMU messages at `echo_from` or worse are echoed to stderr.
+pub fn run(
+    fmu: &Fmu,
+    plant: &mut dyn Plant,
+    scenario: &Scenario,
+    echo_from: Option<ffi::Fmi2Status>,
+    progress: Option<Progress<'_>>,
+) -> Result<RunRecord, CosimError> {
+    let ports = ControllerPorts::connect(fmu.info())?;
+    let router = Arc::new(LogRouter::new(echo_from));
+    let mut instance = fmu.instantiate("controller", router.clone(), echo_from.is_some())?;
+    let h = scenario.file.step;
+    instance.setup_experiment(0.0, Some(scenario.file.duration))?;
+    for (name, value) in &scenario.file.parameters {
+        set_start_value(&mut instance, name, *value)?;
+    }
+    let allocation = scenario.allocation_override().or_else(|| {
+        fmu.info()
+            .variable("allocation")
+            .and_then(|v| v.start_integer)
+            .map(i64::from)
+    });
+    let pass_truth = allocation == Some(2);
+    let noise = scenario.file.plant.sensor_noise;
+    let mut sensors = SensorModel::new(&noise, scenario.file.seed);
+
+    // Inputs at t = 0 before and during initialisation, so the outputs the FMU computes in
+    // initialisation mode are those of the real initial state.
+    let truth0 = plant.state();
+    let measured0 = sensors.measure(&truth0);
+    let inputs0 = inputs_from(&measured0, &truth0, scenario, 0.0, pass_truth);
+    ports.set_inputs(&mut instance, &inputs0)?;
+    instance.enter_initialization_mode()?;
+    ports.set_inputs(&mut instance, &inputs0)?;
+    instance.exit_initialization_mode()?;
+
+    let mut samples = Vec::with_capacity(scenario.steps);
+    let mut outcome = Outcome::Completed;
+    let mut first_measurement = Some(measured0);
+    for i in 0..scenario.steps {
+        // t from the index, not a running sum, so the clock does not drift over 10⁴ steps.
+        let t = i as f64 * h;
+        let truth = plant.state();
+        if let Some(tc) = plant.crashed_at() {
+            outcome = Outcome::Crashed {
+                time: tc,
+                reason: "ground contact".into(),
+            };
+            break;
+        }
+        if !state_is_finite(&truth) {
+            outcome = Outcome::Crashed {
+                time: t,
+                reason: "the plant state is not finite".into(),
+            };
+            break;
+        }
+        let measured = match first_measurement.take() {
+            Some(m) => m,
+            None => sensors.measure(&truth),
+        };
+        let inputs = inputs_from(&measured, &truth, scenario, t, pass_truth);
+        let step = ports
+            .set_inputs(&mut instance, &inputs)
+            .and_then(|_| instance.do_step(t, h))
+            .and_then(|_| ports.get_outputs(&mut instance));
+        let outputs = match step {
+            Ok(o) => o,
+            Err(e) => {
+                outcome = Outcome::Crashed {
+                    time: t,
+                    reason: format!("FMU error: {e}"),
+                };
+                break;
+            }
+        };
+        samples.push(Sample {
+            t,
+            state: truth,
+            reference: inputs.reference,
+            outputs,
+        });
+        if !outputs.omega_cmd.iter().all(|w| w.is_finite()) {
+            outcome = Outcome::Crashed {
+                time: t,
+                reason: format!(
+                    "the FMU returned a non-finite command {:?}",
+                    outputs.omega_cmd
+                ),
+            };
+            break;
+        }
+        plant.set_rotor_commands(&outputs.omega_cmd);
+        plant.step(h);
+        if let Some(p) = progress {
+            p(i + 1);
+        }
+    }
+    if outcome == Outcome::Completed {
+        if let Some(tc) = plant.crashed_at() {
+            outcome = Outcome::Crashed {
+                time: tc,
+                reason: "ground contact".into(),
+            };
+        }
+    }
+    // A terminate failure after a finished run is reported, but the record is kept.
+    if let Err(e) = instance.terminate() {
+        if outcome == Outcome::Completed {
+            outcome = Outcome::Crashed {
+                time: scenario.file.duration,
+                reason: format!("FMU error at the end: {e}"),
+            };
+        }
+    }
+    Ok(RunRecord {
+        samples,
+        outcome,
+        fmu_problems: router.problems(),
+    })
+}

@@ -1,0 +1,293 @@
+//! The controller FMU's variable contract (shared/fmu-interface.md), connected by name: any FMU
+//! declaring these names, causalities and types can be put in the loop.
+
+use serde::{Deserialize, Serialize};
+
+use fmi_schema::fmi2::Causality;
+
+use super::ffi::Fmi2ValueReference;
+use super::{FmuError, Instance, ModelInfo, VarType, VariableInfo};
+
+/// Input names in the order of [`ControllerInputValues::to_array`].
+pub const INPUT_NAMES: [&str; INPUT_COUNT] = [
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "phi",
+    "theta",
+    "psi",
+    "p",
+    "q",
+    "r",
+    "omega_meas[1]",
+    "omega_meas[2]",
+    "omega_meas[3]",
+    "omega_meas[4]",
+    "ref.z",
+    "ref.phi",
+    "ref.theta",
+    "ref.psi",
+    "ref.z_dot",
+    "ref.phi_dot",
+    "ref.theta_dot",
+    "ref.psi_dot",
+    "ref.z_ddot",
+    "ref.phi_ddot",
+    "ref.theta_ddot",
+    "ref.psi_ddot",
+    "k_ext[1]",
+    "k_ext[2]",
+    "k_ext[3]",
+    "k_ext[4]",
+];
+
+/// Number of Real inputs the contract defines.
+pub const INPUT_COUNT: usize = 32;
+
+/// Real output names in the order of [`ControllerOutputValues`]'s fields.
+pub const REAL_OUTPUT_NAMES: [&str; 16] = [
+    "omega_cmd[1]",
+    "omega_cmd[2]",
+    "omega_cmd[3]",
+    "omega_cmd[4]",
+    "u.thrust",
+    "u.tau_phi",
+    "u.tau_theta",
+    "u.tau_psi",
+    "s.z",
+    "s.phi",
+    "s.theta",
+    "s.psi",
+    "k_est[1]",
+    "k_est[2]",
+    "k_est[3]",
+    "k_est[4]",
+];
+
+/// The Boolean output.
+pub const SATURATED: &str = "saturated";
+
+/// One sample of the controller's inputs, SI units, frames as in the contract.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControllerInputValues {
+    /// x, y, z world frame (z up), m.
+    pub position: [f64; 3],
+    /// vx, vy, vz world frame, m/s.
+    pub velocity: [f64; 3],
+    /// φ, θ, ψ (ZYX), rad.
+    pub euler: [f64; 3],
+    /// p, q, r body frame, rad/s.
+    pub body_rates: [f64; 3],
+    /// Measured rotor speeds, rad/s.
+    pub omega_meas: [f64; 4],
+    /// References z, φ, θ, ψ (m, rad).
+    pub reference: [f64; 4],
+    /// Their first derivatives.
+    pub reference_rate: [f64; 4],
+    /// Their second derivatives.
+    pub reference_accel: [f64; 4],
+    /// Rotor effectiveness supplied from outside (used with allocation = 2).
+    pub k_ext: [f64; 4],
+}
+
+impl ControllerInputValues {
+    /// The values in the order of [`INPUT_NAMES`].
+    pub fn to_array(&self) -> [f64; INPUT_COUNT] {
+        let mut a = [0.0; INPUT_COUNT];
+        let parts: [&[f64]; 9] = [
+            &self.position,
+            &self.velocity,
+            &self.euler,
+            &self.body_rates,
+            &self.omega_meas,
+            &self.reference,
+            &self.reference_rate,
+            &self.reference_accel,
+            &self.k_ext,
+        ];
+        let mut i = 0;
+        for part in parts {
+            for &v in part {
+                a[i] = v;
+                i += 1;
+            }
+        }
+        a
+    }
+}
+
+/// One sample of the controller's outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ControllerOutputValues {
+    /// Rotor speed commands, rad/s.
+    pub omega_cmd: [f64; 4],
+    /// Virtual controls U1 (N), U2..U4 (N·m, body frame).
+    pub u: [f64; 4],
+    /// Sliding variables, channel order z, φ, θ, ψ.
+    pub s: [f64; 4],
+    /// Rotor effectiveness the allocator used.
+    pub k_est: [f64; 4],
+    /// A rotor limit was hit or an axis given up.
+    pub saturated: bool,
+}
+
+/// A value for an FMU parameter or start value, as written in a scenario file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum StartValue {
+    /// A Boolean.
+    Boolean(bool),
+    /// An integer (also accepted for Real variables).
+    Integer(i64),
+    /// A real number.
+    Real(f64),
+}
+
+impl std::fmt::Display for StartValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StartValue::Boolean(b) => write!(f, "{b}"),
+            StartValue::Integer(i) => write!(f, "{i}"),
+            StartValue::Real(x) => write!(f, "{x}"),
+        }
+    }
+}
+
+/// The contract's value references, found by name.
+#[derive(Debug, Clone)]
+pub struct ControllerPorts {
+    inputs: [Fmi2ValueReference; INPUT_COUNT],
+    real_outputs: [Fmi2ValueReference; 16],
+    saturated: Fmi2ValueReference,
+}
+
+fn describe(v: &VariableInfo) -> String {
+    format!("{:?} with causality {}", v.var_type, v.causality)
+}
+
+impl ControllerPorts {
+    /// Looks every contract variable up by name, checking type and causality; the error lists
+    /// every missing name at once.
+    pub fn connect(info: &ModelInfo) -> Result<Self, FmuError> {
+        let mut missing = Vec::new();
+        let mut find = |name: &str, ty: VarType, causality: Causality| -> Result<u32, FmuError> {
+            match info.variable(name) {
+                None => {
+                    missing.push(name.to_string());
+                    Ok(0)
+                }
+                Some(v) if v.var_type != ty || v.causality != causality => {
+                    Err(FmuError::WrongVariable {
+                        name: name.into(),
+                        expected: format!("{ty:?} with causality {causality}"),
+                        found: describe(v),
+                    })
+                }
+                Some(v) => Ok(v.value_reference),
+            }
+        };
+        let mut inputs = [0; INPUT_COUNT];
+        for (i, name) in INPUT_NAMES.iter().enumerate() {
+            inputs[i] = find(name, VarType::Real, Causality::Input)?;
+        }
+        let mut real_outputs = [0; 16];
+        for (i, name) in REAL_OUTPUT_NAMES.iter().enumerate() {
+            real_outputs[i] = find(name, VarType::Real, Causality::Output)?;
+        }
+        let saturated = find(SATURATED, VarType::Boolean, Causality::Output)?;
+        if !missing.is_empty() {
+            return Err(FmuError::MissingVariables(missing));
+        }
+        Ok(ControllerPorts {
+            inputs,
+            real_outputs,
+            saturated,
+        })
+    }
+
+    /// Sets all inputs in one `fmi2SetReal`.
+    pub fn set_inputs(
+        &self,
+        instance: &mut Instance<'_>,
+        values: &ControllerInputValues,
+    ) -> Result<(), FmuError> {
+        instance.set_real(&self.inputs, &values.to_array())
+    }
+
+    /// Reads all outputs (one `fmi2GetReal`, one `fmi2GetBoolean`).
+    pub fn get_outputs(
+        &self,
+        instance: &mut Instance<'_>,
+    ) -> Result<ControllerOutputValues, FmuError> {
+        let mut r = [0.0; 16];
+        instance.get_real(&self.real_outputs, &mut r)?;
+        let mut sat = [false];
+        instance.get_boolean(&[self.saturated], &mut sat)?;
+        let four = |k: usize| [r[k], r[k + 1], r[k + 2], r[k + 3]];
+        Ok(ControllerOutputValues {
+            omega_cmd: four(0),
+            u: four(4),
+            s: four(8),
+            k_est: four(12),
+            saturated: sat[0],
+        })
+    }
+}
+
+/// Sets a parameter (or the start value of an input) by name before initialisation, checking
+/// that it exists, may be set, and that the value fits its type.
+pub fn set_start_value(
+    instance: &mut Instance<'_>,
+    name: &str,
+    value: StartValue,
+) -> Result<(), FmuError> {
+    let info = instance.fmu().info();
+    let Some(v) = info.variable(name) else {
+        let close: Vec<&str> = info
+            .variables
+            .values()
+            .filter(|v| v.causality == Causality::Parameter)
+            .map(|v| v.name.as_str())
+            .collect();
+        return Err(FmuError::BadValue {
+            name: name.into(),
+            reason: format!(
+                "no such variable in the FMU; its parameters are: {}",
+                close.join(", ")
+            ),
+        });
+    };
+    if !matches!(v.causality, Causality::Parameter | Causality::Input) {
+        return Err(FmuError::BadValue {
+            name: name.into(),
+            reason: format!(
+                "has causality {}; only parameters and inputs can be given start values",
+                v.causality
+            ),
+        });
+    }
+    let vr = v.value_reference;
+    let mismatch = |ty: &str| FmuError::BadValue {
+        name: name.into(),
+        reason: format!("is {ty} in the FMU but was given {value}"),
+    };
+    match (v.var_type, value) {
+        (VarType::Real, StartValue::Real(x)) => instance.set_real(&[vr], &[x]),
+        (VarType::Real, StartValue::Integer(i)) => instance.set_real(&[vr], &[i as f64]),
+        (VarType::Integer | VarType::Enumeration, StartValue::Integer(i)) => {
+            let i = i32::try_from(i).map_err(|_| FmuError::BadValue {
+                name: name.into(),
+                reason: format!("{i} is outside the 32-bit integer range"),
+            })?;
+            instance.set_integer(&[vr], &[i])
+        }
+        (VarType::Boolean, StartValue::Boolean(b)) => instance.set_boolean(&[vr], &[b]),
+        (VarType::Real, _) => Err(mismatch("Real")),
+        (VarType::Integer | VarType::Enumeration, _) => Err(mismatch("Integer")),
+        (VarType::Boolean, _) => Err(mismatch("Boolean")),
+        (VarType::String, _) => Err(mismatch("String")),
+    }
+}

@@ -1,0 +1,273 @@
+//! `rapier-plant`: runs scenarios with `FtStaController.fmu` in the loop around the rapier3d (or
+//! RK4) quadrotor and writes metrics and plots.
+//!
+//! ```text
+//! rapier-plant run SCENARIO.toml [--plant rapier|ode] [--out DIR] [--fmu PATH]
+//! rapier-plant paper [--plant rapier|ode] [--out DIR] [--fmu PATH]
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use rapier_plant::cosim::{self, Outcome};
+use rapier_plant::fmu::{ffi, Fmu};
+use rapier_plant::metrics::{self, RunMetrics};
+use rapier_plant::output::{self, write_atomic};
+use rapier_plant::scenario::Scenario;
+use rapier_plant::{build_plant, PlantKind};
+
+#[derive(Parser)]
+#[command(
+    name = "rapier-plant",
+    version,
+    about = "Quadrotor plant and FMI 2.0 co-simulation host for FtStaController.fmu"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Args, Clone)]
+struct Common {
+    /// Plant integrator: rapier (rapier3d rigid body) or ode (Newton–Euler, RK4).
+    #[arg(long, default_value = "rapier", value_parser = parse_plant)]
+    plant: PlantKind,
+    /// The controller FMU [default: $FTSTA_FMU, else target/fmu/FtStaController.fmu].
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    /// Echo FMU log messages of this status or worse (ok, warning, error); default error.
+    #[arg(long, default_value = "error", value_parser = parse_status)]
+    fmu_log: Option<ffi::Fmi2Status>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Runs one scenario and writes its results folder.
+    Run {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Results folder [default: results/<scenario name>-<plant>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Runs paper-nominal, paper-fault and the fault-unaware contrast; prints and writes a
+    /// summary table (results/paper/summary.md).
+    Paper {
+        /// Results folder [default: results/paper].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Folder holding the scenario files [default: ./scenarios, else the repository's].
+        #[arg(long)]
+        scenarios: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
+}
+
+fn parse_plant(s: &str) -> Result<PlantKind, String> {
+    s.parse::<PlantKind>().map_err(|e| e.to_string())
+}
+
+fn parse_status(s: &str) -> Result<Option<ffi::Fmi2Status>, String> {
+    match s {
+        "none" | "off" => Ok(None),
+        "ok" | "all" => Ok(Some(ffi::status::OK)),
+        "warning" => Ok(Some(ffi::status::WARNING)),
+        "error" => Ok(Some(ffi::status::ERROR)),
+        _ => Err(format!("`{s}`: allowed none, ok, warning, error")),
+    }
+}
+
+/// The repository root this binary was built from (for defaults when run elsewhere).
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+fn fmu_path(given: Option<&Path>) -> PathBuf {
+    if let Some(p) = given {
+        return p.to_path_buf();
+    }
+    if let Some(p) = std::env::var_os("FTSTA_FMU") {
+        return PathBuf::from(p);
+    }
+    let local = PathBuf::from("target/fmu/FtStaController.fmu");
+    if local.is_file() {
+        local
+    } else {
+        repo_root().join("target/fmu/FtStaController.fmu")
+    }
+}
+
+fn load_fmu(given: Option<&Path>) -> Result<Fmu, String> {
+    let path = fmu_path(given);
+    if !path.is_file() {
+        return Err(format!(
+            "no FMU at `{}`: run `cargo xtask fmu` to build it (or pass --fmu PATH / set FTSTA_FMU)",
+            path.display()
+        ));
+    }
+    Fmu::load(&path).map_err(|e| e.to_string())
+}
+
+fn progress_bar(steps: usize, label: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(steps as u64), ProgressDrawTarget::stderr());
+    // indicatif draws nothing when stderr is not a terminal, so CI logs stay clean.
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>28} [{bar:40}] {percent:>3}% {elapsed_precise}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(label.to_string());
+    bar
+}
+
+/// Runs one scenario and writes its folder; returns its metrics.
+fn run_one(
+    fmu: &Fmu,
+    scenario: &Scenario,
+    common: &Common,
+    out: &Path,
+) -> Result<RunMetrics, String> {
+    let mut plant = build_plant(
+        common.plant,
+        &scenario.file.plant,
+        &scenario.file.initial_state,
+    )
+    .map_err(|e| format!("scenario `{}`: {e}", scenario.name))?;
+    let bar = progress_bar(
+        scenario.steps,
+        &format!("{} ({})", scenario.name, common.plant),
+    );
+    let tick = |done: usize| {
+        if done % 100 == 0 {
+            bar.set_position(done as u64);
+        }
+    };
+    let record = cosim::run(fmu, plant.as_mut(), scenario, common.fmu_log, Some(&tick))
+        .map_err(|e| format!("scenario `{}`: {e}", scenario.name))?;
+    bar.finish_and_clear();
+    let m = metrics::measure(scenario, common.plant.name(), &record);
+    output::write_results(out, scenario, &record, &m).map_err(|e| e.to_string())?;
+    if let Outcome::Crashed { time, reason } = &m.outcome {
+        eprintln!("{}: crashed at {time:.3} s: {reason}", scenario.name);
+    }
+    Ok(m)
+}
+
+fn scenarios_dir(given: Option<&Path>) -> PathBuf {
+    if let Some(p) = given {
+        return p.to_path_buf();
+    }
+    let local = PathBuf::from("scenarios");
+    if local.join("paper-nominal.toml").is_file() {
+        local
+    } else {
+        repo_root().join("scenarios")
+    }
+}
+
+fn fmt_opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("—".into(), |x| format!("{x:.digits$}"))
+}
+
+/// The paper summary: one row per run and channel.
+fn summary(runs: &[RunMetrics]) -> String {
+    let mut md = String::from(
+        "# Paper scenarios: summary\n\n\
+         Tracking measures of this implementation (peak |error| as % of the reference amplitude, \
+         RMS error, last time |error| > 2 % of the amplitude) next to the overshoot the paper \
+         reports in Tables 2–3 (labelled as the paper's). See each run's metrics.md for the \
+         paper's step-response definitions applied to these sinusoids.\n\n",
+    );
+    md.push_str("| run | plant | allocation | outcome | channel | peak \\|e\\| (% of ampl.) | RMS error | last \\|e\\| > 2 % (s) | stepinfo overshoot (%) | paper: overshoot (%) |\n");
+    md.push_str("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    for r in runs {
+        let outcome = match &r.outcome {
+            Outcome::Completed => "completed".to_string(),
+            Outcome::Crashed { time, .. } => format!("crashed at {time:.2} s"),
+        };
+        for c in &r.channels {
+            md.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {} | {:.3e} {} | {} | {} | {} |\n",
+                r.scenario,
+                r.plant,
+                r.allocation.map_or("default".into(), |a| a.to_string()),
+                outcome,
+                c.channel,
+                fmt_opt(c.tracking.peak_error_pct, 2),
+                c.tracking.rms_error,
+                c.unit,
+                match (c.tracking.scale, c.tracking.last_outside_2pct) {
+                    (None, _) => "—".into(),
+                    (Some(_), None) => "never".into(),
+                    (Some(_), Some(t)) => format!("{t:.3}"),
+                },
+                c.stepinfo
+                    .map_or("—".into(), |s| format!("{:.2}", s.overshoot)),
+                c.paper.map_or("—".into(), |p| format!("{}", p.1)),
+            ));
+        }
+    }
+    md
+}
+
+fn main_inner() -> Result<(), String> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            common,
+        } => {
+            let sc = Scenario::load(&scenario).map_err(|e| e.to_string())?;
+            let fmu = load_fmu(common.fmu.as_deref())?;
+            let out = out.unwrap_or_else(|| {
+                PathBuf::from("results").join(format!("{}-{}", sc.name, common.plant))
+            });
+            let m = run_one(&fmu, &sc, &common, &out)?;
+            println!("{}", m.to_markdown());
+            println!("results written to {}", out.display());
+            Ok(())
+        }
+        Command::Paper {
+            out,
+            scenarios,
+            common,
+        } => {
+            let dir = scenarios_dir(scenarios.as_deref());
+            let out = out.unwrap_or_else(|| PathBuf::from("results/paper"));
+            let fmu = load_fmu(common.fmu.as_deref())?;
+            let mut runs = Vec::new();
+            for name in ["paper-nominal", "paper-fault", "paper-fault-unaware"] {
+                let sc =
+                    Scenario::load(&dir.join(format!("{name}.toml"))).map_err(|e| e.to_string())?;
+                let m = run_one(&fmu, &sc, &common, &out.join(name))?;
+                runs.push(m);
+            }
+            let md = summary(&runs);
+            std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+            write_atomic(&out.join("summary.md"), md.as_bytes()).map_err(|e| e.to_string())?;
+            println!("{md}");
+            println!("results written to {}", out.display());
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match main_inner() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rapier-plant: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

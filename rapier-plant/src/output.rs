@@ -1,0 +1,183 @@
+//! A run's results folder: `timeseries.csv`, `metrics.json`, `metrics.md` and the PNG plots.
+//! Every file is written to a temporary name in the same folder and renamed into place, so a
+//! reader never sees a half-written file.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::cosim::RunRecord;
+use crate::metrics::RunMetrics;
+use crate::scenario::Scenario;
+
+/// Writing results failed; names the file.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write `{path}`: {reason}")]
+pub struct OutputError {
+    /// The file or folder.
+    pub path: PathBuf,
+    /// What went wrong.
+    pub reason: String,
+}
+
+impl OutputError {
+    /// An error about `path`.
+    pub fn new(path: &Path, reason: impl std::fmt::Display) -> Self {
+        OutputError {
+            path: path.to_path_buf(),
+            reason: reason.to_string(),
+        }
+    }
+}
+
+/// Temporary sibling of `path` with the same extension (plotters picks the image format from
+/// it), e.g. `dir/.z.png.tmp-1234.png`.
+pub fn temp_sibling(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().into_owned());
+    let ext = path
+        .extension()
+        .map_or(String::new(), |e| format!(".{}", e.to_string_lossy()));
+    path.with_file_name(format!(".{name}.tmp-{}{ext}", std::process::id()))
+}
+
+/// Writes `bytes` to `path` atomically (temporary sibling, then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let tmp = temp_sibling(path);
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        OutputError::new(path, e)
+    })
+}
+
+/// Column names of `timeseries.csv` (the project's convention).
+pub fn csv_header() -> Vec<String> {
+    let mut h: Vec<String> = [
+        "t",
+        "x",
+        "y",
+        "z",
+        "vx",
+        "vy",
+        "vz",
+        "phi",
+        "theta",
+        "psi",
+        "p",
+        "q",
+        "r",
+        "ref.z",
+        "ref.phi",
+        "ref.theta",
+        "ref.psi",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for i in 1..=4 {
+        h.push(format!("omega_cmd[{i}]"));
+    }
+    for i in 1..=4 {
+        h.push(format!("omega[{i}]"));
+    }
+    for s in [
+        "u.thrust",
+        "u.tau_phi",
+        "u.tau_theta",
+        "u.tau_psi",
+        "s.z",
+        "s.phi",
+        "s.theta",
+        "s.psi",
+    ] {
+        h.push(s.into());
+    }
+    for i in 1..=4 {
+        h.push(format!("k_est[{i}]"));
+    }
+    h.push("saturated".into());
+    h
+}
+
+/// The time series as CSV text (row i = state at t_i and the command computed from it).
+pub fn timeseries_csv(record: &RunRecord) -> Result<Vec<u8>, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(csv_header())?;
+    for s in &record.samples {
+        let st = &s.state;
+        let o = &s.outputs;
+        let mut row: Vec<String> = Vec::with_capacity(38);
+        // `{}` prints the shortest text that reads back to the same f64: lossless.
+        let mut push = |v: f64| row.push(format!("{v}"));
+        push(s.t);
+        st.position.iter().for_each(|&v| push(v));
+        st.velocity.iter().for_each(|&v| push(v));
+        st.euler.iter().for_each(|&v| push(v));
+        st.body_rates.iter().for_each(|&v| push(v));
+        s.reference.iter().for_each(|&v| push(v));
+        o.omega_cmd.iter().for_each(|&v| push(v));
+        st.rotor_speeds.iter().for_each(|&v| push(v));
+        o.u.iter().for_each(|&v| push(v));
+        o.s.iter().for_each(|&v| push(v));
+        o.k_est.iter().for_each(|&v| push(v));
+        row.push(if o.saturated { "1" } else { "0" }.into());
+        w.write_record(&row)?;
+    }
+    w.into_inner().map_err(|e| csv::Error::from(e.into_error()))
+}
+
+/// Writes the whole results folder `dir` for one run.
+pub fn write_results(
+    dir: &Path,
+    scenario: &Scenario,
+    record: &RunRecord,
+    metrics: &RunMetrics,
+) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|e| OutputError::new(dir, e))?;
+    let csv =
+        timeseries_csv(record).map_err(|e| OutputError::new(&dir.join("timeseries.csv"), e))?;
+    write_atomic(&dir.join("timeseries.csv"), &csv)?;
+    let json = serde_json::to_vec_pretty(metrics)
+        .map_err(|e| OutputError::new(&dir.join("metrics.json"), e))?;
+    write_atomic(&dir.join("metrics.json"), &json)?;
+    let mut md = metrics.to_markdown();
+    if !record.fmu_problems.is_empty() {
+        md.push_str("\n## FMU messages (warning or worse)\n\n```\n");
+        md.push_str(&record.fmu_problems);
+        md.push_str("\n```\n");
+    }
+    write_atomic(&dir.join("metrics.md"), md.as_bytes())?;
+    crate::plot::write_plots(dir, scenario, record)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_has_the_conventions_38_columns() {
+        // 1 time + 12 state + 4 refs + 4 cmd + 4 actual + 4 U + 4 s + 4 k + 1 flag.
+        let h = csv_header();
+        assert_eq!(h.len(), 38);
+        assert_eq!(h[17], "omega_cmd[1]");
+        assert_eq!(h[21], "omega[1]");
+        assert_eq!(h.last().unwrap(), "saturated");
+    }
+
+    #[test]
+    fn atomic_write_leaves_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.txt");
+        write_atomic(&p, b"one").unwrap();
+        write_atomic(&p, b"two").unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"two");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}

@@ -1,0 +1,251 @@
+//! PNG plots in the style of the paper's Figs. 8–15: reference red, response blue, with a zoom
+//! panel on 5–5.2 s; plus rotor speeds (commanded and actual) and the effectiveness in use.
+//!
+//! Text is rendered with plotters' `ab_glyph` backend and the DejaVu Sans font embedded by the
+//! `dejavu` crate, so no system font or fontconfig is needed.
+
+use std::ops::Range;
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::cosim::RunRecord;
+use crate::metrics::response;
+use crate::output::{temp_sibling, OutputError};
+use crate::scenario::Scenario;
+
+const FONT: &str = "sans-serif";
+/// The zoom window of Figs. 8–15, s.
+pub const ZOOM: Range<f64> = 5.0..5.2;
+
+fn register_font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
+                .map_err(|_| "the embedded DejaVu Sans font could not be registered".to_string())
+        })
+        .clone()
+}
+
+/// Padded [min, max] of the values, never empty.
+fn bounds<'a>(values: impl Iterator<Item = &'a f64>) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in values {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return -1.0..1.0;
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-6 * hi.abs().max(1.0)).max(1e-9);
+    (lo - pad)..(hi + pad)
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// Draws named series on one chart.
+fn chart(
+    area: &Area<'_>,
+    caption: &str,
+    y_label: &str,
+    x_range: Range<f64>,
+    series: &[(&str, RGBColor, Vec<(f64, f64)>)],
+    legend: bool,
+) -> Result<(), String> {
+    let y_range = bounds(
+        series
+            .iter()
+            .flat_map(|(_, _, pts)| pts.iter().map(|p| &p.1)),
+    );
+    let mut c = ChartBuilder::on(area)
+        .caption(caption, (FONT, 20))
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x_range, y_range)
+        .map_err(|e| e.to_string())?;
+    c.configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(y_label)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 15))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (name, color, pts) in series {
+        let color = *color;
+        let s = c
+            .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+        if legend {
+            s.label(*name).legend(move |(x, y)| {
+                PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+        }
+    }
+    if legend {
+        c.configure_series_labels()
+            .label_font((FONT, 13))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+fn render(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&Area<'_>) -> Result<(), String>,
+) -> Result<(), OutputError> {
+    register_font().map_err(|e| OutputError::new(path, e))?;
+    let tmp = temp_sibling(path);
+    {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| OutputError::new(path, e))?;
+        draw(&root).map_err(|e| OutputError::new(path, e))?;
+        root.present().map_err(|e| OutputError::new(path, e))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        OutputError::new(path, e)
+    })
+}
+
+const REF: RGBColor = RGBColor(220, 20, 20);
+const RESP: RGBColor = RGBColor(20, 60, 220);
+const ROTOR: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
+
+/// Writes `z.png`, `phi.png`, `theta.png`, `psi.png`, `rotor_speeds.png` and `k_est.png`.
+pub fn write_plots(dir: &Path, scenario: &Scenario, record: &RunRecord) -> Result<(), OutputError> {
+    let s = &record.samples;
+    if s.is_empty() {
+        return Ok(());
+    }
+    let t_end = s.last().map_or(1.0, |x| x.t).max(scenario.file.step);
+    let titles = [
+        ("z", "Altitude", "z (m)"),
+        ("phi", "Roll angle", "φ (rad)"),
+        ("theta", "Pitch angle", "θ (rad)"),
+        ("psi", "Yaw angle", "ψ (rad)"),
+    ];
+    for (i, (file, title, unit)) in titles.iter().enumerate() {
+        let reference: Vec<(f64, f64)> = s.iter().map(|x| (x.t, x.reference[i])).collect();
+        let resp: Vec<(f64, f64)> = s.iter().map(|x| (x.t, response(x, i))).collect();
+        let in_zoom = |p: &&(f64, f64)| p.0 >= ZOOM.start && p.0 <= ZOOM.end;
+        let zr: Vec<(f64, f64)> = reference.iter().filter(in_zoom).copied().collect();
+        let zy: Vec<(f64, f64)> = resp.iter().filter(in_zoom).copied().collect();
+        let caption = format!("{title} tracking — {}", scenario.name);
+        render(&dir.join(format!("{file}.png")), (1200, 560), |root| {
+            let (main, zoom) = root.split_horizontally(820);
+            chart(
+                &main,
+                &caption,
+                unit,
+                0.0..t_end,
+                &[
+                    ("reference", REF, reference.clone()),
+                    ("response", RESP, resp.clone()),
+                ],
+                true,
+            )?;
+            if !zr.is_empty() {
+                chart(
+                    &zoom,
+                    "zoom 5–5.2 s",
+                    unit,
+                    ZOOM,
+                    &[("reference", REF, zr), ("response", RESP, zy)],
+                    false,
+                )?;
+            }
+            Ok(())
+        })?;
+    }
+
+    render(&dir.join("rotor_speeds.png"), (1200, 560), |root| {
+        let mut series = Vec::new();
+        for r in 0..4 {
+            series.push((
+                ["ω1 actual", "ω2 actual", "ω3 actual", "ω4 actual"][r],
+                ROTOR[r],
+                s.iter()
+                    .map(|x| (x.t, x.state.rotor_speeds[r]))
+                    .collect::<Vec<_>>(),
+            ));
+        }
+        for r in 0..4 {
+            series.push((
+                ["ω1 command", "ω2 command", "ω3 command", "ω4 command"][r],
+                ROTOR[r].mix(0.5).to_rgba().into_rgb(),
+                s.iter()
+                    .map(|x| (x.t, x.outputs.omega_cmd[r]))
+                    .collect::<Vec<_>>(),
+            ));
+        }
+        chart(
+            root,
+            &format!("Rotor speeds — {}", scenario.name),
+            "rotor speed (rad/s)",
+            0.0..t_end,
+            &series,
+            true,
+        )
+    })?;
+
+    render(&dir.join("k_est.png"), (1200, 560), |root| {
+        let mut series = Vec::new();
+        for r in 0..4 {
+            series.push((
+                ["k1 in use", "k2 in use", "k3 in use", "k4 in use"][r],
+                ROTOR[r],
+                s.iter()
+                    .map(|x| (x.t, x.outputs.k_est[r]))
+                    .collect::<Vec<_>>(),
+            ));
+        }
+        for r in 0..4 {
+            series.push((
+                ["k1 true", "k2 true", "k3 true", "k4 true"][r],
+                ROTOR[r].mix(0.5).to_rgba().into_rgb(),
+                s.iter()
+                    .map(|x| (x.t, x.state.rotor_effectiveness[r]))
+                    .collect::<Vec<_>>(),
+            ));
+        }
+        chart(
+            root,
+            &format!("Rotor effectiveness — {}", scenario.name),
+            "thrust effectiveness k (1)",
+            0.0..t_end,
+            &series,
+            true,
+        )
+    })?;
+    Ok(())
+}
+
+trait IntoRgb {
+    fn into_rgb(self) -> RGBColor;
+}
+
+impl IntoRgb for RGBAColor {
+    /// Blends the colour over white, so "faded" series stay opaque lines.
+    fn into_rgb(self) -> RGBColor {
+        let RGBAColor(r, g, b, a) = self;
+        let mix = |c: u8| (c as f64 * a + 255.0 * (1.0 - a)).round() as u8;
+        RGBColor(mix(r), mix(g), mix(b))
+    }
+}

@@ -1,0 +1,773 @@
+//! Scenario files (TOML): duration, communication step, initial state, one reference per
+//! channel, FMU parameter overrides and the plant's options (vehicle, motors, faults, noise…).
+//! Unknown fields are refused; every error names the field path and the line.
+//!
+//! ```toml
+//! name = "example"
+//! duration = 10.0          # s
+//! step = 0.001             # s, communication step
+//! [initial_state]
+//! position = [0.0, 0.0, 2.0]
+//! [reference.z]            # channels: z (m), phi, theta, psi (rad)
+//! kind = "sine"            # constant | step | sine | table
+//! amplitude = 1.0
+//! angular_frequency = 0.5  # rad/s (or frequency_hz = …, Hz)
+//! offset = 2.0
+//! [parameters]             # FMU parameters by name, set before initialisation
+//! allocation = 1
+//! [plant]                  # rapier_plant::PlantConfig
+//! ground = true
+//! [[plant.faults]]
+//! time = 0.0
+//! rotor = 4
+//! kind = "speed"
+//! level = 0.4
+//! ```
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{FaultKind, InitialState, PlantConfig, PlantError};
+use crate::fmu::contract::StartValue;
+
+/// Channel names in reference order z, φ, θ, ψ.
+pub const CHANNELS: [&str; 4] = ["z", "phi", "theta", "psi"];
+
+/// A scenario that cannot be used; the message names the file, line, field path and what is
+/// allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{location}: {message}")]
+pub struct ScenarioError {
+    /// `file:line:column`, or just the file when no position applies.
+    pub location: String,
+    /// Dotted field path, if known.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// One reference signal: value and its first two time derivatives, computed analytically.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ReferenceSignal {
+    /// A constant `value`.
+    Constant {
+        /// Value (m or rad).
+        value: f64,
+    },
+    /// `from` before `time`, `to` from `time` on (derivatives zero: the jump's impulse is not
+    /// passed on, as with a step input in a block diagram).
+    Step {
+        /// Value before the step.
+        #[serde(default)]
+        from: f64,
+        /// Value from `time` on.
+        to: f64,
+        /// Step time, s, in [0, inf).
+        #[serde(default)]
+        time: f64,
+    },
+    /// `offset + amplitude·sin(ω·t + phase)`.
+    Sine {
+        /// Amplitude (m or rad).
+        amplitude: f64,
+        /// ω in rad/s (give this or `frequency_hz`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        angular_frequency: Option<f64>,
+        /// f in Hz, ω = 2π·f (give this or `angular_frequency`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        frequency_hz: Option<f64>,
+        /// Phase at t = 0, rad.
+        #[serde(default)]
+        phase: f64,
+        /// Offset (m or rad).
+        #[serde(default)]
+        offset: f64,
+    },
+    /// Samples from a CSV file with columns `t,value` (header row required), linearly
+    /// interpolated and held constant outside its time range.
+    Table {
+        /// CSV path, relative to the scenario file.
+        file: PathBuf,
+    },
+}
+
+/// A reference ready to evaluate (tables loaded).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reference {
+    /// See [`ReferenceSignal::Constant`].
+    Constant(f64),
+    /// See [`ReferenceSignal::Step`].
+    Step {
+        /// Before.
+        from: f64,
+        /// After.
+        to: f64,
+        /// When, s.
+        time: f64,
+    },
+    /// See [`ReferenceSignal::Sine`]; `omega` in rad/s.
+    Sine {
+        /// Amplitude.
+        amplitude: f64,
+        /// ω, rad/s.
+        omega: f64,
+        /// Phase, rad.
+        phase: f64,
+        /// Offset.
+        offset: f64,
+    },
+    /// Strictly increasing times (s) and values.
+    Table {
+        /// Sample times, s.
+        t: Vec<f64>,
+        /// Sample values.
+        v: Vec<f64>,
+    },
+}
+
+/// Value, first and second derivative of a reference at one time.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReferenceSample {
+    /// Value.
+    pub value: f64,
+    /// First time derivative.
+    pub rate: f64,
+    /// Second time derivative.
+    pub accel: f64,
+}
+
+impl Reference {
+    /// Value and derivatives at time `t` (s).
+    pub fn at(&self, t: f64) -> ReferenceSample {
+        match self {
+            Reference::Constant(v) => ReferenceSample {
+                value: *v,
+                ..Default::default()
+            },
+            Reference::Step { from, to, time } => ReferenceSample {
+                value: if t >= *time { *to } else { *from },
+                ..Default::default()
+            },
+            Reference::Sine {
+                amplitude,
+                omega,
+                phase,
+                offset,
+            } => {
+                let (s, c) = (omega * t + phase).sin_cos();
+                ReferenceSample {
+                    value: offset + amplitude * s,
+                    rate: amplitude * omega * c,
+                    accel: -amplitude * omega * omega * s,
+                }
+            }
+            Reference::Table { t: ts, v } => {
+                let n = ts.len();
+                if t <= ts[0] {
+                    return ReferenceSample {
+                        value: v[0],
+                        ..Default::default()
+                    };
+                }
+                if t >= ts[n - 1] {
+                    return ReferenceSample {
+                        value: v[n - 1],
+                        ..Default::default()
+                    };
+                }
+                // First sample strictly after t: t lies in [ts[k-1], ts[k]).
+                let k = ts.partition_point(|&x| x <= t);
+                let slope = (v[k] - v[k - 1]) / (ts[k] - ts[k - 1]);
+                ReferenceSample {
+                    value: v[k - 1] + slope * (t - ts[k - 1]),
+                    rate: slope,
+                    // Piecewise linear: the second derivative is zero between samples.
+                    accel: 0.0,
+                }
+            }
+        }
+    }
+
+    /// The size of the motion this reference asks for, the scale of the tracking measures:
+    /// the sine's amplitude, the step's height, half a table's range; `None` for a constant.
+    pub fn scale(&self) -> Option<f64> {
+        let s = match self {
+            Reference::Constant(_) => return None,
+            Reference::Step { from, to, .. } => (to - from).abs(),
+            Reference::Sine { amplitude, .. } => amplitude.abs(),
+            Reference::Table { v, .. } => {
+                let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                (hi - lo) / 2.0
+            }
+        };
+        (s > 0.0).then_some(s)
+    }
+
+    /// Whether the paper's step-response definitions (rise, overshoot, settling) are meaningful
+    /// for this reference.
+    pub fn is_step(&self) -> bool {
+        matches!(self, Reference::Step { .. })
+    }
+
+    /// Short human-readable form, e.g. `2 + 1·sin(0.5 t)`.
+    pub fn describe(&self) -> String {
+        match self {
+            Reference::Constant(v) => format!("constant {v}"),
+            Reference::Step { from, to, time } => format!("step {from} → {to} at {time} s"),
+            Reference::Sine {
+                amplitude,
+                omega,
+                phase,
+                offset,
+            } => {
+                let ph = if *phase != 0.0 {
+                    format!(" + {phase}")
+                } else {
+                    String::new()
+                };
+                let off = if *offset != 0.0 {
+                    format!("{offset} + ")
+                } else {
+                    String::new()
+                };
+                format!("{off}{amplitude}·sin({omega} t{ph}) (ω in rad/s)")
+            }
+            Reference::Table { t, .. } => format!("table of {} samples", t.len()),
+        }
+    }
+}
+
+/// References per channel as written in the file; a missing channel holds its initial value.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// Altitude, world z, m.
+    pub z: Option<ReferenceSignal>,
+    /// Roll, rad.
+    pub phi: Option<ReferenceSignal>,
+    /// Pitch, rad.
+    pub theta: Option<ReferenceSignal>,
+    /// Yaw, rad.
+    pub psi: Option<ReferenceSignal>,
+}
+
+/// Which of the paper's tables a run is compared with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PaperTable {
+    /// Table 2: without rotor failure.
+    Table2,
+    /// Table 3: with the 60 % rotor-4 failure.
+    Table3,
+}
+
+fn default_step() -> f64 {
+    0.001
+}
+
+/// The file's contents, as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Short name (defaults to the file stem); names the results folder.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// One or two sentences: what the run shows and which reading of the fault it uses.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Simulated time, s, in (0, 1e5].
+    pub duration: f64,
+    /// Communication step, s, in (0, duration]; duration must be a whole number of steps.
+    #[serde(default = "default_step")]
+    pub step: f64,
+    /// Initial state of the vehicle.
+    #[serde(default)]
+    pub initial_state: InitialState,
+    /// References.
+    #[serde(default)]
+    pub reference: ReferenceSpec,
+    /// FMU parameters (or input start values) by name, set before initialisation.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, StartValue>,
+    /// Plant options (true vehicle, motors, faults, noise, disturbance, ground, substeps).
+    #[serde(default)]
+    pub plant: PlantConfig,
+    /// The paper table this run is compared with, if any.
+    #[serde(default)]
+    pub paper_table: Option<PaperTable>,
+    /// Seed of the sensor-noise stream (used only when `plant.sensor_noise` is non-zero).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// A validated scenario, references loaded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Name (file stem if not given).
+    pub name: String,
+    /// As written.
+    pub file: ScenarioFile,
+    /// References z, φ, θ, ψ.
+    pub references: [Reference; 4],
+    /// Number of communication steps.
+    pub steps: usize,
+}
+
+/// Largest number of communication steps accepted: more than a day at 1 kHz is a typo.
+pub const MAX_STEPS: usize = 100_000_000;
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.len(), |i| before.len() - i - 1)
+        + 1;
+    (line, col)
+}
+
+/// One step of a field path: a table key or an array index.
+#[derive(Debug, Clone, PartialEq)]
+enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+/// Splits `plant.faults[0].level` into keys and indices.
+fn split_path(path: &str) -> Vec<Seg> {
+    let mut out = Vec::new();
+    for part in path.split('.') {
+        let mut rest = part;
+        if let Some(i) = rest.find('[') {
+            if i > 0 {
+                out.push(Seg::Key(rest[..i].to_string()));
+            }
+            rest = &rest[i..];
+            while let Some(stripped) = rest.strip_prefix('[') {
+                let end = stripped.find(']').unwrap_or(stripped.len());
+                if let Ok(n) = stripped[..end].parse() {
+                    out.push(Seg::Index(n));
+                }
+                rest = stripped.get(end + 1..).unwrap_or("");
+            }
+        } else if !rest.is_empty() {
+            out.push(Seg::Key(rest.to_string()));
+        }
+    }
+    out
+}
+
+/// Byte span of the value at `path` in the TOML text (the deepest part of the path found).
+fn span_of(text: &str, path: &str) -> Option<Range<usize>> {
+    use toml::de::{DeTable, DeValue};
+    let root = DeTable::parse(text).ok()?;
+    let segs = split_path(path);
+    let mut best: Option<Range<usize>> = None;
+    let table = root.get_ref();
+    let mut value: Option<&toml::Spanned<DeValue>> = None;
+    for seg in segs {
+        let next = match (&seg, value.map(|v| v.get_ref())) {
+            (Seg::Key(k), None) => table.get(k.as_str()),
+            (Seg::Key(k), Some(DeValue::Table(t))) => t.get(k.as_str()),
+            (Seg::Index(i), Some(DeValue::Array(a))) => a.get(*i),
+            _ => None,
+        };
+        match next {
+            Some(v) => {
+                best = Some(v.span());
+                value = Some(v);
+            }
+            None => break,
+        }
+    }
+    best
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            location: path.display().to_string(),
+            field: None,
+            message: format!("cannot read scenario file: {e}"),
+        })?;
+        Scenario::parse(&text, path)
+    }
+
+    /// Parses and validates scenario text; `path` is used for messages, the default name and
+    /// to resolve table files.
+    pub fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let file_name = path.display().to_string();
+        let at = |span: Option<Range<usize>>| match span {
+            Some(s) => {
+                let (l, c) = line_col(text, s.start);
+                format!("{file_name}:{l}:{c}")
+            }
+            None => file_name.clone(),
+        };
+        let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError {
+            location: at(e.span()),
+            field: None,
+            message: format!("not valid TOML: {}", e.message()),
+        })?;
+        let file: ScenarioFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = e.path().to_string();
+            let inner = e.into_inner();
+            let span = inner.span().or_else(|| span_of(text, &field));
+            ScenarioError {
+                location: at(span),
+                message: format!("field `{field}`: {}", inner.message().trim()),
+                field: Some(field),
+            }
+        })?;
+        let fail = |field: &str, message: String| ScenarioError {
+            location: at(span_of(text, field)),
+            field: Some(field.to_string()),
+            message: format!("field `{field}`: {message}"),
+        };
+
+        if !(file.duration.is_finite() && file.duration > 0.0 && file.duration <= 1e5) {
+            return Err(fail(
+                "duration",
+                format!("{} s is out of range: allowed (0, 1e5] s", file.duration),
+            ));
+        }
+        if !(file.step.is_finite() && file.step > 0.0 && file.step <= file.duration) {
+            return Err(fail(
+                "step",
+                format!(
+                    "{} s is out of range: allowed (0, duration = {}] s",
+                    file.step, file.duration
+                ),
+            ));
+        }
+        let ratio = file.duration / file.step;
+        let steps = ratio.round();
+        if (ratio - steps).abs() > 1e-6 * ratio.max(1.0) || steps as usize > MAX_STEPS {
+            return Err(fail(
+                "step",
+                format!(
+                    "duration {} s is not a whole number of steps of {} s (at most {MAX_STEPS})",
+                    file.duration, file.step
+                ),
+            ));
+        }
+        let plant_error = |e: PlantError| {
+            let (field, msg) = match &e {
+                PlantError::Invalid { field, .. } | PlantError::Missing { field, .. } => {
+                    (field.clone(), e.to_string())
+                }
+                PlantError::UnknownPlant(_) => (String::new(), e.to_string()),
+            };
+            let prefixed = if field.starts_with("initial_state") {
+                field
+            } else if field.is_empty() {
+                "plant".to_string()
+            } else {
+                format!("plant.{field}")
+            };
+            fail(&prefixed, msg)
+        };
+        file.initial_state.validate().map_err(plant_error)?;
+        file.plant.validate().map_err(plant_error)?;
+        for (i, f) in file.plant.faults.iter().enumerate() {
+            if f.time > file.duration {
+                return Err(fail(
+                    &format!("plant.faults[{i}].time"),
+                    format!(
+                        "{} s is after the end of the run: allowed [0, duration = {}] s",
+                        f.time, file.duration
+                    ),
+                ));
+            }
+        }
+        for (name, value) in &file.parameters {
+            if let StartValue::Real(x) = value {
+                if !x.is_finite() {
+                    return Err(fail(
+                        &format!("parameters.{name}"),
+                        format!("{x} is not finite"),
+                    ));
+                }
+            }
+        }
+
+        let base = path.parent().unwrap_or(Path::new("."));
+        let initial = [
+            file.initial_state.position[2],
+            file.initial_state.euler[0],
+            file.initial_state.euler[1],
+            file.initial_state.euler[2],
+        ];
+        let specs = [
+            &file.reference.z,
+            &file.reference.phi,
+            &file.reference.theta,
+            &file.reference.psi,
+        ];
+        let mut references: Vec<Reference> = Vec::with_capacity(4);
+        for (i, spec) in specs.iter().enumerate() {
+            let field = format!("reference.{}", CHANNELS[i]);
+            let r = match spec {
+                None => Reference::Constant(initial[i]),
+                Some(s) => resolve_reference(s, base)
+                    .map_err(|(sub, msg)| fail(&format!("{field}{sub}"), msg))?,
+            };
+            references.push(r);
+        }
+        let references: [Reference; 4] = references.try_into().expect("four channels");
+        let name = file.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".into())
+        });
+        if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+            return Err(fail(
+                "name",
+                format!("`{name}` cannot name a results folder: use letters, digits, - and _"),
+            ));
+        }
+        Ok(Scenario {
+            name,
+            file,
+            references,
+            steps: steps as usize,
+        })
+    }
+
+    /// The references z, φ, θ, ψ at time `t`.
+    pub fn references_at(&self, t: f64) -> [ReferenceSample; 4] {
+        [0, 1, 2, 3].map(|i| self.references[i].at(t))
+    }
+
+    /// The `allocation` parameter this scenario sets, if it does.
+    pub fn allocation_override(&self) -> Option<i64> {
+        match self.file.parameters.get("allocation") {
+            Some(StartValue::Integer(i)) => Some(*i),
+            _ => None,
+        }
+    }
+
+    /// Which reading of the fault the run uses, in words (for metrics.md).
+    pub fn fault_reading(&self) -> String {
+        if self.file.plant.faults.is_empty() {
+            return "no fault".into();
+        }
+        let parts: Vec<String> = self
+            .file
+            .plant
+            .faults
+            .iter()
+            .map(|f| {
+                let what = match (f.kind, f.level) {
+                    (FaultKind::Speed, Some(k)) => format!(
+                        "`speed` fault (motor degradation): the rotor spins at √k = {:.3} of its \
+                         command, thrust effectiveness k = {k}, speed loss LE = {:.3} in the sense \
+                         of eq. (30); visible in the measured rotor speed",
+                        k.sqrt(),
+                        1.0 - k.sqrt()
+                    ),
+                    (FaultKind::Thrust, Some(k)) => format!(
+                        "`thrust` fault (propeller damage): thrust and drag × k = {k}, speed as \
+                         commanded, so invisible in the measured rotor speed"
+                    ),
+                    (FaultKind::Stuck, _) => "`stuck` fault: speed frozen".to_string(),
+                    (FaultKind::Loss, _) => "total loss (k = 0)".to_string(),
+                    (_, None) => format!("{:?} fault", f.kind),
+                };
+                format!("rotor {} from t = {} s: {what}", f.rotor, f.time)
+            })
+            .collect();
+        parts.join("; ")
+    }
+}
+
+fn resolve_reference(s: &ReferenceSignal, base: &Path) -> Result<Reference, (String, String)> {
+    let finite = |sub: &str, v: f64| {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err((format!(".{sub}"), format!("{v} is not finite")))
+        }
+    };
+    Ok(match s {
+        ReferenceSignal::Constant { value } => Reference::Constant(finite("value", *value)?),
+        ReferenceSignal::Step { from, to, time } => {
+            finite("from", *from)?;
+            finite("to", *to)?;
+            if !(time.is_finite() && *time >= 0.0) {
+                return Err((
+                    ".time".into(),
+                    format!("{time} s is out of range: allowed [0, inf) s"),
+                ));
+            }
+            Reference::Step {
+                from: *from,
+                to: *to,
+                time: *time,
+            }
+        }
+        ReferenceSignal::Sine {
+            amplitude,
+            angular_frequency,
+            frequency_hz,
+            phase,
+            offset,
+        } => {
+            let omega = match (angular_frequency, frequency_hz) {
+                (Some(w), None) => {
+                    if !(w.is_finite() && *w > 0.0) {
+                        return Err((
+                            ".angular_frequency".into(),
+                            format!("{w} rad/s is out of range: allowed (0, inf) rad/s"),
+                        ));
+                    }
+                    *w
+                }
+                (None, Some(f)) => {
+                    if !(f.is_finite() && *f > 0.0) {
+                        return Err((
+                            ".frequency_hz".into(),
+                            format!("{f} Hz is out of range: allowed (0, inf) Hz"),
+                        ));
+                    }
+                    std::f64::consts::TAU * f
+                }
+                _ => {
+                    return Err((
+                        String::new(),
+                        "a sine needs exactly one of `angular_frequency` (rad/s) and \
+                         `frequency_hz` (Hz)"
+                            .into(),
+                    ))
+                }
+            };
+            Reference::Sine {
+                amplitude: finite("amplitude", *amplitude)?,
+                omega,
+                phase: finite("phase", *phase)?,
+                offset: finite("offset", *offset)?,
+            }
+        }
+        ReferenceSignal::Table { file } => {
+            let path = base.join(file);
+            let (t, v) = read_table(&path).map_err(|m| (".file".to_string(), m))?;
+            Reference::Table { t, v }
+        }
+    })
+}
+
+fn read_table(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_path(path)
+        .map_err(|e| format!("cannot read table `{}`: {e}", path.display()))?;
+    let headers = reader
+        .headers()
+        .map_err(|e| format!("table `{}`: {e}", path.display()))?
+        .clone();
+    if headers.len() != 2 || &headers[0] != "t" || &headers[1] != "value" {
+        return Err(format!(
+            "table `{}`: the header must be `t,value`, found `{}`",
+            path.display(),
+            headers.iter().collect::<Vec<_>>().join(",")
+        ));
+    }
+    let (mut t, mut v) = (Vec::new(), Vec::new());
+    for (row, rec) in reader.records().enumerate() {
+        let line = row + 2;
+        let rec = rec.map_err(|e| format!("table `{}` line {line}: {e}", path.display()))?;
+        let num = |i: usize, what: &str| -> Result<f64, String> {
+            let x: f64 = rec[i].parse().map_err(|_| {
+                format!(
+                    "table `{}` line {line}: {what} `{}` is not a number",
+                    path.display(),
+                    &rec[i]
+                )
+            })?;
+            if x.is_finite() {
+                Ok(x)
+            } else {
+                Err(format!(
+                    "table `{}` line {line}: {what} is not finite",
+                    path.display()
+                ))
+            }
+        };
+        let ti = num(0, "t")?;
+        if let Some(&prev) = t.last() {
+            if ti <= prev {
+                return Err(format!(
+                    "table `{}` line {line}: times must increase strictly ({ti} after {prev})",
+                    path.display()
+                ));
+            }
+        }
+        t.push(ti);
+        v.push(num(1, "value")?);
+    }
+    if t.is_empty() {
+        return Err(format!("table `{}` has no rows", path.display()));
+    }
+    Ok((t, v))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sine_derivatives_match_finite_differences() {
+        let r = Reference::Sine {
+            amplitude: 0.5,
+            omega: 0.5,
+            phase: 0.3,
+            offset: 1.0,
+        };
+        let h = 1e-4;
+        for &t in &[0.0, 1.3, 7.7] {
+            let s = r.at(t);
+            let d = (r.at(t + h).value - r.at(t - h).value) / (2.0 * h);
+            let dd = (r.at(t + h).rate - r.at(t - h).rate) / (2.0 * h);
+            // Central differences have O(h²·ω³·A) ≈ 1e-9 error here; 1e-7 leaves room for
+            // rounding of the differences (≈ 1e-16/1e-4).
+            assert!((s.rate - d).abs() < 1e-7, "{t}");
+            assert!((s.accel - dd).abs() < 1e-7, "{t}");
+        }
+    }
+
+    #[test]
+    fn table_interpolates_linearly_and_holds_outside() {
+        let r = Reference::Table {
+            t: vec![0.0, 1.0, 3.0],
+            v: vec![0.0, 2.0, 1.0],
+        };
+        // Exact: values are binary fractions.
+        assert_eq!(r.at(0.5).value, 1.0);
+        assert_eq!(r.at(0.5).rate, 2.0);
+        assert_eq!(r.at(2.0).value, 1.5);
+        assert_eq!(r.at(2.0).rate, -0.5);
+        assert_eq!(r.at(5.0).value, 1.0);
+        assert_eq!(r.at(5.0).rate, 0.0);
+        assert_eq!(r.at(-1.0).value, 0.0);
+    }
+
+    #[test]
+    fn path_splitting() {
+        assert_eq!(
+            split_path("plant.faults[0].level"),
+            vec![
+                Seg::Key("plant".into()),
+                Seg::Key("faults".into()),
+                Seg::Index(0),
+                Seg::Key("level".into())
+            ]
+        );
+    }
+}
