@@ -2,6 +2,8 @@
 
 use std::process::ExitCode;
 
+mod paper;
+
 fn usage() -> ExitCode {
     eprintln!(
         "usage: cargo xtask <task>\n\n\
@@ -20,6 +22,7 @@ fn main() -> ExitCode {
         return usage();
     };
     let result: Result<(), String> = match task.as_str() {
+        "paper" => paper::run_paper(&args[1..]),
         _ => return usage(),
     };
     #[allow(unreachable_code)]

@@ -1,0 +1,56 @@
+//! `cargo xtask paper`: builds the FMU (the `fmu` task, as a subprocess so both entry points do
+//! exactly the same thing) and runs `rapier-plant paper` in release mode from the workspace
+//! root. Extra arguments are passed on, e.g. `cargo xtask paper --plant ode`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+fn cargo() -> String {
+    // Set by cargo for the processes it runs: the same toolchain that built xtask.
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
+}
+
+fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
+    let status = cmd
+        .status()
+        .map_err(|e| format!("{what}: cannot start `{}`: {e}", cargo()))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
+}
+
+/// Builds `target/fmu/FtStaController.fmu`, then runs the paper's scenarios.
+pub fn run_paper(args: &[String]) -> Result<(), String> {
+    let root = workspace_root();
+    run(
+        "building the FMU (cargo xtask fmu)",
+        Command::new(cargo())
+            .current_dir(&root)
+            .args(["run", "--quiet", "--package", "xtask", "--", "fmu"]),
+    )?;
+    let fmu = root.join("target/fmu/FtStaController.fmu");
+    if !fmu.is_file() {
+        return Err(format!(
+            "`cargo xtask fmu` succeeded but {} does not exist",
+            fmu.display()
+        ));
+    }
+    run(
+        "the paper run (rapier-plant paper)",
+        Command::new(cargo())
+            .current_dir(&root)
+            .args(["run", "--release", "--package", "rapier-plant", "--", "paper"])
+            .arg("--fmu")
+            .arg(&fmu)
+            .args(args),
+    )
+}
