@@ -3,6 +3,7 @@
 use std::process::ExitCode;
 
 mod paper;
+mod test;
 
 fn usage() -> ExitCode {
     eprintln!(
@@ -22,6 +23,7 @@ fn main() -> ExitCode {
         return usage();
     };
     let result: Result<(), String> = match task.as_str() {
+        "test" => test::run(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
         _ => return usage(),
     };

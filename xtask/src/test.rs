@@ -1,0 +1,617 @@
+//! `cargo xtask test`: every test of the project, also on a fresh machine.
+//!
+//! In order: setup (Debian packages through apt-get when missing and running as root, else a
+//! stop with the exact command; the Python virtualenv `.venv` from
+//! `tests/python/requirements.txt`, rebuilt when that file changes), `cargo xtask fmu`,
+//! `cargo test --workspace`, pytest on `tests/python`, and the C host of `tests/c` (built with
+//! gcc against the FMI 2.0 headers shipped in the fmi-sys crate's sources, run, then run again
+//! under valgrind memcheck). Every suite runs even when an earlier one failed, so one run shows
+//! every failure; the last line is `N passed, N failed` over everything that ran.
+
+use std::fs;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// Debian packages the tests need: libclang for bindgen in fmi-sys (a dev-dependency: the FMU
+/// itself never needs it), valgrind for the C host's memcheck, gcc to build that host.
+const DEBIAN_PACKAGES: [(&str, &str); 3] = [
+    ("libclang-dev", "bindgen in the fmi-sys dev-dependency"),
+    ("valgrind", "memcheck of the C host"),
+    ("gcc", "building the C host"),
+];
+
+/// The file that records which requirements `.venv` was built from.
+const VENV_STAMP: &str = ".venv/requirements.stamp";
+
+/// Counts of one suite.
+#[derive(Debug, Default, Clone, Copy)]
+struct Tally {
+    passed: u64,
+    failed: u64,
+    skipped: u64,
+}
+
+/// What one suite gave.
+struct SuiteResult {
+    name: &'static str,
+    tally: Tally,
+    elapsed: Duration,
+    note: String,
+}
+
+/// Runs the task; `args` are the arguments after `test`.
+pub fn run(args: &[String]) -> Result<(), String> {
+    if let Some(arg) = args.first() {
+        return Err(format!(
+            "unexpected argument `{arg}` (usage: cargo xtask test)"
+        ));
+    }
+    let root = workspace_root();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut results = Vec::new();
+
+    section("setup");
+    let started = Instant::now();
+    debian_packages()?;
+    let python = virtualenv(&root)?;
+    println!("setup done in {:.0?}", started.elapsed());
+
+    section("cargo xtask fmu");
+    let fmu_built = suite(&mut results, "fmu", || build_fmu(&root, &cargo));
+
+    section("cargo test --workspace");
+    suite(&mut results, "cargo test", || cargo_test(&root, &cargo));
+
+    let fmu_path = fmu_path(&root);
+    section("pytest tests/python");
+    if fmu_built {
+        suite(&mut results, "pytest", || pytest(&root, &python, &cargo));
+    } else {
+        not_run(&mut results, "pytest", "the FMU did not build");
+    }
+
+    section("C host (tests/c)");
+    if fmu_built {
+        suite(&mut results, "c host", || c_host(&root, &cargo, &fmu_path));
+    } else {
+        not_run(&mut results, "c host", "the FMU did not build");
+    }
+
+    section("summary");
+    let mut total = Tally::default();
+    for r in &results {
+        println!(
+            "  {:<12} {:>5} passed, {:>3} failed, {:>3} skipped  {:>7.1?}  {}",
+            r.name, r.tally.passed, r.tally.failed, r.tally.skipped, r.elapsed, r.note
+        );
+        total.passed += r.tally.passed;
+        total.failed += r.tally.failed;
+        total.skipped += r.tally.skipped;
+    }
+    // The one closing line CI reads: alone on its line.
+    if total.skipped > 0 {
+        println!(
+            "{} passed, {} failed, {} skipped",
+            total.passed, total.failed, total.skipped
+        );
+    } else {
+        println!("{} passed, {} failed", total.passed, total.failed);
+    }
+    if total.failed > 0 {
+        Err(format!("{} failed", total.failed))
+    } else if total.passed == 0 {
+        Err("no test ran".into())
+    } else {
+        Ok(())
+    }
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+fn fmu_path(root: &Path) -> PathBuf {
+    std::env::var_os("FTSTA_FMU")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target/fmu/FtStaController.fmu"))
+}
+
+fn section(title: &str) {
+    println!("\n==== xtask test: {title} ====");
+}
+
+/// Runs one suite, records it, and says whether it had no failure.
+fn suite(
+    results: &mut Vec<SuiteResult>,
+    name: &'static str,
+    body: impl FnOnce() -> Result<(Tally, String), String>,
+) -> bool {
+    let started = Instant::now();
+    let (tally, note) = match body() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("xtask test: {name}: {e}");
+            (
+                Tally {
+                    failed: 1,
+                    ..Tally::default()
+                },
+                e,
+            )
+        }
+    };
+    let ok = tally.failed == 0;
+    results.push(SuiteResult {
+        name,
+        tally,
+        elapsed: started.elapsed(),
+        note,
+    });
+    ok
+}
+
+/// A suite that could not run counts as one failure, with the reason.
+fn not_run(results: &mut Vec<SuiteResult>, name: &'static str, why: &str) {
+    eprintln!("xtask test: {name} not run: {why}");
+    results.push(SuiteResult {
+        name,
+        tally: Tally {
+            failed: 1,
+            ..Tally::default()
+        },
+        elapsed: Duration::ZERO,
+        note: format!("not run: {why}"),
+    });
+}
+
+/// Runs `cmd` with stdout piped through to ours line by line, handing each line to `on_line`
+/// (stderr is passed through untouched).
+fn run_tee(cmd: &mut Command, mut on_line: impl FnMut(&str)) -> Result<ExitStatus, String> {
+    let shown = format!("{cmd:?}");
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot start {shown}: {e}"))?;
+    let mut reader = BufReader::new(child.stdout.take().expect("stdout is piped"));
+    let mut raw = Vec::new();
+    loop {
+        raw.clear();
+        let n = reader
+            .read_until(b'\n', &mut raw)
+            .map_err(|e| format!("reading the output of {shown}: {e}"))?;
+        if n == 0 {
+            break;
+        }
+        let line = String::from_utf8_lossy(&raw);
+        let line = line.trim_end_matches(['\n', '\r']);
+        println!("{line}");
+        on_line(line);
+    }
+    child
+        .wait()
+        .map_err(|e| format!("waiting for {shown}: {e}"))
+}
+
+/// Runs `cmd` with its output passed through; Err names the command on failure.
+fn run_plain(cmd: &mut Command) -> Result<(), String> {
+    let shown = format!("{cmd:?}");
+    let status = cmd
+        .stdin(Stdio::null())
+        .status()
+        .map_err(|e| format!("cannot start {shown}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{shown} failed ({status})"))
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// Setup
+
+fn is_root() -> bool {
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+        .unwrap_or(false)
+}
+
+fn debian_package_installed(package: &str) -> bool {
+    Command::new("dpkg-query")
+        .args(["-W", "-f=${Status}", package])
+        .output()
+        .map(|o| o.status.success() && String::from_utf8_lossy(&o.stdout).contains("ok installed"))
+        .unwrap_or(false)
+}
+
+fn apt_install(packages: &[&str]) -> Result<(), String> {
+    let list = packages.join(" ");
+    let command = format!("apt-get update && apt-get install -y {list}");
+    if !is_root() {
+        return Err(format!(
+            "missing Debian packages: {list}. Run as root:\n    {command}\nthen `cargo xtask test` again"
+        ));
+    }
+    println!("installing missing Debian packages: {list}");
+    run_plain(
+        Command::new("apt-get")
+            .arg("update")
+            .env("DEBIAN_FRONTEND", "noninteractive"),
+    )?;
+    run_plain(
+        Command::new("apt-get")
+            .args(["install", "-y", "--no-install-recommends"])
+            .args(packages)
+            .env("DEBIAN_FRONTEND", "noninteractive"),
+    )
+}
+
+fn debian_packages() -> Result<(), String> {
+    let missing: Vec<&str> = DEBIAN_PACKAGES
+        .iter()
+        .filter(|(p, _)| !debian_package_installed(p))
+        .map(|(p, _)| *p)
+        .collect();
+    if missing.is_empty() {
+        println!(
+            "Debian packages present: {}",
+            DEBIAN_PACKAGES
+                .iter()
+                .map(|(p, why)| format!("{p} ({why})"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        return Ok(());
+    }
+    apt_install(&missing)
+}
+
+/// The Python interpreter that builds the venv: $FTSTA_PYTHON, else python3.11, else python3.
+fn base_python() -> String {
+    if let Ok(p) = std::env::var("FTSTA_PYTHON") {
+        return p;
+    }
+    let works = |p: &str| {
+        Command::new(p)
+            .arg("--version")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .map(|s| s.success())
+            .unwrap_or(false)
+    };
+    if works("python3.11") {
+        "python3.11".into()
+    } else {
+        "python3".into()
+    }
+}
+
+/// Makes `.venv` hold exactly tests/python/requirements.txt; returns its interpreter.
+fn virtualenv(root: &Path) -> Result<PathBuf, String> {
+    let requirements = root.join("tests/python/requirements.txt");
+    let wanted = fs::read_to_string(&requirements)
+        .map_err(|e| format!("cannot read {}: {e}", requirements.display()))?;
+    let venv = root.join(".venv");
+    let python = venv.join("bin/python");
+    let stamp = root.join(VENV_STAMP);
+    if python.is_file() && fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
+        println!(".venv is up to date with tests/python/requirements.txt");
+        return Ok(python);
+    }
+    // A changed requirements file rebuilds the venv from scratch, so nothing that was dropped
+    // from the file lingers in it.
+    if venv.exists() {
+        println!("tests/python/requirements.txt changed: rebuilding .venv");
+        fs::remove_dir_all(&venv).map_err(|e| format!("cannot remove {}: {e}", venv.display()))?;
+    }
+    let base = base_python();
+    println!("creating .venv with {base}");
+    let create = || run_plain(Command::new(&base).args(["-m", "venv"]).arg(&venv));
+    if create().is_err() {
+        // Debian's python3 keeps venv (ensurepip) in a separate package.
+        let _ = fs::remove_dir_all(&venv);
+        apt_install(&["python3-venv"])?;
+        create()?;
+    }
+    run_plain(
+        Command::new(&python)
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--disable-pip-version-check",
+                "--quiet",
+                "-r",
+            ])
+            .arg(&requirements),
+    )?;
+    fs::write(&stamp, &wanted).map_err(|e| format!("cannot write {}: {e}", stamp.display()))?;
+    Ok(python)
+}
+
+// ------------------------------------------------------------------------------------------
+// Suites
+
+fn build_fmu(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
+    run_plain(Command::new(cargo).current_dir(root).args(["xtask", "fmu"]))?;
+    let path = fmu_path(root);
+    if !path.is_file() {
+        return Err(format!(
+            "`cargo xtask fmu` succeeded but {} does not exist",
+            path.display()
+        ));
+    }
+    Ok((
+        Tally {
+            passed: 1,
+            ..Tally::default()
+        },
+        path.display().to_string(),
+    ))
+}
+
+/// Adds the counts of a libtest line `test result: ok. 12 passed; 0 failed; 1 ignored; ...`.
+fn parse_libtest_summary(line: &str, tally: &mut Tally) -> bool {
+    let Some(rest) = line.trim().strip_prefix("test result: ") else {
+        return false;
+    };
+    for part in rest.split(';') {
+        let words: Vec<&str> = part.split_whitespace().collect();
+        // "ok. 12 passed" or "FAILED. 3 passed" at the start, then "0 failed", ...
+        let (Some(count), Some(kind)) = (words.get(words.len().wrapping_sub(2)), words.last())
+        else {
+            continue;
+        };
+        let Ok(count) = count.parse::<u64>() else {
+            continue;
+        };
+        match *kind {
+            "passed" => tally.passed += count,
+            "failed" => tally.failed += count,
+            "ignored" => tally.skipped += count,
+            _ => {}
+        }
+    }
+    true
+}
+
+fn cargo_test(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
+    let mut tally = Tally::default();
+    let mut summaries = 0;
+    let status = run_tee(
+        Command::new(cargo)
+            .current_dir(root)
+            .args(["test", "--workspace"]),
+        |line| {
+            if parse_libtest_summary(line, &mut tally) {
+                summaries += 1;
+            }
+        },
+    )?;
+    if !status.success() && tally.failed == 0 {
+        // A build failure or a crashed test binary: no per-test count says so.
+        tally.failed += 1;
+        return Ok((tally, format!("cargo test failed ({status})")));
+    }
+    Ok((tally, format!("{summaries} test binaries")))
+}
+
+/// Adds the counts of pytest's closing line, e.g. `3 failed, 40 passed, 2 skipped in 9.1s`.
+fn parse_pytest_summary(line: &str, tally: &mut Tally) -> bool {
+    let line = line.trim().trim_matches('=').trim();
+    if !line.contains(" in ") || !line.ends_with('s') {
+        return false;
+    }
+    let mut found = false;
+    let mut t = Tally::default();
+    for part in line.split(" in ").next().unwrap_or("").split(',') {
+        let words: Vec<&str> = part.split_whitespace().collect();
+        if words.len() != 2 {
+            continue;
+        }
+        let Ok(count) = words[0].parse::<u64>() else {
+            continue;
+        };
+        found = true;
+        match words[1] {
+            "passed" | "xpassed" => t.passed += count,
+            "failed" | "error" | "errors" => t.failed += count,
+            "skipped" | "xfailed" | "deselected" => t.skipped += count,
+            _ => {}
+        }
+    }
+    if found {
+        *tally = t;
+    }
+    found
+}
+
+fn pytest(root: &Path, python: &Path, cargo: &str) -> Result<(Tally, String), String> {
+    let mut tally = Tally::default();
+    let mut seen = false;
+    let status = run_tee(
+        Command::new(python)
+            .current_dir(root)
+            .args([
+                "-m",
+                "pytest",
+                "tests/python",
+                "-p",
+                "no:cacheprovider",
+                "-rs",
+            ])
+            .env("CARGO", cargo)
+            .env("PYTHONDONTWRITEBYTECODE", "1"),
+        |line| seen |= parse_pytest_summary(line, &mut tally),
+    )?;
+    match status.code() {
+        Some(0) if seen => Ok((tally, String::new())),
+        Some(5) => Err("pytest collected no tests".into()),
+        _ if !seen || tally.failed == 0 => {
+            tally.failed += 1;
+            Ok((tally, format!("pytest failed ({status})")))
+        }
+        _ => Ok((tally, String::new())),
+    }
+}
+
+/// The directory of the official FMI 2.0 headers inside the fmi-sys crate's sources, found
+/// through `cargo metadata` (fmi-sys is a dev-dependency of fmu-controller).
+fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
+    let out = Command::new(cargo)
+        .current_dir(root)
+        .args(["metadata", "--format-version", "1"])
+        .stderr(Stdio::inherit())
+        .output()
+        .map_err(|e| format!("cannot run cargo metadata: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("cargo metadata failed ({})", out.status));
+    }
+    let metadata: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("cargo metadata printed no JSON: {e}"))?;
+    let packages = metadata["packages"].as_array().cloned().unwrap_or_default();
+    let mut tried = Vec::new();
+    for package in packages.iter().filter(|p| p["name"] == "fmi-sys") {
+        let Some(manifest) = package["manifest_path"].as_str() else {
+            continue;
+        };
+        let dir = Path::new(manifest)
+            .parent()
+            .unwrap_or(Path::new("/"))
+            .join("fmi-standard2/headers");
+        if dir.join("fmi2Functions.h").is_file() {
+            return Ok(dir);
+        }
+        tried.push(dir.display().to_string());
+    }
+    Err(if tried.is_empty() {
+        "no fmi-sys package in `cargo metadata`: the C host takes the FMI 2.0 headers from it \
+         (a dev-dependency of fmu-controller)"
+            .into()
+    } else {
+        format!("fmi2Functions.h not found in {}", tried.join(", "))
+    })
+}
+
+fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
+    if dir.exists() {
+        fs::remove_dir_all(dir).map_err(|e| format!("cannot clear {}: {e}", dir.display()))?;
+    }
+    let file = fs::File::open(fmu).map_err(|e| {
+        format!(
+            "cannot open {}: {e} (run `cargo xtask fmu` first)",
+            fmu.display()
+        )
+    })?;
+    let mut archive = zip::ZipArchive::new(file)
+        .map_err(|e| format!("{} is not a zip archive: {e}", fmu.display()))?;
+    archive.extract(dir).map_err(|e| {
+        format!(
+            "cannot unpack {} into {}: {e}",
+            fmu.display(),
+            dir.display()
+        )
+    })
+}
+
+fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), String> {
+    let work = root.join("target/c-host");
+    let unpacked = work.join("FtStaController");
+    let host = work.join("host");
+    let headers = fmi2_headers(root, cargo)?;
+    println!("FMI 2.0 headers: {}", headers.display());
+    unpack(fmu, &unpacked)?;
+    run_plain(
+        Command::new("gcc")
+            .args(["-std=c11", "-O2", "-g", "-Wall", "-Wextra", "-Werror", "-I"])
+            .arg(&headers)
+            .arg(root.join("tests/c/host.c"))
+            .arg("-o")
+            .arg(&host)
+            .args(["-ldl", "-lm", "-pthread"]),
+    )?;
+
+    let mut tally = Tally::default();
+    let count = |line: &str, tally: &mut Tally| {
+        if line.starts_with("PASS ") {
+            tally.passed += 1;
+        } else if line.starts_with("FAIL ") {
+            tally.failed += 1;
+        }
+    };
+    println!("-- native run");
+    let status = run_tee(Command::new(&host).arg(&unpacked), |l| count(l, &mut tally))?;
+    if !status.success() && tally.failed == 0 {
+        tally.failed += 1;
+        eprintln!("c host exited with {status}");
+    }
+
+    // Memcheck: any invalid access or use of uninitialised memory, or any definite or indirect
+    // leak, turns into exit code 99. The host's own checks run again and must pass too.
+    println!("-- under valgrind memcheck");
+    let mut under_valgrind = Tally::default();
+    let status = run_tee(
+        Command::new("valgrind")
+            .args([
+                "--error-exitcode=99",
+                "--leak-check=full",
+                "--show-leak-kinds=definite,indirect",
+                "--errors-for-leak-kinds=definite,indirect",
+                "--quiet",
+            ])
+            .arg(&host)
+            .arg(&unpacked),
+        |l| count(l, &mut under_valgrind),
+    )?;
+    let clean = status.success() && under_valgrind.failed == 0;
+    if clean {
+        tally.passed += 1;
+        println!("PASS valgrind memcheck: no errors, no definite or indirect leaks");
+    } else {
+        tally.failed += 1;
+        println!("FAIL valgrind memcheck: {status}, {} host check(s) failed under it (exit code 99 = memcheck errors)", under_valgrind.failed);
+    }
+    Ok((tally, String::new()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn libtest_summary_is_counted() {
+        let mut t = Tally::default();
+        assert!(parse_libtest_summary(
+            "test result: ok. 12 passed; 0 failed; 2 ignored; 0 measured; 0 filtered out; finished in 0.01s",
+            &mut t
+        ));
+        assert!(parse_libtest_summary(
+            "test result: FAILED. 3 passed; 1 failed; 0 ignored; 0 measured; 0 filtered out",
+            &mut t
+        ));
+        assert_eq!((t.passed, t.failed, t.skipped), (15, 1, 2));
+        assert!(!parse_libtest_summary("running 12 tests", &mut t));
+    }
+
+    #[test]
+    fn pytest_summary_is_counted() {
+        let mut t = Tally::default();
+        assert!(parse_pytest_summary(
+            "==== 2 failed, 40 passed, 3 skipped, 1 error in 12.34s ====",
+            &mut t
+        ));
+        assert_eq!((t.passed, t.failed, t.skipped), (40, 3, 3));
+        let mut t = Tally::default();
+        assert!(parse_pytest_summary("45 passed in 1.2s", &mut t));
+        assert_eq!((t.passed, t.failed), (45, 0));
+        assert!(!parse_pytest_summary("test_state.py ....  [ 40%]", &mut t));
+    }
+}
