@@ -4,7 +4,9 @@
 pub mod allocation;
 pub mod controller;
 pub mod estimator;
+pub mod fmi2;
 pub mod geometry;
+pub mod model;
 pub mod params;
 pub mod sliding;
 

@@ -1,0 +1,316 @@
+//! `modelDescription.xml` and `documentation/index.html`, both generated from the model's one
+//! variable table, so the binary, the description and the documentation cannot disagree.
+
+use std::fmt::Write;
+
+use super::instance::COMMUNICATION_POINT_TOLERANCE;
+use super::logging::CATEGORIES;
+use super::variables::{Causality, Value, Variable};
+use super::Model;
+
+/// Capability flags of `<CoSimulation>`, each backed by a test.
+pub const CAPABILITIES: [(&str, &str); 10] = [
+    ("needsExecutionTool", "false"),
+    ("canHandleVariableCommunicationStepSize", "true"),
+    ("canInterpolateInputs", "false"),
+    ("maxOutputDerivativeOrder", "0"),
+    ("canRunAsynchronuously", "false"),
+    ("canBeInstantiatedOnlyOncePerProcess", "false"),
+    ("canNotUseMemoryManagementFunctions", "true"),
+    ("canGetAndSetFMUstate", "true"),
+    ("canSerializeFMUstate", "true"),
+    ("providesDirectionalDerivative", "false"),
+];
+
+/// Escapes text for an XML/HTML attribute or element.
+pub fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// A Real as written in the description: the shortest text that reads back to the same f64.
+fn real(v: f64) -> String {
+    format!("{v:?}")
+}
+
+/// The start value of `var` in the freshly instantiated model, as text (None for outputs,
+/// which are calculated and carry no start value).
+pub fn start_text<M: Model>(var: &Variable<M>, model: &M) -> Option<String> {
+    if var.causality == Causality::Output {
+        return None;
+    }
+    Some(match &var.value {
+        Value::Real { get, .. } => real(get(model)),
+        Value::Integer { get, .. } => get(model).to_string(),
+        Value::Boolean { get, .. } => get(model).to_string(),
+    })
+}
+
+/// One-based indices (in `<ModelVariables>`) of the named variables, sorted.
+fn indices<M: Model>(names: &[&str]) -> Result<String, String> {
+    let table = M::variables();
+    let mut idx = Vec::with_capacity(names.len());
+    for name in names {
+        let i = table
+            .iter()
+            .position(|v| v.name == *name)
+            .ok_or_else(|| format!("dependency `{name}` is not a variable of the table"))?;
+        let known = table[i].causality != Causality::Output;
+        if !known {
+            return Err(format!("dependency `{name}` is an output, not a known"));
+        }
+        idx.push(i + 1);
+    }
+    idx.sort_unstable();
+    idx.dedup();
+    Ok(idx
+        .iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" "))
+}
+
+/// The whole `modelDescription.xml` for `M`, stamped with `generation_date_and_time`
+/// (`YYYY-MM-DDThh:mm:ssZ`).
+pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result<String, String> {
+    let table = M::variables();
+    let model = M::new();
+    let mut x = String::with_capacity(64 * 1024);
+    let (start, stop, step) = M::DEFAULT_EXPERIMENT;
+    // `write!` into a String cannot fail.
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" author="{}" version="{}" license="{}" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="{}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        escape(M::MODEL_NAME),
+        escape(M::GUID),
+        escape(M::DESCRIPTION),
+        escape(M::AUTHOR),
+        escape(M::VERSION),
+        escape(M::LICENSE),
+        escape(generation_date_and_time)
+    );
+    let _ = write!(x, r#"  <CoSimulation modelIdentifier="{}""#, escape(M::MODEL_IDENTIFIER));
+    for (name, value) in CAPABILITIES {
+        let _ = write!(x, "\n    {name}=\"{value}\"");
+    }
+    let _ = writeln!(x, "/>");
+
+    let _ = writeln!(x, "  <UnitDefinitions>");
+    for u in M::units() {
+        if !table.iter().any(|v| matches!(v.value, Value::Real { unit, .. } if unit == u.name)) {
+            return Err(format!("unit `{}` is declared but no variable uses it", u.name));
+        }
+        let mut base = String::new();
+        for (attr, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
+            if e != 0 {
+                let _ = write!(base, r#" {attr}="{e}""#);
+            }
+        }
+        let _ = writeln!(x, r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#, escape(u.name));
+    }
+    let _ = writeln!(x, "  </UnitDefinitions>");
+
+    let _ = writeln!(x, "  <LogCategories>");
+    for c in CATEGORIES {
+        let _ = writeln!(
+            x,
+            r#"    <Category name="{}" description="{}"/>"#,
+            c.name.to_string_lossy(),
+            escape(c.description)
+        );
+    }
+    let _ = writeln!(x, "  </LogCategories>");
+    let _ = writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
+        real(start),
+        real(stop),
+        real(step)
+    );
+
+    let _ = writeln!(x, "  <ModelVariables>");
+    for (i, v) in table.iter().enumerate() {
+        if v.description.is_empty() {
+            return Err(format!("variable `{}` has no description", v.name));
+        }
+        let _ = writeln!(x, "    <!-- index {} -->", i + 1);
+        let initial = if v.causality == Causality::Parameter {
+            r#" initial="exact""#
+        } else {
+            ""
+        };
+        let _ = write!(
+            x,
+            r#"    <ScalarVariable name="{}" valueReference="{i}" description="{}" causality="{}" variability="{}"{initial}>"#,
+            escape(v.name),
+            escape(v.description),
+            v.causality.as_str(),
+            v.variability.as_str()
+        );
+        let start = start_text(v, &model)
+            .map(|s| format!(r#" start="{s}""#))
+            .unwrap_or_default();
+        match &v.value {
+            Value::Real { unit, range, .. } => {
+                if !unit.is_empty() && !M::units().iter().any(|u| u.name == *unit) {
+                    return Err(format!("unit `{unit}` of `{}` is not declared", v.name));
+                }
+                let unit = if unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(r#" unit="{}""#, escape(unit))
+                };
+                let min = if range.min.is_finite() {
+                    format!(r#" min="{}""#, real(range.min))
+                } else {
+                    String::new()
+                };
+                let max = if range.max.is_finite() {
+                    format!(r#" max="{}""#, real(range.max))
+                } else {
+                    String::new()
+                };
+                let _ = write!(x, "<Real{unit}{start}{min}{max}/>");
+            }
+            Value::Integer { range, .. } => {
+                let _ = write!(x, r#"<Integer{start} min="{}" max="{}"/>"#, range.min, range.max);
+            }
+            Value::Boolean { .. } => {
+                let _ = write!(x, "<Boolean{start}/>");
+            }
+        }
+        let _ = writeln!(x, "</ScalarVariable>");
+    }
+    let _ = writeln!(x, "  </ModelVariables>");
+
+    let _ = writeln!(x, "  <ModelStructure>");
+    let _ = writeln!(x, "    <Outputs>");
+    for (i, v) in table.iter().enumerate() {
+        if v.causality == Causality::Output {
+            // Sampled data: after fmi2DoStep an output is the command computed from the inputs of
+            // the step's start; inputs set at the new communication point do not reach it.
+            let _ = writeln!(x, r#"      <Unknown index="{}" dependencies=""/>"#, i + 1);
+        }
+    }
+    let _ = writeln!(x, "    </Outputs>");
+    let _ = writeln!(x, "    <InitialUnknowns>");
+    for (i, v) in table.iter().enumerate() {
+        if v.causality == Causality::Output {
+            let deps = indices::<M>(v.initial_dependencies)?;
+            let _ = writeln!(
+                x,
+                r#"      <Unknown index="{}" dependencies="{deps}"/>"#,
+                i + 1
+            );
+        }
+    }
+    let _ = writeln!(x, "    </InitialUnknowns>");
+    let _ = writeln!(x, "  </ModelStructure>");
+    let _ = writeln!(x, "</fmiModelDescription>");
+    Ok(x)
+}
+
+/// `documentation/index.html`: the model's own notes, the wrapper's behaviour, the variable
+/// table, and `method_text` (the crate docs: the method and the equations as resolved) verbatim.
+pub fn documentation_html<M: Model>(method_text: &str) -> String {
+    let table = M::variables();
+    let model = M::new();
+    let mut h = String::with_capacity(128 * 1024);
+    let _ = writeln!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{0}</title>\n\
+         <style>body{{font-family:sans-serif;max-width:70em;margin:auto}}table{{border-collapse:collapse}}\
+         td,th{{border:1px solid #999;padding:2px 6px;vertical-align:top}}pre{{white-space:pre-wrap}}</style>\n\
+         </head><body>\n<h1>{0}</h1>\n<p>{1}</p>\n<p>FMI 2.0 Co-Simulation, modelIdentifier <code>{2}</code>, GUID <code>{3}</code>, version {4}.</p>",
+        escape(M::MODEL_NAME),
+        escape(M::DESCRIPTION),
+        escape(M::MODEL_IDENTIFIER),
+        escape(M::GUID),
+        escape(M::VERSION)
+    );
+    let _ = writeln!(h, "<h2>Sampling and stepping</h2>\n{}", M::documentation_html());
+    let _ = writeln!(
+        h,
+        "<h2>Behaviour of the FMI layer</h2><ul>\
+         <li>The state machine of FMI 2.0.4 §4.2.4 (Co-Simulation) is enforced: a call not allowed in the \
+         current state returns <code>fmi2Error</code> and logs “illegal call sequence” with the function name.</li>\
+         <li>Any call that returns <code>fmi2Error</code> puts the instance into the <em>error</em> state: then only \
+         <code>fmi2Get*</code> (diagnostics), the FMU-state functions (restore a saved state), \
+         <code>fmi2SetDebugLogging</code>, <code>fmi2Reset</code> and <code>fmi2FreeInstance</code> are accepted.</li>\
+         <li><code>fmi2Error</code>: unknown value reference, value reference of another type, NULL array with \
+         nvr &gt; 0, setting an output, setting a fixed parameter after <code>fmi2ExitInitializationMode</code>, \
+         a parameter outside the range listed below (NaN and ±Inf included; nothing of the call is applied), \
+         a step size ≤ 0, a communication point that is not the end of the previous step (relative tolerance {tol:e}), \
+         an inconsistent configuration at <code>fmi2ExitInitializationMode</code>, a truncated or corrupted serialized state, \
+         and the unsupported functions (<code>fmi2GetDirectionalDerivative</code>, <code>fmi2SetRealInputDerivatives</code>, \
+         <code>fmi2GetRealOutputDerivatives</code>, <code>fmi2CancelStep</code>).</li>\
+         <li><code>fmi2Discard</code>: NaN or ±Inf on an input. Nothing of that call is applied, the instance keeps \
+         the previous sample and stays in its state, usable.</li>\
+         <li><code>fmi2GetRealStatus(fmi2LastSuccessfulTime)</code> gives the end of the last step and \
+         <code>fmi2GetBooleanStatus(fmi2Terminated)</code> gives false; the other status queries return \
+         <code>fmi2Discard</code> (steps are synchronous, nothing is ever pending).</li>\
+         <li>Log messages go through the importer's logger with the format <code>\"%s\"</code>. Messages of the categories \
+         <code>logStatusDiscard</code>, <code>logStatusError</code> and <code>logStatusFatal</code> are always sent; the others only with debug logging on \
+         (<code>loggingOn</code> of <code>fmi2Instantiate</code> or <code>fmi2SetDebugLogging</code>).</li>\
+         <li>A panic inside the FMU is caught at the C boundary: the call returns <code>fmi2Fatal</code>, the instance \
+         becomes unusable (only <code>fmi2FreeInstance</code>), other instances are unaffected. There is no global state.</li>\
+         <li>FMU states hold the state machine, the time and the whole model; the serialized form carries a magic, a format \
+         version, the GUID, its length and a CRC-32.</li></ul>",
+        tol = COMMUNICATION_POINT_TOLERANCE
+    );
+    let _ = writeln!(h, "<h2>Capabilities</h2><table><tr><th>flag</th><th>value</th></tr>");
+    for (name, value) in CAPABILITIES {
+        let _ = writeln!(h, "<tr><td><code>{name}</code></td><td>{value}</td></tr>");
+    }
+    let _ = writeln!(h, "</table>\n<h2>Log categories</h2><table><tr><th>name</th><th>meaning</th></tr>");
+    for c in CATEGORIES {
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{}</td></tr>",
+            c.name.to_string_lossy(),
+            escape(c.description)
+        );
+    }
+    let _ = writeln!(
+        h,
+        "</table>\n<h2>Variables</h2><table><tr><th>name</th><th>vr</th><th>causality</th><th>variability</th>\
+         <th>type</th><th>unit</th><th>start</th><th>allowed</th><th>description</th></tr>"
+    );
+    for (i, v) in table.iter().enumerate() {
+        let unit = match &v.value {
+            Value::Real { unit, .. } => *unit,
+            _ => "",
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{i}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(v.name),
+            v.causality.as_str(),
+            v.variability.as_str(),
+            v.value.var_type().as_str(),
+            escape(unit),
+            start_text(v, &model).unwrap_or_else(|| "(calculated)".into()),
+            escape(&v.value.allowed()),
+            escape(v.description)
+        );
+    }
+    let _ = writeln!(h, "</table>");
+    let _ = writeln!(
+        h,
+        "<h2>The method as implemented</h2>\n<p>The crate documentation of the controller library \
+         (the method, and the paper's equations as resolved), verbatim:</p>\n<pre>{}</pre>\n</body></html>",
+        escape(method_text)
+    );
+    h
+}

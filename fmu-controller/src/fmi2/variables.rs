@@ -1,0 +1,278 @@
+//! The shape of a model's variable table: one row per FMI variable, holding everything the
+//! wrapper, `modelDescription.xml` and the documentation need (name, causality, variability,
+//! type, unit, allowed range, description) and how to read and write the value in the model.
+//! The value reference of a row is its index in the table.
+
+use std::fmt;
+
+/// FMI 2.0 causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the importer before the start and kept (initial = "exact").
+    Parameter,
+    /// Set by the importer at every communication point.
+    Input,
+    /// Computed by the model.
+    Output,
+}
+
+/// FMI 2.0 variability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Settable only before `fmi2ExitInitializationMode`.
+    Fixed,
+    /// Settable also between steps; takes effect at the next step.
+    Tunable,
+    /// Changes only at communication points (Integer/Boolean signals).
+    Discrete,
+    /// Real signal.
+    Continuous,
+}
+
+impl Causality {
+    /// The attribute value in `modelDescription.xml`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+impl Variability {
+    /// The attribute value in `modelDescription.xml`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+/// Allowed interval of a Real value; open ends exclude the bound. Values must also be finite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealRange {
+    /// Lower bound (may be −∞).
+    pub min: f64,
+    /// Whether `min` itself is excluded.
+    pub min_open: bool,
+    /// Upper bound (may be +∞).
+    pub max: f64,
+    /// Whether `max` itself is excluded.
+    pub max_open: bool,
+}
+
+impl RealRange {
+    /// Any finite value.
+    pub const FINITE: RealRange = RealRange {
+        min: f64::NEG_INFINITY,
+        min_open: true,
+        max: f64::INFINITY,
+        max_open: true,
+    };
+    /// (0, ∞).
+    pub const POSITIVE: RealRange = RealRange::open(0.0, f64::INFINITY);
+    /// [0, ∞).
+    pub const NON_NEGATIVE: RealRange = RealRange {
+        min: 0.0,
+        min_open: false,
+        max: f64::INFINITY,
+        max_open: true,
+    };
+
+    /// (min, max).
+    pub const fn open(min: f64, max: f64) -> Self {
+        RealRange {
+            min,
+            min_open: true,
+            max,
+            max_open: true,
+        }
+    }
+
+    /// [min, max].
+    pub const fn closed(min: f64, max: f64) -> Self {
+        RealRange {
+            min,
+            min_open: false,
+            max,
+            max_open: false,
+        }
+    }
+
+    /// Whether `v` is finite and inside the interval.
+    pub fn contains(&self, v: f64) -> bool {
+        let above = if self.min_open {
+            v > self.min
+        } else {
+            v >= self.min
+        };
+        let below = if self.max_open {
+            v < self.max
+        } else {
+            v <= self.max
+        };
+        v.is_finite() && above && below
+    }
+}
+
+impl fmt::Display for RealRange {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let lo = if self.min_open { '(' } else { '[' };
+        let hi = if self.max_open { ')' } else { ']' };
+        let num = |v: f64| {
+            if v == f64::INFINITY {
+                "inf".to_string()
+            } else if v == f64::NEG_INFINITY {
+                "-inf".to_string()
+            } else {
+                format!("{v}")
+            }
+        };
+        write!(f, "{lo}{}, {}{hi}", num(self.min), num(self.max))?;
+        if self.min == f64::NEG_INFINITY && self.max == f64::INFINITY {
+            write!(f, ", finite")?;
+        }
+        Ok(())
+    }
+}
+
+/// Allowed values of an Integer variable: `min..=max`, optionally even numbers only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IntRange {
+    /// Smallest allowed value.
+    pub min: i32,
+    /// Largest allowed value.
+    pub max: i32,
+    /// Only even values are allowed.
+    pub even: bool,
+}
+
+impl IntRange {
+    /// Whether `v` is allowed.
+    pub fn contains(&self, v: i32) -> bool {
+        v >= self.min && v <= self.max && (!self.even || v % 2 == 0)
+    }
+}
+
+impl fmt::Display for IntRange {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.even {
+            write!(f, "even integers in [{}, {}]", self.min, self.max)
+        } else {
+            write!(f, "integers in [{}, {}]", self.min, self.max)
+        }
+    }
+}
+
+/// Type, unit, range and accessors of a variable of model `M`.
+pub enum Value<M> {
+    /// `fmi2Real`.
+    Real {
+        /// Unit name, declared in `<UnitDefinitions>` (empty: none).
+        unit: &'static str,
+        /// Allowed values.
+        range: RealRange,
+        /// Reads the value.
+        get: fn(&M) -> f64,
+        /// Writes the value (None for outputs).
+        set: Option<fn(&mut M, f64)>,
+    },
+    /// `fmi2Integer`.
+    Integer {
+        /// Allowed values.
+        range: IntRange,
+        /// Reads the value.
+        get: fn(&M) -> i32,
+        /// Writes the value (None for outputs).
+        set: Option<fn(&mut M, i32)>,
+    },
+    /// `fmi2Boolean`.
+    Boolean {
+        /// Reads the value.
+        get: fn(&M) -> bool,
+        /// Writes the value (None for outputs).
+        set: Option<fn(&mut M, bool)>,
+    },
+}
+
+/// The FMI type of a variable, for messages and type checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    /// Real.
+    Real,
+    /// Integer.
+    Integer,
+    /// Boolean.
+    Boolean,
+    /// String (no variable of this model has it; kept for the wrong-type messages).
+    String,
+}
+
+impl VarType {
+    /// The element name in `modelDescription.xml`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+        }
+    }
+}
+
+impl<M> Value<M> {
+    /// The FMI type.
+    pub fn var_type(&self) -> VarType {
+        match self {
+            Value::Real { .. } => VarType::Real,
+            Value::Integer { .. } => VarType::Integer,
+            Value::Boolean { .. } => VarType::Boolean,
+        }
+    }
+
+    /// The allowed values as text, for messages and documentation.
+    pub fn allowed(&self) -> String {
+        match self {
+            Value::Real { range, .. } => range.to_string(),
+            Value::Integer { range, .. } => range.to_string(),
+            Value::Boolean { .. } => "{false, true}".to_string(),
+        }
+    }
+}
+
+/// One row of the variable table.
+pub struct Variable<M> {
+    /// Structured name, e.g. `omega_meas[1]` or `gains.z.k`.
+    pub name: &'static str,
+    /// One-line meaning, with its frame where it is a vector component.
+    pub description: &'static str,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// Type, unit, range and accessors.
+    pub value: Value<M>,
+    /// For outputs: names of the inputs and parameters the value depends on before the first
+    /// step (`<InitialUnknowns>`). After a step outputs depend on no input at that communication
+    /// point (sampled data), so `<Outputs>` lists none.
+    pub initial_dependencies: &'static [&'static str],
+}
+
+/// A unit of `<UnitDefinitions>` with its SI base-unit exponents.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Unit {
+    /// Unit name as used in the variables' `unit` attribute.
+    pub name: &'static str,
+    /// Exponent of kg.
+    pub kg: i32,
+    /// Exponent of m.
+    pub m: i32,
+    /// Exponent of s.
+    pub s: i32,
+    /// Exponent of rad.
+    pub rad: i32,
+}

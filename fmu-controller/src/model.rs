@@ -1,0 +1,516 @@
+//! The `FtStaController` FMU model: THE variable table (name, value reference = row index,
+//! causality, variability, type, unit, allowed range, description, and the initial
+//! dependencies of each output) and the mapping of those variables onto [`FlightController`].
+//! Start values are those of the freshly built model: [`ControllerConfig::default`] (Table 1 and
+//! the library's gains) and [`ControllerInputs::default`].
+//!
+//! Sampled-data semantics: `fmi2DoStep(t, h)` takes the inputs set for time `t` and calls
+//! [`FlightController::step`]`(inputs, h)`: the estimator folds in the measured rotor speeds
+//! (which answer the previous command), the command held over `[t, t + h)` is computed from
+//! this sample, and the super-twisting integrals advance to `t + h`. The outputs read after the
+//! step are that command and its U, s, k_est and saturation flag. Before the first step
+//! (initialization mode and right after it) the outputs are [`FlightController::evaluate`] of
+//! the current inputs. A tunable parameter set between steps takes effect at the next step.
+
+use serde::{Deserialize, Serialize};
+
+use crate::fmi2::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
+use crate::{
+    AllocationMode, ControllerConfig, ControllerInputs, ControllerOutputs,
+    ControllerState, EstimatorConfig, FlightController, Gains, SwitchingLaw, VehicleParams,
+};
+
+/// The configuration as the FMU's parameters hold it (codes rather than enums, so a value can
+/// be set before the others it combines with).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FmuConfig {
+    /// Vehicle parameters.
+    pub params: VehicleParams,
+    /// Gains.
+    pub gains: Gains,
+    /// `switching` code: 0 sign, 1 continuous, 2 super-twisting.
+    pub switching: i32,
+    /// `continuous_exponent`: even n of eq. (24).
+    pub continuous_exponent: i32,
+    /// `boundary_layer`: |s| at which the continuous law saturates, m/s or rad/s.
+    pub boundary_layer: f64,
+    /// `allocation` code: 0 nominal, 1 estimated, 2 external.
+    pub allocation: i32,
+    /// Estimator settings.
+    pub estimator: EstimatorConfig,
+}
+
+/// Boundary layer of the continuous law when the importer sets none (the library has no
+/// default): 1 m/s or rad/s, the order of the sliding variables in the paper's manoeuvres.
+pub const DEFAULT_BOUNDARY_LAYER: f64 = 1.0;
+/// Exponent of eq. (24) when the importer sets none (the conventions' default).
+pub const DEFAULT_CONTINUOUS_EXPONENT: i32 = 2;
+
+impl Default for FmuConfig {
+    fn default() -> Self {
+        let c = ControllerConfig::default();
+        let (n, width) = match c.switching {
+            SwitchingLaw::Continuous { n, width } => (n as i32, width),
+            _ => (DEFAULT_CONTINUOUS_EXPONENT, DEFAULT_BOUNDARY_LAYER),
+        };
+        FmuConfig {
+            params: c.params,
+            gains: c.gains,
+            switching: c.switching.code(),
+            continuous_exponent: n,
+            boundary_layer: width,
+            allocation: c.allocation.code(),
+            estimator: c.estimator,
+        }
+    }
+}
+
+impl FmuConfig {
+    /// The library's configuration, validated field by field by the library.
+    pub fn controller_config(&self) -> Result<ControllerConfig, String> {
+        let n = u32::try_from(self.continuous_exponent).map_err(|_| {
+            format!(
+                "parameter `continuous_exponent` = {} is out of range: allowed even integers 2..=64",
+                self.continuous_exponent
+            )
+        })?;
+        let config = ControllerConfig {
+            params: self.params,
+            gains: self.gains,
+            switching: SwitchingLaw::from_code(self.switching, n, self.boundary_layer)
+                .map_err(|e| e.to_string())?,
+            allocation: AllocationMode::from_code(self.allocation).map_err(|e| e.to_string())?,
+            estimator: self.estimator,
+        };
+        config.validate().map_err(|e| e.to_string())?;
+        Ok(config)
+    }
+}
+
+/// The FMU model: parameters, inputs, outputs and the controller they drive.
+#[derive(Debug, Clone)]
+pub struct FtStaController {
+    config: FmuConfig,
+    inputs: ControllerInputs,
+    outputs: ControllerOutputs,
+    controller: FlightController,
+    /// A parameter changed since `controller` was built.
+    config_changed: bool,
+    /// An input or parameter changed since `outputs` were evaluated (before the first step).
+    outputs_stale: bool,
+    /// `outputs` hold a step's result.
+    stepped: bool,
+}
+
+/// What an FMU state of this model holds (the controller is rebuilt from `config`).
+#[derive(Serialize, Deserialize)]
+struct SavedModel {
+    config: FmuConfig,
+    inputs: ControllerInputs,
+    outputs: ControllerOutputs,
+    state: ControllerState,
+    config_changed: bool,
+    outputs_stale: bool,
+    stepped: bool,
+}
+
+impl FtStaController {
+    /// The controller for the current configuration, keeping the internal state.
+    fn rebuild(&mut self) -> Result<(), String> {
+        let mut controller = FlightController::new(self.config.controller_config()?)
+            .map_err(|e| e.to_string())?;
+        controller.set_state(*self.controller.state());
+        self.controller = controller;
+        self.config_changed = false;
+        Ok(())
+    }
+
+    fn input_changed(&mut self) {
+        self.outputs_stale = true;
+    }
+
+    fn parameter_changed(&mut self) {
+        self.config_changed = true;
+        self.outputs_stale = true;
+    }
+
+    /// The parameters as set.
+    pub fn config(&self) -> &FmuConfig {
+        &self.config
+    }
+
+    /// The inputs as set.
+    pub fn inputs(&self) -> &ControllerInputs {
+        &self.inputs
+    }
+
+    /// The controller (built from the configuration at the last step or evaluation).
+    pub fn controller(&self) -> &FlightController {
+        &self.controller
+    }
+}
+
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().all(|v| v.is_finite())
+}
+
+impl Model for FtStaController {
+    const MODEL_IDENTIFIER: &'static str = "FtStaController";
+    const MODEL_NAME: &'static str = "FtStaController";
+    const GUID: &'static str = "{befdcc47-cbae-4974-8bae-e17875dc71e4}";
+    const DESCRIPTION: &'static str = "Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    const AUTHOR: &'static str = "FtSta project";
+    const LICENSE: &'static str = "MIT OR Apache-2.0";
+    const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
+
+    fn variables() -> &'static [Variable<Self>] {
+        VARIABLES
+    }
+
+    fn units() -> &'static [Unit] {
+        UNITS
+    }
+
+    fn new() -> Self {
+        let config = FmuConfig::default();
+        let controller = FlightController::new(
+            config
+                .controller_config()
+                .expect("the library's default configuration is valid"),
+        )
+        .expect("the library's default configuration is valid");
+        FtStaController {
+            config,
+            inputs: ControllerInputs::default(),
+            outputs: ControllerOutputs::default(),
+            controller,
+            config_changed: false,
+            outputs_stale: true,
+            stepped: false,
+        }
+    }
+
+    fn update_outputs(&mut self) -> Result<(), String> {
+        if self.stepped || !self.outputs_stale {
+            return Ok(());
+        }
+        if self.config_changed {
+            self.rebuild()?;
+        }
+        self.outputs = self
+            .controller
+            .evaluate(&self.inputs)
+            .map_err(|e| e.to_string())?;
+        self.outputs_stale = false;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        // The whole configuration, checked by the library as one.
+        self.rebuild()?;
+        self.update_outputs()
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+        if self.config_changed {
+            self.rebuild()?;
+        }
+        self.outputs = self
+            .controller
+            .step(&self.inputs, h)
+            .map_err(|e| e.to_string())?;
+        self.stepped = true;
+        self.outputs_stale = false;
+        Ok(())
+    }
+
+    fn save(&self, out: &mut Vec<u8>) {
+        let saved = SavedModel {
+            config: self.config,
+            inputs: self.inputs,
+            outputs: self.outputs,
+            state: *self.controller.state(),
+            config_changed: self.config_changed,
+            outputs_stale: self.outputs_stale,
+            stepped: self.stepped,
+        };
+        let bytes = postcard::to_allocvec(&saved).expect("plain data always serializes");
+        out.extend_from_slice(&bytes);
+    }
+
+    fn load(bytes: &[u8]) -> Result<Self, String> {
+        let (saved, rest): (SavedModel, _) = postcard::take_from_bytes(bytes)
+            .map_err(|e| format!("serialized model data cannot be read: {e}"))?;
+        if !rest.is_empty() {
+            return Err(format!(
+                "serialized model data has {} unexpected trailing bytes",
+                rest.len()
+            ));
+        }
+        let config = saved.config.controller_config()?;
+        saved.inputs.validate().map_err(|e| e.to_string())?;
+        let o = &saved.outputs;
+        let s = &saved.state;
+        let finite = [&o.omega_cmd, &o.u, &o.s, &o.k_est, &s.sta_integral, &s.estimator.k_hat]
+            .iter()
+            .all(|a| all_finite(&a[..]))
+            && all_finite(&s.last_omega_cmd)
+            && all_finite(&s.shortfall_sign);
+        if !finite {
+            return Err("serialized model data holds a non-finite output or state".into());
+        }
+        let mut controller = FlightController::new(config).map_err(|e| e.to_string())?;
+        controller.set_state(saved.state);
+        Ok(FtStaController {
+            config: saved.config,
+            inputs: saved.inputs,
+            outputs: saved.outputs,
+            controller,
+            config_changed: saved.config_changed,
+            outputs_stale: saved.outputs_stale,
+            stepped: saved.stepped,
+        })
+    }
+
+    fn documentation_html() -> String {
+        "<p>The controller is a sampled-data system. <code>fmi2DoStep(t, h)</code> takes the inputs set \
+         for time <i>t</i> and performs one controller step of length <i>h</i>: the loss-of-effectiveness \
+         estimator folds in the measured rotor speeds <code>omega_meas</code> (which answer the command of \
+         the previous step), the rotor speed command held over [<i>t</i>, <i>t</i>+<i>h</i>) is computed from \
+         this sample, and the super-twisting integrals advance to <i>t</i>+<i>h</i> (explicit Euler over the \
+         step, held while the allocator cannot deliver the axis). The outputs read after the step are that \
+         command and its <code>u.*</code>, <code>s.*</code>, <code>k_est[*]</code> and <code>saturated</code>; \
+         inputs set afterwards reach the outputs only through the next step (hence the empty output \
+         dependencies in <code>&lt;Outputs&gt;</code>). Before the first step (initialization mode and right \
+         after it) the outputs are the evaluation of the current inputs with the state at rest. A host \
+         therefore does, per step: set the inputs from the plant state at <i>t</i>, call \
+         <code>fmi2DoStep(t, h)</code>, read <code>omega_cmd[*]</code>, apply it to the plant over \
+         [<i>t</i>, <i>t</i>+<i>h</i>). Variable step sizes are fine: the estimator's filter is discretised \
+         exactly for each <i>h</i>.</p>\
+         <p>Tunable parameters (gains, <code>allocation</code>, <code>estimator.*</code>) set between steps take \
+         effect at the next step; the internal state is kept. Fixed parameters (vehicle parameters, \
+         <code>switching</code>, <code>continuous_exponent</code>, <code>boundary_layer</code>) may be set \
+         only before <code>fmi2ExitInitializationMode</code>, which checks the whole configuration.</p>\
+         <p>Frames: world frame with z up; body frame x forward, y left, z up along the rotor axes; attitude as \
+         ZYX Euler angles (roll <code>phi</code>, pitch <code>theta</code>, yaw <code>psi</code>). Rotor numbering \
+         and spin directions as in eq. (6) of the paper.</p>"
+            .to_string()
+    }
+}
+
+/// Units with their SI base-unit exponents.
+pub static UNITS: &[Unit] = &[
+    Unit { name: "m", m: 1, kg: 0, s: 0, rad: 0 },
+    Unit { name: "m/s", m: 1, s: -1, kg: 0, rad: 0 },
+    Unit { name: "m/s2", m: 1, s: -2, kg: 0, rad: 0 },
+    Unit { name: "m/s3", m: 1, s: -3, kg: 0, rad: 0 },
+    Unit { name: "rad", rad: 1, kg: 0, m: 0, s: 0 },
+    Unit { name: "rad/s", rad: 1, s: -1, kg: 0, m: 0 },
+    Unit { name: "rad/s2", rad: 1, s: -2, kg: 0, m: 0 },
+    Unit { name: "rad/s3", rad: 1, s: -3, kg: 0, m: 0 },
+    Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0 },
+    Unit { name: "1/s", s: -1, kg: 0, m: 0, rad: 0 },
+    Unit { name: "s", s: 1, kg: 0, m: 0, rad: 0 },
+    Unit { name: "kg", kg: 1, m: 0, s: 0, rad: 0 },
+    Unit { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0 },
+    Unit { name: "N", kg: 1, m: 1, s: -2, rad: 0 },
+    Unit { name: "N.m", kg: 1, m: 2, s: -2, rad: 0 },
+    // N/(rad/s)² = kg·m·s⁻²·s²·rad⁻².
+    Unit { name: "N.s2/rad2", kg: 1, m: 1, s: 0, rad: -2 },
+    // N·m/(rad/s)².
+    Unit { name: "N.m.s2/rad2", kg: 1, m: 2, s: 0, rad: -2 },
+];
+
+type M = FtStaController;
+
+macro_rules! input {
+    ($name:literal, $unit:literal, $desc:literal, $($path:tt)+) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: $unit,
+                range: RealRange::FINITE,
+                get: |m| m.inputs.$($path)+,
+                set: Some(|m, v| {
+                    m.inputs.$($path)+ = v;
+                    m.input_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+macro_rules! real_parameter {
+    ($name:literal, $unit:literal, $var:ident, $range:expr, $desc:literal, $($path:tt)+) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Parameter,
+            variability: Variability::$var,
+            value: Value::Real {
+                unit: $unit,
+                range: $range,
+                get: |m| m.config.$($path)+,
+                set: Some(|m, v| {
+                    m.config.$($path)+ = v;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+macro_rules! int_parameter {
+    ($name:literal, $var:ident, $min:expr, $max:expr, $even:expr, $desc:literal, $field:ident) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Parameter,
+            variability: Variability::$var,
+            value: Value::Integer {
+                range: IntRange { min: $min, max: $max, even: $even },
+                get: |m| m.config.$field,
+                set: Some(|m, v| {
+                    m.config.$field = v;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+macro_rules! output {
+    ($name:literal, $unit:literal, $desc:literal, $deps:expr, $($path:tt)+) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            value: Value::Real {
+                unit: $unit,
+                range: RealRange::FINITE,
+                get: |m| m.outputs.$($path)+,
+                set: None,
+            },
+            initial_dependencies: $deps,
+        }
+    };
+}
+
+/// Knowns that the rotor command (and U, saturation) depends on before the first step: the
+/// altitude and attitude measurements, rotor speeds (gyroscopic term), all references, the
+/// external effectiveness (allocation 2), and every parameter but the estimator's (whose state
+/// is at rest: k = 1 whatever its settings).
+const COMMAND_DEPENDENCIES: &[&str] = &[
+    "z", "vz", "phi", "theta", "psi", "p", "q", "r",
+    "omega_meas[1]", "omega_meas[2]", "omega_meas[3]", "omega_meas[4]",
+    "ref.z", "ref.phi", "ref.theta", "ref.psi",
+    "ref.z_dot", "ref.phi_dot", "ref.theta_dot", "ref.psi_dot",
+    "ref.z_ddot", "ref.phi_ddot", "ref.theta_ddot", "ref.psi_ddot",
+    "k_ext[1]", "k_ext[2]", "k_ext[3]", "k_ext[4]",
+    "mass", "arm_length", "rotor_inertia", "inertia_x", "inertia_y", "inertia_z",
+    "thrust_coefficient", "drag_coefficient", "omega_max", "gravity",
+    "switching", "allocation", "continuous_exponent", "boundary_layer",
+    "gains.z.lambda", "gains.z.k", "gains.phi.lambda", "gains.phi.k",
+    "gains.theta.lambda", "gains.theta.k", "gains.psi.lambda", "gains.psi.k",
+];
+
+/// The variable table. Value reference = index.
+pub static VARIABLES: &[Variable<M>] = &[
+    input!("x", "m", "Position x, world frame (z up); not used by the altitude/attitude controller", measurements.position[0]),
+    input!("y", "m", "Position y, world frame (z up); not used by the altitude/attitude controller", measurements.position[1]),
+    input!("z", "m", "Position z (altitude), world frame (z up)", measurements.position[2]),
+    input!("vx", "m/s", "Velocity x, world frame; not used by the altitude/attitude controller", measurements.velocity[0]),
+    input!("vy", "m/s", "Velocity y, world frame; not used by the altitude/attitude controller", measurements.velocity[1]),
+    input!("vz", "m/s", "Velocity z, world frame (z up)", measurements.velocity[2]),
+    input!("phi", "rad", "Roll angle, ZYX Euler angles of eq. (1)", measurements.euler[0]),
+    input!("theta", "rad", "Pitch angle, ZYX Euler angles of eq. (1)", measurements.euler[1]),
+    input!("psi", "rad", "Yaw angle, ZYX Euler angles of eq. (1)", measurements.euler[2]),
+    input!("p", "rad/s", "Angular velocity about body x (forward), body frame, as a gyro measures it", measurements.body_rates[0]),
+    input!("q", "rad/s", "Angular velocity about body y (left), body frame, as a gyro measures it", measurements.body_rates[1]),
+    input!("r", "rad/s", "Angular velocity about body z (up), body frame, as a gyro measures it", measurements.body_rates[2]),
+    input!("omega_meas[1]", "rad/s", "Measured speed of rotor 1 (numbering of eq. (6))", measurements.rotor_speeds[0]),
+    input!("omega_meas[2]", "rad/s", "Measured speed of rotor 2 (numbering of eq. (6))", measurements.rotor_speeds[1]),
+    input!("omega_meas[3]", "rad/s", "Measured speed of rotor 3 (numbering of eq. (6))", measurements.rotor_speeds[2]),
+    input!("omega_meas[4]", "rad/s", "Measured speed of rotor 4 (numbering of eq. (6))", measurements.rotor_speeds[3]),
+    input!("ref.z", "m", "Altitude reference z_d, world frame (z up)", reference.value[0]),
+    input!("ref.phi", "rad", "Roll reference phi_d", reference.value[1]),
+    input!("ref.theta", "rad", "Pitch reference theta_d", reference.value[2]),
+    input!("ref.psi", "rad", "Yaw reference psi_d", reference.value[3]),
+    input!("ref.z_dot", "m/s", "First time derivative of ref.z", reference.rate[0]),
+    input!("ref.phi_dot", "rad/s", "First time derivative of ref.phi", reference.rate[1]),
+    input!("ref.theta_dot", "rad/s", "First time derivative of ref.theta", reference.rate[2]),
+    input!("ref.psi_dot", "rad/s", "First time derivative of ref.psi", reference.rate[3]),
+    input!("ref.z_ddot", "m/s2", "Second time derivative of ref.z", reference.accel[0]),
+    input!("ref.phi_ddot", "rad/s2", "Second time derivative of ref.phi", reference.accel[1]),
+    input!("ref.theta_ddot", "rad/s2", "Second time derivative of ref.theta", reference.accel[2]),
+    input!("ref.psi_ddot", "rad/s2", "Second time derivative of ref.psi", reference.accel[3]),
+    input!("k_ext[1]", "1", "Thrust effectiveness of rotor 1 supplied from outside, used when allocation = 2 (clamped to [0, 1])", k_ext[0]),
+    input!("k_ext[2]", "1", "Thrust effectiveness of rotor 2 supplied from outside, used when allocation = 2 (clamped to [0, 1])", k_ext[1]),
+    input!("k_ext[3]", "1", "Thrust effectiveness of rotor 3 supplied from outside, used when allocation = 2 (clamped to [0, 1])", k_ext[2]),
+    input!("k_ext[4]", "1", "Thrust effectiveness of rotor 4 supplied from outside, used when allocation = 2 (clamped to [0, 1])", k_ext[3]),
+    output!("omega_cmd[1]", "rad/s", "Speed command of rotor 1, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[0]),
+    output!("omega_cmd[2]", "rad/s", "Speed command of rotor 2, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[1]),
+    output!("omega_cmd[3]", "rad/s", "Speed command of rotor 3, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[2]),
+    output!("omega_cmd[4]", "rad/s", "Speed command of rotor 4, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[3]),
+    output!("u.thrust", "N", "Total thrust U1 (along body z) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[0]),
+    output!("u.tau_phi", "N.m", "Roll torque U2 (about body x) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[1]),
+    output!("u.tau_theta", "N.m", "Pitch torque U3 (about body y) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[2]),
+    output!("u.tau_psi", "N.m", "Yaw torque U4 (about body z) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[3]),
+    output!("s.z", "m/s", "Sliding variable of the altitude channel, eq. (13): s = de/dt + lambda e, e = z - z_d", &["z", "vz", "ref.z", "ref.z_dot", "gains.z.lambda"], s[0]),
+    output!("s.phi", "rad/s", "Sliding variable of the roll channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "p", "q", "r", "ref.phi", "ref.phi_dot", "gains.phi.lambda"], s[1]),
+    output!("s.theta", "rad/s", "Sliding variable of the pitch channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "q", "r", "ref.theta", "ref.theta_dot", "gains.theta.lambda"], s[2]),
+    output!("s.psi", "rad/s", "Sliding variable of the yaw channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "psi", "q", "r", "ref.psi", "ref.psi_dot", "gains.psi.lambda"], s[3]),
+    output!("k_est[1]", "1", "Thrust effectiveness of rotor 1 the allocator is using", &["allocation", "k_ext[1]"], k_est[0]),
+    output!("k_est[2]", "1", "Thrust effectiveness of rotor 2 the allocator is using", &["allocation", "k_ext[2]"], k_est[1]),
+    output!("k_est[3]", "1", "Thrust effectiveness of rotor 3 the allocator is using", &["allocation", "k_ext[3]"], k_est[2]),
+    output!("k_est[4]", "1", "Thrust effectiveness of rotor 4 the allocator is using", &["allocation", "k_ext[4]"], k_est[3]),
+    Variable::<M> {
+        name: "saturated",
+        description: "A rotor speed limit was hit, or an axis was given up, in the last step",
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        value: Value::Boolean {
+            get: |m| m.outputs.saturated,
+            set: None,
+        },
+        initial_dependencies: COMMAND_DEPENDENCIES,
+    },
+    real_parameter!("mass", "kg", Fixed, RealRange::POSITIVE, "Total mass m (Table 1)", params.mass),
+    real_parameter!("arm_length", "m", Fixed, RealRange::POSITIVE, "Distance l from the centre of mass to each rotor axis (Table 1)", params.arm_length),
+    real_parameter!("rotor_inertia", "kg.m2", Fixed, RealRange::NON_NEGATIVE, "Moment of inertia J_R of one rotor about its spin axis (Table 1)", params.rotor_inertia),
+    real_parameter!("inertia_x", "kg.m2", Fixed, RealRange::POSITIVE, "Principal moment of inertia I_x about body x (Table 1)", params.inertia_x),
+    real_parameter!("inertia_y", "kg.m2", Fixed, RealRange::POSITIVE, "Principal moment of inertia I_y about body y (Table 1)", params.inertia_y),
+    real_parameter!("inertia_z", "kg.m2", Fixed, RealRange::POSITIVE, "Principal moment of inertia I_z about body z (Table 1)", params.inertia_z),
+    real_parameter!("thrust_coefficient", "N.s2/rad2", Fixed, RealRange::POSITIVE, "Thrust coefficient K_f: rotor thrust = K_f omega^2 (Table 1)", params.thrust_coefficient),
+    real_parameter!("drag_coefficient", "N.m.s2/rad2", Fixed, RealRange::POSITIVE, "Drag-torque coefficient K_m: reaction torque = K_m omega^2 (Table 1)", params.drag_coefficient),
+    real_parameter!("omega_max", "rad/s", Fixed, RealRange::POSITIVE, "Maximum rotor speed Omega_max (Table 1)", params.omega_max),
+    real_parameter!("gravity", "m/s2", Fixed, RealRange::POSITIVE, "Gravitational acceleration g, along -z of the world frame", params.gravity),
+    int_parameter!("switching", Fixed, 0, 2, false, "Switching law: 0 = sign, eqs. (20)-(23); 1 = continuous function, eq. (24); 2 = super-twisting, eqs. (26)-(29)", switching),
+    int_parameter!("allocation", Tunable, 0, 2, false, "Rotor effectiveness used by the allocator: 0 = nominal (k = 1); 1 = estimated from commanded vs measured rotor speed, eqs. (30)-(33); 2 = k_ext", allocation),
+    int_parameter!("continuous_exponent", Fixed, 2, 64, true, "Even exponent n of the continuous function of eq. (24) (switching = 1)", continuous_exponent),
+    real_parameter!("boundary_layer", "", Fixed, RealRange::open(0.0, 1e6), "Width w of the continuous law (switching = 1): |s| at which fun(s/w) reaches +-1, in the channel's units of s (m/s or rad/s)", boundary_layer),
+    real_parameter!("gains.z.lambda", "1/s", Tunable, RealRange::open(0.0, 1e6), "Sliding-surface slope lambda of the altitude channel", gains.z.lambda),
+    real_parameter!("gains.z.k", "m/s3", Tunable, RealRange::closed(0.0, 1e9), "Switching gain k of the altitude channel: bound on the disturbance rate for super-twisting (m/s3; alpha = 1.5 sqrt(k), beta = 1.1 k), on the disturbance for sign/continuous (m/s2)", gains.z.k),
+    real_parameter!("gains.phi.lambda", "1/s", Tunable, RealRange::open(0.0, 1e6), "Sliding-surface slope lambda of the roll channel", gains.phi.lambda),
+    real_parameter!("gains.phi.k", "rad/s3", Tunable, RealRange::closed(0.0, 1e9), "Switching gain k of the roll channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)", gains.phi.k),
+    real_parameter!("gains.theta.lambda", "1/s", Tunable, RealRange::open(0.0, 1e6), "Sliding-surface slope lambda of the pitch channel", gains.theta.lambda),
+    real_parameter!("gains.theta.k", "rad/s3", Tunable, RealRange::closed(0.0, 1e9), "Switching gain k of the pitch channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)", gains.theta.k),
+    real_parameter!("gains.psi.lambda", "1/s", Tunable, RealRange::open(0.0, 1e6), "Sliding-surface slope lambda of the yaw channel", gains.psi.lambda),
+    real_parameter!("gains.psi.k", "rad/s3", Tunable, RealRange::closed(0.0, 1e9), "Switching gain k of the yaw channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)", gains.psi.k),
+    real_parameter!("estimator.time_constant", "s", Tunable, RealRange::open(0.0, 1e6), "Time constant of the first-order low-pass on (omega_meas/omega_cmd)^2 of the effectiveness estimator", estimator.time_constant),
+    real_parameter!("estimator.min_command_speed", "rad/s", Tunable, RealRange::closed(0.0, 1e6), "Commanded rotor speed below which the estimate of that rotor is held", estimator.min_command_speed),
+    real_parameter!("estimator.activation_threshold", "1", Tunable, RealRange::closed(0.0, 1.0), "Estimated loss 1 - k below which a rotor is taken as healthy (k = 1)", estimator.activation_threshold),
+];
+
+/// The 34 FMI 2.0 Co-Simulation functions of `FtStaController.so`.
+pub mod exports {
+    crate::fmi2_export_cs!(super::FtStaController);
+}
