@@ -14,7 +14,8 @@ use crate::config::{Disturbance, InitialState, PlantConfig, PlantError};
 use crate::plant::{Plant, PlantState};
 use crate::rotors::RotorBank;
 use crate::vehicle::{
-    euler_from_quaternion, hover_speeds, quaternion_from_euler, RotationalDynamics,
+    airframe_lowest_z, euler_from_quaternion, hover_speeds, quaternion_from_euler,
+    RotationalDynamics,
 };
 
 /// The integrated state.
@@ -48,6 +49,9 @@ pub struct OdePlant {
     substeps: usize,
     state: RigidState,
     time: f64,
+    /// Ground height when the ground is enabled, m.
+    ground: Option<f64>,
+    crashed_at: Option<f64>,
 }
 
 /// Inputs held over one substep.
@@ -64,8 +68,25 @@ impl OdePlant {
         config.validate()?;
         initial.validate()?;
         let p = &config.params;
-        let [w, x, y, z] = quaternion_from_euler(initial.euler);
+        let q0 = quaternion_from_euler(initial.euler);
+        let ground = config.ground.then_some(config.ground_height);
+        if let Some(g) = ground {
+            let lowest = airframe_lowest_z(initial.position[2], q0, p.arm_length);
+            if lowest <= g {
+                return Err(PlantError::Invalid {
+                    field: "initial_state.position[2]".to_string(),
+                    value: initial.position[2].to_string(),
+                    allowed: format!(
+                        "an airframe clear of the ground (lowest point {lowest} m must be above \
+                         ground_height = {g} m) when ground = true"
+                    ),
+                });
+            }
+        }
+        let [w, x, y, z] = q0;
         Ok(OdePlant {
+            ground,
+            crashed_at: None,
             params: *p,
             rotors: RotorBank::new(config, hover_speeds(config)),
             dynamics: RotationalDynamics {
@@ -127,6 +148,12 @@ impl OdePlant {
         next.q = next.q.normalize();
         self.state = next;
         self.time += h;
+        if let (Some(g), None) = (self.ground, self.crashed_at) {
+            let q = [next.q.w, next.q.i, next.q.j, next.q.k];
+            if airframe_lowest_z(next.p.z, q, self.params.arm_length) <= g {
+                self.crashed_at = Some(self.time);
+            }
+        }
     }
 }
 
@@ -160,5 +187,9 @@ impl Plant for OdePlant {
             rotor_speeds: self.rotors.speeds(),
             rotor_effectiveness: self.rotors.effectiveness(),
         }
+    }
+
+    fn crashed_at(&self) -> Option<f64> {
+        self.crashed_at
     }
 }

@@ -41,15 +41,17 @@ impl RapierPlant {
         };
         let body = QuadrotorBody::insert(&mut world.bodies, config, initial)?;
         let ground = if config.ground {
-            // The airframe's arms are 1 cm thick about the centre of mass.
-            let lowest = initial.position[2] - 0.01 - config.params.arm_length;
+            let q = crate::vehicle::quaternion_from_euler(initial.euler);
+            let lowest =
+                crate::vehicle::airframe_lowest_z(initial.position[2], q, config.params.arm_length);
             if lowest <= config.ground_height {
                 return Err(PlantError::Invalid {
                     field: "initial_state.position[2]".to_string(),
                     value: initial.position[2].to_string(),
                     allowed: format!(
-                        "above ground_height + arm_length + 0.01 = {} m when ground = true",
-                        config.ground_height + config.params.arm_length + 0.01
+                        "an airframe clear of the ground (lowest point {lowest} m must be above \
+                         ground_height = {} m) when ground = true",
+                        config.ground_height
                     ),
                 });
             }

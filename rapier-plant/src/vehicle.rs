@@ -104,6 +104,20 @@ pub(crate) fn rotation_to_na(q: &Rotation) -> UnitQuaternion<f64> {
     UnitQuaternion::new_normalize(Quaternion::new(q.w, q.x, q.y, q.z))
 }
 
+/// Half the thickness (and width) of the airframe's arms, m: the airframe is two boxes,
+/// 2·arm_length × 2 cm × 2 cm, crossed along body x and y.
+pub const ARM_HALF_THICKNESS: f64 = 0.01;
+
+/// Lowest world z of the airframe boxes (see [`ARM_HALF_THICKNESS`]) for a centre of mass at
+/// height `z` (m) and attitude `q` (`[w, x, y, z]`), m.
+pub fn airframe_lowest_z(z: f64, q: [f64; 4], arm_length: f64) -> f64 {
+    let r = rotation_matrix(q);
+    let t = ARM_HALF_THICKNESS;
+    // A box with half extents e reaches down by Σ_j |R_3j|·e_j.
+    let reach = |e: [f64; 3]| (0..3).map(|j| r[(2, j)].abs() * e[j]).sum::<f64>();
+    z - reach([arm_length, t, t]).max(reach([t, arm_length, t]))
+}
+
 /// The hover speed of the true vehicle, rad/s, for all four rotors.
 pub fn hover_speeds(config: &PlantConfig) -> [f64; 4] {
     [config.params.hover_speed_squared().sqrt(); 4]
@@ -173,7 +187,7 @@ impl QuadrotorBody {
         bodies: &mut RigidBodySet,
     ) -> [ColliderHandle; 2] {
         let l = self.rotors.geometry().rotors[0].position[0].abs();
-        let half = 0.01;
+        let half = ARM_HALF_THICKNESS;
         let arm_x = ColliderBuilder::cuboid(l, half, half).density(0.0).build();
         let arm_y = ColliderBuilder::cuboid(half, l, half).density(0.0).build();
         [
