@@ -49,58 +49,68 @@ pub struct ScenarioError {
     pub message: String,
 }
 
-/// One reference signal: value and its first two time derivatives, computed analytically.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
-pub enum ReferenceSignal {
-    /// A constant `value`.
-    Constant {
-        /// Value (m or rad).
-        value: f64,
-    },
+/// Shape of a reference signal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReferenceKind {
+    /// `value` at all times.
+    Constant,
     /// `from` before `time`, `to` from `time` on (derivatives zero: the jump's impulse is not
     /// passed on, as with a step input in a block diagram).
-    Step {
-        /// Value before the step.
-        #[serde(default)]
-        from: f64,
-        /// Value from `time` on.
-        to: f64,
-        /// Step time, s, in [0, inf).
-        #[serde(default)]
-        time: f64,
-    },
-    /// `offset + amplitude·sin(ω·t + phase)`.
-    Sine {
-        /// Amplitude (m or rad).
-        amplitude: f64,
-        /// ω in rad/s (give this or `frequency_hz`).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        angular_frequency: Option<f64>,
-        /// f in Hz, ω = 2π·f (give this or `angular_frequency`).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        frequency_hz: Option<f64>,
-        /// Phase at t = 0, rad.
-        #[serde(default)]
-        phase: f64,
-        /// Offset (m or rad).
-        #[serde(default)]
-        offset: f64,
-    },
-    /// Samples from a CSV file with columns `t,value` (header row required), linearly
-    /// interpolated and held constant outside its time range.
-    Table {
-        /// CSV path, relative to the scenario file.
-        file: PathBuf,
-    },
+    Step,
+    /// `offset + amplitude·sin(ω·t + phase)`, ω from `angular_frequency` (rad/s) or
+    /// `frequency_hz` (Hz).
+    Sine,
+    /// Samples from the CSV `file` (header `t,value`), linearly interpolated and held constant
+    /// outside its time range.
+    Table,
+}
+
+/// One reference signal as written: `kind` and the fields that kind uses. (A flat table rather
+/// than a tagged enum, so a wrong field is reported with its own path and line.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSignal {
+    /// The shape.
+    pub kind: ReferenceKind,
+    /// Constant: the value (m or rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+    /// Step: value before `time` (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<f64>,
+    /// Step: value from `time` on (required).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to: Option<f64>,
+    /// Step: switch time, s, in [0, inf) (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
+    /// Sine: amplitude (required).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<f64>,
+    /// Sine: ω in rad/s (this or `frequency_hz`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angular_frequency: Option<f64>,
+    /// Sine: f in Hz, ω = 2π·f (this or `angular_frequency`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_hz: Option<f64>,
+    /// Sine: phase at t = 0, rad (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<f64>,
+    /// Sine: offset (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
+    /// Table: CSV path, relative to the scenario file (required).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
 }
 
 /// A reference ready to evaluate (tables loaded).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Reference {
-    /// See [`ReferenceSignal::Constant`].
+    /// See [`ReferenceKind::Constant`].
     Constant(f64),
-    /// See [`ReferenceSignal::Step`].
+    /// See [`ReferenceKind::Step`].
     Step {
         /// Before.
         from: f64,
@@ -109,7 +119,7 @@ pub enum Reference {
         /// When, s.
         time: f64,
     },
-    /// See [`ReferenceSignal::Sine`]; `omega` in rad/s.
+    /// See [`ReferenceKind::Sine`]; `omega` in rad/s.
     Sine {
         /// Amplitude.
         amplitude: f64,
@@ -588,49 +598,91 @@ impl Scenario {
 }
 
 fn resolve_reference(s: &ReferenceSignal, base: &Path) -> Result<Reference, (String, String)> {
-    let finite = |sub: &str, v: f64| {
+    let kind_name = match s.kind {
+        ReferenceKind::Constant => "constant",
+        ReferenceKind::Step => "step",
+        ReferenceKind::Sine => "sine",
+        ReferenceKind::Table => "table",
+    };
+    let allowed: &[&str] = match s.kind {
+        ReferenceKind::Constant => &["value"],
+        ReferenceKind::Step => &["from", "to", "time"],
+        ReferenceKind::Sine => &[
+            "amplitude",
+            "angular_frequency",
+            "frequency_hz",
+            "phase",
+            "offset",
+        ],
+        ReferenceKind::Table => &["file"],
+    };
+    let given = [
+        ("value", s.value.is_some()),
+        ("from", s.from.is_some()),
+        ("to", s.to.is_some()),
+        ("time", s.time.is_some()),
+        ("amplitude", s.amplitude.is_some()),
+        ("angular_frequency", s.angular_frequency.is_some()),
+        ("frequency_hz", s.frequency_hz.is_some()),
+        ("phase", s.phase.is_some()),
+        ("offset", s.offset.is_some()),
+        ("file", s.file.is_some()),
+    ];
+    for (name, present) in given {
+        if present && !allowed.contains(&name) {
+            return Err((
+                format!(".{name}"),
+                format!(
+                    "does not apply to kind \"{kind_name}\": allowed fields {}",
+                    allowed.join(", ")
+                ),
+            ));
+        }
+    }
+    let required = |name: &str, v: Option<f64>| {
+        v.ok_or_else(|| {
+            (
+                String::new(),
+                format!("kind \"{kind_name}\" needs `{name}`"),
+            )
+        })
+    };
+    let finite = |name: &str, v: f64| {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err((format!(".{sub}"), format!("{v} is not finite")))
+            Err((format!(".{name}"), format!("{v} is not finite")))
         }
     };
-    Ok(match s {
-        ReferenceSignal::Constant { value } => Reference::Constant(finite("value", *value)?),
-        ReferenceSignal::Step { from, to, time } => {
-            finite("from", *from)?;
-            finite("to", *to)?;
-            if !(time.is_finite() && *time >= 0.0) {
+    Ok(match s.kind {
+        ReferenceKind::Constant => {
+            Reference::Constant(finite("value", required("value", s.value)?)?)
+        }
+        ReferenceKind::Step => {
+            let from = finite("from", s.from.unwrap_or(0.0))?;
+            let to = finite("to", required("to", s.to)?)?;
+            let time = s.time.unwrap_or(0.0);
+            if !(time.is_finite() && time >= 0.0) {
                 return Err((
                     ".time".into(),
                     format!("{time} s is out of range: allowed [0, inf) s"),
                 ));
             }
-            Reference::Step {
-                from: *from,
-                to: *to,
-                time: *time,
-            }
+            Reference::Step { from, to, time }
         }
-        ReferenceSignal::Sine {
-            amplitude,
-            angular_frequency,
-            frequency_hz,
-            phase,
-            offset,
-        } => {
-            let omega = match (angular_frequency, frequency_hz) {
+        ReferenceKind::Sine => {
+            let omega = match (s.angular_frequency, s.frequency_hz) {
                 (Some(w), None) => {
-                    if !(w.is_finite() && *w > 0.0) {
+                    if !(w.is_finite() && w > 0.0) {
                         return Err((
                             ".angular_frequency".into(),
                             format!("{w} rad/s is out of range: allowed (0, inf) rad/s"),
                         ));
                     }
-                    *w
+                    w
                 }
                 (None, Some(f)) => {
-                    if !(f.is_finite() && *f > 0.0) {
+                    if !(f.is_finite() && f > 0.0) {
                         return Err((
                             ".frequency_hz".into(),
                             format!("{f} Hz is out of range: allowed (0, inf) Hz"),
@@ -648,15 +700,18 @@ fn resolve_reference(s: &ReferenceSignal, base: &Path) -> Result<Reference, (Str
                 }
             };
             Reference::Sine {
-                amplitude: finite("amplitude", *amplitude)?,
+                amplitude: finite("amplitude", required("amplitude", s.amplitude)?)?,
                 omega,
-                phase: finite("phase", *phase)?,
-                offset: finite("offset", *offset)?,
+                phase: finite("phase", s.phase.unwrap_or(0.0))?,
+                offset: finite("offset", s.offset.unwrap_or(0.0))?,
             }
         }
-        ReferenceSignal::Table { file } => {
-            let path = base.join(file);
-            let (t, v) = read_table(&path).map_err(|m| (".file".to_string(), m))?;
+        ReferenceKind::Table => {
+            let file = s
+                .file
+                .as_ref()
+                .ok_or_else(|| (String::new(), "kind \"table\" needs `file`".to_string()))?;
+            let (t, v) = read_table(&base.join(file)).map_err(|m| (".file".to_string(), m))?;
             Reference::Table { t, v }
         }
     })

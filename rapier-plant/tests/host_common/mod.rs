@@ -1,0 +1,48 @@
+//! Helpers shared by the host tests: locating the FMU and scenarios, running a scenario.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use rapier_plant::cosim::{self, RunRecord};
+use rapier_plant::fmu::Fmu;
+use rapier_plant::metrics::{self, RunMetrics};
+use rapier_plant::scenario::Scenario;
+use rapier_plant::{build_plant, PlantKind};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+/// `$FTSTA_FMU`, else target/fmu/FtStaController.fmu; panics with what to do if it is missing.
+pub fn fmu_path() -> PathBuf {
+    let p = std::env::var_os("FTSTA_FMU")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target/fmu/FtStaController.fmu"));
+    assert!(
+        p.is_file(),
+        "no FMU at {}: run `cargo xtask fmu` first (or set FTSTA_FMU)",
+        p.display()
+    );
+    p
+}
+
+/// The real FMU, loaded.
+pub fn load_fmu() -> Fmu {
+    Fmu::load(&fmu_path()).unwrap_or_else(|e| panic!("loading the FMU: {e}"))
+}
+
+/// A shipped scenario by name.
+pub fn scenario(name: &str) -> Scenario {
+    Scenario::load(&root().join("scenarios").join(format!("{name}.toml")))
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Runs `scenario` with `fmu` around a fresh plant of `kind`.
+pub fn run(fmu: &Fmu, scenario: &Scenario, kind: PlantKind) -> (RunRecord, RunMetrics) {
+    let mut plant =
+        build_plant(kind, &scenario.file.plant, &scenario.file.initial_state).unwrap();
+    let record = cosim::run(fmu, plant.as_mut(), scenario, None, None).unwrap();
+    let m = metrics::measure(scenario, kind.name(), &record);
+    (record, m)
+}
