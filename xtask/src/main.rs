@@ -2,6 +2,7 @@
 
 use std::process::ExitCode;
 
+mod fmu;
 mod paper;
 mod test;
 
@@ -24,6 +25,8 @@ fn main() -> ExitCode {
     };
     let result: Result<(), String> = match task.as_str() {
         "test" => test::run(&args[1..]),
+        "fmu" => fmu::run_fmu(&args[1..]),
+        "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
         _ => return usage(),
     };

@@ -1,0 +1,231 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-14T20:32:31Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FtStaController"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="m/s3"><BaseUnit m="1" s="-3"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
+    <Unit name="rad/s3"><BaseUnit s="-3" rad="1"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="N.s2/rad2"><BaseUnit kg="1" m="1" rad="-2"/></Unit>
+    <Unit name="N.m.s2/rad2"><BaseUnit kg="1" m="2" rad="-2"/></Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Calls that returned fmi2Discard (always logged): a non-finite input refused, naming the variable and the value; the instance is unchanged"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error (always logged, whatever fmi2SetDebugLogging says)"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal (always logged)"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="x" valueReference="0" description="Position x, world frame (z up); not used by the altitude/attitude controller" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="y" valueReference="1" description="Position y, world frame (z up); not used by the altitude/attitude controller" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="z" valueReference="2" description="Position z (altitude), world frame (z up)" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="vx" valueReference="3" description="Velocity x, world frame; not used by the altitude/attitude controller" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="vy" valueReference="4" description="Velocity y, world frame; not used by the altitude/attitude controller" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="vz" valueReference="5" description="Velocity z, world frame (z up)" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="phi" valueReference="6" description="Roll angle, ZYX Euler angles of eq. (1)" causality="input" variability="continuous"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="theta" valueReference="7" description="Pitch angle, ZYX Euler angles of eq. (1)" causality="input" variability="continuous"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="psi" valueReference="8" description="Yaw angle, ZYX Euler angles of eq. (1)" causality="input" variability="continuous"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="p" valueReference="9" description="Angular velocity about body x (forward), body frame, as a gyro measures it" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="q" valueReference="10" description="Angular velocity about body y (left), body frame, as a gyro measures it" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="r" valueReference="11" description="Angular velocity about body z (up), body frame, as a gyro measures it" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="omega_meas[1]" valueReference="12" description="Measured speed of rotor 1 (numbering of eq. (6))" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="omega_meas[2]" valueReference="13" description="Measured speed of rotor 2 (numbering of eq. (6))" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="omega_meas[3]" valueReference="14" description="Measured speed of rotor 3 (numbering of eq. (6))" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="omega_meas[4]" valueReference="15" description="Measured speed of rotor 4 (numbering of eq. (6))" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="ref.z" valueReference="16" description="Altitude reference z_d, world frame (z up)" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="ref.phi" valueReference="17" description="Roll reference phi_d" causality="input" variability="continuous"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="ref.theta" valueReference="18" description="Pitch reference theta_d" causality="input" variability="continuous"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="ref.psi" valueReference="19" description="Yaw reference psi_d" causality="input" variability="continuous"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="ref.z_dot" valueReference="20" description="First time derivative of ref.z" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="ref.phi_dot" valueReference="21" description="First time derivative of ref.phi" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="ref.theta_dot" valueReference="22" description="First time derivative of ref.theta" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="ref.psi_dot" valueReference="23" description="First time derivative of ref.psi" causality="input" variability="continuous"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="ref.z_ddot" valueReference="24" description="Second time derivative of ref.z" causality="input" variability="continuous"><Real unit="m/s2" start="0.0"/></ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="ref.phi_ddot" valueReference="25" description="Second time derivative of ref.phi" causality="input" variability="continuous"><Real unit="rad/s2" start="0.0"/></ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="ref.theta_ddot" valueReference="26" description="Second time derivative of ref.theta" causality="input" variability="continuous"><Real unit="rad/s2" start="0.0"/></ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="ref.psi_ddot" valueReference="27" description="Second time derivative of ref.psi" causality="input" variability="continuous"><Real unit="rad/s2" start="0.0"/></ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="k_ext[1]" valueReference="28" description="Thrust effectiveness of rotor 1 supplied from outside, used when allocation = 2 (clamped to [0, 1])" causality="input" variability="continuous"><Real unit="1" start="1.0"/></ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="k_ext[2]" valueReference="29" description="Thrust effectiveness of rotor 2 supplied from outside, used when allocation = 2 (clamped to [0, 1])" causality="input" variability="continuous"><Real unit="1" start="1.0"/></ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="k_ext[3]" valueReference="30" description="Thrust effectiveness of rotor 3 supplied from outside, used when allocation = 2 (clamped to [0, 1])" causality="input" variability="continuous"><Real unit="1" start="1.0"/></ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="k_ext[4]" valueReference="31" description="Thrust effectiveness of rotor 4 supplied from outside, used when allocation = 2 (clamped to [0, 1])" causality="input" variability="continuous"><Real unit="1" start="1.0"/></ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="omega_cmd[1]" valueReference="32" description="Speed command of rotor 1, within [0, omega_max], held over the step" causality="output" variability="discrete"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="omega_cmd[2]" valueReference="33" description="Speed command of rotor 2, within [0, omega_max], held over the step" causality="output" variability="discrete"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="omega_cmd[3]" valueReference="34" description="Speed command of rotor 3, within [0, omega_max], held over the step" causality="output" variability="discrete"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="omega_cmd[4]" valueReference="35" description="Speed command of rotor 4, within [0, omega_max], held over the step" causality="output" variability="discrete"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="u.thrust" valueReference="36" description="Total thrust U1 (along body z) that the commanded rotor speeds produce with the effectiveness in use" causality="output" variability="discrete"><Real unit="N"/></ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="u.tau_phi" valueReference="37" description="Roll torque U2 (about body x) that the commanded rotor speeds produce with the effectiveness in use" causality="output" variability="discrete"><Real unit="N.m"/></ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="u.tau_theta" valueReference="38" description="Pitch torque U3 (about body y) that the commanded rotor speeds produce with the effectiveness in use" causality="output" variability="discrete"><Real unit="N.m"/></ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="u.tau_psi" valueReference="39" description="Yaw torque U4 (about body z) that the commanded rotor speeds produce with the effectiveness in use" causality="output" variability="discrete"><Real unit="N.m"/></ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="s.z" valueReference="40" description="Sliding variable of the altitude channel, eq. (13): s = de/dt + lambda e, e = z - z_d" causality="output" variability="discrete"><Real unit="m/s"/></ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="s.phi" valueReference="41" description="Sliding variable of the roll channel, eq. (13), with Euler rates from p, q, r" causality="output" variability="discrete"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="s.theta" valueReference="42" description="Sliding variable of the pitch channel, eq. (13), with Euler rates from p, q, r" causality="output" variability="discrete"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="s.psi" valueReference="43" description="Sliding variable of the yaw channel, eq. (13), with Euler rates from p, q, r" causality="output" variability="discrete"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="k_est[1]" valueReference="44" description="Thrust effectiveness of rotor 1 the allocator is using" causality="output" variability="discrete"><Real unit="1"/></ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="k_est[2]" valueReference="45" description="Thrust effectiveness of rotor 2 the allocator is using" causality="output" variability="discrete"><Real unit="1"/></ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="k_est[3]" valueReference="46" description="Thrust effectiveness of rotor 3 the allocator is using" causality="output" variability="discrete"><Real unit="1"/></ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="k_est[4]" valueReference="47" description="Thrust effectiveness of rotor 4 the allocator is using" causality="output" variability="discrete"><Real unit="1"/></ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="saturated" valueReference="48" description="A rotor speed limit was hit, or an axis was given up, in the last step" causality="output" variability="discrete"><Boolean/></ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="mass" valueReference="49" description="Total mass m (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="kg" start="0.429" min="0.0"/></ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="arm_length" valueReference="50" description="Distance l from the centre of mass to each rotor axis (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.1785" min="0.0"/></ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="rotor_inertia" valueReference="51" description="Moment of inertia J_R of one rotor about its spin axis (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="2.03e-5" min="0.0"/></ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="inertia_x" valueReference="52" description="Principal moment of inertia I_x about body x (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.00224" min="0.0"/></ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="inertia_y" valueReference="53" description="Principal moment of inertia I_y about body y (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.00298" min="0.0"/></ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="inertia_z" valueReference="54" description="Principal moment of inertia I_z about body z (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.0048" min="0.0"/></ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="thrust_coefficient" valueReference="55" description="Thrust coefficient K_f: rotor thrust = K_f omega^2 (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="N.s2/rad2" start="8.05e-6" min="0.0"/></ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="drag_coefficient" valueReference="56" description="Drag-torque coefficient K_m: reaction torque = K_m omega^2 (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="N.m.s2/rad2" start="2.42e-7" min="0.0"/></ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="omega_max" valueReference="57" description="Maximum rotor speed Omega_max (Table 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="1047.2" min="0.0"/></ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="gravity" valueReference="58" description="Gravitational acceleration g, along -z of the world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" start="9.81" min="0.0"/></ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="switching" valueReference="59" description="Switching law: 0 = sign, eqs. (20)-(23); 1 = continuous function, eq. (24); 2 = super-twisting, eqs. (26)-(29)" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="0" max="2"/></ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="allocation" valueReference="60" description="Rotor effectiveness used by the allocator: 0 = nominal (k = 1); 1 = estimated from commanded vs measured rotor speed, eqs. (30)-(33); 2 = k_ext" causality="parameter" variability="tunable" initial="exact"><Integer start="1" min="0" max="2"/></ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="continuous_exponent" valueReference="61" description="Even exponent n of the continuous function of eq. (24) (switching = 1)" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="64"/></ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="boundary_layer" valueReference="62" description="Width w of the continuous law (switching = 1): |s| at which fun(s/w) reaches +-1, in the channel&apos;s units of s (m/s or rad/s)" causality="parameter" variability="fixed" initial="exact"><Real start="1.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="gains.z.lambda" valueReference="63" description="Sliding-surface slope lambda of the altitude channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="8.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="gains.z.k" valueReference="64" description="Switching gain k of the altitude channel: bound on the disturbance rate for super-twisting (m/s3; alpha = 1.5 sqrt(k), beta = 1.1 k), on the disturbance for sign/continuous (m/s2)" causality="parameter" variability="tunable" initial="exact"><Real unit="m/s3" start="8.0" min="0.0" max="1000000000.0"/></ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="gains.phi.lambda" valueReference="65" description="Sliding-surface slope lambda of the roll channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="20.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 67 -->
+    <ScalarVariable name="gains.phi.k" valueReference="66" description="Switching gain k of the roll channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="40.0" min="0.0" max="1000000000.0"/></ScalarVariable>
+    <!-- index 68 -->
+    <ScalarVariable name="gains.theta.lambda" valueReference="67" description="Sliding-surface slope lambda of the pitch channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="20.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 69 -->
+    <ScalarVariable name="gains.theta.k" valueReference="68" description="Switching gain k of the pitch channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="40.0" min="0.0" max="1000000000.0"/></ScalarVariable>
+    <!-- index 70 -->
+    <ScalarVariable name="gains.psi.lambda" valueReference="69" description="Sliding-surface slope lambda of the yaw channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="12.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 71 -->
+    <ScalarVariable name="gains.psi.k" valueReference="70" description="Switching gain k of the yaw channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="20.0" min="0.0" max="1000000000.0"/></ScalarVariable>
+    <!-- index 72 -->
+    <ScalarVariable name="estimator.time_constant" valueReference="71" description="Time constant of the first-order low-pass on (omega_meas/omega_cmd)^2 of the effectiveness estimator" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.05" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="estimator.min_command_speed" valueReference="72" description="Commanded rotor speed below which the estimate of that rotor is held" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s" start="50.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="estimator.activation_threshold" valueReference="73" description="Estimated loss 1 - k below which a rotor is taken as healthy (k = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.05" min="0.0" max="1.0"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="33" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="34" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="35" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="36" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="37" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="38" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="39" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="40" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="41" dependencies="3 6 17 21 64"/>
+      <Unknown index="42" dependencies="7 8 10 11 12 18 22 66"/>
+      <Unknown index="43" dependencies="7 8 11 12 19 23 68"/>
+      <Unknown index="44" dependencies="7 8 9 11 12 20 24 70"/>
+      <Unknown index="45" dependencies="29 61"/>
+      <Unknown index="46" dependencies="30 61"/>
+      <Unknown index="47" dependencies="31 61"/>
+      <Unknown index="48" dependencies="32 61"/>
+      <Unknown index="49" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
