@@ -134,6 +134,18 @@ pub struct QuadrotorBody {
     disturbance: Option<Disturbance>,
     /// Time of the body's own clock (advanced by `apply_rotor_forces`), s.
     time: f64,
+    /// Mass, kg, and gravity vector assumed for the world, m/s² (world frame).
+    mass: f64,
+    gravity: Vector3<f64>,
+    /// Forces of the last step: rotor force (body frame) and disturbance (world frame), N, and
+    /// the step length, s. rapier's stored velocity is at the half step (see
+    /// `apply_rotor_forces`); the true one at the clock time adds the second half of the last
+    /// step's acceleration, evaluated with the attitude at the end of the step.
+    last_force_body: Vector3<f64>,
+    last_force_world: Vector3<f64>,
+    last_dt: f64,
+    /// True body rates at the clock time minus rapier's stored ones, body frame, rad/s.
+    half_kick_angular: Vector3<f64>,
 }
 
 impl QuadrotorBody {
@@ -176,6 +188,12 @@ impl QuadrotorBody {
             },
             disturbance: config.disturbance,
             time: 0.0,
+            mass: p.mass,
+            gravity: Vector3::new(0.0, 0.0, -p.gravity),
+            last_force_body: Vector3::zeros(),
+            last_force_world: Vector3::zeros(),
+            last_dt: 0.0,
+            half_kick_angular: Vector3::zeros(),
         })
     }
 
@@ -224,13 +242,25 @@ impl QuadrotorBody {
     /// Prepares the body for the caller's next pipeline step of length `dt` (s): advances the
     /// rotors (motor model, faults), resets the body's user forces and torques (rapier
     /// accumulates them; add your own after this call), applies each rotor's thrust at its mount
-    /// point, the drag reactions and the disturbance, and a corrective torque that replaces
-    /// rapier's explicit gyroscopic step: the body rates after the step are one RK4 step of
-    /// Euler's equations (with the rotor gyroscopic torque and yaw damping) over `dt`.
+    /// point, the drag reactions, the disturbance, and corrections that make rapier's step
+    /// second-order accurate. Advances the body's clock by `dt`.
     ///
-    /// The correction is exact when `dt` is the world's `integration_parameters.dt`, whatever the
-    /// number of solver substeps, since rapier adds the same velocity increment in each substep.
-    /// Advances the body's clock by `dt`. A missing body (removed by the caller) is ignored.
+    /// rapier's integrator is symplectic Euler: new velocity from the forces, then the pose moved
+    /// with that new velocity. Read with velocities at half steps, that is the leapfrog (velocity
+    /// Verlet) scheme, second order; read with velocities at full steps it is first order. So
+    /// the body keeps rapier's velocities at the half step: the forces applied here move the
+    /// stored velocity to v(t + dt/2) = v(t) + a·dt/2 (rapier then moves the pose with it), and
+    /// [`Self::state`] reports v(t + dt) = stored + a·dt/2. The rotation uses the same idea with
+    /// Euler's equations (rotor gyroscopic torque and yaw damping included) integrated by two
+    /// RK4 half steps in place of rapier's explicit gyroscopic step (disabled), and the stored
+    /// rate is scaled by tan(|ω|dt/2)/(|ω|dt/2) so that rapier's linearised quaternion update
+    /// turns the body by exactly |ω|·dt.
+    ///
+    /// Assumptions for that accuracy: `dt` is the world's `integration_parameters.dt`, one
+    /// solver iteration (`num_solver_iterations = 1`; with more the result stays first-order
+    /// correct), world gravity `(0, 0, −params.gravity)`, and nothing else pushing the body
+    /// (a contact or a user force changes the stored velocity and is carried along, to first
+    /// order). A missing body (removed by the caller) is ignored.
     pub fn apply_rotor_forces(&mut self, bodies: &mut RigidBodySet, dt: f64) {
         let t = self.time;
         let wrench = self.rotors.advance(t, dt);
@@ -242,53 +272,83 @@ impl QuadrotorBody {
         rb.reset_torques(false);
         let rotation = rotation_to_na(rb.rotation());
         let com = from_glam(rb.center_of_mass());
-        let omega_body = rotation.inverse_transform_vector(&from_glam(rb.angvel()));
+        let v_stored = from_glam(rb.linvel());
+        let w_stored = rotation.inverse_transform_vector(&from_glam(rb.angvel()));
+        let v_now = v_stored + self.half_kick_linear(&rotation);
+        let w_now = w_stored + self.half_kick_angular;
 
-        // Thrusts at the mount points: rapier derives their moments from the world points.
-        for (rotor, thrust) in self.rotors.geometry().rotors.iter().zip(wrench.thrust) {
-            let point = com + rotation * Vector3::from(rotor.position);
-            let force = rotation * Vector3::new(0.0, 0.0, thrust);
-            rb.add_force_at_point(to_glam(&force), to_glam(&point), false);
-        }
         let (dist_force, dist_torque) = match &self.disturbance {
             Some(d) => d.at(t),
             None => ([0.0; 3], [0.0; 3]),
         };
-        rb.add_force(to_glam(&Vector3::from(dist_force)), false);
 
-        // Body torque that does not depend on ω: thrust moments, drag reactions, disturbance.
+        // Translation. Thrusts at the mount points (rapier derives their moments from the world
+        // points); a force at the centre of mass brings the total to what leapfrog needs.
+        let mut thrust_world = Vector3::zeros();
+        for (rotor, thrust) in self.rotors.geometry().rotors.iter().zip(wrench.thrust) {
+            let point = com + rotation * Vector3::from(rotor.position);
+            let force = rotation * Vector3::new(0.0, 0.0, thrust);
+            thrust_world += force;
+            rb.add_force_at_point(to_glam(&force), to_glam(&point), false);
+        }
+        let force_body = Vector3::from(wrench.force_body());
+        let accel = (thrust_world + Vector3::from(dist_force)) / self.mass + self.gravity;
+        let v_mid = v_now + accel * (0.5 * dt);
+        // rapier adds (F/m + g)·dt to the stored velocity.
+        let force_total = ((v_mid - v_stored) / dt - self.gravity) * self.mass;
+        rb.add_force(to_glam(&(force_total - thrust_world)), false);
+        self.last_force_body = force_body;
+        self.last_force_world = Vector3::from(dist_force);
+        self.last_dt = dt;
+
+        // Rotation. Body torque that does not depend on ω: thrust moments, drag reactions,
+        // disturbance; the ω-dependent terms are inside the RK4.
         let tau_body =
             Vector3::from(wrench.torque_body(self.geometry())) + Vector3::from(dist_torque);
-        let omega_next = self
-            .dynamics
-            .rk4_rates(&omega_body, &tau_body, wrench.rotor_momentum, dt);
-        // Total body torque that moves ω_body to omega_next in one rapier step (rapier applies
-        // Δω_world = I_world⁻¹·τ_world·dt with I_world = R·I·Rᵀ, so τ_world = R·I·Δω_body/dt);
-        // the thrust moments are already applied through the points, so subtract them.
-        let tau_total = self
-            .dynamics
-            .inertia
-            .component_mul(&(omega_next - omega_body))
-            / dt;
+        let h = wrench.rotor_momentum;
+        let w_mid = self.dynamics.rk4_rates(&w_now, &tau_body, h, 0.5 * dt);
+        let w_end = self.dynamics.rk4_rates(&w_mid, &tau_body, h, 0.5 * dt);
+        // rapier turns by 2·atan(|ω|·dt/2) per step (normalised first-order quaternion update).
+        let half_angle = 0.5 * w_mid.norm() * dt;
+        let scale = if half_angle > 1e-8 {
+            half_angle.tan() / half_angle
+        } else {
+            1.0
+        };
+        let w_target = w_mid * scale;
+        // rapier applies Δω_world = I_world⁻¹·τ_world·dt with I_world = R·I·Rᵀ, so this world
+        // torque moves the stored body rates to w_target; minus the thrust moments applied
+        // through the points already.
+        let tau_total = self.dynamics.inertia.component_mul(&(w_target - w_stored)) / dt;
         let tau_points = Vector3::from(thrust_moments(self.geometry(), &wrench));
-        let tau_rest = rotation * (tau_total - tau_points);
-        rb.add_torque(to_glam(&tau_rest), false);
+        rb.add_torque(to_glam(&(rotation * (tau_total - tau_points))), false);
+        self.half_kick_angular = w_end - w_target;
+    }
+
+    /// Second half of the last step's velocity change, with the attitude `rotation` at its end.
+    fn half_kick_linear(&self, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        let accel =
+            (rotation * self.last_force_body + self.last_force_world) / self.mass + self.gravity;
+        accel * (0.5 * self.last_dt)
     }
 
     /// The kinematic state of the body now, with the rotor speeds and effectiveness, at the
-    /// body's clock time. `None` if the body is not in `bodies`.
+    /// body's clock time (velocities at full steps: see [`Self::apply_rotor_forces`]). `None` if
+    /// the body is not in `bodies`.
     pub fn state(&self, bodies: &RigidBodySet) -> Option<PlantState> {
         let rb = bodies.get(self.handle)?;
         let r = rb.rotation();
         let quaternion = [r.w, r.x, r.y, r.z];
-        let omega_body = r.inverse() * rb.angvel();
+        let rotation = rotation_to_na(r);
+        let v = from_glam(rb.linvel()) + self.half_kick_linear(&rotation);
+        let w = rotation.inverse_transform_vector(&from_glam(rb.angvel())) + self.half_kick_angular;
         Some(PlantState {
             time: self.time,
-            position: rb.center_of_mass().to_array(),
-            velocity: rb.linvel().to_array(),
+            position: rb.translation().to_array(),
+            velocity: v.into(),
             quaternion,
             euler: euler_from_quaternion(quaternion),
-            body_rates: omega_body.to_array(),
+            body_rates: w.into(),
             rotor_speeds: self.rotors.speeds(),
             rotor_effectiveness: self.rotors.effectiveness(),
         })

@@ -121,13 +121,13 @@ fn torque_free_asymmetric_spin() {
     // (measured ~1e-12). Energy and body-frame rates depend on the rates alone.
     assert!(e1.energy_rel < 1e-7, "energy drift {}", e1.energy_rel);
     assert!(e1.rates_rel < 1e-7, "rate error {}", e1.rates_rel);
-    // The attitude is rapier's own first-order kinematics (the end-of-step rate over the step):
-    // error ≈ h/2 · (the rate change it integrates), a few 1e-3 rad at h = 1 ms for rates that
-    // swing by several rad/s. Bound: 2e-3 rad at 1 ms, and first-order convergence (×4 better
-    // with 4 substeps, accepted within 2.5..6 for the higher-order terms).
-    assert!(e1.attitude_rad < 2e-3, "attitude error {}", e1.attitude_rad);
+    // The attitude is rapier's pose update driven with half-step rates (leapfrog, second
+    // order): error ~ h²·|ω|·|ω̇|·T/24 ≈ 1e-6·6·30·5/24 ≈ 4e-5 rad as an upper estimate
+    // (measured 4e-6). Bound 5e-5 rad, and second-order convergence: 4 substeps ×16 better
+    // (accepted 10..25).
+    assert!(e1.attitude_rad < 5e-5, "attitude error {}", e1.attitude_rad);
     let ratio = e1.attitude_rad / e4.attitude_rad;
-    assert!((2.5..6.0).contains(&ratio), "convergence ratio {ratio}");
+    assert!((10.0..25.0).contains(&ratio), "convergence ratio {ratio}");
     // World angular momentum is R·I·w: its error follows the attitude's.
     assert!(
         e1.momentum_rel < 2.0 * e1.attitude_rad + 1e-7,
@@ -154,20 +154,18 @@ fn fast_yaw_spin() {
         e1.energy_rel,
         e1.rates_rel
     );
-    // rapier turns the body by 2·atan(|w|·h/2) per step instead of |w|·h: relative error
-    // (|w|·h)²/12 = 2.1e-4 at 50 rad/s and 1 ms, i.e. 100 rad · 2.1e-4 = 2.1e-2 rad over 2 s.
-    // Predicted within 10 %; second order in h, so 16× smaller with 4 substeps.
-    let predicted = 100.0 * (50.0f64 * 1e-3).powi(2) / 12.0;
+    // Uncorrected, rapier's linearised quaternion update would turn the body by 2·atan(|w|·h/2)
+    // per step instead of |w|·h: (|w|·h)²/12 = 2.1e-4 relative, 2.1e-2 rad over these 2 s. The
+    // plant pre-scales the stored rate for it; what is left is the wobble's second-order error.
+    // Bound: 1/100 of the uncorrected error (measured ~1/100 000), second-order convergence.
+    let uncorrected = 100.0 * (50.0f64 * 1e-3).powi(2) / 12.0;
     assert!(
-        (e1.attitude_rad / predicted - 1.0).abs() < 0.1,
-        "{} vs {predicted}",
+        e1.attitude_rad < uncorrected / 100.0,
+        "{} vs {uncorrected}",
         e1.attitude_rad
     );
-    assert!(
-        e4.attitude_rad < 1.2 * predicted / 16.0,
-        "{}",
-        e4.attitude_rad
-    );
+    let ratio = e1.attitude_rad / e4.attitude_rad;
+    assert!((10.0..25.0).contains(&ratio), "convergence ratio {ratio}");
 }
 
 /// rapier's own integration (its explicit, momentum-norm-preserving gyroscopic step), no
@@ -239,7 +237,7 @@ fn correction_beats_rapiers_own_gyroscopic_step() {
         native.energy_rel, native.momentum_rel, native.attitude_rad, native.rates_rel
     );
     // The reason for the correction: rapier's explicit step is first order in the rates. Any
-    // factor above 10 is a real difference, not noise (measured ~1e10 on energy, ~40 on attitude).
+    // factor above 10 is a real difference, not noise (measured ~1e11 on energy, ~1e4 on attitude).
     assert!(native.energy_rel > 1e3 * ours.energy_rel);
     assert!(native.attitude_rad > 10.0 * ours.attitude_rad);
 }
