@@ -375,16 +375,18 @@ static void test_hover(const Setup *st) {
           "hover: omega_cmd finite and within [0, omega_max]", "min %.3f, max %.3f rad/s",
           run.min_cmd, run.max_cmd);
     /*
-     * Bounds over t in [5, 10] s. The plant is the rigid body the controller's equivalent
-     * control inverts (the FMU's defaults are the same airframe), so what remains is the error
-     * of sampling at 1 ms with a zero-order hold: of order (gain)·h² for super-twisting, well
-     * below 1e-4 m or rad. 2 mm and 2 mrad leave a wide margin for that, while a wrong sign,
-     * a wrong value reference or a missing gravity term misses them by orders of magnitude.
+     * Bounds over t in [5, 10] s. The plant is the rigid body whose inverse the controller's
+     * equivalent control computes (the FMU's defaults are the same airframe; only the rotor
+     * gyroscopic torque, which cancels at hover, is left out here), so what remains is the
+     * error of sampling at 1 ms with a zero-order hold, of order (gain)·h² for super-twisting:
+     * measured about 2e-9 m and 1e-8 rad. 1e-4 m and 1e-4 rad leave a margin of 10^4 for other
+     * gains or compilers, while a wrong sign, a wrong value reference, an input taken one step
+     * late or a missing gravity term miss them by orders of magnitude.
      */
-    check(run.max_z_err < 2e-3, "hover: altitude held at 0.5 m (|e| < 2e-3 m for t >= 5 s)",
+    check(run.max_z_err < 1e-4, "hover: altitude held at 0.5 m (|e| < 1e-4 m for t >= 5 s)",
           "max |z - 0.5| = %.3e m", run.max_z_err);
-    check(run.max_angle_err < 2e-3,
-          "hover: attitude held at 0 (|angle| < 2e-3 rad for t >= 5 s)",
+    check(run.max_angle_err < 1e-4,
+          "hover: attitude held at 0 (|angle| < 1e-4 rad for t >= 5 s)",
           "max |phi|, |theta|, |psi| = %.3e rad", run.max_angle_err);
     check(!run.saturated_late, "hover: no rotor limit hit for t >= 5 s", "saturated flag %s",
           run.saturated_late ? "set" : "clear");

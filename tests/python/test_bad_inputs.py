@@ -145,7 +145,7 @@ BAD_PARAMETERS = [
     ("mass", 0.0), ("mass", -1.0), ("arm_length", 0.0), ("inertia_x", 0.0),
     ("inertia_y", -2e-3), ("inertia_z", 0.0), ("thrust_coefficient", 0.0),
     ("drag_coefficient", -1e-7), ("omega_max", 0.0), ("omega_max", math.nan),
-    ("gains.phi.k", 0.0), ("gains.z.lambda", -1.0), ("estimator.time_constant", 0.0),
+    ("gains.phi.k", -1.0), ("gains.z.lambda", -1.0), ("estimator.time_constant", 0.0),
 ]
 
 

@@ -155,8 +155,9 @@ def test_two_instances_with_different_inputs_stay_apart(new_instance):
     b = started(new_instance, table_b, name="b")
     rows_a, rows_b = [a.outputs()], [b.outputs()]
     for i in range(N):  # interleaved, step by step
-        rows_a.append(a.step(ftsta.row_of(table_a, i), times[i], H))
-        rows_b.append(b.step(ftsta.row_of(table_b, i), times[i], H))
+        h = times[i + 1] - times[i]
+        rows_a.append(a.step(ftsta.row_of(table_a, i), times[i], h))
+        rows_b.append(b.step(ftsta.row_of(table_b, i), times[i], h))
     np.testing.assert_array_equal(np.array(rows_a), alone_a)
     np.testing.assert_array_equal(np.array(rows_b), alone_b)
 

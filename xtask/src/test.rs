@@ -565,6 +565,8 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
                 "--leak-check=full",
                 "--show-leak-kinds=definite,indirect",
                 "--errors-for-leak-kinds=definite,indirect",
+                // The host unloads the FMU before exiting: keep its symbols for the report.
+                "--keep-debuginfo=yes",
                 "--quiet",
             ])
             .arg(&host)
