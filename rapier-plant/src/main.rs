@@ -40,7 +40,7 @@ struct Common {
     fmu: Option<PathBuf>,
     /// Echo FMU log messages of this status or worse (ok, warning, error); default error.
     #[arg(long, default_value = "error", value_parser = parse_status)]
-    fmu_log: Option<ffi::Fmi2Status>,
+    fmu_log: EchoLevel,
 }
 
 #[derive(Subcommand)]
@@ -73,14 +73,18 @@ fn parse_plant(s: &str) -> Result<PlantKind, String> {
     s.parse::<PlantKind>().map_err(|e| e.to_string())
 }
 
-fn parse_status(s: &str) -> Result<Option<ffi::Fmi2Status>, String> {
-    match s {
-        "none" | "off" => Ok(None),
-        "ok" | "all" => Ok(Some(ffi::status::OK)),
-        "warning" => Ok(Some(ffi::status::WARNING)),
-        "error" => Ok(Some(ffi::status::ERROR)),
-        _ => Err(format!("`{s}`: allowed none, ok, warning, error")),
-    }
+/// FMU messages echoed to stderr: this status or worse, or none.
+#[derive(Debug, Clone, Copy)]
+struct EchoLevel(Option<ffi::Fmi2Status>);
+
+fn parse_status(s: &str) -> Result<EchoLevel, String> {
+    Ok(EchoLevel(match s {
+        "none" | "off" => None,
+        "ok" | "all" => Some(ffi::status::OK),
+        "warning" => Some(ffi::status::WARNING),
+        "error" => Some(ffi::status::ERROR),
+        _ => return Err(format!("`{s}`: allowed none, ok, warning, error")),
+    }))
 }
 
 /// The repository root this binary was built from (for defaults when run elsewhere).
@@ -151,7 +155,7 @@ fn run_one(
             bar.set_position(done as u64);
         }
     };
-    let record = cosim::run(fmu, plant.as_mut(), scenario, common.fmu_log, Some(&tick))
+    let record = cosim::run(fmu, plant.as_mut(), scenario, common.fmu_log.0, Some(&tick))
         .map_err(|e| format!("scenario `{}`: {e}", scenario.name))?;
     bar.finish_and_clear();
     let m = metrics::measure(scenario, common.plant.name(), &record);
@@ -269,5 +273,15 @@ fn main() -> ExitCode {
             eprintln!("rapier-plant: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_definition_is_consistent() {
+        super::Cli::command().debug_assert();
     }
 }

@@ -46,6 +46,23 @@ fn bounds<'a>(values: impl Iterator<Item = &'a f64>) -> Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
+/// One line on a chart.
+struct Series<'a> {
+    name: &'a str,
+    color: RGBColor,
+    width: u32,
+    points: Vec<(f64, f64)>,
+}
+
+fn series(name: &str, color: RGBColor, width: u32, points: Vec<(f64, f64)>) -> Series<'_> {
+    Series {
+        name,
+        color,
+        width,
+        points,
+    }
+}
+
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 /// Draws named series on one chart.
@@ -54,14 +71,10 @@ fn chart(
     caption: &str,
     y_label: &str,
     x_range: Range<f64>,
-    series: &[(&str, RGBColor, Vec<(f64, f64)>)],
+    series: &[Series<'_>],
     legend: bool,
 ) -> Result<(), String> {
-    let y_range = bounds(
-        series
-            .iter()
-            .flat_map(|(_, _, pts)| pts.iter().map(|p| &p.1)),
-    );
+    let y_range = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
     let mut c = ChartBuilder::on(area)
         .caption(caption, (FONT, 20))
         .margin(8)
@@ -77,15 +90,15 @@ fn chart(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| e.to_string())?;
-    for (name, color, pts) in series {
-        let color = *color;
-        let s = c
-            .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
+    for line in series {
+        let style = line.color.stroke_width(line.width);
+        let drawn = c
+            .draw_series(LineSeries::new(line.points.iter().copied(), style))
             .map_err(|e| e.to_string())?;
         if legend {
-            s.label(*name).legend(move |(x, y)| {
-                PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2))
-            });
+            drawn
+                .label(line.name)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], style));
         }
     }
     if legend {
@@ -155,9 +168,11 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, record: &RunRecord) -> Resul
                 &caption,
                 unit,
                 0.0..t_end,
+                // Response wide underneath, reference thin on top: both stay visible where
+                // they coincide.
                 &[
-                    ("reference", REF, reference.clone()),
-                    ("response", RESP, resp.clone()),
+                    series("response", RESP, 3, resp.clone()),
+                    series("reference", REF, 1, reference.clone()),
                 ],
                 true,
             )?;
@@ -167,7 +182,10 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, record: &RunRecord) -> Resul
                     "zoom 5–5.2 s",
                     unit,
                     ZOOM,
-                    &[("reference", REF, zr), ("response", RESP, zy)],
+                    &[
+                        series("response", RESP, 3, zy),
+                        series("reference", REF, 1, zr),
+                    ],
                     false,
                 )?;
             }
@@ -175,62 +193,75 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, record: &RunRecord) -> Resul
         })?;
     }
 
-    render(&dir.join("rotor_speeds.png"), (1200, 560), |root| {
-        let mut series = Vec::new();
-        for r in 0..4 {
-            series.push((
-                ["ω1 actual", "ω2 actual", "ω3 actual", "ω4 actual"][r],
-                ROTOR[r],
-                s.iter()
-                    .map(|x| (x.t, x.state.rotor_speeds[r]))
-                    .collect::<Vec<_>>(),
-            ));
-        }
-        for r in 0..4 {
-            series.push((
-                ["ω1 command", "ω2 command", "ω3 command", "ω4 command"][r],
-                ROTOR[r].mix(0.5).to_rgba().into_rgb(),
-                s.iter()
-                    .map(|x| (x.t, x.outputs.omega_cmd[r]))
-                    .collect::<Vec<_>>(),
-            ));
-        }
+    render(&dir.join("rotor_speeds.png"), (1200, 800), |root| {
+        let (top, bottom) = root.split_vertically(400);
+        let actual: Vec<Series<'_>> = (0..4)
+            .map(|r| {
+                series(
+                    ["ω1", "ω2", "ω3", "ω4"][r],
+                    ROTOR[r],
+                    2,
+                    s.iter().map(|x| (x.t, x.state.rotor_speeds[r])).collect(),
+                )
+            })
+            .collect();
+        let commanded: Vec<Series<'_>> = (0..4)
+            .map(|r| {
+                series(
+                    ["ω1 cmd", "ω2 cmd", "ω3 cmd", "ω4 cmd"][r],
+                    ROTOR[r],
+                    2,
+                    s.iter().map(|x| (x.t, x.outputs.omega_cmd[r])).collect(),
+                )
+            })
+            .collect();
         chart(
-            root,
-            &format!("Rotor speeds — {}", scenario.name),
-            "rotor speed (rad/s)",
+            &top,
+            &format!("Rotor speeds (actual) — {}", scenario.name),
+            "ω (rad/s)",
             0.0..t_end,
-            &series,
+            &actual,
+            true,
+        )?;
+        chart(
+            &bottom,
+            "Rotor speed commands (FMU output omega_cmd)",
+            "ω_cmd (rad/s)",
+            0.0..t_end,
+            &commanded,
             true,
         )
     })?;
 
     render(&dir.join("k_est.png"), (1200, 560), |root| {
-        let mut series = Vec::new();
+        let mut lines = Vec::new();
         for r in 0..4 {
-            series.push((
+            lines.push(series(
                 ["k1 in use", "k2 in use", "k3 in use", "k4 in use"][r],
-                ROTOR[r],
-                s.iter()
-                    .map(|x| (x.t, x.outputs.k_est[r]))
-                    .collect::<Vec<_>>(),
+                ROTOR[r].mix(0.45).to_rgba().into_rgb(),
+                5,
+                s.iter().map(|x| (x.t, x.outputs.k_est[r])).collect(),
             ));
         }
         for r in 0..4 {
-            series.push((
+            lines.push(series(
                 ["k1 true", "k2 true", "k3 true", "k4 true"][r],
-                ROTOR[r].mix(0.5).to_rgba().into_rgb(),
+                ROTOR[r],
+                1,
                 s.iter()
                     .map(|x| (x.t, x.state.rotor_effectiveness[r]))
-                    .collect::<Vec<_>>(),
+                    .collect(),
             ));
         }
         chart(
             root,
-            &format!("Rotor effectiveness — {}", scenario.name),
+            &format!(
+                "Rotor effectiveness: in use by the allocator (wide) and true (thin) — {}",
+                scenario.name
+            ),
             "thrust effectiveness k (1)",
             0.0..t_end,
-            &series,
+            &lines,
             true,
         )
     })?;
