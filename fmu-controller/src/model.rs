@@ -16,8 +16,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::fmi2::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
 use crate::{
-    AllocationMode, ControllerConfig, ControllerInputs, ControllerOutputs,
-    ControllerState, EstimatorConfig, FlightController, Gains, SwitchingLaw, VehicleParams,
+    AllocationMode, ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState,
+    EstimatorConfig, FlightController, Gains, SwitchingLaw, VehicleParams,
 };
 
 /// The configuration as the FMU's parameters hold it (codes rather than enums, so a value can
@@ -117,8 +117,8 @@ struct SavedModel {
 impl FtStaController {
     /// The controller for the current configuration, keeping the internal state.
     fn rebuild(&mut self) -> Result<(), String> {
-        let mut controller = FlightController::new(self.config.controller_config()?)
-            .map_err(|e| e.to_string())?;
+        let mut controller =
+            FlightController::new(self.config.controller_config()?).map_err(|e| e.to_string())?;
         controller.set_state(*self.controller.state());
         self.controller = controller;
         self.config_changed = false;
@@ -252,9 +252,16 @@ impl Model for FtStaController {
         saved.inputs.validate().map_err(|e| e.to_string())?;
         let o = &saved.outputs;
         let s = &saved.state;
-        let finite = [&o.omega_cmd, &o.u, &o.s, &o.k_est, &s.sta_integral, &s.estimator.k_hat]
-            .iter()
-            .all(|a| all_finite(&a[..]))
+        let finite = [
+            &o.omega_cmd,
+            &o.u,
+            &o.s,
+            &o.k_est,
+            &s.sta_integral,
+            &s.estimator.k_hat,
+        ]
+        .iter()
+        .all(|a| all_finite(&a[..]))
             && all_finite(&s.last_omega_cmd)
             && all_finite(&s.shortfall_sign);
         if !finite {
@@ -301,25 +308,127 @@ impl Model for FtStaController {
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[
-    Unit { name: "m", m: 1, kg: 0, s: 0, rad: 0 },
-    Unit { name: "m/s", m: 1, s: -1, kg: 0, rad: 0 },
-    Unit { name: "m/s2", m: 1, s: -2, kg: 0, rad: 0 },
-    Unit { name: "m/s3", m: 1, s: -3, kg: 0, rad: 0 },
-    Unit { name: "rad", rad: 1, kg: 0, m: 0, s: 0 },
-    Unit { name: "rad/s", rad: 1, s: -1, kg: 0, m: 0 },
-    Unit { name: "rad/s2", rad: 1, s: -2, kg: 0, m: 0 },
-    Unit { name: "rad/s3", rad: 1, s: -3, kg: 0, m: 0 },
-    Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0 },
-    Unit { name: "1/s", s: -1, kg: 0, m: 0, rad: 0 },
-    Unit { name: "s", s: 1, kg: 0, m: 0, rad: 0 },
-    Unit { name: "kg", kg: 1, m: 0, s: 0, rad: 0 },
-    Unit { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0 },
-    Unit { name: "N", kg: 1, m: 1, s: -2, rad: 0 },
-    Unit { name: "N.m", kg: 1, m: 2, s: -2, rad: 0 },
+    Unit {
+        name: "m",
+        m: 1,
+        kg: 0,
+        s: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "m/s",
+        m: 1,
+        s: -1,
+        kg: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "m/s2",
+        m: 1,
+        s: -2,
+        kg: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "m/s3",
+        m: 1,
+        s: -3,
+        kg: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "rad",
+        rad: 1,
+        kg: 0,
+        m: 0,
+        s: 0,
+    },
+    Unit {
+        name: "rad/s",
+        rad: 1,
+        s: -1,
+        kg: 0,
+        m: 0,
+    },
+    Unit {
+        name: "rad/s2",
+        rad: 1,
+        s: -2,
+        kg: 0,
+        m: 0,
+    },
+    Unit {
+        name: "rad/s3",
+        rad: 1,
+        s: -3,
+        kg: 0,
+        m: 0,
+    },
+    Unit {
+        name: "1",
+        kg: 0,
+        m: 0,
+        s: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "1/s",
+        s: -1,
+        kg: 0,
+        m: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "s",
+        s: 1,
+        kg: 0,
+        m: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "kg",
+        kg: 1,
+        m: 0,
+        s: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "kg.m2",
+        kg: 1,
+        m: 2,
+        s: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "N",
+        kg: 1,
+        m: 1,
+        s: -2,
+        rad: 0,
+    },
+    Unit {
+        name: "N.m",
+        kg: 1,
+        m: 2,
+        s: -2,
+        rad: 0,
+    },
     // N/(rad/s)² = kg·m·s⁻²·s²·rad⁻².
-    Unit { name: "N.s2/rad2", kg: 1, m: 1, s: 0, rad: -2 },
+    Unit {
+        name: "N.s2/rad2",
+        kg: 1,
+        m: 1,
+        s: 0,
+        rad: -2,
+    },
     // N·m/(rad/s)².
-    Unit { name: "N.m.s2/rad2", kg: 1, m: 2, s: 0, rad: -2 },
+    Unit {
+        name: "N.m.s2/rad2",
+        kg: 1,
+        m: 2,
+        s: 0,
+        rad: -2,
+    },
 ];
 
 type M = FtStaController;
@@ -374,7 +483,11 @@ macro_rules! int_parameter {
             causality: Causality::Parameter,
             variability: Variability::$var,
             value: Value::Integer {
-                range: IntRange { min: $min, max: $max, even: $even },
+                range: IntRange {
+                    min: $min,
+                    max: $max,
+                    even: $even,
+                },
                 get: |m| m.config.$field,
                 set: Some(|m, v| {
                     m.config.$field = v;
@@ -409,17 +522,56 @@ macro_rules! output {
 /// external effectiveness (allocation 2), and every parameter but the estimator's (whose state
 /// is at rest: k = 1 whatever its settings).
 const COMMAND_DEPENDENCIES: &[&str] = &[
-    "z", "vz", "phi", "theta", "psi", "p", "q", "r",
-    "omega_meas[1]", "omega_meas[2]", "omega_meas[3]", "omega_meas[4]",
-    "ref.z", "ref.phi", "ref.theta", "ref.psi",
-    "ref.z_dot", "ref.phi_dot", "ref.theta_dot", "ref.psi_dot",
-    "ref.z_ddot", "ref.phi_ddot", "ref.theta_ddot", "ref.psi_ddot",
-    "k_ext[1]", "k_ext[2]", "k_ext[3]", "k_ext[4]",
-    "mass", "arm_length", "rotor_inertia", "inertia_x", "inertia_y", "inertia_z",
-    "thrust_coefficient", "drag_coefficient", "omega_max", "gravity",
-    "switching", "allocation", "continuous_exponent", "boundary_layer",
-    "gains.z.lambda", "gains.z.k", "gains.phi.lambda", "gains.phi.k",
-    "gains.theta.lambda", "gains.theta.k", "gains.psi.lambda", "gains.psi.k",
+    "z",
+    "vz",
+    "phi",
+    "theta",
+    "psi",
+    "p",
+    "q",
+    "r",
+    "omega_meas[1]",
+    "omega_meas[2]",
+    "omega_meas[3]",
+    "omega_meas[4]",
+    "ref.z",
+    "ref.phi",
+    "ref.theta",
+    "ref.psi",
+    "ref.z_dot",
+    "ref.phi_dot",
+    "ref.theta_dot",
+    "ref.psi_dot",
+    "ref.z_ddot",
+    "ref.phi_ddot",
+    "ref.theta_ddot",
+    "ref.psi_ddot",
+    "k_ext[1]",
+    "k_ext[2]",
+    "k_ext[3]",
+    "k_ext[4]",
+    "mass",
+    "arm_length",
+    "rotor_inertia",
+    "inertia_x",
+    "inertia_y",
+    "inertia_z",
+    "thrust_coefficient",
+    "drag_coefficient",
+    "omega_max",
+    "gravity",
+    "switching",
+    "allocation",
+    "continuous_exponent",
+    "boundary_layer",
+    "gains.z.lambda",
+    "gains.z.k",
+    "gains.phi.lambda",
+    "gains.phi.k",
+    "gains.theta.lambda",
+    "gains.theta.k",
+    "gains.psi.lambda",
+    "gains.psi.k",
 ];
 
 /// The variable table. Value reference = index.

@@ -99,7 +99,9 @@ pub fn run_fmu(_args: &[String]) -> Result<(), String> {
         .status()
         .map_err(|e| format!("cannot run cargo build: {e}"))?;
     if !status.success() {
-        return Err(format!("cargo build --release -p fmu-controller --lib failed: {status}"));
+        return Err(format!(
+            "cargo build --release -p fmu-controller --lib failed: {status}"
+        ));
     }
     let target = target_dir(&root);
     let so = target.join("release").join("libfmu_controller.so");

@@ -100,7 +100,11 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
         escape(M::LICENSE),
         escape(generation_date_and_time)
     );
-    let _ = write!(x, r#"  <CoSimulation modelIdentifier="{}""#, escape(M::MODEL_IDENTIFIER));
+    let _ = write!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{}""#,
+        escape(M::MODEL_IDENTIFIER)
+    );
     for (name, value) in CAPABILITIES {
         let _ = write!(x, "\n    {name}=\"{value}\"");
     }
@@ -108,8 +112,14 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
 
     let _ = writeln!(x, "  <UnitDefinitions>");
     for u in M::units() {
-        if !table.iter().any(|v| matches!(v.value, Value::Real { unit, .. } if unit == u.name)) {
-            return Err(format!("unit `{}` is declared but no variable uses it", u.name));
+        if !table
+            .iter()
+            .any(|v| matches!(v.value, Value::Real { unit, .. } if unit == u.name))
+        {
+            return Err(format!(
+                "unit `{}` is declared but no variable uses it",
+                u.name
+            ));
         }
         let mut base = String::new();
         for (attr, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
@@ -117,7 +127,11 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
                 let _ = write!(base, r#" {attr}="{e}""#);
             }
         }
-        let _ = writeln!(x, r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#, escape(u.name));
+        let _ = writeln!(
+            x,
+            r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
+            escape(u.name)
+        );
     }
     let _ = writeln!(x, "  </UnitDefinitions>");
 
@@ -184,7 +198,11 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
                 let _ = write!(x, "<Real{unit}{start}{min}{max}/>");
             }
             Value::Integer { range, .. } => {
-                let _ = write!(x, r#"<Integer{start} min="{}" max="{}"/>"#, range.min, range.max);
+                let _ = write!(
+                    x,
+                    r#"<Integer{start} min="{}" max="{}"/>"#,
+                    range.min, range.max
+                );
             }
             Value::Boolean { .. } => {
                 let _ = write!(x, "<Boolean{start}/>");
@@ -239,7 +257,11 @@ pub fn documentation_html<M: Model>(method_text: &str) -> String {
         escape(M::GUID),
         escape(M::VERSION)
     );
-    let _ = writeln!(h, "<h2>Sampling and stepping</h2>\n{}", M::documentation_html());
+    let _ = writeln!(
+        h,
+        "<h2>Sampling and stepping</h2>\n{}",
+        M::documentation_html()
+    );
     let _ = writeln!(
         h,
         "<h2>Behaviour of the FMI layer</h2><ul>\
@@ -269,11 +291,17 @@ pub fn documentation_html<M: Model>(method_text: &str) -> String {
          version, the GUID, its length and a CRC-32.</li></ul>",
         tol = COMMUNICATION_POINT_TOLERANCE
     );
-    let _ = writeln!(h, "<h2>Capabilities</h2><table><tr><th>flag</th><th>value</th></tr>");
+    let _ = writeln!(
+        h,
+        "<h2>Capabilities</h2><table><tr><th>flag</th><th>value</th></tr>"
+    );
     for (name, value) in CAPABILITIES {
         let _ = writeln!(h, "<tr><td><code>{name}</code></td><td>{value}</td></tr>");
     }
-    let _ = writeln!(h, "</table>\n<h2>Log categories</h2><table><tr><th>name</th><th>meaning</th></tr>");
+    let _ = writeln!(
+        h,
+        "</table>\n<h2>Log categories</h2><table><tr><th>name</th><th>meaning</th></tr>"
+    );
     for c in CATEGORIES {
         let _ = writeln!(
             h,

@@ -245,7 +245,10 @@ pub(crate) unsafe fn text(s: *const c_char) -> String {
 }
 
 /// The row of value reference `vr`, checked to be of type `ty`.
-fn variable<M: Model>(vr: fmi2ValueReference, ty: VarType) -> Result<&'static Variable<M>, Refusal> {
+fn variable<M: Model>(
+    vr: fmi2ValueReference,
+    ty: VarType,
+) -> Result<&'static Variable<M>, Refusal> {
     let table = M::variables();
     let Some(var) = table.get(vr as usize) else {
         return Err(Refusal::error(format!(
@@ -275,7 +278,9 @@ fn check_settable<M: Model>(var: &Variable<M>, state: MachineState) -> Result<()
                 var.name
             )))
         }
-        (Causality::Parameter, Variability::Fixed) => matches!(state, Instantiated | InitializationMode),
+        (Causality::Parameter, Variability::Fixed) => {
+            matches!(state, Instantiated | InitializationMode)
+        }
         _ => matches!(state, Instantiated | InitializationMode | StepComplete),
     };
     if allowed {
@@ -338,7 +343,12 @@ pub unsafe fn instantiate<M: Model>(
             // SAFETY: NUL-terminated per the contract.
             unsafe { CStr::from_ptr(instance_name) }.to_owned()
         };
-        let logger = Logger::new(f.logger, f.componentEnvironment, name.clone(), logging_on != 0);
+        let logger = Logger::new(
+            f.logger,
+            f.componentEnvironment,
+            name.clone(),
+            logging_on != 0,
+        );
         let refuse = |message: String| {
             logger.log_status(fmi2Error, &format!("fmi2Instantiate: {message}"));
             std::ptr::null_mut()
@@ -418,7 +428,9 @@ pub unsafe fn set_debug_logging<M: Model>(
             || format!("loggingOn={logging_on}, nCategories={n}"),
             |inst| {
                 if n > 0 && categories.is_null() {
-                    return Err(Refusal::error(format!("categories[] is NULL with nCategories = {n}")));
+                    return Err(Refusal::error(format!(
+                        "categories[] is NULL with nCategories = {n}"
+                    )));
                 }
                 let list: &[fmi2String] = if n == 0 {
                     &[]
@@ -458,7 +470,9 @@ pub unsafe fn setup_experiment<M: Model>(
             c,
             "fmi2SetupExperiment",
             mask::INSTANTIATED,
-            || format!("toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time}"),
+            || {
+                format!("toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, stopTimeDefined={stop_time_defined}, stopTime={stop_time}")
+            },
             |inst| {
                 if !start_time.is_finite() {
                     return Err(Refusal::error(format!(
@@ -484,10 +498,16 @@ pub unsafe fn setup_experiment<M: Model>(
 /// `c` as for [`call`].
 pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2EnterInitializationMode", mask::INSTANTIATED, String::new, |inst| {
-            inst.machine = MachineState::InitializationMode;
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2EnterInitializationMode",
+            mask::INSTANTIATED,
+            String::new,
+            |inst| {
+                inst.machine = MachineState::InitializationMode;
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -497,12 +517,18 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
 /// `c` as for [`call`].
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2ExitInitializationMode", mask::INITIALIZATION, String::new, |inst| {
-            inst.model.exit_initialization().map_err(Refusal::error)?;
-            inst.time = inst.start_time;
-            inst.machine = MachineState::StepComplete;
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2ExitInitializationMode",
+            mask::INITIALIZATION,
+            String::new,
+            |inst| {
+                inst.model.exit_initialization().map_err(Refusal::error)?;
+                inst.time = inst.start_time;
+                inst.machine = MachineState::StepComplete;
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -593,13 +619,19 @@ pub unsafe fn get_string<M: Model>(
     value: *mut fmi2String,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2GetString", mask::GET, || format!("nvr={nvr}"), |_| {
-            let (vrs, _) = arrays(vr, nvr, value as *const fmi2String)?;
-            for &r in vrs {
-                variable::<M>(r, VarType::String)?;
-            }
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2GetString",
+            mask::GET,
+            || format!("nvr={nvr}"),
+            |_| {
+                let (vrs, _) = arrays(vr, nvr, value as *const fmi2String)?;
+                for &r in vrs {
+                    variable::<M>(r, VarType::String)?;
+                }
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -640,22 +672,28 @@ pub unsafe fn set_real<M: Model>(
     value: *const fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2SetReal", mask::SET, || format!("nvr={nvr}"), |inst| {
-            let (vrs, values) = arrays(vr, nvr, value)?;
-            for (i, &r) in vrs.iter().enumerate() {
-                let v = *values.add(i);
-                check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
-                    Value::Real { range, .. } if !range.contains(v) => Some(format!("{v}")),
-                    _ => None,
-                })?;
-            }
-            for (i, &r) in vrs.iter().enumerate() {
-                if let Value::Real { set: Some(set), .. } = &M::variables()[r as usize].value {
-                    set(&mut inst.model, *values.add(i));
+        call::<M>(
+            c,
+            "fmi2SetReal",
+            mask::SET,
+            || format!("nvr={nvr}"),
+            |inst| {
+                let (vrs, values) = arrays(vr, nvr, value)?;
+                for (i, &r) in vrs.iter().enumerate() {
+                    let v = *values.add(i);
+                    check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
+                        Value::Real { range, .. } if !range.contains(v) => Some(format!("{v}")),
+                        _ => None,
+                    })?;
                 }
-            }
-            Ok(fmi2OK)
-        })
+                for (i, &r) in vrs.iter().enumerate() {
+                    if let Value::Real { set: Some(set), .. } = &M::variables()[r as usize].value {
+                        set(&mut inst.model, *values.add(i));
+                    }
+                }
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -670,22 +708,29 @@ pub unsafe fn set_integer<M: Model>(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2SetInteger", mask::SET, || format!("nvr={nvr}"), |inst| {
-            let (vrs, values) = arrays(vr, nvr, value)?;
-            for (i, &r) in vrs.iter().enumerate() {
-                let v = *values.add(i);
-                check_set::<M>(inst.machine, r, VarType::Integer, |val| match val {
-                    Value::Integer { range, .. } if !range.contains(v) => Some(format!("{v}")),
-                    _ => None,
-                })?;
-            }
-            for (i, &r) in vrs.iter().enumerate() {
-                if let Value::Integer { set: Some(set), .. } = &M::variables()[r as usize].value {
-                    set(&mut inst.model, *values.add(i));
+        call::<M>(
+            c,
+            "fmi2SetInteger",
+            mask::SET,
+            || format!("nvr={nvr}"),
+            |inst| {
+                let (vrs, values) = arrays(vr, nvr, value)?;
+                for (i, &r) in vrs.iter().enumerate() {
+                    let v = *values.add(i);
+                    check_set::<M>(inst.machine, r, VarType::Integer, |val| match val {
+                        Value::Integer { range, .. } if !range.contains(v) => Some(format!("{v}")),
+                        _ => None,
+                    })?;
                 }
-            }
-            Ok(fmi2OK)
-        })
+                for (i, &r) in vrs.iter().enumerate() {
+                    if let Value::Integer { set: Some(set), .. } = &M::variables()[r as usize].value
+                    {
+                        set(&mut inst.model, *values.add(i));
+                    }
+                }
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -700,21 +745,28 @@ pub unsafe fn set_boolean<M: Model>(
     value: *const fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2SetBoolean", mask::SET, || format!("nvr={nvr}"), |inst| {
-            let (vrs, values) = arrays(vr, nvr, value)?;
-            for (i, &r) in vrs.iter().enumerate() {
-                let v = *values.add(i);
-                check_set::<M>(inst.machine, r, VarType::Boolean, |_| {
-                    (v != fmi2True && v != fmi2False).then(|| format!("{v}"))
-                })?;
-            }
-            for (i, &r) in vrs.iter().enumerate() {
-                if let Value::Boolean { set: Some(set), .. } = &M::variables()[r as usize].value {
-                    set(&mut inst.model, *values.add(i) == fmi2True);
+        call::<M>(
+            c,
+            "fmi2SetBoolean",
+            mask::SET,
+            || format!("nvr={nvr}"),
+            |inst| {
+                let (vrs, values) = arrays(vr, nvr, value)?;
+                for (i, &r) in vrs.iter().enumerate() {
+                    let v = *values.add(i);
+                    check_set::<M>(inst.machine, r, VarType::Boolean, |_| {
+                        (v != fmi2True && v != fmi2False).then(|| format!("{v}"))
+                    })?;
                 }
-            }
-            Ok(fmi2OK)
-        })
+                for (i, &r) in vrs.iter().enumerate() {
+                    if let Value::Boolean { set: Some(set), .. } = &M::variables()[r as usize].value
+                    {
+                        set(&mut inst.model, *values.add(i) == fmi2True);
+                    }
+                }
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -729,13 +781,19 @@ pub unsafe fn set_string<M: Model>(
     value: *const fmi2String,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2SetString", mask::SET, || format!("nvr={nvr}"), |_| {
-            let (vrs, _) = arrays(vr, nvr, value)?;
-            for &r in vrs {
-                variable::<M>(r, VarType::String)?;
-            }
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2SetString",
+            mask::SET,
+            || format!("nvr={nvr}"),
+            |_| {
+                let (vrs, _) = arrays(vr, nvr, value)?;
+                for &r in vrs {
+                    variable::<M>(r, VarType::String)?;
+                }
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -759,7 +817,9 @@ pub unsafe fn do_step<M: Model>(
             c,
             "fmi2DoStep",
             mask::DO_STEP,
-            || format!("currentCommunicationPoint={t}, communicationStepSize={h}, noSetFMUStatePriorToCurrentPoint={no_set_prior}"),
+            || {
+                format!("currentCommunicationPoint={t}, communicationStepSize={h}, noSetFMUStatePriorToCurrentPoint={no_set_prior}")
+            },
             |inst| {
                 if !(h.is_finite() && h > 0.0) {
                     return Err(Refusal::error(format!(
@@ -787,7 +847,11 @@ pub unsafe fn do_step<M: Model>(
 /// # Safety
 /// `c` as for [`call`].
 pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
-    unsafe { call::<M>(c, "fmi2CancelStep", mask::CANCEL_STEP, String::new, |_| Ok(fmi2OK)) }
+    unsafe {
+        call::<M>(c, "fmi2CancelStep", mask::CANCEL_STEP, String::new, |_| {
+            Ok(fmi2OK)
+        })
+    }
 }
 
 fn status_kind_name(kind: fmi2StatusKind) -> Result<&'static str, Refusal> {
@@ -836,38 +900,38 @@ macro_rules! status_getter {
 }
 
 status_getter!(
-    /// `fmi2GetStatus`: no asynchronous step exists, so `fmi2Discard`.
-    get_status, "fmi2GetStatus", fmi2Status, |_inst, kind| {
-        status_not_available(kind, "fmi2GetStatus").map(|_| fmi2OK)
-    });
+/// `fmi2GetStatus`: no asynchronous step exists, so `fmi2Discard`.
+get_status, "fmi2GetStatus", fmi2Status, |_inst, kind| {
+    status_not_available(kind, "fmi2GetStatus").map(|_| fmi2OK)
+});
 status_getter!(
-    /// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` is the end of the last step.
-    get_real_status, "fmi2GetRealStatus", fmi2Real, |inst, kind| {
-        if kind == fmi2LastSuccessfulTime {
-            Ok(inst.time)
-        } else {
-            status_not_available(kind, "fmi2GetRealStatus").map(|_| 0.0)
-        }
-    });
+/// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` is the end of the last step.
+get_real_status, "fmi2GetRealStatus", fmi2Real, |inst, kind| {
+    if kind == fmi2LastSuccessfulTime {
+        Ok(inst.time)
+    } else {
+        status_not_available(kind, "fmi2GetRealStatus").map(|_| 0.0)
+    }
+});
 status_getter!(
-    /// `fmi2GetIntegerStatus`: FMI 2.0 defines no Integer status, so `fmi2Discard`.
-    get_integer_status, "fmi2GetIntegerStatus", fmi2Integer, |_inst, kind| {
-        status_not_available(kind, "fmi2GetIntegerStatus").map(|_| 0)
-    });
+/// `fmi2GetIntegerStatus`: FMI 2.0 defines no Integer status, so `fmi2Discard`.
+get_integer_status, "fmi2GetIntegerStatus", fmi2Integer, |_inst, kind| {
+    status_not_available(kind, "fmi2GetIntegerStatus").map(|_| 0)
+});
 status_getter!(
-    /// `fmi2GetBooleanStatus`: `fmi2Terminated` is always false (the slave never asks to stop).
-    get_boolean_status, "fmi2GetBooleanStatus", fmi2Boolean, |_inst, kind| {
-        if kind == fmi2Terminated {
-            Ok(fmi2False)
-        } else {
-            status_not_available(kind, "fmi2GetBooleanStatus").map(|_| fmi2False)
-        }
-    });
+/// `fmi2GetBooleanStatus`: `fmi2Terminated` is always false (the slave never asks to stop).
+get_boolean_status, "fmi2GetBooleanStatus", fmi2Boolean, |_inst, kind| {
+    if kind == fmi2Terminated {
+        Ok(fmi2False)
+    } else {
+        status_not_available(kind, "fmi2GetBooleanStatus").map(|_| fmi2False)
+    }
+});
 status_getter!(
-    /// `fmi2GetStringStatus`: no step is ever pending, so `fmi2Discard`.
-    get_string_status, "fmi2GetStringStatus", fmi2String, |_inst, kind| {
-        status_not_available(kind, "fmi2GetStringStatus").map(|_| std::ptr::null())
-    });
+/// `fmi2GetStringStatus`: no step is ever pending, so `fmi2Discard`.
+get_string_status, "fmi2GetStringStatus", fmi2String, |_inst, kind| {
+    status_not_available(kind, "fmi2GetStringStatus").map(|_| std::ptr::null())
+});
 
 /// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
 ///
@@ -875,11 +939,17 @@ status_getter!(
 /// `c` as for [`call`].
 pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2GetDirectionalDerivative", mask::GET, String::new, |_| {
-            Err(Refusal::error(
+        call::<M>(
+            c,
+            "fmi2GetDirectionalDerivative",
+            mask::GET,
+            String::new,
+            |_| {
+                Err(Refusal::error(
                 "not supported: the model description declares providesDirectionalDerivative=\"false\"",
             ))
-        })
+            },
+        )
     }
 }
 
@@ -889,11 +959,17 @@ pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Stat
 /// `c` as for [`call`].
 pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2SetRealInputDerivatives", mask::SET_INPUT_DERIVATIVES, String::new, |_| {
-            Err(Refusal::error(
+        call::<M>(
+            c,
+            "fmi2SetRealInputDerivatives",
+            mask::SET_INPUT_DERIVATIVES,
+            String::new,
+            |_| {
+                Err(Refusal::error(
                 "not supported: the model description declares canInterpolateInputs=\"false\" (inputs are sampled, not interpolated)",
             ))
-        })
+            },
+        )
     }
 }
 
@@ -903,10 +979,16 @@ pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Stat
 /// `c` as for [`call`].
 pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2GetRealOutputDerivatives", mask::GET_OUTPUT_DERIVATIVES, String::new, |_| {
-            Err(Refusal::error(
-                "not supported: the model description declares maxOutputDerivativeOrder=\"0\"",
-            ))
-        })
+        call::<M>(
+            c,
+            "fmi2GetRealOutputDerivatives",
+            mask::GET_OUTPUT_DERIVATIVES,
+            String::new,
+            |_| {
+                Err(Refusal::error(
+                    "not supported: the model description declares maxOutputDerivativeOrder=\"0\"",
+                ))
+            },
+        )
     }
 }

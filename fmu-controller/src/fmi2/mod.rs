@@ -13,9 +13,7 @@ pub mod logging;
 pub mod state;
 pub mod variables;
 
-pub use variables::{
-    Causality, IntRange, RealRange, Unit, Value, VarType, Variability, Variable,
-};
+pub use variables::{Causality, IntRange, RealRange, Unit, Value, VarType, Variability, Variable};
 
 /// A model exported through this wrapper.
 ///

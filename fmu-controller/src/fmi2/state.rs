@@ -176,17 +176,23 @@ unsafe fn snapshot<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a mut Snapshot
 /// `state` NULL or valid; `*state` NULL or from this module.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2GetFMUstate", mask::ANY_BUT_FATAL, String::new, |inst| {
-            if state.is_null() {
-                return Err(Refusal::error("FMUstate pointer is NULL"));
-            }
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(Snapshot::of(inst))) as fmi2FMUstate;
-            } else {
-                *snapshot::<M>(*state)? = Snapshot::of(inst);
-            }
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2GetFMUstate",
+            mask::ANY_BUT_FATAL,
+            String::new,
+            |inst| {
+                if state.is_null() {
+                    return Err(Refusal::error("FMUstate pointer is NULL"));
+                }
+                if (*state).is_null() {
+                    *state = Box::into_raw(Box::new(Snapshot::of(inst))) as fmi2FMUstate;
+                } else {
+                    *snapshot::<M>(*state)? = Snapshot::of(inst);
+                }
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -196,14 +202,20 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 /// `state` NULL or from this module.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2SetFMUstate", mask::ANY_BUT_FATAL, String::new, |inst| {
-            let s = snapshot::<M>(state)?;
-            inst.machine = s.machine;
-            inst.start_time = s.start_time;
-            inst.time = s.time;
-            inst.model = s.model.clone();
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2SetFMUstate",
+            mask::ANY_BUT_FATAL,
+            String::new,
+            |inst| {
+                let s = snapshot::<M>(state)?;
+                inst.machine = s.machine;
+                inst.start_time = s.start_time;
+                inst.time = s.time;
+                inst.model = s.model.clone();
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -213,17 +225,23 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 /// `state` NULL or valid; `*state` NULL or from this module, not used afterwards.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2FreeFMUstate", mask::ANY_BUT_FATAL, String::new, |_| {
-            if state.is_null() || (*state).is_null() {
-                return Ok(fmi2OK);
-            }
-            let s = snapshot::<M>(*state)?;
-            s.magic = 0;
-            let boxed = Box::from_raw(*state as *mut Snapshot<M>);
-            *state = std::ptr::null_mut();
-            let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2FreeFMUstate",
+            mask::ANY_BUT_FATAL,
+            String::new,
+            |_| {
+                if state.is_null() || (*state).is_null() {
+                    return Ok(fmi2OK);
+                }
+                let s = snapshot::<M>(*state)?;
+                s.magic = 0;
+                let boxed = Box::from_raw(*state as *mut Snapshot<M>);
+                *state = std::ptr::null_mut();
+                let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -237,13 +255,19 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     size: *mut usize,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2SerializedFMUstateSize", mask::ANY_BUT_FATAL, String::new, |_| {
-            if size.is_null() {
-                return Err(Refusal::error("size is NULL"));
-            }
-            *size = snapshot::<M>(state)?.serialize().len();
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2SerializedFMUstateSize",
+            mask::ANY_BUT_FATAL,
+            String::new,
+            |_| {
+                if size.is_null() {
+                    return Err(Refusal::error("size is NULL"));
+                }
+                *size = snapshot::<M>(state)?.serialize().len();
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -258,20 +282,26 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     size: usize,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2SerializeFMUstate", mask::ANY_BUT_FATAL, || format!("size={size}"), |_| {
-            let bytes = snapshot::<M>(state)?.serialize();
-            if buffer.is_null() {
-                return Err(Refusal::error("serializedState is NULL"));
-            }
-            if size < bytes.len() {
-                return Err(Refusal::error(format!(
+        call::<M>(
+            c,
+            "fmi2SerializeFMUstate",
+            mask::ANY_BUT_FATAL,
+            || format!("size={size}"),
+            |_| {
+                let bytes = snapshot::<M>(state)?.serialize();
+                if buffer.is_null() {
+                    return Err(Refusal::error("serializedState is NULL"));
+                }
+                if size < bytes.len() {
+                    return Err(Refusal::error(format!(
                     "size = {size} is too small: the state needs {} bytes (fmi2SerializedFMUstateSize)",
                     bytes.len()
                 )));
-            }
-            std::ptr::copy_nonoverlapping(bytes.as_ptr(), buffer as *mut u8, bytes.len());
-            Ok(fmi2OK)
-        })
+                }
+                std::ptr::copy_nonoverlapping(bytes.as_ptr(), buffer as *mut u8, bytes.len());
+                Ok(fmi2OK)
+            },
+        )
     }
 }
 
@@ -286,21 +316,27 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2DeSerializeFMUstate", mask::ANY_BUT_FATAL, || format!("size={size}"), |_| {
-            if buffer.is_null() {
-                return Err(Refusal::error("serializedState is NULL"));
-            }
-            if state.is_null() {
-                return Err(Refusal::error("FMUstate pointer is NULL"));
-            }
-            let bytes = std::slice::from_raw_parts(buffer as *const u8, size);
-            let snap = Snapshot::<M>::deserialize(bytes).map_err(Refusal::error)?;
-            if (*state).is_null() {
-                *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
-            } else {
-                *snapshot::<M>(*state)? = snap;
-            }
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2DeSerializeFMUstate",
+            mask::ANY_BUT_FATAL,
+            || format!("size={size}"),
+            |_| {
+                if buffer.is_null() {
+                    return Err(Refusal::error("serializedState is NULL"));
+                }
+                if state.is_null() {
+                    return Err(Refusal::error("FMUstate pointer is NULL"));
+                }
+                let bytes = std::slice::from_raw_parts(buffer as *const u8, size);
+                let snap = Snapshot::<M>::deserialize(bytes).map_err(Refusal::error)?;
+                if (*state).is_null() {
+                    *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+                } else {
+                    *snapshot::<M>(*state)? = snap;
+                }
+                Ok(fmi2OK)
+            },
+        )
     }
 }
