@@ -113,8 +113,9 @@ impl Plant for RapierPlant {
         for _ in 0..self.substeps {
             self.body.apply_rotor_forces(&mut self.world.bodies, h);
             self.world.step();
+            // rapier finds contacts at the start of its step, for the pose the step began with.
             if self.crashed_at.is_none() && self.touching_ground() {
-                self.crashed_at = Some(self.body.time());
+                self.crashed_at = Some(self.body.time() - h);
             }
         }
     }
