@@ -158,12 +158,17 @@ fn safe_cos(c: f64) -> f64 {
 }
 
 impl Default for Gains {
+    /// Tuned on the paper's scenarios (ideal motors, 1 kHz, Table 1): the fault transient before
+    /// the estimator converges is a large matched disturbance (a 60 % thrust loss on rotor 4 is
+    /// ≈ 50 rad/s² of roll acceleration), which the super-twisting term must absorb quickly, hence
+    /// k in the hundreds of rad/s³ on the attitude channels. With slow motors (first-order lag of
+    /// tens of ms, which the control law does not model) lower gains chatter less.
     fn default() -> Self {
         Gains {
-            z: ChannelGains { lambda: 8.0, k: 8.0 },
-            phi: ChannelGains { lambda: 20.0, k: 40.0 },
-            theta: ChannelGains { lambda: 20.0, k: 40.0 },
-            psi: ChannelGains { lambda: 12.0, k: 20.0 },
+            z: ChannelGains { lambda: 12.0, k: 30.0 },
+            phi: ChannelGains { lambda: 30.0, k: 500.0 },
+            theta: ChannelGains { lambda: 30.0, k: 500.0 },
+            psi: ChannelGains { lambda: 20.0, k: 500.0 },
         }
     }
 }

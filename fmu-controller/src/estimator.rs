@@ -22,14 +22,21 @@ pub struct EstimatorConfig {
     /// Activation threshold on the estimated loss 1 − k: below it the rotor is taken as healthy
     /// (k = 1), so measurement noise does not perturb a healthy allocation.
     pub activation_threshold: f64,
+    /// Time constant of the motors' first-order response, s; 0 = ideal motors (the paper).
+    /// With lagging motors the measured speed is compared with the speed a healthy motor would
+    /// have reached under the same commands, not with the command itself, so the lag is not
+    /// mistaken for a loss of effectiveness.
+    #[serde(default)]
+    pub motor_time_constant: f64,
 }
 
 impl Default for EstimatorConfig {
     fn default() -> Self {
         EstimatorConfig {
-            time_constant: 0.05,
+            time_constant: 0.005,
             min_command_speed: 50.0,
             activation_threshold: 0.05,
+            motor_time_constant: 0.0,
         }
     }
 }
@@ -40,6 +47,7 @@ impl EstimatorConfig {
         check_open("estimator.time_constant", self.time_constant, 0.0, 1e6)?;
         check_closed("estimator.min_command_speed", self.min_command_speed, 0.0, 1e6)?;
         check_closed("estimator.activation_threshold", self.activation_threshold, 0.0, 1.0)?;
+        check_closed("estimator.motor_time_constant", self.motor_time_constant, 0.0, 1e3)?;
         Ok(())
     }
 }
@@ -50,17 +58,26 @@ pub struct EstimatorState {
     /// Low-pass filtered ratio (ω/ω_d)² per rotor, in [0, 1.5]. Not clipped at 1 before the
     /// filter: clipping noisy samples at 1 would bias a healthy rotor's estimate low.
     pub k_hat: [f64; 4],
+    /// Speed a healthy motor would have now under the commands so far (the reference for the
+    /// ratio), rad/s; meaningful once `has_expected` is set.
+    pub expected_speed: [f64; 4],
+    /// Whether `expected_speed` has been initialised from a measurement.
+    pub has_expected: bool,
 }
 
 impl Default for EstimatorState {
     fn default() -> Self {
-        EstimatorState { k_hat: [1.0; 4] }
+        EstimatorState {
+            k_hat: [1.0; 4],
+            expected_speed: [0.0; 4],
+            has_expected: false,
+        }
     }
 }
 
 impl EstimatorState {
     /// Folds in one sample: `measured` speeds at the end of an interval of length `dt` over which
-    /// `commanded` was held. Rotors commanded below the minimum speed keep their estimate.
+    /// `commanded` was held. Rotors whose expected speed is below the minimum keep their estimate.
     pub fn update(
         &mut self,
         config: &EstimatorConfig,
@@ -68,13 +85,28 @@ impl EstimatorState {
         measured: &[f64; 4],
         dt: f64,
     ) {
-        // Exact discretisation of a first-order lag for a sample held over dt, so the estimate's
-        // dynamics do not depend on the communication step.
+        // Exact discretisations of first-order lags for an input held over dt, so neither the
+        // estimate nor the motor model depends on the communication step.
         let gain = 1.0 - (-dt / config.time_constant).exp();
+        if config.motor_time_constant > 0.0 {
+            if !self.has_expected {
+                // The motors' state before the first command is only known from measurement.
+                self.expected_speed = measured.map(|w| w.max(0.0));
+                self.has_expected = true;
+            }
+            let motor = 1.0 - (-dt / config.motor_time_constant).exp();
+            for i in 0..4 {
+                self.expected_speed[i] += motor * (commanded[i] - self.expected_speed[i]);
+            }
+        } else {
+            self.expected_speed = *commanded;
+            self.has_expected = true;
+        }
         for i in 0..4 {
-            if commanded[i] > config.min_command_speed && commanded[i] > 0.0 {
+            let expected = self.expected_speed[i];
+            if expected > config.min_command_speed && expected > 0.0 {
                 // Bounded so one wild sample cannot drag the filter far.
-                let ratio = (measured[i].max(0.0) / commanded[i]).powi(2).min(MAX_RATIO);
+                let ratio = (measured[i].max(0.0) / expected).powi(2).min(MAX_RATIO);
                 self.k_hat[i] += gain * (ratio - self.k_hat[i]);
                 self.k_hat[i] = self.k_hat[i].clamp(0.0, MAX_RATIO);
             }

@@ -131,9 +131,11 @@ fn integral_does_not_wind_up_while_yaw_is_given_up() {
         assert!(out.saturated);
     }
     assert_eq!(ctl.state().sta_integral[3], 0.0, "the yaw integral must be held");
-    // Same error with healthy rotors: the integral moves (so the test above can fail).
+    // A small yaw error with healthy rotors, within the yaw authority: the integral moves (so the
+    // test above can fail).
     let mut healthy = FlightController::new(ControllerConfig::default()).unwrap();
     inputs.k_ext = [1.0; 4];
+    inputs.measurements.euler = [0.0, 0.0, 0.002];
     for _ in 0..10 {
         healthy.step(&inputs, 1e-3).unwrap();
     }
