@@ -1,0 +1,377 @@
+//! Test host for the exported FMI functions, called directly as Rust functions: a capturing
+//! logger, instance lifecycle helpers and name-based access through the variable table.
+#![allow(dead_code)]
+
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::sync::Mutex;
+
+use fmu_controller::fmi2::abi::*;
+use fmu_controller::fmi2::{Causality, Model, Value};
+pub use fmu_controller::model::exports::*;
+use fmu_controller::model::FtStaController;
+
+/// One logger call.
+#[derive(Debug, Clone)]
+pub struct Record {
+    pub instance: String,
+    pub status: fmi2Status,
+    pub category: String,
+    pub format: String,
+    pub message: String,
+}
+
+/// Where the logger of one instance writes (its address is the component environment).
+#[derive(Debug, Default)]
+pub struct Log {
+    pub records: Mutex<Vec<Record>>,
+}
+
+unsafe fn string(p: *const c_char) -> String {
+    if p.is_null() {
+        "<NULL>".into()
+    } else {
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+/// The FMU always calls the logger as `logger(env, name, status, category, "%s", message)`:
+/// exactly one variadic argument, a `char*`. On the SysV x86-64 and AAPCS64 (Linux) ABIs a
+/// variadic pointer argument is passed exactly like a sixth fixed one, so this fixed-arity
+/// function receives it; it records the format so the tests can check it is "%s".
+unsafe extern "C" fn capture(
+    env: fmi2ComponentEnvironment,
+    instance: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
+    format: fmi2String,
+    arg: *const c_char,
+) {
+    let log = unsafe { &*(env as *const Log) };
+    let format = unsafe { string(format) };
+    let message = if format == "%s" {
+        unsafe { string(arg) }
+    } else {
+        // Anything else would have been formatted by printf with unknown arguments.
+        format!("<format was {format:?}, not \"%s\">")
+    };
+    let record = Record {
+        instance: unsafe { string(instance) },
+        status,
+        category: unsafe { string(category) },
+        format,
+        message,
+    };
+    log.records.lock().unwrap().push(record);
+}
+
+#[cfg(not(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64"))))]
+compile_error!("the capturing test logger relies on the Linux x86-64/aarch64 variadic ABI");
+
+/// The capturing logger as the FMI callback type.
+pub fn capture_logger() -> fmi2CallbackLogger {
+    // SAFETY: see `capture`: same ABI for the one call shape the FMU uses.
+    Some(unsafe {
+        std::mem::transmute::<
+            unsafe extern "C" fn(
+                fmi2ComponentEnvironment,
+                fmi2String,
+                fmi2Status,
+                fmi2String,
+                fmi2String,
+                *const c_char,
+            ),
+            unsafe extern "C" fn(
+                fmi2ComponentEnvironment,
+                fmi2String,
+                fmi2Status,
+                fmi2String,
+                fmi2String,
+                ...
+            ),
+        >(capture)
+    })
+}
+
+pub const GUID: &str = FtStaController::GUID;
+
+/// Callbacks with the capturing logger writing into `log`.
+pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger: capture_logger(),
+        allocateMemory: Some(libc::calloc),
+        freeMemory: Some(libc::free),
+        stepFinished: None,
+        componentEnvironment: log as *const Log as *mut c_void,
+    }
+}
+
+/// An instance with its log; freed on drop.
+pub struct Fmu {
+    pub c: fmi2Component,
+    pub log: Box<Log>,
+    pub callbacks: Box<fmi2CallbackFunctions>,
+}
+
+impl Fmu {
+    /// Instantiates a Co-Simulation instance named `name`.
+    pub fn new(name: &str, logging_on: bool) -> Fmu {
+        Fmu::try_new(name, logging_on).expect("fmi2Instantiate returned NULL")
+    }
+
+    pub fn try_new(name: &str, logging_on: bool) -> Result<Fmu, Box<Log>> {
+        let log = Box::<Log>::default();
+        let callbacks = Box::new(callbacks(&log));
+        let name = CString::new(name).unwrap();
+        let guid = CString::new(GUID).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                c"file:///tmp/ft%20sta/resources".as_ptr(),
+                &*callbacks,
+                fmi2False,
+                logging_on as fmi2Boolean,
+            )
+        };
+        if c.is_null() {
+            Err(log)
+        } else {
+            Ok(Fmu { c, log, callbacks })
+        }
+    }
+
+    pub fn records(&self) -> Vec<Record> {
+        self.log.records.lock().unwrap().clone()
+    }
+
+    pub fn clear_log(&self) {
+        self.log.records.lock().unwrap().clear();
+    }
+
+    /// Some record with `status` whose message contains every needle.
+    pub fn logged(&self, status: fmi2Status, needles: &[&str]) -> bool {
+        self.records()
+            .iter()
+            .any(|r| r.status == status && needles.iter().all(|n| r.message.contains(n)))
+    }
+
+    pub fn dump(&self) -> String {
+        self.records()
+            .iter()
+            .map(|r| format!("[{} {}] {}", r.status, r.category, r.message))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    /// setupExperiment(0) + enterInitializationMode.
+    pub fn enter_init(&self, start: f64) {
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, start, 0, 0.0), fmi2OK);
+            assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK, "{}", self.dump());
+        }
+    }
+
+    /// Through initialization into stepComplete.
+    pub fn init(&self, start: f64) {
+        self.enter_init(start);
+        unsafe { assert_eq!(fmi2ExitInitializationMode(self.c), fmi2OK, "{}", self.dump()) };
+    }
+
+    pub fn set_real(&self, name: &str, v: f64) -> fmi2Status {
+        let vr = [vr(name)];
+        unsafe { fmi2SetReal(self.c, vr.as_ptr(), 1, [v].as_ptr()) }
+    }
+
+    pub fn set_reals(&self, names: &[&str], values: &[f64]) -> fmi2Status {
+        let vrs: Vec<_> = names.iter().map(|n| vr(n)).collect();
+        unsafe { fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
+    pub fn set_integer(&self, name: &str, v: i32) -> fmi2Status {
+        let vr = [vr(name)];
+        unsafe { fmi2SetInteger(self.c, vr.as_ptr(), 1, [v].as_ptr()) }
+    }
+
+    pub fn get_real(&self, name: &str) -> f64 {
+        let vr = [vr(name)];
+        let mut v = [f64::NAN];
+        let status = unsafe { fmi2GetReal(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
+        assert_eq!(status, fmi2OK, "fmi2GetReal({name}): {}", self.dump());
+        v[0]
+    }
+
+    pub fn get_integer(&self, name: &str) -> i32 {
+        let vr = [vr(name)];
+        let mut v = [i32::MIN];
+        let status = unsafe { fmi2GetInteger(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
+        assert_eq!(status, fmi2OK, "fmi2GetInteger({name}): {}", self.dump());
+        v[0]
+    }
+
+    pub fn get_boolean(&self, name: &str) -> bool {
+        let vr = [vr(name)];
+        let mut v = [-1];
+        let status = unsafe { fmi2GetBoolean(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
+        assert_eq!(status, fmi2OK, "fmi2GetBoolean({name}): {}", self.dump());
+        v[0] == fmi2True
+    }
+
+    /// All outputs in table order (the Boolean as 0/1).
+    pub fn outputs(&self) -> Vec<f64> {
+        output_names()
+            .iter()
+            .map(|n| {
+                if *n == "saturated" {
+                    self.get_boolean(n) as i32 as f64
+                } else {
+                    self.get_real(n)
+                }
+            })
+            .collect()
+    }
+
+    pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
+        unsafe { fmi2DoStep(self.c, t, h, fmi2True) }
+    }
+
+    /// Sets every input from `inputs` (table order of `input_names`).
+    pub fn set_inputs(&self, inputs: &[f64]) {
+        let names = input_names();
+        assert_eq!(self.set_reals(&names, inputs), fmi2OK, "{}", self.dump());
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { fmi2FreeInstance(self.c) };
+    }
+}
+
+/// Value reference of `name` (from the table, as an importer reads it from the description).
+pub fn vr(name: &str) -> fmi2ValueReference {
+    FtStaController::variables()
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variable `{name}`")) as fmi2ValueReference
+}
+
+pub fn names_with(causality: Causality) -> Vec<&'static str> {
+    FtStaController::variables()
+        .iter()
+        .filter(|v| v.causality == causality)
+        .map(|v| v.name)
+        .collect()
+}
+
+pub fn input_names() -> Vec<&'static str> {
+    names_with(Causality::Input)
+}
+
+pub fn output_names() -> Vec<&'static str> {
+    names_with(Causality::Output)
+}
+
+pub fn is_real(name: &str) -> bool {
+    matches!(
+        FtStaController::variables()[vr(name) as usize].value,
+        Value::Real { .. }
+    )
+}
+
+/// The library's inputs for an FMU input vector (independent mapping, by name).
+pub fn library_inputs(values: &[f64]) -> fmu_controller::ControllerInputs {
+    let mut i = fmu_controller::ControllerInputs::default();
+    for (name, &v) in input_names().iter().zip(values) {
+        let m = &mut i.measurements;
+        let r = &mut i.reference;
+        let slot: &mut f64 = match *name {
+            "x" => &mut m.position[0],
+            "y" => &mut m.position[1],
+            "z" => &mut m.position[2],
+            "vx" => &mut m.velocity[0],
+            "vy" => &mut m.velocity[1],
+            "vz" => &mut m.velocity[2],
+            "phi" => &mut m.euler[0],
+            "theta" => &mut m.euler[1],
+            "psi" => &mut m.euler[2],
+            "p" => &mut m.body_rates[0],
+            "q" => &mut m.body_rates[1],
+            "r" => &mut m.body_rates[2],
+            "omega_meas[1]" => &mut m.rotor_speeds[0],
+            "omega_meas[2]" => &mut m.rotor_speeds[1],
+            "omega_meas[3]" => &mut m.rotor_speeds[2],
+            "omega_meas[4]" => &mut m.rotor_speeds[3],
+            "ref.z" => &mut r.value[0],
+            "ref.phi" => &mut r.value[1],
+            "ref.theta" => &mut r.value[2],
+            "ref.psi" => &mut r.value[3],
+            "ref.z_dot" => &mut r.rate[0],
+            "ref.phi_dot" => &mut r.rate[1],
+            "ref.theta_dot" => &mut r.rate[2],
+            "ref.psi_dot" => &mut r.rate[3],
+            "ref.z_ddot" => &mut r.accel[0],
+            "ref.phi_ddot" => &mut r.accel[1],
+            "ref.theta_ddot" => &mut r.accel[2],
+            "ref.psi_ddot" => &mut r.accel[3],
+            "k_ext[1]" => &mut i.k_ext[0],
+            "k_ext[2]" => &mut i.k_ext[1],
+            "k_ext[3]" => &mut i.k_ext[2],
+            "k_ext[4]" => &mut i.k_ext[3],
+            other => panic!("unmapped input {other}"),
+        };
+        *slot = v;
+    }
+    i
+}
+
+/// The library's outputs as the FMU's output vector (independent mapping, by name).
+pub fn library_outputs(o: &fmu_controller::ControllerOutputs) -> Vec<f64> {
+    output_names()
+        .iter()
+        .map(|name| match *name {
+            "omega_cmd[1]" => o.omega_cmd[0],
+            "omega_cmd[2]" => o.omega_cmd[1],
+            "omega_cmd[3]" => o.omega_cmd[2],
+            "omega_cmd[4]" => o.omega_cmd[3],
+            "u.thrust" => o.u[0],
+            "u.tau_phi" => o.u[1],
+            "u.tau_theta" => o.u[2],
+            "u.tau_psi" => o.u[3],
+            "s.z" => o.s[0],
+            "s.phi" => o.s[1],
+            "s.theta" => o.s[2],
+            "s.psi" => o.s[3],
+            "k_est[1]" => o.k_est[0],
+            "k_est[2]" => o.k_est[1],
+            "k_est[3]" => o.k_est[2],
+            "k_est[4]" => o.k_est[3],
+            "saturated" => o.saturated as i32 as f64,
+            other => panic!("unmapped output {other}"),
+        })
+        .collect()
+}
+
+/// A deterministic, varied input sample near hover (seeded, so runs are reproducible).
+pub fn sample_inputs(rng: &mut impl rand::Rng, k_ext: bool) -> Vec<f64> {
+    input_names()
+        .iter()
+        .map(|name| {
+            let u: f64 = rng.random_range(-1.0..1.0);
+            match *name {
+                "z" | "ref.z" => 1.0 + 0.5 * u,
+                n if n.starts_with("omega_meas") => 360.0 + 40.0 * u,
+                n if n.starts_with("k_ext") => {
+                    if k_ext {
+                        0.75 + 0.25 * u
+                    } else {
+                        1.0
+                    }
+                }
+                "phi" | "theta" | "ref.phi" | "ref.theta" => 0.2 * u,
+                "psi" | "ref.psi" => 2.0 * u,
+                _ => 0.5 * u,
+            }
+        })
+        .collect()
+}
