@@ -128,8 +128,8 @@ impl RotorBank {
         &self.geometry
     }
 
-    /// Sets the commands, limited to [0, Ω_max]; a non-finite command counts as 0 (motor off)
-    /// so that a broken controller output cannot put NaN into the dynamics.
+    /// Sets the commands, limited to [0, Ω_max]; a NaN command counts as 0 (motor off) so that a
+    /// broken controller output cannot put NaN into the dynamics.
     pub fn set_commands(&mut self, omega_cmd: &[f64; 4]) {
         let omega_max = self.params.omega_max;
         self.command = omega_cmd.map(|w| limit(w, omega_max));

@@ -132,7 +132,7 @@ fn first_order_motor_follows_the_exponential() {
     let w0 = config.params.hover_speed_squared().sqrt();
     let mut plant = build_plant(PlantKind::Ode, &config, &InitialState::default()).unwrap();
     run(&mut plant, [600.0; 4], 40);
-    let expected = 600.0 + (w0 - 600.0) * (-0.04 / tau as f64).exp();
+    let expected = 600.0 + (w0 - 600.0) * (-0.04 / tau).exp();
     // Exact discretisation of the lag: only rounding over 40 products (1e-9 rad/s).
     assert!((plant.state().rotor_speeds[0] - expected).abs() < 1e-9);
     // Commands are limited to [0, Ω_max], NaN is motor off.
