@@ -1,0 +1,119 @@
+//! The FMU in the loop around the rapier plant (needs `cargo xtask fmu`).
+//!
+//! - paper-fault with the fault-aware allocation (mode 1): the peak tracking error of every
+//!   channel, as % of the reference amplitude, must stay below the overshoot the paper reports
+//!   in Table 3 (z 4.80 %, φ 5.70 %, θ 5.72 %, ψ 15.2 %) — the paper's own figure of merit used
+//!   as the acceptance bound;
+//! - the fault-unaware allocation (mode 0) on the same fault must be measurably worse: its mean
+//!   normalised RMS error at least twice the fault-aware one (or the run crashes);
+//! - the FMU's error path: a NaN input is refused (fmi2Discard or worse) with the FMU's own
+//!   message, naming the input, routed through the host's logger.
+
+mod host_common;
+
+use std::sync::Arc;
+
+use rapier_plant::cosim::Outcome;
+use rapier_plant::fmu::{FmuError, LogRouter};
+use rapier_plant::metrics::{paper_values, RunMetrics};
+use rapier_plant::scenario::PaperTable;
+use rapier_plant::PlantKind;
+
+fn table(m: &RunMetrics) -> String {
+    let mut s = format!("{} ({:?}):\n", m.scenario, m.outcome);
+    for c in &m.channels {
+        s.push_str(&format!(
+            "  {:>5}: peak |e| = {:8.3} % of amplitude, RMS = {:.3e} {}\n",
+            c.channel,
+            c.tracking.peak_error_pct.unwrap_or(f64::NAN),
+            c.tracking.rms_error,
+            c.unit
+        ));
+    }
+    s
+}
+
+/// Mean over channels of RMS error / reference amplitude.
+fn normalised_rms(m: &RunMetrics) -> f64 {
+    m.channels
+        .iter()
+        .map(|c| c.tracking.rms_error / c.tracking.scale.unwrap())
+        .sum::<f64>()
+        / 4.0
+}
+
+#[test]
+fn paper_fault_aware_allocation_meets_table3_and_unaware_is_worse() {
+    let fmu = host_common::load_fmu();
+    let aware = host_common::scenario("paper-fault");
+    let unaware = host_common::scenario("paper-fault-unaware");
+    let (_, ma) = host_common::run(&fmu, &aware, PlantKind::Rapier);
+    let (_, mu) = host_common::run(&fmu, &unaware, PlantKind::Rapier);
+    let report = format!("{}{}", table(&ma), table(&mu));
+    println!("{report}");
+
+    assert_eq!(ma.outcome, Outcome::Completed, "{report}");
+    let paper = paper_values(PaperTable::Table3);
+    let mut failures = Vec::new();
+    for (i, c) in ma.channels.iter().enumerate() {
+        let peak = c.tracking.peak_error_pct.unwrap();
+        let bound = paper[i].1;
+        if peak >= bound {
+            failures.push(format!(
+                "{}: peak |e| {peak:.3} % ≥ Table 3 overshoot {bound} %",
+                c.channel
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}\n{report}", failures.join("\n"));
+
+    let (ra, ru) = (normalised_rms(&ma), normalised_rms(&mu));
+    let crashed = matches!(mu.outcome, Outcome::Crashed { .. });
+    assert!(
+        crashed || ru >= 2.0 * ra,
+        "fault-unaware not measurably worse: normalised RMS {ru:.3e} vs {ra:.3e}\n{report}"
+    );
+}
+
+#[test]
+fn the_nominal_run_tracks_within_two_percent_of_amplitude() {
+    // Without a fault the paper reports near-perfect tracking; 2 % of the amplitude is the
+    // paper's own settling band, and the start (vehicle at rest, reference already moving)
+    // is the only place the error can approach it.
+    let fmu = host_common::load_fmu();
+    let s = host_common::scenario("paper-nominal");
+    let (_, m) = host_common::run(&fmu, &s, PlantKind::Rapier);
+    println!("{}", table(&m));
+    assert_eq!(m.outcome, Outcome::Completed);
+    for c in &m.channels {
+        // After 1 s the error must have settled inside the band for good.
+        let last = c.tracking.last_outside_2pct.unwrap_or(0.0);
+        assert!(last < 1.0, "{}: |e| > 2 % of amplitude until {last} s", c.channel);
+    }
+}
+
+#[test]
+fn a_nan_input_fails_the_step_with_the_fmus_message_routed_by_the_host() {
+    let fmu = host_common::load_fmu();
+    let router = Arc::new(LogRouter::new(None));
+    let mut inst = fmu.instantiate("nan-probe", router.clone(), true).unwrap();
+    inst.setup_experiment(0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    let phi = fmu.info().variable("phi").unwrap().value_reference;
+    // Setting NaN may itself be refused; either way the step must not succeed silently.
+    let set = inst.set_real(&[phi], &[f64::NAN]);
+    let step = set.and_then(|_| inst.do_step(0.0, 1e-3));
+    match step {
+        Err(FmuError::Call { .. }) => {}
+        other => panic!("a NaN input was accepted: {other:?}"),
+    }
+    let messages = router.messages();
+    assert!(
+        // fmi2Discard (2) or worse, naming the offending input, from this instance.
+        messages
+            .iter()
+            .any(|m| m.instance == "nan-probe" && m.status >= 2 && m.message.contains("phi")),
+        "no error message from the FMU reached the host's logger: {messages:?}"
+    );
+}
