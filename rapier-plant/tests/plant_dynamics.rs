@@ -193,3 +193,29 @@ fn rapier_matches_rk4_plant_open_loop() {
         );
     }
 }
+
+/// Throughput of the plants alone, open loop at 1 kHz (the closed-loop targets are 200× real
+/// time for rapier and 2000× for RK4, controller included). Timing only, so not run by default:
+/// `cargo test --release -p rapier-plant --test plant_dynamics throughput -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn throughput() {
+    let config = PlantConfig::default();
+    let w_h = hover_speed(&config);
+    for kind in PlantKind::ALL {
+        let mut plant = build_plant(kind, &config, &InitialState::default()).unwrap();
+        let steps = 100_000;
+        let start = std::time::Instant::now();
+        for k in 0..steps {
+            plant.set_rotor_commands(&profile(w_h, k as f64 * 1e-3));
+            plant.step(1e-3);
+        }
+        let secs = start.elapsed().as_secs_f64();
+        println!(
+            "{kind}: {:.2} µs per 1 ms step, {:.0}× real time",
+            secs / steps as f64 * 1e6,
+            steps as f64 * 1e-3 / secs
+        );
+        assert!(plant.state().position.iter().all(|x| x.is_finite()));
+    }
+}
