@@ -1,6 +1,6 @@
 //! Hover, sign conventions and rapier-vs-RK4 agreement of the two plants, open loop.
 
-use rapier_plant::{build_plant, InitialState, Plant, PlantConfig, PlantKind};
+use rapier_plant::{build_plant, InitialState, PlantConfig, PlantKind};
 
 fn hover_speed(config: &PlantConfig) -> f64 {
     config.params.hover_speed_squared().sqrt()
@@ -153,11 +153,13 @@ fn compare(config: &PlantConfig, seconds: f64) -> Gap {
 
 #[test]
 fn rapier_matches_rk4_plant_open_loop() {
-    let mut first_order = PlantConfig::default();
-    first_order.motor = rapier_plant::MotorModel::FirstOrder {
-        time_constant: 0.02,
+    let first_order = PlantConfig {
+        motor: rapier_plant::MotorModel::FirstOrder {
+            time_constant: 0.02,
+        },
+        yaw_damping: 1e-3,
+        ..PlantConfig::default()
     };
-    first_order.yaw_damping = 1e-3;
     for (name, config) in [
         ("ideal motors", PlantConfig::default()),
         ("first-order motors, yaw damping", first_order),
