@@ -151,7 +151,7 @@ fn run_one(
         &format!("{} ({})", scenario.name, common.plant),
     );
     let tick = |done: usize| {
-        if done % 100 == 0 {
+        if done.is_multiple_of(100) {
             bar.set_position(done as u64);
         }
     };

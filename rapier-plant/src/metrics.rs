@@ -216,7 +216,7 @@ pub fn response(s: &crate::cosim::Sample, i: usize) -> f64 {
 pub fn measure(scenario: &Scenario, plant: &str, record: &RunRecord) -> RunMetrics {
     let t: Vec<f64> = record.samples.iter().map(|s| s.t).collect();
     let mut channels = Vec::new();
-    for i in 0..4 {
+    for (i, &channel) in CHANNELS.iter().enumerate() {
         let y: Vec<f64> = record.samples.iter().map(|s| response(s, i)).collect();
         let e: Vec<f64> = record
             .samples
@@ -237,7 +237,7 @@ pub fn measure(scenario: &Scenario, plant: &str, record: &RunRecord) -> RunMetri
             _ => None,
         };
         channels.push(ChannelMetrics {
-            channel: CHANNELS[i],
+            channel,
             unit: if i == 0 { "m" } else { "rad" },
             reference: r.describe(),
             step_reference: r.is_step(),

@@ -88,7 +88,11 @@ fn the_nominal_run_tracks_within_two_percent_of_amplitude() {
     for c in &m.channels {
         // After 1 s the error must have settled inside the band for good.
         let last = c.tracking.last_outside_2pct.unwrap_or(0.0);
-        assert!(last < 1.0, "{}: |e| > 2 % of amplitude until {last} s", c.channel);
+        assert!(
+            last < 1.0,
+            "{}: |e| > 2 % of amplitude until {last} s",
+            c.channel
+        );
     }
 }
 

@@ -59,7 +59,10 @@ fn a_file_that_is_not_a_zip_is_refused_as_not_an_fmu() {
     let e = Fmu::load(&p).unwrap_err();
     assert!(matches!(e, FmuError::NotAZip { .. }), "{e:?}");
     let msg = e.to_string();
-    assert!(msg.contains("not an FMU") && msg.contains("not a zip"), "{msg}");
+    assert!(
+        msg.contains("not an FMU") && msg.contains("not a zip"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -121,8 +124,11 @@ fn model_exchange_only_is_refused() {
 
 #[test]
 fn every_missing_contract_variable_is_listed_at_once() {
-    let info = ModelInfo::parse(&contract_xml(&["ref.psi_ddot", "k_est[3]", "saturated"], true))
-        .unwrap();
+    let info = ModelInfo::parse(&contract_xml(
+        &["ref.psi_ddot", "k_est[3]", "saturated"],
+        true,
+    ))
+    .unwrap();
     let e = ControllerPorts::connect(&info).unwrap_err();
     let msg = e.to_string();
     for name in ["ref.psi_ddot", "k_est[3]", "saturated"] {

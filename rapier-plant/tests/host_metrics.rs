@@ -21,8 +21,14 @@ fn first_order_step_response() {
     let s = stepinfo(&t, &y, 0.0, 1.0, 0.02).unwrap();
     // Linear interpolation between samples 1e-4 s apart on a curve with |y''| ≤ 1/τ² ≈ 11:
     // the crossing-time error is below dt²·|y''|/|y'| ≈ 1e-6 s; 1e-5 s is a safe bound.
-    assert!((s.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5, "{s:?}");
-    assert!((s.settling_time.unwrap() - tau * 50f64.ln()).abs() < 1e-5, "{s:?}");
+    assert!(
+        (s.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5,
+        "{s:?}"
+    );
+    assert!(
+        (s.settling_time.unwrap() - tau * 50f64.ln()).abs() < 1e-5,
+        "{s:?}"
+    );
     assert_eq!(s.overshoot, 0.0);
     // The brief's rounded figures: 2.197τ and 3.912τ (to the 4 digits quoted, 1e-3τ).
     assert!((s.rise_time.unwrap() / tau - 2.197).abs() < 1e-3);
@@ -36,8 +42,14 @@ fn first_order_with_offset_and_downward_step() {
     let (t, y) = samples(20.0 * tau, 1e-4, |t| 3.0 + 2.0 * (-t / tau).exp());
     let s = stepinfo(&t, &y, 5.0, 3.0, 0.02).unwrap();
     // Same interpolation bound as above (curvature is smaller here).
-    assert!((s.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5, "{s:?}");
-    assert!((s.settling_time.unwrap() - tau * 50f64.ln()).abs() < 1e-5, "{s:?}");
+    assert!(
+        (s.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5,
+        "{s:?}"
+    );
+    assert!(
+        (s.settling_time.unwrap() - tau * 50f64.ln()).abs() < 1e-5,
+        "{s:?}"
+    );
     assert_eq!(s.overshoot, 0.0);
 }
 
@@ -54,7 +66,10 @@ fn second_order_overshoot() {
         let expected = 100.0 * (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp();
         // The peak is sampled, not interpolated: at the peak y' = 0, so a 1e-4 s offset
         // changes y by ≤ ½·|y''|·dt² ≈ ½·16·1e-8 → 1e-5 % of the unit step; 1e-4 % is safe.
-        assert!((s.overshoot - expected).abs() < 1e-4, "ζ = {zeta}: {s:?} vs {expected}");
+        assert!(
+            (s.overshoot - expected).abs() < 1e-4,
+            "ζ = {zeta}: {s:?} vs {expected}"
+        );
     }
 }
 
@@ -84,5 +99,8 @@ fn tracking_measures_of_a_known_error() {
     let tr = tracking(&t, &e, Some(0.25));
     // |e| > 0.005 last near t = 2 − 1/12 (sin = −0.5 on the way back up) = 1.9167 s; the grid
     // step bounds the error to 1e-4 s.
-    assert!((tr.last_outside_2pct.unwrap() - (2.0 - 1.0 / 12.0)).abs() < 2e-4, "{tr:?}");
+    assert!(
+        (tr.last_outside_2pct.unwrap() - (2.0 - 1.0 / 12.0)).abs() < 2e-4,
+        "{tr:?}"
+    );
 }

@@ -17,8 +17,18 @@ fn max_differences(name: &str) -> (f64, f64) {
     let s = host_common::scenario(name);
     let (a, ma) = host_common::run(&fmu, &s, PlantKind::Rapier);
     let (b, mb) = host_common::run(&fmu, &s, PlantKind::Ode);
-    assert_eq!(ma.outcome, rapier_plant::cosim::Outcome::Completed, "rapier: {:?}", ma.outcome);
-    assert_eq!(mb.outcome, rapier_plant::cosim::Outcome::Completed, "ode: {:?}", mb.outcome);
+    assert_eq!(
+        ma.outcome,
+        rapier_plant::cosim::Outcome::Completed,
+        "rapier: {:?}",
+        ma.outcome
+    );
+    assert_eq!(
+        mb.outcome,
+        rapier_plant::cosim::Outcome::Completed,
+        "ode: {:?}",
+        mb.outcome
+    );
     assert_eq!(a.samples.len(), b.samples.len());
     let (mut d_angle, mut d_z) = (0.0f64, 0.0f64);
     for (x, y) in a.samples.iter().zip(&b.samples) {
@@ -27,7 +37,9 @@ fn max_differences(name: &str) -> (f64, f64) {
             d_angle = d_angle.max((response(x, i) - response(y, i)).abs());
         }
     }
-    println!("{name}: rapier vs RK4 over 10 s: max |Δangle| = {d_angle:.3e} rad, max |Δz| = {d_z:.3e} m");
+    println!(
+        "{name}: rapier vs RK4 over 10 s: max |Δangle| = {d_angle:.3e} rad, max |Δz| = {d_z:.3e} m"
+    );
     (d_angle, d_z)
 }
 

@@ -91,7 +91,10 @@ fn the_paper_scenarios_are_as_issue_4_states() {
     }
     let n = host_common::scenario("paper-nominal");
     assert!(n.file.plant.faults.is_empty());
-    assert_eq!(host_common::scenario("paper-fault-unaware").allocation_override(), Some(0));
+    assert_eq!(
+        host_common::scenario("paper-fault-unaware").allocation_override(),
+        Some(0)
+    );
 }
 
 #[test]
@@ -99,7 +102,10 @@ fn unknown_field_is_named_with_its_line() {
     let text = with("ground = true", "ground = true\ngrund = false");
     let e = parse(&text).unwrap_err();
     assert!(e.contains("grund"), "{e}");
-    assert!(e.contains(&format!("test.toml:{}", line_of(&text, "grund"))), "{e}");
+    assert!(
+        e.contains(&format!("test.toml:{}", line_of(&text, "grund"))),
+        "{e}"
+    );
 }
 
 #[test]
@@ -107,14 +113,20 @@ fn wrong_type_names_the_field_path_and_line() {
     let text = with("amplitude = 1.0", "amplitude = \"big\"");
     let e = parse(&text).unwrap_err();
     assert!(e.contains("reference.z.amplitude"), "{e}");
-    assert!(e.contains(&format!("test.toml:{}", line_of(&text, "\"big\""))), "{e}");
+    assert!(
+        e.contains(&format!("test.toml:{}", line_of(&text, "\"big\""))),
+        "{e}"
+    );
 }
 
 #[test]
 fn negative_duration_is_refused_with_the_allowed_range() {
     let text = with("duration = 2.0", "duration = -1.0");
     let e = parse(&text).unwrap_err();
-    assert!(e.contains("`duration`") && e.contains("allowed (0, 1e5]"), "{e}");
+    assert!(
+        e.contains("`duration`") && e.contains("allowed (0, 1e5]"),
+        "{e}"
+    );
     assert!(e.contains("test.toml:2"), "{e}");
 }
 
@@ -122,23 +134,41 @@ fn negative_duration_is_refused_with_the_allowed_range() {
 fn rotor_5_is_refused() {
     let text = with("rotor = 4", "rotor = 5");
     let e = parse(&text).unwrap_err();
-    assert!(e.contains("plant.faults[0].rotor") && e.contains("1, 2, 3 or 4"), "{e}");
-    assert!(e.contains(&format!("test.toml:{}", line_of(&text, "rotor = 5"))), "{e}");
+    assert!(
+        e.contains("plant.faults[0].rotor") && e.contains("1, 2, 3 or 4"),
+        "{e}"
+    );
+    assert!(
+        e.contains(&format!("test.toml:{}", line_of(&text, "rotor = 5"))),
+        "{e}"
+    );
 }
 
 #[test]
 fn level_1_5_is_refused() {
     let text = with("level = 0.4", "level = 1.5");
     let e = parse(&text).unwrap_err();
-    assert!(e.contains("plant.faults[0].level") && e.contains("[0, 1]"), "{e}");
-    assert!(e.contains(&format!("test.toml:{}", line_of(&text, "level = 1.5"))), "{e}");
+    assert!(
+        e.contains("plant.faults[0].level") && e.contains("[0, 1]"),
+        "{e}"
+    );
+    assert!(
+        e.contains(&format!("test.toml:{}", line_of(&text, "level = 1.5"))),
+        "{e}"
+    );
 }
 
 #[test]
 fn a_sine_needs_exactly_one_frequency() {
-    let text = with("angular_frequency = 0.5", "angular_frequency = 0.5\nfrequency_hz = 1.0");
+    let text = with(
+        "angular_frequency = 0.5",
+        "angular_frequency = 0.5\nfrequency_hz = 1.0",
+    );
     let e = parse(&text).unwrap_err();
-    assert!(e.contains("reference.z") && e.contains("exactly one"), "{e}");
+    assert!(
+        e.contains("reference.z") && e.contains("exactly one"),
+        "{e}"
+    );
     let text = with("angular_frequency = 0.5", "frequency_hz = -1.0");
     let e = parse(&text).unwrap_err();
     assert!(e.contains("reference.z.frequency_hz"), "{e}");
@@ -149,7 +179,9 @@ fn frequency_in_hz_is_converted_to_rad_per_s() {
     let s = parse(&with("angular_frequency = 0.5", "frequency_hz = 0.25")).unwrap();
     match s.references[0] {
         // 2π·0.25 computed two ways; equal to rounding (1 ulp ≈ 2e-16).
-        Reference::Sine { omega, .. } => assert!((omega - std::f64::consts::FRAC_PI_2).abs() < 1e-15),
+        Reference::Sine { omega, .. } => {
+            assert!((omega - std::f64::consts::FRAC_PI_2).abs() < 1e-15)
+        }
         ref other => panic!("{other:?}"),
     }
 }
@@ -186,5 +218,8 @@ fn table_references_are_read_relative_to_the_scenario_file() {
 
     std::fs::write(dir.path().join("z.csv"), "t,value\n0,2\n0,3\n").unwrap();
     let e = Scenario::load(&p).unwrap_err().to_string();
-    assert!(e.contains("reference.z.file") && e.contains("increase strictly"), "{e}");
+    assert!(
+        e.contains("reference.z.file") && e.contains("increase strictly"),
+        "{e}"
+    );
 }

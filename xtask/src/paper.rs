@@ -33,9 +33,14 @@ pub fn run_paper(args: &[String]) -> Result<(), String> {
     let root = workspace_root();
     run(
         "building the FMU (cargo xtask fmu)",
-        Command::new(cargo())
-            .current_dir(&root)
-            .args(["run", "--quiet", "--package", "xtask", "--", "fmu"]),
+        Command::new(cargo()).current_dir(&root).args([
+            "run",
+            "--quiet",
+            "--package",
+            "xtask",
+            "--",
+            "fmu",
+        ]),
     )?;
     let fmu = root.join("target/fmu/FtStaController.fmu");
     if !fmu.is_file() {
@@ -48,7 +53,14 @@ pub fn run_paper(args: &[String]) -> Result<(), String> {
         "the paper run (rapier-plant paper)",
         Command::new(cargo())
             .current_dir(&root)
-            .args(["run", "--release", "--package", "rapier-plant", "--", "paper"])
+            .args([
+                "run",
+                "--release",
+                "--package",
+                "rapier-plant",
+                "--",
+                "paper",
+            ])
             .arg("--fmu")
             .arg(&fmu)
             .args(args),

@@ -11,7 +11,10 @@ use rapier_plant::{build_plant, PlantKind};
 
 /// The workspace root.
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// `$FTSTA_FMU`, else target/fmu/FtStaController.fmu; panics with what to do if it is missing.
@@ -40,8 +43,7 @@ pub fn scenario(name: &str) -> Scenario {
 
 /// Runs `scenario` with `fmu` around a fresh plant of `kind`.
 pub fn run(fmu: &Fmu, scenario: &Scenario, kind: PlantKind) -> (RunRecord, RunMetrics) {
-    let mut plant =
-        build_plant(kind, &scenario.file.plant, &scenario.file.initial_state).unwrap();
+    let mut plant = build_plant(kind, &scenario.file.plant, &scenario.file.initial_state).unwrap();
     let record = cosim::run(fmu, plant.as_mut(), scenario, None, None).unwrap();
     let m = metrics::measure(scenario, kind.name(), &record);
     (record, m)
