@@ -121,3 +121,54 @@ fn a_nan_input_fails_the_step_with_the_fmus_message_routed_by_the_host() {
         "no error message from the FMU reached the host's logger: {messages:?}"
     );
 }
+
+#[test]
+fn losing_every_rotor_ends_the_run_as_a_crash_at_the_free_fall_time() {
+    let text = r#"
+        duration = 3.0
+        [initial_state]
+        position = [0.0, 0.0, 2.0]
+        [plant]
+        ground = true
+        [[plant.faults]]
+        time = 0.5
+        rotor = 1
+        kind = "loss"
+        [[plant.faults]]
+        time = 0.5
+        rotor = 2
+        kind = "loss"
+        [[plant.faults]]
+        time = 0.5
+        rotor = 3
+        kind = "loss"
+        [[plant.faults]]
+        time = 0.5
+        rotor = 4
+        kind = "loss"
+    "#;
+    let s =
+        rapier_plant::scenario::Scenario::parse(text, std::path::Path::new("drop.toml")).unwrap();
+    let fmu = host_common::load_fmu();
+    // Hovering at 2 m until 0.5 s, then free fall until the airframe's lowest point (1 cm
+    // below the centre when level) touches z = 0: t = 0.5 + √(2·1.99/9.81) = 1.1370 s.
+    let expected = 0.5 + (2.0f64 * 1.99 / 9.81).sqrt();
+    for kind in [PlantKind::Rapier, PlantKind::Ode] {
+        let (record, m) = host_common::run(&fmu, &s, kind);
+        let Outcome::Crashed { time, reason } = &m.outcome else {
+            panic!("{kind}: no crash: {:?}", m.outcome);
+        };
+        // Impact speed ≈ 6.2 m/s, so the 1 ms step moves the touchdown by ≈ 6 mm ≈ 1 ms;
+        // 5 ms also covers contact detection one substep late.
+        assert!(
+            (time - expected).abs() < 5e-3,
+            "{kind}: crash at {time} s, expected {expected}"
+        );
+        assert!(reason.contains("ground"), "{reason}");
+        let last = record.samples.last().unwrap().t;
+        assert!(
+            last <= time + 1e-3 + 1e-9,
+            "{kind}: run went on to {last} s"
+        );
+    }
+}
