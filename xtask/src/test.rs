@@ -56,7 +56,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let started = Instant::now();
     debian_packages()?;
     let python = virtualenv(&root)?;
-    println!("setup done in {:.0?}", started.elapsed());
+    println!("setup done in {:.1} s", started.elapsed().as_secs_f64());
 
     section("cargo xtask fmu");
     let fmu_built = suite(&mut results, "fmu", || build_fmu(&root, &cargo));
@@ -83,8 +83,13 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let mut total = Tally::default();
     for r in &results {
         println!(
-            "  {:<12} {:>5} passed, {:>3} failed, {:>3} skipped  {:>7.1?}  {}",
-            r.name, r.tally.passed, r.tally.failed, r.tally.skipped, r.elapsed, r.note
+            "  {:<12} {:>5} passed, {:>3} failed, {:>3} skipped {:>7.1} s  {}",
+            r.name,
+            r.tally.passed,
+            r.tally.failed,
+            r.tally.skipped,
+            r.elapsed.as_secs_f64(),
+            r.note
         );
         total.passed += r.tally.passed;
         total.failed += r.tally.failed;
@@ -389,7 +394,8 @@ fn cargo_test(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
     let status = run_tee(
         Command::new(cargo)
             .current_dir(root)
-            .args(["test", "--workspace"]),
+            // Every test binary, not just those before the first failing one.
+            .args(["test", "--workspace", "--no-fail-fast"]),
         |line| {
             if parse_libtest_summary(line, &mut tally) {
                 summaries += 1;
