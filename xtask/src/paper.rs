@@ -42,7 +42,11 @@ pub fn run_paper(args: &[String]) -> Result<(), String> {
             "fmu",
         ]),
     )?;
-    let fmu = root.join("target/fmu/FtStaController.fmu");
+    // Where `cargo xtask fmu` writes it: the cargo target dir, which CARGO_TARGET_DIR moves.
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
+    let fmu = target.join("fmu/FtStaController.fmu");
     if !fmu.is_file() {
         return Err(format!(
             "`cargo xtask fmu` succeeded but {} does not exist",
