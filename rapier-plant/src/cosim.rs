@@ -114,6 +114,36 @@ pub fn run(
     echo_from: Option<ffi::Fmi2Status>,
     progress: Option<Progress<'_>>,
 ) -> Result<RunRecord, CosimError> {
+    let mut samples = Vec::with_capacity(scenario.steps);
+    let end = run_streaming(fmu, plant, scenario, echo_from, progress, &mut |s| {
+        samples.push(*s)
+    })?;
+    Ok(RunRecord {
+        samples,
+        outcome: end.outcome,
+        fmu_problems: end.fmu_problems,
+    })
+}
+
+/// How a streamed run ended (see [`run_streaming`]).
+#[derive(Debug, Clone)]
+pub struct RunEnd {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// FMU messages at warning or worse, one per line.
+    pub fmu_problems: String,
+}
+
+/// [`run`] without keeping the time series: each sample is handed to `on_sample` as it is
+/// made (in time order), so a campaign of thousands of runs keeps only what it measures.
+pub fn run_streaming(
+    fmu: &Fmu,
+    plant: &mut dyn Plant,
+    scenario: &Scenario,
+    echo_from: Option<ffi::Fmi2Status>,
+    progress: Option<Progress<'_>>,
+    on_sample: &mut dyn FnMut(&Sample),
+) -> Result<RunEnd, CosimError> {
     let ports = ControllerPorts::connect(fmu.info())?;
     let router = Arc::new(LogRouter::new(echo_from));
     let mut instance = fmu.instantiate("controller", router.clone(), echo_from.is_some())?;
@@ -142,7 +172,6 @@ pub fn run(
     ports.set_inputs(&mut instance, &inputs0)?;
     instance.exit_initialization_mode()?;
 
-    let mut samples = Vec::with_capacity(scenario.steps);
     let mut outcome = Outcome::Completed;
     let mut first_measurement = Some(measured0);
     for i in 0..scenario.steps {
@@ -182,7 +211,7 @@ pub fn run(
                 break;
             }
         };
-        samples.push(Sample {
+        on_sample(&Sample {
             t,
             state: truth,
             reference: inputs.reference,
@@ -212,17 +241,19 @@ pub fn run(
             };
         }
     }
-    // A terminate failure after a finished run is reported, but the record is kept.
-    if let Err(e) = instance.terminate() {
-        if outcome == Outcome::Completed {
-            outcome = Outcome::Crashed {
-                time: scenario.file.duration,
-                reason: format!("FMU error at the end: {e}"),
-            };
+    // A terminate failure after a finished run is reported, but the record is kept. After
+    // fmi2Error the standard allows only fmi2FreeInstance (done on drop).
+    if instance.is_usable() {
+        if let Err(e) = instance.terminate() {
+            if outcome == Outcome::Completed {
+                outcome = Outcome::Crashed {
+                    time: scenario.file.duration,
+                    reason: format!("FMU error at the end: {e}"),
+                };
+            }
         }
     }
-    Ok(RunRecord {
-        samples,
+    Ok(RunEnd {
         outcome,
         fmu_problems: router.problems(),
     })

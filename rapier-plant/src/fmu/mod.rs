@@ -437,6 +437,7 @@ impl Fmu {
             router,
             initialized: false,
             terminated: false,
+            worst: ffi::status::OK,
         })
     }
 }
@@ -454,6 +455,9 @@ pub struct Instance<'a> {
     router: Arc<LogRouter>,
     initialized: bool,
     terminated: bool,
+    /// Worst status an FMI call returned: after fmi2Error only fmi2FreeInstance may follow,
+    /// after fmi2Fatal nothing may (FMI 2.0 §2.1.3).
+    worst: Fmi2Status,
 }
 
 impl std::fmt::Debug for Instance<'_> {
@@ -476,7 +480,10 @@ impl<'a> Instance<'a> {
         &self.router
     }
 
-    fn check(&self, function: &'static str, status: Fmi2Status) -> Result<(), FmuError> {
+    fn check(&mut self, function: &'static str, status: Fmi2Status) -> Result<(), FmuError> {
+        if matches!(status, ffi::status::ERROR | ffi::status::FATAL) {
+            self.worst = self.worst.max(status);
+        }
         match status {
             ffi::status::OK | ffi::status::WARNING => Ok(()),
             _ => Err(FmuError::Call {
@@ -527,6 +534,11 @@ impl<'a> Instance<'a> {
         // SAFETY: valid component.
         let s = unsafe { (self.f().do_step)(self.component, t, h, ffi::FMI2_TRUE) };
         self.check("fmi2DoStep", s)
+    }
+
+    /// Whether the instance may still be driven (no fmi2Error or fmi2Fatal so far).
+    pub fn is_usable(&self) -> bool {
+        self.worst < ffi::status::ERROR
     }
 
     /// `fmi2Terminate`.
@@ -635,9 +647,13 @@ impl<'a> Instance<'a> {
 
 impl Drop for Instance<'_> {
     fn drop(&mut self) {
+        if self.worst == ffi::status::FATAL {
+            // The standard allows no further call at all: leak the instance.
+            return;
+        }
         // SAFETY: valid component, freed exactly once; errors here have nowhere to go.
         unsafe {
-            if self.initialized && !self.terminated {
+            if self.initialized && !self.terminated && self.worst < ffi::status::ERROR {
                 (self.fmu.functions.terminate)(self.component);
             }
             (self.fmu.functions.free_instance)(self.component);
