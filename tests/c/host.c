@@ -379,9 +379,10 @@ static void test_hover(const Setup *st) {
      * equivalent control computes (the FMU's defaults are the same airframe; only the rotor
      * gyroscopic torque, which cancels at hover, is left out here), so what remains is the
      * error of sampling at 1 ms with a zero-order hold, of order (gain)·h² for super-twisting:
-     * measured about 2e-9 m and 1e-8 rad. 1e-4 m and 1e-4 rad leave a margin of 10^4 for other
-     * gains or compilers, while a wrong sign, a wrong value reference, an input taken one step
-     * late or a missing gravity term miss them by orders of magnitude.
+     * measured ~1e-8 m and ~1e-7 rad with today's defaults. 1e-4 m and 1e-4 rad leave a margin
+     * of 10^3 or more for other gains or compilers, while a wrong sign, a wrong value
+     * reference, an input taken one step late or a missing gravity term miss them by orders of
+     * magnitude.
      */
     check(run.max_z_err < 1e-4, "hover: altitude held at 0.5 m (|e| < 1e-4 m for t >= 5 s)",
           "max |z - 0.5| = %.3e m", run.max_z_err);

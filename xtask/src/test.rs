@@ -54,8 +54,14 @@ pub fn run(args: &[String]) -> Result<(), String> {
 
     section("setup");
     let started = Instant::now();
-    debian_packages()?;
-    let python = virtualenv(&root)?;
+    let python = match debian_packages().and_then(|()| virtualenv(&root)) {
+        Ok(python) => python,
+        Err(e) => {
+            // Nothing can run without the setup; still close with the line CI reads.
+            println!("0 passed, 1 failed");
+            return Err(format!("setup: {e}"));
+        }
+    };
     println!("setup done in {:.1} s", started.elapsed().as_secs_f64());
 
     section("cargo xtask fmu");
