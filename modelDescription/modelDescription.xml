@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-14T20:32:31Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-14T20:50:37Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -166,23 +166,23 @@
     <!-- index 63 -->
     <ScalarVariable name="boundary_layer" valueReference="62" description="Width w of the continuous law (switching = 1): |s| at which fun(s/w) reaches +-1, in the channel&apos;s units of s (m/s or rad/s)" causality="parameter" variability="fixed" initial="exact"><Real start="1.0" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="gains.z.lambda" valueReference="63" description="Sliding-surface slope lambda of the altitude channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="8.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <ScalarVariable name="gains.z.lambda" valueReference="63" description="Sliding-surface slope lambda of the altitude channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="12.0" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="gains.z.k" valueReference="64" description="Switching gain k of the altitude channel: bound on the disturbance rate for super-twisting (m/s3; alpha = 1.5 sqrt(k), beta = 1.1 k), on the disturbance for sign/continuous (m/s2)" causality="parameter" variability="tunable" initial="exact"><Real unit="m/s3" start="8.0" min="0.0" max="1000000000.0"/></ScalarVariable>
+    <ScalarVariable name="gains.z.k" valueReference="64" description="Switching gain k of the altitude channel: bound on the disturbance rate for super-twisting (m/s3; alpha = 1.5 sqrt(k), beta = 1.1 k), on the disturbance for sign/continuous (m/s2)" causality="parameter" variability="tunable" initial="exact"><Real unit="m/s3" start="30.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="gains.phi.lambda" valueReference="65" description="Sliding-surface slope lambda of the roll channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="20.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <ScalarVariable name="gains.phi.lambda" valueReference="65" description="Sliding-surface slope lambda of the roll channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="30.0" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="gains.phi.k" valueReference="66" description="Switching gain k of the roll channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="40.0" min="0.0" max="1000000000.0"/></ScalarVariable>
+    <ScalarVariable name="gains.phi.k" valueReference="66" description="Switching gain k of the roll channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="500.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="gains.theta.lambda" valueReference="67" description="Sliding-surface slope lambda of the pitch channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="20.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <ScalarVariable name="gains.theta.lambda" valueReference="67" description="Sliding-surface slope lambda of the pitch channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="30.0" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="gains.theta.k" valueReference="68" description="Switching gain k of the pitch channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="40.0" min="0.0" max="1000000000.0"/></ScalarVariable>
+    <ScalarVariable name="gains.theta.k" valueReference="68" description="Switching gain k of the pitch channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="500.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="gains.psi.lambda" valueReference="69" description="Sliding-surface slope lambda of the yaw channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="12.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <ScalarVariable name="gains.psi.lambda" valueReference="69" description="Sliding-surface slope lambda of the yaw channel" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="20.0" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="gains.psi.k" valueReference="70" description="Switching gain k of the yaw channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="20.0" min="0.0" max="1000000000.0"/></ScalarVariable>
+    <ScalarVariable name="gains.psi.k" valueReference="70" description="Switching gain k of the yaw channel (rad/s3 for super-twisting, rad/s2 for sign/continuous)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s3" start="500.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="estimator.time_constant" valueReference="71" description="Time constant of the first-order low-pass on (omega_meas/omega_cmd)^2 of the effectiveness estimator" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.05" min="0.0" max="1000000.0"/></ScalarVariable>
+    <ScalarVariable name="estimator.time_constant" valueReference="71" description="Time constant of the first-order low-pass on (omega_meas/omega_cmd)^2 of the effectiveness estimator" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.005" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 73 -->
     <ScalarVariable name="estimator.min_command_speed" valueReference="72" description="Commanded rotor speed below which the estimate of that rotor is held" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s" start="50.0" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 74 -->

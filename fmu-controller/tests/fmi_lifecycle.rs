@@ -63,7 +63,11 @@ fn illegal_call_sequences_are_refused_and_named() {
         ("instantiated", "fmi2Terminate", terminate),
         ("instantiated", "fmi2GetReal", get_z),
         ("initializationMode", "fmi2SetupExperiment", setup),
-        ("initializationMode", "fmi2EnterInitializationMode", enter_init),
+        (
+            "initializationMode",
+            "fmi2EnterInitializationMode",
+            enter_init,
+        ),
         ("initializationMode", "fmi2DoStep", do_step0),
         ("initializationMode", "fmi2Terminate", terminate),
         ("stepComplete", "fmi2EnterInitializationMode", enter_init),
@@ -129,7 +133,11 @@ fn a_full_run_in_the_standard_order_is_all_ok() {
     assert_eq!(terminate(&f), fmi2OK);
     // Outputs stay readable after fmi2Terminate.
     assert!(f.get_real("omega_cmd[1]").is_finite());
-    assert!(f.records().is_empty(), "logging off, all well: {}", f.dump());
+    assert!(
+        f.records().is_empty(),
+        "logging off, all well: {}",
+        f.dump()
+    );
 }
 
 fn instantiate_raw(
@@ -164,12 +172,54 @@ fn instantiate_refuses_what_the_standard_forbids_and_says_why() {
     type Edit = fn(&mut fmi2CallbackFunctions);
     let keep: Edit = |_| {};
     let cases: [(&str, Option<&str>, fmi2Type, &str, Edit, &str); 6] = [
-        ("wrong GUID", Some("a"), fmi2CoSimulation, "{00000000-0000-0000-0000-000000000000}", keep, "GUID mismatch"),
-        ("model exchange", Some("a"), fmi2ModelExchange, GUID, keep, "Co-Simulation only"),
-        ("empty name", Some(""), fmi2CoSimulation, GUID, keep, "instanceName"),
-        ("NULL name", None, fmi2CoSimulation, GUID, keep, "instanceName"),
-        ("no allocateMemory", Some("a"), fmi2CoSimulation, GUID, |c| c.allocateMemory = None, "allocateMemory"),
-        ("no freeMemory", Some("a"), fmi2CoSimulation, GUID, |c| c.freeMemory = None, "freeMemory"),
+        (
+            "wrong GUID",
+            Some("a"),
+            fmi2CoSimulation,
+            "{00000000-0000-0000-0000-000000000000}",
+            keep,
+            "GUID mismatch",
+        ),
+        (
+            "model exchange",
+            Some("a"),
+            fmi2ModelExchange,
+            GUID,
+            keep,
+            "Co-Simulation only",
+        ),
+        (
+            "empty name",
+            Some(""),
+            fmi2CoSimulation,
+            GUID,
+            keep,
+            "instanceName",
+        ),
+        (
+            "NULL name",
+            None,
+            fmi2CoSimulation,
+            GUID,
+            keep,
+            "instanceName",
+        ),
+        (
+            "no allocateMemory",
+            Some("a"),
+            fmi2CoSimulation,
+            GUID,
+            |c| c.allocateMemory = None,
+            "allocateMemory",
+        ),
+        (
+            "no freeMemory",
+            Some("a"),
+            fmi2CoSimulation,
+            GUID,
+            |c| c.freeMemory = None,
+            "freeMemory",
+        ),
     ];
     for (case, name, kind, guid, edit, needle) in cases {
         let log = Log::default();
@@ -207,8 +257,19 @@ fn instantiate_refuses_what_the_standard_forbids_and_says_why() {
 fn instantiate_accepts_null_and_percent_encoded_resource_locations() {
     for resource in [None, Some("file:///a%20b/c%25d/resources"), Some("")] {
         let log = Log::default();
-        let c = instantiate_raw(&log, Some("res"), fmi2CoSimulation, Some(GUID), resource, |_| {});
-        assert!(!c.is_null(), "{resource:?}: {:?}", log.records.lock().unwrap());
+        let c = instantiate_raw(
+            &log,
+            Some("res"),
+            fmi2CoSimulation,
+            Some(GUID),
+            resource,
+            |_| {},
+        );
+        assert!(
+            !c.is_null(),
+            "{resource:?}: {:?}",
+            log.records.lock().unwrap()
+        );
         unsafe { fmi2FreeInstance(c) };
     }
 }
@@ -311,16 +372,29 @@ fn do_step_refuses_bad_step_sizes_and_wrong_communication_points() {
     for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
         let f = in_state("stepComplete", "bad-h");
         assert_eq!(f.do_step(0.0, h), fmi2Error, "h = {h}");
-        assert!(f.logged(fmi2Error, &["communicationStepSize", "allowed (0, inf)"]), "{}", f.dump());
+        assert!(
+            f.logged(fmi2Error, &["communicationStepSize", "allowed (0, inf)"]),
+            "{}",
+            f.dump()
+        );
     }
     let f = in_state("stepComplete", "bad-t");
     assert_eq!(f.do_step(0.0, 0.01), fmi2OK);
     // Skipping ahead, going back, and a relative error of 1e-6 are all refused.
-    for (i, t) in [0.05, 0.0, 0.01 * (1.0 + 1e-6), f64::NAN].into_iter().enumerate() {
+    for (i, t) in [0.05, 0.0, 0.01 * (1.0 + 1e-6), f64::NAN]
+        .into_iter()
+        .enumerate()
+    {
         let f = in_state("stepComplete", &format!("bad-t{i}"));
         assert_eq!(f.do_step(0.0, 0.01), fmi2OK);
         assert_eq!(f.do_step(t, 0.01), fmi2Error, "t = {t}");
-        assert!(f.logged(fmi2Error, &["currentCommunicationPoint", "not the end of the previous step"]));
+        assert!(f.logged(
+            fmi2Error,
+            &[
+                "currentCommunicationPoint",
+                "not the end of the previous step"
+            ]
+        ));
     }
 }
 
@@ -332,15 +406,24 @@ fn status_functions_answer_as_the_standard_says() {
         let mut s = 99;
         assert_eq!(fmi2GetStatus(f.c, fmi2DoStepStatus, &mut s), fmi2Discard);
         let mut t = 0.0;
-        assert_eq!(fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t), fmi2OK);
+        assert_eq!(
+            fmi2GetRealStatus(f.c, fmi2LastSuccessfulTime, &mut t),
+            fmi2OK
+        );
         assert_eq!(t, 0.25);
         let mut b = 7;
         assert_eq!(fmi2GetBooleanStatus(f.c, fmi2Terminated, &mut b), fmi2OK);
         assert_eq!(b, fmi2False);
         let mut i = 0;
-        assert_eq!(fmi2GetIntegerStatus(f.c, fmi2DoStepStatus, &mut i), fmi2Discard);
+        assert_eq!(
+            fmi2GetIntegerStatus(f.c, fmi2DoStepStatus, &mut i),
+            fmi2Discard
+        );
         let mut p: fmi2String = std::ptr::null();
-        assert_eq!(fmi2GetStringStatus(f.c, fmi2PendingStatus, &mut p), fmi2Discard);
+        assert_eq!(
+            fmi2GetStringStatus(f.c, fmi2PendingStatus, &mut p),
+            fmi2Discard
+        );
         // fmi2Discard leaves the instance usable.
         assert_eq!(f.do_step(0.25, 0.25), fmi2OK);
         // A status kind outside the enum is an error.
@@ -359,26 +442,48 @@ fn status_functions_answer_as_the_standard_says() {
 #[test]
 fn unsupported_functions_return_error_with_a_reason() {
     let cases: [(&str, &str, Call); 4] = [
-        ("fmi2GetDirectionalDerivative", "providesDirectionalDerivative", |f| {
-            let (u, k, dk, mut du) = ([vr("omega_cmd[1]")], [vr("z")], [1.0], [0.0]);
-            unsafe {
-                fmi2GetDirectionalDerivative(f.c, u.as_ptr(), 1, k.as_ptr(), 1, dk.as_ptr(), du.as_mut_ptr())
-            }
-        }),
+        (
+            "fmi2GetDirectionalDerivative",
+            "providesDirectionalDerivative",
+            |f| {
+                let (u, k, dk, mut du) = ([vr("omega_cmd[1]")], [vr("z")], [1.0], [0.0]);
+                unsafe {
+                    fmi2GetDirectionalDerivative(
+                        f.c,
+                        u.as_ptr(),
+                        1,
+                        k.as_ptr(),
+                        1,
+                        dk.as_ptr(),
+                        du.as_mut_ptr(),
+                    )
+                }
+            },
+        ),
         ("fmi2SetRealInputDerivatives", "canInterpolateInputs", |f| {
             let (v, o, x) = ([vr("z")], [1], [0.1]);
             unsafe { fmi2SetRealInputDerivatives(f.c, v.as_ptr(), 1, o.as_ptr(), x.as_ptr()) }
         }),
-        ("fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder", |f| {
-            let (v, o, mut x) = ([vr("omega_cmd[1]")], [1], [0.0]);
-            unsafe { fmi2GetRealOutputDerivatives(f.c, v.as_ptr(), 1, o.as_ptr(), x.as_mut_ptr()) }
-        }),
+        (
+            "fmi2GetRealOutputDerivatives",
+            "maxOutputDerivativeOrder",
+            |f| {
+                let (v, o, mut x) = ([vr("omega_cmd[1]")], [1], [0.0]);
+                unsafe {
+                    fmi2GetRealOutputDerivatives(f.c, v.as_ptr(), 1, o.as_ptr(), x.as_mut_ptr())
+                }
+            },
+        ),
         ("fmi2CancelStep", "illegal call sequence", cancel),
     ];
     for (function, needle, call) in cases {
         let f = in_state("stepComplete", function);
         assert_eq!(call(&f), fmi2Error, "{function}");
-        assert!(f.logged(fmi2Error, &[function, needle]), "{function}: {}", f.dump());
+        assert!(
+            f.logged(fmi2Error, &[function, needle]),
+            "{function}: {}",
+            f.dump()
+        );
     }
 }
 
@@ -389,10 +494,16 @@ fn every_message_is_passed_with_the_format_percent_s_in_a_declared_category() {
     assert_eq!(f.do_step(0.0, 0.01), fmi2OK);
     let category = c"no-such-category-%s%n%d-50%";
     let cats = [category.as_ptr()];
-    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, fmi2True, 1, cats.as_ptr()) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(f.c, fmi2True, 1, cats.as_ptr()) },
+        fmi2Error
+    );
     let records = f.records();
     assert!(records.len() > 3, "{records:?}");
-    let declared: Vec<String> = CATEGORIES.iter().map(|c| c.name.to_string_lossy().into()).collect();
+    let declared: Vec<String> = CATEGORIES
+        .iter()
+        .map(|c| c.name.to_string_lossy().into())
+        .collect();
     for r in &records {
         assert_eq!(r.format, "%s", "{r:?}");
         assert_eq!(r.instance, "quad%s%n%x-100%");
@@ -417,14 +528,27 @@ fn set_debug_logging_is_honoured_and_errors_are_always_logged() {
 
     // Only logCalls switched on: call records appear, all in that category.
     let cats = [c"logCalls".as_ptr()];
-    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, fmi2True, 1, cats.as_ptr()) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(f.c, fmi2True, 1, cats.as_ptr()) },
+        fmi2OK
+    );
     assert_eq!(f.do_step(0.1, 0.01), fmi2OK);
     let records = f.records();
-    assert!(records.iter().any(|r| r.category == "logCalls" && r.message.starts_with("fmi2DoStep(")), "{records:?}");
-    assert!(records.iter().all(|r| r.category == "logCalls" && r.status == fmi2OK));
+    assert!(
+        records
+            .iter()
+            .any(|r| r.category == "logCalls" && r.message.starts_with("fmi2DoStep(")),
+        "{records:?}"
+    );
+    assert!(records
+        .iter()
+        .all(|r| r.category == "logCalls" && r.status == fmi2OK));
 
     // All off again: nothing for good calls, but an error is still logged.
-    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, fmi2False, 0, std::ptr::null()) }, fmi2OK);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(f.c, fmi2False, 0, std::ptr::null()) },
+        fmi2OK
+    );
     f.clear_log();
     assert_eq!(f.do_step(0.11, 0.01), fmi2OK);
     assert!(f.records().is_empty(), "{}", f.dump());
@@ -434,7 +558,10 @@ fn set_debug_logging_is_honoured_and_errors_are_always_logged() {
 
     // NULL category array with n > 0 is refused.
     let g = Fmu::new("null-cats", false);
-    assert_eq!(unsafe { fmi2SetDebugLogging(g.c, fmi2True, 2, std::ptr::null()) }, fmi2Error);
+    assert_eq!(
+        unsafe { fmi2SetDebugLogging(g.c, fmi2True, 2, std::ptr::null()) },
+        fmi2Error
+    );
 }
 
 #[test]

@@ -75,7 +75,9 @@ impl Logger {
             environment,
             instance_name,
             logging_on,
-            enabled: [true; CATEGORIES.len()],
+            // loggingOn of fmi2Instantiate switches every category; fmi2SetDebugLogging may then
+            // pick single ones.
+            enabled: [logging_on; CATEGORIES.len()],
         }
     }
 

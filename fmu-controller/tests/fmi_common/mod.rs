@@ -64,7 +64,10 @@ unsafe extern "C" fn capture(
     log.records.lock().unwrap().push(record);
 }
 
-#[cfg(not(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64"))))]
+#[cfg(not(all(
+    target_os = "linux",
+    any(target_arch = "x86_64", target_arch = "aarch64")
+)))]
 compile_error!("the capturing test logger relies on the Linux x86-64/aarch64 variadic ABI");
 
 /// The capturing logger as the FMI callback type.
@@ -168,14 +171,26 @@ impl Fmu {
     pub fn enter_init(&self, start: f64) {
         unsafe {
             assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, start, 0, 0.0), fmi2OK);
-            assert_eq!(fmi2EnterInitializationMode(self.c), fmi2OK, "{}", self.dump());
+            assert_eq!(
+                fmi2EnterInitializationMode(self.c),
+                fmi2OK,
+                "{}",
+                self.dump()
+            );
         }
     }
 
     /// Through initialization into stepComplete.
     pub fn init(&self, start: f64) {
         self.enter_init(start);
-        unsafe { assert_eq!(fmi2ExitInitializationMode(self.c), fmi2OK, "{}", self.dump()) };
+        unsafe {
+            assert_eq!(
+                fmi2ExitInitializationMode(self.c),
+                fmi2OK,
+                "{}",
+                self.dump()
+            )
+        };
     }
 
     pub fn set_real(&self, name: &str, v: f64) -> fmi2Status {

@@ -1,0 +1,400 @@
+//! The FMU computes exactly what the library computes (a second, direct path to the same
+//! controller), its declared initial dependencies are the observed ones, instances are
+//! independent across threads, and a panic never crosses the C boundary.
+
+mod fmi_common;
+
+use std::ffi::CString;
+
+use fmi_common::*;
+use fmu_controller::fmi2::abi::*;
+use fmu_controller::fmi2::{
+    instance, Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable,
+};
+use fmu_controller::model::FtStaController;
+use fmu_controller::{AllocationMode, ControllerConfig, FlightController, SwitchingLaw};
+use rand::SeedableRng;
+
+/// Open loop through the FMU and through the library with the same samples and steps; the
+/// comparison is exact (bitwise), as both run the same arithmetic on the same values.
+fn compare_open_loop(config: ControllerConfig, setup: impl Fn(&Fmu), seed: u64, k_ext: bool) {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let mut lib = FlightController::new(config).unwrap();
+    let f = Fmu::new("open-loop", false);
+    f.enter_init(0.0);
+    setup(&f);
+    let first = sample_inputs(&mut rng, k_ext);
+    f.set_inputs(&first);
+    // Before the first step: the evaluation of the current inputs.
+    let expected = library_outputs(&lib.evaluate(&library_inputs(&first)).unwrap());
+    assert_eq!(f.outputs(), expected, "initialization mode");
+    unsafe { assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK, "{}", f.dump()) };
+    assert_eq!(f.outputs(), expected, "after initialization");
+    let mut t = 0.0;
+    for i in 0..400 {
+        let x = if i == 0 {
+            first.clone()
+        } else {
+            sample_inputs(&mut rng, k_ext)
+        };
+        let h = [0.001, 0.004, 0.0025][i % 3];
+        f.set_inputs(&x);
+        assert_eq!(f.do_step(t, h), fmi2OK);
+        t += h;
+        let expected = library_outputs(&lib.step(&library_inputs(&x), h).unwrap());
+        assert_eq!(f.outputs(), expected, "step {i}");
+    }
+}
+
+#[test]
+fn outputs_equal_the_library_called_directly() {
+    compare_open_loop(ControllerConfig::default(), |_| {}, 1, false);
+}
+
+#[test]
+fn outputs_equal_the_library_with_other_laws_and_allocations() {
+    let mut c = ControllerConfig::default();
+    c.switching = SwitchingLaw::Sign;
+    c.allocation = AllocationMode::Nominal;
+    compare_open_loop(
+        c,
+        |f| {
+            assert_eq!(f.set_integer("switching", 0), fmi2OK);
+            assert_eq!(f.set_integer("allocation", 0), fmi2OK);
+        },
+        2,
+        false,
+    );
+    let mut c = ControllerConfig::default();
+    c.switching = SwitchingLaw::Continuous { n: 4, width: 0.3 };
+    c.allocation = AllocationMode::External;
+    c.params.mass = 0.5;
+    compare_open_loop(
+        c,
+        |f| {
+            assert_eq!(f.set_integer("switching", 1), fmi2OK);
+            assert_eq!(f.set_integer("continuous_exponent", 4), fmi2OK);
+            assert_eq!(f.set_real("boundary_layer", 0.3), fmi2OK);
+            assert_eq!(f.set_integer("allocation", 2), fmi2OK);
+            assert_eq!(f.set_real("mass", 0.5), fmi2OK);
+        },
+        3,
+        true,
+    );
+}
+
+#[test]
+fn start_values_are_the_librarys_defaults() {
+    let f = Fmu::new("starts", false);
+    f.enter_init(0.0);
+    let c = ControllerConfig::default();
+    let p = c.params;
+    for (name, v) in [
+        ("mass", p.mass),
+        ("arm_length", p.arm_length),
+        ("rotor_inertia", p.rotor_inertia),
+        ("inertia_x", p.inertia_x),
+        ("inertia_y", p.inertia_y),
+        ("inertia_z", p.inertia_z),
+        ("thrust_coefficient", p.thrust_coefficient),
+        ("drag_coefficient", p.drag_coefficient),
+        ("omega_max", p.omega_max),
+        ("gravity", p.gravity),
+        ("gains.z.lambda", c.gains.z.lambda),
+        ("gains.z.k", c.gains.z.k),
+        ("gains.psi.k", c.gains.psi.k),
+        ("estimator.time_constant", c.estimator.time_constant),
+        ("k_ext[3]", 1.0),
+        ("z", 0.0),
+    ] {
+        assert_eq!(f.get_real(name), v, "{name}");
+    }
+    assert_eq!(f.get_integer("switching"), c.switching.code());
+    assert_eq!(f.get_integer("allocation"), c.allocation.code());
+    assert_eq!(f.get_integer("continuous_exponent"), 2);
+}
+
+/// Which outputs change when `known` is perturbed, in initialization mode.
+fn observed_dependents(base: &dyn Fn(&Fmu), known: &str) -> Vec<&'static str> {
+    let f = Fmu::new("deps", false);
+    f.enter_init(0.0);
+    base(&f);
+    let before = f.outputs();
+    let var = &FtStaController::variables()[vr(known) as usize];
+    let status = match &var.value {
+        Value::Real { get, .. } => {
+            let _ = get;
+            let v = f.get_real(known);
+            // A relative change large enough to move any output above rounding, small
+            // enough to stay inside every range (all Real knowns are > 0.02 in magnitude or 0).
+            let new = if v == 0.0 { 0.05 } else { v * 1.1 };
+            f.set_real(known, new)
+        }
+        Value::Integer { .. } => {
+            let v = f.get_integer(known);
+            let new = match known {
+                "continuous_exponent" => {
+                    if v == 2 {
+                        4
+                    } else {
+                        2
+                    }
+                }
+                _ => (v + 1) % 3,
+            };
+            f.set_integer(known, new)
+        }
+        Value::Boolean { .. } => unreachable!("no Boolean knowns"),
+    };
+    assert_eq!(status, fmi2OK, "{known}: {}", f.dump());
+    let after = f.outputs();
+    output_names()
+        .into_iter()
+        .zip(before.iter().zip(&after))
+        .filter(|(_, (a, b))| a != b)
+        .map(|(n, _)| n)
+        .collect()
+}
+
+#[test]
+fn initial_dependencies_are_exactly_the_observed_ones() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    // Gentle operating points (small errors and rates, rotors near hover) so the allocator is
+    // not saturated and every dependency can show.
+    let names = input_names();
+    let points: Vec<Vec<f64>> = (0..3)
+        .map(|_| {
+            let x = sample_inputs(&mut rng, true);
+            names
+                .iter()
+                .zip(x)
+                .map(|(n, v)| match *n {
+                    n if n.starts_with("omega_meas") || n.starts_with("k_ext") => v,
+                    "z" | "ref.z" => 1.0 + 0.02 * (v - 1.0),
+                    _ => 0.02 * v,
+                })
+                .collect()
+        })
+        .collect();
+    // Operating points: varied inputs under each allocation and switching law, and a
+    // saturating one (large attitude error) so omega_max shows.
+    let mut bases: Vec<Box<dyn Fn(&Fmu)>> = Vec::new();
+    for (i, p) in points.into_iter().enumerate() {
+        let p2 = p.clone();
+        bases.push(Box::new(move |f: &Fmu| f.set_inputs(&p)));
+        bases.push(Box::new(move |f: &Fmu| {
+            f.set_inputs(&p2);
+            assert_eq!(f.set_integer("allocation", 2), fmi2OK);
+            // Super-twisting (the default), then the continuous law inside its boundary layer,
+            // then sign: each law's own parameters get a point where they act unsaturated.
+            if i > 0 {
+                assert_eq!(f.set_integer("switching", (2 - i) as i32), fmi2OK);
+                assert_eq!(f.set_real("boundary_layer", 1e3), fmi2OK);
+            }
+        }));
+    }
+    // Saturating points: the prioritised desaturation couples every rotor with every other
+    // (unsaturated, omega_i depends only on k_i and U on no k at all).
+    for (reference, value) in [("ref.phi", 1.0), ("ref.psi", 1.0), ("ref.z", 5.0)] {
+        bases.push(Box::new(move |f: &Fmu| {
+            assert_eq!(f.set_real(reference, value), fmi2OK);
+            assert_eq!(f.set_real("omega_meas[2]", 300.0), fmi2OK);
+            assert_eq!(f.set_real("p", 0.3), fmi2OK);
+        }));
+        bases.push(Box::new(move |f: &Fmu| {
+            assert_eq!(f.set_real(reference, value), fmi2OK);
+            assert_eq!(f.set_integer("allocation", 2), fmi2OK);
+            assert_eq!(
+                f.set_reals(
+                    &["k_ext[1]", "k_ext[2]", "k_ext[3]", "k_ext[4]"],
+                    &[0.9, 0.6, 0.8, 0.7]
+                ),
+                fmi2OK
+            );
+        }));
+    }
+    let table = FtStaController::variables();
+    let knowns: Vec<&str> = table
+        .iter()
+        .filter(|v| v.causality != Causality::Output)
+        .map(|v| v.name)
+        .collect();
+    let mut seen: Vec<(&str, Vec<&str>)> = output_names()
+        .into_iter()
+        .map(|o| (o, Vec::new()))
+        .collect();
+    for base in &bases {
+        for known in &knowns {
+            for out in observed_dependents(base.as_ref(), known) {
+                let declared = table[vr(out) as usize].initial_dependencies;
+                assert!(
+                    declared.contains(known),
+                    "{out} changes with {known}, undeclared"
+                );
+                let entry = seen.iter_mut().find(|(o, _)| *o == out).unwrap();
+                entry.1.push(known);
+            }
+        }
+    }
+    for (out, observed) in seen {
+        // U and the saturation flag are declared with the command's dependencies: which of them
+        // show depends on which desaturation stage is active (thrust is kept first, so U1 rarely
+        // sees the attitude side). A superfluous dependency is conservative; only the missing
+        // ones (checked above for every output) would mislead an importer.
+        if out.starts_with("u.") || out == "saturated" {
+            continue;
+        }
+        for d in table[vr(out) as usize].initial_dependencies {
+            assert!(
+                observed.contains(d),
+                "{out} declared to depend on {d}, never observed"
+            );
+        }
+    }
+}
+
+#[test]
+fn instances_on_several_threads_are_independent() {
+    fn run(seed: u64) -> Vec<Vec<f64>> {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let f = Fmu::new(&format!("thread{seed}"), false);
+        f.init(0.0);
+        (0..2000)
+            .map(|i| {
+                f.set_inputs(&sample_inputs(&mut rng, false));
+                assert_eq!(f.do_step(i as f64 * 0.001, 0.001), fmi2OK);
+                f.outputs()
+            })
+            .collect()
+    }
+    let sequential: Vec<_> = (0..4).map(run).collect();
+    let threads: Vec<_> = (0..4).map(|s| std::thread::spawn(move || run(s))).collect();
+    for (s, t) in threads.into_iter().enumerate() {
+        assert_eq!(t.join().unwrap(), sequential[s], "thread {s}");
+    }
+    assert_ne!(
+        sequential[0], sequential[1],
+        "different inputs must give different runs"
+    );
+}
+
+/// A model whose step panics: the wrapper must turn it into fmi2Fatal.
+#[derive(Clone)]
+struct PanickingModel {
+    x: f64,
+}
+
+static PANIC_TABLE: &[Variable<PanickingModel>] = &[Variable {
+    name: "x",
+    description: "an input",
+    causality: Causality::Input,
+    variability: Variability::Continuous,
+    value: Value::Real {
+        unit: "",
+        range: RealRange::FINITE,
+        get: |m| m.x,
+        set: Some(|m, v| m.x = v),
+    },
+    initial_dependencies: &[],
+}];
+
+impl Model for PanickingModel {
+    const MODEL_IDENTIFIER: &'static str = "Panics";
+    const MODEL_NAME: &'static str = "Panics";
+    const GUID: &'static str = "{00000000-0000-0000-0000-00000000beef}";
+    const DESCRIPTION: &'static str = "test";
+    const VERSION: &'static str = "0";
+    const AUTHOR: &'static str = "";
+    const LICENSE: &'static str = "";
+    const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 1.0, 0.1);
+    fn variables() -> &'static [Variable<Self>] {
+        PANIC_TABLE
+    }
+    fn units() -> &'static [Unit] {
+        &[]
+    }
+    fn new() -> Self {
+        PanickingModel { x: 0.0 }
+    }
+    fn update_outputs(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
+        panic!("deliberate panic with a % sign")
+    }
+    fn save(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.x.to_le_bytes());
+    }
+    fn load(bytes: &[u8]) -> Result<Self, String> {
+        Ok(PanickingModel {
+            x: f64::from_le_bytes(bytes.try_into().map_err(|_| "len")?),
+        })
+    }
+    fn documentation_html() -> String {
+        String::new()
+    }
+}
+
+#[test]
+fn a_panic_becomes_fatal_for_that_instance_only() {
+    let _ = IntRange {
+        min: 0,
+        max: 0,
+        even: false,
+    };
+    let log = Log::default();
+    let cb = callbacks(&log);
+    let name = CString::new("panics").unwrap();
+    let guid = CString::new(PanickingModel::GUID).unwrap();
+    let other = Fmu::new("bystander", false);
+    other.init(0.0);
+    unsafe {
+        let c = instance::instantiate::<PanickingModel>(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(
+            instance::setup_experiment::<PanickingModel>(c, 0, 0.0, 0.0, 0, 0.0),
+            fmi2OK
+        );
+        assert_eq!(
+            instance::enter_initialization_mode::<PanickingModel>(c),
+            fmi2OK
+        );
+        assert_eq!(
+            instance::exit_initialization_mode::<PanickingModel>(c),
+            fmi2OK
+        );
+        assert_eq!(
+            instance::do_step::<PanickingModel>(c, 0.0, 0.1, 1),
+            fmi2Fatal
+        );
+        {
+            let records = log.records.lock().unwrap();
+            assert!(
+                records.iter().any(|r| r.status == fmi2Fatal
+                    && r.category == "logStatusFatal"
+                    && r.message.contains("deliberate panic with a % sign")),
+                "{records:?}"
+            );
+        }
+        // Fatal: nothing but fmi2FreeInstance is accepted any more.
+        assert_eq!(instance::reset::<PanickingModel>(c), fmi2Error);
+        assert_eq!(
+            instance::do_step::<PanickingModel>(c, 0.1, 0.1, 1),
+            fmi2Error
+        );
+        instance::free_instance::<PanickingModel>(c);
+    }
+    // Another instance in the same process is unaffected.
+    assert_eq!(other.do_step(0.0, 0.01), fmi2OK);
+}

@@ -1,0 +1,187 @@
+//! The packaged `FtStaController.fmu` (from `cargo xtask fmu`): its contents, its dynamic
+//! symbols (exactly the 34 FMI 2.0 CS functions), and a run through the third-party `fmi`
+//! crate importer that reads the same outputs as the library called directly.
+
+mod fmi_common;
+
+use std::io::Read;
+use std::path::PathBuf;
+
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::traits::{FmiImport, FmiInstance};
+use fmi_common::{input_names, library_inputs, library_outputs, output_names, sample_inputs};
+use fmu_controller::{ControllerConfig, FlightController};
+use rand::SeedableRng;
+
+/// The 34 functions of an FMI 2.0 Co-Simulation FMU (fmi2Functions.h, common and CS parts).
+const FMI2_CS_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+fn fmu_path() -> PathBuf {
+    let path = std::env::var_os("FTSTA_FMU")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../target/fmu/FtStaController.fmu"
+            ))
+        });
+    assert!(
+        path.exists(),
+        "{} not found: run `cargo xtask fmu` first (or set FTSTA_FMU)",
+        path.display()
+    );
+    path
+}
+
+fn entry(name: &str) -> Vec<u8> {
+    let file = std::fs::File::open(fmu_path()).unwrap();
+    let mut zip = zip::ZipArchive::new(file).expect("the FMU is a zip archive");
+    let mut e = zip
+        .by_name(name)
+        .unwrap_or_else(|_| panic!("{name} missing from the FMU"));
+    let mut bytes = Vec::new();
+    e.read_to_end(&mut bytes).unwrap();
+    bytes
+}
+
+#[test]
+fn the_package_holds_the_description_the_binary_and_the_documentation() {
+    let committed = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../modelDescription/modelDescription.xml"
+    ))
+    .unwrap();
+    assert_eq!(
+        entry("modelDescription.xml"),
+        committed,
+        "stale FMU: run `cargo xtask fmu`"
+    );
+    let html = String::from_utf8(entry("documentation/index.html")).unwrap();
+    for name in input_names().into_iter().chain(output_names()) {
+        assert!(
+            html.contains(&format!("<code>{name}</code>")),
+            "{name} undocumented"
+        );
+    }
+    assert!(html.contains("Sampling and stepping") && html.contains("The method as implemented"));
+    let so = entry("binaries/linux64/FtStaController.so");
+    assert_eq!(&so[..4], b"\x7fELF");
+    let file = std::fs::File::open(fmu_path()).unwrap();
+    let zip = zip::ZipArchive::new(file).unwrap();
+    let names: Vec<String> = zip.file_names().map(|n| n.unwrap().into_owned()).collect();
+    assert!(
+        !names.iter().any(|n| n.starts_with("sources/")),
+        "no sources needed: {names:?}"
+    );
+}
+
+#[test]
+fn the_binary_exports_exactly_the_34_functions() {
+    let dir = tempfile::tempdir().unwrap();
+    let so = dir.path().join("FtStaController.so");
+    std::fs::write(&so, entry("binaries/linux64/FtStaController.so")).unwrap();
+    let out = std::process::Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(&so)
+        .output()
+        .expect("nm (binutils) is needed");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut symbols: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().last().map(str::to_string))
+        .collect();
+    symbols.sort();
+    let mut expected: Vec<String> = FMI2_CS_FUNCTIONS.iter().map(|s| s.to_string()).collect();
+    expected.sort();
+    assert_eq!(symbols, expected);
+}
+
+#[test]
+fn the_fmi_crate_imports_the_fmu_and_reads_the_librarys_outputs() {
+    let import: Fmi2Import = fmi::import::from_path(fmu_path()).expect("fmi crate import");
+    let md = import.model_description();
+    let vr = |name: &str| {
+        md.model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("{name}"))
+            .value_reference
+    };
+    let inputs: Vec<u32> = input_names().iter().map(|n| vr(n)).collect();
+    let real_outputs: Vec<&str> = output_names()
+        .into_iter()
+        .filter(|n| *n != "saturated")
+        .collect();
+    let outputs: Vec<u32> = real_outputs.iter().map(|n| vr(n)).collect();
+    let mut inst = import
+        .instantiate_cs("fmi-crate", false, false)
+        .expect("instantiate");
+    assert_eq!(FmiInstance::get_version(&inst), "2.0");
+    FmiInstance::enter_initialization_mode(&mut inst, None, 0.0, None).expect("enter init");
+    let mut rng = rand::rngs::StdRng::seed_from_u64(99);
+    let samples: Vec<Vec<f64>> = (0..50).map(|_| sample_inputs(&mut rng, false)).collect();
+    Common::set_real(&mut inst, &inputs, &samples[0]).unwrap();
+    FmiInstance::exit_initialization_mode(&mut inst).expect("exit init");
+    let mut lib = FlightController::new(ControllerConfig::default()).unwrap();
+    let h = 0.005;
+    for (i, x) in samples.iter().enumerate() {
+        Common::set_real(&mut inst, &inputs, x).unwrap();
+        inst.do_step(i as f64 * h, h, true).expect("do_step");
+        let mut got = vec![0.0; outputs.len()];
+        Common::get_real(&mut inst, &outputs, &mut got).unwrap();
+        let mut sat = [0];
+        Common::get_boolean(&mut inst, &[vr("saturated")], &mut sat).unwrap();
+        got.push(sat[0] as f64);
+        let expected = library_outputs(&lib.step(&library_inputs(x), h).unwrap());
+        // Same arithmetic on the same values in the same order: bitwise equal.
+        assert_eq!(got, expected, "step {i}");
+    }
+    // FMU state through the third-party importer (canGetAndSetFMUstate, canSerializeFMUstate).
+    let state = inst.get_fmu_state().expect("get state");
+    let bytes = inst.serialize_fmu_state(&state).expect("serialize");
+    let restored = inst.deserialize_fmu_state(&bytes).expect("deserialize");
+    let set: Result<_, _> = inst.set_fmu_state(&restored).into();
+    set.expect("set state");
+    FmiInstance::terminate(&mut inst).expect("terminate");
+}
