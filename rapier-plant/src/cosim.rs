@@ -147,6 +147,23 @@ pub fn run_streaming(
     let ports = ControllerPorts::connect(fmu.info())?;
     let router = Arc::new(LogRouter::new(echo_from));
     let mut instance = fmu.instantiate("controller", router.clone(), echo_from.is_some())?;
+    if echo_from.is_some_and(|level| level >= ffi::status::WARNING) {
+        // Only problems are wanted: restrict the FMU to its status categories (the standard's
+        // logStatus* names) when it declares them, so it does not format a message per call.
+        let status: Vec<&str> = fmu
+            .info()
+            .log_categories
+            .iter()
+            .map(String::as_str)
+            .filter(|c| c.starts_with("logStatus"))
+            .collect();
+        if !status.is_empty() {
+            // All off, then the status ones on: the same result whether an FMU reads a
+            // category list as "these change" or "only these".
+            instance.set_debug_logging(false, &[])?;
+            instance.set_debug_logging(true, &status)?;
+        }
+    }
     let h = scenario.file.step;
     instance.setup_experiment(0.0, Some(scenario.file.duration))?;
     for (name, value) in &scenario.file.parameters {

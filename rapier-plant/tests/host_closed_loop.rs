@@ -172,3 +172,30 @@ fn losing_every_rotor_ends_the_run_as_a_crash_at_the_free_fall_time() {
         );
     }
 }
+
+#[test]
+fn problem_only_echo_restricts_the_fmu_to_its_status_categories() {
+    // With echo at warning, the master asks the FMU for its logStatus* categories only: a
+    // whole run then produces no per-call messages (the FMU declares logCalls).
+    let fmu = host_common::load_fmu();
+    assert!(fmu.info().log_categories.iter().any(|c| c == "logCalls"));
+    let router = Arc::new(LogRouter::new(None));
+    let mut inst = fmu.instantiate("quiet", router.clone(), true).unwrap();
+    inst.set_debug_logging(false, &[]).unwrap();
+    inst.set_debug_logging(true, &["logStatusWarning", "logStatusError"])
+        .unwrap();
+    inst.setup_experiment(0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    inst.do_step(0.0, 1e-3).unwrap();
+    let calls: Vec<_> = router
+        .messages()
+        .into_iter()
+        // The switch-off call itself may be logged before it takes effect.
+        .filter(|m| {
+            m.category.as_deref() == Some("logCalls")
+                && !m.message.starts_with("fmi2SetDebugLogging")
+        })
+        .collect();
+    assert!(calls.is_empty(), "{calls:?}");
+}

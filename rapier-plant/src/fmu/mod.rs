@@ -162,6 +162,8 @@ pub struct ModelInfo {
     pub default_step: Option<f64>,
     /// Variables by name.
     pub variables: BTreeMap<String, VariableInfo>,
+    /// `<LogCategories>` names, in file order.
+    pub log_categories: Vec<String>,
 }
 
 impl ModelInfo {
@@ -212,6 +214,11 @@ impl ModelInfo {
             model_identifier: cs.model_identifier.clone(),
             default_step: md.default_experiment.as_ref().and_then(|d| d.step_size),
             variables,
+            log_categories: md
+                .log_categories
+                .as_ref()
+                .map(|c| c.categories.iter().map(|c| c.name.clone()).collect())
+                .unwrap_or_default(),
         })
     }
 
@@ -496,6 +503,33 @@ impl<'a> Instance<'a> {
 
     fn f(&self) -> &Fmi2Functions {
         &self.fmu.functions
+    }
+
+    /// `fmi2SetDebugLogging(on, categories)`; an empty list means all categories.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), FmuError> {
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c))
+            .collect::<Result<_, _>>()
+            .map_err(|_| FmuError::BadValue {
+                name: "log category".into(),
+                reason: "contains a NUL byte".into(),
+            })?;
+        let ptrs: Vec<ffi::Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: `ptrs` points into `owned`, both alive for the call.
+        let s = unsafe {
+            (self.f().set_debug_logging)(
+                self.component,
+                on as ffi::Fmi2Boolean,
+                ptrs.len(),
+                if ptrs.is_empty() {
+                    std::ptr::null()
+                } else {
+                    ptrs.as_ptr()
+                },
+            )
+        };
+        self.check("fmi2SetDebugLogging", s)
     }
 
     /// `fmi2SetupExperiment` with no tolerance and an optional stop time.
