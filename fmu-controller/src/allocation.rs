@@ -118,11 +118,18 @@ impl Allocator {
             return self.finish_with(&m, u, [0.0; 4], true, true, 0.0, 0.0, [true; 4]);
         }
         let thrust = u[0].max(0.0);
-        let live: Vec<usize> = (0..4).filter(|&i| k[i] >= DEAD_ROTOR_THRESHOLD).collect();
+        // A fixed buffer, not a Vec: this runs every step and must not allocate.
+        let mut live_buf = [0usize; 4];
+        let mut n_live = 0;
+        for i in (0..4).filter(|&i| k[i] >= DEAD_ROTOR_THRESHOLD) {
+            live_buf[n_live] = i;
+            n_live += 1;
+        }
+        let live = &live_buf[..n_live];
         match live.len() {
             4 => self.allocate_four(&m, u, thrust),
-            3 => self.allocate_three(&m, u, thrust, &live, &k),
-            _ => self.allocate_thrust_only(&m, u, thrust, &live),
+            3 => self.allocate_three(&m, u, thrust, live, &k),
+            _ => self.allocate_thrust_only(&m, u, thrust, live),
         }
     }
 

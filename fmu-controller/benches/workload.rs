@@ -1,0 +1,135 @@
+//! A replayable per-step workload shared by the benchmarks and the no-allocation test: the
+//! paper's references (0.5·sin(0.5 t) rad on φ, θ, ψ; 2 + sin(0.5 t) m on z) sampled at 1 kHz,
+//! a measured state that follows them with a small error of alternating sign (so the sliding
+//! variables are non-zero but the super-twisting integrals stay bounded however long the
+//! replay), and measured rotor speeds answering the previous command with rotor 4 at √0.4 of it
+//! (the paper's 60 % loss as a speed fault, which the estimator sees). The commands come from a
+//! controller stepped while the table is built, so the table is what that controller would see;
+//! replayed from a reset controller it reproduces the same trajectory step for step.
+#![allow(dead_code)]
+
+use fmu_controller::{ControllerConfig, ControllerInputs, FlightController};
+
+/// Communication step, s.
+pub const STEP: f64 = 1e-3;
+/// Samples in one pass of the table (2 s of flight: the estimator converges within it).
+pub const SAMPLES: usize = 2000;
+/// Thrust effectiveness of rotor 4 in the workload.
+pub const K4: f64 = 0.4;
+
+/// The inputs of one pass, in time order.
+pub fn inputs() -> Vec<ControllerInputs> {
+    let mut ctl = FlightController::new(ControllerConfig::default()).expect("default config");
+    let hover = fmu_controller::VehicleParams::default()
+        .hover_speed_squared()
+        .sqrt();
+    let mut last_cmd = [hover; 4];
+    let mut table = Vec::with_capacity(SAMPLES);
+    let (w, amp, offset) = (0.5, [1.0, 0.5, 0.5, 0.5], [2.0, 0.0, 0.0, 0.0]);
+    for i in 0..SAMPLES {
+        let t = i as f64 * STEP;
+        let mut inp = ControllerInputs::default();
+        let (s, c) = (w * t).sin_cos();
+        for ch in 0..4 {
+            inp.reference.value[ch] = offset[ch] + amp[ch] * s;
+            inp.reference.rate[ch] = amp[ch] * w * c;
+            inp.reference.accel[ch] = -amp[ch] * w * w * s;
+        }
+        // ±2 mm / ±2 mrad about the reference, sign alternating each step.
+        let err = if i % 2 == 0 { 2e-3 } else { -2e-3 };
+        let r = &inp.reference;
+        inp.measurements.position = [0.0, 0.0, r.value[0] + err];
+        inp.measurements.velocity = [0.0, 0.0, r.rate[0]];
+        inp.measurements.euler = [r.value[1] + err, r.value[2] - err, r.value[3] + err];
+        inp.measurements.body_rates = [r.rate[1], r.rate[2], r.rate[3]];
+        let mut speeds = last_cmd;
+        speeds[3] *= K4.sqrt();
+        inp.measurements.rotor_speeds = speeds;
+        let out = ctl.step(&inp, STEP).expect("finite workload");
+        last_cmd = out.omega_cmd;
+        table.push(inp);
+    }
+    table
+}
+
+/// The FMU's 32 inputs of one sample, in the order of `INPUT_NAMES`.
+pub fn as_fmu_inputs(inp: &ControllerInputs) -> [f64; 32] {
+    let m = &inp.measurements;
+    let r = &inp.reference;
+    let mut v = [0.0; 32];
+    v[0..3].copy_from_slice(&m.position);
+    v[3..6].copy_from_slice(&m.velocity);
+    v[6..9].copy_from_slice(&m.euler);
+    v[9..12].copy_from_slice(&m.body_rates);
+    v[12..16].copy_from_slice(&m.rotor_speeds);
+    v[16..20].copy_from_slice(&r.value);
+    v[20..24].copy_from_slice(&r.rate);
+    v[24..28].copy_from_slice(&r.accel);
+    v[28..32].copy_from_slice(&inp.k_ext);
+    v
+}
+
+/// The FMU's inputs by name, in the order of [`as_fmu_inputs`] (names of the contract).
+pub const INPUT_NAMES: [&str; 32] = [
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "phi",
+    "theta",
+    "psi",
+    "p",
+    "q",
+    "r",
+    "omega_meas[1]",
+    "omega_meas[2]",
+    "omega_meas[3]",
+    "omega_meas[4]",
+    "ref.z",
+    "ref.phi",
+    "ref.theta",
+    "ref.psi",
+    "ref.z_dot",
+    "ref.phi_dot",
+    "ref.theta_dot",
+    "ref.psi_dot",
+    "ref.z_ddot",
+    "ref.phi_ddot",
+    "ref.theta_ddot",
+    "ref.psi_ddot",
+    "k_ext[1]",
+    "k_ext[2]",
+    "k_ext[3]",
+    "k_ext[4]",
+];
+
+/// The FMU's Real outputs read per step.
+pub const OUTPUT_NAMES: [&str; 16] = [
+    "omega_cmd[1]",
+    "omega_cmd[2]",
+    "omega_cmd[3]",
+    "omega_cmd[4]",
+    "u.thrust",
+    "u.tau_phi",
+    "u.tau_theta",
+    "u.tau_psi",
+    "s.z",
+    "s.phi",
+    "s.theta",
+    "s.psi",
+    "k_est[1]",
+    "k_est[2]",
+    "k_est[3]",
+    "k_est[4]",
+];
+
+/// Value reference of `name` in the FMU's variable table (value reference = index).
+pub fn value_reference(name: &str) -> u32 {
+    use fmu_controller::fmi2::Model;
+    fmu_controller::model::FtStaController::variables()
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("`{name}` is not a variable of the FMU")) as u32
+}
