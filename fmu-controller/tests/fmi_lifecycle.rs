@@ -171,7 +171,8 @@ fn instantiate_raw(
 fn instantiate_refuses_what_the_standard_forbids_and_says_why() {
     type Edit = fn(&mut fmi2CallbackFunctions);
     let keep: Edit = |_| {};
-    let cases: [(&str, Option<&str>, fmi2Type, &str, Edit, &str); 6] = [
+    type Case<'a> = (&'a str, Option<&'a str>, fmi2Type, &'a str, Edit, &'a str);
+    let cases: [Case; 6] = [
         (
             "wrong GUID",
             Some("a"),

@@ -53,9 +53,11 @@ fn outputs_equal_the_library_called_directly() {
 
 #[test]
 fn outputs_equal_the_library_with_other_laws_and_allocations() {
-    let mut c = ControllerConfig::default();
-    c.switching = SwitchingLaw::Sign;
-    c.allocation = AllocationMode::Nominal;
+    let c = ControllerConfig {
+        switching: SwitchingLaw::Sign,
+        allocation: AllocationMode::Nominal,
+        ..Default::default()
+    };
     compare_open_loop(
         c,
         |f| {
@@ -65,9 +67,11 @@ fn outputs_equal_the_library_with_other_laws_and_allocations() {
         2,
         false,
     );
-    let mut c = ControllerConfig::default();
-    c.switching = SwitchingLaw::Continuous { n: 4, width: 0.3 };
-    c.allocation = AllocationMode::External;
+    let mut c = ControllerConfig {
+        switching: SwitchingLaw::Continuous { n: 4, width: 0.3 },
+        allocation: AllocationMode::External,
+        ..Default::default()
+    };
     c.params.mass = 0.5;
     compare_open_loop(
         c,
@@ -178,7 +182,8 @@ fn initial_dependencies_are_exactly_the_observed_ones() {
         .collect();
     // Operating points: varied inputs under each allocation and switching law, and a
     // saturating one (large attitude error) so omega_max shows.
-    let mut bases: Vec<Box<dyn Fn(&Fmu)>> = Vec::new();
+    type Base = Box<dyn Fn(&Fmu)>;
+    let mut bases: Vec<Base> = Vec::new();
     for (i, p) in points.into_iter().enumerate() {
         let p2 = p.clone();
         bases.push(Box::new(move |f: &Fmu| f.set_inputs(&p)));
