@@ -1,0 +1,433 @@
+//! `rapier-plant bench`: the per-step costs and closed-loop throughput, measured in one
+//! process on one machine, with the ratios that stay meaningful on a noisy machine.
+//!
+//! - `controller_update_ns`: `FlightController::step` alone, replaying the controller inputs
+//!   of the scenario's closed loop (RK4 plant), median over passes of the mean per step.
+//! - `fmi_step_ns`: the same inputs through the loaded FMU's C ABI: `fmi2SetReal` (32 inputs)
+//!   + `fmi2DoStep` + `fmi2GetReal` (16 outputs); `fmi_over_bare` is their ratio.
+//! - `rtf_rapier`, `rtf_ode`: the Rust host's closed loop ([`cosim::run`]: sensors, FMU,
+//!   plant, samples kept), simulated s per wall s, median of several runs, one thread.
+//! - `rtf_fmpy`: the same scenario with fmpy as master around the Python test plant
+//!   (tests/python/bench_fmpy.py, run with the project's `.venv`); the `host_over_fmpy_*`
+//!   ratios divide the host's real-time factor by it.
+//!
+//! Criterion benchmarks of the same paths (with confidence intervals) are in
+//! `fmu-controller/benches` and `rapier-plant/benches`.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use fmu_controller::{
+    ControllerConfig, ControllerInputs, FlightController, Measurements, Reference,
+};
+use serde::Serialize;
+
+use crate::config::PlantKind;
+use crate::cosim::{self, Outcome, RunRecord};
+use crate::fmu::contract::{
+    set_start_value, ControllerInputValues, INPUT_COUNT, INPUT_NAMES, REAL_OUTPUT_NAMES,
+};
+use crate::fmu::{Fmu, LogRouter};
+use crate::scenario::Scenario;
+
+/// The figures `--json` prints (exactly these keys).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchFigures {
+    /// `FlightController::step`, ns per call.
+    pub controller_update_ns: f64,
+    /// `fmi2SetReal` + `fmi2DoStep` + `fmi2GetReal`, ns per step.
+    pub fmi_step_ns: f64,
+    /// `fmi_step_ns / controller_update_ns`.
+    pub fmi_over_bare: f64,
+    /// Host closed loop with the rapier plant, simulated s per wall s.
+    pub rtf_rapier: f64,
+    /// Host closed loop with the RK4 plant.
+    pub rtf_ode: f64,
+    /// fmpy master around the Python plant (`None` when Python/fmpy is not available).
+    pub rtf_fmpy: Option<f64>,
+    /// `rtf_rapier / rtf_fmpy`.
+    pub host_over_fmpy_rapier: Option<f64>,
+    /// `rtf_ode / rtf_fmpy`.
+    pub host_over_fmpy_ode: Option<f64>,
+}
+
+/// Everything measured (the JSON figures and the context printed beside them).
+#[derive(Debug, Clone)]
+pub struct BenchReport {
+    /// The figures.
+    pub figures: BenchFigures,
+    /// Scenario name and simulated duration, s.
+    pub scenario: (String, f64),
+    /// Communication steps per closed-loop run.
+    pub steps: usize,
+    /// Wall time of `rapier-plant run` on the rapier plant: (unpack + load the FMU, run +
+    /// metrics + CSV + plots), s.
+    pub run_with_outputs_s: (f64, f64),
+    /// Why there is no fmpy figure, if there is none.
+    pub fmpy_note: Option<String>,
+    /// `lscpu` model name and logical CPU count.
+    pub machine: String,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Processor model (from /proc/cpuinfo) and the number of logical CPUs.
+pub fn machine() -> String {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let n = std::thread::available_parallelism().map_or(0, |n| n.get());
+    format!("{model}, {n} logical CPUs")
+}
+
+fn closed_loop(fmu: &Fmu, sc: &Scenario, kind: PlantKind) -> Result<(f64, RunRecord), String> {
+    let mut plant = crate::build_plant(kind, &sc.file.plant, &sc.file.initial_state)
+        .map_err(|e| e.to_string())?;
+    let t0 = Instant::now();
+    let record = cosim::run(fmu, plant.as_mut(), sc, None, None).map_err(|e| e.to_string())?;
+    let wall = t0.elapsed().as_secs_f64();
+    if let Outcome::Crashed { time, reason } = &record.outcome {
+        return Err(format!(
+            "the benchmark scenario crashed on the {kind} plant at {time} s: {reason}"
+        ));
+    }
+    Ok((wall, record))
+}
+
+/// The controller inputs the host gave the FMU in `record` (no sensor noise: the measured
+/// state is the true one; `k_ext` as the host sets it with `allocation` ≠ 2).
+fn replay_table(sc: &Scenario, record: &RunRecord) -> Vec<ControllerInputs> {
+    record
+        .samples
+        .iter()
+        .map(|s| {
+            let r = sc.references_at(s.t);
+            ControllerInputs {
+                measurements: Measurements {
+                    position: s.state.position,
+                    velocity: s.state.velocity,
+                    euler: s.state.euler,
+                    body_rates: s.state.body_rates,
+                    rotor_speeds: s.state.rotor_speeds,
+                },
+                reference: Reference {
+                    value: r.map(|x| x.value),
+                    rate: r.map(|x| x.rate),
+                    accel: r.map(|x| x.accel),
+                },
+                k_ext: [1.0; 4],
+            }
+        })
+        .collect()
+}
+
+fn as_fmu_inputs(i: &ControllerInputs) -> [f64; INPUT_COUNT] {
+    let m = &i.measurements;
+    ControllerInputValues {
+        position: m.position,
+        velocity: m.velocity,
+        euler: m.euler,
+        body_rates: m.body_rates,
+        omega_meas: m.rotor_speeds,
+        reference: i.reference.value,
+        reference_rate: i.reference.rate,
+        reference_accel: i.reference.accel,
+        k_ext: i.k_ext,
+    }
+    .to_array()
+}
+
+/// Mean ns per `FlightController::step` over one replay; median over `passes`. Returns it and
+/// the last command (to check the FMU did the same work).
+fn time_library(
+    sc: &Scenario,
+    table: &[ControllerInputs],
+    passes: usize,
+) -> Result<(f64, [f64; 4]), String> {
+    let mut config = ControllerConfig::default();
+    if let Some(a) = sc.allocation_override() {
+        config.allocation =
+            fmu_controller::AllocationMode::from_code(a as i32).map_err(|e| e.to_string())?;
+    }
+    let mut ctl = FlightController::new(config).map_err(|e| e.to_string())?;
+    let h = sc.file.step;
+    let mut times = Vec::with_capacity(passes);
+    let mut last = [0.0; 4];
+    for _ in 0..passes {
+        ctl.reset();
+        let t0 = Instant::now();
+        for inp in table {
+            let out = ctl.step(black_box(inp), h).map_err(|e| e.to_string())?;
+            last = black_box(out).omega_cmd;
+        }
+        times.push(t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64);
+    }
+    Ok((median(times), last))
+}
+
+/// Mean ns per FMI step (set inputs, step, get outputs) over one replay; median over `passes`.
+fn time_fmi(
+    fmu: &Fmu,
+    sc: &Scenario,
+    table: &[ControllerInputs],
+    passes: usize,
+) -> Result<(f64, [f64; 4]), String> {
+    let info = fmu.info();
+    let vr = |name: &str| {
+        info.variable(name)
+            .map(|v| v.value_reference)
+            .ok_or_else(|| format!("the FMU has no variable `{name}`"))
+    };
+    let in_vr = INPUT_NAMES
+        .iter()
+        .map(|n| vr(n))
+        .collect::<Result<Vec<_>, _>>()?;
+    let out_vr = REAL_OUTPUT_NAMES
+        .iter()
+        .map(|n| vr(n))
+        .collect::<Result<Vec<_>, _>>()?;
+    let inputs: Vec<[f64; INPUT_COUNT]> = table.iter().map(as_fmu_inputs).collect();
+    let router = Arc::new(LogRouter::new(None));
+    let mut inst = fmu
+        .instantiate("bench", router, false)
+        .map_err(|e| e.to_string())?;
+    let h = sc.file.step;
+    let mut out = [0.0; 16];
+    let mut times = Vec::with_capacity(passes);
+    for pass in 0..passes {
+        let e = |e: crate::fmu::FmuError| e.to_string();
+        if pass > 0 {
+            inst.reset().map_err(e)?;
+        }
+        inst.setup_experiment(0.0, None).map_err(e)?;
+        for (name, value) in &sc.file.parameters {
+            set_start_value(&mut inst, name, *value).map_err(e)?;
+        }
+        inst.enter_initialization_mode().map_err(e)?;
+        inst.set_real(&in_vr, &inputs[0]).map_err(e)?;
+        inst.exit_initialization_mode().map_err(e)?;
+        let t0 = Instant::now();
+        for (i, x) in inputs.iter().enumerate() {
+            inst.set_real(&in_vr, black_box(x)).map_err(e)?;
+            inst.do_step(i as f64 * h, h).map_err(e)?;
+            inst.get_real(&out_vr, &mut out).map_err(e)?;
+        }
+        times.push(t0.elapsed().as_secs_f64() * 1e9 / inputs.len() as f64);
+    }
+    Ok((median(times), [out[0], out[1], out[2], out[3]]))
+}
+
+/// The fmpy-driven loop: (simulated s, wall s) from tests/python/bench_fmpy.py.
+fn fmpy_loop(
+    python: &Path,
+    repo: &Path,
+    fmu_path: &Path,
+    duration: f64,
+) -> Result<(f64, f64), String> {
+    let script = repo.join("tests/python/bench_fmpy.py");
+    let out = std::process::Command::new(python)
+        .arg(&script)
+        .arg("--fmu")
+        .arg(fmu_path)
+        .arg("--duration")
+        .arg(duration.to_string())
+        .current_dir(repo)
+        .output()
+        .map_err(|e| format!("cannot run `{}`: {e}", python.display()))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let tail: String = err
+            .chars()
+            .rev()
+            .take(1500)
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .collect();
+        return Err(format!("`{} {}` failed: {tail}", python.display(), script.display()));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let last = text.lines().last().unwrap_or("");
+    let v: serde_json::Value = serde_json::from_str(last)
+        .map_err(|e| format!("bench_fmpy.py printed no JSON on its last line ({e}): {last}"))?;
+    let num = |k: &str| {
+        v.get(k)
+            .and_then(|x| x.as_f64())
+            .ok_or_else(|| format!("bench_fmpy.py: no `{k}` in {last}"))
+    };
+    Ok((num("simulated_s")?, num("wall_s")?))
+}
+
+/// Options of a benchmark run.
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// The FMU file (for the Python side, which unpacks it itself).
+    pub fmu_path: PathBuf,
+    /// The repository root (tests/python, .venv).
+    pub repo: PathBuf,
+    /// Python interpreter with fmpy; `None`: `<repo>/.venv/bin/python`.
+    pub python: Option<PathBuf>,
+    /// Closed-loop runs per plant (median taken).
+    pub loop_runs: usize,
+    /// Replay passes of the per-step timings (median taken).
+    pub passes: usize,
+}
+
+/// Measures everything on `sc` (the paper-fault scenario by default).
+pub fn measure(fmu_path_loaded: &Fmu, sc: &Scenario, opts: &BenchOptions) -> Result<BenchReport, String> {
+    let fmu = fmu_path_loaded;
+    // Plain `run`: unpack + load, then run, metrics, CSV and plots into a scratch folder.
+    let t0 = Instant::now();
+    let fresh = Fmu::load(&opts.fmu_path).map_err(|e| e.to_string())?;
+    let load_s = t0.elapsed().as_secs_f64();
+    let scratch = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let t1 = Instant::now();
+    let (_, rec) = closed_loop(&fresh, sc, PlantKind::Rapier)?;
+    let m = crate::metrics::measure(sc, PlantKind::Rapier.name(), &rec);
+    crate::output::write_results(scratch.path(), sc, &rec, &m).map_err(|e| e.to_string())?;
+    let run_s = t1.elapsed().as_secs_f64();
+    drop(fresh);
+
+    let duration = sc.steps as f64 * sc.file.step;
+    let mut rtf = [0.0; 2];
+    let mut ode_record = None;
+    for (j, kind) in [PlantKind::Rapier, PlantKind::Ode].into_iter().enumerate() {
+        let mut walls = Vec::new();
+        for _ in 0..opts.loop_runs.max(1) {
+            let (wall, rec) = closed_loop(fmu, sc, kind)?;
+            walls.push(wall);
+            if kind == PlantKind::Ode {
+                ode_record = Some(rec);
+            }
+        }
+        rtf[j] = duration / median(walls);
+    }
+    let table = replay_table(sc, ode_record.as_ref().expect("at least one RK4 run"));
+    let passes = opts.passes.max(1);
+    let (bare, bare_last) = time_library(sc, &table, passes)?;
+    let (fmi, fmi_last) = time_fmi(fmu, sc, &table, passes)?;
+    // Both replays must have computed the same thing, or the ratio compares different work
+    // (the FMU is this library behind the C ABI; 1e-9 relative allows a different compiler
+    // flag set in the cdylib, and is far below any behavioural difference).
+    for i in 0..4 {
+        let d = (bare_last[i] - fmi_last[i]).abs();
+        if d > 1e-9 * bare_last[i].abs().max(1.0) {
+            return Err(format!(
+                "the FMU and the library disagree on the replay (omega_cmd[{}]: {} vs {}): is \
+                 the FMU built from this source? Run `cargo xtask fmu`",
+                i + 1,
+                fmi_last[i],
+                bare_last[i]
+            ));
+        }
+    }
+
+    let python = opts
+        .python
+        .clone()
+        .unwrap_or_else(|| opts.repo.join(".venv/bin/python"));
+    let (rtf_fmpy, fmpy_note) = if !python.is_file() {
+        (
+            None,
+            Some(format!(
+                "no Python at `{}`: `cargo xtask test` sets up .venv (or pass --python)",
+                python.display()
+            )),
+        )
+    } else {
+        match fmpy_loop(&python, &opts.repo, &opts.fmu_path, duration) {
+            Ok((sim, wall)) => (Some(sim / wall), None),
+            Err(e) => (None, Some(e)),
+        }
+    };
+    Ok(BenchReport {
+        figures: BenchFigures {
+            controller_update_ns: bare,
+            fmi_step_ns: fmi,
+            fmi_over_bare: fmi / bare,
+            rtf_rapier: rtf[0],
+            rtf_ode: rtf[1],
+            rtf_fmpy,
+            host_over_fmpy_rapier: rtf_fmpy.map(|f| rtf[0] / f),
+            host_over_fmpy_ode: rtf_fmpy.map(|f| rtf[1] / f),
+        },
+        scenario: (sc.name.clone(), duration),
+        steps: sc.steps,
+        run_with_outputs_s: (load_s, run_s),
+        fmpy_note,
+        machine: machine(),
+    })
+}
+
+impl BenchReport {
+    /// Human-readable report.
+    pub fn to_text(&self) -> String {
+        let f = &self.figures;
+        let opt = |v: Option<f64>, d: usize| v.map_or("n/a".to_string(), |x| format!("{x:.d$}"));
+        let mut s = format!(
+            "machine: {}\nscenario: {} ({} s, {} steps at {} Hz), one thread\n\n",
+            self.machine,
+            self.scenario.0,
+            self.scenario.1,
+            self.steps,
+            (self.steps as f64 / self.scenario.1).round()
+        );
+        s.push_str(&format!(
+            "controller update (FlightController::step)        {:>10.1} ns   (target < 500 ns)\n",
+            f.controller_update_ns
+        ));
+        s.push_str(&format!(
+            "FMI step (SetReal 32 + DoStep + GetReal 16)       {:>10.1} ns   = {:.2} × bare (target ≤ 2×)\n",
+            f.fmi_step_ns, f.fmi_over_bare
+        ));
+        s.push_str(&format!(
+            "closed loop, Rust host + rapier plant             {:>10.0} × real time (target ≥ 200×)\n",
+            f.rtf_rapier
+        ));
+        s.push_str(&format!(
+            "closed loop, Rust host + RK4 plant                {:>10.0} × real time (target ≥ 2000×)\n",
+            f.rtf_ode
+        ));
+        s.push_str(&format!(
+            "closed loop, fmpy master + Python plant           {:>10} × real time\n",
+            opt(f.rtf_fmpy, 2)
+        ));
+        s.push_str(&format!(
+            "host / fmpy, rapier plant                         {:>10} ×  (target ≥ 10×)\n",
+            opt(f.host_over_fmpy_rapier, 0)
+        ));
+        s.push_str(&format!(
+            "host / fmpy, RK4 plant                            {:>10} ×  (target ≥ 50×)\n",
+            opt(f.host_over_fmpy_ode, 0)
+        ));
+        s.push_str(&format!(
+            "plain `run` on rapier: FMU unpack + load {:.3} s, run + metrics + CSV + plots {:.3} s\n",
+            self.run_with_outputs_s.0, self.run_with_outputs_s.1
+        ));
+        if let Some(n) = &self.fmpy_note {
+            s.push_str(&format!("fmpy: {n}\n"));
+        }
+        s
+    }
+
+    /// The figures as one line of JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(&self.figures).expect("plain numbers serialise")
+    }
+}
