@@ -224,13 +224,9 @@ fn crc32(data: &[u8]) -> u32 {
 
 const CHILD_ENV: &str = "FTSTA_STATE_CHILD";
 
-/// Run only as a child process by `a_state_continues_in_another_process`: reads a blob, restores
-/// it in a fresh instance, continues the run and writes the outputs' bits.
-#[test]
-#[ignore = "child process of a_state_continues_in_another_process"]
-fn child_continues_from_a_serialized_state() {
-    let dir = std::env::var(CHILD_ENV).expect("run by a_state_continues_in_another_process");
-    let dir = std::path::Path::new(&dir);
+/// The child's half of `a_state_continues_in_another_process`: reads a blob, restores it in a
+/// fresh instance, continues the run and writes the outputs' bits.
+fn continue_as_child(dir: &std::path::Path) {
     let bytes = std::fs::read(dir.join("state.bin")).unwrap();
     let inputs = samples(300);
     let f = Fmu::new("child", false);
@@ -248,6 +244,11 @@ fn child_continues_from_a_serialized_state() {
 
 #[test]
 fn a_state_continues_in_another_process() {
+    // Run again by itself as the child process, with the blob's folder in the environment.
+    if let Some(dir) = std::env::var_os(CHILD_ENV) {
+        continue_as_child(std::path::Path::new(&dir));
+        return;
+    }
     let inputs = samples(300);
     let f = started("parent");
     run(&f, &inputs, 0, 100);
@@ -263,8 +264,7 @@ fn a_state_continues_in_another_process() {
     let out = std::process::Command::new(std::env::current_exe().unwrap())
         .args([
             "--exact",
-            "child_continues_from_a_serialized_state",
-            "--ignored",
+            "a_state_continues_in_another_process",
             "--test-threads=1",
         ])
         .env(CHILD_ENV, dir.path())
@@ -275,7 +275,8 @@ fn a_state_continues_in_another_process() {
         "child failed: {}",
         String::from_utf8_lossy(&out.stdout)
     );
-    let child = std::fs::read_to_string(dir.path().join("outputs.txt")).unwrap();
+    let child = std::fs::read_to_string(dir.path().join("outputs.txt"))
+        .expect("the child wrote its outputs");
     // Bit for bit: the other process continues exactly.
     assert_eq!(child.lines().collect::<Vec<_>>(), reference);
 }
