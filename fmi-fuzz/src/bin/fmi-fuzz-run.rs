@@ -1,0 +1,116 @@
+//! `fmi-fuzz-run [--fmu PATH] [--quiet] [--log] [FILE...]`: replays FMI call sequences against
+//! the FMU's shared library in this process and prints one JSON line per call (see
+//! `fmi_fuzz::calls::Record`).
+//!
+//! Each FILE holds one sequence or a JSON array of them; without FILE, sequences (objects or
+//! arrays, concatenated) are read from stdin. `--fmu` takes an `.fmu` or an unpacked FMU
+//! directory (default `$FTSTA_FMU`, else `target/fmu/FtStaController.fmu`). `--quiet` prints
+//! only the closing summary (for valgrind), `--log` echoes the FMU's messages on stderr.
+//! Exit status: 0 when every sequence ran to its end, 2 on bad arguments or input.
+
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use fmi_fuzz::calls::Sequence;
+use fmi_fuzz::exec::Executor;
+use fmi_fuzz::fmu::{fmu_path, install_logger, Fmu};
+
+#[derive(serde::Deserialize)]
+#[serde(untagged)]
+enum OneOrMany {
+    One(Sequence),
+    Many(Vec<Sequence>),
+}
+
+impl OneOrMany {
+    fn into_vec(self) -> Vec<Sequence> {
+        match self {
+            OneOrMany::One(s) => vec![s],
+            OneOrMany::Many(v) => v,
+        }
+    }
+}
+
+fn read_inputs(files: &[PathBuf]) -> Result<Vec<Sequence>, String> {
+    let mut out = Vec::new();
+    if files.is_empty() {
+        let stdin = std::io::stdin().lock();
+        for item in serde_json::Deserializer::from_reader(stdin).into_iter::<OneOrMany>() {
+            out.extend(item.map_err(|e| format!("stdin: {e}"))?.into_vec());
+        }
+    }
+    for f in files {
+        let text = std::fs::read_to_string(f).map_err(|e| format!("{}: {e}", f.display()))?;
+        let item: OneOrMany =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", f.display()))?;
+        let mut seqs = item.into_vec();
+        for s in &mut seqs {
+            if s.name.is_empty() {
+                s.name = f.display().to_string();
+            }
+        }
+        out.extend(seqs);
+    }
+    for s in &out {
+        s.check()?;
+    }
+    Ok(out)
+}
+
+fn run() -> Result<(), String> {
+    let mut fmu = fmu_path();
+    let mut quiet = false;
+    let mut echo = false;
+    let mut files = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--fmu" => fmu = PathBuf::from(args.next().ok_or("--fmu needs a path")?),
+            "--quiet" => quiet = true,
+            "--log" => echo = true,
+            "-h" | "--help" => {
+                return Err("usage: fmi-fuzz-run [--fmu PATH] [--quiet] [--log] [FILE...]".into())
+            }
+            _ if a.starts_with("--") => return Err(format!("unknown option `{a}`")),
+            _ => files.push(PathBuf::from(a)),
+        }
+    }
+    install_logger(echo);
+    let sequences = read_inputs(&files)?;
+    let fmu = Fmu::open(&fmu)?;
+    let stdout = std::io::stdout();
+    let mut out = BufWriter::new(stdout.lock());
+    let mut calls = 0usize;
+    {
+        let mut exec = Executor::new(&fmu);
+        for (k, seq) in sequences.iter().enumerate() {
+            exec.run(k, seq, &mut |rec| {
+                calls += usize::from(!rec.done);
+                if !quiet {
+                    let line = serde_json::to_string(&rec).expect("records serialize");
+                    // Flushed per line: after a crash the last line shows how far it got.
+                    let _ = writeln!(out, "{line}");
+                    let _ = out.flush();
+                }
+            });
+        }
+    }
+    let _ = out.flush();
+    drop(out);
+    eprintln!(
+        "fmi-fuzz-run: replayed {} sequences, {calls} calls",
+        sequences.len()
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fmi-fuzz-run: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,805 @@
+//! Executes call sequences against a loaded FMU and reports every call as a [`Record`].
+//!
+//! The executor owns the slots of [`crate::calls`]. It keeps the memory the standard asks the
+//! importer to keep (the callback struct stays alive as long as its instance) and cleans up so a
+//! replay under valgrind shows only the FMU's own leaks: before an instance is freed (by the
+//! sequence, by re-instantiating its slot or at the end) the FMU states it created are freed
+//! through it, and those housekeeping calls are reported too (`cleanup`), so the oracle sees
+//! every call the FMU received.
+
+use std::ffi::{c_char, CStr, CString};
+use std::ptr::{null, null_mut};
+
+use fmi_sys::fmi2::*;
+
+use crate::calls::{Call, Callbacks, Guid, Mutation, Real, Record, Sequence, Time, Var, SLOTS};
+use crate::fmu::{messages_logged, Fmu};
+
+/// Status of a call (the C enum).
+pub type Status = fmi2Status;
+
+struct InstanceSlot {
+    component: fmi2Component,
+    // Kept alive for the instance's lifetime: the FMU may keep the pointer.
+    _callbacks: Box<fmi2CallbackFunctions>,
+    _name: CString,
+    start: f64,
+    clock: f64,
+}
+
+#[derive(Clone, Copy)]
+struct StateSlot {
+    state: fmi2FMUstate,
+    owner: usize,
+    start: f64,
+    clock: f64,
+}
+
+struct Blob {
+    bytes: Vec<u8>,
+    start: f64,
+    clock: f64,
+}
+
+/// Runs sequences; every sequence starts from empty slots and ends with them emptied.
+pub struct Executor<'a> {
+    fmu: &'a Fmu,
+    instances: [Option<InstanceSlot>; SLOTS],
+    states: [Option<StateSlot>; SLOTS],
+    blobs: [Option<Blob>; SLOTS],
+}
+
+fn ok(status: Status) -> bool {
+    status == fmi2Status_fmi2OK || status == fmi2Status_fmi2Warning
+}
+
+/// Deterministic bytes for [`Mutation::Random`] (splitmix64).
+fn random_bytes(seed: u64, len: usize) -> Vec<u8> {
+    let mut x = seed;
+    (0..len)
+        .map(|_| {
+            x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = x;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            (z ^ (z >> 31)) as u8
+        })
+        .collect()
+}
+
+/// The bytes handed to `fmi2DeSerializeFMUstate` for `blob` after `mutation`.
+pub fn mutate(blob: &[u8], mutation: Mutation) -> Vec<u8> {
+    match mutation {
+        Mutation::None => blob.to_vec(),
+        Mutation::Truncate(n) => blob[..n.min(blob.len().saturating_sub(1))].to_vec(),
+        Mutation::Flip { at, xor } => {
+            let mut b = blob.to_vec();
+            if !b.is_empty() {
+                let i = at % b.len();
+                b[i] ^= if xor == 0 { 0xff } else { xor };
+            }
+            b
+        }
+        Mutation::Pad(n) => {
+            let mut b = blob.to_vec();
+            b.resize(blob.len() + n.max(1), 0);
+            b
+        }
+        Mutation::Empty => Vec::new(),
+        Mutation::Random { seed, len } => random_bytes(seed, len.min(1 << 16)),
+    }
+}
+
+impl<'a> Executor<'a> {
+    /// An executor with empty slots.
+    pub fn new(fmu: &'a Fmu) -> Self {
+        Executor {
+            fmu,
+            instances: Default::default(),
+            states: [None; SLOTS],
+            blobs: Default::default(),
+        }
+    }
+
+    fn component(&self, c: usize) -> fmi2Component {
+        self.instances[c]
+            .as_ref()
+            .map_or(null_mut(), |i| i.component)
+    }
+
+    fn vrs(&self, vars: &[Var]) -> Vec<fmi2ValueReference> {
+        vars.iter()
+            .map(|v| match v {
+                Var::Vr(r) => *r,
+                // An unknown name stands for a reference no variable has.
+                Var::Name(n) => self.fmu.md.by_name(n).map_or(u32::MAX, |v| v.vr),
+            })
+            .collect()
+    }
+
+    /// Frees the states created by instance `c` through it, reporting each call.
+    fn free_states_of(&mut self, c: usize, seq: usize, index: usize, emit: &mut dyn FnMut(Record)) {
+        let api = &self.fmu.api;
+        let component = self.component(c);
+        for s in 0..SLOTS {
+            let Some(slot) = self.states[s] else { continue };
+            if slot.owner != c {
+                continue;
+            }
+            let mut state = slot.state;
+            let before = messages_logged();
+            // SAFETY: a state this instance returned, not freed yet.
+            let status = unsafe { api.fmi2FreeFMUstate(component, &mut state) };
+            emit(Record {
+                seq,
+                index,
+                function: "fmi2FreeFMUstate".into(),
+                status: Some(status),
+                null_component: component.is_null(),
+                messages: messages_logged() - before,
+                cleanup: true,
+                c: Some(c),
+                s: Some(s),
+                ..Record::default()
+            });
+            // Whatever it answered, the slot is not used again (no double free).
+            self.states[s] = None;
+        }
+    }
+
+    fn free_instance(
+        &mut self,
+        c: usize,
+        seq: usize,
+        index: usize,
+        cleanup: bool,
+        emit: &mut dyn FnMut(Record),
+    ) {
+        self.free_states_of(c, seq, index, emit);
+        let component = self.component(c);
+        let before = messages_logged();
+        // SAFETY: NULL or a live instance; the slot is emptied right after.
+        unsafe { self.fmu.api.fmi2FreeInstance(component) };
+        emit(Record {
+            seq,
+            index,
+            function: "fmi2FreeInstance".into(),
+            null_component: component.is_null(),
+            messages: messages_logged() - before,
+            cleanup,
+            c: Some(c),
+            ..Record::default()
+        });
+        self.instances[c] = None;
+    }
+
+    /// Runs `sequence` (number `seq` of the run), handing each record to `emit`; ends with
+    /// every slot emptied and a `done` record.
+    pub fn run(&mut self, seq: usize, sequence: &Sequence, emit: &mut dyn FnMut(Record)) {
+        for (index, call) in sequence.calls.iter().enumerate() {
+            self.call(seq, index, call, emit);
+        }
+        let end = sequence.calls.len();
+        for c in 0..SLOTS {
+            if self.instances[c].is_some() {
+                self.free_instance(c, seq, end, true, emit);
+            }
+        }
+        // States whose owner is gone cannot be freed through it; none should be left.
+        self.blobs = Default::default();
+        emit(Record {
+            seq,
+            index: end,
+            function: String::new(),
+            done: true,
+            ..Record::default()
+        });
+    }
+
+    fn call(&mut self, seq: usize, index: usize, call: &Call, emit: &mut dyn FnMut(Record)) {
+        let fmu = self.fmu;
+        let api = &fmu.api;
+        let mut rec = Record {
+            seq,
+            index,
+            function: call.function().into(),
+            ..Record::default()
+        };
+        let before = messages_logged();
+        let c_of = |c: &usize| self.component(*c);
+        // SAFETY (all calls below): arrays have the length passed with them; pointers are NULL
+        // or point to live objects of the right type; components and states are NULL or live.
+        let status: Option<Status> = unsafe {
+            match call {
+                Call::GetTypesPlatform => {
+                    let p = api.fmi2GetTypesPlatform();
+                    rec.text =
+                        (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned());
+                    None
+                }
+                Call::GetVersion => {
+                    let p = api.fmi2GetVersion();
+                    rec.text =
+                        (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned());
+                    None
+                }
+                Call::Instantiate {
+                    c,
+                    name,
+                    guid,
+                    fmu_type,
+                    callbacks,
+                    logging_on,
+                } => {
+                    if self.instances[*c].is_some() {
+                        self.free_instance(*c, seq, index, true, emit);
+                    }
+                    let name = CString::new(name.clone().unwrap_or_else(|| format!("fuzz{c}")))
+                        .unwrap_or_default();
+                    let guid_c = match guid {
+                        Guid::Valid => Some(CString::new(fmu.md.guid.clone()).unwrap_or_default()),
+                        Guid::Null => None,
+                        Guid::Text(t) => Some(CString::new(t.clone()).unwrap_or_default()),
+                    };
+                    let mut functions = Box::new(fmi2CallbackFunctions {
+                        logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+                        allocateMemory: Some(libc::calloc),
+                        freeMemory: Some(libc::free),
+                        stepFinished: None,
+                        componentEnvironment: null_mut(),
+                    });
+                    match callbacks {
+                        Callbacks::Full | Callbacks::Null => {}
+                        Callbacks::NoLogger => functions.logger = None,
+                        Callbacks::NoMemory => {
+                            functions.allocateMemory = None;
+                            functions.freeMemory = None;
+                        }
+                    }
+                    let fptr: *const fmi2CallbackFunctions = if *callbacks == Callbacks::Null {
+                        null()
+                    } else {
+                        &*functions
+                    };
+                    let component = api.fmi2Instantiate(
+                        name.as_ptr(),
+                        *fmu_type,
+                        guid_c.as_ref().map_or(null(), |g| g.as_ptr()),
+                        fmu.resource_uri.as_ptr(),
+                        fptr,
+                        0,
+                        *logging_on as fmi2Boolean,
+                    );
+                    rec.created = Some(!component.is_null());
+                    if !component.is_null() {
+                        self.instances[*c] = Some(InstanceSlot {
+                            component,
+                            _callbacks: functions,
+                            _name: name,
+                            start: 0.0,
+                            clock: 0.0,
+                        });
+                    }
+                    None
+                }
+                Call::FreeInstance { c } => {
+                    self.free_instance(*c, seq, index, false, emit);
+                    return;
+                }
+                Call::SetDebugLogging {
+                    c,
+                    on,
+                    categories,
+                    null_array,
+                } => {
+                    let owned: Vec<CString> = categories
+                        .iter()
+                        .map(|s| CString::new(s.clone()).unwrap_or_default())
+                        .collect();
+                    let ptrs: Vec<*const c_char> = owned.iter().map(|s| s.as_ptr()).collect();
+                    Some(api.fmi2SetDebugLogging(
+                        c_of(c),
+                        *on as fmi2Boolean,
+                        ptrs.len(),
+                        if *null_array { null() } else { ptrs.as_ptr() },
+                    ))
+                }
+                Call::SetupExperiment {
+                    c,
+                    tolerance,
+                    start,
+                    stop,
+                } => {
+                    let s = api.fmi2SetupExperiment(
+                        c_of(c),
+                        tolerance.is_some() as fmi2Boolean,
+                        tolerance.map_or(0.0, |t| t.0),
+                        start.0,
+                        stop.is_some() as fmi2Boolean,
+                        stop.map_or(0.0, |t| t.0),
+                    );
+                    if ok(s) {
+                        if let Some(i) = self.instances[*c].as_mut() {
+                            i.start = start.0;
+                            i.clock = start.0;
+                        }
+                    }
+                    Some(s)
+                }
+                Call::EnterInitializationMode { c } => {
+                    Some(api.fmi2EnterInitializationMode(c_of(c)))
+                }
+                Call::ExitInitializationMode { c } => {
+                    let s = api.fmi2ExitInitializationMode(c_of(c));
+                    if ok(s) {
+                        if let Some(i) = self.instances[*c].as_mut() {
+                            i.clock = i.start;
+                        }
+                    }
+                    Some(s)
+                }
+                Call::Terminate { c } => Some(api.fmi2Terminate(c_of(c))),
+                Call::Reset { c } => {
+                    let s = api.fmi2Reset(c_of(c));
+                    if ok(s) {
+                        if let Some(i) = self.instances[*c].as_mut() {
+                            i.start = 0.0;
+                            i.clock = 0.0;
+                        }
+                    }
+                    Some(s)
+                }
+                Call::GetReal {
+                    c,
+                    vars,
+                    null_arrays,
+                } => {
+                    let vr = self.vrs(vars);
+                    let mut out = vec![f64::from_bits(0x7ff8_dead_beef_0001); vr.len()];
+                    let s = if *null_arrays {
+                        api.fmi2GetReal(c_of(c), null(), vr.len(), null_mut())
+                    } else {
+                        api.fmi2GetReal(c_of(c), vr.as_ptr(), vr.len(), out.as_mut_ptr())
+                    };
+                    if ok(s) && !*null_arrays {
+                        rec.reals = out.into_iter().map(Real).collect();
+                    }
+                    Some(s)
+                }
+                Call::GetInteger {
+                    c,
+                    vars,
+                    null_arrays,
+                } => {
+                    let vr = self.vrs(vars);
+                    let mut out = vec![i32::MIN; vr.len()];
+                    let s = if *null_arrays {
+                        api.fmi2GetInteger(c_of(c), null(), vr.len(), null_mut())
+                    } else {
+                        api.fmi2GetInteger(c_of(c), vr.as_ptr(), vr.len(), out.as_mut_ptr())
+                    };
+                    if ok(s) && !*null_arrays {
+                        rec.ints = out.into_iter().map(i64::from).collect();
+                    }
+                    Some(s)
+                }
+                Call::GetBoolean {
+                    c,
+                    vars,
+                    null_arrays,
+                } => {
+                    let vr = self.vrs(vars);
+                    let mut out = vec![-7; vr.len()];
+                    let s = if *null_arrays {
+                        api.fmi2GetBoolean(c_of(c), null(), vr.len(), null_mut())
+                    } else {
+                        api.fmi2GetBoolean(c_of(c), vr.as_ptr(), vr.len(), out.as_mut_ptr())
+                    };
+                    if ok(s) && !*null_arrays {
+                        rec.ints = out.into_iter().map(i64::from).collect();
+                    }
+                    Some(s)
+                }
+                Call::GetString {
+                    c,
+                    vars,
+                    null_arrays,
+                } => {
+                    let vr = self.vrs(vars);
+                    let mut out: Vec<fmi2String> = vec![null(); vr.len()];
+                    Some(if *null_arrays {
+                        api.fmi2GetString(c_of(c), null(), vr.len(), null_mut())
+                    } else {
+                        api.fmi2GetString(c_of(c), vr.as_ptr(), vr.len(), out.as_mut_ptr())
+                    })
+                }
+                Call::SetReal {
+                    c,
+                    vars,
+                    values,
+                    null_arrays,
+                } => {
+                    let vr = self.vrs(vars);
+                    let v = cycle(values.iter().map(|r| r.0), vr.len(), 0.0);
+                    Some(if *null_arrays {
+                        api.fmi2SetReal(c_of(c), null(), vr.len(), null())
+                    } else {
+                        api.fmi2SetReal(c_of(c), vr.as_ptr(), vr.len(), v.as_ptr())
+                    })
+                }
+                Call::SetInteger {
+                    c,
+                    vars,
+                    values,
+                    null_arrays,
+                } => {
+                    let vr = self.vrs(vars);
+                    let v = cycle(values.iter().copied(), vr.len(), 0);
+                    Some(if *null_arrays {
+                        api.fmi2SetInteger(c_of(c), null(), vr.len(), null())
+                    } else {
+                        api.fmi2SetInteger(c_of(c), vr.as_ptr(), vr.len(), v.as_ptr())
+                    })
+                }
+                Call::SetBoolean {
+                    c,
+                    vars,
+                    values,
+                    null_arrays,
+                } => {
+                    let vr = self.vrs(vars);
+                    let v = cycle(values.iter().copied(), vr.len(), 0);
+                    Some(if *null_arrays {
+                        api.fmi2SetBoolean(c_of(c), null(), vr.len(), null())
+                    } else {
+                        api.fmi2SetBoolean(c_of(c), vr.as_ptr(), vr.len(), v.as_ptr())
+                    })
+                }
+                Call::SetString {
+                    c,
+                    vars,
+                    values,
+                    null_arrays,
+                } => {
+                    let vr = self.vrs(vars);
+                    let owned: Vec<Option<CString>> = values
+                        .iter()
+                        .map(|s| {
+                            s.as_ref()
+                                .map(|s| CString::new(s.clone()).unwrap_or_default())
+                        })
+                        .collect();
+                    let ptrs = cycle(
+                        owned
+                            .iter()
+                            .map(|s| s.as_ref().map_or(null(), |s| s.as_ptr())),
+                        vr.len(),
+                        null(),
+                    );
+                    Some(if *null_arrays {
+                        api.fmi2SetString(c_of(c), null(), vr.len(), null())
+                    } else {
+                        api.fmi2SetString(c_of(c), vr.as_ptr(), vr.len(), ptrs.as_ptr())
+                    })
+                }
+                Call::GetFMUstate { c, s, null_pointer } => {
+                    let mut state = self.states[*s].map_or(null_mut(), |x| x.state);
+                    let st = if *null_pointer {
+                        api.fmi2GetFMUstate(c_of(c), null_mut())
+                    } else {
+                        api.fmi2GetFMUstate(c_of(c), &mut state)
+                    };
+                    if ok(st) && !*null_pointer && !state.is_null() {
+                        let (start, clock) = self.instances[*c]
+                            .as_ref()
+                            .map_or((0.0, 0.0), |i| (i.start, i.clock));
+                        let owner = self.states[*s].map_or(*c, |x| x.owner);
+                        self.states[*s] = Some(StateSlot {
+                            state,
+                            owner,
+                            start,
+                            clock,
+                        });
+                    }
+                    Some(st)
+                }
+                Call::SetFMUstate { c, s } => {
+                    let slot = self.states[*s];
+                    let st = api.fmi2SetFMUstate(c_of(c), slot.map_or(null_mut(), |x| x.state));
+                    if ok(st) {
+                        if let (Some(i), Some(x)) = (self.instances[*c].as_mut(), slot) {
+                            i.start = x.start;
+                            i.clock = x.clock;
+                        }
+                    }
+                    Some(st)
+                }
+                Call::FreeFMUstate { c, s, null_pointer } => {
+                    let mut state = self.states[*s].map_or(null_mut(), |x| x.state);
+                    let st = if *null_pointer {
+                        api.fmi2FreeFMUstate(c_of(c), null_mut())
+                    } else {
+                        api.fmi2FreeFMUstate(c_of(c), &mut state)
+                    };
+                    // Freed (whether or not *state was set to NULL): never used again.
+                    if ok(st) && !*null_pointer {
+                        self.states[*s] = None;
+                    }
+                    Some(st)
+                }
+                Call::SerializedFMUstateSize { c, s, null_size } => {
+                    let mut size = usize::MAX;
+                    let state = self.states[*s].map_or(null_mut(), |x| x.state);
+                    let st = if *null_size {
+                        api.fmi2SerializedFMUstateSize(c_of(c), state, null_mut())
+                    } else {
+                        api.fmi2SerializedFMUstateSize(c_of(c), state, &mut size)
+                    };
+                    if ok(st) && !*null_size {
+                        rec.size = Some(size);
+                    }
+                    Some(st)
+                }
+                Call::SerializeFMUstate {
+                    c,
+                    s,
+                    b,
+                    shrink,
+                    null_buffer,
+                } => {
+                    let state = self.states[*s].map_or(null_mut(), |x| x.state);
+                    let mut size = 0usize;
+                    let before_size = messages_logged();
+                    let size_status = api.fmi2SerializedFMUstateSize(c_of(c), state, &mut size);
+                    emit(Record {
+                        seq,
+                        index,
+                        function: "fmi2SerializedFMUstateSize".into(),
+                        status: Some(size_status),
+                        null_component: c_of(c).is_null(),
+                        size: ok(size_status).then_some(size),
+                        messages: messages_logged() - before_size,
+                        cleanup: true,
+                        c: Some(*c),
+                        s: Some(*s),
+                        ..Record::default()
+                    });
+                    let wanted = if ok(size_status) {
+                        size.min(1 << 24)
+                    } else {
+                        0
+                    };
+                    let len = wanted.saturating_sub(*shrink);
+                    // One spare byte so a zero-length buffer is still a valid pointer.
+                    let mut buffer = vec![0u8; len + 1];
+                    let st = api.fmi2SerializeFMUstate(
+                        c_of(c),
+                        state,
+                        if *null_buffer {
+                            null_mut()
+                        } else {
+                            buffer.as_mut_ptr() as *mut fmi2Byte
+                        },
+                        len,
+                    );
+                    rec.size = Some(len);
+                    if ok(st) && !*null_buffer {
+                        buffer.truncate(len);
+                        let (start, clock) =
+                            self.states[*s].map_or((0.0, 0.0), |x| (x.start, x.clock));
+                        self.blobs[*b] = Some(Blob {
+                            bytes: buffer,
+                            start,
+                            clock,
+                        });
+                    }
+                    Some(st)
+                }
+                Call::DeSerializeFMUstate {
+                    c,
+                    b,
+                    s,
+                    mutation,
+                    null_buffer,
+                } => {
+                    let bytes = self.blobs[*b]
+                        .as_ref()
+                        .map_or_else(Vec::new, |blob| mutate(&blob.bytes, *mutation));
+                    let mut buffer = bytes.clone();
+                    buffer.push(0);
+                    let mut state = self.states[*s].map_or(null_mut(), |x| x.state);
+                    let st = api.fmi2DeSerializeFMUstate(
+                        c_of(c),
+                        if *null_buffer {
+                            null()
+                        } else {
+                            buffer.as_ptr() as *const fmi2Byte
+                        },
+                        bytes.len(),
+                        &mut state,
+                    );
+                    rec.size = Some(bytes.len());
+                    if ok(st) && !state.is_null() {
+                        let (start, clock) = self.blobs[*b]
+                            .as_ref()
+                            .map_or((0.0, 0.0), |x| (x.start, x.clock));
+                        let owner = self.states[*s].map_or(*c, |x| x.owner);
+                        self.states[*s] = Some(StateSlot {
+                            state,
+                            owner,
+                            start,
+                            clock,
+                        });
+                    }
+                    Some(st)
+                }
+                Call::GetDirectionalDerivative {
+                    c,
+                    unknowns,
+                    knowns,
+                } => {
+                    let u = self.vrs(unknowns);
+                    let k = self.vrs(knowns);
+                    let seed = vec![1.0; k.len()];
+                    let mut out = vec![0.0; u.len()];
+                    Some(api.fmi2GetDirectionalDerivative(
+                        c_of(c),
+                        u.as_ptr(),
+                        u.len(),
+                        k.as_ptr(),
+                        k.len(),
+                        seed.as_ptr(),
+                        out.as_mut_ptr(),
+                    ))
+                }
+                Call::SetRealInputDerivatives {
+                    c,
+                    vars,
+                    orders,
+                    values,
+                } => {
+                    let vr = self.vrs(vars);
+                    let o = cycle(orders.iter().copied(), vr.len(), 1);
+                    let v = cycle(values.iter().map(|r| r.0), vr.len(), 0.0);
+                    Some(api.fmi2SetRealInputDerivatives(
+                        c_of(c),
+                        vr.as_ptr(),
+                        vr.len(),
+                        o.as_ptr(),
+                        v.as_ptr(),
+                    ))
+                }
+                Call::GetRealOutputDerivatives { c, vars, orders } => {
+                    let vr = self.vrs(vars);
+                    let o = cycle(orders.iter().copied(), vr.len(), 1);
+                    let mut out = vec![0.0; vr.len()];
+                    Some(api.fmi2GetRealOutputDerivatives(
+                        c_of(c),
+                        vr.as_ptr(),
+                        vr.len(),
+                        o.as_ptr(),
+                        out.as_mut_ptr(),
+                    ))
+                }
+                Call::DoStep {
+                    c,
+                    t,
+                    h,
+                    no_set_prior,
+                } => {
+                    let clock = self.instances[*c].as_ref().map_or(0.0, |i| i.clock);
+                    let t = match t {
+                        Time::Next => clock,
+                        Time::NextPlus(d) => clock + d.0,
+                        Time::At(v) => v.0,
+                    };
+                    rec.t = Some(Real(t));
+                    let st = api.fmi2DoStep(c_of(c), t, h.0, *no_set_prior as fmi2Boolean);
+                    if ok(st) {
+                        if let Some(i) = self.instances[*c].as_mut() {
+                            i.clock = t + h.0;
+                        }
+                    }
+                    Some(st)
+                }
+                Call::CancelStep { c } => Some(api.fmi2CancelStep(c_of(c))),
+                Call::GetStatus {
+                    c,
+                    kind,
+                    null_value,
+                } => {
+                    let mut v: fmi2Status = 77;
+                    let st = api.fmi2GetStatus(
+                        c_of(c),
+                        *kind,
+                        if *null_value { null_mut() } else { &mut v },
+                    );
+                    if ok(st) && !*null_value {
+                        rec.ints = vec![v as i64];
+                    }
+                    Some(st)
+                }
+                Call::GetRealStatus {
+                    c,
+                    kind,
+                    null_value,
+                } => {
+                    let mut v = f64::from_bits(0x7ff8_dead_beef_0002);
+                    let st = api.fmi2GetRealStatus(
+                        c_of(c),
+                        *kind,
+                        if *null_value { null_mut() } else { &mut v },
+                    );
+                    if ok(st) && !*null_value {
+                        rec.reals = vec![Real(v)];
+                    }
+                    Some(st)
+                }
+                Call::GetIntegerStatus {
+                    c,
+                    kind,
+                    null_value,
+                } => {
+                    let mut v: fmi2Integer = i32::MIN;
+                    let st = api.fmi2GetIntegerStatus(
+                        c_of(c),
+                        *kind,
+                        if *null_value { null_mut() } else { &mut v },
+                    );
+                    if ok(st) && !*null_value {
+                        rec.ints = vec![v as i64];
+                    }
+                    Some(st)
+                }
+                Call::GetBooleanStatus {
+                    c,
+                    kind,
+                    null_value,
+                } => {
+                    let mut v: fmi2Boolean = -7;
+                    let st = api.fmi2GetBooleanStatus(
+                        c_of(c),
+                        *kind,
+                        if *null_value { null_mut() } else { &mut v },
+                    );
+                    if ok(st) && !*null_value {
+                        rec.ints = vec![v as i64];
+                    }
+                    Some(st)
+                }
+                Call::GetStringStatus {
+                    c,
+                    kind,
+                    null_value,
+                } => {
+                    let mut v: fmi2String = null();
+                    Some(api.fmi2GetStringStatus(
+                        c_of(c),
+                        *kind,
+                        if *null_value { null_mut() } else { &mut v },
+                    ))
+                }
+            }
+        };
+        rec.status = status;
+        rec.null_component = match call {
+            Call::GetTypesPlatform | Call::GetVersion | Call::Instantiate { .. } => false,
+            _ => call
+                .slots()
+                .first()
+                .is_some_and(|&(_, c)| self.instances[c].is_none() || rec.null_component),
+        };
+        rec.messages = messages_logged() - before;
+        emit(rec);
+    }
+}
+
+/// `n` values from `values` repeated, or `fill` if there are none.
+fn cycle<T: Copy>(values: impl Iterator<Item = T> + Clone, n: usize, fill: T) -> Vec<T> {
+    let v: Vec<T> = values.collect();
+    if v.is_empty() {
+        vec![fill; n]
+    } else {
+        v.iter().cycle().take(n).copied().collect()
+    }
+}

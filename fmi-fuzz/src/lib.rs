@@ -1,0 +1,34 @@
+//! Abuse tests of `FtStaController.fmu` through its C ABI (issue 6 §1–§2).
+//!
+//! - [`calls`]: a JSON format of FMI 2.0 call sequences (the fixed corpus in `corpus/`).
+//! - [`exec`]: executes sequences against the real `.so` (loaded with libloading through the
+//!   bindings `fmi-sys` generates from the official headers) and reports every status.
+//! - `fmi-fuzz-run` (the binary): one process replaying sequences from files or stdin, one JSON
+//!   line per call; the property test runs it as a child process so a crash or a hang is
+//!   caught and reported, and `cargo xtask test` runs it under valgrind over the corpus.
+//! - [`oracle`]: an independent model of the FMI 2.0.4 Co-Simulation state machine (§4.2.4)
+//!   that says which statuses each call may return in each state.
+//! - [`gen`]: proptest strategies for call sequences.
+//!
+//! # Long fuzzing campaigns
+//!
+//! The test command runs a bounded number of cases (`tests/fuzz_api.rs`: 64 cases of up to 6
+//! sequences each, a few seconds). For a long campaign:
+//!
+//! ```text
+//! cargo xtask fmu
+//! FMI_FUZZ_CASES=100000 FMI_FUZZ_BATCH=16 cargo test --release -p fmi-fuzz --test fuzz_api
+//! ```
+//!
+//! `FMI_FUZZ_CASES` is the number of proptest cases (each one child process), `FMI_FUZZ_BATCH`
+//! the largest number of sequences per case, `FMI_FUZZ_TIMEOUT` the timeout per child in
+//! seconds (default 20). A failure is shrunk and printed as a corpus file; save it under
+//! `corpus/` to keep it as a regression case. `PROPTEST_RNG_SEED` is not used: set
+//! `FMI_FUZZ_SEED` (u64) to vary or reproduce the stream of cases.
+
+pub mod calls;
+pub mod exec;
+pub mod fmu;
+pub mod gen;
+pub mod md;
+pub mod oracle;

@@ -1,0 +1,105 @@
+//! Shared by the tests: the FMU (unpacked once per test binary) and the child-process runner.
+
+#![allow(dead_code)]
+
+use std::io::{Read, Write};
+use std::process::{Command, Stdio};
+use std::sync::OnceLock;
+use std::time::Duration;
+
+use fmi_fuzz::calls::{Record, Sequence};
+use fmi_fuzz::fmu::Fmu;
+use fmi_fuzz::oracle::{Oracle, Summary};
+use wait_timeout::ChildExt;
+
+/// The FMU at `$FTSTA_FMU` or `target/fmu/FtStaController.fmu`, unpacked and loaded once.
+pub fn fmu() -> &'static Fmu {
+    static FMU: OnceLock<Fmu> = OnceLock::new();
+    FMU.get_or_init(|| match Fmu::open_default() {
+        Ok(f) => f,
+        Err(e) => panic!("{e}"),
+    })
+}
+
+/// Timeout of one child process, s (`FMI_FUZZ_TIMEOUT`, default 20: a batch takes well under
+/// a second; the margin is for a loaded machine and debug builds).
+pub fn timeout() -> Duration {
+    let s = std::env::var("FMI_FUZZ_TIMEOUT")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or(20.0);
+    Duration::from_secs_f64(s)
+}
+
+/// Runs `sequences` in one child `fmi-fuzz-run`; Err says how it crashed or hung, with the
+/// last call it reported.
+pub fn run_child(sequences: &[Sequence]) -> Result<Vec<Record>, String> {
+    let input = serde_json::to_vec(sequences).expect("sequences serialize");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fmi-fuzz-run"))
+        .arg("--fmu")
+        .arg(&fmu().dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot start fmi-fuzz-run: {e}"))?;
+    let mut stdin = child.stdin.take().expect("piped");
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&input);
+    });
+    let mut stdout = child.stdout.take().expect("piped");
+    let reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = stdout.read_to_string(&mut s);
+        s
+    });
+    let mut stderr = child.stderr.take().expect("piped");
+    let err_reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = stderr.read_to_string(&mut s);
+        s
+    });
+    let status = match child.wait_timeout(timeout()).map_err(|e| e.to_string())? {
+        Some(s) => s,
+        None => {
+            let _ = child.kill();
+            let _ = child.wait();
+            let out = reader.join().unwrap_or_default();
+            return Err(format!(
+                "HANG: no exit within {:?}; last call reported: {}",
+                timeout(),
+                out.lines().last().unwrap_or("(none)")
+            ));
+        }
+    };
+    let _ = writer.join();
+    let out = reader.join().unwrap_or_default();
+    let err = err_reader.join().unwrap_or_default();
+    if !status.success() {
+        return Err(format!(
+            "CRASH: fmi-fuzz-run exited with {status}; last call reported: {}; stderr: {}",
+            out.lines().last().unwrap_or("(none)"),
+            err.trim()
+        ));
+    }
+    out.lines()
+        .map(|l| serde_json::from_str(l).map_err(|e| format!("bad record `{l}`: {e}")))
+        .collect()
+}
+
+/// Runs `sequences` in a child and checks each against the oracle; merges the summaries.
+pub fn run_and_check(sequences: &[Sequence]) -> Result<Summary, (usize, String)> {
+    let records = run_child(sequences).map_err(|e| (usize::MAX, e))?;
+    let mut total = Summary::default();
+    for (k, seq) in sequences.iter().enumerate() {
+        let mine: Vec<Record> = records.iter().filter(|r| r.seq == k).cloned().collect();
+        let s = Oracle::check(&fmu().md, seq, &mine).map_err(|e| (k, e))?;
+        total.calls += s.calls;
+        for i in 0..6 {
+            total.statuses[i] += s.statuses[i];
+        }
+        total.kinds.extend(s.kinds);
+        total.functions.extend(s.functions);
+    }
+    Ok(total)
+}
