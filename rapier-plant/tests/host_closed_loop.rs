@@ -199,3 +199,63 @@ fn problem_only_echo_restricts_the_fmu_to_its_status_categories() {
         .collect();
     assert!(calls.is_empty(), "{calls:?}");
 }
+
+fn short_scenario(extra_parameters: &str, plant_extra: &str) -> rapier_plant::scenario::Scenario {
+    let text = format!(
+        "duration = 0.2\n[initial_state]\nposition = [0.0, 0.0, 2.0]\n\
+         [reference.phi]\nkind = \"sine\"\namplitude = 0.5\nangular_frequency = 0.5\n\
+         [parameters]\n{extra_parameters}\n[plant]\n{plant_extra}\n"
+    );
+    rapier_plant::scenario::Scenario::parse(&text, std::path::Path::new("short.toml")).unwrap()
+}
+
+fn start_error(s: &rapier_plant::scenario::Scenario) -> String {
+    let fmu = host_common::load_fmu();
+    let mut plant =
+        rapier_plant::build_plant(PlantKind::Ode, &s.file.plant, &s.file.initial_state).unwrap();
+    rapier_plant::cosim::run(&fmu, plant.as_mut(), s, None, None)
+        .map(|_| ())
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn bad_parameter_overrides_are_named_before_the_run_starts() {
+    let e = start_error(&short_scenario("\"gains.phi.lamda\" = 3.0", ""));
+    assert!(
+        e.contains("gains.phi.lamda") && e.contains("no such variable"),
+        "{e}"
+    );
+    assert!(
+        e.contains("gains.phi.lambda"),
+        "the message lists the real names: {e}"
+    );
+    let e = start_error(&short_scenario("allocation = 1.5", ""));
+    assert!(e.contains("allocation") && e.contains("Integer"), "{e}");
+    // A value the FMU itself refuses (gains must be positive) comes back with its message.
+    let e = start_error(&short_scenario("\"gains.phi.lambda\" = -1.0", ""));
+    assert!(
+        e.contains("fmi2SetReal") && e.contains("gains.phi.lambda") && e.contains("allowed"),
+        "{e}"
+    );
+}
+
+#[test]
+fn sensor_noise_is_reproducible_from_the_seed() {
+    let noisy = "[plant.sensor_noise]\neuler = 0.001\nrotor_speeds = 1.0";
+    let fmu = host_common::load_fmu();
+    let mut a = short_scenario("", noisy);
+    let b = a.clone();
+    let (ra, _) = host_common::run(&fmu, &a, PlantKind::Ode);
+    let (rb, _) = host_common::run(&fmu, &b, PlantKind::Ode);
+    a.file.seed = 7;
+    let (rc, _) = host_common::run(&fmu, &a, PlantKind::Ode);
+    let (clean, _) = host_common::run(&fmu, &short_scenario("", ""), PlantKind::Ode);
+    let omega1 = |r: &rapier_plant::cosim::RunRecord| -> Vec<f64> {
+        r.samples.iter().map(|s| s.outputs.omega_cmd[0]).collect()
+    };
+    // Same seed: bit-identical commands. Another seed, or no noise: different.
+    assert_eq!(omega1(&ra), omega1(&rb));
+    assert_ne!(omega1(&ra), omega1(&rc));
+    assert_ne!(omega1(&ra), omega1(&clean));
+}
