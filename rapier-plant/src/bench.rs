@@ -260,7 +260,11 @@ fn fmpy_loop(
             .into_iter()
             .rev()
             .collect();
-        return Err(format!("`{} {}` failed: {tail}", python.display(), script.display()));
+        return Err(format!(
+            "`{} {}` failed: {tail}",
+            python.display(),
+            script.display()
+        ));
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let last = text.lines().last().unwrap_or("");
@@ -290,7 +294,11 @@ pub struct BenchOptions {
 }
 
 /// Measures everything on `sc` (the paper-fault scenario by default).
-pub fn measure(fmu_path_loaded: &Fmu, sc: &Scenario, opts: &BenchOptions) -> Result<BenchReport, String> {
+pub fn measure(
+    fmu_path_loaded: &Fmu,
+    sc: &Scenario,
+    opts: &BenchOptions,
+) -> Result<BenchReport, String> {
     let fmu = fmu_path_loaded;
     // Plain `run`: unpack + load, then run, metrics, CSV and plots into a scratch folder.
     let t0 = Instant::now();

@@ -30,10 +30,10 @@ use crate::cosim::{self, Outcome, Sample};
 use crate::envelope::{self, Limits};
 use crate::fmu::contract::StartValue;
 use crate::fmu::Fmu;
-use fmi_schema::fmi2::Causality;
 use crate::metrics::response;
 use crate::output::write_atomic;
 use crate::scenario::{Scenario, CHANNELS};
+use fmi_schema::fmi2::Causality;
 
 /// A campaign that cannot be run or merged; the message names the field or file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -273,7 +273,8 @@ impl Campaign {
                 e.inner().message().trim()
             ))
         })?;
-        let bad = |field: &str, msg: String| CampaignError(format!("{where_}: field `{field}`: {msg}"));
+        let bad =
+            |field: &str, msg: String| CampaignError(format!("{where_}: field `{field}`: {msg}"));
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
         let mut base = Scenario::load(&base_path).map_err(|e| bad("base", e.to_string()))?;
         if let Some(d) = file.duration {
@@ -284,7 +285,10 @@ impl Campaign {
             if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
                 return Err(bad(
                     "duration",
-                    format!("{d} s is not a whole number of the base's {} s steps", base.file.step),
+                    format!(
+                        "{d} s is not a whole number of the base's {} s steps",
+                        base.file.step
+                    ),
                 ));
             }
             base.file.duration = d;
@@ -307,7 +311,10 @@ impl Campaign {
         let s = &file.sweep;
         let nonempty = |name: &str, len: usize| {
             if len == 0 {
-                Err(bad(&format!("sweep.{name}"), "is empty: give at least one value".into()))
+                Err(bad(
+                    &format!("sweep.{name}"),
+                    "is empty: give at least one value".into(),
+                ))
             } else {
                 Ok(())
             }
@@ -320,7 +327,10 @@ impl Campaign {
         nonempty("inertia_scale", s.inertia_scale.len())?;
         for (i, &r) in s.rotors.iter().enumerate() {
             if !(1..=4).contains(&r) {
-                return Err(bad(&format!("sweep.rotors[{i}]"), format!("{r}: allowed 1..=4")));
+                return Err(bad(
+                    &format!("sweep.rotors[{i}]"),
+                    format!("{r}: allowed 1..=4"),
+                ));
             }
         }
         let levels = s.loss_percent.values()?;
@@ -351,13 +361,22 @@ impl Campaign {
         }
         for (i, &a) in s.allocation.iter().enumerate() {
             if !(0..=2).contains(&a) {
-                return Err(bad(&format!("sweep.allocation[{i}]"), format!("{a}: allowed 0, 1, 2")));
+                return Err(bad(
+                    &format!("sweep.allocation[{i}]"),
+                    format!("{a}: allowed 0, 1, 2"),
+                ));
             }
         }
-        for (name, list) in [("mass_scale", &s.mass_scale), ("inertia_scale", &s.inertia_scale)] {
+        for (name, list) in [
+            ("mass_scale", &s.mass_scale),
+            ("inertia_scale", &s.inertia_scale),
+        ] {
             for (i, &v) in list.iter().enumerate() {
                 if !(v.is_finite() && v > 0.0 && v <= 100.0) {
-                    return Err(bad(&format!("sweep.{name}[{i}]"), format!("{v}: allowed (0, 100]")));
+                    return Err(bad(
+                        &format!("sweep.{name}[{i}]"),
+                        format!("{v}: allowed (0, 100]"),
+                    ));
                 }
             }
         }
@@ -380,7 +399,10 @@ impl Campaign {
         for (i, g) in gains.iter().enumerate() {
             for (name, v) in g {
                 if !v.is_finite() {
-                    return Err(bad(&format!("sweep.gains[{i}].{name}"), format!("{v} is not finite")));
+                    return Err(bad(
+                        &format!("sweep.gains[{i}].{name}"),
+                        format!("{v} is not finite"),
+                    ));
                 }
             }
         }
@@ -812,7 +834,11 @@ pub fn run_one(campaign: &Campaign, fmu: &Fmu, p: &RunParams) -> RunRow {
                 .unwrap_or("(no message)")
         )),
     };
-    let simulated = if meter.last_t >= 0.0 { meter.last_t + h } else { 0.0 };
+    let simulated = if meter.last_t >= 0.0 {
+        meter.last_t + h
+    } else {
+        0.0
+    };
     row.simulated_time = simulated;
     row.saturated_time = meter.saturated_steps as f64 * h;
     row.max_rotor_speed = meter.max_speed;
@@ -832,10 +858,14 @@ pub fn run_one(campaign: &Campaign, fmu: &Fmu, p: &RunParams) -> RunRow {
                     Some(meter.last_outside[i].map_or(0.0, |t| t + h - p.fault_time))
                 }
             });
-            [row.settling_z, row.settling_phi, row.settling_theta, row.settling_psi] = settling;
+            [
+                row.settling_z,
+                row.settling_phi,
+                row.settling_theta,
+                row.settling_psi,
+            ] = settling;
             let tol = campaign.file.tracking.as_array();
-            row.tracking_kept =
-                meter.count > 0 && (0..4).all(|i| meter.peak[i] <= tol[i]);
+            row.tracking_kept = meter.count > 0 && (0..4).all(|i| meter.peak[i] <= tol[i]);
         }
         Ok(Outcome::Crashed { time, reason }) => {
             row.crash_time = Some(time);
@@ -881,7 +911,9 @@ pub fn read_rows(path: &Path) -> Result<Vec<RunRow>, CampaignError> {
     }
     r.deserialize()
         .enumerate()
-        .map(|(i, row)| row.map_err(|e| CampaignError(format!("{} row {}: {e}", path.display(), i + 2))))
+        .map(|(i, row)| {
+            row.map_err(|e| CampaignError(format!("{} row {}: {e}", path.display(), i + 2)))
+        })
         .collect()
 }
 
@@ -993,9 +1025,8 @@ pub fn sweep(
     bar.finish_and_clear();
     writer.flush().map_err(io)?;
     drop(writer);
-    std::fs::rename(&tmp, &csv_path).map_err(|e| {
-        CampaignError(format!("cannot write `{}`: {e}", csv_path.display()))
-    })?;
+    std::fs::rename(&tmp, &csv_path)
+        .map_err(|e| CampaignError(format!("cannot write `{}`: {e}", csv_path.display())))?;
     let manifest = campaign.manifest(Some(shard));
     write_manifest(out, &manifest)?;
     let complete = shard.count == 1;

@@ -52,10 +52,22 @@ pub struct Limits {
 fn mixer(p: &VehicleParams) -> Matrix4<f64> {
     let (kf, km, l) = (p.thrust_coefficient, p.drag_coefficient, p.arm_length);
     Matrix4::new(
-        kf, kf, kf, kf, //
-        0.0, -l * kf, 0.0, l * kf, //
-        l * kf, 0.0, -l * kf, 0.0, //
-        -km, km, -km, km,
+        kf,
+        kf,
+        kf,
+        kf, //
+        0.0,
+        -l * kf,
+        0.0,
+        l * kf, //
+        l * kf,
+        0.0,
+        -l * kf,
+        0.0, //
+        -km,
+        km,
+        -km,
+        km,
     )
 }
 
@@ -81,7 +93,9 @@ pub fn required_effective_thrusts(p: &VehicleParams, scenario: &Scenario, t: f64
         + cf * ct * psidd;
     let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
     let thrust = p.mass * (p.gravity + zdd) / (cf * ct);
-    let inv = mixer(p).try_inverse().expect("eq. (6) is invertible for l, K_f, K_m > 0");
+    let inv = mixer(p)
+        .try_inverse()
+        .expect("eq. (6) is invertible for l, K_f, K_m > 0");
     let mut f = [p.hover_speed_squared(); 4];
     // The gyroscopic torque depends on the rotor speeds it helps decide: a few fixed-point
     // passes converge (the term is ~1e-3 of the torques).
@@ -274,10 +288,7 @@ pub fn report(m: &Manifest, rows: &[RunRow]) -> String {
                 let k = contiguous_max(&cell, |r| r.tracking_kept);
                 let s = contiguous_max(&cell, |r| r.survived());
                 md.push_str(&format!(" {} ({}) |", pct(k), pct(s)));
-                limit_cells.push(format!(
-                    "{:.1}",
-                    l.trajectory_max_loss_pct[rotor - 1]
-                ));
+                limit_cells.push(format!("{:.1}", l.trajectory_max_loss_pct[rotor - 1]));
             }
             md.push_str(&format!(" {} |\n", limit_cells.join(" / ")));
         }
@@ -347,7 +358,12 @@ fn ratio_colour(ratio: f64) -> RGBColor {
 /// The heat maps, one per variant, fault kind and allocation mode.
 pub fn heat_maps(out: &Path, m: &Manifest, rows: &[RunRow]) -> Result<(), String> {
     register_font()?;
-    let tol = [m.tolerance.z, m.tolerance.phi, m.tolerance.theta, m.tolerance.psi];
+    let tol = [
+        m.tolerance.z,
+        m.tolerance.phi,
+        m.tolerance.theta,
+        m.tolerance.psi,
+    ];
     let variants = distinct(rows.iter().map(variant_key));
     for (vi, v) in variants.iter().enumerate() {
         let vrows: Vec<&RunRow> = rows.iter().filter(|r| &variant_key(r) == v).collect();
@@ -399,10 +415,7 @@ fn draw_heat_map(
         root.fill(&WHITE).map_err(|x| e(&x))?;
         let (plot_area, legend) = root.split_horizontally(600);
         let mut chart = ChartBuilder::on(&plot_area)
-            .caption(
-                format!("{caption}: worst peak |e| / tolerance"),
-                (FONT, 20),
-            )
+            .caption(format!("{caption}: worst peak |e| / tolerance"), (FONT, 20))
             .margin(10)
             .x_label_area_size(55)
             .y_label_area_size(60)
@@ -414,7 +427,9 @@ fn draw_heat_map(
             .x_labels(rotors.len())
             .x_label_formatter(&|x| {
                 let i = x.round() as usize;
-                rotors.get(i.wrapping_sub(1)).map_or(String::new(), |r| format!("rotor {r}"))
+                rotors
+                    .get(i.wrapping_sub(1))
+                    .map_or(String::new(), |r| format!("rotor {r}"))
             })
             .y_desc("loss of thrust effectiveness (%)")
             .x_desc(variant)
@@ -437,11 +452,17 @@ fn draw_heat_map(
                     .map(|(p, t)| p.unwrap_or(f64::INFINITY) / t)
                     .fold(0.0, f64::max);
                 chart
-                    .draw_series(std::iter::once(Rectangle::new(rect, ratio_colour(ratio).filled())))
+                    .draw_series(std::iter::once(Rectangle::new(
+                        rect,
+                        ratio_colour(ratio).filled(),
+                    )))
                     .map_err(|x| e(&x))?;
             } else {
                 chart
-                    .draw_series(std::iter::once(Rectangle::new(rect, RGBColor(60, 60, 60).filled())))
+                    .draw_series(std::iter::once(Rectangle::new(
+                        rect,
+                        RGBColor(60, 60, 60).filled(),
+                    )))
                     .map_err(|x| e(&x))?;
                 chart
                     .draw_series(std::iter::once(Text::new(
@@ -475,7 +496,10 @@ fn draw_heat_map(
         for (i, r) in ramp.iter().enumerate() {
             let y = 70 + i as i32 * 34;
             legend
-                .draw(&Rectangle::new([(10, y), (40, y + 28)], ratio_colour(*r).filled()))
+                .draw(&Rectangle::new(
+                    [(10, y), (40, y + 28)],
+                    ratio_colour(*r).filled(),
+                ))
                 .map_err(|x| e(&x))?;
             legend
                 .draw(&Text::new(format!("{r}"), (46, y + 8), style.clone()))
@@ -483,13 +507,19 @@ fn draw_heat_map(
         }
         let y = 70 + ramp.len() as i32 * 34 + 10;
         legend
-            .draw(&Rectangle::new([(10, y), (40, y + 28)], RGBColor(60, 60, 60).filled()))
+            .draw(&Rectangle::new(
+                [(10, y), (40, y + 28)],
+                RGBColor(60, 60, 60).filled(),
+            ))
             .map_err(|x| e(&x))?;
         legend
             .draw(&Text::new("crash", (46, y + 8), style.clone()))
             .map_err(|x| e(&x))?;
         legend
-            .draw(&PathElement::new([(10, y + 50), (40, y + 50)], BLACK.stroke_width(3)))
+            .draw(&PathElement::new(
+                [(10, y + 50), (40, y + 50)],
+                BLACK.stroke_width(3),
+            ))
             .map_err(|x| e(&x))?;
         legend
             .draw(&Text::new("limit", (46, y + 44), style))
@@ -517,7 +547,10 @@ mod tests {
         for i in 0..4 {
             for j in 0..4 {
                 let scale = ours[(i, j)].abs().max(1e-12);
-                assert!((ours[(i, j)] - theirs[(i, j)]).abs() <= 1e-15 * scale, "{i},{j}");
+                assert!(
+                    (ours[(i, j)] - theirs[(i, j)]).abs() <= 1e-15 * scale,
+                    "{i},{j}"
+                );
             }
         }
     }

@@ -87,3 +87,8 @@ pub mod metrics;
 pub mod output;
 pub mod plot;
 pub mod scenario;
+
+// Speed and scale: benchmarks, fault campaigns and their envelope report.
+pub mod bench;
+pub mod campaign;
+pub mod envelope;

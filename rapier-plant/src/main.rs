@@ -67,6 +67,60 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
+    /// Measures per-step costs and closed-loop throughput (host with each plant, fmpy) and
+    /// prints them with their ratios (rapier_plant::bench).
+    Bench(BenchArgs),
+    /// Runs a fault campaign (or one shard of it) in parallel (rapier_plant::campaign).
+    Sweep(SweepArgs),
+    /// Joins shard folders of one campaign into the files a single sweep writes.
+    Merge(MergeArgs),
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// Also print the figures as one JSON object on the last line.
+    #[arg(long)]
+    json: bool,
+    /// Scenario [default: scenarios/paper-fault.toml].
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// The controller FMU [default: $FTSTA_FMU, else target/fmu/FtStaController.fmu].
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    /// Python with fmpy for the fmpy-driven loop [default: .venv/bin/python of the repository].
+    #[arg(long)]
+    python: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// Campaign file (TOML), e.g. campaigns/single-rotor.toml.
+    campaign: PathBuf,
+    /// Output folder [default: results/campaign-<name>, with -shard-K-of-N for a shard].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run only runs i with i mod N = K - 1 (for job arrays), e.g. 3/8.
+    #[arg(long)]
+    shard: Option<rapier_plant::campaign::Shard>,
+    /// Plant, overriding the campaign's (rapier or ode).
+    #[arg(long, value_parser = parse_plant)]
+    plant: Option<PlantKind>,
+    /// The controller FMU [default: $FTSTA_FMU, else target/fmu/FtStaController.fmu].
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct MergeArgs {
+    /// Shard folders (outputs of `sweep --shard K/N`).
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
 }
 
 fn parse_plant(s: &str) -> Result<PlantKind, String> {
@@ -261,6 +315,64 @@ fn main_inner() -> Result<(), String> {
             write_atomic(&out.join("summary.md"), md.as_bytes()).map_err(|e| e.to_string())?;
             println!("{md}");
             println!("results written to {}", out.display());
+            Ok(())
+        }
+        Command::Bench(a) => {
+            let sc = a
+                .scenario
+                .unwrap_or_else(|| scenarios_dir(None).join("paper-fault.toml"));
+            let sc = Scenario::load(&sc).map_err(|e| e.to_string())?;
+            let fmu = load_fmu(a.fmu.as_deref())?;
+            let opts = rapier_plant::bench::BenchOptions {
+                fmu_path: fmu_path(a.fmu.as_deref()),
+                repo: repo_root(),
+                python: a.python,
+                loop_runs: 5,
+                passes: 7,
+            };
+            let report = rapier_plant::bench::measure(&fmu, &sc, &opts)?;
+            println!("{}", report.to_text());
+            if a.json {
+                println!("{}", report.to_json());
+            }
+            Ok(())
+        }
+        Command::Sweep(a) => {
+            use rapier_plant::campaign::{sweep, Campaign};
+            use std::io::IsTerminal;
+            let c = Campaign::load(&a.campaign, a.plant).map_err(|e| e.to_string())?;
+            let fmu = load_fmu(a.fmu.as_deref())?;
+            let out = a.out.unwrap_or_else(|| {
+                let shard = a.shard.map_or(String::new(), |s| {
+                    format!("-shard-{}-of-{}", s.index, s.count)
+                });
+                PathBuf::from("results").join(format!("campaign-{}{shard}", c.name))
+            });
+            let t0 = std::time::Instant::now();
+            let progress = std::io::stderr().is_terminal();
+            let s =
+                sweep(&c, &fmu, &out, a.threads, a.shard, progress).map_err(|e| e.to_string())?;
+            println!(
+                "{}: {} runs on the {} plant in {:.1} s ({} threads): {} survived, {} kept tracking",
+                c.name,
+                s.runs,
+                c.plant,
+                t0.elapsed().as_secs_f64(),
+                a.threads.unwrap_or_else(rayon::current_num_threads),
+                s.survived,
+                s.tracking_kept
+            );
+            if !s.complete {
+                println!(
+                    "shard written; join the shards with `rapier-plant merge DIR... --out OUT`"
+                );
+            }
+            println!("results written to {}", out.display());
+            Ok(())
+        }
+        Command::Merge(a) => {
+            let n = rapier_plant::campaign::merge(&a.dirs, &a.out).map_err(|e| e.to_string())?;
+            println!("{n} runs merged into {}", a.out.display());
             Ok(())
         }
     }
