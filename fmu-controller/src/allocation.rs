@@ -112,7 +112,13 @@ impl Allocator {
     /// Rotor speeds for the virtual controls `u` = [U1 (N), U2, U3, U4 (N·m)] with rotor
     /// effectiveness `k` (each clipped to [0, 1]).
     pub fn allocate(&self, u: &[f64; 4], k: &[f64; 4]) -> Allocation {
-        let k = k.map(|x| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 });
+        let k = k.map(|x| {
+            if x.is_finite() {
+                x.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        });
         let m = self.b * Matrix4::from_diagonal(&Vector4::from(k));
         if u.iter().any(|x| !x.is_finite()) {
             return self.finish_with(&m, u, [0.0; 4], true, true, 0.0, 0.0, [true; 4]);
@@ -216,7 +222,8 @@ impl Allocator {
         let amax = self.max_speed_squared;
         let feasible = |t: f64, c: f64| {
             let a = t_part * t + rp_part * c;
-            a.iter().all(|&x| x >= -1e-9 * amax && x <= amax * (1.0 + 1e-12))
+            a.iter()
+                .all(|&x| x >= -1e-9 * amax && x <= amax * (1.0 + 1e-12))
         };
         let (t, c) = if feasible(1.0, 1.0) {
             (1.0, 1.0)
@@ -249,7 +256,11 @@ impl Allocator {
             for &i in live {
                 a[i] = share;
             }
-            t_scale = if thrust > 0.0 { share * per_unit / thrust } else { 1.0 };
+            t_scale = if thrust > 0.0 {
+                share * per_unit / thrust
+            } else {
+                1.0
+            };
         }
         self.finish_with(m, u, a, true, true, 0.0, t_scale, [false, true, true, true])
     }
@@ -265,7 +276,16 @@ impl Allocator {
         roll_pitch_scale: f64,
         thrust_scale: f64,
     ) -> Allocation {
-        self.finish_with(m, u, a, saturated, yaw_given_up, roll_pitch_scale, thrust_scale, [false; 4])
+        self.finish_with(
+            m,
+            u,
+            a,
+            saturated,
+            yaw_given_up,
+            roll_pitch_scale,
+            thrust_scale,
+            [false; 4],
+        )
     }
 
     #[allow(clippy::too_many_arguments)]

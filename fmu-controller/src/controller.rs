@@ -165,10 +165,22 @@ impl Default for Gains {
     /// tens of ms, which the control law does not model) lower gains chatter less.
     fn default() -> Self {
         Gains {
-            z: ChannelGains { lambda: 12.0, k: 30.0 },
-            phi: ChannelGains { lambda: 30.0, k: 500.0 },
-            theta: ChannelGains { lambda: 30.0, k: 500.0 },
-            psi: ChannelGains { lambda: 20.0, k: 500.0 },
+            z: ChannelGains {
+                lambda: 12.0,
+                k: 30.0,
+            },
+            phi: ChannelGains {
+                lambda: 30.0,
+                k: 500.0,
+            },
+            theta: ChannelGains {
+                lambda: 30.0,
+                k: 500.0,
+            },
+            psi: ChannelGains {
+                lambda: 20.0,
+                k: 500.0,
+            },
         }
     }
 }
@@ -344,8 +356,8 @@ impl FlightController {
             // Conditional integration: while the allocator cannot deliver this axis in the
             // direction the integral pushes, hold it (no wind-up during rotor saturation).
             // An axis with no authority at all (yaw with a dead rotor) holds its integral too.
-            let winds_up = eval.uncontrolled[i]
-                || (eval.outputs.saturated && rate * eval.shortfall[i] > 0.0);
+            let winds_up =
+                eval.uncontrolled[i] || (eval.outputs.saturated && rate * eval.shortfall[i] > 0.0);
             if !winds_up {
                 next.sta_integral[i] += rate * dt;
             }

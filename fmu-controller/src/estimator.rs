@@ -45,9 +45,24 @@ impl EstimatorConfig {
     /// Refuses out-of-range settings, naming the field.
     pub fn validate(&self) -> Result<(), ParamError> {
         check_open("estimator.time_constant", self.time_constant, 0.0, 1e6)?;
-        check_closed("estimator.min_command_speed", self.min_command_speed, 0.0, 1e6)?;
-        check_closed("estimator.activation_threshold", self.activation_threshold, 0.0, 1.0)?;
-        check_closed("estimator.motor_time_constant", self.motor_time_constant, 0.0, 1e3)?;
+        check_closed(
+            "estimator.min_command_speed",
+            self.min_command_speed,
+            0.0,
+            1e6,
+        )?;
+        check_closed(
+            "estimator.activation_threshold",
+            self.activation_threshold,
+            0.0,
+            1.0,
+        )?;
+        check_closed(
+            "estimator.motor_time_constant",
+            self.motor_time_constant,
+            0.0,
+            1e3,
+        )?;
         Ok(())
     }
 }
@@ -95,20 +110,23 @@ impl EstimatorState {
                 self.has_expected = true;
             }
             let motor = 1.0 - (-dt / config.motor_time_constant).exp();
-            for i in 0..4 {
-                self.expected_speed[i] += motor * (commanded[i] - self.expected_speed[i]);
+            for (expected, &cmd) in self.expected_speed.iter_mut().zip(commanded) {
+                *expected += motor * (cmd - *expected);
             }
         } else {
             self.expected_speed = *commanded;
             self.has_expected = true;
         }
-        for i in 0..4 {
-            let expected = self.expected_speed[i];
+        for ((k, &expected), &meas) in self
+            .k_hat
+            .iter_mut()
+            .zip(&self.expected_speed)
+            .zip(measured)
+        {
             if expected > config.min_command_speed && expected > 0.0 {
                 // Bounded so one wild sample cannot drag the filter far.
-                let ratio = (measured[i].max(0.0) / expected).powi(2).min(MAX_RATIO);
-                self.k_hat[i] += gain * (ratio - self.k_hat[i]);
-                self.k_hat[i] = self.k_hat[i].clamp(0.0, MAX_RATIO);
+                let ratio = (meas.max(0.0) / expected).powi(2).min(MAX_RATIO);
+                *k = (*k + gain * (ratio - *k)).clamp(0.0, MAX_RATIO);
             }
         }
     }

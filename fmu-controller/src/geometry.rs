@@ -112,10 +112,22 @@ mod tests {
         let (kf, km, l) = (p.thrust_coefficient, p.drag_coefficient, p.arm_length);
         // Eq. (6) typed in from the paper, independent of the derivation above.
         let eq6 = Matrix4::new(
-            kf, kf, kf, kf, //
-            0.0, -l * kf, 0.0, l * kf, //
-            l * kf, 0.0, -l * kf, 0.0, //
-            -km, km, -km, km,
+            kf,
+            kf,
+            kf,
+            kf, //
+            0.0,
+            -l * kf,
+            0.0,
+            l * kf, //
+            l * kf,
+            0.0,
+            -l * kf,
+            0.0, //
+            -km,
+            km,
+            -km,
+            km,
         );
         // Exact: the derivation multiplies the same two numbers (0·x terms vanish exactly).
         assert_eq!(b, eq6);
@@ -124,6 +136,9 @@ mod tests {
     #[test]
     fn net_rotor_speed_counts_ccw_positive() {
         let g = RotorGeometry::plus(0.2);
-        assert_eq!(g.net_rotor_speed(&[1.0, 2.0, 3.0, 4.0]), 1.0 - 2.0 + 3.0 - 4.0);
+        assert_eq!(
+            g.net_rotor_speed(&[1.0, 2.0, 3.0, 4.0]),
+            1.0 - 2.0 + 3.0 - 4.0
+        );
     }
 }

@@ -113,7 +113,8 @@ impl VehicleParams {
     /// Reads parameters from TOML (missing fields take Table 1 values, unknown fields are
     /// refused) and validates them.
     pub fn from_toml_str(text: &str) -> Result<Self, ParamError> {
-        let p: VehicleParams = toml::from_str(text).map_err(|e| ParamError::Parse(e.to_string()))?;
+        let p: VehicleParams =
+            toml::from_str(text).map_err(|e| ParamError::Parse(e.to_string()))?;
         p.validate()?;
         Ok(p)
     }
@@ -146,7 +147,10 @@ mod tests {
     #[test]
     fn bad_values_name_the_field() {
         for (field, mutate) in [
-            ("mass", (|p: &mut VehicleParams| p.mass = -1.0) as fn(&mut VehicleParams)),
+            (
+                "mass",
+                (|p: &mut VehicleParams| p.mass = -1.0) as fn(&mut VehicleParams),
+            ),
             ("inertia_y", |p| p.inertia_y = 0.0),
             ("thrust_coefficient", |p| p.thrust_coefficient = f64::NAN),
             ("omega_max", |p| p.omega_max = f64::INFINITY),

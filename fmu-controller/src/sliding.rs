@@ -165,7 +165,10 @@ mod tests {
                 // Closed form tanh(n·atanh s) is an independent expression of eq. (24); the
                 // two agree to rounding (1e-12 covers powi vs tanh/atanh rounding at |s| ≤ 0.99).
                 let expected = (n as f64 * s.atanh()).tanh();
-                assert!((continuous_sign(s, n) - expected).abs() < 1e-12, "n={n} s={s}");
+                assert!(
+                    (continuous_sign(s, n) - expected).abs() < 1e-12,
+                    "n={n} s={s}"
+                );
             }
             assert_eq!(continuous_sign(5.0, n), 1.0);
             assert_eq!(continuous_sign(-5.0, n), -1.0);
@@ -174,11 +177,24 @@ mod tests {
 
     #[test]
     fn switching_codes_and_validation() {
-        assert_eq!(SwitchingLaw::from_code(2, 2, 1.0).unwrap(), SwitchingLaw::SuperTwisting);
-        assert!(SwitchingLaw::from_code(3, 2, 1.0).unwrap_err().to_string().contains("switching"));
+        assert_eq!(
+            SwitchingLaw::from_code(2, 2, 1.0).unwrap(),
+            SwitchingLaw::SuperTwisting
+        );
+        assert!(SwitchingLaw::from_code(3, 2, 1.0)
+            .unwrap_err()
+            .to_string()
+            .contains("switching"));
         let e = SwitchingLaw::from_code(1, 3, 1.0).unwrap_err().to_string();
         assert!(e.contains("continuous_exponent"), "{e}");
-        let g = ChannelGains { lambda: -1.0, k: 1.0 };
-        assert!(g.validate("gains.phi").unwrap_err().to_string().contains("gains.phi.lambda"));
+        let g = ChannelGains {
+            lambda: -1.0,
+            k: 1.0,
+        };
+        assert!(g
+            .validate("gains.phi")
+            .unwrap_err()
+            .to_string()
+            .contains("gains.phi.lambda"));
     }
 }

@@ -27,7 +27,10 @@ fn hover_gives_equal_speeds_mg_over_4kf() {
     let expected = p.mass * p.gravity / (4.0 * p.thrust_coefficient);
     for w2 in a.omega_squared {
         // One 4×4 inverse: relative rounding ~1e-15 · condition number (~1e3 here).
-        assert!((w2 - expected).abs() < 1e-9 * expected, "{w2} vs {expected}");
+        assert!(
+            (w2 - expected).abs() < 1e-9 * expected,
+            "{w2} vs {expected}"
+        );
     }
     // ≈ 361.5 rad/s with Table 1 (hand calculation).
     assert!((a.omega[0] - 361.52).abs() < 0.01);
@@ -37,7 +40,9 @@ fn hover_gives_equal_speeds_mg_over_4kf() {
 #[test]
 fn rotor4_at_k04_hover_others_carry_04_of_rotor4() {
     let (p, alloc, _) = allocator();
-    let a = alloc.allocate(&hover_u(&p), &[1.0, 1.0, 1.0, 0.4]).omega_squared;
+    let a = alloc
+        .allocate(&hover_u(&p), &[1.0, 1.0, 1.0, 0.4])
+        .omega_squared;
     // Analytic: roll balance a2 = k4·a4; pitch a1 = a3; yaw −a1 + a2 − a3 + k4·a4 = 0 ⇒
     // a1 = a2 = a3 = k4·a4. Tolerance: rounding of one 4×4 inverse.
     for i in 0..3 {
@@ -54,7 +59,10 @@ fn feasibility_edge_at_k4_0119_then_yaw_is_given_up() {
     let edge = p.hover_speed_squared() / (p.omega_max * p.omega_max);
     assert!((edge - 0.1192).abs() < 1e-4, "{edge}");
     let above = alloc.allocate(&hover_u(&p), &[1.0, 1.0, 1.0, edge * 1.001]);
-    assert!(!above.yaw_given_up, "full four-axis hover must be feasible just above the edge");
+    assert!(
+        !above.yaw_given_up,
+        "full four-axis hover must be feasible just above the edge"
+    );
     let w = p.mass * p.gravity;
     let torque_scale = p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length;
     for k4 in [edge * 0.999, 0.08, 0.05, 0.03] {
@@ -78,7 +86,10 @@ fn dead_rotor_gives_no_nan_and_three_rotors_hold_thrust_roll_pitch() {
     for k4 in [0.0, 1e-12, 0.01] {
         let k = [1.0, 1.0, 1.0, k4];
         let a = alloc.allocate(&hover_u(&p), &k);
-        assert!(a.omega.iter().chain(&a.achieved).all(|x| x.is_finite()), "{a:?}");
+        assert!(
+            a.omega.iter().chain(&a.achieved).all(|x| x.is_finite()),
+            "{a:?}"
+        );
         assert!(a.yaw_given_up && a.saturated);
         let u = produced(&b, k, a.omega_squared);
         // Rounding only (3×3 inverse).

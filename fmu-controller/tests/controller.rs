@@ -12,7 +12,12 @@ use proptest::prelude::*;
 
 fn no_switching_gains() -> Gains {
     let g = |lambda| ChannelGains { lambda, k: 0.0 };
-    Gains { z: g(3.0), phi: g(5.0), theta: g(6.0), psi: g(4.0) }
+    Gains {
+        z: g(3.0),
+        phi: g(5.0),
+        theta: g(6.0),
+        psi: g(4.0),
+    }
 }
 
 /// Euler angles (φ, θ, ψ) of body → world rotation R, by nalgebra (ZYX, eq. (1)).
@@ -120,7 +125,10 @@ fn hover_at_rest_on_reference_commands_hover_speed_everywhere() {
 
 #[test]
 fn integral_does_not_wind_up_while_yaw_is_given_up() {
-    let config = ControllerConfig { allocation: AllocationMode::External, ..ControllerConfig::default() };
+    let config = ControllerConfig {
+        allocation: AllocationMode::External,
+        ..ControllerConfig::default()
+    };
     let mut ctl = FlightController::new(config).unwrap();
     let mut inputs = ControllerInputs::default();
     inputs.measurements.rotor_speeds = [360.0; 4];
@@ -130,7 +138,11 @@ fn integral_does_not_wind_up_while_yaw_is_given_up() {
         let out = ctl.step(&inputs, 1e-3).unwrap();
         assert!(out.saturated);
     }
-    assert_eq!(ctl.state().sta_integral[3], 0.0, "the yaw integral must be held");
+    assert_eq!(
+        ctl.state().sta_integral[3],
+        0.0,
+        "the yaw integral must be held"
+    );
     // A small yaw error with healthy rotors, within the yaw authority: the integral moves (so the
     // test above can fail).
     let mut healthy = FlightController::new(ControllerConfig::default()).unwrap();
@@ -167,7 +179,16 @@ fn refuses_nan_inputs_and_bad_steps_and_bad_config() {
     let mut inputs = ControllerInputs::default();
     inputs.measurements.body_rates[1] = f64::NAN;
     let e = ctl.step(&inputs, 1e-3).unwrap_err();
-    assert!(matches!(e, InputError::NotFinite { field: "p, q, r", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            InputError::NotFinite {
+                field: "p, q, r",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let before = *ctl.state();
     assert_eq!(*ctl.state(), before);
     let inputs = ControllerInputs::default();
@@ -186,5 +207,8 @@ fn refuses_nan_inputs_and_bad_steps_and_bad_config() {
         switching: SwitchingLaw::Continuous { n: 3, width: 1.0 },
         ..ControllerConfig::default()
     };
-    assert!(FlightController::new(config).unwrap_err().to_string().contains("continuous_exponent"));
+    assert!(FlightController::new(config)
+        .unwrap_err()
+        .to_string()
+        .contains("continuous_exponent"));
 }

@@ -27,7 +27,11 @@ fn converges_to_true_effectiveness_after_a_step_fault() {
         // Analytic first-order response: k̂(t) = k + (1 − k)·exp(−t/τ), exact for the
         // exp-discretised filter at any step; 1e-12 is rounding over 1000 updates.
         let analytic = k_true + (1.0 - k_true) * (-t / cfg.time_constant).exp();
-        assert!((est.k_hat[3] - analytic).abs() < 1e-12, "t={t} {} vs {analytic}", est.k_hat[3]);
+        assert!(
+            (est.k_hat[3] - analytic).abs() < 1e-12,
+            "t={t} {} vs {analytic}",
+            est.k_hat[3]
+        );
     }
     // Within 0.01 of k after τ·ln(0.6/0.01) (analytic: 20 ms for τ = 5 ms); one sample of slack.
     let settled = settled_at.unwrap();
@@ -53,7 +57,11 @@ fn healthy_rotor_stays_at_one_under_noise_and_low_commands_hold_the_estimate() {
             worst = worst.min(k);
         }
     }
-    let max_dev = est.k_hat.iter().map(|k| (k - 1.0).abs()).fold(0.0, f64::max);
+    let max_dev = est
+        .k_hat
+        .iter()
+        .map(|k| (k - 1.0).abs())
+        .fold(0.0, f64::max);
     println!("healthy rotors under noise: effectiveness in use never below {worst}, |k̂ − 1| now {max_dev:.4}");
     // The filter averages ~2τ/dt = 10 samples: ≈ 0.9 % rms, so the 5 % activation threshold is
     // more than 5 standard deviations away; the effectiveness in use must stay exactly 1.
@@ -68,10 +76,18 @@ fn healthy_rotor_stays_at_one_under_noise_and_low_commands_hold_the_estimate() {
 fn bad_settings_name_the_field() {
     let mut cfg = EstimatorConfig::default();
     cfg.time_constant = 0.0;
-    assert!(cfg.validate().unwrap_err().to_string().contains("estimator.time_constant"));
+    assert!(cfg
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("estimator.time_constant"));
     let mut cfg = EstimatorConfig::default();
     cfg.activation_threshold = 1.5;
-    assert!(cfg.validate().unwrap_err().to_string().contains("estimator.activation_threshold"));
+    assert!(cfg
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("estimator.activation_threshold"));
 }
 
 #[test]

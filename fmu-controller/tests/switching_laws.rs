@@ -72,13 +72,32 @@ fn simulate(law: SwitchingLaw, gains: ChannelGains) -> Run {
 
 #[test]
 fn super_twisting_converges_without_chattering_sign_chatters_continuous_loses_accuracy() {
-    let sta = simulate(SwitchingLaw::SuperTwisting, ChannelGains { lambda: LAMBDA, k: 8.0 });
-    let sign = simulate(SwitchingLaw::Sign, ChannelGains { lambda: LAMBDA, k: 3.0 });
+    let sta = simulate(
+        SwitchingLaw::SuperTwisting,
+        ChannelGains {
+            lambda: LAMBDA,
+            k: 8.0,
+        },
+    );
+    let sign = simulate(
+        SwitchingLaw::Sign,
+        ChannelGains {
+            lambda: LAMBDA,
+            k: 3.0,
+        },
+    );
     let cont = simulate(
         SwitchingLaw::Continuous { n: 2, width: 0.1 },
-        ChannelGains { lambda: LAMBDA, k: 3.0 },
+        ChannelGains {
+            lambda: LAMBDA,
+            k: 3.0,
+        },
     );
-    for (name, r) in [("super-twisting", &sta), ("sign", &sign), ("continuous n=2 w=0.1", &cont)] {
+    for (name, r) in [
+        ("super-twisting", &sta),
+        ("sign", &sign),
+        ("continuous n=2 w=0.1", &cont),
+    ] {
         println!(
             "{name:>22}: reach |s|<1e-2 at {:?} s, peak |s| after {T_TRANSIENT} s = {:.3e}, \
              total variation of u = {:.1} (m/s²)/s",
@@ -87,16 +106,30 @@ fn super_twisting_converges_without_chattering_sign_chatters_continuous_loses_ac
     }
     // Finite-time convergence: the classical bound for these gains and s(0) = 2 is a few seconds;
     // reaching the band before the transient window ends and staying is the property.
-    let reach = sta.reach_time.expect("super-twisting must enter and stay in |s| < 1e-2");
+    let reach = sta
+        .reach_time
+        .expect("super-twisting must enter and stay in |s| < 1e-2");
     assert!(reach < T_TRANSIENT, "reach time {reach}");
     // Discrete super-twisting keeps |s| = O(h²)-ish: with h = 1 ms, 1e-3 is a generous band.
     assert!(sta.s_peak < 1e-3, "super-twisting peak |s| {}", sta.s_peak);
     // Without chattering the control follows −d, whose total variation is ≈ (2/π)·max|ḋ| ≈ 5/s;
     // the sign law switches ±k every few samples (order 2k/h). A factor 20 separates them clearly.
-    assert!(sta.tv_per_second < 20.0, "super-twisting TV {}", sta.tv_per_second);
-    assert!(sign.tv_per_second > 20.0 * sta.tv_per_second, "sign TV {}", sign.tv_per_second);
+    assert!(
+        sta.tv_per_second < 20.0,
+        "super-twisting TV {}",
+        sta.tv_per_second
+    );
+    assert!(
+        sign.tv_per_second > 20.0 * sta.tv_per_second,
+        "sign TV {}",
+        sign.tv_per_second
+    );
     // The boundary layer is smooth (TV like super-twisting's) but leaves |s| of the order of
     // width·|d|/k ≈ 0.03, more than ten times super-twisting's.
-    assert!(cont.tv_per_second < 2.0 * sta.tv_per_second + 5.0, "cont TV {}", cont.tv_per_second);
+    assert!(
+        cont.tv_per_second < 2.0 * sta.tv_per_second + 5.0,
+        "cont TV {}",
+        cont.tv_per_second
+    );
     assert!(cont.s_peak > 10.0 * sta.s_peak, "cont peak {}", cont.s_peak);
 }

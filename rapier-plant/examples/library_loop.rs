@@ -36,7 +36,9 @@ fn main() {
     let mut plant_config = PlantConfig::default();
     let motor_tau = num(10, 0.0);
     if motor_tau > 0.0 {
-        plant_config.motor = rapier_plant::MotorModel::FirstOrder { time_constant: motor_tau };
+        plant_config.motor = rapier_plant::MotorModel::FirstOrder {
+            time_constant: motor_tau,
+        };
     }
     config.estimator.motor_time_constant = num(11, 0.0);
     let mut ctl = FlightController::new(config).expect("valid configuration");
@@ -90,5 +92,8 @@ fn main() {
             (sq[c] / steps as f64).sqrt()
         );
     }
-    println!("saturated steps: {saturated}, final k_est {:?}", ctl.state().estimator.k_hat);
+    println!(
+        "saturated steps: {saturated}, final k_est {:?}",
+        ctl.state().estimator.k_hat
+    );
 }
