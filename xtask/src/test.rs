@@ -85,6 +85,17 @@ pub fn run(args: &[String]) -> Result<(), String> {
         not_run(&mut results, "c host", "the FMU did not build");
     }
 
+    // fmi-fuzz (issue 6 §2): the fixed fuzz corpus replayed by one runner process under
+    // valgrind memcheck.
+    section("fuzz corpus under valgrind (fmi-fuzz)");
+    if fmu_built {
+        suite(&mut results, "fuzz corpus", || {
+            fuzz_corpus_valgrind(&root, &cargo, &fmu_path)
+        });
+    } else {
+        not_run(&mut results, "fuzz corpus", "the FMU did not build");
+    }
+
     section("summary");
     let mut total = Tally::default();
     for r in &results {
@@ -594,6 +605,62 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
         println!("FAIL valgrind memcheck: {status}, {} host check(s) failed under it (exit code 99 = memcheck errors)", under_valgrind.failed);
     }
     Ok((tally, String::new()))
+}
+
+// ------------------------------------------------------------------------------------------
+// fmi-fuzz: corpus replay under valgrind
+
+/// Replays every `fmi-fuzz/corpus/*.json` in one `fmi-fuzz-run` process under memcheck, with
+/// the C host's settings: zero errors and zero definite or indirect leaks, else exit code 99.
+fn fuzz_corpus_valgrind(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), String> {
+    run_plain(Command::new(cargo).current_dir(root).args([
+        "build",
+        "-p",
+        "fmi-fuzz",
+        "--bin",
+        "fmi-fuzz-run",
+    ]))?;
+    let runner = root.join("target/debug/fmi-fuzz-run");
+    let unpacked = root.join("target/fmi-fuzz/FtStaController");
+    unpack(fmu, &unpacked)?;
+    let corpus_dir = root.join("fmi-fuzz/corpus");
+    let mut corpus: Vec<PathBuf> = fs::read_dir(&corpus_dir)
+        .map_err(|e| format!("cannot read {}: {e}", corpus_dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    corpus.sort();
+    if corpus.is_empty() {
+        return Err(format!("no corpus files in {}", corpus_dir.display()));
+    }
+    let status = run_tee(
+        Command::new("valgrind")
+            .args([
+                "--error-exitcode=99",
+                "--leak-check=full",
+                "--show-leak-kinds=definite,indirect",
+                "--errors-for-leak-kinds=definite,indirect",
+                "--keep-debuginfo=yes",
+                "--quiet",
+            ])
+            .arg(&runner)
+            .args(["--quiet", "--fmu"])
+            .arg(&unpacked)
+            .args(&corpus),
+        |_| {},
+    )?;
+    let mut tally = Tally::default();
+    if status.success() {
+        tally.passed += 1;
+        println!(
+            "PASS valgrind memcheck over {} corpus sequences: no errors, no definite or indirect leaks",
+            corpus.len()
+        );
+    } else {
+        tally.failed += 1;
+        println!("FAIL valgrind memcheck over the fuzz corpus: {status} (exit code 99 = memcheck errors)");
+    }
+    Ok((tally, format!("{} sequences", corpus.len())))
 }
 
 #[cfg(test)]

@@ -1,0 +1,105 @@
+//! The fixed corpus (`corpus/*.json`) replayed in one child process and checked against the
+//! oracle; it must call all 34 functions and cover every kind of bad input listed below.
+//! (`cargo xtask test` replays the same files under valgrind memcheck.)
+
+mod common;
+
+use std::path::Path;
+
+use fmi_fuzz::calls::{Sequence, FUNCTIONS};
+
+/// Bad-input and abuse kinds the corpus must contain (as the oracle classifies the calls).
+const REQUIRED_KINDS: &[&str] = &[
+    "nan",
+    "inf",
+    "huge",
+    "denormal",
+    "out-of-range",
+    "unknown-vr",
+    "wrong-type-vr",
+    "set-output",
+    "set-fixed-after-init",
+    "null-array",
+    "null-component",
+    "null-pointer",
+    "null-fmu-state",
+    "illegal-order",
+    "non-positive-or-non-finite-step",
+    "wrong-communication-point",
+    "bad-experiment-times",
+    "truncated-blob",
+    "corrupted-blob",
+    "padded-blob",
+    "empty-blob",
+    "random-blob",
+    "short-buffer",
+    "wrong-guid",
+    "wrong-fmu-type",
+    "null-callbacks",
+    "no-logger",
+    "no-memory-callbacks",
+    "empty-instance-name",
+    "unknown-log-category",
+    "bad-status-kind",
+    "unsupported-function",
+    "cross-instance-state",
+    "interleaved-instances",
+    "reset",
+    "free-null-instance",
+];
+
+fn corpus() -> Vec<Sequence> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("corpus");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", dir.display()))
+        .map(|e| e.expect("dir entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(p).expect("readable");
+            let s: Sequence = serde_json::from_str(&text)
+                .unwrap_or_else(|e| panic!("{}: not a sequence: {e}", p.display()));
+            s.check().unwrap_or_else(|e| panic!("{e}"));
+            s
+        })
+        .collect()
+}
+
+#[test]
+fn corpus_replays_cleanly_and_covers_the_api_and_the_bad_inputs() {
+    let seqs = corpus();
+    // A few dozen sequences: fewer means files went missing.
+    assert!(seqs.len() >= 30, "only {} corpus files", seqs.len());
+    let summary = common::run_and_check(&seqs).unwrap_or_else(|(k, e)| {
+        let name = seqs.get(k).map_or("(batch)", |s| s.name.as_str());
+        panic!("corpus `{name}`: {e}")
+    });
+    let missing_fns: Vec<&str> = FUNCTIONS
+        .iter()
+        .copied()
+        .filter(|f| !summary.functions.contains(*f))
+        .collect();
+    assert!(missing_fns.is_empty(), "corpus never calls {missing_fns:?}");
+    let missing_kinds: Vec<&str> = REQUIRED_KINDS
+        .iter()
+        .copied()
+        .filter(|k| !summary.kinds.contains(k))
+        .collect();
+    assert!(missing_kinds.is_empty(), "corpus lacks {missing_kinds:?}");
+    println!(
+        "corpus: {} sequences, {} calls; statuses OK {} / Warning {} / Discard {} / Error {} / \
+         Fatal {}; 34 of 34 functions; {} bad-input kinds: {}",
+        seqs.len(),
+        summary.calls,
+        summary.statuses[0],
+        summary.statuses[1],
+        summary.statuses[2],
+        summary.statuses[3],
+        summary.statuses[4],
+        summary.kinds.len(),
+        summary.kinds.iter().copied().collect::<Vec<_>>().join(", ")
+    );
+}
