@@ -2,7 +2,7 @@
 //! with `vsnprintf`): printf directives inside a message arrive as literal text, because the FMU
 //! always passes the format `"%s"` and the text as its argument.
 
-use std::ffi::{c_void, CString};
+use std::ffi::CString;
 use std::sync::Mutex;
 
 use fmu_controller::fmi2::abi::*;
@@ -34,12 +34,9 @@ static COLLECT: Collect = Collect;
 fn printf_directives_in_messages_arrive_as_text() {
     log::set_logger(&COLLECT).unwrap();
     log::set_max_level(log::LevelFilter::Trace);
-    // SAFETY: the variadic C logger of fmi-sys has exactly the fmi2CallbackLogger signature.
-    let logger: fmi2CallbackLogger = Some(unsafe {
-        std::mem::transmute::<*const c_void, _>(
-            fmi_sys::fmi2::logger::callback_logger_handler as *const c_void,
-        )
-    });
+    // fmi-sys's variadic C logger has exactly the fmi2CallbackLogger signature (checked here by
+    // the compiler).
+    let logger: fmi2CallbackLogger = Some(fmi_sys::fmi2::logger::callback_logger_handler);
     let callbacks = fmi2CallbackFunctions {
         logger,
         allocateMemory: Some(libc::calloc),
@@ -73,5 +70,8 @@ fn printf_directives_in_messages_arrive_as_text() {
         "{received:?}"
     );
     // Every record came from this instance, its name passed through untouched.
-    assert!(received.iter().all(|(instance, _)| instance == name), "{received:?}");
+    assert!(
+        received.iter().all(|(instance, _)| instance == name),
+        "{received:?}"
+    );
 }
