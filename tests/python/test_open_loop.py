@@ -27,6 +27,8 @@ def assert_match(fmu_rows: np.ndarray, ref_rows: np.ndarray, times, what: str):
     scale = np.maximum(1.0, np.abs(ref_rows))
     err = np.abs(fmu_rows - ref_rows) / scale
     worst = np.unravel_index(np.argmax(err), err.shape)
+    print(f"{what}: max |FMU - library| / max(1, |library|) = {err.max():.1e} "
+          f"over {err.shape[0]} samples x {err.shape[1]} outputs")
     assert err.max() <= TOL, (
         f"{what}: {ftsta.OUTPUT_NAMES[worst[1]]} at t = {times[worst[0]]}: "
         f"FMU {fmu_rows[worst]!r}, library {ref_rows[worst]!r}"

@@ -469,7 +469,7 @@ fn pytest(root: &Path, python: &Path, cargo: &str) -> Result<(Tally, String), St
                 "tests/python",
                 "-p",
                 "no:cacheprovider",
-                "-rs",
+                "-rsP",
             ])
             .env("CARGO", cargo)
             .env("PYTHONDONTWRITEBYTECODE", "1"),
