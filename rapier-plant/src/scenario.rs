@@ -15,8 +15,9 @@
 //! offset = 2.0
 //! [parameters]             # FMU parameters by name, set before initialisation
 //! allocation = 1
-//! [plant]                  # rapier_plant::PlantConfig
+//! [plant]                  # rapier_plant::PlantConfig: true vehicle, motor, noise, …
 //! ground = true
+//! substeps = 1             # plant integration substeps per communication step
 //! [[plant.faults]]
 //! time = 0.0
 //! rotor = 4
