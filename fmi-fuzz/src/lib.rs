@@ -9,6 +9,7 @@
 //! - [`oracle`]: an independent model of the FMI 2.0.4 Co-Simulation state machine (§4.2.4)
 //!   that says which statuses each call may return in each state.
 //! - [`gen`]: proptest strategies for call sequences.
+//! - [`direct`]: plain in-process use of the C ABI (concurrency and soak tests).
 //!
 //! # Long fuzzing campaigns
 //!
@@ -27,6 +28,7 @@
 //! `FMI_FUZZ_SEED` (u64) to vary or reproduce the stream of cases.
 
 pub mod calls;
+pub mod direct;
 pub mod exec;
 pub mod fmu;
 pub mod gen;

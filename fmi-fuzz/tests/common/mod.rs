@@ -2,6 +2,8 @@
 
 #![allow(dead_code)]
 
+pub mod drive;
+
 use std::io::{Read, Write};
 use std::process::{Command, Stdio};
 use std::sync::OnceLock;

@@ -1,0 +1,111 @@
+//! A deterministic closed loop for the concurrency and soak tests: inputs follow smooth
+//! per-instance signals, the measured rotor speeds are the previous commands (with a
+//! per-instance loss on rotor 4), so every output feeds back into the next step.
+
+use fmi_fuzz::direct::Instance;
+
+pub const INPUTS: [&str; 17] = [
+    "z",
+    "vz",
+    "phi",
+    "theta",
+    "psi",
+    "p",
+    "q",
+    "r",
+    "omega_meas[1]",
+    "omega_meas[2]",
+    "omega_meas[3]",
+    "omega_meas[4]",
+    "ref.z",
+    "ref.phi",
+    "ref.theta",
+    "ref.psi",
+    "k_ext[4]",
+];
+pub const OUTPUTS: [&str; 16] = [
+    "omega_cmd[1]",
+    "omega_cmd[2]",
+    "omega_cmd[3]",
+    "omega_cmd[4]",
+    "u.thrust",
+    "u.tau_phi",
+    "u.tau_theta",
+    "u.tau_psi",
+    "s.z",
+    "s.phi",
+    "s.theta",
+    "s.psi",
+    "k_est[1]",
+    "k_est[2]",
+    "k_est[3]",
+    "k_est[4]",
+];
+
+/// The loop of instance `i`: value references resolved once, state of the feedback.
+pub struct Loop {
+    pub i: usize,
+    pub h: f64,
+    pub k: u64,
+    vin: Vec<u32>,
+    vout: Vec<u32>,
+    pub out: [f64; 16],
+}
+
+impl Loop {
+    /// Instantiates and initialises instance `i` (allocation mode i mod 3).
+    pub fn start<'a>(inst: &mut Instance<'a>, i: usize, h: f64) -> Result<Loop, String> {
+        let vin = INPUTS
+            .iter()
+            .map(|n| inst.vr(n))
+            .collect::<Result<Vec<_>, _>>()?;
+        let vout = OUTPUTS
+            .iter()
+            .map(|n| inst.vr(n))
+            .collect::<Result<Vec<_>, _>>()?;
+        let allocation = inst.vr("allocation")?;
+        inst.initialize(0.0, |x| x.set_integer(&[allocation], &[(i % 3) as i32]))?;
+        let mut out = [0.0; 16];
+        inst.get_real(&vout, &mut out)?;
+        Ok(Loop {
+            i,
+            h,
+            k: 0,
+            vin,
+            vout,
+            out,
+        })
+    }
+
+    /// One step: inputs at t_k from the signals and the last commands, doStep, read outputs.
+    pub fn step(&mut self, inst: &mut Instance) -> Result<(), String> {
+        let t = self.k as f64 * self.h;
+        let a = self.i as f64;
+        let loss = 1.0 - 0.02 * a;
+        let w = |x: f64| x.sin();
+        let v = [
+            2.0 + 0.3 * w(0.7 * t + a),
+            0.21 * (0.7 * t + a).cos(),
+            0.1 * w(1.3 * t + 0.5 * a),
+            0.1 * (1.1 * t + 0.3 * a).cos(),
+            0.05 * w(0.5 * t),
+            0.13 * (1.3 * t + 0.5 * a).cos(),
+            -0.11 * w(1.1 * t + 0.3 * a),
+            0.025 * (0.5 * t).cos(),
+            self.out[0],
+            self.out[1],
+            self.out[2],
+            self.out[3] * loss.sqrt(),
+            2.0 + 0.1 * a,
+            0.05 * w(0.5 * t),
+            -0.05 * w(0.5 * t),
+            0.02 * a,
+            loss,
+        ];
+        inst.set_real(&self.vin, &v)?;
+        inst.do_step(t, self.h)?;
+        inst.get_real(&self.vout, &mut self.out)?;
+        self.k += 1;
+        Ok(())
+    }
+}
