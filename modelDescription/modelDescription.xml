@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-14T20:50:37Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-14T21:01:21Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -187,6 +187,8 @@
     <ScalarVariable name="estimator.min_command_speed" valueReference="72" description="Commanded rotor speed below which the estimate of that rotor is held" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s" start="50.0" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 74 -->
     <ScalarVariable name="estimator.activation_threshold" valueReference="73" description="Estimated loss 1 - k below which a rotor is taken as healthy (k = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.05" min="0.0" max="1.0"/></ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="estimator.motor_time_constant" valueReference="74" description="Time constant of the motors&apos; first-order response assumed by the estimator (0 = ideal motors, the paper): the measured speed is compared with the speed a healthy motor would have reached, so motor lag is not read as a loss" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

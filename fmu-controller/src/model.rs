@@ -660,6 +660,7 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("estimator.time_constant", "s", Tunable, RealRange::open(0.0, 1e6), "Time constant of the first-order low-pass on (omega_meas/omega_cmd)^2 of the effectiveness estimator", estimator.time_constant),
     real_parameter!("estimator.min_command_speed", "rad/s", Tunable, RealRange::closed(0.0, 1e6), "Commanded rotor speed below which the estimate of that rotor is held", estimator.min_command_speed),
     real_parameter!("estimator.activation_threshold", "1", Tunable, RealRange::closed(0.0, 1.0), "Estimated loss 1 - k below which a rotor is taken as healthy (k = 1)", estimator.activation_threshold),
+    real_parameter!("estimator.motor_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Time constant of the motors' first-order response assumed by the estimator (0 = ideal motors, the paper): the measured speed is compared with the speed a healthy motor would have reached, so motor lag is not read as a loss", estimator.motor_time_constant),
 ];
 
 /// The 34 FMI 2.0 Co-Simulation functions of `FtStaController.so`.

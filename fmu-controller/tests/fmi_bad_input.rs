@@ -432,6 +432,7 @@ fn library_accepts_real(name: &str, value: f64) -> bool {
         "estimator.time_constant" => c.estimator.time_constant = value,
         "estimator.min_command_speed" => c.estimator.min_command_speed = value,
         "estimator.activation_threshold" => c.estimator.activation_threshold = value,
+        "estimator.motor_time_constant" => c.estimator.motor_time_constant = value,
         other => panic!("no library field for {other}"),
     };
     FlightController::new(c).is_ok()
