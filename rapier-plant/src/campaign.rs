@@ -802,6 +802,16 @@ fn params_row(p: &RunParams) -> RunRow {
     }
 }
 
+/// A reason on one line (FMU errors carry the FMU's log, one message per line), so every
+/// row of runs.csv is one line of text.
+fn one_line(s: &str) -> String {
+    s.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
 /// Runs one member of the campaign and measures it. Never fails: whatever goes wrong
 /// (a plant that cannot be built, an FMU error, a non-finite state, a panic) ends up as the
 /// row's reason.
@@ -869,11 +879,11 @@ pub fn run_one(campaign: &Campaign, fmu: &Fmu, p: &RunParams) -> RunRow {
         }
         Ok(Outcome::Crashed { time, reason }) => {
             row.crash_time = Some(time);
-            row.reason = reason;
+            row.reason = one_line(&reason);
         }
         Err(reason) => {
             row.crash_time = Some(simulated);
-            row.reason = reason;
+            row.reason = one_line(&reason);
         }
     }
     row
@@ -1031,8 +1041,9 @@ pub fn sweep(
     write_manifest(out, &manifest)?;
     let complete = shard.count == 1;
     if complete {
+        // From the files as written, exactly as `merge` does, so both give the same report.
         let rows = read_rows(&csv_path)?;
-        write_report(out, &manifest, &rows)?;
+        write_report(out, &read_manifest(out)?, &rows)?;
     }
     Ok(SweepSummary {
         runs: indices.len(),
