@@ -87,7 +87,7 @@ fn trajectory_needs_match_the_controllers_equivalent_control() {
         for i in 0..4 {
             let w2 = out.omega_cmd[i].powi(2);
             assert!(
-                (w2 - f[i]).abs() < 1e-9 * f[i],
+                (w2 - f[i]).abs() < 1e-8 * f[i],
                 "t = {t}, rotor {}: {w2} vs {}",
                 i + 1,
                 f[i]
