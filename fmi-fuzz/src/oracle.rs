@@ -369,7 +369,7 @@ impl<'a> Oracle<'a> {
         let Some(status) = rec.status else {
             return Err(format!("{function} returned no status"));
         };
-        if status == FATAL || status > FATAL {
+        if status >= FATAL {
             return Err(format!(
                 "returned {}: never acceptable ({why})",
                 status_name(status)

@@ -53,7 +53,8 @@ fn sixteen_instances_on_eight_threads_match_sequential_runs_bit_for_bit() {
                         .zip(insts.iter_mut())
                         .map(|(&i, inst)| Loop::start(inst, i, H).expect("initialize"))
                         .collect();
-                    let mut bits = vec![Vec::with_capacity(STEPS * 16); 2];
+                    let mut bits: Vec<Vec<u64>> =
+                        (0..2).map(|_| Vec::with_capacity(STEPS * 16)).collect();
                     barrier.wait();
                     for _ in 0..STEPS {
                         for j in 0..2 {
