@@ -68,10 +68,10 @@ fn trajectory_needs_match_the_controllers_equivalent_control() {
             -phi.sin() * thd + phi.cos() * th.cos() * psid,
         ];
         inp.measurements.rotor_speeds = f.map(|x| x.sqrt());
-        for i in 0..4 {
-            inp.reference.value[i] = r[i].value;
-            inp.reference.rate[i] = r[i].rate;
-            inp.reference.accel[i] = r[i].accel;
+        for (i, ri) in r.iter().enumerate() {
+            inp.reference.value[i] = ri.value;
+            inp.reference.rate[i] = ri.rate;
+            inp.reference.accel[i] = ri.accel;
         }
         let out = ctl.evaluate(&inp).unwrap();
         assert!(
@@ -84,13 +84,12 @@ fn trajectory_needs_match_the_controllers_equivalent_control() {
         // agreement 3.4e-9 relative at worst (t = 1.3 s, rotor 2: 7e-10 N·m of roll torque);
         // 1e-8 is far below what the limit figures (0.01 %-points) or the 5 % grid resolve,
         // and a wrong sign or a missing term (gyroscopic ~1e-3 of the torques) fails it.
-        for i in 0..4 {
+        for (i, &fi) in f.iter().enumerate() {
             let w2 = out.omega_cmd[i].powi(2);
             assert!(
-                (w2 - f[i]).abs() < 1e-8 * f[i],
-                "t = {t}, rotor {}: {w2} vs {}",
-                i + 1,
-                f[i]
+                (w2 - fi).abs() < 1e-8 * fi,
+                "t = {t}, rotor {}: {w2} vs {fi}",
+                i + 1
             );
         }
     }

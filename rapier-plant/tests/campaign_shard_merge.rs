@@ -107,8 +107,14 @@ fn threads_and_shards_give_the_same_bytes() {
     }
     // One heat map per noise variant (v1, v2), fault kind and allocation mode; drawn from the
     // same rows, so the same pixels.
-    for f in ["heatmap-speed-alloc0-v1.png", "heatmap-thrust-alloc1-v2.png"] {
-        assert!(read(&one.join(f)) == read(&merged.join(f)), "{f} differs after merge");
+    for f in [
+        "heatmap-speed-alloc0-v1.png",
+        "heatmap-thrust-alloc1-v2.png",
+    ] {
+        assert!(
+            read(&one.join(f)) == read(&merged.join(f)),
+            "{f} differs after merge"
+        );
     }
 
     // Noise variants differ (the seeds are used), and rows are in run order.
@@ -130,7 +136,7 @@ fn threads_and_shards_give_the_same_bytes() {
     assert_ne!(quiet.peak_phi, noisy.peak_phi);
 
     // Refusals: a shard missing, a shard given twice, another campaign's folder.
-    let e = merge(&[a.clone()], &tmp.path().join("x"))
+    let e = merge(std::slice::from_ref(&a), &tmp.path().join("x"))
         .unwrap_err()
         .to_string();
     assert!(e.contains("12 of 24 runs are missing"), "{e}");
