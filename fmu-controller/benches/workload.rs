@@ -1,8 +1,9 @@
 //! A replayable per-step workload shared by the benchmarks and the no-allocation test: the
 //! paper's references (0.5·sin(0.5 t) rad on φ, θ, ψ; 2 + sin(0.5 t) m on z) sampled at 1 kHz,
-//! a measured state that follows them with a small error of alternating sign (so the sliding
-//! variables are non-zero but the super-twisting integrals stay bounded however long the
-//! replay), and measured rotor speeds answering the previous command with rotor 4 at √0.4 of it
+//! a measured state on the reference (as in tracking: the sliding variables stay at zero, so the
+//! super-twisting integrals stay bounded however long the replay and the allocator takes its
+//! usual exact four-rotor path; an error that jumps every step instead would ask for rotor
+//! saturation every step, which is not flight), and measured rotor speeds answering the previous command with rotor 4 at √0.4 of it
 //! (the paper's 60 % loss as a speed fault, which the estimator sees). The commands come from a
 //! controller stepped while the table is built, so the table is what that controller would see;
 //! replayed from a reset controller it reproduces the same trajectory step for step.
@@ -35,13 +36,18 @@ pub fn inputs() -> Vec<ControllerInputs> {
             inp.reference.rate[ch] = amp[ch] * w * c;
             inp.reference.accel[ch] = -amp[ch] * w * w * s;
         }
-        // ±2 mm / ±2 mrad about the reference, sign alternating each step.
-        let err = if i % 2 == 0 { 2e-3 } else { -2e-3 };
         let r = &inp.reference;
-        inp.measurements.position = [0.0, 0.0, r.value[0] + err];
+        inp.measurements.position = [0.0, 0.0, r.value[0]];
         inp.measurements.velocity = [0.0, 0.0, r.rate[0]];
-        inp.measurements.euler = [r.value[1] + err, r.value[2] - err, r.value[3] + err];
-        inp.measurements.body_rates = [r.rate[1], r.rate[2], r.rate[3]];
+        inp.measurements.euler = [r.value[1], r.value[2], r.value[3]];
+        // Body rates of the reference Euler-angle rates (ZYX), what a gyro reads on it.
+        let (phi, th) = (r.value[1], r.value[2]);
+        let (phid, thd, psid) = (r.rate[1], r.rate[2], r.rate[3]);
+        inp.measurements.body_rates = [
+            phid - th.sin() * psid,
+            phi.cos() * thd + phi.sin() * th.cos() * psid,
+            -phi.sin() * thd + phi.cos() * th.cos() * psid,
+        ];
         let mut speeds = last_cmd;
         speeds[3] *= K4.sqrt();
         inp.measurements.rotor_speeds = speeds;
