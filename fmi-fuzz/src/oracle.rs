@@ -660,7 +660,9 @@ impl<'a> Oracle<'a> {
                             why = "unknown or mistyped value reference";
                         }
                     }
-                    if e == A && inst.wild && inst.state == InitializationMode {
+                    // Outputs not yet computed by a step are evaluated on read: extreme
+                    // inputs may make that refuse, in any state.
+                    if e == A && inst.wild {
                         e = A | R;
                     }
                 }

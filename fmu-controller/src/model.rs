@@ -154,6 +154,26 @@ fn all_finite(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())
 }
 
+/// Err naming the first output group (or the state) that is not finite.
+fn non_finite_refusal(o: &ControllerOutputs, s: &ControllerState) -> Result<(), String> {
+    let groups: [(&str, &[f64]); 7] = [
+        ("omega_cmd", &o.omega_cmd),
+        ("u", &o.u),
+        ("s", &o.s),
+        ("k_est", &o.k_est),
+        ("super-twisting integrals", &s.sta_integral),
+        ("effectiveness estimate", &s.estimator.k_hat),
+        ("last rotor command", &s.last_omega_cmd),
+    ];
+    match groups.iter().find(|(_, v)| !all_finite(v)) {
+        None => Ok(()),
+        Some((name, v)) => Err(format!(
+            "these inputs give a non-finite {name} ({v:?}): they are outside the controller's \
+             numeric range; outputs and internal state are left as they were"
+        )),
+    }
+}
+
 impl Model for FtStaController {
     const MODEL_IDENTIFIER: &'static str = "FtStaController";
     const MODEL_NAME: &'static str = "FtStaController";
@@ -198,10 +218,12 @@ impl Model for FtStaController {
         if self.config_changed {
             self.rebuild()?;
         }
-        self.outputs = self
+        let outputs = self
             .controller
             .evaluate(&self.inputs)
             .map_err(|e| e.to_string())?;
+        non_finite_refusal(&outputs, self.controller.state())?;
+        self.outputs = outputs;
         self.outputs_stale = false;
         Ok(())
     }
@@ -216,10 +238,18 @@ impl Model for FtStaController {
         if self.config_changed {
             self.rebuild()?;
         }
-        self.outputs = self
+        let before = *self.controller.state();
+        let outputs = self
             .controller
             .step(&self.inputs, h)
             .map_err(|e| e.to_string())?;
+        // Finite inputs far outside any flight (e.g. an angle of -1.8e308 rad) can overflow to
+        // ±inf inside the laws: refuse the step rather than hand out a non-finite command.
+        if let Err(e) = non_finite_refusal(&outputs, self.controller.state()) {
+            self.controller.set_state(before);
+            return Err(e);
+        }
+        self.outputs = outputs;
         self.stepped = true;
         self.outputs_stale = false;
         Ok(())
