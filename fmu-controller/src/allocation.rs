@@ -87,6 +87,8 @@ pub struct Allocation {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Allocator {
     b: Matrix4<f64>,
+    /// B⁻¹, once: (B·diag(k))⁻¹ = diag(1/k)·B⁻¹, so no per-step inversion is needed.
+    b_inv: Option<Matrix4<f64>>,
     max_speed_squared: f64,
     max_speed: f64,
 }
@@ -97,8 +99,10 @@ const BISECTION_STEPS: usize = 48;
 impl Allocator {
     /// Allocator for `params` with the mixer derived from `geometry`.
     pub fn new(params: &VehicleParams, geometry: &RotorGeometry) -> Self {
+        let b = geometry.effectiveness_matrix(params);
         Allocator {
-            b: geometry.effectiveness_matrix(params),
+            b,
+            b_inv: b.try_inverse(),
             max_speed_squared: params.omega_max * params.omega_max,
             max_speed: params.omega_max,
         }
@@ -133,15 +137,26 @@ impl Allocator {
         }
         let live = &live_buf[..n_live];
         match live.len() {
-            4 => self.allocate_four(&m, u, thrust),
+            4 => self.allocate_four(&m, u, thrust, &k),
             3 => self.allocate_three(&m, u, thrust, live, &k),
             _ => self.allocate_thrust_only(&m, u, thrust, live),
         }
     }
 
-    fn allocate_four(&self, m: &Matrix4<f64>, u: &[f64; 4], thrust: f64) -> Allocation {
-        let Some(inv) = m.try_inverse() else {
-            return self.allocate_thrust_only(m, u, thrust, &[0, 1, 2, 3]);
+    fn allocate_four(
+        &self,
+        m: &Matrix4<f64>,
+        u: &[f64; 4],
+        thrust: f64,
+        k: &[f64; 4],
+    ) -> Allocation {
+        // Every k here is at least DEAD_ROTOR_THRESHOLD, so 1/k is bounded.
+        let inv = match self.b_inv {
+            Some(b_inv) => Matrix4::from_diagonal(&Vector4::from(k.map(|x| 1.0 / x))) * b_inv,
+            None => match m.try_inverse() {
+                Some(inv) => inv,
+                None => return self.allocate_thrust_only(m, u, thrust, &[0, 1, 2, 3]),
+            },
         };
         let t_part: Vector4<f64> = inv.column(0) * thrust;
         let rp_part: Vector4<f64> = inv.column(1) * u[1] + inv.column(2) * u[2];
