@@ -232,6 +232,25 @@ impl ControllerInputs {
     pub fn validate(&self) -> Result<(), InputError> {
         let m = &self.measurements;
         let r = &self.reference;
+        // Every step validates its inputs: one branch-free pass first (`v·0` is ±0 for a
+        // finite `v`, NaN otherwise), the field-by-field search only to name a bad value.
+        let zero_if_finite = [
+            &m.position[..],
+            &m.velocity,
+            &m.euler,
+            &m.body_rates,
+            &m.rotor_speeds,
+            &r.value,
+            &r.rate,
+            &r.accel,
+            &self.k_ext,
+        ]
+        .iter()
+        .flat_map(|a| a.iter())
+        .fold(0.0, |acc, v| acc + v * 0.0);
+        if zero_if_finite == 0.0 {
+            return Ok(());
+        }
         let named: [(&'static str, &[f64]); 8] = [
             ("x, y, z", &m.position),
             ("vx, vy, vz", &m.velocity),

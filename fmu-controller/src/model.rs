@@ -150,8 +150,10 @@ impl FtStaController {
     }
 }
 
+/// Whether every value is finite, without a branch per value (this runs on every step): `v·0`
+/// is ±0 for a finite `v` and NaN for ±inf or NaN, so the sum is zero exactly when all are.
 fn all_finite(values: &[f64]) -> bool {
-    values.iter().all(|v| v.is_finite())
+    values.iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0
 }
 
 /// Err naming the first output group (or the state) that is not finite.

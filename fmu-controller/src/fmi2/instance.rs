@@ -661,6 +661,20 @@ fn check_set<M: Model>(
     Ok(var)
 }
 
+/// Whether `r` is a Real input and `v` within its range: the whole check of an input value in
+/// a state that `mask::SET` admits.
+#[inline]
+fn is_input_in_range<M: Model>(table: &[Variable<M>], r: fmi2ValueReference, v: f64) -> bool {
+    match table.get(r as usize) {
+        Some(Variable {
+            causality: Causality::Input,
+            value: Value::Real { range, .. },
+            ..
+        }) => range.contains(v),
+        _ => false,
+    }
+}
+
 /// `fmi2SetReal`: all values are checked before any is applied.
 ///
 /// # Safety
@@ -679,16 +693,31 @@ pub unsafe fn set_real<M: Model>(
             || format!("nvr={nvr}"),
             |inst| {
                 let (vrs, values) = arrays(vr, nvr, value)?;
-                for (i, &r) in vrs.iter().enumerate() {
-                    let v = *values.add(i);
-                    check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
-                        Value::Real { range, .. } if !range.contains(v) => Some(format!("{v}")),
-                        _ => None,
-                    })?;
+                let values: &[fmi2Real] = if nvr == 0 {
+                    &[]
+                } else {
+                    std::slice::from_raw_parts(values, nvr)
+                };
+                let table = M::variables();
+                // The per-step case first: a Real input is settable in every state that
+                // `mask::SET` admits, so only its range is left to check. From the first value
+                // that is anything else on, the full check runs, which names the problem.
+                let fast = vrs
+                    .iter()
+                    .zip(values)
+                    .take_while(|&(&r, &v)| is_input_in_range(table, r, v))
+                    .count();
+                if fast < nvr {
+                    for (&r, &v) in vrs[fast..].iter().zip(&values[fast..]) {
+                        check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
+                            Value::Real { range, .. } if !range.contains(v) => Some(format!("{v}")),
+                            _ => None,
+                        })?;
+                    }
                 }
-                for (i, &r) in vrs.iter().enumerate() {
-                    if let Value::Real { set: Some(set), .. } = &M::variables()[r as usize].value {
-                        set(&mut inst.model, *values.add(i));
+                for (&r, &v) in vrs.iter().zip(values) {
+                    if let Value::Real { set: Some(set), .. } = &table[r as usize].value {
+                        set(&mut inst.model, v);
                     }
                 }
                 Ok(fmi2OK)
