@@ -71,13 +71,19 @@ pub enum CosimError {
 pub type Progress<'a> = &'a dyn Fn(usize);
 
 fn state_is_finite(s: &PlantState) -> bool {
-    s.position
-        .iter()
-        .chain(&s.velocity)
-        .chain(&s.euler)
-        .chain(&s.body_rates)
-        .chain(&s.rotor_speeds)
-        .all(|v| v.is_finite())
+    // Once per step, so without a branch per value: `v·0` is ±0 for a finite `v` and NaN for
+    // ±inf or NaN, so the sum is zero exactly when every value is finite.
+    [
+        &s.position[..],
+        &s.velocity,
+        &s.euler,
+        &s.body_rates,
+        &s.rotor_speeds,
+    ]
+    .iter()
+    .flat_map(|a| a.iter())
+    .fold(0.0, |acc, v| acc + v * 0.0)
+        == 0.0
 }
 
 fn inputs_from(

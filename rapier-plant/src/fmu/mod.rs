@@ -666,14 +666,23 @@ impl<'a> Instance<'a> {
         values: &mut [bool],
     ) -> Result<(), FmuError> {
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
-        let mut raw = vec![ffi::FMI2_FALSE; vrs.len()];
+        // The host reads one Boolean per step: a stack buffer for short lists, so the step
+        // does not allocate.
+        let mut small = [ffi::FMI2_FALSE; 8];
+        let mut large = Vec::new();
+        let raw: &mut [_] = if vrs.len() <= small.len() {
+            &mut small[..vrs.len()]
+        } else {
+            large.resize(vrs.len(), ffi::FMI2_FALSE);
+            &mut large
+        };
         // SAFETY: both slices have `vrs.len()` elements.
         let s = unsafe {
             (self.f().get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         };
         self.check("fmi2GetBoolean", s)?;
-        for (v, r) in values.iter_mut().zip(raw) {
-            *v = r != ffi::FMI2_FALSE;
+        for (v, r) in values.iter_mut().zip(raw.iter()) {
+            *v = *r != ffi::FMI2_FALSE;
         }
         Ok(())
     }
