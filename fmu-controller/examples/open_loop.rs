@@ -2,8 +2,9 @@
 //! through an input table and prints its outputs, so that the FMU can be compared with the code
 //! it wraps.
 //!
-//! Usage: `cargo run --release -p fmu-controller --example open_loop -- INPUTS.csv
-//! [--allocation 0|1|2] [--switching 0|1|2 [--continuous-exponent N] [--boundary-layer W]]`
+//! Usage (any profile; the tests use dev): `cargo run -p fmu-controller --example open_loop --
+//! INPUTS.csv [--allocation 0|1|2] [--switching 0|1|2 [--continuous-exponent N]
+//! [--boundary-layer W]]`
 //!
 //! `INPUTS.csv`: a header `time,<input name>,...` with every input of the FMU's variable table
 //! (`x`, `vx`, `phi`, `p`, `omega_meas[1]`, `ref.z`, `ref.z_dot`, `ref.z_ddot`, `k_ext[1]`, ...),

@@ -295,9 +295,15 @@ def write_csv(path: Path, times, table: dict) -> None:
 
 def run_reference(csv_path: Path, *args: str) -> tuple[list[str], np.ndarray]:
     """Runs the `open_loop` example (the controller library called directly) on an input CSV;
-    returns its header and rows."""
+    returns its header and rows.
+
+    Built in the dev profile, not --release: an example links the crate's dev-dependencies
+    (criterion, bindgen through fmi-sys, ...), which `cargo test --workspace` has already built
+    for dev/test but a release build would compile again for minutes. The numbers are the same:
+    Rust does no fast-math at any opt-level, which the 1e-12 comparison with the release FMU
+    checks every run."""
     cargo = os.environ.get("CARGO", "cargo")
-    cmd = [cargo, "run", "--release", "--quiet", "-p", "fmu-controller", "--example",
+    cmd = [cargo, "run", "--quiet", "-p", "fmu-controller", "--example",
            "open_loop", "--", str(csv_path), *args]
     done = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, timeout=1200)
     if done.returncode != 0:
