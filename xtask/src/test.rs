@@ -427,24 +427,34 @@ fn cargo_test(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
     Ok((tally, format!("{summaries} test binaries")))
 }
 
-/// Adds the counts of pytest's closing line, e.g. `3 failed, 40 passed, 2 skipped in 9.1s`.
+/// Reads pytest's closing line, e.g. `==== 3 failed, 40 passed, 2 skipped in 9.12s (0:00:09) ====`,
+/// into `tally`; false for any other line.
 fn parse_pytest_summary(line: &str, tally: &mut Tally) -> bool {
     let line = line.trim().trim_matches('=').trim();
-    if !line.contains(" in ") || !line.ends_with('s') {
+    let Some((counts, duration)) = line.rsplit_once(" in ") else {
+        return false;
+    };
+    // The duration is a number of seconds, maybe followed by "(h:mm:ss)".
+    let seconds = duration.split_whitespace().next().unwrap_or("");
+    if seconds
+        .strip_suffix('s')
+        .and_then(|n| n.parse::<f64>().ok())
+        .is_none()
+    {
         return false;
     }
     let mut found = false;
     let mut t = Tally::default();
-    for part in line.split(" in ").next().unwrap_or("").split(',') {
+    for part in counts.split(',') {
         let words: Vec<&str> = part.split_whitespace().collect();
-        if words.len() != 2 {
+        let [count, kind] = words[..] else {
             continue;
-        }
-        let Ok(count) = words[0].parse::<u64>() else {
+        };
+        let Ok(count) = count.parse::<u64>() else {
             continue;
         };
         found = true;
-        match words[1] {
+        match kind {
             "passed" | "xpassed" => t.passed += count,
             "failed" | "error" | "errors" => t.failed += count,
             "skipped" | "xfailed" | "deselected" => t.skipped += count,
@@ -475,12 +485,16 @@ fn pytest(root: &Path, python: &Path, cargo: &str) -> Result<(Tally, String), St
             .env("PYTHONDONTWRITEBYTECODE", "1"),
         |line| seen |= parse_pytest_summary(line, &mut tally),
     )?;
-    match status.code() {
-        Some(0) if seen => Ok((tally, String::new())),
-        Some(5) => Err("pytest collected no tests".into()),
-        _ if !seen || tally.failed == 0 => {
+    match (status.code(), seen) {
+        (Some(5), _) => Err("pytest collected no tests".into()),
+        (Some(0), true) => Ok((tally, String::new())),
+        (_, false) => {
             tally.failed += 1;
-            Ok((tally, format!("pytest failed ({status})")))
+            Ok((tally, format!("no pytest closing line ({status})")))
+        }
+        (_, true) if tally.failed == 0 => {
+            tally.failed += 1;
+            Ok((tally, format!("pytest exited with {status}")))
         }
         _ => Ok((tally, String::new())),
     }
@@ -690,6 +704,12 @@ mod tests {
             &mut t
         ));
         assert_eq!((t.passed, t.failed, t.skipped), (40, 3, 3));
+        let mut t = Tally::default();
+        assert!(parse_pytest_summary(
+            "======================= 156 passed in 689.07s (0:11:29) ========================",
+            &mut t
+        ));
+        assert_eq!((t.passed, t.failed), (156, 0));
         let mut t = Tally::default();
         assert!(parse_pytest_summary("45 passed in 1.2s", &mut t));
         assert_eq!((t.passed, t.failed), (45, 0));
