@@ -234,20 +234,18 @@ impl ControllerInputs {
         let r = &self.reference;
         // Every step validates its inputs: one branch-free pass first (`v·0` is ±0 for a
         // finite `v`, NaN otherwise), the field-by-field search only to name a bad value.
-        let zero_if_finite = [
-            &m.position[..],
-            &m.velocity,
-            &m.euler,
-            &m.body_rates,
-            &m.rotor_speeds,
-            &r.value,
-            &r.rate,
-            &r.accel,
-            &self.k_ext,
-        ]
-        .iter()
-        .flat_map(|a| a.iter())
-        .fold(0.0, |acc, v| acc + v * 0.0);
+        fn zero<const N: usize>(a: &[f64; N]) -> f64 {
+            a.iter().fold(0.0, |acc, v| acc + v * 0.0)
+        }
+        let zero_if_finite = zero(&m.position)
+            + zero(&m.velocity)
+            + zero(&m.euler)
+            + zero(&m.body_rates)
+            + zero(&m.rotor_speeds)
+            + zero(&r.value)
+            + zero(&r.rate)
+            + zero(&r.accel)
+            + zero(&self.k_ext);
         if zero_if_finite == 0.0 {
             return Ok(());
         }

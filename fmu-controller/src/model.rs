@@ -156,8 +156,24 @@ fn all_finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0
 }
 
+/// ±0 when every value is finite, NaN otherwise (fixed size, so the loop unrolls).
+fn zero_if_finite<const N: usize>(values: &[f64; N]) -> f64 {
+    values.iter().fold(0.0, |acc, v| acc + v * 0.0)
+}
+
 /// Err naming the first output group (or the state) that is not finite.
 fn non_finite_refusal(o: &ControllerOutputs, s: &ControllerState) -> Result<(), String> {
+    // Every step passes here: one unrolled pass, the search by group only to name one.
+    let zero = zero_if_finite(&o.omega_cmd)
+        + zero_if_finite(&o.u)
+        + zero_if_finite(&o.s)
+        + zero_if_finite(&o.k_est)
+        + zero_if_finite(&s.sta_integral)
+        + zero_if_finite(&s.estimator.k_hat)
+        + zero_if_finite(&s.last_omega_cmd);
+    if zero == 0.0 {
+        return Ok(());
+    }
     let groups: [(&str, &[f64]); 7] = [
         ("omega_cmd", &o.omega_cmd),
         ("u", &o.u),
