@@ -670,7 +670,11 @@ fn is_input_in_range<M: Model>(table: &[Variable<M>], r: fmi2ValueReference, v: 
             causality: Causality::Input,
             value: Value::Real { range, .. },
             ..
-        }) => range.contains(v),
+        }) => {
+            // Most inputs allow any finite value: then the open/closed ends need no look.
+            (range.min == f64::NEG_INFINITY && range.max == f64::INFINITY && v.is_finite())
+                || range.contains(v)
+        }
         _ => false,
     }
 }
