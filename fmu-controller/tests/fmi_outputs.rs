@@ -206,17 +206,24 @@ fn initial_dependencies_are_exactly_the_observed_ones() {
             assert_eq!(f.set_real("omega_meas[2]", 300.0), fmi2OK);
             assert_eq!(f.set_real("p", 0.3), fmi2OK);
         }));
-        bases.push(Box::new(move |f: &Fmu| {
-            assert_eq!(f.set_real(reference, value), fmi2OK);
-            assert_eq!(f.set_integer("allocation", 2), fmi2OK);
-            assert_eq!(
-                f.set_reals(
-                    &["k_ext[1]", "k_ext[2]", "k_ext[3]", "k_ext[4]"],
-                    &[0.9, 0.6, 0.8, 0.7]
-                ),
-                fmi2OK
-            );
-        }));
+        // Unequal effectiveness, and one weak rotor of each pair, so that each rotor's limit is
+        // the binding one somewhere (that is where the other rotors' commands depend on its k).
+        for k in [
+            [0.9, 0.6, 0.8, 0.7],
+            [1.0, 1.0, 1.0, 0.3],
+            [1.0, 0.3, 1.0, 1.0],
+            [0.3, 1.0, 1.0, 1.0],
+            [1.0, 1.0, 0.3, 1.0],
+        ] {
+            bases.push(Box::new(move |f: &Fmu| {
+                assert_eq!(f.set_real(reference, value), fmi2OK);
+                assert_eq!(f.set_integer("allocation", 2), fmi2OK);
+                assert_eq!(
+                    f.set_reals(&["k_ext[1]", "k_ext[2]", "k_ext[3]", "k_ext[4]"], &k),
+                    fmi2OK
+                );
+            }));
+        }
     }
     let table = FtStaController::variables();
     let knowns: Vec<&str> = table
