@@ -162,7 +162,8 @@ fn read_table(path: &str) -> Result<Table, String> {
             }
         }
         if let Some(&last) = table.times.last() {
-            if !(time > last) {
+            // NaN compares false both ways: refuse it with the non-increasing times.
+            if time.partial_cmp(&last) != Some(std::cmp::Ordering::Greater) {
                 return Err(format!(
                     "{path}:{line_no}: time {time} does not increase (previous {last})"
                 ));

@@ -74,15 +74,19 @@ fn healthy_rotor_stays_at_one_under_noise_and_low_commands_hold_the_estimate() {
 
 #[test]
 fn bad_settings_name_the_field() {
-    let mut cfg = EstimatorConfig::default();
-    cfg.time_constant = 0.0;
+    let cfg = EstimatorConfig {
+        time_constant: 0.0,
+        ..EstimatorConfig::default()
+    };
     assert!(cfg
         .validate()
         .unwrap_err()
         .to_string()
         .contains("estimator.time_constant"));
-    let mut cfg = EstimatorConfig::default();
-    cfg.activation_threshold = 1.5;
+    let cfg = EstimatorConfig {
+        activation_threshold: 1.5,
+        ..EstimatorConfig::default()
+    };
     assert!(cfg
         .validate()
         .unwrap_err()

@@ -66,15 +66,14 @@ fn main() {
         inputs.measurements.body_rates = st.body_rates;
         inputs.measurements.rotor_speeds = st.rotor_speeds;
         inputs.k_ext = st.rotor_effectiveness;
-        for c in 0..4 {
-            let a = amp[c];
+        for (c, &a) in amp.iter().enumerate() {
             inputs.reference.value[c] = a * (w * t).sin();
             inputs.reference.rate[c] = a * w * (w * t).cos();
             inputs.reference.accel[c] = -a * w * w * (w * t).sin();
         }
         let values = [st.position[2], st.euler[0], st.euler[1], st.euler[2]];
         for c in 0..4 {
-            let e = values[c] - inputs.reference.value[c];
+            let e: f64 = values[c] - inputs.reference.value[c];
             peak[c] = peak[c].max(e.abs());
             sq[c] += e * e;
         }
