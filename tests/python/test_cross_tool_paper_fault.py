@@ -156,16 +156,17 @@ def test_paper_fault_fmpy_python_plant_matches_rust_host(tmp_path, md, unzipdir)
     # Tolerances. Both plants integrate the same equations with RK4 at 1 ms (local error
     # ~1e-15); what separates them is rounding in two different formulations (Euler angles
     # here, a quaternion there), carried around a stable closed loop for 10 000 steps: measured
-    # ~1e-13 rad on the angles, 1e-14 m on z, 1e-11 m on x (which drifts ~180 m, uncontrolled),
-    # 2e-9 rad/s on the rotor commands. The bounds below sit 100× above those figures and far
-    # below what any modelling difference gives (a sign, frame or rotor-order error moves the
-    # states by the reference amplitudes; leaving out the rotor gyroscopic torque moves the
-    # angles by more than 1e-6 rad).
-    tolerance = {"x": 1e-9, "y": 1e-9, "z": 1e-11, "phi": 1e-11, "theta": 1e-11, "psi": 1e-11,
-                 "vx": 1e-9, "vy": 1e-9, "vz": 1e-11, "p": 1e-10, "q": 1e-10, "r": 1e-10}
-    tolerance.update({f"omega_cmd[{i}]": 1e-6 for i in range(1, 5)})
-    # k_est: the same estimator fed the same speeds to ~1e-9 rad/s; its activation threshold
-    # is a switch, so the bound also proves both runs switched at the same step.
+    # ≤ 1e-12 rad on the angles, 1e-14 m on z, 1e-11 m on x and y (which drift ~180 m,
+    # uncontrolled), ≤ 2e-11 rad/s on the body rates, ≤ 3e-8 rad/s on the rotor commands (the
+    # figures move a little with the controller's gains). The bounds sit ~1000× above those and
+    # still ~1e5× below what a modelling difference gives: leaving out the rotor gyroscopic
+    # torque moves φ by 1e-3 rad, x by 7e-3 m; reversed spin directions move the angles by
+    # ~2 rad.
+    tolerance = {"x": 1e-7, "y": 1e-7, "z": 1e-9, "phi": 1e-9, "theta": 1e-9, "psi": 1e-9,
+                 "vx": 1e-8, "vy": 1e-8, "vz": 1e-9, "p": 1e-8, "q": 1e-8, "r": 1e-8}
+    tolerance.update({f"omega_cmd[{i}]": 1e-5 for i in range(1, 5)})
+    # k_est: the same estimator fed the same speeds; its activation threshold is a switch, so
+    # the bound also shows both runs switched at the same step.
     tolerance.update({f"k_est[{i}]": 1e-9 for i in range(1, 5)})
     failing = {c: worst[c] for c in columns if not worst[c] <= tolerance[c]}
     assert not failing, f"beyond tolerance: {failing}"
