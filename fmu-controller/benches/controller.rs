@@ -185,8 +185,8 @@ fn fmi_step(c: &mut Criterion) {
             .iter()
             .map(workload::as_fmu_inputs)
             .collect();
-        let in_vr = workload::INPUT_NAMES.map(workload::value_reference);
-        let out_vr = workload::OUTPUT_NAMES.map(workload::value_reference);
+        let in_vr = workload::input_value_references();
+        let out_vr = workload::output_value_references();
         let start = |first: &[f64; 32]| {
             assert_eq!(setup(comp, fmi2False, 0.0, 0.0, fmi2False, 0.0), fmi2OK);
             assert_eq!(enter(comp), fmi2OK);

@@ -75,61 +75,30 @@ pub fn as_fmu_inputs(inp: &ControllerInputs) -> [f64; 32] {
     v
 }
 
-/// The FMU's inputs by name, in the order of [`as_fmu_inputs`] (names of the contract).
-pub const INPUT_NAMES: [&str; 32] = [
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "phi",
-    "theta",
-    "psi",
-    "p",
-    "q",
-    "r",
-    "omega_meas[1]",
-    "omega_meas[2]",
-    "omega_meas[3]",
-    "omega_meas[4]",
-    "ref.z",
-    "ref.phi",
-    "ref.theta",
-    "ref.psi",
-    "ref.z_dot",
-    "ref.phi_dot",
-    "ref.theta_dot",
-    "ref.psi_dot",
-    "ref.z_ddot",
-    "ref.phi_ddot",
-    "ref.theta_ddot",
-    "ref.psi_ddot",
-    "k_ext[1]",
-    "k_ext[2]",
-    "k_ext[3]",
-    "k_ext[4]",
-];
+/// Value references of the FMU's Real variables of `causality`, in table order (the order of
+/// [`as_fmu_inputs`] for the inputs), taken from the one variable table.
+fn real_value_references<const N: usize>(causality: fmu_controller::fmi2::Causality) -> [u32; N] {
+    use fmu_controller::fmi2::{Model, VarType};
+    let vrs: Vec<u32> = fmu_controller::model::FtStaController::variables()
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == causality && v.value.var_type() == VarType::Real)
+        .map(|(i, _)| i as u32)
+        .collect();
+    vrs.try_into().unwrap_or_else(|v: Vec<u32>| {
+        panic!("expected {N} Real variables, the table has {}", v.len())
+    })
+}
 
-/// The FMU's Real outputs read per step.
-pub const OUTPUT_NAMES: [&str; 16] = [
-    "omega_cmd[1]",
-    "omega_cmd[2]",
-    "omega_cmd[3]",
-    "omega_cmd[4]",
-    "u.thrust",
-    "u.tau_phi",
-    "u.tau_theta",
-    "u.tau_psi",
-    "s.z",
-    "s.phi",
-    "s.theta",
-    "s.psi",
-    "k_est[1]",
-    "k_est[2]",
-    "k_est[3]",
-    "k_est[4]",
-];
+/// Value references of the 32 inputs, in the order of [`as_fmu_inputs`].
+pub fn input_value_references() -> [u32; 32] {
+    real_value_references(fmu_controller::fmi2::Causality::Input)
+}
+
+/// Value references of the 16 Real outputs read per step.
+pub fn output_value_references() -> [u32; 16] {
+    real_value_references(fmu_controller::fmi2::Causality::Output)
+}
 
 /// Value reference of `name` in the FMU's variable table (value reference = index).
 pub fn value_reference(name: &str) -> u32 {

@@ -137,8 +137,8 @@ fn fmi_set_step_get_does_not_allocate() {
         .iter()
         .map(workload::as_fmu_inputs)
         .collect();
-    let in_vr = workload::INPUT_NAMES.map(workload::value_reference);
-    let out_vr = workload::OUTPUT_NAMES.map(workload::value_reference);
+    let in_vr = workload::input_value_references();
+    let out_vr = workload::output_value_references();
     let mut out = [0.0; 16];
     // SAFETY: valid pointers for every call; the instance is freed at the end.
     unsafe {

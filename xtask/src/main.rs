@@ -30,7 +30,6 @@ fn main() -> ExitCode {
         "paper" => paper::run_paper(&args[1..]),
         _ => return usage(),
     };
-    #[allow(unreachable_code)]
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
