@@ -12,10 +12,10 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fmu_controller::fmi2::abi::*;
-use fmu_controller::fmi2::Model;
+use fmi2_export::abi::*;
+use fmi2_export::Model;
 use fmu_controller::model::FtStaController;
-use fmu_controller::{ControllerConfig, FlightController, VehicleParams};
+use ftsta_control::{ControllerConfig, FlightController, VehicleParams};
 
 mod workload;
 

@@ -9,7 +9,7 @@
 //! replayed from a reset controller it reproduces the same trajectory step for step.
 #![allow(dead_code)]
 
-use fmu_controller::{ControllerConfig, ControllerInputs, FlightController};
+use ftsta_control::{ControllerConfig, ControllerInputs, FlightController};
 
 /// Communication step, s.
 pub const STEP: f64 = 1e-3;
@@ -21,7 +21,7 @@ pub const K4: f64 = 0.4;
 /// The inputs of one pass, in time order.
 pub fn inputs() -> Vec<ControllerInputs> {
     let mut ctl = FlightController::new(ControllerConfig::default()).expect("default config");
-    let hover = fmu_controller::VehicleParams::default()
+    let hover = ftsta_control::VehicleParams::default()
         .hover_speed_squared()
         .sqrt();
     let mut last_cmd = [hover; 4];
@@ -77,8 +77,8 @@ pub fn as_fmu_inputs(inp: &ControllerInputs) -> [f64; 32] {
 
 /// Value references of the FMU's Real variables of `causality`, in table order (the order of
 /// [`as_fmu_inputs`] for the inputs), taken from the one variable table.
-fn real_value_references<const N: usize>(causality: fmu_controller::fmi2::Causality) -> [u32; N] {
-    use fmu_controller::fmi2::{Model, VarType};
+fn real_value_references<const N: usize>(causality: fmi2_export::Causality) -> [u32; N] {
+    use fmi2_export::{Model, VarType};
     let vrs: Vec<u32> = fmu_controller::model::FtStaController::variables()
         .iter()
         .enumerate()
@@ -92,17 +92,17 @@ fn real_value_references<const N: usize>(causality: fmu_controller::fmi2::Causal
 
 /// Value references of the 32 inputs, in the order of [`as_fmu_inputs`].
 pub fn input_value_references() -> [u32; 32] {
-    real_value_references(fmu_controller::fmi2::Causality::Input)
+    real_value_references(fmi2_export::Causality::Input)
 }
 
 /// Value references of the 16 Real outputs read per step.
 pub fn output_value_references() -> [u32; 16] {
-    real_value_references(fmu_controller::fmi2::Causality::Output)
+    real_value_references(fmi2_export::Causality::Output)
 }
 
 /// Value reference of `name` in the FMU's variable table (value reference = index).
 pub fn value_reference(name: &str) -> u32 {
-    use fmu_controller::fmi2::Model;
+    use fmi2_export::Model;
     fmu_controller::model::FtStaController::variables()
         .iter()
         .position(|v| v.name == name)

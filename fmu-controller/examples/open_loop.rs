@@ -18,10 +18,7 @@
 
 use std::process::ExitCode;
 
-use fmu_controller::{
-    AllocationMode, ControllerConfig, ControllerInputs, ControllerOutputs, FlightController,
-    SwitchingLaw,
-};
+use ftsta_control::{ControllerConfig, ControllerInputs, ControllerOutputs, FlightController};
 
 /// Output columns, in the order printed.
 const OUTPUT_NAMES: [&str; 17] = [
@@ -209,7 +206,7 @@ fn run(args: &[String]) -> Result<(), String> {
         match args[i].as_str() {
             "--allocation" => {
                 let code = parse_code("--allocation", args.get(i + 1))?;
-                config.allocation = AllocationMode::from_code(code).map_err(|e| e.to_string())?;
+                config.allocation = fmu_controller::codes::allocation_mode(code)?;
                 i += 1;
             }
             "--switching" => {
@@ -242,8 +239,7 @@ fn run(args: &[String]) -> Result<(), String> {
             (1, None) => return Err("--switching 1 needs --boundary-layer W".into()),
             (_, w) => w.unwrap_or(1.0),
         };
-        config.switching =
-            SwitchingLaw::from_code(code, exponent, width).map_err(|e| e.to_string())?;
+        config.switching = fmu_controller::codes::switching_law(code, exponent, width)?;
     }
     let path = path.ok_or(
         "usage: open_loop INPUTS.csv [--allocation N] [--switching N \

@@ -1,21 +1,19 @@
-#![doc = include_str!("method.md")]
+//! `FtStaController.fmu`: the fault-tolerant super-twisting controller of [`ftsta_control`]
+//! exported as an FMI 2.0 Co-Simulation FMU through the generic layer [`fmi2_export`].
+//!
+//! This crate is the FMU and nothing else: [`model`] is THE variable table (value reference =
+//! row index) and its mapping onto [`ftsta_control::FlightController`]; [`codes`] holds the
+//! FMU's integer codes for the method's enums; [`exports`] are the 34 C functions. The method
+//! itself is documented in [`ftsta_control`].
 #![warn(missing_docs)]
+#![doc = include_str!("../../docs/workspace.md")]
 
-pub mod allocation;
-pub mod controller;
-pub mod estimator;
-pub mod fmi2;
-pub mod geometry;
+pub mod codes;
 pub mod model;
-pub mod params;
-pub mod sliding;
 
-pub use allocation::{Allocation, AllocationMode, Allocator};
-pub use controller::{
-    ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState, FlightController,
-    Gains, InputError, Measurements, Reference,
-};
-pub use estimator::{EstimatorConfig, EstimatorState};
-pub use geometry::{Rotor, RotorGeometry, Spin};
-pub use params::{ParamError, VehicleParams};
-pub use sliding::{ChannelGains, SwitchingLaw};
+pub use model::FtStaController;
+
+/// The 34 FMI 2.0 Co-Simulation functions of `FtStaController.so`.
+pub mod exports {
+    fmi2_export::fmi2_export_cs!(crate::model::FtStaController);
+}

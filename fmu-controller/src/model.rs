@@ -14,10 +14,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::fmi2::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
-use crate::{
-    AllocationMode, ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState,
-    EstimatorConfig, FlightController, Gains, SwitchingLaw, VehicleParams,
+use crate::codes;
+use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
+use ftsta_control::{
+    ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState, EstimatorConfig,
+    FlightController, Gains, SwitchingLaw, VehicleParams,
 };
 
 /// The configuration as the FMU's parameters hold it (codes rather than enums, so a value can
@@ -56,10 +57,10 @@ impl Default for FmuConfig {
         FmuConfig {
             params: c.params,
             gains: c.gains,
-            switching: c.switching.code(),
+            switching: codes::switching_code(&c.switching),
             continuous_exponent: n,
             boundary_layer: width,
-            allocation: c.allocation.code(),
+            allocation: codes::allocation_code(c.allocation),
             estimator: c.estimator,
         }
     }
@@ -77,9 +78,8 @@ impl FmuConfig {
         let config = ControllerConfig {
             params: self.params,
             gains: self.gains,
-            switching: SwitchingLaw::from_code(self.switching, n, self.boundary_layer)
-                .map_err(|e| e.to_string())?,
-            allocation: AllocationMode::from_code(self.allocation).map_err(|e| e.to_string())?,
+            switching: codes::switching_law(self.switching, n, self.boundary_layer)?,
+            allocation: codes::allocation_mode(self.allocation)?,
             estimator: self.estimator,
         };
         config.validate().map_err(|e| e.to_string())?;
@@ -710,8 +710,3 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("estimator.activation_threshold", "1", Tunable, RealRange::closed(0.0, 1.0), "Estimated loss 1 - k below which a rotor is taken as healthy (k = 1)", estimator.activation_threshold),
     real_parameter!("estimator.motor_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Time constant of the motors' first-order response assumed by the estimator (0 = ideal motors, the paper): the measured speed is compared with the speed a healthy motor would have reached, so motor lag is not read as a loss", estimator.motor_time_constant),
 ];
-
-/// The 34 FMI 2.0 Co-Simulation functions of `FtStaController.so`.
-pub mod exports {
-    crate::fmi2_export_cs!(super::FtStaController);
-}

@@ -4,9 +4,9 @@
 
 use std::mem::{align_of, offset_of, size_of};
 
+use fmi2_export::abi;
 use fmi_sys::fmi2 as h;
-use fmu_controller::fmi2::abi;
-use fmu_controller::model::exports::*;
+use fmu_controller::exports::*;
 
 const _: h::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
 const _: h::fmi2GetVersionTYPE = Some(fmi2GetVersion);

@@ -4,11 +4,11 @@
 
 mod fmi_common;
 
+use fmi2_export::abi::*;
+use fmi2_export::{Causality, Model, Value};
 use fmi_common::*;
-use fmu_controller::fmi2::abi::*;
-use fmu_controller::fmi2::{Causality, Model, Value};
 use fmu_controller::model::FtStaController;
-use fmu_controller::{AllocationMode, ControllerConfig, FlightController, SwitchingLaw};
+use ftsta_control::{AllocationMode, ControllerConfig, FlightController, SwitchingLaw};
 
 #[test]
 fn unknown_value_references_are_errors_naming_the_reference() {
@@ -440,10 +440,10 @@ fn library_accepts_real(name: &str, value: f64) -> bool {
 
 fn library_accepts_integer(name: &str, value: i32) -> bool {
     match name {
-        "switching" => SwitchingLaw::from_code(value, 2, 1.0).is_ok(),
-        "allocation" => AllocationMode::from_code(value).is_ok(),
+        "switching" => fmu_controller::codes::switching_law(value, 2, 1.0).is_ok(),
+        "allocation" => fmu_controller::codes::allocation_mode(value).is_ok(),
         "continuous_exponent" => {
-            value >= 0 && SwitchingLaw::from_code(1, value as u32, 1.0).is_ok()
+            value >= 0 && fmu_controller::codes::switching_law(1, value as u32, 1.0).is_ok()
         }
         other => panic!("no library field for {other}"),
     }

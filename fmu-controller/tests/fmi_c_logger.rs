@@ -5,9 +5,9 @@
 use std::ffi::CString;
 use std::sync::Mutex;
 
-use fmu_controller::fmi2::abi::*;
-use fmu_controller::fmi2::Model;
-use fmu_controller::model::exports::*;
+use fmi2_export::abi::*;
+use fmi2_export::Model;
+use fmu_controller::exports::*;
 use fmu_controller::model::FtStaController;
 
 /// Messages the C logger forwarded to the `log` crate: (instance name, text).

@@ -4,10 +4,10 @@
 
 use std::str::FromStr;
 
+use fmi2_export::description::{model_description_xml, CAPABILITIES};
+use fmi2_export::logging::CATEGORIES;
+use fmi2_export::{Causality, Model, Value};
 use fmi_schema::fmi2::{Causality as SCausality, Fmi2ModelDescription, ScalarVariableElement};
-use fmu_controller::fmi2::description::{model_description_xml, CAPABILITIES};
-use fmu_controller::fmi2::logging::CATEGORIES;
-use fmu_controller::fmi2::{Causality, Model, Value};
 use fmu_controller::model::FtStaController;
 
 fn committed() -> String {

@@ -6,9 +6,9 @@ mod fmi_common;
 
 use std::ffi::CString;
 
+use fmi2_export::abi::*;
+use fmi2_export::logging::CATEGORIES;
 use fmi_common::*;
-use fmu_controller::fmi2::abi::*;
-use fmu_controller::fmi2::logging::CATEGORIES;
 use rand::SeedableRng;
 
 type Call = fn(&Fmu) -> fmi2Status;

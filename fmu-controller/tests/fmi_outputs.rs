@@ -6,13 +6,13 @@ mod fmi_common;
 
 use std::ffi::CString;
 
-use fmi_common::*;
-use fmu_controller::fmi2::abi::*;
-use fmu_controller::fmi2::{
+use fmi2_export::abi::*;
+use fmi2_export::{
     instance, Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable,
 };
+use fmi_common::*;
 use fmu_controller::model::FtStaController;
-use fmu_controller::{AllocationMode, ControllerConfig, FlightController, SwitchingLaw};
+use ftsta_control::{AllocationMode, ControllerConfig, FlightController, SwitchingLaw};
 use rand::SeedableRng;
 
 /// Open loop through the FMU and through the library with the same samples and steps; the
@@ -113,8 +113,14 @@ fn start_values_are_the_librarys_defaults() {
     ] {
         assert_eq!(f.get_real(name), v, "{name}");
     }
-    assert_eq!(f.get_integer("switching"), c.switching.code());
-    assert_eq!(f.get_integer("allocation"), c.allocation.code());
+    assert_eq!(
+        f.get_integer("switching"),
+        fmu_controller::codes::switching_code(&c.switching)
+    );
+    assert_eq!(
+        f.get_integer("allocation"),
+        fmu_controller::codes::allocation_code(c.allocation)
+    );
     assert_eq!(f.get_integer("continuous_exponent"), 2);
 }
 

@@ -11,7 +11,7 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::traits::{FmiImport, FmiInstance};
 use fmi_common::{input_names, library_inputs, library_outputs, output_names, sample_inputs};
-use fmu_controller::{ControllerConfig, FlightController};
+use ftsta_control::{ControllerConfig, FlightController};
 use rand::SeedableRng;
 
 /// The 34 functions of an FMI 2.0 Co-Simulation FMU (fmi2Functions.h, common and CS parts).

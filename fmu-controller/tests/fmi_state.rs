@@ -4,9 +4,9 @@
 
 mod fmi_common;
 
+use fmi2_export::abi::*;
+use fmi2_export::state::{STATE_FORMAT_VERSION, STATE_MAGIC};
 use fmi_common::*;
-use fmu_controller::fmi2::abi::*;
-use fmu_controller::fmi2::state::{STATE_FORMAT_VERSION, STATE_MAGIC};
 use rand::SeedableRng;
 
 const H: f64 = 0.002;

@@ -8,11 +8,11 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::ffi::{c_void, CString};
 
-use fmu_controller::fmi2::abi::*;
-use fmu_controller::fmi2::Model;
-use fmu_controller::model::exports::*;
+use fmi2_export::abi::*;
+use fmi2_export::Model;
+use fmu_controller::exports::*;
 use fmu_controller::model::FtStaController;
-use fmu_controller::{ControllerConfig, FlightController};
+use ftsta_control::{ControllerConfig, FlightController};
 
 #[path = "../benches/workload.rs"]
 mod workload;
@@ -79,7 +79,7 @@ fn library_step_does_not_allocate() {
     );
     // The allocator's other paths: a dead rotor (three-rotor allocation, yaw given up) and a
     // request beyond the rotor limits (desaturation), through `step` with k_ext.
-    ctl.set_allocation_mode(fmu_controller::AllocationMode::External);
+    ctl.set_allocation_mode(ftsta_control::AllocationMode::External);
     for k_ext in [
         [1.0, 1.0, 1.0, 0.0],
         [0.05, 1.0, 1.0, 1.0],

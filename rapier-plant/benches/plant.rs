@@ -7,20 +7,19 @@
 //! loop; `FTSTA_FMU` overrides the FMU path).
 
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use fmu_controller::VehicleParams;
+use ftsta_control::VehicleParams;
+use quadrotor_plant::{build_plant, FaultEvent, FaultKind, InitialState, PlantConfig, PlantKind};
+use rapier_plant::cosim;
 use rapier_plant::fmu::Fmu;
 use rapier_plant::scenario::Scenario;
-use rapier_plant::{
-    build_plant, cosim, FaultEvent, FaultKind, InitialState, PlantConfig, PlantKind,
-};
 
 const KINDS: [PlantKind; 2] = [PlantKind::Rapier, PlantKind::Ode];
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    rapier_plant::paths::workspace_root()
 }
 
 fn plant_step(c: &mut Criterion) {
@@ -56,9 +55,7 @@ fn plant_step(c: &mut Criterion) {
 }
 
 fn closed_loop(c: &mut Criterion) {
-    let path = std::env::var_os("FTSTA_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo().join("target/fmu/FtStaController.fmu"));
+    let path = rapier_plant::paths::controller_fmu(None);
     let fmu = match Fmu::load(&path) {
         Ok(f) => f,
         Err(e) => {

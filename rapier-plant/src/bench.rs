@@ -19,18 +19,19 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use fmu_controller::{
+use ftsta_control::{
     ControllerConfig, ControllerInputs, FlightController, Measurements, Reference,
 };
 use serde::Serialize;
 
-use crate::config::PlantKind;
 use crate::cosim::{self, Outcome, RunRecord};
+use crate::fmu::contract::Allocation;
 use crate::fmu::contract::{
     set_start_value, ControllerInputValues, INPUT_COUNT, INPUT_NAMES, REAL_OUTPUT_NAMES,
 };
 use crate::fmu::{Fmu, LogRouter};
 use crate::scenario::Scenario;
+use quadrotor_plant::PlantKind;
 
 /// The figures `--json` prints (exactly these keys).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -97,7 +98,7 @@ pub fn machine() -> String {
 }
 
 fn closed_loop(fmu: &Fmu, sc: &Scenario, kind: PlantKind) -> Result<(f64, RunRecord), String> {
-    let mut plant = crate::build_plant(kind, &sc.file.plant, &sc.file.initial_state)
+    let mut plant = quadrotor_plant::build_plant(kind, &sc.file.plant, &sc.file.initial_state)
         .map_err(|e| e.to_string())?;
     let t0 = Instant::now();
     let record = cosim::run(fmu, plant.as_mut(), sc, None, None).map_err(|e| e.to_string())?;
@@ -162,8 +163,7 @@ fn time_library(
 ) -> Result<(f64, [f64; 4]), String> {
     let mut config = ControllerConfig::default();
     if let Some(a) = sc.allocation_override() {
-        config.allocation =
-            fmu_controller::AllocationMode::from_code(a as i32).map_err(|e| e.to_string())?;
+        config.allocation = Allocation::from_code(a, "allocation")?.into();
     }
     let mut ctl = FlightController::new(config).map_err(|e| e.to_string())?;
     let h = sc.file.step;

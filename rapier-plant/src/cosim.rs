@@ -16,9 +16,9 @@ use crate::fmu::contract::{
     set_start_value, ControllerInputValues, ControllerOutputValues, ControllerPorts,
 };
 use crate::fmu::{ffi, Fmu, FmuError, LogRouter};
-use crate::plant::{Plant, PlantState};
 use crate::scenario::Scenario;
-use crate::sensors::SensorModel;
+use quadrotor_plant::SensorModel;
+use quadrotor_plant::{Plant, PlantState};
 
 /// One communication point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -12,12 +12,13 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use quadrotor_plant::{build_plant, PlantKind};
 use rapier_plant::cosim::{self, Outcome};
 use rapier_plant::fmu::{ffi, Fmu};
 use rapier_plant::metrics::{self, RunMetrics};
 use rapier_plant::output::{self, write_atomic};
+use rapier_plant::paths;
 use rapier_plant::scenario::Scenario;
-use rapier_plant::{build_plant, PlantKind};
 
 #[derive(Parser)]
 #[command(
@@ -141,31 +142,8 @@ fn parse_status(s: &str) -> Result<EchoLevel, String> {
     }))
 }
 
-/// The repository root this binary was built from (for defaults when run elsewhere).
-fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
-fn fmu_path(given: Option<&Path>) -> PathBuf {
-    if let Some(p) = given {
-        return p.to_path_buf();
-    }
-    if let Some(p) = std::env::var_os("FTSTA_FMU") {
-        return PathBuf::from(p);
-    }
-    let local = PathBuf::from("target/fmu/FtStaController.fmu");
-    if local.is_file() {
-        local
-    } else {
-        repo_root().join("target/fmu/FtStaController.fmu")
-    }
-}
-
 fn load_fmu(given: Option<&Path>) -> Result<Fmu, String> {
-    let path = fmu_path(given);
+    let path = paths::controller_fmu(given);
     if !path.is_file() {
         return Err(format!(
             "no FMU at `{}`: run `cargo xtask fmu` to build it (or pass --fmu PATH / set FTSTA_FMU)",
@@ -228,7 +206,7 @@ fn scenarios_dir(given: Option<&Path>) -> PathBuf {
     if local.join("paper-nominal.toml").is_file() {
         local
     } else {
-        repo_root().join("scenarios")
+        paths::workspace_root().join("scenarios")
     }
 }
 
@@ -324,8 +302,8 @@ fn main_inner() -> Result<(), String> {
             let sc = Scenario::load(&sc).map_err(|e| e.to_string())?;
             let fmu = load_fmu(a.fmu.as_deref())?;
             let opts = rapier_plant::bench::BenchOptions {
-                fmu_path: fmu_path(a.fmu.as_deref()),
-                repo: repo_root(),
+                fmu_path: paths::controller_fmu(a.fmu.as_deref()),
+                repo: paths::workspace_root(),
                 python: a.python,
                 loop_runs: 5,
                 passes: 7,

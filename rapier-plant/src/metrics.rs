@@ -193,16 +193,6 @@ pub struct RunMetrics {
     pub saturated_fraction: f64,
 }
 
-/// Wraps an angle difference to (−π, π].
-fn wrap(a: f64) -> f64 {
-    let w = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    if w == -std::f64::consts::PI {
-        std::f64::consts::PI
-    } else {
-        w
-    }
-}
-
 /// Response of channel `i` (z, φ, θ, ψ) at sample `s`.
 pub fn response(s: &crate::cosim::Sample, i: usize) -> f64 {
     if i == 0 {
@@ -225,7 +215,7 @@ pub fn measure(scenario: &Scenario, plant: &str, record: &RunRecord) -> RunMetri
             .map(|(s, y)| {
                 let d = y - s.reference[i];
                 if i == 3 {
-                    wrap(d)
+                    ftsta_control::wrap_to_pi(d)
                 } else {
                     d
                 }
@@ -370,18 +360,5 @@ impl RunMetrics {
             ));
         }
         md
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wrap_keeps_angles_in_range() {
-        // Exact for these binary-representable cases up to one rounding of 2π.
-        assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-        assert!((wrap(0.1) - 0.1).abs() < 1e-15);
-        assert!((wrap(-0.1 - std::f64::consts::TAU) + 0.1).abs() < 1e-12);
     }
 }

@@ -31,8 +31,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{FaultKind, InitialState, PlantConfig, PlantError};
 use crate::fmu::contract::StartValue;
+use quadrotor_plant::{FaultKind, InitialState, PlantConfig, PlantError};
 
 /// Channel names in reference order z, φ, θ, ψ.
 pub const CHANNELS: [&str; 4] = ["z", "phi", "theta", "psi"];
@@ -332,6 +332,35 @@ pub struct Scenario {
 /// Largest number of communication steps accepted: more than a day at 1 kHz is a typo.
 pub const MAX_STEPS: usize = 100_000_000;
 
+/// The number of communication steps of `step` s in `duration` s: duration in (0, 1e5] s,
+/// step in (0, duration], a whole number of steps (relative 1e-6) and at most [`MAX_STEPS`].
+/// On refusal, the field at fault (`duration` or `step`) and why.
+pub fn step_count(duration: f64, step: f64) -> Result<usize, (&'static str, String)> {
+    if !(duration.is_finite() && duration > 0.0 && duration <= 1e5) {
+        return Err((
+            "duration",
+            format!("{duration} s is out of range: allowed (0, 1e5] s"),
+        ));
+    }
+    if !(step.is_finite() && step > 0.0 && step <= duration) {
+        return Err((
+            "step",
+            format!("{step} s is out of range: allowed (0, duration = {duration}] s"),
+        ));
+    }
+    let ratio = duration / step;
+    let steps = ratio.round();
+    if (ratio - steps).abs() > 1e-6 * ratio.max(1.0) || steps as usize > MAX_STEPS {
+        return Err((
+            "step",
+            format!(
+                "duration {duration} s is not a whole number of steps of {step} s (at most {MAX_STEPS})"
+            ),
+        ));
+    }
+    Ok(steps as usize)
+}
+
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
@@ -442,32 +471,7 @@ impl Scenario {
             message: format!("field `{field}`: {message}"),
         };
 
-        if !(file.duration.is_finite() && file.duration > 0.0 && file.duration <= 1e5) {
-            return Err(fail(
-                "duration",
-                format!("{} s is out of range: allowed (0, 1e5] s", file.duration),
-            ));
-        }
-        if !(file.step.is_finite() && file.step > 0.0 && file.step <= file.duration) {
-            return Err(fail(
-                "step",
-                format!(
-                    "{} s is out of range: allowed (0, duration = {}] s",
-                    file.step, file.duration
-                ),
-            ));
-        }
-        let ratio = file.duration / file.step;
-        let steps = ratio.round();
-        if (ratio - steps).abs() > 1e-6 * ratio.max(1.0) || steps as usize > MAX_STEPS {
-            return Err(fail(
-                "step",
-                format!(
-                    "duration {} s is not a whole number of steps of {} s (at most {MAX_STEPS})",
-                    file.duration, file.step
-                ),
-            ));
-        }
+        let steps = step_count(file.duration, file.step).map_err(|(f, m)| fail(f, m))?;
         let plant_error = |e: PlantError| {
             let (field, msg) = match &e {
                 PlantError::Invalid { field, .. } | PlantError::Missing { field, .. } => {
@@ -547,13 +551,25 @@ impl Scenario {
             name,
             file,
             references,
-            steps: steps as usize,
+            steps,
         })
     }
 
     /// The references z, φ, θ, ψ at time `t`.
     pub fn references_at(&self, t: f64) -> [ReferenceSample; 4] {
         [0, 1, 2, 3].map(|i| self.references[i].at(t))
+    }
+
+    /// The references sampled at every communication point, as the plant library's envelope
+    /// takes them.
+    pub fn reference_trajectory(
+        &self,
+    ) -> impl Iterator<Item = (f64, quadrotor_plant::envelope::TrajectorySample)> + '_ {
+        (0..=self.steps).map(|i| {
+            let t = i as f64 * self.file.step;
+            let r = self.references_at(t);
+            (t, r.map(|c| [c.value, c.rate, c.accel]))
+        })
     }
 
     /// The `allocation` parameter this scenario sets, if it does.

@@ -5,12 +5,12 @@
 
 use std::path::{Path, PathBuf};
 
-use fmu_controller::{AllocationMode, ControllerConfig, ControllerInputs, FlightController};
-use rapier_plant::envelope::{limits, required_effective_thrusts};
+use ftsta_control::{AllocationMode, ControllerConfig, ControllerInputs, FlightController};
+use quadrotor_plant::envelope::{limits, required_effective_thrusts};
 use rapier_plant::scenario::Scenario;
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    rapier_plant::paths::workspace_root()
 }
 
 #[test]
@@ -18,7 +18,7 @@ fn hover_limit_is_one_over_thrust_to_weight() {
     let text = "duration = 1.0\n[initial_state]\nposition = [0.0, 0.0, 2.0]\n";
     let sc = Scenario::parse(text, Path::new("hover.toml")).unwrap();
     let p = sc.file.plant.params;
-    let l = limits(&p, &sc);
+    let l = limits(&p, sc.reference_trajectory());
     // Closed form: hover needs f_i = m g / (4 K_f) from every rotor, so k ≥ m g/(4 K_f Ω_max²).
     // Same few products, 1e-12 relative is rounding.
     let k = p.mass * p.gravity / (4.0 * p.thrust_coefficient * p.omega_max.powi(2));
@@ -29,7 +29,7 @@ fn hover_limit_is_one_over_thrust_to_weight() {
         );
     }
     assert!((l.hover_min_effectiveness - k).abs() < 1e-12 * k);
-    // Table 1: T/W = 8.39, so ≈ 88.08 % (issue 5 quotes ≈ 88 %); 0.01 % is the rounding of 8.39.
+    // Table 1: T/W = 8.39, so ≈ 88.08 %; 0.01 % is the rounding of 8.39.
     assert!(
         (l.hover_max_loss_pct - 88.08).abs() < 0.01,
         "{}",
@@ -53,8 +53,8 @@ fn trajectory_needs_match_the_controllers_equivalent_control() {
         5.0,
         3.0 * std::f64::consts::PI,
     ] {
-        let f = required_effective_thrusts(&p, &sc, t);
         let r = sc.references_at(t);
+        let f = required_effective_thrusts(&p, &r.map(|c| [c.value, c.rate, c.accel]));
         let (phi, th) = (r[1].value, r[2].value);
         let (phid, thd, psid) = (r[1].rate, r[2].rate, r[3].rate);
         let mut inp = ControllerInputs::default();
@@ -94,7 +94,7 @@ fn trajectory_needs_match_the_controllers_equivalent_control() {
         }
     }
     // The scenario's limit lies between the hover limit and the grid's last kept level.
-    let l = limits(&p, &sc);
+    let l = limits(&p, sc.reference_trajectory());
     for r in 0..4 {
         assert!(l.trajectory_max_loss_pct[r] < l.hover_max_loss_pct);
         assert!(l.trajectory_max_loss_pct[r] > 80.0, "{l:?}");

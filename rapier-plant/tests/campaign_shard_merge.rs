@@ -5,18 +5,19 @@
 
 use std::path::{Path, PathBuf};
 
+use quadrotor_plant::{build_plant, FaultKind, PlantKind};
+use rapier_plant::campaign::RunOutcome;
 use rapier_plant::campaign::{merge, read_rows, run_one, sweep, Campaign, Shard};
+use rapier_plant::fmu::contract::Allocation;
 use rapier_plant::fmu::Fmu;
-use rapier_plant::{build_plant, cosim, metrics, PlantKind};
+use rapier_plant::{cosim, metrics};
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    rapier_plant::paths::workspace_root()
 }
 
 fn fmu() -> Fmu {
-    let path = std::env::var_os("FTSTA_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo().join("target/fmu/FtStaController.fmu"));
+    let path = rapier_plant::paths::controller_fmu(None);
     assert!(
         path.is_file(),
         "no FMU at `{}`: run `cargo xtask fmu` first (or set FTSTA_FMU)",
@@ -176,9 +177,14 @@ fn a_crash_is_recorded_and_measures_match_the_hosts_metrics() {
     // the row says so and the other runs went on.
     let lost = rows
         .iter()
-        .find(|r| r.loss_pct == 100.0 && r.allocation == 0 && r.noise == 0 && r.kind == "speed")
+        .find(|r| {
+            r.loss_pct == 100.0
+                && r.allocation == Allocation::Nominal
+                && r.noise == 0
+                && r.kind == FaultKind::Speed
+        })
         .unwrap();
-    assert_eq!(lost.outcome, "crashed", "{lost:?}");
+    assert_eq!(lost.outcome, RunOutcome::Crashed, "{lost:?}");
     assert_eq!(lost.reason, "ground contact");
     assert!(lost.crash_time.unwrap() < 6.0 && !lost.tracking_kept);
     assert!(rows.iter().any(|r| r.survived() && r.tracking_kept));
@@ -189,7 +195,10 @@ fn a_crash_is_recorded_and_measures_match_the_hosts_metrics() {
     let p = c.params(
         rows.iter()
             .position(|r| {
-                r.loss_pct == 60.0 && r.kind == "speed" && r.allocation == 1 && r.noise == 1
+                r.loss_pct == 60.0
+                    && r.kind == FaultKind::Speed
+                    && r.allocation == Allocation::Estimated
+                    && r.noise == 1
             })
             .unwrap(),
     );

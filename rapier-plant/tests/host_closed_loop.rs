@@ -13,11 +13,11 @@ mod host_common;
 
 use std::sync::Arc;
 
+use quadrotor_plant::PlantKind;
 use rapier_plant::cosim::Outcome;
 use rapier_plant::fmu::{FmuError, LogRouter};
 use rapier_plant::metrics::{paper_values, RunMetrics};
 use rapier_plant::scenario::PaperTable;
-use rapier_plant::PlantKind;
 
 fn table(m: &RunMetrics) -> String {
     let mut s = format!("{} ({:?}):\n", m.scenario, m.outcome);
@@ -212,7 +212,7 @@ fn short_scenario(extra_parameters: &str, plant_extra: &str) -> rapier_plant::sc
 fn start_error(s: &rapier_plant::scenario::Scenario) -> String {
     let fmu = host_common::load_fmu();
     let mut plant =
-        rapier_plant::build_plant(PlantKind::Ode, &s.file.plant, &s.file.initial_state).unwrap();
+        quadrotor_plant::build_plant(PlantKind::Ode, &s.file.plant, &s.file.initial_state).unwrap();
     rapier_plant::cosim::run(&fmu, plant.as_mut(), s, None, None)
         .map(|_| ())
         .unwrap_err()

@@ -4,9 +4,9 @@
 
 mod host_common;
 
+use quadrotor_plant::PlantKind;
 use rapier_plant::output::{csv_header, write_results};
 use rapier_plant::scenario::Scenario;
-use rapier_plant::PlantKind;
 
 const SHORT: &str = r#"
 name = "short"

@@ -9,8 +9,8 @@
 
 mod host_common;
 
+use quadrotor_plant::PlantKind;
 use rapier_plant::metrics::response;
-use rapier_plant::PlantKind;
 
 fn max_differences(name: &str) -> (f64, f64) {
     let fmu = host_common::load_fmu();

@@ -1,33 +1,40 @@
-//! Tasks `fmu` and `model-description`: the FMU package and its model description, both from the
-//! one variable table of `fmu_controller::model`.
+//! Tasks `fmu` and `model-description`: each FMU package and its model description, both from the
+//! FMU crate's one variable table. The description and documentation are written by the FMU
+//! crate's own `describe` binary, so xtask never links an FMU's exported symbols.
 
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use fmu_controller::fmi2::description::{documentation_html, model_description_xml};
-use fmu_controller::fmi2::Model;
-use fmu_controller::model::FtStaController;
+use crate::{cargo, root, target_dir};
 
-/// The workspace root (xtask lives one level below it).
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask is inside the workspace")
-        .to_path_buf()
+/// One FMU of the workspace.
+pub struct FmuCrate {
+    /// Cargo package of the FMU (a cdylib).
+    pub package: &'static str,
+    /// `modelIdentifier`: the archive's and the binary's name.
+    pub model_identifier: &'static str,
+    /// The package's binary that writes modelDescription.xml and documentation/index.html.
+    pub describe_bin: &'static str,
+    /// The committed model description, relative to the workspace root.
+    pub committed_description: &'static str,
 }
 
-fn target_dir(root: &Path) -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target"))
+impl FmuCrate {
+    /// The cdylib cargo builds for the package.
+    fn library_file(&self) -> String {
+        format!("lib{}.so", self.package.replace('-', "_"))
+    }
 }
 
-/// Path of the committed model description.
-pub fn committed_model_description(root: &Path) -> PathBuf {
-    root.join("modelDescription").join("modelDescription.xml")
-}
+/// Every FMU the workspace builds.
+pub const FMUS: &[FmuCrate] = &[FmuCrate {
+    package: "fmu-controller",
+    model_identifier: "FtStaController",
+    describe_bin: "fmu-controller-describe",
+    committed_description: "modelDescription/modelDescription.xml",
+}];
 
 /// The `generationDateAndTime` attribute of a model description.
 fn generation_date(xml: &str) -> Option<&str> {
@@ -37,30 +44,76 @@ fn generation_date(xml: &str) -> Option<&str> {
     Some(&xml[start..start + len])
 }
 
-/// Whether `xml` is exactly what the table generates (with `xml`'s own date).
-fn matches_table(xml: &str) -> Result<bool, String> {
-    let Some(date) = generation_date(xml) else {
-        return Ok(false);
-    };
-    Ok(model_description_xml::<FtStaController>(date)? == xml)
+/// Runs the FMU's describe binary (release build) into `out` with `date`.
+fn describe(fmu: &FmuCrate, date: &str, out: &Path) -> Result<(), String> {
+    let status = Command::new(cargo())
+        .current_dir(root())
+        .args([
+            "run",
+            "--quiet",
+            "--release",
+            "-p",
+            fmu.package,
+            "--bin",
+            fmu.describe_bin,
+            "--",
+        ])
+        .arg("--date")
+        .arg(date)
+        .arg("--out")
+        .arg(out)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .map_err(|e| format!("cannot run cargo run: {e}"))?;
+    if !status.success() {
+        return Err(format!("{} failed: {status}", fmu.describe_bin));
+    }
+    Ok(())
 }
 
-/// `cargo xtask model-description`: rewrites the committed model description when the table
+/// The description and documentation the table generates with `date`.
+fn generated(fmu: &FmuCrate, date: &str) -> Result<(String, String), String> {
+    let dir = target_dir().join("xtask").join(fmu.package);
+    describe(fmu, date, &dir)?;
+    let read = |p: PathBuf| {
+        fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+    };
+    Ok((
+        read(dir.join("modelDescription.xml"))?,
+        read(dir.join("documentation").join("index.html"))?,
+    ))
+}
+
+/// The committed description if it is exactly what the table generates (with its own date),
+/// with the generated documentation.
+fn committed_if_current(fmu: &FmuCrate) -> Result<Option<(String, String)>, String> {
+    let path = root().join(fmu.committed_description);
+    let Ok(xml) = fs::read_to_string(&path) else {
+        return Ok(None);
+    };
+    let Some(date) = generation_date(&xml) else {
+        return Ok(None);
+    };
+    let (fresh, html) = generated(fmu, date)?;
+    Ok((fresh == xml).then_some((xml, html)))
+}
+
+/// `cargo xtask model-description`: rewrites each committed model description whose table
 /// changed (keeping the file, and its date, when it did not).
 pub fn run_model_description(_args: &[String]) -> Result<(), String> {
-    let path = committed_model_description(&root());
-    if let Ok(existing) = fs::read_to_string(&path) {
-        if matches_table(&existing)? {
+    for fmu in FMUS {
+        let path = root().join(fmu.committed_description);
+        if committed_if_current(fmu)?.is_some() {
             println!("{} is up to date", path.display());
-            return Ok(());
+            continue;
         }
+        let now = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
+        let (xml, _) = generated(fmu, &now)?;
+        fs::create_dir_all(path.parent().expect("has a parent"))
+            .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        fs::write(&path, xml).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
     }
-    let now = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
-    let xml = model_description_xml::<FtStaController>(&now)?;
-    fs::create_dir_all(path.parent().expect("has a parent"))
-        .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-    fs::write(&path, xml).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    println!("wrote {}", path.display());
     Ok(())
 }
 
@@ -75,49 +128,44 @@ fn platform_folder() -> Result<&'static str, String> {
     }
 }
 
-/// `cargo xtask fmu`: builds the release cdylib and writes `target/fmu/FtStaController.fmu`.
+/// `cargo xtask fmu`: builds each FMU's release cdylib and writes `target/fmu/<id>.fmu`.
 pub fn run_fmu(_args: &[String]) -> Result<(), String> {
-    let root = root();
-    let md_path = committed_model_description(&root);
-    let xml = fs::read_to_string(&md_path).map_err(|e| {
-        format!(
-            "cannot read {}: {e} (run `cargo xtask model-description`)",
-            md_path.display()
-        )
-    })?;
-    if !matches_table(&xml)? {
+    for fmu in FMUS {
+        package(fmu)?;
+    }
+    Ok(())
+}
+
+fn package(fmu: &FmuCrate) -> Result<(), String> {
+    let md_path = root().join(fmu.committed_description);
+    let Some((xml, html)) = committed_if_current(fmu)? else {
         return Err(format!(
-            "{} differs from what the variable table generates: run `cargo xtask model-description` and commit it",
+            "{} is missing or differs from what the variable table generates: run `cargo xtask model-description` and commit it",
             md_path.display()
         ));
-    }
-
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
-        .current_dir(&root)
-        .args(["build", "--release", "-p", "fmu-controller", "--lib"])
+    };
+    let status = Command::new(cargo())
+        .current_dir(root())
+        .args(["build", "--release", "-p", fmu.package, "--lib"])
         .status()
         .map_err(|e| format!("cannot run cargo build: {e}"))?;
     if !status.success() {
         return Err(format!(
-            "cargo build --release -p fmu-controller --lib failed: {status}"
+            "cargo build --release -p {} --lib failed: {status}",
+            fmu.package
         ));
     }
-    let target = target_dir(&root);
-    let so = target.join("release").join("libfmu_controller.so");
+    let target = target_dir();
+    let so = target.join("release").join(fmu.library_file());
     let binary = fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;
-
-    let method_path = root.join("fmu-controller").join("src").join("method.md");
-    let method = fs::read_to_string(&method_path)
-        .map_err(|e| format!("cannot read {}: {e}", method_path.display()))?;
-    let html = documentation_html::<FtStaController>(&method);
 
     let out_dir = target.join("fmu");
     fs::create_dir_all(&out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-    let fmu = out_dir.join(format!("{}.fmu", FtStaController::MODEL_IDENTIFIER));
+    let id = fmu.model_identifier;
+    let path = out_dir.join(format!("{id}.fmu"));
     // Written beside and renamed, so a reader never sees half an archive.
-    let partial = out_dir.join(format!("{}.fmu.partial", FtStaController::MODEL_IDENTIFIER));
+    let partial = out_dir.join(format!("{id}.fmu.partial"));
     let file = fs::File::create(&partial)
         .map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
@@ -126,14 +174,7 @@ pub fn run_fmu(_args: &[String]) -> Result<(), String> {
         .unix_permissions(0o644);
     let entries: [(String, &[u8]); 3] = [
         ("modelDescription.xml".into(), xml.as_bytes()),
-        (
-            format!(
-                "binaries/{}/{}.so",
-                platform_folder()?,
-                FtStaController::MODEL_IDENTIFIER
-            ),
-            &binary,
-        ),
+        (format!("binaries/{}/{id}.so", platform_folder()?), &binary),
         ("documentation/index.html".into(), html.as_bytes()),
     ];
     for (name, bytes) in entries {
@@ -144,7 +185,7 @@ pub fn run_fmu(_args: &[String]) -> Result<(), String> {
     }
     zip.finish()
         .map_err(|e| format!("cannot finish {}: {e}", partial.display()))?;
-    fs::rename(&partial, &fmu).map_err(|e| format!("cannot move the FMU into place: {e}"))?;
-    println!("wrote {}", fmu.display());
+    fs::rename(&partial, &path).map_err(|e| format!("cannot move the FMU into place: {e}"))?;
+    println!("wrote {}", path.display());
     Ok(())
 }

@@ -1,10 +1,32 @@
 //! Project tasks: `cargo xtask <task>`. The one entry point for tests, packaging and the paper run.
 
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod fmu;
+mod layout;
 mod paper;
 mod test;
+
+/// The workspace root (xtask lives one level below it).
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
+}
+
+/// Cargo's target folder: `CARGO_TARGET_DIR` when set, else `target/` of the workspace.
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"))
+}
+
+/// The cargo that runs xtask (set by cargo for the processes it runs: the same toolchain).
+pub fn cargo() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
+}
 
 fn usage() -> ExitCode {
     eprintln!(

@@ -2,20 +2,9 @@
 //! exactly the same thing) and runs `rapier-plant paper` in release mode from the workspace
 //! root. Extra arguments are passed on, e.g. `cargo xtask paper --plant ode`.
 
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."))
-}
-
-fn cargo() -> String {
-    // Set by cargo for the processes it runs: the same toolchain that built xtask.
-    std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
-}
+use crate::{cargo, root};
 
 fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
     let status = cmd
@@ -30,7 +19,7 @@ fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
 
 /// Builds `target/fmu/FtStaController.fmu`, then runs the paper's scenarios.
 pub fn run_paper(args: &[String]) -> Result<(), String> {
-    let root = workspace_root();
+    let root = root();
     run(
         "building the FMU (cargo xtask fmu)",
         Command::new(cargo()).current_dir(&root).args([
@@ -43,10 +32,7 @@ pub fn run_paper(args: &[String]) -> Result<(), String> {
         ]),
     )?;
     // Where `cargo xtask fmu` writes it: the cargo target dir, which CARGO_TARGET_DIR moves.
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target"));
-    let fmu = target.join("fmu/FtStaController.fmu");
+    let fmu = crate::target_dir().join("fmu/FtStaController.fmu");
     if !fmu.is_file() {
         return Err(format!(
             "`cargo xtask fmu` succeeded but {} does not exist",

@@ -48,8 +48,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
             "unexpected argument `{arg}` (usage: cargo xtask test)"
         ));
     }
-    let root = workspace_root();
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let root = crate::root();
+    let cargo = crate::cargo();
     let mut results = Vec::new();
 
     section("setup");
@@ -70,7 +70,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     section("cargo test --workspace");
     suite(&mut results, "cargo test", || cargo_test(&root, &cargo));
 
-    let fmu_path = fmu_path(&root);
+    let fmu_path = fmu_path();
     section("pytest tests/python");
     if fmu_built {
         suite(&mut results, "pytest", || pytest(&root, &python, &cargo));
@@ -130,17 +130,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
     }
 }
 
-fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask lives in the workspace")
-        .to_path_buf()
-}
-
-fn fmu_path(root: &Path) -> PathBuf {
+fn fmu_path() -> PathBuf {
     std::env::var_os("FTSTA_FMU")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target/fmu/FtStaController.fmu"))
+        .unwrap_or_else(|| crate::target_dir().join("fmu/FtStaController.fmu"))
 }
 
 fn section(title: &str) {
@@ -364,7 +357,7 @@ fn virtualenv(root: &Path) -> Result<PathBuf, String> {
 
 fn build_fmu(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
     run_plain(Command::new(cargo).current_dir(root).args(["xtask", "fmu"]))?;
-    let path = fmu_path(root);
+    let path = fmu_path();
     if !path.is_file() {
         return Err(format!(
             "`cargo xtask fmu` succeeded but {} does not exist",
@@ -560,7 +553,7 @@ fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
 }
 
 fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), String> {
-    let work = root.join("target/c-host");
+    let work = crate::target_dir().join("c-host");
     let unpacked = work.join("FtStaController");
     let host = work.join("host");
     let headers = fmi2_headers(root, cargo)?;
@@ -634,8 +627,8 @@ fn fuzz_corpus_valgrind(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, 
         "--bin",
         "fmi-fuzz-run",
     ]))?;
-    let runner = root.join("target/debug/fmi-fuzz-run");
-    let unpacked = root.join("target/fmi-fuzz/FtStaController");
+    let runner = crate::target_dir().join("debug/fmi-fuzz-run");
+    let unpacked = crate::target_dir().join("fmi-fuzz/FtStaController");
     unpack(fmu, &unpacked)?;
     let corpus_dir = root.join("fmi-fuzz/corpus");
     let mut corpus: Vec<PathBuf> = fs::read_dir(&corpus_dir)

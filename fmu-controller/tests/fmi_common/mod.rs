@@ -5,9 +5,9 @@
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::Mutex;
 
-use fmu_controller::fmi2::abi::*;
-use fmu_controller::fmi2::{Causality, Model, Value};
-pub use fmu_controller::model::exports::*;
+use fmi2_export::abi::*;
+use fmi2_export::{Causality, Model, Value};
+pub use fmu_controller::exports::*;
 use fmu_controller::model::FtStaController;
 
 /// One logger call.
@@ -295,8 +295,8 @@ pub fn is_real(name: &str) -> bool {
 }
 
 /// The library's inputs for an FMU input vector (independent mapping, by name).
-pub fn library_inputs(values: &[f64]) -> fmu_controller::ControllerInputs {
-    let mut i = fmu_controller::ControllerInputs::default();
+pub fn library_inputs(values: &[f64]) -> ftsta_control::ControllerInputs {
+    let mut i = ftsta_control::ControllerInputs::default();
     for (name, &v) in input_names().iter().zip(values) {
         let m = &mut i.measurements;
         let r = &mut i.reference;
@@ -341,7 +341,7 @@ pub fn library_inputs(values: &[f64]) -> fmu_controller::ControllerInputs {
 }
 
 /// The library's outputs as the FMU's output vector (independent mapping, by name).
-pub fn library_outputs(o: &fmu_controller::ControllerOutputs) -> Vec<f64> {
+pub fn library_outputs(o: &ftsta_control::ControllerOutputs) -> Vec<f64> {
     output_names()
         .iter()
         .map(|name| match *name {

@@ -1,4 +1,4 @@
-//! The controller FMU's variable contract (shared/fmu-interface.md), connected by name: any FMU
+//! The controller FMU's variable contract (docs/fmu-interface.md), connected by name: any FMU
 //! declaring these names, causalities and types can be put in the loop.
 
 use serde::{Deserialize, Serialize};
@@ -7,6 +7,73 @@ use fmi_schema::fmi2::Causality;
 
 use super::ffi::Fmi2ValueReference;
 use super::{FmuError, Instance, ModelInfo, VarType, VariableInfo};
+
+/// The FMU's `allocation` parameter, typed; its integer codes are the contract's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(try_from = "i64", into = "i64")]
+pub enum Allocation {
+    /// 0: fault-unaware, k = 1 for every rotor.
+    Nominal,
+    /// 1: k estimated from commanded vs measured rotor speeds.
+    Estimated,
+    /// 2: k from the `k_ext` inputs (the host passes the plant's true effectiveness).
+    External,
+}
+
+impl Allocation {
+    /// The integer code of the `allocation` parameter.
+    pub fn code(self) -> i64 {
+        match self {
+            Allocation::Nominal => 0,
+            Allocation::Estimated => 1,
+            Allocation::External => 2,
+        }
+    }
+
+    /// From the parameter's code, naming `field` and the allowed codes on a bad value.
+    pub fn from_code(code: i64, field: &str) -> Result<Self, String> {
+        match code {
+            0 => Ok(Allocation::Nominal),
+            1 => Ok(Allocation::Estimated),
+            2 => Ok(Allocation::External),
+            _ => Err(format!(
+                "{field} = {code}: allowed 0 (nominal), 1 (estimated) or 2 (external)"
+            )),
+        }
+    }
+
+    /// A word for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Allocation::Nominal => "nominal",
+            Allocation::Estimated => "estimated",
+            Allocation::External => "external",
+        }
+    }
+}
+
+impl TryFrom<i64> for Allocation {
+    type Error = String;
+    fn try_from(code: i64) -> Result<Self, String> {
+        Allocation::from_code(code, "allocation")
+    }
+}
+
+impl From<Allocation> for i64 {
+    fn from(a: Allocation) -> i64 {
+        a.code()
+    }
+}
+
+impl From<Allocation> for ftsta_control::AllocationMode {
+    fn from(a: Allocation) -> Self {
+        match a {
+            Allocation::Nominal => ftsta_control::AllocationMode::Nominal,
+            Allocation::Estimated => ftsta_control::AllocationMode::Estimated,
+            Allocation::External => ftsta_control::AllocationMode::External,
+        }
+    }
+}
 
 /// Input names in the order of [`ControllerInputValues::to_array`].
 pub const INPUT_NAMES: [&str; INPUT_COUNT] = [

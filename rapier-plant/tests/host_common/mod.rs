@@ -1,27 +1,22 @@
 //! Helpers shared by the host tests: locating the FMU and scenarios, running a scenario.
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
+use quadrotor_plant::{build_plant, PlantKind};
 use rapier_plant::cosim::{self, RunRecord};
 use rapier_plant::fmu::Fmu;
 use rapier_plant::metrics::{self, RunMetrics};
 use rapier_plant::scenario::Scenario;
-use rapier_plant::{build_plant, PlantKind};
 
 /// The workspace root.
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
+    rapier_plant::paths::workspace_root()
 }
 
 /// `$FTSTA_FMU`, else target/fmu/FtStaController.fmu; panics with what to do if it is missing.
 pub fn fmu_path() -> PathBuf {
-    let p = std::env::var_os("FTSTA_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("target/fmu/FtStaController.fmu"));
+    let p = rapier_plant::paths::controller_fmu(None);
     assert!(
         p.is_file(),
         "no FMU at {}: run `cargo xtask fmu` first (or set FTSTA_FMU)",

@@ -1,0 +1,50 @@
+//! The command line of an FMU crate's `describe` binary: writes the model's
+//! `modelDescription.xml` and `documentation/index.html`, generated from its variable table, so
+//! that packaging tools never link the FMU's exported symbols themselves.
+//!
+//! ```text
+//! <describe-bin> --date RFC3339 --out DIR
+//! ```
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::description::{documentation_html, model_description_xml};
+use crate::Model;
+
+/// Parses `--date` and `--out`, writes `DIR/modelDescription.xml` and
+/// `DIR/documentation/index.html` for `M` (with `method_text` as the documentation's method
+/// section) and prints the model identifier. Errors go to stderr with a non-zero exit.
+pub fn main<M: Model>(method_text: &str) -> ExitCode {
+    match run::<M>(method_text, std::env::args().skip(1).collect()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{}: {e}", M::MODEL_IDENTIFIER);
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run<M: Model>(method_text: &str, args: Vec<String>) -> Result<(), String> {
+    let usage = "usage: --date RFC3339 --out DIR";
+    let (mut date, mut out) = (None, None);
+    let mut it = args.into_iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--date" => date = Some(it.next().ok_or(usage)?),
+            "--out" => out = Some(PathBuf::from(it.next().ok_or(usage)?)),
+            other => return Err(format!("unexpected argument `{other}`; {usage}")),
+        }
+    }
+    let (date, out) = (date.ok_or(usage)?, out.ok_or(usage)?);
+    let xml = model_description_xml::<M>(&date)?;
+    let docs = out.join("documentation");
+    std::fs::create_dir_all(&docs).map_err(|e| format!("cannot create {}: {e}", docs.display()))?;
+    let md = out.join("modelDescription.xml");
+    std::fs::write(&md, xml).map_err(|e| format!("cannot write {}: {e}", md.display()))?;
+    let html = docs.join("index.html");
+    std::fs::write(&html, documentation_html::<M>(method_text))
+        .map_err(|e| format!("cannot write {}: {e}", html.display()))?;
+    println!("{}", M::MODEL_IDENTIFIER);
+    Ok(())
+}

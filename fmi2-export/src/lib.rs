@@ -1,0 +1,64 @@
+#![warn(missing_docs)]
+//! A generic FMI 2.0 Co-Simulation wrapper, in the manner of the Modelica Reference-FMUs: one
+//! model file (a [`Model`] implementation with its variable table) beside this layer, which
+//! only translates — C types ([`abi`]), value references and their checks, the state machine
+//! of FMI 2.0.4 §4.2.4 ([`instance`]), logging, FMU-state serialization ([`state`]), and the
+//! model description and documentation generated from the table ([`description`]). It knows
+//! nothing of the model's physics; [`fmi2_export_cs!`] emits the 34 C functions for one model.
+#![doc = include_str!("../../docs/workspace.md")]
+
+pub mod abi;
+pub mod describe;
+pub mod description;
+pub mod exports;
+pub mod instance;
+pub mod logging;
+pub mod state;
+pub mod variables;
+
+pub use variables::{Causality, IntRange, RealRange, Unit, Value, VarType, Variability, Variable};
+
+/// A model exported through this wrapper.
+///
+/// The wrapper checks every call against the state machine and every value against the
+/// variable table (type, causality/variability versus state, finiteness, range) before it
+/// reaches the model, so the accessors in the table never see a refused value.
+pub trait Model: Clone + Send + Sized + 'static {
+    /// `modelIdentifier`: the binary's name and the prefix of nothing (no function prefixes).
+    const MODEL_IDENTIFIER: &'static str;
+    /// `modelName`.
+    const MODEL_NAME: &'static str;
+    /// `guid`, in braces; `fmi2Instantiate` refuses any other.
+    const GUID: &'static str;
+    /// `description` of the model.
+    const DESCRIPTION: &'static str;
+    /// `version` of the model.
+    const VERSION: &'static str;
+    /// `author`.
+    const AUTHOR: &'static str;
+    /// `license`.
+    const LICENSE: &'static str;
+    /// `<DefaultExperiment>` start time, stop time and step size, s.
+    const DEFAULT_EXPERIMENT: (f64, f64, f64);
+
+    /// The variable table; value reference = index.
+    fn variables() -> &'static [Variable<Self>];
+    /// Units used by the table, with their SI base-unit exponents.
+    fn units() -> &'static [Unit];
+    /// The model with every variable at its start value and internal state at rest.
+    fn new() -> Self;
+    /// Called before values are read, so outputs that follow inputs before the first step can be
+    /// brought up to date. An error is reported as `fmi2Error`.
+    fn update_outputs(&mut self) -> Result<(), String>;
+    /// Checks the whole configuration and prepares the first step (`fmi2ExitInitializationMode`).
+    fn exit_initialization(&mut self) -> Result<(), String>;
+    /// Advances from `t` to `t + h`.
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+    /// Appends a pointer-free serialization of the whole model (values and internal state).
+    fn save(&self, out: &mut Vec<u8>);
+    /// Rebuilds a model from [`Model::save`]'s bytes, refusing anything inconsistent.
+    fn load(bytes: &[u8]) -> Result<Self, String>;
+    /// HTML fragment for `documentation/index.html`: how the model samples its inputs and
+    /// advances its state per step, and where the method is documented.
+    fn documentation_html() -> String;
+}

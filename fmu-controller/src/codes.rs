@@ -1,0 +1,68 @@
+//! The FMU's integer codes for the method's enums (`switching`, `allocation`): they belong to
+//! the FMU's variable table, not to the control library, which speaks in typed enums.
+
+use ftsta_control::{AllocationMode, SwitchingLaw};
+
+/// The `switching` code of a law: 0 sign, 1 continuous, 2 super-twisting.
+pub fn switching_code(law: &SwitchingLaw) -> i32 {
+    match law {
+        SwitchingLaw::Sign => 0,
+        SwitchingLaw::Continuous { .. } => 1,
+        SwitchingLaw::SuperTwisting => 2,
+    }
+}
+
+/// The law of a `switching` code, with the continuous law's even exponent `n` and boundary
+/// layer `width`; refuses an unknown code or invalid settings, naming the parameter.
+pub fn switching_law(code: i32, n: u32, width: f64) -> Result<SwitchingLaw, String> {
+    let law = match code {
+        0 => SwitchingLaw::Sign,
+        1 => SwitchingLaw::Continuous { n, width },
+        2 => SwitchingLaw::SuperTwisting,
+        _ => {
+            return Err(format!(
+                "parameter `switching` = {code} is out of range: allowed {{0, 1, 2}}"
+            ))
+        }
+    };
+    law.validate().map_err(|e| e.to_string())?;
+    Ok(law)
+}
+
+/// The `allocation` code of a mode: 0 nominal, 1 estimated, 2 external.
+pub fn allocation_code(mode: AllocationMode) -> i32 {
+    match mode {
+        AllocationMode::Nominal => 0,
+        AllocationMode::Estimated => 1,
+        AllocationMode::External => 2,
+    }
+}
+
+/// The mode of an `allocation` code, naming the parameter on a bad value.
+pub fn allocation_mode(code: i32) -> Result<AllocationMode, String> {
+    match code {
+        0 => Ok(AllocationMode::Nominal),
+        1 => Ok(AllocationMode::Estimated),
+        2 => Ok(AllocationMode::External),
+        _ => Err(format!(
+            "parameter `allocation` = {code} is out of range: allowed {{0, 1, 2}}"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_round_trip_and_refusals_name_the_parameter() {
+        for code in 0..3 {
+            assert_eq!(switching_code(&switching_law(code, 2, 1.0).unwrap()), code);
+            assert_eq!(allocation_code(allocation_mode(code).unwrap()), code);
+        }
+        assert!(switching_law(3, 2, 1.0).unwrap_err().contains("switching"));
+        let e = switching_law(1, 3, 1.0).unwrap_err();
+        assert!(e.contains("continuous_exponent"), "{e}");
+        assert!(allocation_mode(-1).unwrap_err().contains("allocation"));
+    }
+}

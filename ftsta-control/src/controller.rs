@@ -1,0 +1,486 @@
+//! The four sliding-mode channels (z, φ, θ, ψ), the equivalent control with body rates
+//! converted to Euler-angle rates, and the closed step: control law → allocation → estimator.
+
+use serde::{Deserialize, Serialize};
+
+use crate::allocation::{AllocationMode, Allocator};
+use crate::estimator::{EstimatorConfig, EstimatorState};
+use crate::geometry::RotorGeometry;
+use crate::params::{ParamError, VehicleParams};
+use crate::sliding::{ChannelGains, SwitchingLaw};
+
+/// Channel order used by every `[f64; 4]` indexed by channel: z, φ, θ, ψ.
+pub const CHANNELS: [&str; 4] = ["z", "phi", "theta", "psi"];
+
+/// Gains of the four channels, in the order z, φ, θ, ψ.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gains {
+    /// Altitude channel.
+    pub z: ChannelGains,
+    /// Roll channel.
+    pub phi: ChannelGains,
+    /// Pitch channel.
+    pub theta: ChannelGains,
+    /// Yaw channel.
+    pub psi: ChannelGains,
+}
+
+/// Everything that configures a [`FlightController`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ControllerConfig {
+    /// Vehicle model used by the equivalent control and the allocator.
+    pub params: VehicleParams,
+    /// λ and k per channel.
+    pub gains: Gains,
+    /// Switching law (sign, continuous, super-twisting).
+    pub switching: SwitchingLaw,
+    /// Which rotor effectiveness the allocator uses.
+    pub allocation: AllocationMode,
+    /// Loss-of-effectiveness estimator settings.
+    pub estimator: EstimatorConfig,
+}
+
+/// What a flight computer measures, SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Measurements {
+    /// Position x, y, z, world frame (z up), m.
+    pub position: [f64; 3],
+    /// Velocity, world frame, m/s.
+    pub velocity: [f64; 3],
+    /// ZYX Euler angles φ (roll), θ (pitch), ψ (yaw), rad, the rotation of eq. (1).
+    pub euler: [f64; 3],
+    /// Angular velocity p, q, r in the body frame (what a gyro measures), rad/s.
+    pub body_rates: [f64; 3],
+    /// Measured rotor speeds ω1..ω4, rad/s.
+    pub rotor_speeds: [f64; 4],
+}
+
+/// References and their first two time derivatives, channel order z, φ, θ, ψ (m or rad, …/s, …/s²).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Reference {
+    /// z_d (m), φ_d, θ_d, ψ_d (rad).
+    pub value: [f64; 4],
+    /// First derivatives.
+    pub rate: [f64; 4],
+    /// Second derivatives.
+    pub accel: [f64; 4],
+}
+
+/// One sample of the controller's inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ControllerInputs {
+    /// Sensor data.
+    pub measurements: Measurements,
+    /// References.
+    pub reference: Reference,
+    /// Rotor effectiveness supplied from outside, used with [`AllocationMode::External`].
+    pub k_ext: [f64; 4],
+}
+
+impl Default for ControllerInputs {
+    fn default() -> Self {
+        ControllerInputs {
+            measurements: Measurements::default(),
+            reference: Reference::default(),
+            k_ext: [1.0; 4],
+        }
+    }
+}
+
+/// One sample of the controller's outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ControllerOutputs {
+    /// Rotor speed commands, within [0, Ω_max], rad/s.
+    pub omega_cmd: [f64; 4],
+    /// Virtual controls U1..U4 (N, N·m, body frame) that `omega_cmd` produces with the
+    /// effectiveness in use.
+    pub u: [f64; 4],
+    /// Sliding variables s = ė + λe, eq. (13), channel order z, φ, θ, ψ.
+    pub s: [f64; 4],
+    /// Rotor effectiveness the allocator used.
+    pub k_est: [f64; 4],
+    /// A rotor limit was hit or an axis was given up.
+    pub saturated: bool,
+}
+
+/// The controller's internal state: plain data, printable, comparable and serializable.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ControllerState {
+    /// Super-twisting integral term w per channel (acceleration units: m/s², rad/s²).
+    pub sta_integral: [f64; 4],
+    /// Loss-of-effectiveness estimator.
+    pub estimator: EstimatorState,
+    /// Rotor commands issued by the previous step (what the measured speeds respond to), rad/s.
+    pub last_omega_cmd: [f64; 4],
+    /// Whether `last_omega_cmd` holds a command (false before the first step).
+    pub has_last_command: bool,
+    /// Axes (z, φ, θ, ψ) that the allocator could not deliver last step, with the sign of the
+    /// shortfall (requested − achieved): used to stop the integral winding up.
+    pub shortfall_sign: [f64; 4],
+}
+
+/// The fault-tolerant super-twisting sliding-mode controller with control allocation.
+#[derive(Debug, Clone)]
+pub struct FlightController {
+    config: ControllerConfig,
+    geometry: RotorGeometry,
+    allocator: Allocator,
+    state: ControllerState,
+}
+
+/// An input sample or step that the controller refuses, naming the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InputError {
+    /// A non-finite input value.
+    #[error("input `{field}` = {value} is not finite: allowed (-inf, inf) excluding NaN")]
+    NotFinite {
+        /// Name of the input.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A step size that is not positive and finite.
+    #[error("step size {0} is out of range: allowed (0, inf)")]
+    BadStep(f64),
+}
+
+/// Smallest |cos| used when dividing by cos φ·cos θ (altitude) or cos θ (Euler kinematics): the
+/// ZYX parametrisation is singular at θ = ±90°, where no altitude controller can work either.
+const MIN_COS: f64 = 0.1;
+
+fn safe_cos(c: f64) -> f64 {
+    if c.abs() < MIN_COS {
+        MIN_COS.copysign(if c == 0.0 { 1.0 } else { c })
+    } else {
+        c
+    }
+}
+
+impl Default for Gains {
+    /// Tuned on the paper's scenarios (ideal motors, 1 kHz, Table 1): the fault transient before
+    /// the estimator converges is a large matched disturbance (a 60 % thrust loss on rotor 4 is
+    /// ≈ 50 rad/s² of roll acceleration), which the super-twisting term must absorb quickly, hence
+    /// k in the hundreds of rad/s³ on the attitude channels. With slow motors (first-order lag of
+    /// tens of ms, which the control law does not model) lower gains chatter less.
+    fn default() -> Self {
+        Gains {
+            z: ChannelGains {
+                lambda: 12.0,
+                k: 30.0,
+            },
+            phi: ChannelGains {
+                lambda: 30.0,
+                k: 500.0,
+            },
+            theta: ChannelGains {
+                lambda: 30.0,
+                k: 500.0,
+            },
+            psi: ChannelGains {
+                lambda: 20.0,
+                k: 500.0,
+            },
+        }
+    }
+}
+
+impl Gains {
+    /// Gains of channel `i` in the order z, φ, θ, ψ.
+    pub fn channel(&self, i: usize) -> &ChannelGains {
+        match i {
+            0 => &self.z,
+            1 => &self.phi,
+            2 => &self.theta,
+            _ => &self.psi,
+        }
+    }
+
+    /// Refuses non-positive gains, naming e.g. `gains.phi.lambda`.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (i, name) in CHANNELS.iter().enumerate() {
+            self.channel(i).validate(&format!("gains.{name}"))?;
+        }
+        Ok(())
+    }
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        ControllerConfig {
+            params: VehicleParams::default(),
+            gains: Gains::default(),
+            switching: SwitchingLaw::SuperTwisting,
+            allocation: AllocationMode::Estimated,
+            estimator: EstimatorConfig::default(),
+        }
+    }
+}
+
+impl ControllerConfig {
+    /// Validates every part, naming the first offending field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.params.validate()?;
+        self.gains.validate()?;
+        self.switching.validate()?;
+        self.estimator.validate()
+    }
+}
+
+impl ControllerInputs {
+    /// Refuses NaN and ±Inf, naming the input as the FMU's variable table does.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let m = &self.measurements;
+        let r = &self.reference;
+        // Every step validates its inputs: one branch-free pass first (`v·0` is ±0 for a
+        // finite `v`, NaN otherwise), the field-by-field search only to name a bad value.
+        fn zero<const N: usize>(a: &[f64; N]) -> f64 {
+            a.iter().fold(0.0, |acc, v| acc + v * 0.0)
+        }
+        let zero_if_finite = zero(&m.position)
+            + zero(&m.velocity)
+            + zero(&m.euler)
+            + zero(&m.body_rates)
+            + zero(&m.rotor_speeds)
+            + zero(&r.value)
+            + zero(&r.rate)
+            + zero(&r.accel)
+            + zero(&self.k_ext);
+        if zero_if_finite == 0.0 {
+            return Ok(());
+        }
+        let named: [(&'static str, &[f64]); 8] = [
+            ("x, y, z", &m.position),
+            ("vx, vy, vz", &m.velocity),
+            ("phi, theta, psi", &m.euler),
+            ("p, q, r", &m.body_rates),
+            ("omega_meas", &m.rotor_speeds),
+            ("ref (value)", &r.value),
+            ("ref (first derivative)", &r.rate),
+            ("ref (second derivative)", &r.accel),
+        ];
+        for (field, values) in named {
+            if let Some(&value) = values.iter().find(|v| !v.is_finite()) {
+                return Err(InputError::NotFinite { field, value });
+            }
+        }
+        if let Some(&value) = self.k_ext.iter().find(|v| !v.is_finite()) {
+            return Err(InputError::NotFinite {
+                field: "k_ext",
+                value,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What one evaluation of the control law produces before the state is advanced.
+struct Evaluation {
+    outputs: ControllerOutputs,
+    /// Requested − achieved per channel, in U units.
+    shortfall: [f64; 4],
+    /// Channels the allocator had no authority over this sample.
+    uncontrolled: [bool; 4],
+}
+
+impl FlightController {
+    /// A controller with validated `config`, internal state at rest.
+    pub fn new(config: ControllerConfig) -> Result<Self, ParamError> {
+        config.validate()?;
+        let geometry = RotorGeometry::from_params(&config.params);
+        Ok(FlightController {
+            allocator: Allocator::new(&config.params, &geometry),
+            geometry,
+            config,
+            state: ControllerState::default(),
+        })
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// The rotor layout the mixer is derived from.
+    pub fn geometry(&self) -> &RotorGeometry {
+        &self.geometry
+    }
+
+    /// The allocator in use.
+    pub fn allocator(&self) -> &Allocator {
+        &self.allocator
+    }
+
+    /// Replaces the gains (tunable during a run); the state is kept.
+    pub fn set_gains(&mut self, gains: Gains) -> Result<(), ParamError> {
+        gains.validate()?;
+        self.config.gains = gains;
+        Ok(())
+    }
+
+    /// Switches the allocation mode (tunable during a run).
+    pub fn set_allocation_mode(&mut self, mode: AllocationMode) {
+        self.config.allocation = mode;
+    }
+
+    /// The internal state.
+    pub fn state(&self) -> &ControllerState {
+        &self.state
+    }
+
+    /// Restores an internal state taken with [`FlightController::state`].
+    pub fn set_state(&mut self, state: ControllerState) {
+        self.state = state;
+    }
+
+    /// Back to the initial state (integrals zero, effectiveness 1, no previous command).
+    pub fn reset(&mut self) {
+        self.state = ControllerState::default();
+    }
+
+    /// The outputs for this input sample with the current state, without advancing it.
+    pub fn evaluate(&self, inputs: &ControllerInputs) -> Result<ControllerOutputs, InputError> {
+        inputs.validate()?;
+        Ok(self.compute(inputs, &self.state).outputs)
+    }
+
+    /// One sampled-data step: folds the measured rotor speeds into the estimator (they answer the
+    /// previous command), computes the command to hold over `[t, t + dt)` from this sample, and
+    /// advances the super-twisting integrals to `t + dt`.
+    pub fn step(
+        &mut self,
+        inputs: &ControllerInputs,
+        dt: f64,
+    ) -> Result<ControllerOutputs, InputError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(InputError::BadStep(dt));
+        }
+        inputs.validate()?;
+        let mut next = self.state;
+        if next.has_last_command {
+            next.estimator.update(
+                &self.config.estimator,
+                &next.last_omega_cmd,
+                &inputs.measurements.rotor_speeds,
+                dt,
+            );
+        }
+        let eval = self.compute(inputs, &next);
+        let law = self.config.switching;
+        for i in 0..4 {
+            let gains = self.config.gains.channel(i);
+            let rate = law.integral_rate(gains, eval.outputs.s[i]);
+            // Conditional integration: while the allocator cannot deliver this axis in the
+            // direction the integral pushes, hold it (no wind-up during rotor saturation).
+            // An axis with no authority at all (yaw with a dead rotor) holds its integral too.
+            let winds_up =
+                eval.uncontrolled[i] || (eval.outputs.saturated && rate * eval.shortfall[i] > 0.0);
+            if !winds_up {
+                next.sta_integral[i] += rate * dt;
+            }
+        }
+        next.last_omega_cmd = eval.outputs.omega_cmd;
+        next.has_last_command = true;
+        next.shortfall_sign = eval.shortfall.map(crate::sliding::sign);
+        self.state = next;
+        Ok(eval.outputs)
+    }
+
+    /// The effectiveness the allocator uses for this sample.
+    fn effectiveness(&self, inputs: &ControllerInputs, state: &ControllerState) -> [f64; 4] {
+        match self.config.allocation {
+            AllocationMode::Nominal => [1.0; 4],
+            AllocationMode::Estimated => state.estimator.effectiveness(&self.config.estimator),
+            AllocationMode::External => inputs.k_ext.map(|k| k.clamp(0.0, 1.0)),
+        }
+    }
+
+    fn compute(&self, inputs: &ControllerInputs, state: &ControllerState) -> Evaluation {
+        let p = &self.config.params;
+        let m = &inputs.measurements;
+        let r = &inputs.reference;
+        let [phi, theta, psi] = m.euler;
+        let [wx, wy, wz] = m.body_rates;
+        let (sphi, cphi) = phi.sin_cos();
+        let (sth, cth) = theta.sin_cos();
+        let cth_safe = safe_cos(cth);
+        let tth = sth / cth_safe;
+
+        // Euler-angle rates from body rates, η̇ = W(η)·ω (ZYX): the paper's model uses φ̇, θ̇, ψ̇
+        // where a gyro gives p, q, r.
+        let phi_dot = wx + sphi * tth * wy + cphi * tth * wz;
+        let theta_dot = cphi * wy - sphi * wz;
+        let psi_dot = (sphi * wy + cphi * wz) / cth_safe;
+
+        let values = [m.position[2], phi, theta, psi];
+        let rates = [m.velocity[2], phi_dot, theta_dot, psi_dot];
+        let law = self.config.switching;
+        let mut s = [0.0; 4];
+        let mut accel = [0.0; 4];
+        for i in 0..4 {
+            let gains = self.config.gains.channel(i);
+            let mut e = values[i] - r.value[i];
+            if i == 3 {
+                // Yaw error on the circle, so a reference across ±π does not turn the long way.
+                e = crate::angle::wrap_to_pi(e);
+            }
+            let e_dot = rates[i] - r.rate[i];
+            s[i] = crate::sliding::surface(e, e_dot, gains.lambda);
+            // ṡ = ẍ − ẍ_d + λė; asking ṡ = v gives ẍ = ẍ_d − λė + v (eqs. (15)–(18) resolved).
+            let v = law.switching_term(gains, s[i], state.sta_integral[i]);
+            accel[i] = r.accel[i] - gains.lambda * e_dot + v;
+        }
+
+        // Altitude, eq. (15): z̈ = cos φ cos θ·U1/m − g.
+        let u1 = p.mass * (p.gravity + accel[0]) / safe_cos(cphi * cth);
+
+        // Attitude: desired η̈ → desired body angular acceleration ω̇ = E(η)·η̈ + Ė·η̇ with
+        // E = W⁻¹ (p = φ̇ − sθ ψ̇, q = cφ θ̇ + sφ cθ ψ̇, r = −sφ θ̇ + cφ cθ ψ̇), then Euler's equations
+        // with the rotor gyroscopic term give the torques (eqs. (16)–(18) resolved).
+        let (pdd, tdd, sdd) = (accel[1], accel[2], accel[3]);
+        let wdot_x = pdd - sth * sdd - cth * theta_dot * psi_dot;
+        let wdot_y = cphi * tdd + sphi * cth * sdd - sphi * phi_dot * theta_dot
+            + cphi * cth * phi_dot * psi_dot
+            - sphi * sth * theta_dot * psi_dot;
+        let wdot_z = -sphi * tdd + cphi * cth * sdd
+            - cphi * phi_dot * theta_dot
+            - sphi * cth * phi_dot * psi_dot
+            - cphi * sth * theta_dot * psi_dot;
+        let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
+        // Rotor angular momentum along body z, h = J_R·Σ spin_i·ω_i; its gyroscopic torque on the
+        // body is −ω × (h·e_z).
+        let h = p.rotor_inertia * self.geometry.net_rotor_speed(&m.rotor_speeds);
+        let tau_x = ix * wdot_x + (iz - iy) * wy * wz + wy * h;
+        let tau_y = iy * wdot_y + (ix - iz) * wz * wx - wx * h;
+        let tau_z = iz * wdot_z + (iy - ix) * wx * wy;
+
+        let request = [u1, tau_x, tau_y, tau_z];
+        let k = self.effectiveness(inputs, state);
+        let alloc = self.allocator.allocate(&request, &k);
+        let scale = [
+            p.mass * p.gravity,
+            p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
+            p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
+            p.drag_coefficient * p.omega_max.powi(2),
+        ];
+        let mut shortfall = [0.0; 4];
+        for i in 0..4 {
+            let d = request[i] - alloc.achieved[i];
+            // Differences at rounding level are not a shortfall.
+            if d.abs() > 1e-9 * scale[i] {
+                shortfall[i] = d;
+            }
+        }
+        Evaluation {
+            outputs: ControllerOutputs {
+                omega_cmd: alloc.omega,
+                u: alloc.achieved,
+                s,
+                k_est: k,
+                saturated: alloc.saturated,
+            },
+            shortfall,
+            uncontrolled: alloc.uncontrolled,
+        }
+    }
+}

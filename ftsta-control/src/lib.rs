@@ -1,0 +1,26 @@
+#![doc = include_str!("method.md")]
+#![warn(missing_docs)]
+#![doc = include_str!("../../docs/workspace.md")]
+
+pub mod allocation;
+pub mod angle;
+pub mod controller;
+pub mod estimator;
+pub mod geometry;
+pub mod params;
+pub mod sliding;
+
+pub use allocation::{Allocation, AllocationMode, Allocator};
+pub use angle::wrap_to_pi;
+pub use controller::{
+    ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState, FlightController,
+    Gains, InputError, Measurements, Reference,
+};
+pub use estimator::{EstimatorConfig, EstimatorState};
+pub use geometry::{Rotor, RotorGeometry, Spin};
+pub use params::{ParamError, VehicleParams};
+pub use sliding::{ChannelGains, SwitchingLaw};
+
+/// The method as implemented, with the resolutions of the paper's inconsistencies (this crate's
+/// front page; the FMU's documentation embeds it).
+pub const METHOD: &str = include_str!("method.md");

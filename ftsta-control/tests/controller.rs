@@ -1,0 +1,214 @@
+//! The control law against independent computations: the Euler-angle accelerations that the
+//! commanded torques really produce (rigid-body equations integrated on SO(3) with nalgebra's own
+//! ZYX Euler angles, second derivative by finite differences), hover, anti-windup, step-size
+//! exactness and refusals.
+
+use ftsta_control::{
+    AllocationMode, ChannelGains, ControllerConfig, ControllerInputs, FlightController, Gains,
+    InputError, RotorGeometry, SwitchingLaw, VehicleParams,
+};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use proptest::prelude::*;
+
+fn no_switching_gains() -> Gains {
+    let g = |lambda| ChannelGains { lambda, k: 0.0 };
+    Gains {
+        z: g(3.0),
+        phi: g(5.0),
+        theta: g(6.0),
+        psi: g(4.0),
+    }
+}
+
+/// Euler angles (φ, θ, ψ) of body → world rotation R, by nalgebra (ZYX, eq. (1)).
+fn euler(r: &Rotation3<f64>) -> Vector3<f64> {
+    let (a, b, c) = r.euler_angles();
+    Vector3::new(a, b, c)
+}
+
+#[test]
+fn nalgebra_euler_convention_is_eq1() {
+    let (phi, th, psi) = (0.3_f64, -0.2_f64, 1.1_f64);
+    let r = Rotation3::from_euler_angles(phi, th, psi);
+    let (c, s) = (f64::cos, f64::sin);
+    #[rustfmt::skip]
+    let eq1 = Matrix3::new(
+        c(th) * c(psi), s(phi) * s(th) * c(psi) - c(phi) * s(psi), c(phi) * s(th) * c(psi) + s(phi) * s(psi),
+        c(th) * s(psi), s(phi) * s(th) * s(psi) + c(phi) * c(psi), c(phi) * s(th) * s(psi) - s(phi) * c(psi),
+        -s(th), s(phi) * c(th), c(phi) * c(th),
+    );
+    // Same products of the same sines and cosines: rounding only.
+    assert!((r.matrix() - eq1).abs().max() < 1e-15);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// With k = 0 the law asks η̈ = η̈_d − λ(η̇ − η̇_d) and z̈ = z̈_d − λ(ż − ż_d); the torques and
+    /// thrust it outputs must produce exactly that on the true rigid body.
+    #[test]
+    fn commanded_torques_produce_the_requested_euler_accelerations(
+        phi in -0.6f64..0.6, theta in -0.6f64..0.6, psi in -3.0f64..3.0,
+        rates in proptest::array::uniform3(-1.5f64..1.5),
+        ref_val in proptest::array::uniform4(-0.5f64..0.5),
+        ref_rate in proptest::array::uniform4(-0.5f64..0.5),
+        ref_acc in proptest::array::uniform4(-0.5f64..0.5),
+        vz in -1.0f64..1.0,
+        spin in 300.0f64..420.0,
+    ) {
+        let params = VehicleParams::default();
+        let config = ControllerConfig { gains: no_switching_gains(), ..ControllerConfig::default() };
+        let ctl = FlightController::new(config).unwrap();
+        let mut inputs = ControllerInputs::default();
+        inputs.measurements.euler = [phi, theta, psi];
+        inputs.measurements.body_rates = rates;
+        inputs.measurements.velocity = [0.0, 0.0, vz];
+        inputs.measurements.position = [0.0, 0.0, 1.0];
+        // Unequal rotor speeds: a net rotor angular momentum for the gyroscopic term.
+        inputs.measurements.rotor_speeds = [spin, 350.0, spin, 370.0];
+        inputs.reference.value = [1.0 + ref_val[0], ref_val[1], ref_val[2], ref_val[3]];
+        inputs.reference.rate = ref_rate;
+        inputs.reference.accel = ref_acc;
+        let out = ctl.evaluate(&inputs).unwrap();
+        prop_assume!(!out.saturated);
+
+        let inertia = Matrix3::from_diagonal(&Vector3::new(params.inertia_x, params.inertia_y, params.inertia_z));
+        let geometry = RotorGeometry::from_params(&params);
+        let h = params.rotor_inertia * geometry.net_rotor_speed(&inputs.measurements.rotor_speeds);
+        let w = Vector3::from(rates);
+        let tau = Vector3::new(out.u[1], out.u[2], out.u[3]);
+        // Euler's equations with the rotor angular momentum h·e_z (body frame).
+        let wdot = inertia.try_inverse().unwrap()
+            * (tau - w.cross(&(inertia * w)) - w.cross(&Vector3::new(0.0, 0.0, h)));
+        let r0 = Rotation3::from_euler_angles(phi, theta, psi);
+        // Body-frame rotation vector to second order (Magnus: commutator terms are O(δ³)).
+        let at = |d: f64| r0 * Rotation3::new(w * d + wdot * (0.5 * d * d));
+        let delta = 1e-4;
+        let (em, e0, ep) = (euler(&at(-delta)), euler(&at(0.0)), euler(&at(delta)));
+        let mut dd = (ep - 2.0 * e0 + em) / (delta * delta);
+        // ψ may wrap across ±π between samples.
+        let wrap = |x: f64| (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        dd[2] = wrap(ep[2] - e0[2]) / (delta * delta) - wrap(e0[2] - em[2]) / (delta * delta);
+        let first = (ep - em) / (2.0 * delta);
+        let lambdas = [5.0, 6.0, 4.0];
+        for i in 0..3 {
+            let rate_i = if i == 2 { (wrap(ep[2] - em[2])) / (2.0 * delta) } else { first[i] };
+            let wanted = ref_acc[i + 1] - lambdas[i] * (rate_i - ref_rate[i + 1]);
+            // Truncation O(δ)·|d³η/dt³| ≈ 1e-4·O(10) plus rounding 1e-16/δ² ≈ 1e-8: 5e-3 rad/s² is
+            // far below the accelerations involved (O(1)–O(10)), so a wrong sign or a missing
+            // coupling term (which are O(0.1)–O(1)) cannot pass.
+            prop_assert!((dd[i] - wanted).abs() < 5e-3, "axis {}: got {} wanted {}", i, dd[i], wanted);
+        }
+        // Altitude: z̈ = cos φ cos θ·U1/m − g (eqs. (10)–(12)).
+        let zdd = r0.matrix()[(2, 2)] * out.u[0] / params.mass - params.gravity;
+        let wanted = ref_acc[0] - 3.0 * (vz - ref_rate[0]);
+        prop_assert!((zdd - wanted).abs() < 1e-9, "z: {} vs {}", zdd, wanted);
+    }
+}
+
+#[test]
+fn hover_at_rest_on_reference_commands_hover_speed_everywhere() {
+    let params = VehicleParams::default();
+    let mut ctl = FlightController::new(ControllerConfig::default()).unwrap();
+    let hover = params.hover_speed_squared().sqrt();
+    let mut inputs = ControllerInputs::default();
+    inputs.measurements.rotor_speeds = [hover; 4];
+    for _ in 0..1000 {
+        let out = ctl.step(&inputs, 1e-3).unwrap();
+        for w in out.omega_cmd {
+            // Rounding of the inverse only.
+            assert!((w - hover).abs() < 1e-9 * hover, "{w}");
+        }
+        assert_eq!(out.s, [0.0; 4]);
+        assert!(!out.saturated);
+    }
+}
+
+#[test]
+fn integral_does_not_wind_up_while_yaw_is_given_up() {
+    let config = ControllerConfig {
+        allocation: AllocationMode::External,
+        ..ControllerConfig::default()
+    };
+    let mut ctl = FlightController::new(config).unwrap();
+    let mut inputs = ControllerInputs::default();
+    inputs.measurements.rotor_speeds = [360.0; 4];
+    inputs.measurements.euler = [0.0, 0.0, 0.5];
+    inputs.k_ext = [1.0, 1.0, 1.0, 0.0]; // rotor 4 dead: yaw cannot be delivered.
+    for _ in 0..2000 {
+        let out = ctl.step(&inputs, 1e-3).unwrap();
+        assert!(out.saturated);
+    }
+    assert_eq!(
+        ctl.state().sta_integral[3],
+        0.0,
+        "the yaw integral must be held"
+    );
+    // A small yaw error with healthy rotors, within the yaw authority: the integral moves (so the
+    // test above can fail).
+    let mut healthy = FlightController::new(ControllerConfig::default()).unwrap();
+    inputs.k_ext = [1.0; 4];
+    inputs.measurements.euler = [0.0, 0.0, 0.002];
+    for _ in 0..10 {
+        healthy.step(&inputs, 1e-3).unwrap();
+    }
+    assert!(healthy.state().sta_integral[3] < 0.0);
+}
+
+#[test]
+fn integral_is_exact_for_variable_steps() {
+    let mut inputs = ControllerInputs::default();
+    inputs.measurements.rotor_speeds = [360.0; 4];
+    inputs.measurements.euler = [0.01, -0.02, 0.03];
+    inputs.measurements.position = [0.0, 0.0, 0.05];
+    let mut coarse = FlightController::new(ControllerConfig::default()).unwrap();
+    let mut fine = coarse.clone();
+    coarse.step(&inputs, 0.01).unwrap();
+    for _ in 0..10 {
+        fine.step(&inputs, 0.001).unwrap();
+    }
+    for i in 0..4 {
+        let (a, b) = (coarse.state().sta_integral[i], fine.state().sta_integral[i]);
+        // Same sign(s) held over the same 10 ms: equal to rounding of ten additions.
+        assert!((a - b).abs() < 1e-12 * a.abs().max(1.0), "{i}: {a} vs {b}");
+    }
+}
+
+#[test]
+fn refuses_nan_inputs_and_bad_steps_and_bad_config() {
+    let mut ctl = FlightController::new(ControllerConfig::default()).unwrap();
+    let mut inputs = ControllerInputs::default();
+    inputs.measurements.body_rates[1] = f64::NAN;
+    let e = ctl.step(&inputs, 1e-3).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            InputError::NotFinite {
+                field: "p, q, r",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let before = *ctl.state();
+    assert_eq!(*ctl.state(), before);
+    let inputs = ControllerInputs::default();
+    for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert!(matches!(ctl.step(&inputs, dt), Err(InputError::BadStep(_))));
+    }
+    let mut config = ControllerConfig::default();
+    config.params.mass = 0.0;
+    let e = FlightController::new(config).unwrap_err().to_string();
+    assert!(e.contains("`mass`") && e.contains("allowed"), "{e}");
+    let mut config = ControllerConfig::default();
+    config.gains.psi.lambda = -2.0;
+    let e = FlightController::new(config).unwrap_err().to_string();
+    assert!(e.contains("gains.psi.lambda"), "{e}");
+    let config = ControllerConfig {
+        switching: SwitchingLaw::Continuous { n: 3, width: 1.0 },
+        ..ControllerConfig::default()
+    };
+    assert!(FlightController::new(config)
+        .unwrap_err()
+        .to_string()
+        .contains("continuous_exponent"));
+}

@@ -1,0 +1,123 @@
+//! Loss-of-effectiveness estimator, eqs. (30)–(31) with k = (ω/ω_d)², against the analytic
+//! response of its first-order filter and under seeded measurement noise.
+
+use ftsta_control::{EstimatorConfig, EstimatorState};
+use rand::{rngs::StdRng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+
+const DT: f64 = 1e-3;
+
+#[test]
+fn converges_to_true_effectiveness_after_a_step_fault() {
+    let cfg = EstimatorConfig::default();
+    let mut est = EstimatorState::default();
+    let cmd = [380.0, 360.0, 350.0, 420.0];
+    let k_true: f64 = 0.4;
+    // A `speed` fault on rotor 4: it spins at √k·command, so (ω/ω_d)² = k exactly.
+    let meas = [cmd[0], cmd[1], cmd[2], k_true.sqrt() * cmd[3]];
+    let mut t = 0.0;
+    let mut settled_at = None;
+    while t < 1.0 {
+        est.update(&cfg, &cmd, &meas, DT);
+        t += DT;
+        let k = est.effectiveness(&cfg)[3];
+        if settled_at.is_none() && (k - k_true).abs() < 0.01 {
+            settled_at = Some(t);
+        }
+        // Analytic first-order response: k̂(t) = k + (1 − k)·exp(−t/τ), exact for the
+        // exp-discretised filter at any step; 1e-12 is rounding over 1000 updates.
+        let analytic = k_true + (1.0 - k_true) * (-t / cfg.time_constant).exp();
+        assert!(
+            (est.k_hat[3] - analytic).abs() < 1e-12,
+            "t={t} {} vs {analytic}",
+            est.k_hat[3]
+        );
+    }
+    // Within 0.01 of k after τ·ln(0.6/0.01) (analytic: 20 ms for τ = 5 ms); one sample of slack.
+    let settled = settled_at.unwrap();
+    let bound = cfg.time_constant * (0.6f64 / 0.01).ln() + DT;
+    println!("estimator within 0.01 of k4 = 0.4 after {settled:.3} s (analytic {bound:.3} s)");
+    assert!(settled <= bound + 1e-9, "{settled}");
+    assert_eq!(&est.effectiveness(&cfg)[..3], &[1.0, 1.0, 1.0]);
+}
+
+#[test]
+fn healthy_rotor_stays_at_one_under_noise_and_low_commands_hold_the_estimate() {
+    let cfg = EstimatorConfig::default();
+    let mut est = EstimatorState::default();
+    let mut rng = StdRng::seed_from_u64(7);
+    // 5 rad/s rms speed-sensor noise at 360 rad/s: 2.8 % rms on each raw (ω/ω_d)² sample.
+    let noise = Normal::new(0.0, 5.0).unwrap();
+    let cmd = [360.0; 4];
+    let mut worst: f64 = 1.0;
+    for _ in 0..20_000 {
+        let meas = cmd.map(|c| c + noise.sample(&mut rng));
+        est.update(&cfg, &cmd, &meas, DT);
+        for k in est.effectiveness(&cfg) {
+            worst = worst.min(k);
+        }
+    }
+    let max_dev = est
+        .k_hat
+        .iter()
+        .map(|k| (k - 1.0).abs())
+        .fold(0.0, f64::max);
+    println!("healthy rotors under noise: effectiveness in use never below {worst}, |k̂ − 1| now {max_dev:.4}");
+    // The filter averages ~2τ/dt = 10 samples: ≈ 0.9 % rms, so the 5 % activation threshold is
+    // more than 5 standard deviations away; the effectiveness in use must stay exactly 1.
+    assert_eq!(worst, 1.0);
+    // Below the minimum command the ratio is not trusted: the estimate is held.
+    let held = est.k_hat;
+    est.update(&cfg, &[10.0; 4], &[0.0; 4], DT);
+    assert_eq!(est.k_hat, held);
+}
+
+#[test]
+fn bad_settings_name_the_field() {
+    let cfg = EstimatorConfig {
+        time_constant: 0.0,
+        ..EstimatorConfig::default()
+    };
+    assert!(cfg
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("estimator.time_constant"));
+    let cfg = EstimatorConfig {
+        activation_threshold: 1.5,
+        ..EstimatorConfig::default()
+    };
+    assert!(cfg
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("estimator.activation_threshold"));
+}
+
+#[test]
+fn motor_lag_is_not_mistaken_for_a_fault_when_modelled() {
+    // A healthy first-order motor (τ_m = 30 ms) following a command that steps 300 → 450 rad/s.
+    let tau_m: f64 = 0.03;
+    let mut cfg = EstimatorConfig::default();
+    let mut naive = EstimatorState::default();
+    let mut modelled = EstimatorState::default();
+    let mut speed: f64 = 300.0;
+    let mut worst_naive: f64 = 1.0;
+    let mut worst_modelled: f64 = 1.0;
+    for i in 0..500 {
+        let cmd = if i < 100 { 300.0 } else { 450.0 };
+        // The true motor, exactly discretised; the measurement answers the command just held.
+        speed += (1.0 - (-DT / tau_m).exp()) * (cmd - speed);
+        cfg.motor_time_constant = 0.0;
+        naive.update(&cfg, &[cmd; 4], &[speed; 4], DT);
+        cfg.motor_time_constant = tau_m;
+        modelled.update(&cfg, &[cmd; 4], &[speed; 4], DT);
+        worst_naive = worst_naive.min(naive.effectiveness(&cfg)[0]);
+        worst_modelled = worst_modelled.min(modelled.effectiveness(&cfg)[0]);
+    }
+    println!("lagging healthy motor: naive estimate dips to {worst_naive:.3}, modelled stays {worst_modelled}");
+    // Same model as the plant here, so exact up to rounding: effectiveness in use stays 1.
+    assert_eq!(worst_modelled, 1.0);
+    // Without the model the lag reads as a loss (≈ (300/450)² at the step): the test can fail.
+    assert!(worst_naive < 0.8);
+}

@@ -1,0 +1,235 @@
+//! The rotor/actuator layer shared by both plants: speed limits, motor dynamics and the fault
+//! schedule turn rotor commands into the speeds the rotors really have, and those speeds into a
+//! body-frame wrench. Keeping this in one place means the two plants can differ only in how
+//! they integrate the rigid body.
+
+use ftsta_control::{RotorGeometry, VehicleParams};
+
+use crate::config::{FaultEvent, FaultKind, MotorModel, PlantConfig};
+
+/// A fault event at `time` is in force from the first (sub)step that starts at or after
+/// `time − FAULT_TIME_TOLERANCE`: the plant's clock is a sum of step sizes and an event meant for
+/// t = 0.2 s must not slip one step because the clock reads 0.19999999999999998.
+const FAULT_TIME_TOLERANCE: f64 = 1e-9;
+
+/// What is currently wrong with one rotor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RotorCondition {
+    /// Works as designed.
+    Healthy,
+    /// Propeller damage: thrust and drag × k, speed as commanded.
+    Thrust(f64),
+    /// Motor degradation: spins at √k·commanded.
+    Speed(f64),
+    /// Speed frozen at this value, rad/s.
+    Stuck(f64),
+    /// No thrust, no torque, speed 0.
+    Loss,
+}
+
+impl RotorCondition {
+    /// Factor on K_f and K_m for the speed the rotor really has.
+    fn aero_factor(self) -> f64 {
+        match self {
+            RotorCondition::Thrust(k) => k,
+            RotorCondition::Loss => 0.0,
+            _ => 1.0,
+        }
+    }
+
+    /// Thrust obtained over thrust commanded at steady state, what allocation mode 2 (`k_ext`)
+    /// should be told: k for thrust and speed faults, 0 for a lost rotor. A stuck rotor has no
+    /// such ratio; it is reported as 1 because its propeller is intact.
+    pub fn command_effectiveness(self) -> f64 {
+        match self {
+            RotorCondition::Healthy | RotorCondition::Stuck(_) => 1.0,
+            RotorCondition::Thrust(k) | RotorCondition::Speed(k) => k,
+            RotorCondition::Loss => 0.0,
+        }
+    }
+}
+
+/// Rotor thrusts and the body-frame wrench they produce with the speeds held over a substep.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RotorWrench {
+    /// Thrust of each rotor along body +z, N.
+    pub thrust: [f64; 4],
+    /// Drag reaction torque of each rotor about body z (−spin·k·K_m·ω²), N·m.
+    pub reaction: [f64; 4],
+    /// Net rotor angular momentum along body z, J_R·Σ spin_i·ω_i, kg·m²/s (its gyroscopic torque
+    /// on the airframe is −ω_body × (h·e_z), computed by the integrators since it depends on ω).
+    pub rotor_momentum: f64,
+}
+
+impl RotorWrench {
+    /// Total rotor force, body frame, N (thrusts along +z).
+    pub fn force_body(&self) -> [f64; 3] {
+        [0.0, 0.0, self.thrust.iter().sum()]
+    }
+
+    /// Rotor torque about the centre of mass, body frame, N·m: thrust moments r_i × (0, 0, T_i)
+    /// plus the drag reactions. (The rapier plant gets the thrust moments from rapier instead,
+    /// by applying each thrust at its world point.)
+    pub fn torque_body(&self, geometry: &RotorGeometry) -> [f64; 3] {
+        let mut tau = [0.0; 3];
+        for (i, rotor) in geometry.rotors.iter().enumerate() {
+            let [x, y, _] = rotor.position;
+            let t = self.thrust[i];
+            // r × (0, 0, T) = (y·T, −x·T, 0)
+            tau[0] += y * t;
+            tau[1] -= x * t;
+            tau[2] += self.reaction[i];
+        }
+        tau
+    }
+}
+
+/// The four rotors of the true vehicle: limits, motor model and faults.
+#[derive(Debug, Clone)]
+pub struct RotorBank {
+    params: VehicleParams,
+    geometry: RotorGeometry,
+    motor: MotorModel,
+    /// Fault events sorted by time (stable: same-time events apply in file order).
+    schedule: Vec<FaultEvent>,
+    next_event: usize,
+    condition: [RotorCondition; 4],
+    /// Last commands, limited to [0, Ω_max], rad/s.
+    command: [f64; 4],
+    /// Speeds the rotors have now, rad/s.
+    speed: [f64; 4],
+    /// Speeds held over the last substep (what the forces used), rad/s.
+    held: [f64; 4],
+}
+
+impl RotorBank {
+    /// Rotors of `config.params` spinning at `initial_speed` (commanded the same), no fault yet.
+    /// `config` is assumed validated.
+    pub fn new(config: &PlantConfig, initial_speed: [f64; 4]) -> Self {
+        let mut schedule = config.faults.clone();
+        schedule.sort_by(|a, b| a.time.total_cmp(&b.time));
+        let omega_max = config.params.omega_max;
+        let speed = initial_speed.map(|w| limit(w, omega_max));
+        RotorBank {
+            params: config.params,
+            geometry: RotorGeometry::from_params(&config.params),
+            motor: config.motor,
+            schedule,
+            next_event: 0,
+            condition: [RotorCondition::Healthy; 4],
+            command: speed,
+            speed,
+            held: speed,
+        }
+    }
+
+    /// The rotor layout (one definition shared with the controller).
+    pub fn geometry(&self) -> &RotorGeometry {
+        &self.geometry
+    }
+
+    /// Sets the commands, limited to [0, Ω_max]; a NaN command counts as 0 (motor off) so that a
+    /// broken controller output cannot put NaN into the dynamics.
+    pub fn set_commands(&mut self, omega_cmd: &[f64; 4]) {
+        let omega_max = self.params.omega_max;
+        self.command = omega_cmd.map(|w| limit(w, omega_max));
+    }
+
+    /// Speeds the rotors have now, rad/s (what a tachometer measures).
+    pub fn speeds(&self) -> [f64; 4] {
+        self.speed
+    }
+
+    /// Current condition of each rotor.
+    pub fn conditions(&self) -> [RotorCondition; 4] {
+        self.condition
+    }
+
+    /// Thrust effectiveness each rotor has now (see [`RotorCondition::command_effectiveness`]).
+    pub fn effectiveness(&self) -> [f64; 4] {
+        self.condition.map(RotorCondition::command_effectiveness)
+    }
+
+    /// Applies the fault events due by time `t` (s).
+    pub fn apply_faults(&mut self, t: f64) {
+        while let Some(ev) = self.schedule.get(self.next_event) {
+            if ev.time > t + FAULT_TIME_TOLERANCE {
+                break;
+            }
+            let i = ev.rotor - 1;
+            self.condition[i] = match ev.kind {
+                FaultKind::Thrust => RotorCondition::Thrust(ev.level.unwrap_or(1.0)),
+                FaultKind::Speed => RotorCondition::Speed(ev.level.unwrap_or(1.0)),
+                FaultKind::Stuck => RotorCondition::Stuck(self.speed[i]),
+                FaultKind::Loss => RotorCondition::Loss,
+            };
+            if self.condition[i] == RotorCondition::Loss {
+                self.speed[i] = 0.0;
+            }
+            self.next_event += 1;
+        }
+    }
+
+    /// Advances the rotors over the substep [t, t + h): applies due faults, moves the speeds
+    /// along the motor model, and returns the wrench of the speeds held over the substep.
+    pub fn advance(&mut self, t: f64, h: f64) -> RotorWrench {
+        self.apply_faults(t);
+        let omega_max = self.params.omega_max;
+        for i in 0..4 {
+            let target = match self.condition[i] {
+                RotorCondition::Healthy | RotorCondition::Thrust(_) => self.command[i],
+                RotorCondition::Speed(k) => limit(k.sqrt() * self.command[i], omega_max),
+                RotorCondition::Stuck(w) => {
+                    self.held[i] = w;
+                    self.speed[i] = w;
+                    continue;
+                }
+                RotorCondition::Loss => {
+                    self.held[i] = 0.0;
+                    self.speed[i] = 0.0;
+                    continue;
+                }
+            };
+            match self.motor {
+                MotorModel::Ideal => {
+                    self.held[i] = target;
+                    self.speed[i] = target;
+                }
+                MotorModel::FirstOrder { time_constant } => {
+                    // Exact solution of T·ω̇ = target − ω over the substep; the forces use its
+                    // mean over the substep, so the plants see the same impulse whatever h is.
+                    let w0 = self.speed[i];
+                    let a = (-h / time_constant).exp();
+                    let mean = target + (w0 - target) * time_constant / h * (1.0 - a);
+                    self.held[i] = mean;
+                    self.speed[i] = target + (w0 - target) * a;
+                }
+            }
+        }
+        self.wrench()
+    }
+
+    /// The wrench of the speeds held over the last substep.
+    pub fn wrench(&self) -> RotorWrench {
+        let kf = self.params.thrust_coefficient;
+        let km = self.params.drag_coefficient;
+        let mut w = RotorWrench::default();
+        for (i, rotor) in self.geometry.rotors.iter().enumerate() {
+            let k = self.condition[i].aero_factor();
+            let sq = self.held[i] * self.held[i];
+            w.thrust[i] = k * kf * sq;
+            w.reaction[i] = -rotor.spin.sign() * k * km * sq;
+        }
+        w.rotor_momentum = self.params.rotor_inertia * self.geometry.net_rotor_speed(&self.held);
+        w
+    }
+}
+
+/// Clamps to [0, Ω_max]; NaN and −∞ give 0, +∞ gives Ω_max.
+fn limit(w: f64, omega_max: f64) -> f64 {
+    if w.is_nan() {
+        0.0
+    } else {
+        w.clamp(0.0, omega_max)
+    }
+}

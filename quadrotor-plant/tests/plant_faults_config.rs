@@ -1,0 +1,337 @@
+//! Fault kinds, motor model, sensor noise and refusal of bad configurations.
+
+use quadrotor_plant::{
+    build_plant, FaultEvent, FaultKind, InitialState, MotorModel, Plant, PlantConfig, PlantKind,
+    SensorModel, SensorNoise,
+};
+
+fn with_fault(kind: FaultKind, level: Option<f64>, time: f64) -> PlantConfig {
+    PlantConfig {
+        faults: vec![FaultEvent {
+            time,
+            rotor: 4,
+            kind,
+            level,
+        }],
+        ..PlantConfig::default()
+    }
+}
+
+fn run(plant: &mut Box<dyn Plant + Send>, cmd: [f64; 4], steps: usize) {
+    for _ in 0..steps {
+        plant.set_rotor_commands(&cmd);
+        plant.step(1e-3);
+    }
+}
+
+#[test]
+fn speed_fault_slows_the_rotor_to_sqrt_k() {
+    let config = with_fault(FaultKind::Speed, Some(0.4), 0.0);
+    for kind in PlantKind::ALL {
+        let mut plant = build_plant(kind, &config, &InitialState::default()).unwrap();
+        let cmd = [400.0, 410.0, 420.0, 430.0];
+        run(&mut plant, cmd, 3);
+        let s = plant.state();
+        // Ideal motor: the measured speed is exactly √k·command (one multiplication, 1e-12 is
+        // rounding); the healthy rotors follow their commands exactly.
+        assert!(
+            (s.rotor_speeds[3] - 0.4f64.sqrt() * 430.0).abs() < 1e-12,
+            "{:?}",
+            s.rotor_speeds
+        );
+        assert_eq!(&s.rotor_speeds[..3], &cmd[..3]);
+        assert!((s.rotor_effectiveness[3] - 0.4).abs() < 1e-15);
+    }
+}
+
+/// Vertical acceleration over the first 10 ms at hover commands, from z = ½·a·t²; with rotor 4's
+/// thrust × k the net force is (k − 1)·mg/4, so a = (k − 1)·g/4. The roll torque this causes
+/// tilts the vehicle by ≤ ½·84 rad/s²·(10 ms)² = 4e-3 rad, changing a by < 3e-5 relative.
+fn vertical_accel(config: &PlantConfig, kind: PlantKind) -> (f64, [f64; 4]) {
+    let w = config.params.hover_speed_squared().sqrt();
+    let mut plant = build_plant(kind, config, &InitialState::default()).unwrap();
+    run(&mut plant, [w; 4], 10);
+    let s = plant.state();
+    (2.0 * s.position[2] / (0.01f64 * 0.01), s.rotor_speeds)
+}
+
+#[test]
+fn thrust_fault_keeps_the_speed_and_scales_the_thrust() {
+    let k = 0.4;
+    let config = with_fault(FaultKind::Thrust, Some(k), 0.0);
+    let g = config.params.gravity;
+    let w = config.params.hover_speed_squared().sqrt();
+    for kind in PlantKind::ALL {
+        let (a, speeds) = vertical_accel(&config, kind);
+        // Invisible in the speeds: exactly as commanded.
+        assert_eq!(speeds, [w; 4]);
+        let expected = (k - 1.0) * g / 4.0;
+        // 1e-3 relative: the tilt argument above plus the z readout being second order.
+        assert!(
+            (a / expected - 1.0).abs() < 1e-3,
+            "{kind}: a = {a}, expected {expected}"
+        );
+    }
+    // A speed fault with the same k gives the same thrust (k·K_f·ω² either way); only the rotor
+    // gyroscopic coupling differs (J_R·√k·ω instead of J_R·ω), a 1e-7-level effect on z.
+    let (a_speed, speeds) =
+        vertical_accel(&with_fault(FaultKind::Speed, Some(k), 0.0), PlantKind::Ode);
+    let (a_thrust, _) = vertical_accel(&config, PlantKind::Ode);
+    assert!(
+        (a_speed / a_thrust - 1.0).abs() < 1e-9,
+        "{a_speed} vs {a_thrust}"
+    );
+    assert!((speeds[3] - k.sqrt() * w).abs() < 1e-9);
+}
+
+#[test]
+fn loss_removes_thrust_and_speed() {
+    let config = with_fault(FaultKind::Loss, None, 0.0);
+    let g = config.params.gravity;
+    for kind in PlantKind::ALL {
+        let (a, speeds) = vertical_accel(&config, kind);
+        assert_eq!(speeds[3], 0.0);
+        assert!((a / (-g / 4.0) - 1.0).abs() < 1e-3, "{kind}: {a}");
+        let plant = build_plant(kind, &config, &InitialState::default()).unwrap();
+        // Before the first step the schedule has not run: the rotor is still whole.
+        assert_eq!(plant.state().rotor_effectiveness[3], 1.0);
+    }
+}
+
+#[test]
+fn stuck_rotor_keeps_its_speed_at_the_fault_time() {
+    let config = PlantConfig {
+        motor: MotorModel::FirstOrder {
+            time_constant: 0.05,
+        },
+        ..with_fault(FaultKind::Stuck, None, 0.1)
+    };
+    for kind in PlantKind::ALL {
+        let mut plant = build_plant(kind, &config, &InitialState::default()).unwrap();
+        run(&mut plant, [500.0; 4], 100);
+        let at_fault = plant.state().rotor_speeds[3];
+        run(&mut plant, [200.0; 4], 100);
+        let s = plant.state();
+        // Frozen exactly (copied, not integrated), while the healthy rotors moved on.
+        assert_eq!(s.rotor_speeds[3], at_fault, "{kind}");
+        assert!(
+            s.rotor_speeds[0] < at_fault - 50.0,
+            "{kind}: {:?}",
+            s.rotor_speeds
+        );
+    }
+}
+
+#[test]
+fn first_order_motor_follows_the_exponential() {
+    let tau = 0.03;
+    let config = PlantConfig {
+        motor: MotorModel::FirstOrder { time_constant: tau },
+        ..PlantConfig::default()
+    };
+    let w0 = config.params.hover_speed_squared().sqrt();
+    let mut plant = build_plant(PlantKind::Ode, &config, &InitialState::default()).unwrap();
+    run(&mut plant, [600.0; 4], 40);
+    let expected = 600.0 + (w0 - 600.0) * (-0.04 / tau).exp();
+    // Exact discretisation of the lag: only rounding over 40 products (1e-9 rad/s).
+    assert!((plant.state().rotor_speeds[0] - expected).abs() < 1e-9);
+    // Commands are limited to [0, Ω_max], NaN is motor off.
+    let mut ideal = build_plant(
+        PlantKind::Ode,
+        &PlantConfig::default(),
+        &InitialState::default(),
+    )
+    .unwrap();
+    run(&mut ideal, [1e6, -5.0, f64::NAN, 300.0], 1);
+    assert_eq!(
+        ideal.state().rotor_speeds,
+        [PlantConfig::default().params.omega_max, 0.0, 0.0, 300.0]
+    );
+}
+
+#[test]
+fn sensor_noise_is_seeded_and_has_the_configured_spread() {
+    let truth = build_plant(
+        PlantKind::Ode,
+        &PlantConfig::default(),
+        &InitialState::default(),
+    )
+    .unwrap()
+    .state();
+    let mut exact = SensorModel::new(&SensorNoise::default(), 1);
+    assert_eq!(exact.measure(&truth), truth);
+    let noise = SensorNoise {
+        euler: 0.01,
+        ..SensorNoise::default()
+    };
+    let (mut a, mut b) = (SensorModel::new(&noise, 7), SensorModel::new(&noise, 7));
+    let n = 20_000;
+    let mut sum_sq = 0.0;
+    for _ in 0..n {
+        let (ma, mb) = (a.measure(&truth), b.measure(&truth));
+        assert_eq!(ma, mb, "same seed, same stream");
+        assert_eq!(ma.position, truth.position);
+        sum_sq += (ma.euler[0] - truth.euler[0]).powi(2);
+    }
+    let sigma = (sum_sq / n as f64).sqrt();
+    // Sample standard deviation of 20 000 draws: relative standard error 1/√(2n) = 0.5 %; 3 %
+    // is six standard errors.
+    assert!((sigma / 0.01 - 1.0).abs() < 0.03, "σ = {sigma}");
+    let other = SensorModel::new(&noise, 8).measure(&truth);
+    assert_ne!(other, SensorModel::new(&noise, 7).measure(&truth));
+}
+
+fn error_of(config: &PlantConfig) -> String {
+    config.validate().unwrap_err().to_string()
+}
+
+#[test]
+fn bad_configurations_name_the_field() {
+    let fault = |time, rotor, kind, level| PlantConfig {
+        faults: vec![FaultEvent {
+            time,
+            rotor,
+            kind,
+            level,
+        }],
+        ..PlantConfig::default()
+    };
+    let cases = [
+        (
+            fault(0.0, 5, FaultKind::Speed, Some(0.5)),
+            "faults[0].rotor",
+            "1, 2, 3 or 4",
+        ),
+        (
+            fault(0.0, 0, FaultKind::Speed, Some(0.5)),
+            "faults[0].rotor",
+            "1, 2, 3 or 4",
+        ),
+        (
+            fault(0.0, 1, FaultKind::Speed, Some(1.5)),
+            "faults[0].level",
+            "[0, 1]",
+        ),
+        (
+            fault(-1.0, 1, FaultKind::Loss, None),
+            "faults[0].time",
+            "[0, inf]",
+        ),
+        (
+            fault(0.0, 1, FaultKind::Thrust, None),
+            "faults[0].level",
+            "required",
+        ),
+        (
+            PlantConfig {
+                motor: MotorModel::FirstOrder { time_constant: 0.0 },
+                ..PlantConfig::default()
+            },
+            "motor.time_constant",
+            "(0, inf)",
+        ),
+        (
+            PlantConfig {
+                substeps: 0,
+                ..PlantConfig::default()
+            },
+            "substeps",
+            "1..=1000",
+        ),
+        (
+            PlantConfig {
+                yaw_damping: -1.0,
+                ..PlantConfig::default()
+            },
+            "yaw_damping",
+            "[0, inf]",
+        ),
+        (
+            PlantConfig {
+                sensor_noise: SensorNoise {
+                    velocity: f64::NAN,
+                    ..SensorNoise::default()
+                },
+                ..PlantConfig::default()
+            },
+            "sensor_noise.velocity",
+            "[0, inf]",
+        ),
+    ];
+    for (config, field, allowed) in cases {
+        let e = error_of(&config);
+        assert!(
+            e.contains(&format!("`{field}`")) && e.contains(allowed),
+            "{e}"
+        );
+        // build_plant refuses the same, never panics.
+        for kind in PlantKind::ALL {
+            assert!(build_plant(kind, &config, &InitialState::default()).is_err());
+        }
+    }
+    let mut p = PlantConfig::default();
+    p.params.mass = -1.0;
+    assert!(error_of(&p).contains("`params.mass`"));
+    let e = InitialState {
+        euler: [0.0, 2.0, 0.0],
+        ..InitialState::default()
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.to_string().contains("initial_state.euler[1]"), "{e}");
+    // Ground above the start point.
+    let grounded = PlantConfig {
+        ground: true,
+        ground_height: 0.0,
+        ..PlantConfig::default()
+    };
+    for kind in PlantKind::ALL {
+        let e = build_plant(kind, &grounded, &InitialState::default())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("initial_state.position[2]"), "{e}");
+    }
+}
+
+#[test]
+fn toml_refuses_unknown_fields_and_reads_faults() {
+    let ok: PlantConfig = toml::from_str(
+        "substeps = 2\nmotor = { kind = \"first_order\", time_constant = 0.02 }\n\
+         [[faults]]\ntime = 0.0\nrotor = 4\nkind = \"speed\"\nlevel = 0.4\n",
+    )
+    .unwrap();
+    ok.validate().unwrap();
+    assert_eq!(ok.faults[0].kind, FaultKind::Speed);
+    let e = toml::from_str::<PlantConfig>("substep = 2\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("substep"), "{e}");
+    let e = toml::from_str::<PlantConfig>("[[faults]]\ntime = 0\nrotor = 1\nkind = \"wobble\"\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("wobble"), "{e}");
+}
+
+#[test]
+fn ground_touch_is_a_crash_with_its_time() {
+    let config = PlantConfig {
+        ground: true,
+        ground_height: -1.0,
+        ..PlantConfig::default()
+    };
+    let start = InitialState::default();
+    for kind in PlantKind::ALL {
+        let mut plant = build_plant(kind, &config, &start).unwrap();
+        run(&mut plant, [0.0; 4], 1000);
+        // Free fall from z = 0 until the arms' underside (1 cm below the centre) reaches
+        // z = −1: t = √(2·0.99/g) = 0.4493 s; the crash is reported at the first step boundary at
+        // or after the touch, so up to one 1 ms step late (1.5 ms with rounding margin).
+        let t = plant.crashed_at().expect("fell through the ground");
+        let expected = (2.0 * 0.99 / config.params.gravity).sqrt();
+        assert!(
+            (t - expected).abs() < 1.5e-3,
+            "{kind}: crash at {t}, expected {expected}"
+        );
+    }
+}

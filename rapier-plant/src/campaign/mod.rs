@@ -1,0 +1,46 @@
+//! Fault campaigns: the cartesian product of rotor × loss level × fault kind × fault time ×
+//! allocation mode (optionally × model mismatch × sensor noise × gains) on a base scenario,
+//! run in parallel (`rapier-plant sweep`), sharded for job arrays (`--shard K/N`) and joined
+//! again (`rapier-plant merge`).
+//!
+//! Determinism: run `i` depends only on the campaign and `i` (its noise seed is derived from
+//! the campaign seed and `i`), every run has its own plant and FMU instance, and rows are
+//! written in run-index order, so the output is the same byte for byte whatever the thread
+//! count or sharding. Memory stays flat: runs are taken in index order ([`rayon`]'s
+//! `par_bridge`), each run is measured while it streams ([`cosim::run_streaming`]) and only
+//! its row is kept, until it can be written in order.
+//!
+//! One FMU is unpacked and loaded once per process ([`Fmu`]); threads share it and each run
+//! instantiates its own slave.
+//!
+//! Output folder: `runs.csv` (one row per run), `campaign.json` (what the rows are, so shards
+//! can be checked and merged), and for a complete campaign `envelope.md` and the heat maps
+//! `heatmap-<kind>-alloc<mode>[-<variant>].png`.
+//!
+//! Modules: [`spec`] (the campaign file and its runs), [`rows`] (one CSV row per run),
+//! [`run`] (one run, measured while it streams), [`sweep`] (all runs in parallel, shards),
+//! [`manifest`] (`campaign.json`), [`merge`] (shards joined), [`report`] (envelope.md, heat maps).
+
+pub mod manifest;
+pub mod merge;
+pub mod report;
+pub mod rows;
+pub mod run;
+pub mod spec;
+pub mod sweep;
+
+pub use manifest::Manifest;
+pub use merge::merge;
+pub use rows::{csv_line, read_rows, RunOutcome, RunRow, CSV_HEADER};
+pub use run::run_one;
+pub use spec::{Campaign, CampaignFile, Levels, RunParams, SweepSpec, Tolerance};
+pub use sweep::{sweep, Shard, SweepSummary};
+
+/// A campaign that cannot be run or merged; the message names the field or file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct CampaignError(pub String);
+
+fn err<T>(msg: impl Into<String>) -> Result<T, CampaignError> {
+    Err(CampaignError(msg.into()))
+}

@@ -1,0 +1,134 @@
+//! The measured outcome of one run and its line of `runs.csv`.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::{err, CampaignError};
+use crate::fmu::contract::Allocation;
+use quadrotor_plant::FaultKind;
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunOutcome {
+    /// Ran the whole duration.
+    Survived,
+    /// Ended early (ground contact, non-finite state, FMU error, panic).
+    Crashed,
+}
+
+/// The measured outcome of one run: one CSV row.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRow {
+    /// Run index.
+    pub run: usize,
+    /// Faulty rotor.
+    pub rotor: usize,
+    /// Loss of thrust effectiveness, %.
+    pub loss_pct: f64,
+    /// Fault kind.
+    pub kind: FaultKind,
+    /// Fault time, s.
+    pub fault_time: f64,
+    /// `allocation` parameter.
+    pub allocation: Allocation,
+    /// True mass / model mass.
+    pub mass_scale: f64,
+    /// True inertia / model inertia.
+    pub inertia_scale: f64,
+    /// Sensor-noise variant.
+    pub noise: usize,
+    /// Parameter-override variant.
+    pub gains: usize,
+    /// Sensor-noise seed.
+    pub seed: u64,
+    /// Whether it ran the whole duration.
+    pub outcome: RunOutcome,
+    /// When it crashed, s.
+    pub crash_time: Option<f64>,
+    /// Why it crashed (ground contact, non-finite state, FMU error, …).
+    pub reason: String,
+    /// Survived and every channel's |error| stayed within the tolerance after the transient.
+    pub tracking_kept: bool,
+    /// Peak |error| after the transient: z (m).
+    pub peak_z: Option<f64>,
+    /// φ (rad).
+    pub peak_phi: Option<f64>,
+    /// θ (rad).
+    pub peak_theta: Option<f64>,
+    /// ψ (rad).
+    pub peak_psi: Option<f64>,
+    /// RMS error after the transient: z (m).
+    pub rms_z: Option<f64>,
+    /// φ (rad).
+    pub rms_phi: Option<f64>,
+    /// θ (rad).
+    pub rms_theta: Option<f64>,
+    /// ψ (rad).
+    pub rms_psi: Option<f64>,
+    /// Settling after the fault, s: time from the fault until |error| stays within the
+    /// tolerance for good (empty: never within the run): z.
+    pub settling_z: Option<f64>,
+    /// φ.
+    pub settling_phi: Option<f64>,
+    /// θ.
+    pub settling_theta: Option<f64>,
+    /// ψ.
+    pub settling_psi: Option<f64>,
+    /// Time with the FMU's `saturated` output true, s.
+    pub saturated_time: f64,
+    /// Largest actual rotor speed, rad/s.
+    pub max_rotor_speed: f64,
+    /// Simulated time covered, s.
+    pub simulated_time: f64,
+}
+
+impl RunRow {
+    /// Peak errors z, φ, θ, ψ.
+    pub fn peaks(&self) -> [Option<f64>; 4] {
+        [self.peak_z, self.peak_phi, self.peak_theta, self.peak_psi]
+    }
+    /// Whether the run ran its whole duration.
+    pub fn survived(&self) -> bool {
+        self.outcome == RunOutcome::Survived
+    }
+}
+
+/// The CSV header of `runs.csv`.
+pub const CSV_HEADER: &str = "run,rotor,loss_pct,kind,fault_time,allocation,mass_scale,inertia_scale,noise,gains,seed,outcome,crash_time,reason,tracking_kept,peak_z,peak_phi,peak_theta,peak_psi,rms_z,rms_phi,rms_theta,rms_psi,settling_z,settling_phi,settling_theta,settling_psi,saturated_time,max_rotor_speed,simulated_time";
+
+/// One CSV line (with its newline). Numbers in Rust's shortest round-trip form, so reading the
+/// file back gives the same values (merge and report depend on that).
+pub fn csv_line(row: &RunRow) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    // Serialising plain numbers, strings and options cannot fail.
+    w.serialize(row).expect("a run row serialises");
+    String::from_utf8(w.into_inner().expect("in-memory writer")).expect("UTF-8 CSV")
+}
+
+/// Reads `runs.csv` rows.
+pub fn read_rows(path: &Path) -> Result<Vec<RunRow>, CampaignError> {
+    let mut r = csv::Reader::from_path(path)
+        .map_err(|e| CampaignError(format!("{}: {e}", path.display())))?;
+    let header = r
+        .headers()
+        .map_err(|e| CampaignError(format!("{}: {e}", path.display())))?
+        .iter()
+        .collect::<Vec<_>>()
+        .join(",");
+    if header != CSV_HEADER {
+        return err(format!(
+            "{}: not a campaign runs.csv (header differs from this version's)",
+            path.display()
+        ));
+    }
+    r.deserialize()
+        .enumerate()
+        .map(|(i, row)| {
+            row.map_err(|e| CampaignError(format!("{} row {}: {e}", path.display(), i + 2)))
+        })
+        .collect()
+}

@@ -1,0 +1,544 @@
+//! The campaign file, its validation, and the parameters and scenario of each run.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use fmi_schema::fmi2::Causality;
+use serde::{Deserialize, Serialize};
+
+use super::{err, CampaignError, Manifest, Shard};
+use crate::fmu::contract::{Allocation, StartValue};
+use crate::fmu::Fmu;
+use crate::scenario::{step_count, Scenario, CHANNELS};
+use quadrotor_plant::envelope;
+use quadrotor_plant::{FaultEvent, FaultKind, PlantKind, SensorNoise};
+
+/// Loss levels, % of thrust effectiveness lost: a list, or `{ from, to, step }`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Levels {
+    /// Explicit values.
+    List(Vec<f64>),
+    /// `from`, `from + step`, … up to `to` (inclusive, to rounding).
+    Range {
+        /// First level, %.
+        from: f64,
+        /// Last level, %.
+        to: f64,
+        /// Increment, % (> 0).
+        step: f64,
+    },
+}
+
+impl Levels {
+    fn values(&self) -> Result<Vec<f64>, CampaignError> {
+        match self {
+            Levels::List(v) => Ok(v.clone()),
+            Levels::Range { from, to, step } => {
+                if !(step.is_finite() && *step > 0.0 && from.is_finite() && to >= from) {
+                    return err(format!(
+                        "field `sweep.loss_percent`: from = {from}, to = {to}, step = {step}: \
+                         allowed step in (0, inf) and from <= to"
+                    ));
+                }
+                let n = ((to - from) / step + 1e-9).floor() as usize;
+                // From the index, not a running sum, so 5 % steps land on 5, 10, … exactly.
+                Ok((0..=n).map(|i| from + i as f64 * step).collect())
+            }
+        }
+    }
+}
+
+/// The dimensions of the sweep. Each is a list; the campaign is their cartesian product.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Faulty rotor, 1..=4 (numbered as in eq. (6)).
+    pub rotors: Vec<usize>,
+    /// Loss of thrust effectiveness, % in [0, 100]: the fault's level is k = 1 − loss/100.
+    pub loss_percent: Levels,
+    /// `thrust` (propeller damage, invisible in the measured speed) and/or `speed` (motor
+    /// degradation, the rotor spins at √k of its command).
+    pub kinds: Vec<FaultKind>,
+    /// Fault start times, s [default: 0].
+    #[serde(default = "zero")]
+    pub fault_times: Vec<f64>,
+    /// The FMU's `allocation` parameter: 0 nominal, 1 estimated, 2 k_ext = true effectiveness.
+    pub allocation: Vec<i64>,
+    /// Model mismatch: the TRUE mass over the controller's model mass [default: 1].
+    #[serde(default = "one")]
+    pub mass_scale: Vec<f64>,
+    /// Model mismatch: the TRUE inertias over the model's, all three axes [default: 1].
+    #[serde(default = "one")]
+    pub inertia_scale: Vec<f64>,
+    /// Sensor-noise settings [default: the base scenario's].
+    #[serde(default)]
+    pub sensor_noise: Vec<SensorNoise>,
+    /// Sets of FMU parameter overrides (e.g. `{ "gains.phi.k" = 300.0 }`) [default: none].
+    #[serde(default)]
+    pub gains: Vec<BTreeMap<String, f64>>,
+}
+
+fn zero() -> Vec<f64> {
+    vec![0.0]
+}
+
+fn one() -> Vec<f64> {
+    vec![1.0]
+}
+
+/// What "tracking kept" allows: the largest |error| per channel after the transient.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Tolerance {
+    /// Altitude, m.
+    pub z: f64,
+    /// Roll, rad.
+    pub phi: f64,
+    /// Pitch, rad.
+    pub theta: f64,
+    /// Yaw, rad.
+    pub psi: f64,
+}
+
+impl Default for Tolerance {
+    /// 10 % of the paper's reference amplitudes (1 m, 0.5 rad).
+    fn default() -> Self {
+        Tolerance {
+            z: 0.1,
+            phi: 0.05,
+            theta: 0.05,
+            psi: 0.05,
+        }
+    }
+}
+
+impl Tolerance {
+    pub(crate) fn as_array(&self) -> [f64; 4] {
+        [self.z, self.phi, self.theta, self.psi]
+    }
+}
+
+fn default_transient() -> f64 {
+    2.0
+}
+
+/// A campaign file (TOML), as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignFile {
+    /// Short name [default: the file stem].
+    #[serde(default)]
+    pub name: Option<String>,
+    /// What the campaign studies.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Base scenario, relative to the campaign file: references, initial state, plant options.
+    /// Its faults are replaced by the campaign's.
+    pub base: PathBuf,
+    /// Plant: `rapier` or `ode` [default: ode]; `--plant` overrides.
+    #[serde(default)]
+    pub plant: Option<String>,
+    /// Simulated time per run, s [default: the base scenario's].
+    #[serde(default)]
+    pub duration: Option<f64>,
+    /// Time after the fault excluded from the peak and RMS errors, s [default: 2].
+    #[serde(default = "default_transient")]
+    pub transient: f64,
+    /// Campaign seed; run i's sensor-noise seed is derived from it and i.
+    #[serde(default)]
+    pub seed: u64,
+    /// The sweep.
+    pub sweep: SweepSpec,
+    /// "Tracking kept" tolerances.
+    #[serde(default)]
+    pub tracking: Tolerance,
+}
+
+/// The parameters of one run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunParams {
+    /// Run index, 0-based, in the campaign's cartesian order.
+    pub index: usize,
+    /// Faulty rotor 1..=4.
+    pub rotor: usize,
+    /// Loss of effectiveness, %.
+    pub loss_percent: f64,
+    /// Fault kind.
+    pub kind: FaultKind,
+    /// Fault time, s.
+    pub fault_time: f64,
+    /// `allocation` parameter.
+    pub allocation: Allocation,
+    /// True mass / model mass.
+    pub mass_scale: f64,
+    /// True inertia / model inertia.
+    pub inertia_scale: f64,
+    /// Index into `sweep.sensor_noise` (0 when not swept).
+    pub noise: usize,
+    /// Index into `sweep.gains` (0 when not swept).
+    pub gains: usize,
+    /// Sensor-noise seed of this run.
+    pub seed: u64,
+}
+
+/// A loaded, validated campaign.
+#[derive(Debug, Clone)]
+pub struct Campaign {
+    /// Name.
+    pub name: String,
+    /// As written.
+    pub file: CampaignFile,
+    /// The base scenario (duration already set to the campaign's).
+    pub base: Scenario,
+    /// Plant used.
+    pub plant: PlantKind,
+    levels: Vec<f64>,
+    noise: Vec<SensorNoise>,
+    gains: Vec<BTreeMap<String, f64>>,
+    /// Hash of the definition (campaign and base scenario), to check shards belong together.
+    pub hash: String,
+}
+
+/// FNV-1a, 64 bit: a stable fingerprint (not a security measure).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// SplitMix64: well-spread seeds from (campaign seed, run index).
+fn run_seed(seed: u64, index: usize) -> u64 {
+    let mut z = seed ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+impl Campaign {
+    /// Reads and validates a campaign file (and its base scenario).
+    pub fn load(path: &Path, plant_override: Option<PlantKind>) -> Result<Campaign, CampaignError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CampaignError(format!("{}: cannot read: {e}", path.display())))?;
+        Campaign::parse(&text, path, plant_override)
+    }
+
+    /// Parses and validates campaign text; `path` resolves `base` and names errors.
+    pub fn parse(
+        text: &str,
+        path: &Path,
+        plant_override: Option<PlantKind>,
+    ) -> Result<Campaign, CampaignError> {
+        let where_ = path.display().to_string();
+        let de = toml::Deserializer::parse(text)
+            .map_err(|e| CampaignError(format!("{where_}: not valid TOML: {}", e.message())))?;
+        let file: CampaignFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            CampaignError(format!(
+                "{where_}: field `{}`: {}",
+                e.path(),
+                e.inner().message().trim()
+            ))
+        })?;
+        let bad =
+            |field: &str, msg: String| CampaignError(format!("{where_}: field `{field}`: {msg}"));
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
+        let mut base = Scenario::load(&base_path).map_err(|e| bad("base", e.to_string()))?;
+        if let Some(d) = file.duration {
+            // The step is the base scenario's: whatever is wrong, the campaign's duration is.
+            base.steps = step_count(d, base.file.step).map_err(|(_, m)| bad("duration", m))?;
+            base.file.duration = d;
+        }
+        let duration = base.file.duration;
+        let plant = match (plant_override, &file.plant) {
+            (Some(k), _) => k,
+            (None, Some(name)) => name
+                .parse::<PlantKind>()
+                .map_err(|e| bad("plant", e.to_string()))?,
+            (None, None) => PlantKind::Ode,
+        };
+        if !(file.transient.is_finite() && file.transient >= 0.0 && file.transient < duration) {
+            return Err(bad(
+                "transient",
+                format!("{} s: allowed [0, duration = {duration}) s", file.transient),
+            ));
+        }
+        let s = &file.sweep;
+        let nonempty = |name: &str, len: usize| {
+            if len == 0 {
+                Err(bad(
+                    &format!("sweep.{name}"),
+                    "is empty: give at least one value".into(),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        nonempty("rotors", s.rotors.len())?;
+        nonempty("kinds", s.kinds.len())?;
+        nonempty("fault_times", s.fault_times.len())?;
+        nonempty("allocation", s.allocation.len())?;
+        nonempty("mass_scale", s.mass_scale.len())?;
+        nonempty("inertia_scale", s.inertia_scale.len())?;
+        for (i, &r) in s.rotors.iter().enumerate() {
+            if !(1..=4).contains(&r) {
+                return Err(bad(
+                    &format!("sweep.rotors[{i}]"),
+                    format!("{r}: allowed 1..=4"),
+                ));
+            }
+        }
+        let levels = s.loss_percent.values()?;
+        nonempty("loss_percent", levels.len())?;
+        for (i, &l) in levels.iter().enumerate() {
+            if !(l.is_finite() && (0.0..=100.0 + 1e-9).contains(&l)) {
+                return Err(bad(
+                    &format!("sweep.loss_percent[{i}]"),
+                    format!("{l} %: allowed [0, 100] %"),
+                ));
+            }
+        }
+        for (i, k) in s.kinds.iter().enumerate() {
+            if !k.uses_level() {
+                return Err(bad(
+                    &format!("sweep.kinds[{i}]"),
+                    format!("{k:?} takes no level: allowed thrust, speed"),
+                ));
+            }
+        }
+        for (i, &t) in s.fault_times.iter().enumerate() {
+            if !(t.is_finite() && t >= 0.0 && t <= duration) {
+                return Err(bad(
+                    &format!("sweep.fault_times[{i}]"),
+                    format!("{t} s: allowed [0, duration = {duration}] s"),
+                ));
+            }
+        }
+        for (i, &a) in s.allocation.iter().enumerate() {
+            if Allocation::from_code(a, "").is_err() {
+                return Err(bad(
+                    &format!("sweep.allocation[{i}]"),
+                    format!("{a}: allowed 0, 1, 2"),
+                ));
+            }
+        }
+        for (name, list) in [
+            ("mass_scale", &s.mass_scale),
+            ("inertia_scale", &s.inertia_scale),
+        ] {
+            for (i, &v) in list.iter().enumerate() {
+                if !(v.is_finite() && v > 0.0 && v <= 100.0) {
+                    return Err(bad(
+                        &format!("sweep.{name}[{i}]"),
+                        format!("{v}: allowed (0, 100]"),
+                    ));
+                }
+            }
+        }
+        let noise = if s.sensor_noise.is_empty() {
+            vec![base.file.plant.sensor_noise]
+        } else {
+            s.sensor_noise.clone()
+        };
+        for (i, n) in noise.iter().enumerate() {
+            let mut p = base.file.plant.clone();
+            p.sensor_noise = *n;
+            p.validate()
+                .map_err(|e| bad(&format!("sweep.sensor_noise[{i}]"), e.to_string()))?;
+        }
+        let gains = if s.gains.is_empty() {
+            vec![BTreeMap::new()]
+        } else {
+            s.gains.clone()
+        };
+        for (i, g) in gains.iter().enumerate() {
+            for (name, v) in g {
+                if !v.is_finite() {
+                    return Err(bad(
+                        &format!("sweep.gains[{i}].{name}"),
+                        format!("{v} is not finite"),
+                    ));
+                }
+            }
+        }
+        let t = Tolerance::as_array(&file.tracking);
+        for (i, v) in t.iter().enumerate() {
+            if !(v.is_finite() && *v > 0.0) {
+                return Err(bad(
+                    &format!("tracking.{}", CHANNELS[i]),
+                    format!("{v}: allowed (0, inf)"),
+                ));
+            }
+        }
+        let name = file.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map_or("campaign".into(), |s| s.to_string_lossy().into_owned())
+        });
+        // The definition as resolved: the campaign, the base scenario as loaded and the plant.
+        let definition = serde_json::json!({
+            "campaign": &file,
+            "base": &base.file,
+            "plant": plant.name(),
+            "levels": &levels,
+        });
+        let hash = format!("{:016x}", fnv1a(definition.to_string().as_bytes()));
+        Ok(Campaign {
+            name,
+            file,
+            base,
+            plant,
+            levels,
+            noise,
+            gains,
+            hash,
+        })
+    }
+
+    /// Number of runs (the product of the dimension sizes).
+    pub fn len(&self) -> usize {
+        let s = &self.file.sweep;
+        self.gains.len()
+            * self.noise.len()
+            * s.mass_scale.len()
+            * s.inertia_scale.len()
+            * s.fault_times.len()
+            * s.kinds.len()
+            * s.allocation.len()
+            * s.rotors.len()
+            * self.levels.len()
+    }
+
+    /// Whether the campaign has no run (never, once validated).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The parameters of run `index` (loss level varies fastest, then rotor, allocation, kind,
+    /// fault time, inertia, mass, noise, gains).
+    pub fn params(&self, index: usize) -> RunParams {
+        let s = &self.file.sweep;
+        let mut rest = index;
+        let mut take = |n: usize| {
+            let i = rest % n;
+            rest /= n;
+            i
+        };
+        let loss = take(self.levels.len());
+        let rotor = take(s.rotors.len());
+        let allocation = take(s.allocation.len());
+        let kind = take(s.kinds.len());
+        let fault_time = take(s.fault_times.len());
+        let inertia = take(s.inertia_scale.len());
+        let mass = take(s.mass_scale.len());
+        let noise = take(self.noise.len());
+        let gains = take(self.gains.len());
+        RunParams {
+            index,
+            rotor: s.rotors[rotor],
+            loss_percent: self.levels[loss],
+            kind: s.kinds[kind],
+            fault_time: s.fault_times[fault_time],
+            allocation: Allocation::from_code(s.allocation[allocation], "sweep.allocation")
+                .expect("validated when loaded"),
+            mass_scale: s.mass_scale[mass],
+            inertia_scale: s.inertia_scale[inertia],
+            noise,
+            gains,
+            seed: run_seed(self.file.seed, index),
+        }
+    }
+
+    /// The scenario of one run: the base with the run's fault, allocation, mismatch, noise,
+    /// seed and parameter overrides.
+    pub fn scenario(&self, p: &RunParams) -> Scenario {
+        let mut sc = self.base.clone();
+        sc.name = format!("{}-{}", self.name, p.index);
+        let f = &mut sc.file;
+        f.plant.faults = vec![FaultEvent {
+            time: p.fault_time,
+            rotor: p.rotor,
+            kind: p.kind,
+            level: Some((1.0 - p.loss_percent / 100.0).clamp(0.0, 1.0)),
+        }];
+        f.parameters.insert(
+            "allocation".into(),
+            StartValue::Integer(p.allocation.code()),
+        );
+        for (name, v) in &self.gains[p.gains] {
+            f.parameters.insert(name.clone(), StartValue::Real(*v));
+        }
+        let v = &mut f.plant.params;
+        v.mass *= p.mass_scale;
+        v.inertia_x *= p.inertia_scale;
+        v.inertia_y *= p.inertia_scale;
+        v.inertia_z *= p.inertia_scale;
+        f.plant.sensor_noise = self.noise[p.noise];
+        f.seed = p.seed;
+        sc
+    }
+
+    /// Checks the parameter overrides against the FMU's variables, before any run.
+    pub fn check_against(&self, fmu: &Fmu) -> Result<(), CampaignError> {
+        for (i, g) in self.gains.iter().enumerate() {
+            for name in g.keys() {
+                match fmu.info().variable(name) {
+                    Some(v) if v.causality == Causality::Parameter => {}
+                    _ => {
+                        return err(format!(
+                            "field `sweep.gains[{i}].{name}`: not a parameter of the FMU"
+                        ))
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn manifest(&self, shard: Option<Shard>) -> Manifest {
+        let b = &self.base;
+        Manifest {
+            name: self.name.clone(),
+            description: self.file.description.clone(),
+            definition_hash: self.hash.clone(),
+            total_runs: self.len(),
+            shard: shard.filter(|s| s.count > 1).map(|s| s.to_string()),
+            plant: self.plant.name().to_string(),
+            duration: b.file.duration,
+            step: b.file.step,
+            transient: self.file.transient,
+            tolerance: self.file.tracking,
+            references: b.references.iter().map(|r| r.describe()).collect(),
+            noise_variants: self.noise.len(),
+            gains_variants: self.gains.clone(),
+            limits: envelope::limits(&b.file.plant.params, b.reference_trajectory()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn level_ranges_land_on_the_grid() {
+        let v = Levels::Range {
+            from: 0.0,
+            to: 100.0,
+            step: 5.0,
+        }
+        .values()
+        .unwrap();
+        assert_eq!(v.len(), 21);
+        // Integers times 5 are exact in binary floating point.
+        assert_eq!(v[12], 60.0);
+        assert_eq!(v[20], 100.0);
+    }
+
+    #[test]
+    fn seeds_differ_between_runs_and_repeat() {
+        assert_ne!(run_seed(1, 0), run_seed(1, 1));
+        assert_eq!(run_seed(7, 42), run_seed(7, 42));
+    }
+}
