@@ -8,7 +8,7 @@
 //! I·ω̇ = τ_rotors + τ_dist − ω × Iω − ω × (h·e_z) − c·r·e_z.
 
 use ftsta_control::VehicleParams;
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, Vector3};
 
 use crate::config::{Disturbance, InitialState, PlantConfig, PlantError};
 use crate::plant::{Plant, PlantState};
@@ -37,6 +37,20 @@ impl RigidState {
             w: self.w + d.w * s,
         }
     }
+}
+
+/// The rotation of `v` by the unit quaternion q/|q|, for any non-zero `q`: R(q)·v/|q|² with
+/// R(q) the quadratic (homogeneous) rotation matrix of q.
+fn rotate_homogeneous(q: &Quaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
+    let inv = 1.0 / (ww + xx + yy + zz);
+    let (xy, xz, yz, wx, wy, wz) = (x * y, x * z, y * z, w * x, w * y, w * z);
+    Vector3::new(
+        (ww + xx - yy - zz) * v.x + 2.0 * (xy - wz) * v.y + 2.0 * (xz + wy) * v.z,
+        2.0 * (xy + wz) * v.x + (ww - xx + yy - zz) * v.y + 2.0 * (yz - wx) * v.z,
+        2.0 * (xz - wy) * v.x + 2.0 * (yz + wx) * v.y + (ww - xx - yy + zz) * v.z,
+    ) * inv
 }
 
 /// Newton–Euler RK4 quadrotor plant.
@@ -106,10 +120,10 @@ impl OdePlant {
     }
 
     fn derivative(&self, s: &RigidState, u: &Held) -> RigidState {
-        // R(q)·v for a quaternion that is unit only to O(h⁴) inside the step: normalise it so
-        // the force direction is a rotation.
-        let rot = UnitQuaternion::new_normalize(s.q);
-        let accel = (rot * u.force_body + u.force_world) / self.params.mass
+        // R(q)·v for a quaternion that is not unit inside the step: the homogeneous form
+        // R(q)/|q|² is the rotation of q/|q| without a square root (the state is normalised
+        // once per step, after it).
+        let accel = (rotate_homogeneous(&s.q, &u.force_body) + u.force_world) / self.params.mass
             - Vector3::new(0.0, 0.0, self.params.gravity);
         let omega_quat = Quaternion::new(0.0, s.w.x, s.w.y, s.w.z);
         RigidState {
@@ -191,5 +205,28 @@ impl Plant for OdePlant {
 
     fn crashed_at(&self) -> Option<f64> {
         self.crashed_at
+    }
+}
+
+#[cfg(test)]
+mod rotation_tests {
+    use super::*;
+    use nalgebra::UnitQuaternion;
+
+    #[test]
+    fn homogeneous_rotation_matches_the_normalised_quaternion() {
+        // nalgebra's unit-quaternion rotation is the independent reference; scaled quaternions
+        // (|q| from 0.5 to 2, far beyond the O(h²ω²) drift inside an RK4 step) must rotate
+        // alike. 1e-14 relative is a few ulp of the products involved.
+        let v = Vector3::new(0.3, -1.2, 4.5);
+        for (k, scale) in [0.5, 0.999_999, 1.0, 1.000_003, 2.0].iter().enumerate() {
+            let q = Quaternion::new(0.8, 0.1 * k as f64, -0.3, 0.2) * *scale;
+            let reference = UnitQuaternion::new_normalize(q) * v;
+            let ours = rotate_homogeneous(&q, &v);
+            assert!(
+                (ours - reference).norm() <= 1e-14 * v.norm(),
+                "{scale}: {ours} vs {reference}"
+            );
+        }
     }
 }

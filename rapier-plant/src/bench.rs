@@ -11,6 +11,10 @@
 //!   (tests/python/bench_fmpy.py, run with the project's `.venv`); the `host_over_fmpy_*`
 //!   ratios divide the host's real-time factor by it.
 //!
+//! - `campaign_runs_per_s_per_core`, `campaign_parallel_efficiency`: [`campaign::sweep`] over
+//!   shard 1/4 of `campaigns/single-rotor.toml` (126 runs of 10 s with the RK4 plant), first on one
+//!   thread, then on all cores; the efficiency is the ratio of the two throughputs per core.
+//!
 //! Criterion benchmarks of the same paths (with confidence intervals) are in
 //! `fmu-controller/benches` and `rapier-plant/benches`.
 
@@ -24,6 +28,7 @@ use ftsta_control::{
 };
 use serde::Serialize;
 
+use crate::campaign::{self, Campaign, Shard};
 use crate::cosim::{self, Outcome, RunRecord};
 use crate::fmu::contract::Allocation;
 use crate::fmu::contract::{
@@ -52,6 +57,11 @@ pub struct BenchFigures {
     pub host_over_fmpy_rapier: Option<f64>,
     /// `rtf_ode / rtf_fmpy`.
     pub host_over_fmpy_ode: Option<f64>,
+    /// Campaign throughput: closed-loop runs per second on one thread, on a quarter of
+    /// `campaigns/single-rotor.toml` (RK4 plant, 10 s runs).
+    pub campaign_runs_per_s_per_core: f64,
+    /// The same runs on every core: runs/s over (cores × one thread's runs/s).
+    pub campaign_parallel_efficiency: f64,
 }
 
 /// Everything measured (the JSON figures and the context printed beside them).
@@ -66,6 +76,8 @@ pub struct BenchReport {
     /// Wall time of `rapier-plant run` on the rapier plant: (unpack + load the FMU, run +
     /// metrics + CSV + plots), s.
     pub run_with_outputs_s: (f64, f64),
+    /// Campaign runs measured and the cores used for the parallel figure.
+    pub campaign: (usize, usize),
     /// Why there is no fmpy figure, if there is none.
     pub fmpy_note: Option<String>,
     /// `lscpu` model name and logical CPU count.
@@ -278,6 +290,29 @@ fn fmpy_loop(
     Ok((num("simulated_s")?, num("wall_s")?))
 }
 
+/// Runs shard 1/4 of the single-rotor campaign on one thread and on `cores` threads: (runs per
+/// second on one thread, parallel efficiency, runs, cores).
+fn campaign_throughput(fmu: &Fmu, repo: &Path) -> Result<(f64, f64, usize, usize), String> {
+    let c = Campaign::load(
+        &repo.join("campaigns/single-rotor.toml"),
+        Some(PlantKind::Ode),
+    )
+    .map_err(|e| e.to_string())?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let shard = Some(Shard { index: 1, count: 4 });
+    let mut rate = [0.0; 2];
+    let mut runs = 0;
+    for (j, threads) in [1, cores].into_iter().enumerate() {
+        let out = tempfile::tempdir().map_err(|e| e.to_string())?;
+        let t0 = Instant::now();
+        let summary = campaign::sweep(&c, fmu, out.path(), Some(threads), shard, false)
+            .map_err(|e| e.to_string())?;
+        runs = summary.runs;
+        rate[j] = summary.runs as f64 / t0.elapsed().as_secs_f64();
+    }
+    Ok((rate[0], rate[1] / (cores as f64 * rate[0]), runs, cores))
+}
+
 /// Options of a benchmark run.
 #[derive(Debug, Clone)]
 pub struct BenchOptions {
@@ -346,6 +381,8 @@ pub fn measure(
         }
     }
 
+    let (per_core, efficiency, campaign_runs, cores) = campaign_throughput(fmu, &opts.repo)?;
+
     let python = opts
         .python
         .clone()
@@ -374,7 +411,10 @@ pub fn measure(
             rtf_fmpy,
             host_over_fmpy_rapier: rtf_fmpy.map(|f| rtf[0] / f),
             host_over_fmpy_ode: rtf_fmpy.map(|f| rtf[1] / f),
+            campaign_runs_per_s_per_core: per_core,
+            campaign_parallel_efficiency: efficiency,
         },
+        campaign: (campaign_runs, cores),
         scenario: (sc.name.clone(), duration),
         steps: sc.steps,
         run_with_outputs_s: (load_s, run_s),
@@ -427,6 +467,10 @@ impl BenchReport {
         s.push_str(&format!(
             "plain `run` on rapier: FMU unpack + load {:.3} s, run + metrics + CSV + plots {:.3} s\n",
             self.run_with_outputs_s.0, self.run_with_outputs_s.1
+        ));
+        s.push_str(&format!(
+            "campaign, RK4 plant, {} runs of single-rotor.toml  {:>10.1} runs/s on one core; parallel efficiency on {} cores {:.2}\n",
+            self.campaign.0, f.campaign_runs_per_s_per_core, self.campaign.1, f.campaign_parallel_efficiency
         ));
         if let Some(n) = &self.fmpy_note {
             s.push_str(&format!("fmpy: {n}\n"));

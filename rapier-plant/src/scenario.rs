@@ -151,6 +151,15 @@ pub struct ReferenceSample {
     pub accel: f64,
 }
 
+/// offset + A·sin(ωt + φ) and its derivatives, from s = sin(ωt + φ) and c = cos(ωt + φ).
+fn sine_sample(amplitude: f64, omega: f64, offset: f64, s: f64, c: f64) -> ReferenceSample {
+    ReferenceSample {
+        value: offset + amplitude * s,
+        rate: amplitude * omega * c,
+        accel: -amplitude * omega * omega * s,
+    }
+}
+
 impl Reference {
     /// Value and derivatives at time `t` (s).
     pub fn at(&self, t: f64) -> ReferenceSample {
@@ -170,11 +179,7 @@ impl Reference {
                 offset,
             } => {
                 let (s, c) = (omega * t + phase).sin_cos();
-                ReferenceSample {
-                    value: offset + amplitude * s,
-                    rate: amplitude * omega * c,
-                    accel: -amplitude * omega * omega * s,
-                }
+                sine_sample(*amplitude, *omega, *offset, s, c)
             }
             Reference::Table { t: ts, v } => {
                 let n = ts.len();
@@ -557,7 +562,36 @@ impl Scenario {
 
     /// The references z, φ, θ, ψ at time `t`.
     pub fn references_at(&self, t: f64) -> [ReferenceSample; 4] {
-        [0, 1, 2, 3].map(|i| self.references[i].at(t))
+        // Sines of the same frequency and phase (the paper's four references) share one
+        // sin_cos: the same operands give the same sin and cos, so every sample is identical
+        // to `Reference::at`'s.
+        let mut known: [(u64, u64, f64, f64); 4] = [(0, 0, 0.0, 0.0); 4];
+        let mut n_known = 0;
+        let mut out = [ReferenceSample::default(); 4];
+        for (o, r) in out.iter_mut().zip(&self.references) {
+            *o = match *r {
+                Reference::Sine {
+                    amplitude,
+                    omega,
+                    phase,
+                    offset,
+                } => {
+                    let key = (omega.to_bits(), phase.to_bits());
+                    let (s, c) = match known[..n_known].iter().find(|k| (k.0, k.1) == key) {
+                        Some(&(_, _, s, c)) => (s, c),
+                        None => {
+                            let (s, c) = (omega * t + phase).sin_cos();
+                            known[n_known] = (key.0, key.1, s, c);
+                            n_known += 1;
+                            (s, c)
+                        }
+                    };
+                    sine_sample(amplitude, omega, offset, s, c)
+                }
+                _ => r.at(t),
+            };
+        }
+        out
     }
 
     /// The references sampled at every communication point, as the plant library's envelope
@@ -793,6 +827,25 @@ fn read_table(path: &Path) -> Result<(Vec<f64>, Vec<f64>), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shared_sine_arguments_give_the_per_channel_samples_bit_for_bit() {
+        // Two sines share an argument, one differs in phase, one is a step: the shared
+        // sin_cos must not change a single bit against each reference's own evaluation.
+        let text = "duration = 2.0\n[initial_state]\nposition = [0.0, 0.0, 2.0]\n\
+            [reference.z]\nkind = \"sine\"\namplitude = 1.0\nangular_frequency = 0.5\noffset = 2.0\n\
+            [reference.phi]\nkind = \"sine\"\namplitude = 0.5\nangular_frequency = 0.5\n\
+            [reference.theta]\nkind = \"sine\"\namplitude = 0.5\nangular_frequency = 0.5\nphase = 0.3\n\
+            [reference.psi]\nkind = \"step\"\nfrom = 0.0\nto = 0.2\ntime = 1.0\n";
+        let sc = Scenario::parse(text, Path::new("mixed.toml")).unwrap();
+        for k in 0..=2000 {
+            let t = k as f64 * 1e-3;
+            let shared = sc.references_at(t);
+            for i in 0..4 {
+                assert_eq!(shared[i], sc.references[i].at(t), "t = {t}, channel {i}");
+            }
+        }
+    }
 
     #[test]
     fn sine_derivatives_match_finite_differences() {
