@@ -841,8 +841,8 @@ mod tests {
         for k in 0..=2000 {
             let t = k as f64 * 1e-3;
             let shared = sc.references_at(t);
-            for i in 0..4 {
-                assert_eq!(shared[i], sc.references[i].at(t), "t = {t}, channel {i}");
+            for (i, (got, r)) in shared.iter().zip(&sc.references).enumerate() {
+                assert_eq!(*got, r.at(t), "t = {t}, channel {i}");
             }
         }
     }
