@@ -331,14 +331,16 @@ fn main_inner() -> Result<(), String> {
             let s =
                 sweep(&c, &fmu, &out, a.threads, a.shard, progress).map_err(|e| e.to_string())?;
             println!(
-                "{}: {} runs on the {} plant in {:.1} s ({} threads): {} survived, {} kept tracking",
+                "{}: {} runs on the {} plant in {:.1} s ({} threads): {} survived, {} kept tracking; peak resident memory {}",
                 c.name,
                 s.runs,
                 c.plant,
                 t0.elapsed().as_secs_f64(),
                 a.threads.unwrap_or_else(rayon::current_num_threads),
                 s.survived,
-                s.tracking_kept
+                s.tracking_kept,
+                rapier_plant::campaign::peak_resident_kib()
+                    .map_or("unknown".to_string(), |k| format!("{:.1} MiB", k as f64 / 1024.0))
             );
             if !s.complete {
                 println!(

@@ -38,6 +38,9 @@ pub struct Manifest {
     pub noise_variants: usize,
     /// Parameter-override variants.
     pub gains_variants: Vec<BTreeMap<String, f64>>,
+    /// The Monte Carlo settings, for a Monte Carlo campaign.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub monte_carlo: Option<super::spec::MonteCarlo>,
     /// The physical limits of the scenario (see [`envelope::limits`]).
     pub limits: Limits,
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::manifest::{read_manifest, write_manifest};
 use super::report::write_report;
-use super::{err, read_rows, CampaignError, Manifest, CSV_HEADER};
+use super::{err, CampaignError, Manifest, CSV_HEADER};
 use crate::output::write_atomic;
 
 /// Joins shard folders (outputs of `sweep --shard K/N`, or whole campaigns) into `out`: the
@@ -85,7 +85,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, CampaignError> {
     write_atomic(&csv_path, csv_text.as_bytes()).map_err(|e| CampaignError(e.to_string()))?;
     manifest.shard = None;
     write_manifest(out, &manifest)?;
-    let rows = read_rows(&csv_path)?;
-    write_report(out, &manifest, &rows)?;
-    Ok(rows.len())
+    write_report(out, &manifest, &csv_path)?;
+    Ok(lines.len())
 }

@@ -31,10 +31,10 @@ pub mod sweep;
 
 pub use manifest::Manifest;
 pub use merge::merge;
-pub use rows::{csv_line, read_rows, RunOutcome, RunRow, CSV_HEADER};
+pub use rows::{csv_line, for_each_row, read_rows, RunOutcome, RunRow, CSV_HEADER};
 pub use run::run_one;
-pub use spec::{Campaign, CampaignFile, Levels, RunParams, SweepSpec, Tolerance};
-pub use sweep::{sweep, Shard, SweepSummary};
+pub use spec::{Campaign, CampaignFile, Levels, MonteCarlo, RunParams, SweepSpec, Tolerance};
+pub use sweep::{peak_resident_kib, sweep, Shard, SweepSummary};
 
 /// A campaign that cannot be run or merged; the message names the field or file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

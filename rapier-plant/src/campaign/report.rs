@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 
 use plotters::prelude::*;
 
-use super::{CampaignError, Manifest, RunRow};
+use super::{for_each_row, read_rows, CampaignError, Manifest, RunRow};
 use crate::fmu::contract::Allocation;
 use crate::output::{temp_sibling, write_atomic};
 use crate::scenario::CHANNELS;
@@ -400,12 +400,116 @@ fn draw_heat_map(
     })
 }
 
-/// envelope.md and the heat maps, from the rows as read back from runs.csv.
-pub(crate) fn write_report(out: &Path, m: &Manifest, rows: &[RunRow]) -> Result<(), CampaignError> {
-    let md = report(m, rows);
-    write_atomic(&out.join("envelope.md"), md.as_bytes())
-        .map_err(|e| CampaignError(e.to_string()))?;
-    heat_maps(out, m, rows).map_err(CampaignError)
+/// envelope.md and the heat maps, from the rows as read back from `csv` (exactly as written, so
+/// a sweep and a merge of its shards report alike). A Monte Carlo campaign gets its statistics
+/// instead, computed while the rows stream past, so its memory does not grow with its size.
+pub(crate) fn write_report(out: &Path, m: &Manifest, csv: &Path) -> Result<(), CampaignError> {
+    let md = if m.monte_carlo.is_some() {
+        monte_carlo_report(m, csv)?
+    } else {
+        let rows = read_rows(csv)?;
+        heat_maps(out, m, &rows).map_err(CampaignError)?;
+        report(m, &rows)
+    };
+    write_atomic(&out.join("envelope.md"), md.as_bytes()).map_err(|e| CampaignError(e.to_string()))
+}
+
+/// Per (fault kind, allocation, rotor, loss) of a Monte Carlo campaign.
+#[derive(Default)]
+struct Stats {
+    runs: usize,
+    survived: usize,
+    kept: usize,
+    /// Worst channel's peak |error| over its tolerance: sum over survived runs, and the max.
+    ratio_sum: f64,
+    ratio_max: f64,
+    peak_max: [f64; 4],
+    mass: (f64, f64),
+    inertia: (f64, f64),
+}
+
+/// envelope.md of a Monte Carlo campaign: survival, tracking kept and the spread of the worst
+/// peak error per grid point, streamed from runs.csv.
+fn monte_carlo_report(m: &Manifest, csv: &Path) -> Result<String, CampaignError> {
+    let tol = m.tolerance.as_array();
+    let mut groups: BTreeMap<(String, i64, usize, u64), Stats> = BTreeMap::new();
+    let total = for_each_row(csv, |r| {
+        let key = (
+            r.kind.to_string(),
+            r.allocation.code(),
+            r.rotor,
+            r.loss_pct.to_bits(),
+        );
+        let g = groups.entry(key).or_insert_with(|| Stats {
+            mass: (f64::INFINITY, f64::NEG_INFINITY),
+            inertia: (f64::INFINITY, f64::NEG_INFINITY),
+            ..Stats::default()
+        });
+        g.runs += 1;
+        g.mass = (g.mass.0.min(r.mass_scale), g.mass.1.max(r.mass_scale));
+        g.inertia = (
+            g.inertia.0.min(r.inertia_scale),
+            g.inertia.1.max(r.inertia_scale),
+        );
+        if r.survived() {
+            g.survived += 1;
+            let peaks = r.peaks();
+            let ratio = (0..4)
+                .filter_map(|i| peaks[i].map(|p| p / tol[i]))
+                .fold(0.0, f64::max);
+            g.ratio_sum += ratio;
+            g.ratio_max = g.ratio_max.max(ratio);
+            for i in 0..4 {
+                g.peak_max[i] = g.peak_max[i].max(peaks[i].unwrap_or(0.0));
+            }
+        }
+        g.kept += r.tracking_kept as usize;
+    })?;
+    let mc = m.monte_carlo.expect("a Monte Carlo manifest");
+    let mut md = format!("# Monte Carlo: {}\n\n", m.name);
+    if let Some(d) = &m.description {
+        md.push_str(&format!("{d}\n\n"));
+    }
+    md.push_str(&format!(
+        "- {total} runs on the `{}` plant, {} s each at a {} s step: {} draws per grid point          (own sensor-noise seed each; mass scale {}, inertia scale {}).\n",
+        m.plant,
+        m.duration,
+        m.step,
+        mc.draws,
+        mc.mass_scale.map_or("from the grid".into(), |[a, b]| format!("uniform in [{a}, {b}]")),
+        mc.inertia_scale.map_or("from the grid".into(), |[a, b]| format!("uniform in [{a}, {b}]")),
+    ));
+    md.push_str(&format!(
+        "- Tracking kept: survived and |error| within {} m / {} / {} / {} rad (z / φ / θ / ψ)          from {} s after the fault on. Ratio: the worst channel's peak |error| over its          tolerance (survived runs).\n\n",
+        m.tolerance.z, m.tolerance.phi, m.tolerance.theta, m.tolerance.psi, m.transient
+    ));
+    md.push_str("| kind | allocation | rotor | loss % | runs | survived | kept | mean ratio | max ratio | max peak z (m) | φ (rad) | θ (rad) | ψ (rad) | mass drawn | inertia drawn |\n");
+    md.push_str("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    for ((kind, alloc, rotor, loss), g) in &groups {
+        let mean = if g.survived > 0 {
+            g.ratio_sum / g.survived as f64
+        } else {
+            f64::NAN
+        };
+        md.push_str(&format!(
+            "| {kind} | {alloc} | {rotor} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | [{:.3}, {:.3}] | [{:.3}, {:.3}] |\n",
+            f64::from_bits(*loss),
+            g.runs,
+            g.survived,
+            g.kept,
+            mean,
+            g.ratio_max,
+            g.peak_max[0],
+            g.peak_max[1],
+            g.peak_max[2],
+            g.peak_max[3],
+            g.mass.0,
+            g.mass.1,
+            g.inertia.0,
+            g.inertia.1,
+        ));
+    }
+    Ok(md)
 }
 
 #[cfg(test)]

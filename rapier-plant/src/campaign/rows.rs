@@ -111,6 +111,14 @@ pub fn csv_line(row: &RunRow) -> String {
 
 /// Reads `runs.csv` rows.
 pub fn read_rows(path: &Path) -> Result<Vec<RunRow>, CampaignError> {
+    let mut rows = Vec::new();
+    for_each_row(path, |r| rows.push(r))?;
+    Ok(rows)
+}
+
+/// Streams the rows of `runs.csv` through `f` one at a time (memory independent of the row
+/// count); returns how many there were.
+pub fn for_each_row(path: &Path, mut f: impl FnMut(RunRow)) -> Result<usize, CampaignError> {
     let mut r = csv::Reader::from_path(path)
         .map_err(|e| CampaignError(format!("{}: {e}", path.display())))?;
     let header = r
@@ -125,10 +133,10 @@ pub fn read_rows(path: &Path) -> Result<Vec<RunRow>, CampaignError> {
             path.display()
         ));
     }
-    r.deserialize()
-        .enumerate()
-        .map(|(i, row)| {
-            row.map_err(|e| CampaignError(format!("{} row {}: {e}", path.display(), i + 2)))
-        })
-        .collect()
+    let mut n = 0;
+    for (i, row) in r.deserialize().enumerate() {
+        f(row.map_err(|e| CampaignError(format!("{} row {}: {e}", path.display(), i + 2)))?);
+        n += 1;
+    }
+    Ok(n)
 }

@@ -77,6 +77,30 @@ pub struct SweepSpec {
     /// Sets of FMU parameter overrides (e.g. `{ "gains.phi.k" = 300.0 }`) [default: none].
     #[serde(default)]
     pub gains: Vec<BTreeMap<String, f64>>,
+    /// Monte Carlo: repeat every grid point with fresh random draws [default: none].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub monte_carlo: Option<MonteCarlo>,
+}
+
+/// Monte Carlo draws: every point of the grid is run `draws` times, each run with its own
+/// sensor-noise seed and, where a range is given, its true mass and inertia scales drawn
+/// uniformly from it (instead of the grid's `mass_scale` / `inertia_scale`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarlo {
+    /// Runs per grid point, 1..=10⁷.
+    pub draws: usize,
+    /// `[low, high]` of the true mass over the model's, uniform; in (0, 100].
+    #[serde(default)]
+    pub mass_scale: Option<[f64; 2]>,
+    /// `[low, high]` of the true inertias over the model's (all three axes alike), uniform.
+    #[serde(default)]
+    pub inertia_scale: Option<[f64; 2]>,
+}
+
+/// A uniform number in [0, 1) from a run's seed and a stream number (53 random bits).
+fn uniform(seed: u64, stream: u64) -> f64 {
+    (run_seed(seed, stream as usize) >> 11) as f64 / (1u64 << 53) as f64
 }
 
 fn zero() -> Vec<f64> {
@@ -337,6 +361,27 @@ impl Campaign {
                 }
             }
         }
+        if let Some(mc) = &s.monte_carlo {
+            if !(1..=10_000_000).contains(&mc.draws) {
+                return Err(bad(
+                    "sweep.monte_carlo.draws",
+                    format!("{}: allowed 1..=10000000", mc.draws),
+                ));
+            }
+            for (name, range) in [
+                ("mass_scale", mc.mass_scale),
+                ("inertia_scale", mc.inertia_scale),
+            ] {
+                if let Some([lo, hi]) = range {
+                    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 100.0) {
+                        return Err(bad(
+                            &format!("sweep.monte_carlo.{name}"),
+                            format!("[{lo}, {hi}]: allowed 0 < low <= high <= 100"),
+                        ));
+                    }
+                }
+            }
+        }
         let noise = if s.sensor_noise.is_empty() {
             vec![base.file.plant.sensor_noise]
         } else {
@@ -408,6 +453,7 @@ impl Campaign {
             * s.allocation.len()
             * s.rotors.len()
             * self.levels.len()
+            * s.monte_carlo.map_or(1, |m| m.draws)
     }
 
     /// Whether the campaign has no run (never, once validated).
@@ -434,6 +480,20 @@ impl Campaign {
         let mass = take(s.mass_scale.len());
         let noise = take(self.noise.len());
         let gains = take(self.gains.len());
+        let seed = run_seed(self.file.seed, index);
+        let (mut mass_scale, mut inertia_scale) = (s.mass_scale[mass], s.inertia_scale[inertia]);
+        if let Some(mc) = &s.monte_carlo {
+            // The draw index is the slowest dimension: it needs no name of its own, the seed
+            // (derived from the run index) makes each draw different.
+            let draw =
+                |range: [f64; 2], stream| range[0] + (range[1] - range[0]) * uniform(seed, stream);
+            if let Some(r) = mc.mass_scale {
+                mass_scale = draw(r, 1);
+            }
+            if let Some(r) = mc.inertia_scale {
+                inertia_scale = draw(r, 2);
+            }
+        }
         RunParams {
             index,
             rotor: s.rotors[rotor],
@@ -442,11 +502,11 @@ impl Campaign {
             fault_time: s.fault_times[fault_time],
             allocation: Allocation::from_code(s.allocation[allocation], "sweep.allocation")
                 .expect("validated when loaded"),
-            mass_scale: s.mass_scale[mass],
-            inertia_scale: s.inertia_scale[inertia],
+            mass_scale,
+            inertia_scale,
             noise,
             gains,
-            seed: run_seed(self.file.seed, index),
+            seed,
         }
     }
 
@@ -513,6 +573,7 @@ impl Campaign {
             noise_variants: self.noise.len(),
             gains_variants: self.gains.clone(),
             limits: envelope::limits(&b.file.plant.params, b.reference_trajectory()),
+            monte_carlo: self.file.sweep.monte_carlo,
         }
     }
 }

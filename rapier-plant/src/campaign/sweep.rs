@@ -9,7 +9,7 @@ use rayon::iter::{ParallelBridge, ParallelIterator};
 
 use super::manifest::{read_manifest, write_manifest};
 use super::report::write_report;
-use super::{csv_line, err, read_rows, run_one, Campaign, CampaignError, RunRow, CSV_HEADER};
+use super::{csv_line, err, run_one, Campaign, CampaignError, RunRow, CSV_HEADER};
 use crate::fmu::Fmu;
 
 /// `--shard K/N`: run indices i with i mod N = K − 1.
@@ -70,9 +70,11 @@ pub fn sweep(
     std::fs::create_dir_all(out)
         .map_err(|e| CampaignError(format!("cannot create `{}`: {e}", out.display())))?;
     let shard = shard.unwrap_or(Shard { index: 1, count: 1 });
-    let indices: Vec<usize> = (0..campaign.len())
-        .filter(|i| i % shard.count == shard.index - 1)
-        .collect();
+    // The shard's run indices first + k·count, k < n: computed, not stored, so nothing here
+    // grows with the campaign.
+    let first = shard.index - 1;
+    let n = campaign.len().saturating_sub(first).div_ceil(shard.count);
+    let run_index = |k: usize| first + k * shard.count;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         if n == 0 {
@@ -85,7 +87,7 @@ pub fn sweep(
         .map_err(|e| CampaignError(format!("cannot start the thread pool: {e}")))?;
 
     let bar = indicatif::ProgressBar::with_draw_target(
-        Some(indices.len() as u64),
+        Some(n as u64),
         if progress {
             indicatif::ProgressDrawTarget::stderr()
         } else {
@@ -112,24 +114,26 @@ pub fn sweep(
     let (tx, rx) = mpsc::channel::<RunRow>();
     let (mut survived, mut kept) = (0, 0);
     std::thread::scope(|scope| -> Result<(), CampaignError> {
-        let work = &indices;
         scope.spawn(move || {
             pool.install(|| {
                 // par_bridge takes runs in index order, so the reorder buffer below stays
                 // about as small as the number of threads.
-                work.iter().par_bridge().for_each_with(tx, |tx, &i| {
-                    let row = run_one(campaign, fmu, &campaign.params(i));
-                    // The receiver only goes away on a write error, which is reported there.
-                    let _ = tx.send(row);
-                });
+                (0..n)
+                    .map(run_index)
+                    .par_bridge()
+                    .for_each_with(tx, |tx, i| {
+                        let row = run_one(campaign, fmu, &campaign.params(i));
+                        // The receiver only goes away on a write error, which is reported there.
+                        let _ = tx.send(row);
+                    });
             });
         });
         let mut pending: BTreeMap<usize, RunRow> = BTreeMap::new();
-        let mut next = 0; // position in `indices` of the next row to write
+        let mut next = 0; // position in the shard of the next row to write
         for row in rx {
             pending.insert(row.run, row);
-            while next < indices.len() {
-                let Some(row) = pending.remove(&indices[next]) else {
+            while next < n {
+                let Some(row) = pending.remove(&run_index(next)) else {
                     break;
                 };
                 survived += row.survived() as usize;
@@ -139,12 +143,8 @@ pub fn sweep(
                 bar.inc(1);
             }
         }
-        if next != indices.len() {
-            return err(format!(
-                "{} of {} runs produced no row",
-                indices.len() - next,
-                indices.len()
-            ));
+        if next != n {
+            return err(format!("{} of {n} runs produced no row", n - next));
         }
         Ok(())
     })?;
@@ -158,15 +158,22 @@ pub fn sweep(
     let complete = shard.count == 1;
     if complete {
         // From the files as written, exactly as `merge` does, so both give the same report.
-        let rows = read_rows(&csv_path)?;
-        write_report(out, &read_manifest(out)?, &rows)?;
+        write_report(out, &read_manifest(out)?, &csv_path)?;
     }
     Ok(SweepSummary {
-        runs: indices.len(),
+        runs: n,
         survived,
         tracking_kept: kept,
         complete,
     })
+}
+
+/// Peak resident memory of this process so far, KiB (`VmHWM` of /proc/self/status; `None`
+/// where there is no such file).
+pub fn peak_resident_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
 }
 
 #[cfg(test)]

@@ -1,0 +1,132 @@
+//! Monte Carlo campaigns: draws multiply the grid, mass and inertia are drawn inside their
+//! ranges from each run's seed, shards merge to the same bytes, and the streamed report counts
+//! what runs.csv holds.
+
+use std::path::Path;
+
+use rapier_plant::campaign::{for_each_row, merge, sweep, Campaign, Shard};
+use rapier_plant::fmu::Fmu;
+
+fn fmu() -> Fmu {
+    let path = rapier_plant::paths::controller_fmu(None);
+    assert!(
+        path.is_file(),
+        "no FMU at `{}`: run `cargo xtask fmu` first (or set FTSTA_FMU)",
+        path.display()
+    );
+    Fmu::load(&path).expect("the FMU loads")
+}
+
+fn campaign(dir: &Path, draws: usize) -> Campaign {
+    let base = rapier_plant::paths::workspace_root().join("scenarios/paper-fault.toml");
+    let text = format!(
+        r#"
+name = "mc"
+base = "{}"
+plant = "ode"
+duration = 2.0
+transient = 1.0
+seed = 11
+[sweep]
+rotors = [4]
+loss_percent = [0, 60]
+kinds = ["speed"]
+allocation = [1]
+sensor_noise = [{{ euler = 1e-3, body_rates = 1e-2 }}]
+monte_carlo = {{ draws = {draws}, mass_scale = [0.9, 1.1], inertia_scale = [0.95, 1.05] }}
+"#,
+        base.display()
+    );
+    let path = dir.join("mc.toml");
+    std::fs::write(&path, text).unwrap();
+    Campaign::load(&path, None).expect("valid campaign")
+}
+
+#[test]
+fn draws_stay_in_their_ranges_and_shards_merge_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fmu = fmu();
+    let c = campaign(tmp.path(), 5);
+    assert_eq!(c.len(), 2 * 5);
+    let whole = tmp.path().join("whole");
+    let summary = sweep(&c, &fmu, &whole, Some(2), None, false).unwrap();
+    assert_eq!(summary.runs, 10);
+    let mut masses = Vec::new();
+    let n = for_each_row(&whole.join("runs.csv"), |r| {
+        assert!((0.9..=1.1).contains(&r.mass_scale), "{}", r.mass_scale);
+        assert!(
+            (0.95..=1.05).contains(&r.inertia_scale),
+            "{}",
+            r.inertia_scale
+        );
+        masses.push(r.mass_scale);
+    })
+    .unwrap();
+    assert_eq!(n, 10);
+    // Ten uniform draws from a continuous range: equal values would mean a repeated seed.
+    masses.sort_by(f64::total_cmp);
+    masses.dedup();
+    assert_eq!(masses.len(), 10, "draws repeat: {masses:?}");
+
+    let md = std::fs::read_to_string(whole.join("envelope.md")).unwrap();
+    assert!(md.contains("# Monte Carlo: mc"), "{md}");
+    assert!(md.contains("10 runs"), "{md}");
+    // One table row per grid point, each with its 5 draws.
+    assert_eq!(
+        md.lines()
+            .filter(|l| l.starts_with("| speed | 1 | 4 |"))
+            .count(),
+        2,
+        "{md}"
+    );
+
+    let parts: Vec<_> = (1..=2)
+        .map(|k| {
+            let d = tmp.path().join(format!("shard{k}"));
+            sweep(
+                &c,
+                &fmu,
+                &d,
+                Some(1),
+                Some(Shard { index: k, count: 2 }),
+                false,
+            )
+            .unwrap();
+            d
+        })
+        .collect();
+    let merged = tmp.path().join("merged");
+    assert_eq!(merge(&parts, &merged).unwrap(), 10);
+    for f in ["runs.csv", "envelope.md", "campaign.json"] {
+        assert!(
+            std::fs::read(whole.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
+            "{f} differs between the whole campaign and its merged shards"
+        );
+    }
+}
+
+#[test]
+fn bad_monte_carlo_settings_name_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = rapier_plant::paths::workspace_root().join("scenarios/paper-fault.toml");
+    for (bad, field) in [
+        ("{ draws = 0 }", "sweep.monte_carlo.draws"),
+        (
+            "{ draws = 2, mass_scale = [1.2, 1.1] }",
+            "sweep.monte_carlo.mass_scale",
+        ),
+        (
+            "{ draws = 2, inertia_scale = [0.0, 1.1] }",
+            "sweep.monte_carlo.inertia_scale",
+        ),
+    ] {
+        let text = format!(
+            "name = \"x\"\nbase = \"{}\"\n[sweep]\nrotors = [1]\nloss_percent = [0]\nkinds = [\"speed\"]\nallocation = [1]\nmonte_carlo = {bad}\n",
+            base.display()
+        );
+        let path = tmp.path().join("x.toml");
+        std::fs::write(&path, text).unwrap();
+        let e = Campaign::load(&path, None).unwrap_err().to_string();
+        assert!(e.contains(field), "{bad}: {e}");
+    }
+}
