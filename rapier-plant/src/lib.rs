@@ -4,6 +4,7 @@
 #![doc = include_str!("../../docs/workspace.md")]
 
 pub mod cosim;
+pub mod files;
 pub mod fmu;
 pub mod metrics;
 pub mod output;

@@ -14,9 +14,10 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use quadrotor_plant::{build_plant, PlantKind};
 use rapier_plant::cosim::{self, Outcome};
+use rapier_plant::files::write_atomic;
 use rapier_plant::fmu::{ffi, Fmu};
 use rapier_plant::metrics::{self, RunMetrics};
-use rapier_plant::output::{self, write_atomic};
+use rapier_plant::output;
 use rapier_plant::paths;
 use rapier_plant::scenario::Scenario;
 

@@ -12,8 +12,8 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::cosim::RunRecord;
+use crate::files::{temp_sibling, OutputError};
 use crate::metrics::response;
-use crate::output::{temp_sibling, OutputError};
 use crate::scenario::Scenario;
 
 const FONT: &str = "sans-serif";

@@ -9,8 +9,8 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 
 use super::{for_each_row, read_rows, CampaignError, Manifest, RunRow};
+use crate::files::{temp_sibling, write_atomic};
 use crate::fmu::contract::Allocation;
-use crate::output::{temp_sibling, write_atomic};
 use crate::scenario::CHANNELS;
 
 /// The variant of a row: every swept dimension except kind, allocation, rotor and loss.
@@ -459,8 +459,8 @@ fn monte_carlo_report(m: &Manifest, csv: &Path) -> Result<String, CampaignError>
                 .fold(0.0, f64::max);
             g.ratio_sum += ratio;
             g.ratio_max = g.ratio_max.max(ratio);
-            for i in 0..4 {
-                g.peak_max[i] = g.peak_max[i].max(peaks[i].unwrap_or(0.0));
+            for (m, p) in g.peak_max.iter_mut().zip(peaks) {
+                *m = m.max(p.unwrap_or(0.0));
             }
         }
         g.kept += r.tracking_kept as usize;

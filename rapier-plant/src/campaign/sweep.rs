@@ -104,7 +104,7 @@ pub fn sweep(
     bar.set_prefix(campaign.name.clone());
 
     let csv_path = out.join("runs.csv");
-    let tmp = crate::output::temp_sibling(&csv_path);
+    let tmp = crate::files::temp_sibling(&csv_path);
     let file = std::fs::File::create(&tmp)
         .map_err(|e| CampaignError(format!("cannot write `{}`: {e}", tmp.display())))?;
     let mut writer = std::io::BufWriter::new(file);
