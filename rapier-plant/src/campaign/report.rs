@@ -471,7 +471,7 @@ fn monte_carlo_report(m: &Manifest, csv: &Path) -> Result<String, CampaignError>
         md.push_str(&format!("{d}\n\n"));
     }
     md.push_str(&format!(
-        "- {total} runs on the `{}` plant, {} s each at a {} s step: {} draws per grid point          (own sensor-noise seed each; mass scale {}, inertia scale {}).\n",
+        "- {total} runs on the `{}` plant, {} s each at a {} s step: {} draws per grid point (own sensor-noise seed each; mass scale {}, inertia scale {}).\n",
         m.plant,
         m.duration,
         m.step,
@@ -480,7 +480,7 @@ fn monte_carlo_report(m: &Manifest, csv: &Path) -> Result<String, CampaignError>
         mc.inertia_scale.map_or("from the grid".into(), |[a, b]| format!("uniform in [{a}, {b}]")),
     ));
     md.push_str(&format!(
-        "- Tracking kept: survived and |error| within {} m / {} / {} / {} rad (z / φ / θ / ψ)          from {} s after the fault on. Ratio: the worst channel's peak |error| over its          tolerance (survived runs).\n\n",
+        "- Tracking kept: survived and |error| within {} m / {} / {} / {} rad (z / φ / θ / ψ) from {} s after the fault on. Ratio: the worst channel's peak |error| over its tolerance (survived runs).\n\n",
         m.tolerance.z, m.tolerance.phi, m.tolerance.theta, m.tolerance.psi, m.transient
     ));
     md.push_str("| kind | allocation | rotor | loss % | runs | survived | kept | mean ratio | max ratio | max peak z (m) | φ (rad) | θ (rad) | ψ (rad) | mass drawn | inertia drawn |\n");
