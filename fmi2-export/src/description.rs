@@ -342,3 +342,123 @@ pub fn documentation_html<M: Model>(method_text: &str) -> String {
     );
     h
 }
+
+/// Escapes text for a cell of a Markdown table (`|` and line breaks would end the cell).
+fn md_cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// `docs/fmu-interface.md`: the interface contract of the FMU as an importer needs it (identity,
+/// capabilities, what every kind of call returns and why, FMU-state guarantees, log categories,
+/// and the variable table with value references, units, start values and allowed ranges),
+/// generated from the same table as `modelDescription.xml`, so the two cannot disagree.
+pub fn interface_markdown<M: Model>() -> String {
+    let table = M::variables();
+    let model = M::new();
+    let mut m = String::with_capacity(64 * 1024);
+    let (start, stop, step) = M::DEFAULT_EXPERIMENT;
+    let _ = writeln!(
+        m,
+        "# {name}: FMU interface\n\n\
+         <!-- Generated from the variable table by `cargo xtask model-description`; do not edit. -->\n\n\
+         {desc}\n\n\
+         FMI 2.0 Co-Simulation. `modelIdentifier` `{id}`, GUID `{guid}`, version {version}. \
+         Default experiment: start {start} s, stop {stop} s, step {step} s.\n",
+        name = M::MODEL_NAME,
+        desc = M::DESCRIPTION,
+        id = M::MODEL_IDENTIFIER,
+        guid = M::GUID,
+        version = M::VERSION,
+    );
+    let _ = writeln!(m, "## Capabilities\n\n| flag | value |\n| --- | --- |");
+    for (name, value) in CAPABILITIES {
+        let _ = writeln!(m, "| `{name}` | {value} |");
+    }
+    let _ = writeln!(
+        m,
+        "\n## Calls and their statuses\n\n\
+         - The state machine of FMI 2.0.4 §4.2.4 (Co-Simulation) is enforced: a call not allowed in the current \
+         state returns `fmi2Error` and logs \"illegal call sequence\" with the function name.\n\
+         - A call that returns `fmi2Error` puts the instance into the *error* state: then only `fmi2Get*`, the \
+         FMU-state functions, `fmi2SetDebugLogging`, `fmi2Reset` and `fmi2FreeInstance` are accepted.\n\
+         - `fmi2Error`: unknown value reference, value reference of another type, NULL array with nvr > 0, \
+         setting an output, setting a fixed parameter after `fmi2ExitInitializationMode`, a parameter outside \
+         its allowed range below (NaN and ±Inf included; nothing of the call is applied), a step size that is \
+         not positive and finite, a communication point that is not the end of the previous step (relative \
+         tolerance {tol:e}), a step whose end `t + h` overflows or, with `stopTimeDefined`, lies after \
+         `stopTime` by more than the same relative tolerance, a defined `tolerance` that is not positive and \
+         finite, an inconsistent configuration at `fmi2ExitInitializationMode`, a serialized state that is \
+         truncated, corrupted or inconsistent, and the unsupported functions (`fmi2GetDirectionalDerivative`, \
+         `fmi2SetRealInputDerivatives`, `fmi2GetRealOutputDerivatives`, `fmi2CancelStep`).\n\
+         - `fmi2Discard`: an input outside its allowed range (NaN, ±Inf). Nothing of that call is applied; the \
+         instance keeps the previous sample and its state.\n\
+         - `fmi2GetRealStatus(fmi2LastSuccessfulTime)` gives the end of the last step, \
+         `fmi2GetBooleanStatus(fmi2Terminated)` gives false; the other status queries return `fmi2Discard`.\n\
+         - `allocateMemory` and `freeMemory` may be NULL: the FMU never calls them \
+         (`canNotUseMemoryManagementFunctions`). The logger must not be NULL.\n\
+         - Messages go through the importer's logger with the format `\"%s\"`. The categories \
+         `logStatusDiscard`, `logStatusError` and `logStatusFatal` are always sent, the others only with debug \
+         logging on.\n\
+         - The logger may call back into the FMU. A call into the instance whose call is logging returns \
+         `fmi2Error` without touching it or logging (that would call the logger again); calls into other \
+         instances work as usual. The FMU holds no reference into the instance while the logger runs.\n\
+         - A panic inside the FMU is caught at the C boundary: the call returns `fmi2Fatal`, the instance \
+         accepts only `fmi2FreeInstance`, other instances are unaffected. There is no global state besides the \
+         counter that numbers FMU states.\n",
+        tol = COMMUNICATION_POINT_TOLERANCE
+    );
+    let _ = writeln!(
+        m,
+        "## FMU states\n\n\
+         - A state holds the state machine, the start and stop times, the time and the whole model; \
+         `fmi2SetFMUstate` continues exactly from it.\n\
+         - A state belongs to the instance that created it. The `fmi2FMUstate` value is an opaque token the \
+         instance looks up in its own registry, never a pointer the FMU reads through: freeing a state twice, \
+         passing a state of another instance, of a freed instance, or any other value returns `fmi2Error` \
+         naming the problem, and nothing is read or freed. Tokens are not reused within a process.\n\
+         - `fmi2FreeInstance` frees the states of the instance the importer did not free.\n\
+         - A state moves to another instance (or process) only serialized: `fmi2SerializeFMUstate`, then \
+         `fmi2DeSerializeFMUstate` on the other instance. The serialized form is little-endian without \
+         pointers: magic `FMI2STAT`, format version, GUID, payload length, payload, CRC-32. Every length is \
+         checked against the bytes given, and the restored values against the allowed ranges below, so a \
+         crafted blob with a correct CRC is refused with `fmi2Error` like a damaged one, and the instance \
+         keeps its model and time.\n\
+         - The C component pointer itself must be one `fmi2Instantiate` returned and not yet freed (FMI 2.0.4); \
+         the FMU recognises NULL and, as a diagnostic only, most stale pointers.\n"
+    );
+    let _ = writeln!(m, "## Log categories\n\n| name | meaning |\n| --- | --- |");
+    for c in CATEGORIES {
+        let _ = writeln!(
+            m,
+            "| `{}` | {} |",
+            c.name.to_string_lossy(),
+            md_cell(c.description)
+        );
+    }
+    let _ = writeln!(
+        m,
+        "\n## Variables\n\nThe value reference is the row's index. Ranges: `(`/`)` exclude the bound, \
+         `[`/`]` include it; every Real must also be finite.\n\n\
+         | name | vr | causality | variability | type | unit | start | allowed | description |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    for (i, v) in table.iter().enumerate() {
+        let unit = match &v.value {
+            Value::Real { unit, .. } => *unit,
+            _ => "",
+        };
+        let _ = writeln!(
+            m,
+            "| `{}` | {i} | {} | {} | {} | {} | {} | {} | {} |",
+            v.name,
+            v.causality.as_str(),
+            v.variability.as_str(),
+            v.value.var_type().as_str(),
+            md_cell(unit),
+            start_text(v, &model).unwrap_or_else(|| "(calculated)".into()),
+            md_cell(&v.value.allowed()),
+            md_cell(v.description)
+        );
+    }
+    m
+}

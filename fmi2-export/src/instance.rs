@@ -14,12 +14,14 @@
 // The FMI constants keep the standard's spelling, also in patterns.
 #![allow(non_upper_case_globals)]
 
+use std::cell::Cell;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use super::abi::*;
 use super::logging::{Logger, CALLS};
-use super::variables::{Causality, Value, VarType, Variability, Variable};
+use super::state::StateRegistry;
+use super::variables::{Causality, RealRange, Value, VarType, Variability, Variable};
 use super::Model;
 
 /// Marks a live instance, so a stale or foreign pointer is refused rather than used.
@@ -120,11 +122,21 @@ pub(crate) mod mask {
 /// An FMU instance: the importer's callbacks, the state machine, the time and the model.
 pub struct Instance<M: Model> {
     magic: u64,
+    /// A call of this instance is running. The importer's logger runs inside calls and may call
+    /// back into the FMU: such a nested call is refused before it touches the instance, so no
+    /// second `&mut Instance` can ever exist (see [`call`]).
+    busy: Cell<bool>,
     pub(crate) logger: Logger,
     pub(crate) machine: MachineState,
     pub(crate) start_time: f64,
     pub(crate) time: f64,
+    /// `stopTime` of `fmi2SetupExperiment` when defined: no step may end after it.
+    pub(crate) stop_time: Option<f64>,
     pub(crate) model: M,
+    /// The Real rows of the table, precomputed for the bulk `fmi2SetReal` / `fmi2GetReal`.
+    reals: RealDispatch<M>,
+    /// The FMU states this instance handed out and not yet freed; freed with the instance.
+    pub(crate) states: StateRegistry<M>,
 }
 
 /// Why a call was refused: the status to return and the message to log.
@@ -161,24 +173,39 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-/// The instance behind `c`, or None for NULL or a pointer that does not hold a live instance.
+/// Whether `p` is non-NULL and holds a live instance, read through the raw pointer (no
+/// reference is made).
 ///
 /// # Safety
-/// `c` must be NULL or a pointer returned by [`instantiate`] for the same `M`.
-unsafe fn instance_mut<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
-    let p = c as *mut Instance<M>;
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: per the contract above; the magic catches most stale pointers.
-    let inst = unsafe { &mut *p };
-    (inst.magic == INSTANCE_MAGIC).then_some(inst)
+/// `p` must be NULL or a pointer returned by [`instantiate`] for the same `M` and not yet freed.
+/// The magic number is a diagnostic for an importer that breaks this contract (FMI 2.0.4 §2.1.5
+/// forbids using a freed component), not a guarantee: reading a freed allocation is itself
+/// undefined behaviour.
+unsafe fn is_live<M: Model>(p: *mut Instance<M>) -> bool {
+    // SAFETY: per the contract.
+    !p.is_null() && unsafe { std::ptr::addr_of!((*p).magic).read() } == INSTANCE_MAGIC
+}
+
+/// Logs through the instance's logger with only a shared reference to the logger alive, and
+/// catches a panic of the importer's code (nothing may unwind into the importer).
+///
+/// # Safety
+/// `p` is live and no `&mut Instance` exists during the call.
+unsafe fn log_through<M: Model>(p: *mut Instance<M>, f: impl FnOnce(&Logger)) {
+    // SAFETY: per the contract; the reference ends with this function.
+    let logger = unsafe { &(*p).logger };
+    let _ = catch_unwind(AssertUnwindSafe(|| f(logger)));
 }
 
 /// Runs `body` for the instance `c` with the checks common to every function.
 ///
+/// The importer's logger is the only foreign code that runs during a call, and it runs only
+/// while no `&mut Instance` is alive (before and after `body`). A call it makes back into this
+/// instance finds `busy` set and is refused with `fmi2Error` without touching anything (and
+/// without logging, which would call the logger again); calls of other instances are fine.
+///
 /// # Safety
-/// `c` as for [`instance_mut`]; `body` must uphold the safety of the pointers it reads.
+/// `c` as for [`is_live`]; `body` must uphold the safety of the pointers it reads.
 pub(crate) unsafe fn call<M: Model>(
     c: fmi2Component,
     function: &'static str,
@@ -186,49 +213,72 @@ pub(crate) unsafe fn call<M: Model>(
     args: impl FnOnce() -> String,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
 ) -> fmi2Status {
+    let p = c as *mut Instance<M>;
     // SAFETY: forwarded contract.
-    let Some(inst) = (unsafe { instance_mut::<M>(c) }) else {
+    if !unsafe { is_live(p) } {
         return fmi2Error;
+    }
+    // SAFETY: live; only shared references to `busy` are made while the importer's code runs.
+    if unsafe { &(*p).busy }.replace(true) {
+        return fmi2Error;
+    }
+    // SAFETY: live, no `&mut` alive.
+    unsafe {
+        log_through(p, |logger| {
+            if logger.enabled(CALLS) {
+                logger.log(fmi2OK, CALLS, &format!("{function}({})", args()));
+            }
+        })
     };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        if inst.logger.enabled(CALLS) {
-            inst.logger
-                .log(fmi2OK, CALLS, &format!("{function}({})", args()));
-        }
-        if inst.machine.bit() & allowed == 0 {
-            return Err(Refusal::error(format!(
+        // SAFETY: live; the only reference to the instance until this closure returns (a
+        // nested call was refused above, the logger does not run in here).
+        let inst = unsafe { &mut *p };
+        let result = if inst.machine.bit() & allowed == 0 {
+            Err(Refusal::error(format!(
                 "illegal call sequence: {function} is not allowed in state {}",
                 inst.machine.name()
-            )));
-        }
-        body(inst)
-    }));
-    match outcome {
-        Ok(Ok(status)) => status,
-        Ok(Err(refusal)) => {
-            // The message is logged whatever happens to the state, so catch a panic in a
-            // logger as well: nothing may unwind into the importer.
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                inst.logger
-                    .log_status(refusal.status, &format!("{function}: {}", refusal.message))
-            }));
+            )))
+        } else {
+            body(inst)
+        };
+        if let Err(refusal) = &result {
             if refusal.status == fmi2Error && inst.machine != MachineState::Fatal {
                 inst.machine = MachineState::Error;
             }
+        }
+        result
+    }));
+    let status = match outcome {
+        Ok(Ok(status)) => status,
+        Ok(Err(refusal)) => {
+            // SAFETY: live, the `&mut` of the body has ended.
+            unsafe {
+                log_through(p, |logger| {
+                    logger.log_status(refusal.status, &format!("{function}: {}", refusal.message))
+                })
+            };
             refusal.status
         }
         Err(payload) => {
-            inst.machine = MachineState::Fatal;
+            // SAFETY: live; written through the raw pointer, the body's reference is gone.
+            unsafe { std::ptr::addr_of_mut!((*p).machine).write(MachineState::Fatal) };
             let text = panic_text(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| {
-                inst.logger.log_status(
-                    fmi2Fatal,
-                    &format!("{function}: internal error, the instance is unusable: {text}"),
-                )
-            }));
+            // SAFETY: as above.
+            unsafe {
+                log_through(p, |logger| {
+                    logger.log_status(
+                        fmi2Fatal,
+                        &format!("{function}: internal error, the instance is unusable: {text}"),
+                    )
+                })
+            };
             fmi2Fatal
         }
-    }
+    };
+    // SAFETY: live (a nested fmi2FreeInstance was refused while `busy` was set).
+    unsafe { &(*p).busy }.set(false);
+    status
 }
 
 /// A C string for messages ("NULL" for a null pointer).
@@ -356,11 +406,9 @@ pub unsafe fn instantiate<M: Model>(
         if f.logger.is_none() {
             return std::ptr::null_mut();
         }
-        if f.allocateMemory.is_none() || f.freeMemory.is_none() {
-            return refuse(
-                "the callback functions allocateMemory and freeMemory must not be NULL".into(),
-            );
-        }
+        // allocateMemory and freeMemory may be NULL: the model description declares
+        // canNotUseMemoryManagementFunctions="true", and then FMI 2.0.4 §2.1.5 has the FMU
+        // ignore them (it never calls them).
         if name.is_empty() {
             return refuse("instanceName must be a non-empty string".into());
         }
@@ -379,34 +427,49 @@ pub unsafe fn instantiate<M: Model>(
         }
         let inst = Box::new(Instance {
             magic: INSTANCE_MAGIC,
+            busy: Cell::new(false),
             logger,
             machine: MachineState::Instantiated,
             start_time: 0.0,
             time: 0.0,
+            stop_time: None,
             model: M::new(),
+            reals: RealDispatch::build(),
+            states: StateRegistry::default(),
         });
         Box::into_raw(inst) as fmi2Component
     });
     result.unwrap_or(std::ptr::null_mut())
 }
 
-/// `fmi2FreeInstance` (accepted in every state, fatal included, so nothing leaks).
+/// `fmi2FreeInstance` (accepted in every state, fatal included, so nothing leaks). Frees the
+/// FMU states of this instance the importer did not free.
 ///
 /// # Safety
 /// `c` NULL or from [`instantiate`]; not used afterwards.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    let p = c as *mut Instance<M>;
     // SAFETY: per the contract.
-    let Some(inst) = (unsafe { instance_mut::<M>(c) }) else {
+    if !unsafe { is_live(p) } {
         return;
+    }
+    // SAFETY: live; a call from the logger of a running call of this instance is refused
+    // (freeing the instance under that call would leave it with a dangling pointer).
+    if unsafe { &(*p).busy }.replace(true) {
+        return;
+    }
+    // SAFETY: live, no `&mut` alive.
+    unsafe {
+        log_through(p, |logger| {
+            if logger.enabled(CALLS) {
+                logger.log(fmi2OK, CALLS, "fmi2FreeInstance()");
+            }
+        })
     };
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        if inst.logger.enabled(CALLS) {
-            inst.logger.log(fmi2OK, CALLS, "fmi2FreeInstance()");
-        }
-    }));
-    inst.magic = 0;
-    // SAFETY: allocated by Box in `instantiate`, magic cleared so a second free is refused.
-    let boxed = unsafe { Box::from_raw(c as *mut Instance<M>) };
+    // SAFETY: allocated by Box in `instantiate`; the magic is cleared first so a second free
+    // of a pointer the allocator has not reused yet is refused.
+    unsafe { std::ptr::addr_of_mut!((*p).magic).write(0) };
+    let boxed = unsafe { Box::from_raw(p) };
     let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
 }
 
@@ -453,7 +516,9 @@ pub unsafe fn set_debug_logging<M: Model>(
     }
 }
 
-/// `fmi2SetupExperiment`: the start time; tolerance and stop time are accepted and not needed.
+/// `fmi2SetupExperiment`: the start time, and the stop time no step may pass when it is
+/// defined. A defined tolerance must be positive and finite (the model has no error control to
+/// use it for).
 ///
 /// # Safety
 /// `c` as for [`call`].
@@ -484,8 +549,14 @@ pub unsafe fn setup_experiment<M: Model>(
                         "stopTime = {stop_time} is out of range: allowed [startTime = {start_time}, inf), finite"
                     )));
                 }
+                if tolerance_defined != 0 && !(tolerance.is_finite() && tolerance > 0.0) {
+                    return Err(Refusal::error(format!(
+                        "tolerance = {tolerance} is out of range: allowed (0, inf), finite"
+                    )));
+                }
                 inst.start_time = start_time;
                 inst.time = start_time;
+                inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
                 Ok(fmi2OK)
             },
         )
@@ -555,6 +626,7 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
             inst.model = M::new();
             inst.start_time = 0.0;
             inst.time = 0.0;
+            inst.stop_time = None;
             inst.machine = MachineState::Instantiated;
             Ok(fmi2OK)
         })
@@ -598,9 +670,6 @@ macro_rules! getter {
     };
 }
 
-getter!(
-    /// `fmi2GetReal`.
-    get_real, "fmi2GetReal", fmi2Real, Real, |get, m| get(m));
 getter!(
     /// `fmi2GetInteger`.
     get_integer, "fmi2GetInteger", fmi2Integer, Integer, |get, m| get(m));
@@ -661,25 +730,93 @@ fn check_set<M: Model>(
     Ok(var)
 }
 
-/// Whether `r` is a Real input and `v` within its range: the whole check of an input value in
-/// a state that `mask::SET` admits.
-#[inline]
-fn is_input_in_range<M: Model>(table: &[Variable<M>], r: fmi2ValueReference, v: f64) -> bool {
-    match table.get(r as usize) {
-        Some(Variable {
-            causality: Causality::Input,
-            value: Value::Real { range, .. },
-            ..
-        }) => {
-            // Most inputs allow any finite value: then the open/closed ends need no look.
-            (range.min == f64::NEG_INFINITY && range.max == f64::INFINITY && v.is_finite())
-                || range.contains(v)
-        }
-        _ => false,
+/// When a Real variable may be set, from its causality and variability (FMI 2.0.4 §4.2.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum RealRule {
+    /// Not a Real variable, or an output: the full check names the problem.
+    Refused,
+    /// Input or tunable parameter: in every state `mask::SET` admits.
+    AnySetState,
+    /// Fixed parameter: only before `fmi2ExitInitializationMode`.
+    BeforeStepping,
+}
+
+/// One value reference as the bulk Real path needs it: the variable table resolved once per
+/// instance into a dense array (no enum match, no row of names and descriptions to walk).
+struct RealEntry<M> {
+    rule: RealRule,
+    /// The range allows any finite value: no bound to compare.
+    any_finite: bool,
+    range: RealRange,
+    set: Option<fn(&mut M, f64)>,
+    get: Option<fn(&M) -> f64>,
+}
+
+impl<M> Clone for RealEntry<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M> Copy for RealEntry<M> {}
+
+/// The Real dispatch of a model, by value reference.
+pub(crate) struct RealDispatch<M> {
+    entries: Box<[RealEntry<M>]>,
+}
+
+impl<M: Model> RealDispatch<M> {
+    fn build() -> Self {
+        let entries = M::variables()
+            .iter()
+            .map(|var| match &var.value {
+                Value::Real {
+                    range, get, set, ..
+                } => RealEntry {
+                    rule: match (var.causality, var.variability) {
+                        (Causality::Output, _) => RealRule::Refused,
+                        (Causality::Parameter, Variability::Fixed) => RealRule::BeforeStepping,
+                        _ => RealRule::AnySetState,
+                    },
+                    any_finite: range.min == f64::NEG_INFINITY && range.max == f64::INFINITY,
+                    range: *range,
+                    set: *set,
+                    get: Some(*get),
+                },
+                _ => RealEntry {
+                    rule: RealRule::Refused,
+                    any_finite: false,
+                    range: RealRange::FINITE,
+                    set: None,
+                    get: None,
+                },
+            })
+            .collect();
+        RealDispatch { entries }
+    }
+
+    /// Whether setting `v` at `r` passes every check of [`check_set`] in a state that
+    /// `mask::SET` admits (`before_stepping`: instantiated or initialization mode).
+    #[inline(always)]
+    fn settable(&self, r: fmi2ValueReference, v: f64, before_stepping: bool) -> bool {
+        let Some(e) = self.entries.get(r as usize) else {
+            return false;
+        };
+        let state_ok = match e.rule {
+            RealRule::AnySetState => true,
+            RealRule::BeforeStepping => before_stepping,
+            RealRule::Refused => false,
+        };
+        // Most inputs allow any finite value: then the open/closed ends need no look.
+        state_ok && ((e.any_finite && v.is_finite()) || e.range.contains(v))
     }
 }
 
 /// `fmi2SetReal`: all values are checked before any is applied.
+///
+/// One validation pass over the arrays against the precomputed dispatch, then one pass that
+/// applies them. Only when that pass finds a value it does not accept does the full check run
+/// from the start, in order, so the refusal and its message are those of [`check_set`] for
+/// the first offending value; nothing is applied then.
 ///
 /// # Safety
 /// `vr` and `value` NULL or pointing to `nvr` elements.
@@ -702,26 +839,81 @@ pub unsafe fn set_real<M: Model>(
                 } else {
                     std::slice::from_raw_parts(values, nvr)
                 };
-                let table = M::variables();
-                // The per-step case first: a Real input is settable in every state that
-                // `mask::SET` admits, so only its range is left to check. From the first value
-                // that is anything else on, the full check runs, which names the problem.
-                let fast = vrs
+                let before_stepping = matches!(
+                    inst.machine,
+                    MachineState::Instantiated | MachineState::InitializationMode
+                );
+                let dispatch = &inst.reals;
+                let all_ok = vrs
                     .iter()
                     .zip(values)
-                    .take_while(|&(&r, &v)| is_input_in_range(table, r, v))
-                    .count();
-                if fast < nvr {
-                    for (&r, &v) in vrs[fast..].iter().zip(&values[fast..]) {
+                    .all(|(&r, &v)| dispatch.settable(r, v, before_stepping));
+                if !all_ok {
+                    for (&r, &v) in vrs.iter().zip(values) {
                         check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
                             Value::Real { range, .. } if !range.contains(v) => Some(format!("{v}")),
                             _ => None,
                         })?;
                     }
+                    // The fast check and the full one disagree: a bug of this layer, not of
+                    // the importer. Refuse rather than apply an unchecked value.
+                    return Err(Refusal::error(
+                        "internal error: the value check of fmi2SetReal is inconsistent; nothing of this call was applied",
+                    ));
                 }
+                let model = &mut inst.model;
                 for (&r, &v) in vrs.iter().zip(values) {
-                    if let Value::Real { set: Some(set), .. } = &table[r as usize].value {
-                        set(&mut inst.model, v);
+                    if let Some(set) = dispatch.entries[r as usize].set {
+                        set(model, v);
+                    }
+                }
+                Ok(fmi2OK)
+            },
+        )
+    }
+}
+
+/// `fmi2GetReal`: one validation pass (every reference a Real variable), then one pass that
+/// reads; a refused reference is named by the same check as the other getters.
+///
+/// # Safety
+/// `vr` and `value` NULL or pointing to `nvr` elements.
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(
+            c,
+            "fmi2GetReal",
+            mask::GET,
+            || format!("nvr={nvr}"),
+            |inst| {
+                let (vrs, out) = arrays(vr, nvr, value as *const fmi2Real)?;
+                let out = out as *mut fmi2Real;
+                if nvr == 0 {
+                    return Ok(fmi2OK);
+                }
+                inst.model.update_outputs().map_err(Refusal::error)?;
+                let entries = &inst.reals.entries;
+                let all_real = vrs
+                    .iter()
+                    .all(|&r| entries.get(r as usize).is_some_and(|e| e.get.is_some()));
+                if !all_real {
+                    for &r in vrs {
+                        variable::<M>(r, VarType::Real)?;
+                    }
+                    return Err(Refusal::error(
+                        "internal error: the reference check of fmi2GetReal is inconsistent",
+                    ));
+                }
+                let out = std::slice::from_raw_parts_mut(out, nvr);
+                let model = &inst.model;
+                for (o, &r) in out.iter_mut().zip(vrs) {
+                    if let Some(get) = entries[r as usize].get {
+                        *o = get(model);
                     }
                 }
                 Ok(fmi2OK)
@@ -830,9 +1022,9 @@ pub unsafe fn set_string<M: Model>(
     }
 }
 
-/// Relative tolerance on `currentCommunicationPoint` against the end of the previous step:
-/// far above the rounding of a sum of steps (1e6 steps of 0.01 s accumulate ~1e-10 relative),
-/// far below any real step.
+/// Relative tolerance on `currentCommunicationPoint` against the end of the previous step, and
+/// on the end of a step against `stopTime`: far above the rounding of a sum of steps (1e6 steps
+/// of 0.01 s accumulate ~1e-10 relative), far below any real step.
 pub const COMMUNICATION_POINT_TOLERANCE: f64 = 1e-9;
 
 /// `fmi2DoStep`: one synchronous step from `t` to `t + h`.
@@ -866,9 +1058,23 @@ pub unsafe fn do_step<M: Model>(
                         inst.time
                     )));
                 }
+                let end = t + h;
+                if !end.is_finite() {
+                    return Err(Refusal::error(format!(
+                        "currentCommunicationPoint + communicationStepSize = {t} + {h} overflows to {end}: allowed a finite end time"
+                    )));
+                }
+                if let Some(stop) = inst.stop_time {
+                    let allowance = COMMUNICATION_POINT_TOLERANCE * stop.abs().max(1.0);
+                    if end > stop + allowance {
+                        return Err(Refusal::error(format!(
+                            "the step would end at {end} s, after stopTime = {stop} s of fmi2SetupExperiment (allowed within {allowance:e} s)"
+                        )));
+                    }
+                }
                 inst.model.do_step(t, h).map_err(Refusal::error)?;
                 // The importer's clock is the reference: no drift accumulates between the two.
-                inst.time = t + h;
+                inst.time = end;
                 Ok(fmi2OK)
             },
         )

@@ -2,8 +2,19 @@
 //! serialization.
 //!
 //! A state is a copy of everything that determines the continuation: the state machine, the
-//! start time, the time, and the whole model (inputs, parameters, outputs, internal state).
-//! The debug-logging settings are the importer's, not the run's, and are not part of it.
+//! start and stop times, the time, and the whole model (inputs, parameters, outputs, internal
+//! state). The debug-logging settings are the importer's, not the run's, and are not part of it.
+//!
+//! # Ownership
+//!
+//! A state belongs to the instance that created it (FMI 2.0.4 §2.1.8: the functions take the
+//! instance and its state). The `fmi2FMUstate` handed to the importer is an opaque token, never
+//! dereferenced: each instance keeps a registry of the tokens it issued, and every function
+//! looks the token up there. So a state freed twice, a state of another instance, a state of a
+//! freed instance or any other pointer is refused with `fmi2Error` naming the problem, without
+//! reading memory through it. Tokens are never reused within a process. `fmi2FreeInstance`
+//! frees the states the importer did not free. A state moves to another instance only through
+//! `fmi2SerializeFMUstate` and `fmi2DeSerializeFMUstate`.
 //!
 //! Serialized form (little-endian, no pointers):
 //!
@@ -13,39 +24,131 @@
 //! | 4 | format version (u32) |
 //! | 2 + n | GUID length (u16) and GUID: a state of another FMU is refused |
 //! | 8 | payload length (u64) |
-//! | payload | machine state (u8), start time (f64), time (f64), the model's own bytes |
+//! | payload | machine state (u8), start time (f64), time (f64), stop time defined (u8) and stop time (f64), the model's own bytes |
 //! | 4 | CRC-32 of everything before it |
+//!
+//! Every length is checked with checked arithmetic against the bytes received, the payload is
+//! parsed from its own slice, and the restored values are checked against the variable table's
+//! ranges ([`check_table_ranges`]), so a blob crafted with a correct CRC is refused like a
+//! damaged one: `fmi2Error`, nothing changed.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::abi::*;
 use super::instance::{call, mask, Instance, MachineState, Refusal};
+use super::variables::Value;
 use super::Model;
 
 /// First bytes of a serialized state.
 pub const STATE_MAGIC: &[u8; 8] = b"FMI2STAT";
 /// Version of the serialized layout; bump it when the layout changes.
-pub const STATE_FORMAT_VERSION: u32 = 1;
+pub const STATE_FORMAT_VERSION: u32 = 2;
 
-const SNAPSHOT_MAGIC: u64 = 0x4654_5354_4132_534e;
+/// Bytes of the payload's fixed fields: machine state, start time, time, stop flag, stop time.
+pub const FIXED_PAYLOAD_BYTES: usize = 1 + 8 + 8 + 1 + 8;
 
-/// A saved state, handed to the importer as `fmi2FMUstate`.
+/// A saved state, kept in its instance's [`StateRegistry`].
 #[derive(Clone)]
 pub struct Snapshot<M: Model> {
-    magic: u64,
     machine: MachineState,
     start_time: f64,
     time: f64,
+    stop_time: Option<f64>,
     model: M,
+}
+
+/// The states an instance issued, by token.
+pub(crate) struct StateRegistry<M: Model> {
+    entries: Vec<(usize, Box<Snapshot<M>>)>,
+}
+
+impl<M: Model> Default for StateRegistry<M> {
+    fn default() -> Self {
+        StateRegistry {
+            entries: Vec::new(),
+        }
+    }
+}
+
+/// Next token to issue: process-wide, so a token of one instance is never one of another, and
+/// never reused (2^60 states at 16 per step on 64-bit platforms). Never 0, which is NULL.
+static NEXT_TOKEN: AtomicUsize = AtomicUsize::new(0x5354_0000);
+
+impl<M: Model> StateRegistry<M> {
+    /// Registers `snapshot` and returns its token.
+    fn insert(&mut self, snapshot: Snapshot<M>) -> fmi2FMUstate {
+        let token = NEXT_TOKEN.fetch_add(16, Ordering::Relaxed);
+        self.entries.push((token, Box::new(snapshot)));
+        token as fmi2FMUstate
+    }
+
+    fn position(&self, state: fmi2FMUstate) -> Result<usize, Refusal> {
+        if state.is_null() {
+            return Err(Refusal::error("FMUstate is NULL"));
+        }
+        self.entries
+            .iter()
+            .position(|(t, _)| *t == state as usize)
+            .ok_or_else(|| {
+                Refusal::error(format!(
+                    "FMUstate {state:p} is not a live state of this instance: already freed, \
+                     of another instance (move states between instances with \
+                     fmi2SerializeFMUstate / fmi2DeSerializeFMUstate), or not a state at all"
+                ))
+            })
+    }
+
+    /// The snapshot behind `state`, refused unless this registry issued it and it is live.
+    fn get_mut(&mut self, state: fmi2FMUstate) -> Result<&mut Snapshot<M>, Refusal> {
+        let i = self.position(state)?;
+        Ok(&mut self.entries[i].1)
+    }
+
+    /// Removes `state` and returns its snapshot.
+    fn remove(&mut self, state: fmi2FMUstate) -> Result<Box<Snapshot<M>>, Refusal> {
+        let i = self.position(state)?;
+        Ok(self.entries.swap_remove(i).1)
+    }
+}
+
+/// Checks every Real and Integer value of `model` against its row of the variable table, as
+/// the setters do: a restored state holds nothing a setter would have refused, whatever the
+/// model's own checks cover. Boolean values have no range.
+pub fn check_table_ranges<M: Model>(model: &M) -> Result<(), String> {
+    for var in M::variables() {
+        match &var.value {
+            Value::Real { range, get, .. } => {
+                let v = get(model);
+                if !range.contains(v) {
+                    return Err(format!(
+                        "serialized state holds `{}` = {v}, out of range: allowed {range}",
+                        var.name
+                    ));
+                }
+            }
+            Value::Integer { range, get, .. } => {
+                let v = get(model);
+                if !range.contains(v) {
+                    return Err(format!(
+                        "serialized state holds `{}` = {v}, out of range: allowed {range}",
+                        var.name
+                    ));
+                }
+            }
+            Value::Boolean { .. } => {}
+        }
+    }
+    Ok(())
 }
 
 impl<M: Model> Snapshot<M> {
     fn of(inst: &Instance<M>) -> Self {
         Snapshot {
-            magic: SNAPSHOT_MAGIC,
             machine: inst.machine,
             start_time: inst.start_time,
             time: inst.time,
+            stop_time: inst.stop_time,
             model: inst.model.clone(),
         }
     }
@@ -56,6 +159,8 @@ impl<M: Model> Snapshot<M> {
         payload.push(self.machine as u8);
         payload.extend_from_slice(&self.start_time.to_le_bytes());
         payload.extend_from_slice(&self.time.to_le_bytes());
+        payload.push(self.stop_time.is_some() as u8);
+        payload.extend_from_slice(&self.stop_time.unwrap_or(0.0).to_le_bytes());
         self.model.save(&mut payload);
 
         let guid = M::GUID.as_bytes();
@@ -87,16 +192,22 @@ impl<M: Model> Snapshot<M> {
         let guid_len = u16::from_le_bytes(r.array()?) as usize;
         let guid = r.take(guid_len)?;
         let payload_len = u64::from_le_bytes(r.array()?);
-        let expected_total = r.pos as u64 + payload_len + 4;
-        if bytes.len() as u64 != expected_total {
+        let header_end = r.pos;
+        // Checked arithmetic: a crafted length near u64::MAX must be refused, not overflow.
+        let expected_total = usize::try_from(payload_len)
+            .ok()
+            .and_then(|n| header_end.checked_add(n))
+            .and_then(|n| n.checked_add(4));
+        if expected_total != Some(bytes.len()) {
             return Err(format!(
-                "serialized state has {} bytes, its header announces {expected_total} (truncated or padded)",
+                "serialized state has {} bytes, its header announces a payload of {payload_len} bytes after {header_end} header bytes and before 4 checksum bytes (truncated, padded or crafted)",
                 bytes.len()
             ));
         }
         let body_end = bytes.len() - 4;
-        let crc = u32::from_le_bytes(bytes[body_end..].try_into().expect("4 bytes"));
-        if crc32fast::hash(&bytes[..body_end]) != crc {
+        let mut crc_bytes = [0u8; 4];
+        crc_bytes.copy_from_slice(&bytes[body_end..]);
+        if crc32fast::hash(&bytes[..body_end]) != u32::from_le_bytes(crc_bytes) {
             return Err("serialized state is corrupted (checksum mismatch)".into());
         }
         if guid != M::GUID.as_bytes() {
@@ -106,21 +217,50 @@ impl<M: Model> Snapshot<M> {
                 M::GUID
             ));
         }
-        let code = r.take(1)?[0];
+        // From here on only the payload's own slice is read.
+        let payload = &bytes[header_end..body_end];
+        if payload.len() < FIXED_PAYLOAD_BYTES {
+            return Err(format!(
+                "serialized state payload has {} bytes, fewer than the {FIXED_PAYLOAD_BYTES} bytes of its fixed fields",
+                payload.len()
+            ));
+        }
+        let mut p = Reader {
+            bytes: payload,
+            pos: 0,
+        };
+        let code = p.take(1)?[0];
         let machine = MachineState::from_code(code)
             .filter(|m| *m != MachineState::Fatal)
             .ok_or_else(|| format!("serialized state has an invalid machine state {code}"))?;
-        let start_time = f64::from_le_bytes(r.array()?);
-        let time = f64::from_le_bytes(r.array()?);
+        let start_time = f64::from_le_bytes(p.array()?);
+        let time = f64::from_le_bytes(p.array()?);
         if !(start_time.is_finite() && time.is_finite()) {
             return Err("serialized state has a non-finite time".into());
         }
-        let model = M::load(&bytes[r.pos..body_end])?;
+        let stop_flag = p.take(1)?[0];
+        let stop = f64::from_le_bytes(p.array()?);
+        let stop_time = match stop_flag {
+            0 => None,
+            1 if stop.is_finite() && stop >= start_time => Some(stop),
+            1 => {
+                return Err(format!(
+                    "serialized state has stopTime = {stop}: allowed [startTime = {start_time}, inf), finite"
+                ))
+            }
+            _ => {
+                return Err(format!(
+                    "serialized state has an invalid stop-time flag {stop_flag}: allowed 0 or 1"
+                ))
+            }
+        };
+        let model = M::load(&payload[p.pos..])?;
+        check_table_ranges(&model)?;
         Ok(Snapshot {
-            magic: SNAPSHOT_MAGIC,
             machine,
             start_time,
             time,
+            stop_time,
             model,
         })
     }
@@ -151,25 +291,6 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// The snapshot behind an `fmi2FMUstate`, refusing NULL and foreign pointers.
-///
-/// # Safety
-/// `state` NULL or from this module for the same `M`.
-unsafe fn snapshot<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a mut Snapshot<M>, Refusal> {
-    let p = state as *mut Snapshot<M>;
-    if p.is_null() {
-        return Err(Refusal::error("FMUstate is NULL"));
-    }
-    // SAFETY: per the contract; the magic catches most stale pointers.
-    let s = unsafe { &mut *p };
-    if s.magic != SNAPSHOT_MAGIC {
-        return Err(Refusal::error(
-            "FMUstate is not a live state of this FMU (freed or foreign pointer)",
-        ));
-    }
-    Ok(s)
-}
-
 /// `fmi2GetFMUstate`: a new state, or the given one overwritten.
 ///
 /// # Safety
@@ -185,10 +306,11 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
                 if state.is_null() {
                     return Err(Refusal::error("FMUstate pointer is NULL"));
                 }
+                let snap = Snapshot::of(inst);
                 if (*state).is_null() {
-                    *state = Box::into_raw(Box::new(Snapshot::of(inst))) as fmi2FMUstate;
+                    *state = inst.states.insert(snap);
                 } else {
-                    *snapshot::<M>(*state)? = Snapshot::of(inst);
+                    *inst.states.get_mut(*state)? = snap;
                 }
                 Ok(fmi2OK)
             },
@@ -208,10 +330,11 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
             mask::ANY_BUT_FATAL,
             String::new,
             |inst| {
-                let s = snapshot::<M>(state)?;
+                let s = inst.states.get_mut(state)?;
                 inst.machine = s.machine;
                 inst.start_time = s.start_time;
                 inst.time = s.time;
+                inst.stop_time = s.stop_time;
                 inst.model = s.model.clone();
                 Ok(fmi2OK)
             },
@@ -230,13 +353,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
             "fmi2FreeFMUstate",
             mask::ANY_BUT_FATAL,
             String::new,
-            |_| {
+            |inst| {
                 if state.is_null() || (*state).is_null() {
                     return Ok(fmi2OK);
                 }
-                let s = snapshot::<M>(*state)?;
-                s.magic = 0;
-                let boxed = Box::from_raw(*state as *mut Snapshot<M>);
+                let boxed = inst.states.remove(*state)?;
                 *state = std::ptr::null_mut();
                 let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
                 Ok(fmi2OK)
@@ -260,11 +381,11 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
             "fmi2SerializedFMUstateSize",
             mask::ANY_BUT_FATAL,
             String::new,
-            |_| {
+            |inst| {
                 if size.is_null() {
                     return Err(Refusal::error("size is NULL"));
                 }
-                *size = snapshot::<M>(state)?.serialize().len();
+                *size = inst.states.get_mut(state)?.serialize().len();
                 Ok(fmi2OK)
             },
         )
@@ -287,8 +408,8 @@ pub unsafe fn serialize_fmu_state<M: Model>(
             "fmi2SerializeFMUstate",
             mask::ANY_BUT_FATAL,
             || format!("size={size}"),
-            |_| {
-                let bytes = snapshot::<M>(state)?.serialize();
+            |inst| {
+                let bytes = inst.states.get_mut(state)?.serialize();
                 if buffer.is_null() {
                     return Err(Refusal::error("serializedState is NULL"));
                 }
@@ -321,7 +442,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
             "fmi2DeSerializeFMUstate",
             mask::ANY_BUT_FATAL,
             || format!("size={size}"),
-            |_| {
+            |inst| {
                 if buffer.is_null() {
                     return Err(Refusal::error("serializedState is NULL"));
                 }
@@ -331,9 +452,9 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
                 let bytes = std::slice::from_raw_parts(buffer as *const u8, size);
                 let snap = Snapshot::<M>::deserialize(bytes).map_err(Refusal::error)?;
                 if (*state).is_null() {
-                    *state = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
+                    *state = inst.states.insert(snap);
                 } else {
-                    *snapshot::<M>(*state)? = snap;
+                    *inst.states.get_mut(*state)? = snap;
                 }
                 Ok(fmi2OK)
             },

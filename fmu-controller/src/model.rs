@@ -307,6 +307,7 @@ impl Model for FtStaController {
             &o.k_est,
             &s.sta_integral,
             &s.estimator.k_hat,
+            &s.estimator.expected_speed,
         ]
         .iter()
         .all(|a| all_finite(&a[..]))

@@ -172,7 +172,7 @@ fn instantiate_refuses_what_the_standard_forbids_and_says_why() {
     type Edit = fn(&mut fmi2CallbackFunctions);
     let keep: Edit = |_| {};
     type Case<'a> = (&'a str, Option<&'a str>, fmi2Type, &'a str, Edit, &'a str);
-    let cases: [Case; 6] = [
+    let cases: [Case; 4] = [
         (
             "wrong GUID",
             Some("a"),
@@ -205,22 +205,8 @@ fn instantiate_refuses_what_the_standard_forbids_and_says_why() {
             keep,
             "instanceName",
         ),
-        (
-            "no allocateMemory",
-            Some("a"),
-            fmi2CoSimulation,
-            GUID,
-            |c| c.allocateMemory = None,
-            "allocateMemory",
-        ),
-        (
-            "no freeMemory",
-            Some("a"),
-            fmi2CoSimulation,
-            GUID,
-            |c| c.freeMemory = None,
-            "freeMemory",
-        ),
+        // NULL allocateMemory / freeMemory are accepted (canNotUseMemoryManagementFunctions):
+        // see fmi_hardening.rs.
     ];
     for (case, name, kind, guid, edit, needle) in cases {
         let log = Log::default();

@@ -185,10 +185,11 @@ fn truncated_or_corrupted_blobs_are_refused() {
         b[n..].copy_from_slice(&crc.to_le_bytes());
         b
     };
-    let mut v2 = bytes.clone();
-    v2[8] = 2;
-    assert_eq!(deserialize(&g, &reseal(v2)).0, fmi2Error);
-    assert!(g.logged(fmi2Error, &["format version 2"]));
+    let mut next = bytes.clone();
+    let unknown = STATE_FORMAT_VERSION + 1;
+    next[8..12].copy_from_slice(&unknown.to_le_bytes());
+    assert_eq!(deserialize(&g, &reseal(next)).0, fmi2Error);
+    assert!(g.logged(fmi2Error, &[&format!("format version {unknown}")]));
     reset(&g);
     let header = 8 + 4 + 2 + GUID.len() + 8;
     let mut garbage = bytes.clone();
