@@ -138,6 +138,18 @@ pub enum Mutation {
     Pad(usize),
     /// Zero bytes (size 0, non-NULL buffer).
     Empty,
+    /// Structure-aware: the payload cut to its first `n` bytes (n below its length), the
+    /// payload length field set to match and the CRC recomputed, so only the structure
+    /// checks can refuse it.
+    ShortPayload(usize),
+    /// Structure-aware: the payload length field set to this value (not the true length),
+    /// CRC recomputed.
+    PayloadLength(u64),
+    /// Structure-aware: the machine-state byte (first of the payload) set to `7 + n % 249`,
+    /// no valid code, CRC recomputed.
+    MachineCode(u8),
+    /// Structure-aware: the time field (payload bytes 9..17) set to NaN, CRC recomputed.
+    NanTime,
     /// `len` pseudo-random bytes from `seed` instead of the blob.
     Random {
         /// Seed of the bytes.

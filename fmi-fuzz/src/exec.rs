@@ -87,7 +87,74 @@ pub fn mutate(blob: &[u8], mutation: Mutation) -> Vec<u8> {
         }
         Mutation::Empty => Vec::new(),
         Mutation::Random { seed, len } => random_bytes(seed, len.min(1 << 16)),
+        Mutation::ShortPayload(n) => craft(blob, |payload| {
+            let keep = n.min(payload.len().saturating_sub(1));
+            payload.truncate(keep);
+        }),
+        Mutation::PayloadLength(n) => {
+            let Some(layout) = StateLayout::of(blob) else {
+                return blob.to_vec();
+            };
+            let mut b = blob.to_vec();
+            let true_len = layout.payload.len() as u64;
+            let n = if n == true_len { n ^ 1 } else { n };
+            b[layout.length_at..layout.length_at + 8].copy_from_slice(&n.to_le_bytes());
+            recompute_crc(&mut b);
+            b
+        }
+        Mutation::MachineCode(n) => craft(blob, |payload| {
+            if let Some(first) = payload.first_mut() {
+                *first = 7 + n % 249;
+            }
+        }),
+        Mutation::NanTime => craft(blob, |payload| {
+            if payload.len() >= 17 {
+                payload[9..17].copy_from_slice(&f64::NAN.to_le_bytes());
+            }
+        }),
     }
+}
+
+/// Where the parts of a serialized state are, from the layout the FMU documents (magic 8,
+/// version 4, GUID length 2 + GUID, payload length 8, payload, CRC-32 4), read here on its own
+/// so the mutations do not reuse the FMU's parser.
+struct StateLayout<'a> {
+    length_at: usize,
+    payload: &'a [u8],
+}
+
+impl<'a> StateLayout<'a> {
+    fn of(blob: &'a [u8]) -> Option<Self> {
+        let guid_len = u16::from_le_bytes(blob.get(12..14)?.try_into().ok()?) as usize;
+        let length_at = 14 + guid_len;
+        let payload_len =
+            u64::from_le_bytes(blob.get(length_at..length_at + 8)?.try_into().ok()?) as usize;
+        let start = length_at + 8;
+        let payload = blob.get(start..start.checked_add(payload_len)?)?;
+        (start + payload_len + 4 == blob.len()).then_some(StateLayout { length_at, payload })
+    }
+}
+
+/// Replaces the trailing CRC-32 with that of everything before it.
+fn recompute_crc(b: &mut [u8]) {
+    let end = b.len() - 4;
+    let crc = crc32fast::hash(&b[..end]);
+    b[end..].copy_from_slice(&crc.to_le_bytes());
+}
+
+/// The blob with its payload changed by `f`, the length field and the CRC made to match.
+fn craft(blob: &[u8], f: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+    let Some(layout) = StateLayout::of(blob) else {
+        return blob.to_vec();
+    };
+    let mut payload = layout.payload.to_vec();
+    f(&mut payload);
+    let mut b = blob[..layout.length_at].to_vec();
+    b.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    b.extend_from_slice(&payload);
+    b.extend_from_slice(&[0; 4]);
+    recompute_crc(&mut b);
+    b
 }
 
 impl<'a> Executor<'a> {

@@ -130,6 +130,10 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         1 => (1usize..64).prop_map(Mutation::Pad),
         1 => Just(Mutation::Empty),
         1 => (any::<u64>(), 0usize..600).prop_map(|(seed, len)| Mutation::Random { seed, len }),
+        1 => (0usize..40).prop_map(Mutation::ShortPayload),
+        1 => prop_oneof![0u64..64, Just(u64::MAX), Just(u64::MAX - 30)].prop_map(Mutation::PayloadLength),
+        1 => any::<u8>().prop_map(Mutation::MachineCode),
+        1 => Just(Mutation::NanTime),
     ]
 }
 

@@ -1,4 +1,4 @@
-//! Abuse tests of `FtStaController.fmu` through its C ABI (issue 6 §1–§2).
+//! Abuse tests of `FtStaController.fmu` through its C ABI.
 //!
 //! - [`calls`]: a JSON format of FMI 2.0 call sequences (the fixed corpus in `corpus/`).
 //! - [`exec`]: executes sequences against the real `.so` (loaded with libloading through the
@@ -11,6 +11,10 @@
 //! - [`gen`]: proptest strategies for call sequences.
 //! - [`direct`]: plain in-process use of the C ABI (concurrency and soak tests).
 //!
+//! The runner, the executor and the tests need the feature `official-headers` (fmi-sys, whose
+//! bindings bindgen generates with libclang): `cargo xtask test` installs libclang and runs them;
+//! by hand, `cargo test -p fmi-fuzz --features official-headers`.
+//!
 //! # Long fuzzing campaigns
 //!
 //! The test command runs a bounded number of cases (`tests/fuzz_api.rs`: 64 cases of up to 6
@@ -18,7 +22,7 @@
 //!
 //! ```text
 //! cargo xtask fmu
-//! FMI_FUZZ_CASES=100000 FMI_FUZZ_BATCH=16 cargo test --release -p fmi-fuzz --test fuzz_api
+//! FMI_FUZZ_CASES=100000 FMI_FUZZ_BATCH=16 cargo test --release -p fmi-fuzz --features official-headers --test fuzz_api
 //! ```
 //!
 //! `FMI_FUZZ_CASES` is the number of proptest cases (each one child process), `FMI_FUZZ_BATCH`
@@ -28,8 +32,11 @@
 //! `FMI_FUZZ_SEED` (u64) to vary or reproduce the stream of cases.
 
 pub mod calls;
+#[cfg(feature = "official-headers")]
 pub mod direct;
+#[cfg(feature = "official-headers")]
 pub mod exec;
+#[cfg(feature = "official-headers")]
 pub mod fmu;
 pub mod gen;
 pub mod md;

@@ -144,6 +144,8 @@ struct Inst {
     state: State,
     clock: f64,
     start: f64,
+    /// `stopTime` when defined: a step may not end after it.
+    stop: Option<f64>,
     /// Inputs beyond |1| or parameters away from their start values: the model may refuse.
     wild: bool,
     has_logger: bool,
@@ -353,6 +355,9 @@ impl<'a> Oracle<'a> {
             }
             Some(_) if self.states[s].is_none() => (R, "NULL FMUstate"),
             Some(_) if null_size => (R, "NULL size pointer"),
+            Some(_) if self.states[s].as_ref().is_some_and(|x| x.owner != c) => {
+                (R, "state of another instance")
+            }
             Some(_) => (A, "size of a live state"),
         }
     }
@@ -578,7 +583,8 @@ impl<'a> Oracle<'a> {
                     self.kind("bad-experiment-times");
                     (R, "startTime not finite or stopTime before it")
                 } else if odd_tol {
-                    (A | R, "tolerance not positive (not used in CS)")
+                    self.kind("bad-tolerance");
+                    (R, "defined tolerance not positive and finite")
                 } else {
                     (A, "valid experiment")
                 };
@@ -587,6 +593,7 @@ impl<'a> Oracle<'a> {
                     let i = self.inst[c].as_mut().expect("checked");
                     i.start = start.0;
                     i.clock = start.0;
+                    i.stop = stop.map(|s| s.0);
                 }
             }
             Call::EnterInitializationMode { .. } => {
@@ -619,6 +626,7 @@ impl<'a> Oracle<'a> {
                     i.state = Instantiated;
                     i.start = 0.0;
                     i.clock = 0.0;
+                    i.stop = None;
                     i.wild = false;
                     i.values = values;
                 }
@@ -720,11 +728,15 @@ impl<'a> Oracle<'a> {
             Call::GetFMUstate {
                 s, null_pointer, ..
             } => {
+                let foreign = self.states[*s].as_ref().is_some_and(|x| x.owner != c);
                 let (e, why) = if !caps.can_get_and_set_fmu_state {
                     (R, "canGetAndSetFMUstate is false")
                 } else if *null_pointer {
                     self.kind("null-pointer");
                     (R, "NULL FMUstate pointer")
+                } else if foreign {
+                    self.kind("cross-instance-state");
+                    (R, "overwrite a state of another instance")
                 } else {
                     (A, "legal")
                 };
@@ -746,7 +758,7 @@ impl<'a> Oracle<'a> {
                     }
                     Some(x) if x.owner != c => {
                         self.kind("cross-instance-state");
-                        (A | R, "state of another instance")
+                        (R, "state of another instance")
                     }
                     Some(_) => (A, "own state"),
                 };
@@ -769,6 +781,9 @@ impl<'a> Oracle<'a> {
                     (A | R, "NULL pointer to FMUstate")
                 } else if self.states[*s].is_none() {
                     (A | R, "NULL FMUstate")
+                } else if self.states[*s].as_ref().is_some_and(|x| x.owner != c) {
+                    self.kind("cross-instance-state");
+                    (R, "free a state of another instance")
                 } else {
                     (A, "live state")
                 };
@@ -799,6 +814,9 @@ impl<'a> Oracle<'a> {
                 } else if self.states[*s].is_none() {
                     self.kind("null-fmu-state");
                     (R, "NULL FMUstate")
+                } else if self.states[*s].as_ref().is_some_and(|x| x.owner != c) {
+                    self.kind("cross-instance-state");
+                    (R, "state of another instance")
                 } else if *null_buffer {
                     self.kind("null-pointer");
                     (R, "NULL buffer")
@@ -821,6 +839,7 @@ impl<'a> Oracle<'a> {
                 ..
             } => {
                 let blob = self.blobs[*b].clone();
+                let foreign = self.states[*s].as_ref().is_some_and(|x| x.owner != c);
                 let (e, why) = if !caps.can_serialize_fmu_state {
                     (R, "canSerializeFMUstate is false")
                 } else if *null_buffer {
@@ -852,7 +871,20 @@ impl<'a> Oracle<'a> {
                             self.kind("random-blob");
                             (R, "random bytes")
                         }
+                        Mutation::ShortPayload(_)
+                        | Mutation::PayloadLength(_)
+                        | Mutation::MachineCode(_)
+                        | Mutation::NanTime => {
+                            self.kind("crafted-blob");
+                            (R, "crafted structure with a correct CRC")
+                        }
                     }
+                };
+                let (e, why) = if e != R && foreign {
+                    self.kind("cross-instance-state");
+                    (R, "overwrite a state of another instance")
+                } else {
+                    (e, why)
                 };
                 self.verify(c, function, e, rec, why)?;
                 if good {
@@ -903,8 +935,21 @@ impl<'a> Oracle<'a> {
                 if !matches!(t, Time::Next) && used != inst.clock {
                     self.kind("wrong-communication-point");
                 }
+                // The end of the step against stopTime, with the tolerance of the
+                // communication point (FMI 2.0.4 fmi2SetupExperiment: no step past stopTime).
+                let end = used + h;
+                let past_stop = inst
+                    .stop
+                    .is_some_and(|stop| end > stop + 1e-9 * stop.abs().max(1.0));
+                let in_tolerance = used == inst.clock || (used - inst.clock).abs() <= tol;
                 let (e, why) = if !(h.is_finite() && h > 0.0) {
                     (R, "communicationStepSize not positive and finite")
+                } else if in_tolerance && !end.is_finite() {
+                    self.kind("step-end-overflow");
+                    (R, "the end of the step overflows")
+                } else if in_tolerance && past_stop {
+                    self.kind("step-past-stop-time");
+                    (R, "the step ends after stopTime")
                 } else if used == inst.clock {
                     if inst.wild || !(TAME_STEP.0..=TAME_STEP.1).contains(&h) {
                         (
@@ -1135,7 +1180,8 @@ impl<'a> Oracle<'a> {
         }
         let created = rec.created.ok_or("no result reported")?;
         let must_fail = callbacks == Callbacks::Null || !guid_ok || fmu_type != 1;
-        let may_fail = empty_name || callbacks != Callbacks::Full;
+        // NULL allocateMemory / freeMemory are ignored (canNotUseMemoryManagementFunctions).
+        let may_fail = empty_name || callbacks == Callbacks::NoLogger;
         if created && must_fail {
             return Err("returned an instance for a wrong GUID, fmuType or NULL callbacks".into());
         }
@@ -1150,6 +1196,7 @@ impl<'a> Oracle<'a> {
                 state: Instantiated,
                 clock: 0.0,
                 start: 0.0,
+                stop: None,
                 wild: false,
                 has_logger: callbacks != Callbacks::NoLogger,
                 values: self.fresh_values(),

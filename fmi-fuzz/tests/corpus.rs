@@ -46,6 +46,10 @@ const REQUIRED_KINDS: &[&str] = &[
     "interleaved-instances",
     "reset",
     "free-null-instance",
+    "step-past-stop-time",
+    "step-end-overflow",
+    "bad-tolerance",
+    "crafted-blob",
 ];
 
 fn corpus() -> Vec<Sequence> {

@@ -1,5 +1,6 @@
 //! The command line of an FMU crate's `describe` binary: writes the model's
-//! `modelDescription.xml` and `documentation/index.html`, generated from its variable table, so
+//! `modelDescription.xml`, `documentation/index.html` and `fmu-interface.md` (the interface
+//! contract in Markdown), generated from its variable table, so
 //! that packaging tools never link the FMU's exported symbols themselves.
 //!
 //! ```text
@@ -9,11 +10,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::description::{documentation_html, model_description_xml};
+use crate::description::{documentation_html, interface_markdown, model_description_xml};
 use crate::Model;
 
-/// Parses `--date` and `--out`, writes `DIR/modelDescription.xml` and
-/// `DIR/documentation/index.html` for `M` (with `method_text` as the documentation's method
+/// Parses `--date` and `--out`, writes `DIR/modelDescription.xml`,
+/// `DIR/documentation/index.html` and `DIR/fmu-interface.md` for `M` (with `method_text` as the documentation's method
 /// section) and prints the model identifier. Errors go to stderr with a non-zero exit.
 pub fn main<M: Model>(method_text: &str) -> ExitCode {
     match run::<M>(method_text, std::env::args().skip(1).collect()) {
@@ -45,6 +46,9 @@ fn run<M: Model>(method_text: &str, args: Vec<String>) -> Result<(), String> {
     let html = docs.join("index.html");
     std::fs::write(&html, documentation_html::<M>(method_text))
         .map_err(|e| format!("cannot write {}: {e}", html.display()))?;
+    let interface = out.join("fmu-interface.md");
+    std::fs::write(&interface, interface_markdown::<M>())
+        .map_err(|e| format!("cannot write {}: {e}", interface.display()))?;
     println!("{}", M::MODEL_IDENTIFIER);
     Ok(())
 }

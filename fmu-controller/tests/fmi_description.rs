@@ -264,7 +264,7 @@ fn every_variable_has_a_description_a_declared_unit_and_a_structured_name() {
 
 #[test]
 fn the_interface_contract_is_met() {
-    // /work/shared/fmu-interface.md, restated here independently of the table.
+    // The interface contract (docs/fmu-interface.md), restated here independently of the table.
     let mut contract: Vec<(String, &str, &str)> = Vec::new();
     for (n, u) in [
         ("x", "m"),

@@ -62,6 +62,9 @@ pub struct BenchFigures {
     pub campaign_runs_per_s_per_core: f64,
     /// The same runs on every core: runs/s over (cores × one thread's runs/s).
     pub campaign_parallel_efficiency: f64,
+    /// Why the three fmpy figures are null and the command that provides them (`None` when
+    /// they were measured).
+    pub fmpy_missing: Option<String>,
 }
 
 /// Everything measured (the JSON figures and the context printed beside them).
@@ -391,14 +394,23 @@ pub fn measure(
         (
             None,
             Some(format!(
-                "no Python at `{}`: `cargo xtask test` sets up .venv (or pass --python)",
+                "fmpy figures missing (rtf_fmpy, host_over_fmpy_rapier, host_over_fmpy_ode): no Python at `{}`. \
+                 Provide it with `cargo xtask test` (creates .venv from tests/python/requirements.txt), \
+                 or `python3 -m venv .venv && .venv/bin/pip install -r tests/python/requirements.txt`, \
+                 or pass `--python <interpreter with fmpy>`",
                 python.display()
             )),
         )
     } else {
         match fmpy_loop(&python, &opts.repo, &opts.fmu_path, duration) {
             Ok((sim, wall)) => (Some(sim / wall), None),
-            Err(e) => (None, Some(e)),
+            Err(e) => (
+                None,
+                Some(format!(
+                    "fmpy figures missing (rtf_fmpy, host_over_fmpy_rapier, host_over_fmpy_ode): {e}. \
+                     `cargo xtask test` sets up .venv with fmpy"
+                )),
+            ),
         }
     };
     Ok(BenchReport {
@@ -413,6 +425,7 @@ pub fn measure(
             host_over_fmpy_ode: rtf_fmpy.map(|f| rtf[1] / f),
             campaign_runs_per_s_per_core: per_core,
             campaign_parallel_efficiency: efficiency,
+            fmpy_missing: fmpy_note.clone(),
         },
         campaign: (campaign_runs, cores),
         scenario: (sc.name.clone(), duration),
@@ -427,7 +440,8 @@ impl BenchReport {
     /// Human-readable report.
     pub fn to_text(&self) -> String {
         let f = &self.figures;
-        let opt = |v: Option<f64>, d: usize| v.map_or("n/a".to_string(), |x| format!("{x:.d$}"));
+        let opt =
+            |v: Option<f64>, d: usize| v.map_or("missing".to_string(), |x| format!("{x:.d$}"));
         let mut s = format!(
             "machine: {}\nscenario: {} ({} s, {} steps at {} Hz), one thread\n\n",
             self.machine,

@@ -1,4 +1,4 @@
-//! Scenario files under abuse (issue 6 §3): malformed TOML and out-of-range values fed to
+//! Scenario files under abuse: malformed TOML and out-of-range values fed to
 //! `Scenario::parse`. Always an `Err` whose text names the offending field (or, for a syntax
 //! error, the file, line and column), never a panic; a mutation that happens to stay valid may
 //! parse, and then the scenario it gives must be usable (positive step count).

@@ -1,7 +1,7 @@
 """Shared helpers of the FMU tests: locating the FMU, instances with a recording logger, the
 input table of the open-loop runs and the reference runner (the Rust library called directly).
 
-Variable names come from the contract (shared/fmu-interface.md); value references are always
+Variable names come from the contract (docs/fmu-interface.md), restated here; value references are always
 looked up in modelDescription.xml, never assumed.
 """
 

@@ -1,4 +1,4 @@
-"""Every bad input of issue 3 §1 is refused with its status and a log line that names it, errors
+"""Every bad input is refused with its status and a log line that names it, errors
 are logged even with debug logging off, and the instance (and the process) survives: after
 fmi2Error the standard allows fmi2Reset, after which the instance runs as a fresh one.
 

@@ -1,5 +1,5 @@
 """The package and its model description, checked by fmpy's validator and against the variable
-contract (shared/fmu-interface.md), which is written independently of the code that generates
+contract (docs/fmu-interface.md), whose names are restated in ftsta.py independently of the code that generates
 modelDescription.xml."""
 
 from __future__ import annotations

@@ -19,6 +19,9 @@ pub struct FmuCrate {
     pub describe_bin: &'static str,
     /// The committed model description, relative to the workspace root.
     pub committed_description: &'static str,
+    /// The committed interface contract (Markdown, generated from the same table), relative to
+    /// the workspace root.
+    pub committed_interface: &'static str,
 }
 
 impl FmuCrate {
@@ -34,6 +37,7 @@ pub const FMUS: &[FmuCrate] = &[FmuCrate {
     model_identifier: "FtStaController",
     describe_bin: "fmu-controller-describe",
     committed_description: "modelDescription/modelDescription.xml",
+    committed_interface: "docs/fmu-interface.md",
 }];
 
 /// The `generationDateAndTime` attribute of a model description.
@@ -102,6 +106,7 @@ fn committed_if_current(fmu: &FmuCrate) -> Result<Option<(String, String)>, Stri
 /// changed (keeping the file, and its date, when it did not).
 pub fn run_model_description(_args: &[String]) -> Result<(), String> {
     for fmu in FMUS {
+        write_interface(fmu)?;
         let path = root().join(fmu.committed_description);
         if committed_if_current(fmu)?.is_some() {
             println!("{} is up to date", path.display());
@@ -114,6 +119,25 @@ pub fn run_model_description(_args: &[String]) -> Result<(), String> {
         fs::write(&path, xml).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         println!("wrote {}", path.display());
     }
+    Ok(())
+}
+
+/// Rewrites the committed interface contract when the table's differs (it carries no date).
+fn write_interface(fmu: &FmuCrate) -> Result<(), String> {
+    let dir = target_dir().join("xtask").join(fmu.package);
+    describe(fmu, "1970-01-01T00:00:00Z", &dir)?;
+    let fresh = dir.join("fmu-interface.md");
+    let text =
+        fs::read_to_string(&fresh).map_err(|e| format!("cannot read {}: {e}", fresh.display()))?;
+    let path = root().join(fmu.committed_interface);
+    if fs::read_to_string(&path).ok().as_deref() == Some(text.as_str()) {
+        println!("{} is up to date", path.display());
+        return Ok(());
+    }
+    fs::create_dir_all(path.parent().expect("has a parent"))
+        .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
     Ok(())
 }
 

@@ -14,10 +14,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-/// Debian packages the tests need: libclang for bindgen in fmi-sys (a dev-dependency: the FMU
+/// Debian packages the tests need: libclang for bindgen in fmi-sys (feature `official-headers`: the FMU
 /// itself never needs it), valgrind for the C host's memcheck, gcc to build that host.
 const DEBIAN_PACKAGES: [(&str, &str); 3] = [
-    ("libclang-dev", "bindgen in the fmi-sys dev-dependency"),
+    (
+        "libclang-dev",
+        "bindgen in fmi-sys, feature official-headers",
+    ),
     ("valgrind", "memcheck of the C host"),
     ("gcc", "building the C host"),
 ];
@@ -68,7 +71,29 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let fmu_built = suite(&mut results, "fmu", || build_fmu(&root, &cargo));
 
     section("cargo test --workspace");
-    suite(&mut results, "cargo test", || cargo_test(&root, &cargo));
+    suite(&mut results, "cargo test", || {
+        cargo_test(&root, &cargo, &["test", "--workspace", "--no-fail-fast"])
+    });
+
+    // The checks against the official FMI 2.0 headers need libclang (bindgen in fmi-sys), which
+    // the setup installed: off in a plain `cargo test`, on here.
+    section("cargo test, official FMI headers (libclang)");
+    suite(&mut results, "headers", || {
+        cargo_test(
+            &root,
+            &cargo,
+            &[
+                "test",
+                "-p",
+                "fmu-controller",
+                "-p",
+                "fmi-fuzz",
+                "--features",
+                OFFICIAL_HEADERS,
+                "--no-fail-fast",
+            ],
+        )
+    });
 
     let fmu_path = fmu_path();
     section("pytest tests/python");
@@ -85,7 +110,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         not_run(&mut results, "c host", "the FMU did not build");
     }
 
-    // fmi-fuzz (issue 6 §2): the fixed fuzz corpus replayed by one runner process under
+    // fmi-fuzz: the fixed fuzz corpus replayed by one runner process under
     // valgrind memcheck.
     section("fuzz corpus under valgrind (fmi-fuzz)");
     if fmu_built {
@@ -398,20 +423,19 @@ fn parse_libtest_summary(line: &str, tally: &mut Tally) -> bool {
     true
 }
 
-fn cargo_test(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
+/// The features that build the tests against the official FMI 2.0 headers (bindgen, libclang).
+const OFFICIAL_HEADERS: &str = "fmu-controller/official-headers,fmi-fuzz/official-headers";
+
+/// `cargo <args>` (a test command with `--no-fail-fast`, so every test binary runs, not just
+/// those before the first failing one), counting the libtest summaries.
+fn cargo_test(root: &Path, cargo: &str, args: &[&str]) -> Result<(Tally, String), String> {
     let mut tally = Tally::default();
     let mut summaries = 0;
-    let status = run_tee(
-        Command::new(cargo)
-            .current_dir(root)
-            // Every test binary, not just those before the first failing one.
-            .args(["test", "--workspace", "--no-fail-fast"]),
-        |line| {
-            if parse_libtest_summary(line, &mut tally) {
-                summaries += 1;
-            }
-        },
-    )?;
+    let status = run_tee(Command::new(cargo).current_dir(root).args(args), |line| {
+        if parse_libtest_summary(line, &mut tally) {
+            summaries += 1;
+        }
+    })?;
     if !status.success() && tally.failed == 0 {
         // A build failure or a crashed test binary: no per-test count says so.
         tally.failed += 1;
@@ -494,11 +518,18 @@ fn pytest(root: &Path, python: &Path, cargo: &str) -> Result<(Tally, String), St
 }
 
 /// The directory of the official FMI 2.0 headers inside the fmi-sys crate's sources, found
-/// through `cargo metadata` (fmi-sys is a dev-dependency of fmu-controller).
+/// through `cargo metadata` (fmi-sys is an optional dependency of fmu-controller, feature
+/// `official-headers`; only its sources are read here, nothing is built).
 fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
     let out = Command::new(cargo)
         .current_dir(root)
-        .args(["metadata", "--format-version", "1"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--features",
+            OFFICIAL_HEADERS,
+        ])
         .stderr(Stdio::inherit())
         .output()
         .map_err(|e| format!("cannot run cargo metadata: {e}"))?;
@@ -524,7 +555,7 @@ fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
     }
     Err(if tried.is_empty() {
         "no fmi-sys package in `cargo metadata`: the C host takes the FMI 2.0 headers from it \
-         (a dev-dependency of fmu-controller)"
+         (an optional dependency of fmu-controller, feature official-headers)"
             .into()
     } else {
         format!("fmi2Functions.h not found in {}", tried.join(", "))
@@ -624,6 +655,8 @@ fn fuzz_corpus_valgrind(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, 
         "build",
         "-p",
         "fmi-fuzz",
+        "--features",
+        "official-headers",
         "--bin",
         "fmi-fuzz-run",
     ]))?;

@@ -97,6 +97,24 @@ pub enum FmuError {
         /// FMU log messages at warning or worse.
         messages: String,
     },
+    /// An archive entry, or the whole unpacked FMU, is larger than the importer accepts.
+    #[error("`{path}`: {what} unpacks to more than {limit} bytes, the limit {name} (a zip bomb, or raise the limit with `Fmu::load_with_limits`)")]
+    TooLarge {
+        /// The archive.
+        path: PathBuf,
+        /// The entry (or "the FMU" for the total).
+        what: String,
+        /// The limit, bytes.
+        limit: u64,
+        /// Which limit (`UnpackLimits::max_entry_bytes` or `max_total_bytes`).
+        name: &'static str,
+    },
+    /// A call was not made because an earlier one returned fmi2Fatal.
+    #[error("{function} not called: an earlier call returned fmi2Fatal, after which FMI 2.0 allows no call to the instance")]
+    AfterFatal {
+        /// The FMI function that was not called.
+        function: &'static str,
+    },
     /// A value given for a variable has the wrong type or is out of range.
     #[error("FMU variable `{name}`: {reason}")]
     BadValue {
@@ -183,6 +201,12 @@ impl ModelInfo {
                 "no <CoSimulation> element: this host imports Co-Simulation FMUs".into(),
             )
         })?;
+        if !is_c_identifier(&cs.model_identifier) {
+            return Err(FmuError::BadModelDescription(format!(
+                "modelIdentifier \"{}\" is not a C identifier (ASCII letters, digits and `_`, not starting with a digit): it names the binary binaries/<platform>/<modelIdentifier>.<ext>, and nothing else may be loaded",
+                cs.model_identifier.escape_default()
+            )));
+        }
         let mut variables = BTreeMap::new();
         for v in &md.model_variables.variables {
             let (var_type, start_real, start_integer) = match &v.elem {
@@ -225,6 +249,36 @@ impl ModelInfo {
     /// A variable by name.
     pub fn variable(&self, name: &str) -> Option<&VariableInfo> {
         self.variables.get(name)
+    }
+}
+
+/// Whether `s` is a C identifier, as FMI 2.0.4 §2.2.1 requires of `modelIdentifier`.
+pub fn is_c_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// Size limits for unpacking an FMU: an archive is untrusted input, and a few kilobytes of zip
+/// can claim (or inflate to) terabytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UnpackLimits {
+    /// Largest single entry, bytes (uncompressed).
+    pub max_entry_bytes: u64,
+    /// Largest sum over the entries unpacked, bytes.
+    pub max_total_bytes: u64,
+}
+
+impl Default for UnpackLimits {
+    /// 256 MiB per entry and 512 MiB in all: a controller FMU with debug information is a few
+    /// MiB, so this leaves room for large resources while a bomb stops early.
+    fn default() -> Self {
+        UnpackLimits {
+            max_entry_bytes: 256 << 20,
+            max_total_bytes: 512 << 20,
+        }
     }
 }
 
@@ -288,8 +342,15 @@ impl std::fmt::Debug for Fmu {
 
 impl Fmu {
     /// Unpacks `path` into a temporary folder, parses its model description and loads its
-    /// binary for this platform.
+    /// binary for this platform, with the default [`UnpackLimits`].
     pub fn load(path: &Path) -> Result<Fmu, FmuError> {
+        Fmu::load_with_limits(path, UnpackLimits::default())
+    }
+
+    /// [`Fmu::load`] with explicit size limits. Only what the host uses is unpacked: the model
+    /// description, the one binary `binaries/<platform>/<modelIdentifier>.<ext>` and
+    /// `resources/`; each entry and the total are held to `limits`.
+    pub fn load_with_limits(path: &Path, limits: UnpackLimits) -> Result<Fmu, FmuError> {
         let file = File::open(path).map_err(|source| FmuError::Io {
             path: path.to_path_buf(),
             source,
@@ -298,11 +359,6 @@ impl Fmu {
             path: path.to_path_buf(),
             reason: e.to_string(),
         })?;
-        if archive.by_name("modelDescription.xml").is_err() {
-            return Err(FmuError::NoModelDescription {
-                path: path.to_path_buf(),
-            });
-        }
         let dir = tempfile::Builder::new()
             .prefix("fmu-")
             .tempdir()
@@ -310,16 +366,29 @@ impl Fmu {
                 path: std::env::temp_dir(),
                 source,
             })?;
-        // The zip crate refuses entries that would land outside `dir` (no path traversal).
-        archive.extract(dir.path()).map_err(|e| FmuError::NotAZip {
-            path: path.to_path_buf(),
-            reason: format!("cannot unpack: {e}"),
-        })?;
         let root = dir.path().to_path_buf();
+        let mut unpacker = Unpacker {
+            archive: &mut archive,
+            archive_path: path,
+            root: &root,
+            limits,
+            total: 0,
+        };
+        let xml_bytes = match unpacker.read_entry("modelDescription.xml")? {
+            Some(bytes) => bytes,
+            None => {
+                return Err(FmuError::NoModelDescription {
+                    path: path.to_path_buf(),
+                })
+            }
+        };
         let md_path = root.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&md_path).map_err(|source| FmuError::Io {
+        std::fs::write(&md_path, &xml_bytes).map_err(|source| FmuError::Io {
             path: md_path.clone(),
             source,
+        })?;
+        let xml = String::from_utf8(xml_bytes).map_err(|e| {
+            FmuError::BadModelDescription(format!("modelDescription.xml is not UTF-8: {e}"))
         })?;
         let info = ModelInfo::parse(&xml)?;
 
@@ -327,13 +396,24 @@ impl Fmu {
             expected: "a platform FMI 2.0 names (linux64, darwin64, win64, linux32)".into(),
             found: "this host's platform has no FMI 2.0 binaries folder".into(),
         })?;
+        // `ModelInfo::parse` made sure the identifier is a C identifier: `rel` has no `/`, `..`
+        // or anything else that could leave `binaries/<platform>/`.
         let rel = format!(
             "binaries/{platform}/{}.{}",
             info.model_identifier,
             library_extension()
         );
-        let lib_path = root.join(&rel);
-        if !lib_path.is_file() {
+        let found_binary = unpacker.extract_entry(&rel)?;
+        let resources: Vec<String> = unpacker
+            .archive
+            .file_names()
+            .filter_map(|n| n.ok().map(|n| n.into_owned()))
+            .filter(|n| n.starts_with("resources/"))
+            .collect();
+        for name in &resources {
+            unpacker.extract_entry(name)?;
+        }
+        if !found_binary {
             let mut found: Vec<String> = archive
                 .file_names()
                 .filter_map(|n| n.ok().map(|n| n.into_owned()))
@@ -347,6 +427,22 @@ impl Fmu {
                 } else {
                     found.join(", ")
                 },
+            });
+        }
+        let lib_path = root.join(&rel);
+        // Belt and braces: the file loaded is a regular file inside binaries/<platform>/ of
+        // this unpacked FMU, whatever links or names the archive held.
+        let binaries = root.join("binaries").join(platform);
+        let inside = match (lib_path.canonicalize(), binaries.canonicalize()) {
+            (Ok(lib), Ok(bin)) => lib.starts_with(&bin) && lib.is_file(),
+            _ => false,
+        };
+        if !inside {
+            return Err(FmuError::Load {
+                path: lib_path,
+                reason: format!(
+                    "the binary does not resolve to a regular file inside binaries/{platform}/ of the FMU"
+                ),
             });
         }
         // SAFETY: loading runs the library's initialisers; an FMU binary is trusted code the
@@ -442,10 +538,114 @@ impl Fmu {
             component,
             _callbacks: callbacks,
             router,
-            initialized: false,
-            terminated: false,
+            phase: Phase::Instantiated,
             worst: ffi::status::OK,
         })
+    }
+}
+
+/// Reads entries of an FMU archive by exact name, within the size limits.
+struct Unpacker<'a> {
+    archive: &'a mut zip::ZipArchive<File>,
+    archive_path: &'a Path,
+    root: &'a Path,
+    limits: UnpackLimits,
+    total: u64,
+}
+
+impl Unpacker<'_> {
+    fn not_a_zip(&self, reason: String) -> FmuError {
+        FmuError::NotAZip {
+            path: self.archive_path.to_path_buf(),
+            reason,
+        }
+    }
+
+    /// The bytes of regular file `name`, or None when the archive has no such file.
+    fn read_entry(&mut self, name: &str) -> Result<Option<Vec<u8>>, FmuError> {
+        use std::io::Read;
+        let limits = self.limits;
+        let archive_path = self.archive_path.to_path_buf();
+        let mut entry = match self.archive.by_name(name) {
+            Ok(e) => e,
+            Err(zip::result::ZipError::FileNotFound) => return Ok(None),
+            Err(e) => {
+                return Err(FmuError::NotAZip {
+                    path: archive_path,
+                    reason: format!("cannot read `{name}`: {e}"),
+                })
+            }
+        };
+        if !entry.is_file() {
+            return Ok(None);
+        }
+        let too_large = |what: &str, limit: u64, limit_name: &'static str| FmuError::TooLarge {
+            path: archive_path.clone(),
+            what: what.to_string(),
+            limit,
+            name: limit_name,
+        };
+        // The declared size may lie: read at most one byte past the limit and look.
+        let entry_limit = limits.max_entry_bytes;
+        let remaining = limits.max_total_bytes.saturating_sub(self.total);
+        if entry.size() > entry_limit {
+            return Err(too_large(
+                &format!("entry `{name}`"),
+                entry_limit,
+                "max_entry_bytes",
+            ));
+        }
+        let mut bytes = Vec::new();
+        (&mut entry)
+            .take(entry_limit.min(remaining).saturating_add(1))
+            .read_to_end(&mut bytes)
+            .map_err(|e| FmuError::NotAZip {
+                path: archive_path.clone(),
+                reason: format!("cannot unpack `{name}`: {e}"),
+            })?;
+        let n = bytes.len() as u64;
+        if n > entry_limit {
+            return Err(too_large(
+                &format!("entry `{name}`"),
+                entry_limit,
+                "max_entry_bytes",
+            ));
+        }
+        if n > remaining {
+            return Err(too_large(
+                "the FMU (description, binary and resources)",
+                limits.max_total_bytes,
+                "max_total_bytes",
+            ));
+        }
+        self.total += n;
+        Ok(Some(bytes))
+    }
+
+    /// Unpacks regular file `name` under the root; false when the archive has no such file.
+    /// Names that would leave the root (absolute, `..`) are refused.
+    fn extract_entry(&mut self, name: &str) -> Result<bool, FmuError> {
+        let safe = std::path::Path::new(name)
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !safe {
+            return Err(self.not_a_zip(format!(
+                "entry `{name}` would land outside the unpacked FMU"
+            )));
+        }
+        let Some(bytes) = self.read_entry(name)? else {
+            return Ok(false);
+        };
+        let target = self.root.join(name);
+        let io = |source| FmuError::Io {
+            path: target.clone(),
+            source,
+        };
+        if let Some(parent) = target.parent() {
+            std::fs::create_dir_all(parent).map_err(io)?;
+        }
+        std::fs::write(&target, bytes).map_err(io)?;
+        Ok(true)
     }
 }
 
@@ -454,16 +654,31 @@ extern "C" {
     fn free(p: *mut c_void);
 }
 
-/// One Co-Simulation slave. Freed (after `fmi2Terminate` if initialised) on drop.
+/// Where an instance is in the FMI 2.0 Co-Simulation state machine, as far as the host drove
+/// it successfully.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated,
+    /// After fmi2EnterInitializationMode.
+    Initialization,
+    /// After fmi2ExitInitializationMode: steps may be taken, fmi2Terminate is legal.
+    Stepping,
+    /// After fmi2Terminate.
+    Terminated,
+}
+
+/// One Co-Simulation slave. Freed on drop, after `fmi2Terminate` when that call is legal
+/// (steps were possible and nothing failed).
 pub struct Instance<'a> {
     fmu: &'a Fmu,
     component: Fmi2Component,
     _callbacks: Box<Fmi2CallbackFunctions>,
     router: Arc<LogRouter>,
-    initialized: bool,
-    terminated: bool,
-    /// Worst status an FMI call returned: after fmi2Error only fmi2FreeInstance may follow,
-    /// after fmi2Fatal nothing may (FMI 2.0 §2.1.3).
+    phase: Phase,
+    /// Worst status an FMI call returned since instantiation or the last successful fmi2Reset:
+    /// after fmi2Error only fmi2Reset, getters and fmi2FreeInstance are legal, after fmi2Fatal
+    /// no call at all (FMI 2.0.4 §2.1.3), so none is made.
     worst: Fmi2Status,
 }
 
@@ -471,7 +686,7 @@ impl std::fmt::Debug for Instance<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Instance")
             .field("model", &self.fmu.info.model_name)
-            .field("initialized", &self.initialized)
+            .field("phase", &self.phase)
             .finish()
     }
 }
@@ -485,6 +700,15 @@ impl<'a> Instance<'a> {
     /// Where this instance's messages go.
     pub fn router(&self) -> &Arc<LogRouter> {
         &self.router
+    }
+
+    /// Refuses to call `function` after fmi2Fatal.
+    fn guard(&self, function: &'static str) -> Result<(), FmuError> {
+        if self.worst == ffi::status::FATAL {
+            Err(FmuError::AfterFatal { function })
+        } else {
+            Ok(())
+        }
     }
 
     fn check(&mut self, function: &'static str, status: Fmi2Status) -> Result<(), FmuError> {
@@ -507,6 +731,7 @@ impl<'a> Instance<'a> {
 
     /// `fmi2SetDebugLogging(on, categories)`; an empty list means all categories.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), FmuError> {
+        self.guard("fmi2SetDebugLogging")?;
         let owned: Vec<CString> = categories
             .iter()
             .map(|c| CString::new(*c))
@@ -534,6 +759,7 @@ impl<'a> Instance<'a> {
 
     /// `fmi2SetupExperiment` with no tolerance and an optional stop time.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmuError> {
+        self.guard("fmi2SetupExperiment")?;
         // SAFETY: valid component.
         let s = unsafe {
             (self.f().setup_experiment)(
@@ -550,21 +776,27 @@ impl<'a> Instance<'a> {
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
+        self.guard("fmi2EnterInitializationMode")?;
         // SAFETY: valid component.
         let s = unsafe { (self.f().enter_initialization_mode)(self.component) };
-        self.initialized = true;
-        self.check("fmi2EnterInitializationMode", s)
+        self.check("fmi2EnterInitializationMode", s)?;
+        self.phase = Phase::Initialization;
+        Ok(())
     }
 
     /// `fmi2ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
+        self.guard("fmi2ExitInitializationMode")?;
         // SAFETY: valid component.
         let s = unsafe { (self.f().exit_initialization_mode)(self.component) };
-        self.check("fmi2ExitInitializationMode", s)
+        self.check("fmi2ExitInitializationMode", s)?;
+        self.phase = Phase::Stepping;
+        Ok(())
     }
 
     /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmuError> {
+        self.guard("fmi2DoStep")?;
         // SAFETY: valid component.
         let s = unsafe { (self.f().do_step)(self.component, t, h, ffi::FMI2_TRUE) };
         self.check("fmi2DoStep", s)
@@ -577,23 +809,29 @@ impl<'a> Instance<'a> {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Result<(), FmuError> {
-        self.terminated = true;
+        self.guard("fmi2Terminate")?;
         // SAFETY: valid component.
         let s = unsafe { (self.f().terminate)(self.component) };
-        self.check("fmi2Terminate", s)
+        self.check("fmi2Terminate", s)?;
+        self.phase = Phase::Terminated;
+        Ok(())
     }
 
     /// `fmi2Reset`: back to the state right after instantiation.
     pub fn reset(&mut self) -> Result<(), FmuError> {
+        self.guard("fmi2Reset")?;
         // SAFETY: valid component.
         let s = unsafe { (self.f().reset)(self.component) };
-        self.initialized = false;
-        self.terminated = false;
-        self.check("fmi2Reset", s)
+        self.check("fmi2Reset", s)?;
+        // A successful reset makes the instance new: an error before it no longer counts.
+        self.phase = Phase::Instantiated;
+        self.worst = ffi::status::OK;
+        Ok(())
     }
 
     /// `fmi2SetReal`.
     pub fn set_real(&mut self, vrs: &[Fmi2ValueReference], values: &[f64]) -> Result<(), FmuError> {
+        self.guard("fmi2SetReal")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both slices have `vrs.len()` elements.
         let s = unsafe {
@@ -608,6 +846,7 @@ impl<'a> Instance<'a> {
         vrs: &[Fmi2ValueReference],
         values: &mut [f64],
     ) -> Result<(), FmuError> {
+        self.guard("fmi2GetReal")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both slices have `vrs.len()` elements.
         let s = unsafe {
@@ -622,6 +861,7 @@ impl<'a> Instance<'a> {
         vrs: &[Fmi2ValueReference],
         values: &[i32],
     ) -> Result<(), FmuError> {
+        self.guard("fmi2SetInteger")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both slices have `vrs.len()` elements.
         let s = unsafe {
@@ -636,6 +876,7 @@ impl<'a> Instance<'a> {
         vrs: &[Fmi2ValueReference],
         values: &mut [i32],
     ) -> Result<(), FmuError> {
+        self.guard("fmi2GetInteger")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both slices have `vrs.len()` elements.
         let s = unsafe {
@@ -650,6 +891,7 @@ impl<'a> Instance<'a> {
         vrs: &[Fmi2ValueReference],
         values: &[bool],
     ) -> Result<(), FmuError> {
+        self.guard("fmi2SetBoolean")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         let raw: Vec<ffi::Fmi2Boolean> = values.iter().map(|&b| b as ffi::Fmi2Boolean).collect();
         // SAFETY: both slices have `vrs.len()` elements.
@@ -665,6 +907,7 @@ impl<'a> Instance<'a> {
         vrs: &[Fmi2ValueReference],
         values: &mut [bool],
     ) -> Result<(), FmuError> {
+        self.guard("fmi2GetBoolean")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // The host reads one Boolean per step: a stack buffer for short lists, so the step
         // does not allocate.
@@ -696,7 +939,9 @@ impl Drop for Instance<'_> {
         }
         // SAFETY: valid component, freed exactly once; errors here have nowhere to go.
         unsafe {
-            if self.initialized && !self.terminated && self.worst < ffi::status::ERROR {
+            // fmi2Terminate is legal only in stepComplete (and stepFailed): never in
+            // initialization mode, after fmi2Terminate, or in the error state.
+            if self.phase == Phase::Stepping && self.worst < ffi::status::ERROR {
                 (self.fmu.functions.terminate)(self.component);
             }
             (self.fmu.functions.free_instance)(self.component);
