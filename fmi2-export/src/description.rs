@@ -274,7 +274,12 @@ pub fn documentation_html<M: Model>(method_text: &str) -> String {
          nvr &gt; 0, setting an output, setting a fixed parameter after <code>fmi2ExitInitializationMode</code>, \
          a parameter outside the range listed below (NaN and ±Inf included; nothing of the call is applied), \
          a step size ≤ 0, a communication point that is not the end of the previous step (relative tolerance {tol:e}), \
-         an inconsistent configuration at <code>fmi2ExitInitializationMode</code>, a truncated or corrupted serialized state, \
+         a step whose end overflows or passes a defined <code>stopTime</code> (same tolerance), a defined \
+         <code>tolerance</code> that is not finite and positive, \
+         an inconsistent configuration at <code>fmi2ExitInitializationMode</code>, a truncated, corrupted or out-of-range \
+         serialized state (every length checked, every restored value checked against the ranges below), an FMU state \
+         that is not a live state of this instance (freed, of another instance, or never made), a call into an instance \
+         from its own logger callback, \
          and the unsupported functions (<code>fmi2GetDirectionalDerivative</code>, <code>fmi2SetRealInputDerivatives</code>, \
          <code>fmi2GetRealOutputDerivatives</code>, <code>fmi2CancelStep</code>).</li>\
          <li><code>fmi2Discard</code>: NaN or ±Inf on an input. Nothing of that call is applied, the instance keeps \
@@ -287,8 +292,11 @@ pub fn documentation_html<M: Model>(method_text: &str) -> String {
          (<code>loggingOn</code> of <code>fmi2Instantiate</code> or <code>fmi2SetDebugLogging</code>).</li>\
          <li>A panic inside the FMU is caught at the C boundary: the call returns <code>fmi2Fatal</code>, the instance \
          becomes unusable (only <code>fmi2FreeInstance</code>), other instances are unaffected. There is no global state.</li>\
-         <li>FMU states hold the state machine, the time and the whole model; the serialized form carries a magic, a format \
-         version, the GUID, its length and a CRC-32.</li></ul>",
+         <li>FMU states hold the state machine, the time, the stop time and the whole model; the serialized form carries a \
+         magic, a format version, the GUID, its length and a CRC-32. An FMU state is an opaque token owned by its \
+         instance: <code>fmi2FreeInstance</code> frees the states the importer did not free.</li>\
+         <li><code>allocateMemory</code>/<code>freeMemory</code> may be NULL (<code>canNotUseMemoryManagementFunctions</code>: \
+         the FMU never calls them).</li></ul>",
         tol = COMMUNICATION_POINT_TOLERANCE
     );
     let _ = writeln!(

@@ -922,6 +922,45 @@ pub unsafe fn get_real<M: Model>(
     }
 }
 
+/// The body of `fmi2SetInteger` / `fmi2SetBoolean`, generic over the C value type: every value
+/// is checked (type, settable in this state, `refused` for its range) before any is applied with
+/// `apply`.
+///
+/// # Safety
+/// `vr` and `value` NULL or pointing to `nvr` elements.
+unsafe fn set_checked<M: Model, C: Copy>(
+    c: fmi2Component,
+    function: &'static str,
+    ty: VarType,
+    (vr, nvr, value): (*const fmi2ValueReference, usize, *const C),
+    refused: impl Fn(&Value<M>, C) -> Option<String>,
+    apply: impl Fn(&Value<M>, &mut M, C),
+) -> fmi2Status {
+    unsafe {
+        call::<M>(
+            c,
+            function,
+            mask::SET,
+            || format!("nvr={nvr}"),
+            |inst| {
+                let (vrs, values) = arrays(vr, nvr, value)?;
+                for (i, &r) in vrs.iter().enumerate() {
+                    let v = *values.add(i);
+                    check_set::<M>(inst.machine, r, ty, |val| refused(val, v))?;
+                }
+                for (i, &r) in vrs.iter().enumerate() {
+                    apply(
+                        &M::variables()[r as usize].value,
+                        &mut inst.model,
+                        *values.add(i),
+                    );
+                }
+                Ok(fmi2OK)
+            },
+        )
+    }
+}
+
 /// `fmi2SetInteger`: all values are checked before any is applied.
 ///
 /// # Safety
@@ -933,27 +972,19 @@ pub unsafe fn set_integer<M: Model>(
     value: *const fmi2Integer,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(
+        set_checked::<M, fmi2Integer>(
             c,
             "fmi2SetInteger",
-            mask::SET,
-            || format!("nvr={nvr}"),
-            |inst| {
-                let (vrs, values) = arrays(vr, nvr, value)?;
-                for (i, &r) in vrs.iter().enumerate() {
-                    let v = *values.add(i);
-                    check_set::<M>(inst.machine, r, VarType::Integer, |val| match val {
-                        Value::Integer { range, .. } if !range.contains(v) => Some(format!("{v}")),
-                        _ => None,
-                    })?;
+            VarType::Integer,
+            (vr, nvr, value),
+            |val, v| match val {
+                Value::Integer { range, .. } if !range.contains(v) => Some(format!("{v}")),
+                _ => None,
+            },
+            |val, model, v| {
+                if let Value::Integer { set: Some(set), .. } = val {
+                    set(model, v);
                 }
-                for (i, &r) in vrs.iter().enumerate() {
-                    if let Value::Integer { set: Some(set), .. } = &M::variables()[r as usize].value
-                    {
-                        set(&mut inst.model, *values.add(i));
-                    }
-                }
-                Ok(fmi2OK)
             },
         )
     }
@@ -970,26 +1001,16 @@ pub unsafe fn set_boolean<M: Model>(
     value: *const fmi2Boolean,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(
+        set_checked::<M, fmi2Boolean>(
             c,
             "fmi2SetBoolean",
-            mask::SET,
-            || format!("nvr={nvr}"),
-            |inst| {
-                let (vrs, values) = arrays(vr, nvr, value)?;
-                for (i, &r) in vrs.iter().enumerate() {
-                    let v = *values.add(i);
-                    check_set::<M>(inst.machine, r, VarType::Boolean, |_| {
-                        (v != fmi2True && v != fmi2False).then(|| format!("{v}"))
-                    })?;
+            VarType::Boolean,
+            (vr, nvr, value),
+            |_, v| (v != fmi2True && v != fmi2False).then(|| format!("{v}")),
+            |val, model, v| {
+                if let Value::Boolean { set: Some(set), .. } = val {
+                    set(model, v == fmi2True);
                 }
-                for (i, &r) in vrs.iter().enumerate() {
-                    if let Value::Boolean { set: Some(set), .. } = &M::variables()[r as usize].value
-                    {
-                        set(&mut inst.model, *values.add(i) == fmi2True);
-                    }
-                }
-                Ok(fmi2OK)
             },
         )
     }
