@@ -40,9 +40,7 @@ fn main() {
     let mut plant_config = PlantConfig::default();
     let motor_tau = num(10, 0.0);
     if motor_tau > 0.0 {
-        plant_config.motor = quadrotor_plant::MotorModel::FirstOrder {
-            time_constant: motor_tau,
-        };
+        plant_config.motor = quadrotor_plant::MotorModel::first_order(motor_tau);
     }
     config.estimator.motor_time_constant = num(11, 0.0);
     let mut ctl = FlightController::new(config).expect("valid configuration");

@@ -98,14 +98,37 @@ fn check_finite(field: &str, values: &[f64]) -> Result<(), PlantError> {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum MotorModel {
-    /// The speed equals the (limited) command at once: the paper's assumption.
+    /// The speed equals the (limited) command at once: the paper's assumption. The rotors'
+    /// angular momentum then jumps with the command; its reaction on the airframe would be an
+    /// impulse (infinite torque for no time), which the paper's model does not have either, so
+    /// this plant applies no spin-up torque with ideal motors. Every motor model with a rate
+    /// does (see [`crate::RotorWrench::spin_up_torque`]).
     #[default]
     Ideal,
-    /// First-order lag `T·ω̇ = ω_target − ω` with time constant `time_constant` (s).
+    /// First-order lag `T·ω̇ = ω_target − ω`, T = `time_constant` (s) while speeding up and
+    /// `time_constant_down` (default: the same) while slowing down, with |ω̇| at most
+    /// `slew_limit` (rad/s², default: no limit).
     FirstOrder {
-        /// Time constant T, s, in (0, inf).
+        /// Time constant T while the speed rises, s, in (0, inf).
         time_constant: f64,
+        /// Time constant while the speed falls, s, in (0, inf); absent = `time_constant`.
+        #[serde(default)]
+        time_constant_down: Option<f64>,
+        /// Largest |ω̇|, rad/s², in (0, inf); absent = no limit.
+        #[serde(default)]
+        slew_limit: Option<f64>,
     },
+}
+
+impl MotorModel {
+    /// First-order motor with one time constant `time_constant` (s) up and down, no slew limit.
+    pub fn first_order(time_constant: f64) -> Self {
+        MotorModel::FirstOrder {
+            time_constant,
+            time_constant_down: None,
+            slew_limit: None,
+        }
+    }
 }
 
 /// What a fault does to one rotor.
@@ -293,6 +316,10 @@ pub struct PlantConfig {
     pub ground_height: f64,
     /// Plant integration substeps per `step(dt)` call, 1..=1000.
     pub substeps: usize,
+    /// Whole communication steps between the sample a command is computed from and the command
+    /// taking effect (the flight computer's computation and transport delay), 0..=100. Applied
+    /// by the co-simulation host, which holds the commands in flight; 0 = the paper's setting.
+    pub computation_delay_steps: usize,
 }
 
 impl Default for PlantConfig {
@@ -307,9 +334,13 @@ impl Default for PlantConfig {
             ground: false,
             ground_height: 0.0,
             substeps: 1,
+            computation_delay_steps: 0,
         }
     }
 }
+
+/// Largest accepted `computation_delay_steps`: a tenth of a second at 1 kHz.
+pub const MAX_DELAY_STEPS: usize = 100;
 
 /// Largest accepted `substeps`: beyond it a 1 kHz loop would be slower than real time.
 pub const MAX_SUBSTEPS: usize = 1000;
@@ -320,8 +351,19 @@ impl PlantConfig {
         self.params
             .validate()
             .map_err(|e| PlantError::from_param("params", e))?;
-        if let MotorModel::FirstOrder { time_constant } = self.motor {
+        if let MotorModel::FirstOrder {
+            time_constant,
+            time_constant_down,
+            slew_limit,
+        } = self.motor
+        {
             check_positive("motor.time_constant", time_constant)?;
+            if let Some(down) = time_constant_down {
+                check_positive("motor.time_constant_down", down)?;
+            }
+            if let Some(slew) = slew_limit {
+                check_positive("motor.slew_limit", slew)?;
+            }
         }
         for (i, f) in self.faults.iter().enumerate() {
             let path = format!("faults[{i}]");
@@ -364,6 +406,13 @@ impl PlantConfig {
                 "substeps",
                 self.substeps,
                 &format!("1..={MAX_SUBSTEPS}"),
+            ));
+        }
+        if self.computation_delay_steps > MAX_DELAY_STEPS {
+            return Err(PlantError::invalid(
+                "computation_delay_steps",
+                self.computation_delay_steps,
+                &format!("0..={MAX_DELAY_STEPS}"),
             ));
         }
         Ok(())

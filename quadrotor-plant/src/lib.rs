@@ -46,8 +46,13 @@
 //! measured speed); `stuck` freezes the speed it has at the fault time; `loss` is k = 0 and
 //! speed 0. [`PlantState::rotor_speeds`] is the speed the rotor really has;
 //! [`PlantState::rotor_effectiveness`] is thrust obtained over thrust commanded (k; 0 for a lost
-//! rotor; 1 for a stuck one). Not modelled: rotor spin-up reaction torque J_R·ω̇ and blade
-//! flapping.
+//! rotor; 1 for a stuck one). Motors ([`MotorModel`]): ideal (the paper) or first-order with
+//! separate up/down time constants and an optional slew limit, integrated exactly inside each
+//! substep; with a first-order motor the rotors' spin-up reaction torque −J_R·Σ c_i·ω̇_i acts on
+//! the airframe about body z ([`RotorWrench::spin_up_torque`], the exact mean over the substep).
+//! A computation delay of whole communication steps
+//! ([`PlantConfig::computation_delay_steps`]) is applied by the co-simulation host. Not
+//! modelled: blade flapping.
 #![doc = include_str!("../../docs/workspace.md")]
 
 pub mod config;

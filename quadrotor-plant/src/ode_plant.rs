@@ -5,7 +5,8 @@
 //! State: position p and velocity v (world, z up), attitude quaternion q (body → world), body
 //! rates ω. Equations, with the rotor speeds held over each substep:
 //! ṗ = v;  m·v̇ = R(q)·(0, 0, ΣT_i) + F_dist − m·g·e_z;  q̇ = ½·q ⊗ (0, ω);
-//! I·ω̇ = τ_rotors + τ_dist − ω × Iω − ω × (h·e_z) − c·r·e_z.
+//! I·ω̇ = τ_rotors + τ_dist − ω × Iω − ω × (h·e_z) − c·r·e_z, where τ_rotors includes the
+//! spin-up reaction −J_R·Σ c_i·ω̇_i·e_z of motors with a rate (the mean over the substep).
 
 use ftsta_control::VehicleParams;
 use nalgebra::{Quaternion, Vector3};

@@ -59,6 +59,10 @@ pub struct RotorWrench {
     /// Net rotor angular momentum along body z, J_R·Σ spin_i·ω_i, kg·m²/s (its gyroscopic torque
     /// on the airframe is −ω_body × (h·e_z), computed by the integrators since it depends on ω).
     pub rotor_momentum: f64,
+    /// Spin-up reaction torque about body z, N·m: −J_R·Σ spin_i·ω̇_i, the mean over the substep
+    /// (−J_R·Σ spin_i·Δω_i/h, exact: the impulse equals the rotors' momentum change). 0 for
+    /// ideal motors, whose speed jumps (see [`MotorModel::Ideal`]).
+    pub spin_up_torque: f64,
 }
 
 impl RotorWrench {
@@ -80,6 +84,7 @@ impl RotorWrench {
             tau[1] -= x * t;
             tau[2] += self.reaction[i];
         }
+        tau[2] += self.spin_up_torque;
         tau
     }
 }
@@ -100,6 +105,8 @@ pub struct RotorBank {
     speed: [f64; 4],
     /// Speeds held over the last substep (what the forces used), rad/s.
     held: [f64; 4],
+    /// Spin-up reaction torque of the last substep, N·m (see [`RotorWrench::spin_up_torque`]).
+    spin_up_torque: f64,
 }
 
 impl RotorBank {
@@ -120,6 +127,7 @@ impl RotorBank {
             command: speed,
             speed,
             held: speed,
+            spin_up_torque: 0.0,
         }
     }
 
@@ -175,6 +183,8 @@ impl RotorBank {
     pub fn advance(&mut self, t: f64, h: f64) -> RotorWrench {
         self.apply_faults(t);
         let omega_max = self.params.omega_max;
+        let start = self.speed;
+        let mut change = [0.0; 4];
         for i in 0..4 {
             let target = match self.condition[i] {
                 RotorCondition::Healthy | RotorCondition::Thrust(_) => self.command[i],
@@ -185,6 +195,8 @@ impl RotorBank {
                     continue;
                 }
                 RotorCondition::Loss => {
+                    // A lost rotor's momentum leaves with the rotor (broken off or stopped by
+                    // the failure itself), not through the airframe: no spin-up torque.
                     self.held[i] = 0.0;
                     self.speed[i] = 0.0;
                     continue;
@@ -192,20 +204,39 @@ impl RotorBank {
             };
             match self.motor {
                 MotorModel::Ideal => {
+                    // The speed jumps; no spin-up torque (see `MotorModel::Ideal`).
                     self.held[i] = target;
                     self.speed[i] = target;
+                    continue;
                 }
-                MotorModel::FirstOrder { time_constant } => {
-                    // Exact solution of T·ω̇ = target − ω over the substep; the forces use its
-                    // mean over the substep, so the plants see the same impulse whatever h is.
+                MotorModel::FirstOrder {
+                    time_constant,
+                    time_constant_down,
+                    slew_limit,
+                } => {
                     let w0 = self.speed[i];
-                    let a = (-h / time_constant).exp();
-                    let mean = target + (w0 - target) * time_constant / h * (1.0 - a);
+                    // The target is held over the substep, so the speed moves one way only and
+                    // one time constant applies throughout.
+                    let tau = match time_constant_down {
+                        Some(down) if target < w0 => down,
+                        _ => time_constant,
+                    };
+                    let (end, mean) = first_order_substep(w0, target, tau, slew_limit, h);
                     self.held[i] = mean;
-                    self.speed[i] = target + (w0 - target) * a;
+                    self.speed[i] = end;
                 }
             }
+            change[i] = self.speed[i] - start[i];
         }
+        self.spin_up_torque = -self.params.rotor_inertia
+            * self
+                .geometry
+                .rotors
+                .iter()
+                .zip(change)
+                .map(|(r, d)| r.spin.sign() * d)
+                .sum::<f64>()
+            / h;
         self.wrench()
     }
 
@@ -221,8 +252,48 @@ impl RotorBank {
             w.reaction[i] = -rotor.spin.sign() * k * km * sq;
         }
         w.rotor_momentum = self.params.rotor_inertia * self.geometry.net_rotor_speed(&self.held);
+        w.spin_up_torque = self.spin_up_torque;
         w
     }
+}
+
+/// Exact solution over a substep of length `h` of the first-order motor with an optional slew
+/// limit, `ω̇ = clamp((target − ω)/τ, −S, S)`, from `w0` with `target` held: the speed at the end
+/// and the mean speed over the substep (what the forces use, so the impulse does not depend on
+/// h). While the first-order rate would exceed S the speed ramps at ±S; once within S·τ of the
+/// target it follows the exponential.
+pub fn first_order_substep(
+    w0: f64,
+    target: f64,
+    tau: f64,
+    slew_limit: Option<f64>,
+    h: f64,
+) -> (f64, f64) {
+    let exponential = |w: f64, dt: f64| -> (f64, f64) {
+        // Exact solution of τ·ω̇ = target − ω and its integral over dt.
+        let a = (-dt / tau).exp();
+        let end = target + (w - target) * a;
+        let area = target * dt + (w - target) * tau * (1.0 - a);
+        (end, area)
+    };
+    let gap = target - w0;
+    let (end, area) = match slew_limit {
+        Some(slew) if gap.abs() > slew * tau => {
+            let dir = gap.signum();
+            // Ramp until the gap is S·τ (where the first-order rate equals S).
+            let ramp_time = (gap.abs() - slew * tau) / slew;
+            if ramp_time >= h {
+                let end = w0 + dir * slew * h;
+                (end, 0.5 * (w0 + end) * h)
+            } else {
+                let w1 = w0 + dir * slew * ramp_time;
+                let (end, area) = exponential(w1, h - ramp_time);
+                (end, 0.5 * (w0 + w1) * ramp_time + area)
+            }
+        }
+        _ => exponential(w0, h),
+    };
+    (end, area / h)
 }
 
 /// Clamps to [0, Ω_max]; NaN and −∞ give 0, +∞ gives Ω_max.

@@ -154,9 +154,7 @@ fn compare(config: &PlantConfig, seconds: f64) -> Gap {
 #[test]
 fn rapier_matches_rk4_plant_open_loop() {
     let first_order = PlantConfig {
-        motor: quadrotor_plant::MotorModel::FirstOrder {
-            time_constant: 0.02,
-        },
+        motor: quadrotor_plant::MotorModel::first_order(0.02),
         yaw_damping: 1e-3,
         ..PlantConfig::default()
     };

@@ -101,9 +101,7 @@ fn loss_removes_thrust_and_speed() {
 #[test]
 fn stuck_rotor_keeps_its_speed_at_the_fault_time() {
     let config = PlantConfig {
-        motor: MotorModel::FirstOrder {
-            time_constant: 0.05,
-        },
+        motor: MotorModel::first_order(0.05),
         ..with_fault(FaultKind::Stuck, None, 0.1)
     };
     for kind in PlantKind::ALL {
@@ -126,7 +124,7 @@ fn stuck_rotor_keeps_its_speed_at_the_fault_time() {
 fn first_order_motor_follows_the_exponential() {
     let tau = 0.03;
     let config = PlantConfig {
-        motor: MotorModel::FirstOrder { time_constant: tau },
+        motor: MotorModel::first_order(tau),
         ..PlantConfig::default()
     };
     let w0 = config.params.hover_speed_squared().sqrt();
@@ -147,6 +145,61 @@ fn first_order_motor_follows_the_exponential() {
         ideal.state().rotor_speeds,
         [PlantConfig::default().params.omega_max, 0.0, 0.0, 300.0]
     );
+}
+
+/// `ω̇ = clamp((target − ω)/τ, −S, S)` by explicit Euler with 1 µs steps: an independent,
+/// first-order-accurate integration of the motor with slew limit and up/down constants.
+fn motor_by_small_steps(w0: f64, target: f64, tau: f64, slew: f64, t: f64) -> (f64, f64) {
+    let n = (t / 1e-6).round() as usize;
+    let (mut w, mut area) = (w0, 0.0);
+    for _ in 0..n {
+        let rate = ((target - w) / tau).clamp(-slew, slew);
+        area += (w + 0.5 * rate * 1e-6) * 1e-6;
+        w += rate * 1e-6;
+    }
+    (w, area / t)
+}
+
+#[test]
+fn slew_limited_motor_with_up_and_down_constants_matches_a_fine_integration() {
+    let (up, down, slew) = (0.0125, 0.025, 1.5e4);
+    for (w0, target, h) in [
+        (300.0, 900.0, 0.004), // ramps at S the whole substep (gap 600 > S·τ = 187.5)
+        (300.0, 900.0, 0.04),  // ramps ~27 ms, then the exponential
+        (300.0, 400.0, 0.004), // within S·τ: exponential only
+        (900.0, 200.0, 0.04),  // down: τ = 25 ms, S·τ = 375, ramp then exponential
+    ] {
+        let tau = if target < w0 { down } else { up };
+        let (end, mean) =
+            quadrotor_plant::rotors::first_order_substep(w0, target, tau, Some(slew), h);
+        let (end_ref, mean_ref) = motor_by_small_steps(w0, target, tau, slew, h);
+        // Euler with 1 µs steps on 12.5–25 ms time constants is off by about |ω̇|·1 µs
+        // (≤ 0.015 rad/s); 0.02 rad/s allows that, while a wrong time constant, ramp length or
+        // mean rule is off by rad/s to tens of rad/s.
+        assert!(
+            (end - end_ref).abs() < 0.02,
+            "{w0}→{target} in {h}: end {end} vs {end_ref}"
+        );
+        assert!(
+            (mean - mean_ref).abs() < 0.02,
+            "{w0}→{target} in {h}: mean {mean} vs {mean_ref}"
+        );
+    }
+    // Through the plant: the down constant applies when slowing down.
+    let config = PlantConfig {
+        motor: MotorModel::FirstOrder {
+            time_constant: up,
+            time_constant_down: Some(down),
+            slew_limit: None,
+        },
+        ..PlantConfig::default()
+    };
+    let w0 = config.params.hover_speed_squared().sqrt();
+    let mut plant = build_plant(PlantKind::Ode, &config, &InitialState::default()).unwrap();
+    run(&mut plant, [100.0; 4], 10);
+    let expected = 100.0 + (w0 - 100.0) * (-0.01 / down).exp();
+    // Exact discretisation: rounding only.
+    assert!((plant.state().rotor_speeds[0] - expected).abs() < 1e-9);
 }
 
 #[test]
@@ -224,7 +277,7 @@ fn bad_configurations_name_the_field() {
         ),
         (
             PlantConfig {
-                motor: MotorModel::FirstOrder { time_constant: 0.0 },
+                motor: MotorModel::first_order(0.0),
                 ..PlantConfig::default()
             },
             "motor.time_constant",
