@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-14T21:01:21Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T07:21:13Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -188,7 +188,23 @@
     <!-- index 74 -->
     <ScalarVariable name="estimator.activation_threshold" valueReference="73" description="Estimated loss 1 - k below which a rotor is taken as healthy (k = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.05" min="0.0" max="1.0"/></ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="estimator.motor_time_constant" valueReference="74" description="Time constant of the motors&apos; first-order response assumed by the estimator (0 = ideal motors, the paper): the measured speed is compared with the speed a healthy motor would have reached, so motor lag is not read as a loss" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
+    <ScalarVariable name="estimator.motor_time_constant" valueReference="74" description="Time constant of the motors&apos; first-order response assumed by the estimator (0 = ideal motors, the paper): the measured speed is compared with the speed a healthy motor would have reached, so motor lag is not read as a loss; also the motor model of the lag compensation (actuator.*)" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="actuator.response_time" valueReference="75" description="Lag compensation: response time T_c asked of the rotor speeds (thrust, roll, pitch modes); the command gain is estimator.motor_time_constant / T_c. 0 = off (the paper)" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="actuator.spin_up_compensation" valueReference="76" description="Lag compensation of the yaw mode: 1 = drive it with T_z = J_R/(2 K_m omega) so that spin-up torque plus drag torque is the requested yaw torque; 0 = the same gain as the other modes" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="actuator.delay_steps" valueReference="77" description="Communication steps between the sample and the command taking effect, assumed by the lag compensation and the estimator (0 = none, the paper)" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- index 79 -->
+    <ScalarVariable name="actuator.speed_observer_time_constant" valueReference="78" description="Time constant with which the lag compensation&apos;s motor model is pulled toward omega_meas (0 = use omega_meas directly)" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="filter.attitude_time_constant" valueReference="79" description="Crossover time constant of the attitude complementary filter (body rates integrated, corrected toward the measured angles); 0 = measured angles used directly (the paper)" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="filter.position_time_constant" valueReference="80" description="Crossover time constant of the position complementary filter (velocity integrated, corrected toward the measured position); 0 = off" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="filter.velocity_time_constant" valueReference="81" description="1/omega_n of the observer of velocity and body rates driven by the predicted rotor forces and torques, with a bias state for model error; 0 = off" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="estimator.activation_hysteresis" valueReference="82" description="A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis); at most activation_threshold" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 use crate::codes;
 use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
 use ftsta_control::{
-    ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState, EstimatorConfig,
-    FlightController, Gains, SwitchingLaw, VehicleParams,
+    ActuatorConfig, ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState,
+    EstimatorConfig, FilterConfig, FlightController, Gains, SwitchingLaw, VehicleParams,
 };
 
 /// The configuration as the FMU's parameters hold it (codes rather than enums, so a value can
@@ -39,6 +39,14 @@ pub struct FmuConfig {
     pub allocation: i32,
     /// Estimator settings.
     pub estimator: EstimatorConfig,
+    /// Actuator-aware shaping: the real-valued settings (`actuator.*`).
+    pub actuator: ActuatorConfig,
+    /// `actuator.spin_up_compensation` code: 0 off, 1 on.
+    pub spin_up_compensation: i32,
+    /// `actuator.delay_steps`: computation delay in communication steps.
+    pub delay_steps: i32,
+    /// Measurement filters (`filter.*`).
+    pub filter: FilterConfig,
 }
 
 /// Boundary layer of the continuous law when the importer sets none (the library has no
@@ -62,6 +70,10 @@ impl Default for FmuConfig {
             boundary_layer: width,
             allocation: codes::allocation_code(c.allocation),
             estimator: c.estimator,
+            actuator: c.actuator,
+            spin_up_compensation: i32::from(c.actuator.spin_up_compensation),
+            delay_steps: c.actuator.delay_steps as i32,
+            filter: c.filter,
         }
     }
 }
@@ -81,6 +93,18 @@ impl FmuConfig {
             switching: codes::switching_law(self.switching, n, self.boundary_layer)?,
             allocation: codes::allocation_mode(self.allocation)?,
             estimator: self.estimator,
+            actuator: ActuatorConfig {
+                spin_up_compensation: self.spin_up_compensation != 0,
+                delay_steps: u32::try_from(self.delay_steps).map_err(|_| {
+                    format!(
+                        "parameter `actuator.delay_steps` = {} is out of range: allowed 0..={}",
+                        self.delay_steps,
+                        ftsta_control::actuator::MAX_DELAY_STEPS
+                    )
+                })?,
+                ..self.actuator
+            },
+            filter: self.filter,
         };
         config.validate().map_err(|e| e.to_string())?;
         Ok(config)
@@ -708,5 +732,16 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("estimator.time_constant", "s", Tunable, RealRange::open(0.0, 1e6), "Time constant of the first-order low-pass on (omega_meas/omega_cmd)^2 of the effectiveness estimator", estimator.time_constant),
     real_parameter!("estimator.min_command_speed", "rad/s", Tunable, RealRange::closed(0.0, 1e6), "Commanded rotor speed below which the estimate of that rotor is held", estimator.min_command_speed),
     real_parameter!("estimator.activation_threshold", "1", Tunable, RealRange::closed(0.0, 1.0), "Estimated loss 1 - k below which a rotor is taken as healthy (k = 1)", estimator.activation_threshold),
-    real_parameter!("estimator.motor_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Time constant of the motors' first-order response assumed by the estimator (0 = ideal motors, the paper): the measured speed is compared with the speed a healthy motor would have reached, so motor lag is not read as a loss", estimator.motor_time_constant),
+    real_parameter!("estimator.motor_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Time constant of the motors' first-order response assumed by the estimator (0 = ideal motors, the paper): the measured speed is compared with the speed a healthy motor would have reached, so motor lag is not read as a loss; also the motor model of the lag compensation (actuator.*)", estimator.motor_time_constant),
+    // Realistic vehicle: actuator-aware shaping, noise-aware filters, estimator hysteresis (all
+    // off by default; derivation in the crate docs of ftsta_control, "Realistic actuators and
+    // measurements").
+    real_parameter!("actuator.response_time", "s", Tunable, RealRange::closed(0.0, 1e3), "Lag compensation: response time T_c asked of the rotor speeds (thrust, roll, pitch modes); the command gain is estimator.motor_time_constant / T_c. 0 = off (the paper)", actuator.response_time),
+    int_parameter!("actuator.spin_up_compensation", Tunable, 0, 1, false, "Lag compensation of the yaw mode: 1 = drive it with T_z = J_R/(2 K_m omega) so that spin-up torque plus drag torque is the requested yaw torque; 0 = the same gain as the other modes", spin_up_compensation),
+    int_parameter!("actuator.delay_steps", Tunable, 0, 1, false, "Communication steps between the sample and the command taking effect, assumed by the lag compensation and the estimator (0 = none, the paper)", delay_steps),
+    real_parameter!("actuator.speed_observer_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Time constant with which the lag compensation's motor model is pulled toward omega_meas (0 = use omega_meas directly)", actuator.speed_observer_time_constant),
+    real_parameter!("filter.attitude_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Crossover time constant of the attitude complementary filter (body rates integrated, corrected toward the measured angles); 0 = measured angles used directly (the paper)", filter.attitude_time_constant),
+    real_parameter!("filter.position_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Crossover time constant of the position complementary filter (velocity integrated, corrected toward the measured position); 0 = off", filter.position_time_constant),
+    real_parameter!("filter.velocity_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "1/omega_n of the observer of velocity and body rates driven by the predicted rotor forces and torques, with a bias state for model error; 0 = off", filter.velocity_time_constant),
+    real_parameter!("estimator.activation_hysteresis", "1", Tunable, RealRange::closed(0.0, 1.0), "A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis); at most activation_threshold", estimator.activation_hysteresis),
 ];

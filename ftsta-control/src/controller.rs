@@ -3,9 +3,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::actuator::{ActuatorConfig, ActuatorState};
 use crate::allocation::{AllocationMode, Allocator};
 use crate::estimator::{EstimatorConfig, EstimatorState};
 use crate::geometry::RotorGeometry;
+use crate::observer::{FilterConfig, FilterState};
 use crate::params::{ParamError, VehicleParams};
 use crate::sliding::{ChannelGains, SwitchingLaw};
 
@@ -39,6 +41,12 @@ pub struct ControllerConfig {
     pub allocation: AllocationMode,
     /// Loss-of-effectiveness estimator settings.
     pub estimator: EstimatorConfig,
+    /// Actuator-aware command shaping (lag compensation, spin-up torque, delay); off by default.
+    #[serde(default)]
+    pub actuator: ActuatorConfig,
+    /// Measurement filters (noise-aware feedback); off by default.
+    #[serde(default)]
+    pub filter: FilterConfig,
 }
 
 /// What a flight computer measures, SI units.
@@ -118,6 +126,16 @@ pub struct ControllerState {
     /// Axes (z, φ, θ, ψ) that the allocator could not deliver last step, with the sign of the
     /// shortfall (requested − achieved): used to stop the integral winding up.
     pub shortfall_sign: [f64; 4],
+    /// The command issued the step before `last_omega_cmd`, rad/s: with one step of
+    /// computation delay, the one the measured speeds answer.
+    pub before_last_omega_cmd: [f64; 4],
+    /// Length of the previous step, s (0 before the first): the interval the measured rotor
+    /// speeds and the filters' predictions answer.
+    pub last_step: f64,
+    /// The controller's model of its rotors (actuator-aware shaping).
+    pub actuator: ActuatorState,
+    /// Measurement filters.
+    pub filter: FilterState,
 }
 
 /// The fault-tolerant super-twisting sliding-mode controller with control allocation.
@@ -213,6 +231,8 @@ impl Default for ControllerConfig {
             switching: SwitchingLaw::SuperTwisting,
             allocation: AllocationMode::Estimated,
             estimator: EstimatorConfig::default(),
+            actuator: ActuatorConfig::default(),
+            filter: FilterConfig::default(),
         }
     }
 }
@@ -223,7 +243,9 @@ impl ControllerConfig {
         self.params.validate()?;
         self.gains.validate()?;
         self.switching.validate()?;
-        self.estimator.validate()
+        self.estimator.validate()?;
+        self.actuator.validate()?;
+        self.filter.validate()
     }
 }
 
@@ -341,7 +363,11 @@ impl FlightController {
     /// The outputs for this input sample with the current state, without advancing it.
     pub fn evaluate(&self, inputs: &ControllerInputs) -> Result<ControllerOutputs, InputError> {
         inputs.validate()?;
-        Ok(self.compute(inputs, &self.state).outputs)
+        // The filters and the shaping advance on a copy; no time passes since the previous
+        // step's end is assumed for them (their prediction over the previous interval was made
+        // when that step was taken).
+        let mut state = self.state;
+        Ok(self.compute_realistic(inputs, &mut state, 0.0, 0.0).outputs)
     }
 
     /// One sampled-data step: folds the measured rotor speeds into the estimator (they answer the
@@ -357,15 +383,27 @@ impl FlightController {
         }
         inputs.validate()?;
         let mut next = self.state;
+        // The measured speeds answer the command that acted over the interval just ended, of
+        // the previous step's length (with one step of delay: the command before last).
+        let interval = if next.last_step > 0.0 {
+            next.last_step
+        } else {
+            dt
+        };
         if next.has_last_command {
+            let acted = if self.config.actuator.delay_steps >= 1 {
+                &next.before_last_omega_cmd
+            } else {
+                &next.last_omega_cmd
+            };
             next.estimator.update(
                 &self.config.estimator,
-                &next.last_omega_cmd,
+                acted,
                 &inputs.measurements.rotor_speeds,
-                dt,
+                interval,
             );
         }
-        let eval = self.compute(inputs, &next);
+        let eval = self.compute_realistic(inputs, &mut next, interval, dt);
         let law = self.config.switching;
         for i in 0..4 {
             let gains = self.config.gains.channel(i);
@@ -379,11 +417,70 @@ impl FlightController {
                 next.sta_integral[i] += rate * dt;
             }
         }
+        next.before_last_omega_cmd = if next.has_last_command {
+            next.last_omega_cmd
+        } else {
+            eval.outputs.omega_cmd
+        };
         next.last_omega_cmd = eval.outputs.omega_cmd;
+        next.last_step = dt;
         next.has_last_command = true;
         next.shortfall_sign = eval.shortfall.map(crate::sliding::sign);
         self.state = next;
         Ok(eval.outputs)
+    }
+
+    /// The control law with the realistic-vehicle parts around it (each a no-op while off):
+    /// the measurements through the filters (`interval`: time since the previous sample), the
+    /// law and allocation on the filtered sample, then the allocator's commands shaped for
+    /// lagging motors over the coming step `dt`. Updates the filter and actuator state in
+    /// `state`. See the crate docs, "Realistic actuators and measurements".
+    fn compute_realistic(
+        &self,
+        inputs: &ControllerInputs,
+        state: &mut ControllerState,
+        interval: f64,
+        dt: f64,
+    ) -> Evaluation {
+        let cfg = &self.config;
+        if !cfg.filter.is_active() && !cfg.actuator.is_active(cfg.estimator.motor_time_constant) {
+            // The paper's controller, bit for bit.
+            return self.compute(inputs, state);
+        }
+        let mut filtered = *inputs;
+        filtered.measurements = crate::observer::filter_measurements(
+            &cfg.filter,
+            &mut state.filter,
+            &inputs.measurements,
+            interval,
+        );
+        let mut eval = self.compute(&filtered, state);
+        // Speed per unit command: what the estimator measures (a fault-unaware controller
+        // assumes healthy rotors).
+        let speed_ratio = match cfg.allocation {
+            AllocationMode::Nominal => [1.0; 4],
+            _ => state.estimator.speed_ratio(&cfg.estimator),
+        };
+        let (command, prediction) = crate::actuator::shape_commands(
+            &cfg.actuator,
+            &cfg.params,
+            &self.geometry,
+            &mut state.actuator,
+            &eval.outputs.omega_cmd,
+            &speed_ratio,
+            &inputs.measurements.rotor_speeds,
+            cfg.estimator.motor_time_constant,
+            dt,
+        );
+        crate::observer::predict_accelerations(
+            &mut state.filter,
+            &cfg.params,
+            &self.geometry,
+            &prediction,
+            dt,
+        );
+        eval.outputs.omega_cmd = command;
+        eval
     }
 
     /// The effectiveness the allocator uses for this sample.

@@ -28,6 +28,11 @@ pub struct EstimatorConfig {
     /// mistaken for a loss of effectiveness.
     #[serde(default)]
     pub motor_time_constant: f64,
+    /// Hysteresis on the activation threshold: a rotor taken as faulty (loss ≥ threshold) is
+    /// taken as healthy again only when the loss falls below threshold − hysteresis, so noise
+    /// on a loss near the threshold cannot toggle the allocation every step. 0 = no hysteresis.
+    #[serde(default)]
+    pub activation_hysteresis: f64,
 }
 
 impl Default for EstimatorConfig {
@@ -37,6 +42,7 @@ impl Default for EstimatorConfig {
             min_command_speed: 50.0,
             activation_threshold: 0.05,
             motor_time_constant: 0.0,
+            activation_hysteresis: 0.0,
         }
     }
 }
@@ -63,6 +69,12 @@ impl EstimatorConfig {
             0.0,
             1e3,
         )?;
+        check_closed(
+            "estimator.activation_hysteresis",
+            self.activation_hysteresis,
+            0.0,
+            self.activation_threshold,
+        )?;
         Ok(())
     }
 }
@@ -78,6 +90,9 @@ pub struct EstimatorState {
     pub expected_speed: [f64; 4],
     /// Whether `expected_speed` has been initialised from a measurement.
     pub has_expected: bool,
+    /// Rotors currently taken as faulty (the allocator uses their k̂), updated with hysteresis.
+    #[serde(default)]
+    pub active: [bool; 4],
 }
 
 impl Default for EstimatorState {
@@ -86,6 +101,7 @@ impl Default for EstimatorState {
             k_hat: [1.0; 4],
             expected_speed: [0.0; 4],
             has_expected: false,
+            active: [false; 4],
         }
     }
 }
@@ -129,18 +145,40 @@ impl EstimatorState {
                 *k = (*k + gain * (ratio - *k)).clamp(0.0, MAX_RATIO);
             }
         }
+        for (active, &k) in self.active.iter_mut().zip(&self.k_hat) {
+            let loss = 1.0 - k.min(1.0);
+            if loss >= config.activation_threshold {
+                *active = true;
+            } else if loss < config.activation_threshold - config.activation_hysteresis {
+                *active = false;
+            }
+        }
     }
 
-    /// The effectiveness the allocator should use: k̂ clipped to [0, 1], or 1 where the loss is
-    /// below the activation threshold.
+    /// The effectiveness the allocator should use: k̂ clipped to [0, 1] on the rotors taken as
+    /// faulty, 1 on the others. Without hysteresis a rotor is faulty exactly when its loss
+    /// 1 − k̂ reaches the activation threshold; with it, see
+    /// [`EstimatorConfig::activation_hysteresis`].
     pub fn effectiveness(&self, config: &EstimatorConfig) -> [f64; 4] {
-        self.k_hat.map(|k| {
-            let k = k.min(1.0);
-            if 1.0 - k < config.activation_threshold {
-                1.0
+        std::array::from_fn(|i| {
+            let k = self.k_hat[i].min(1.0);
+            let faulty = if config.activation_hysteresis > 0.0 {
+                self.active[i]
             } else {
+                1.0 - k >= config.activation_threshold
+            };
+            if faulty {
                 k
+            } else {
+                1.0
             }
         })
+    }
+
+    /// The speed each rotor reaches per unit command as the estimator sees it, √k̂ clipped to
+    /// [0, 1] (k̂ is (ω/ω_expected)², the ratio of squared speeds), with the same activation
+    /// rule as [`Self::effectiveness`].
+    pub fn speed_ratio(&self, config: &EstimatorConfig) -> [f64; 4] {
+        self.effectiveness(config).map(f64::sqrt)
     }
 }

@@ -2,14 +2,17 @@
 #![warn(missing_docs)]
 #![doc = include_str!("../../docs/workspace.md")]
 
+pub mod actuator;
 pub mod allocation;
 pub mod angle;
 pub mod controller;
 pub mod estimator;
 pub mod geometry;
+pub mod observer;
 pub mod params;
 pub mod sliding;
 
+pub use actuator::{ActuatorConfig, ActuatorState};
 pub use allocation::{Allocation, AllocationMode, Allocator};
 pub use angle::wrap_to_pi;
 pub use controller::{
@@ -18,6 +21,7 @@ pub use controller::{
 };
 pub use estimator::{EstimatorConfig, EstimatorState};
 pub use geometry::{Rotor, RotorGeometry, Spin};
+pub use observer::{FilterConfig, FilterState};
 pub use params::{ParamError, VehicleParams};
 pub use sliding::{ChannelGains, SwitchingLaw};
 

@@ -3,11 +3,13 @@
 //!
 //! Per step, at t = i·h: plant state at t → sensor model → FMU inputs (state, measured rotor
 //! speeds, references with their derivatives, `k_ext` = the plant's true effectiveness when
-//! `allocation` = 2) → `fmi2DoStep(t, h)` → `omega_cmd` → `plant.set_rotor_commands` →
+//! `allocation` = 2) → `fmi2DoStep(t, h)` → `omega_cmd` → (held for
+//! `plant.computation_delay_steps` steps, the flight computer's delay) → `plant.set_rotor_commands` →
 //! `plant.step(h)` (the plant does its own substeps). Sample i records the state at t_i and the
 //! command computed from it. A run ends early as crashed on ground contact, a non-finite state
 //! or command, or an FMU error.
 
+use std::collections::VecDeque;
 use std::sync::Arc;
 
 use serde::Serialize;
@@ -197,6 +199,11 @@ pub fn run_streaming(
 
     let mut outcome = Outcome::Completed;
     let mut first_measurement = Some(measured0);
+    // Computation delay: a command computed at t_i acts from t_(i+d) on. Before the first
+    // command arrives the rotors keep the speeds they start with (the plant's initial command).
+    let delay = scenario.file.plant.computation_delay_steps;
+    let mut in_flight: VecDeque<[f64; 4]> =
+        std::iter::repeat_n(truth0.rotor_speeds, delay).collect();
     for i in 0..scenario.steps {
         // t from the index, not a running sum, so the clock does not drift over 10⁴ steps.
         let t = i as f64 * h;
@@ -250,7 +257,9 @@ pub fn run_streaming(
             };
             break;
         }
-        plant.set_rotor_commands(&outputs.omega_cmd);
+        in_flight.push_back(outputs.omega_cmd);
+        let acting = in_flight.pop_front().unwrap_or(outputs.omega_cmd);
+        plant.set_rotor_commands(&acting);
         plant.step(h);
         if let Some(p) = progress {
             p(i + 1);

@@ -10,6 +10,7 @@ pub mod metrics;
 pub mod output;
 pub mod paths;
 pub mod plot;
+pub mod realistic;
 pub mod scenario;
 
 // Speed and scale: benchmarks, fault campaigns and their envelope report.

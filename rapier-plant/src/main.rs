@@ -19,6 +19,7 @@ use rapier_plant::fmu::{ffi, Fmu};
 use rapier_plant::metrics::{self, RunMetrics};
 use rapier_plant::output;
 use rapier_plant::paths;
+use rapier_plant::realistic;
 use rapier_plant::scenario::Scenario;
 
 #[derive(Parser)]
@@ -57,8 +58,9 @@ enum Command {
         #[command(flatten)]
         common: Common,
     },
-    /// Runs paper-nominal, paper-fault and the fault-unaware contrast; prints and writes a
-    /// summary table (results/paper/summary.md).
+    /// Runs paper-nominal, paper-fault and the fault-unaware contrast, then the realistic
+    /// profile (realistic-nominal, -fault, -fault-unaware); prints and writes a summary table
+    /// (results/paper/summary.md) and the realistic targets (results/paper/realistic.md).
     Paper {
         /// Results folder [default: results/paper].
         #[arg(long)]
@@ -173,6 +175,16 @@ fn run_one(
     common: &Common,
     out: &Path,
 ) -> Result<RunMetrics, String> {
+    run_one_with_record(fmu, scenario, common, out).map(|(m, _)| m)
+}
+
+/// [`run_one`], also returning the run's record.
+fn run_one_with_record(
+    fmu: &Fmu,
+    scenario: &Scenario,
+    common: &Common,
+    out: &Path,
+) -> Result<(RunMetrics, cosim::RunRecord), String> {
     let mut plant = build_plant(
         common.plant,
         &scenario.file.plant,
@@ -196,7 +208,44 @@ fn run_one(
     if let Outcome::Crashed { time, reason } = &m.outcome {
         eprintln!("{}: crashed at {time:.3} s: {reason}", scenario.name);
     }
-    Ok(m)
+    Ok((m, record))
+}
+
+/// The realistic profile: realistic-nominal, -fault and -fault-unaware into the summary, and
+/// the targets on realistic-fault (with its noise-free and 50 ms-motor variants) as Markdown.
+fn realistic_runs(
+    fmu: &Fmu,
+    dir: &Path,
+    common: &Common,
+    out: &Path,
+    runs: &mut Vec<RunMetrics>,
+) -> Result<String, String> {
+    let load =
+        |name: &str| Scenario::load(&dir.join(format!("{name}.toml"))).map_err(|e| e.to_string());
+    let figures = |sc: &Scenario, runs: &mut Vec<RunMetrics>, keep: bool| {
+        let (m, record) = run_one_with_record(fmu, sc, common, &out.join(&sc.name))?;
+        let f = realistic::RealisticFigures::of(sc, &record, sc.file.plant.params.omega_max);
+        if keep {
+            runs.push(m);
+        }
+        Ok::<_, String>(f)
+    };
+    figures(&load("realistic-nominal")?, runs, true)?;
+    let fault_scenario = load("realistic-fault")?;
+    let fault = figures(&fault_scenario, runs, true)?;
+    figures(&load("realistic-fault-unaware")?, runs, true)?;
+    let noise_free = figures(&realistic::without_noise(&fault_scenario), runs, false)?;
+    let slow_motors = figures(
+        &realistic::with_motor_time_constant(&fault_scenario, realistic::SLOW_MOTOR_TIME_CONSTANT),
+        runs,
+        false,
+    )?;
+    let report = realistic::RealisticReport {
+        fault,
+        noise_free,
+        slow_motors,
+    };
+    Ok(report.to_markdown())
 }
 
 fn scenarios_dir(given: Option<&Path>) -> PathBuf {
@@ -289,10 +338,14 @@ fn main_inner() -> Result<(), String> {
                 let m = run_one(&fmu, &sc, &common, &out.join(name))?;
                 runs.push(m);
             }
+            let targets = realistic_runs(&fmu, &dir, &common, &out, &mut runs)?;
             let md = summary(&runs);
             std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
             write_atomic(&out.join("summary.md"), md.as_bytes()).map_err(|e| e.to_string())?;
             println!("{md}");
+            write_atomic(&out.join("realistic.md"), targets.as_bytes())
+                .map_err(|e| e.to_string())?;
+            println!("{targets}");
             println!("results written to {}", out.display());
             Ok(())
         }
