@@ -4,8 +4,8 @@
 //! exactness and refusals.
 
 use ftsta_control::{
-    AllocationMode, ChannelGains, ControllerConfig, ControllerInputs, FlightController, Gains,
-    InputError, RotorGeometry, SwitchingLaw, VehicleParams,
+    AllocationMode, ChannelGains, ControllerConfig, ControllerInputs, ControllerState,
+    FlightController, Gains, InputError, RotorGeometry, SwitchingLaw, VehicleParams,
 };
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use proptest::prelude::*;
@@ -156,27 +156,63 @@ fn integral_does_not_wind_up_while_yaw_is_given_up() {
 
 #[test]
 fn integral_is_exact_for_variable_steps() {
-    let mut inputs = ControllerInputs::default();
-    inputs.measurements.rotor_speeds = [360.0; 4];
-    inputs.measurements.euler = [0.01, -0.02, 0.03];
-    inputs.measurements.position = [0.0, 0.0, 0.05];
-    let mut coarse = FlightController::new(ControllerConfig::default()).unwrap();
-    let mut fine = coarse.clone();
-    coarse.step(&inputs, 0.01).unwrap();
-    for _ in 0..10 {
-        fine.step(&inputs, 0.001).unwrap();
+    // Samples whose errors change sign from one to the next, held over steps of different
+    // lengths: the integral must be Σ −β·sign(s_j)·h_j with s_j = ė_j + λ·e_j computed here
+    // from the inputs, each sign held over its own step (a law that used the next step's
+    // length, or the previous sample's sign, gives a different sum).
+    let config = ControllerConfig::default();
+    let mut ctl = FlightController::new(config).unwrap();
+    let steps = [0.5e-3, 2e-3, 1e-3, 3e-3, 0.25e-3, 1.5e-3];
+    // (z error, φ error, θ error, ψ error) per sample; rates zero, so s = λ·e.
+    let errors = [
+        [0.001, -0.002, 0.003, -0.001],
+        [-0.002, 0.001, -0.001, 0.002],
+        [0.003, 0.002, -0.002, -0.003],
+        [-0.001, -0.003, 0.001, 0.001],
+        [0.002, 0.001, 0.002, -0.002],
+        [-0.003, -0.001, -0.003, 0.003],
+    ];
+    let mut expected = [0.0f64; 4];
+    for (h, e) in steps.iter().zip(errors) {
+        let mut inputs = ControllerInputs::default();
+        inputs.measurements.rotor_speeds = [360.0; 4];
+        inputs.measurements.position = [0.0, 0.0, e[0]];
+        inputs.measurements.euler = [e[1], e[2], e[3]];
+        let out = ctl.step(&inputs, *h).unwrap();
+        assert!(!out.saturated, "the anti-windup must not act in this test");
+        for i in 0..4 {
+            let gains = config.gains.channel(i);
+            let s = gains.lambda * e[i];
+            assert!((out.s[i] - s).abs() < 1e-12, "s[{i}] = {} vs {s}", out.s[i]);
+            expected[i] += -1.1 * gains.k * s.signum() * h;
+        }
     }
     for i in 0..4 {
-        let (a, b) = (coarse.state().sta_integral[i], fine.state().sta_integral[i]);
-        // Same sign(s) held over the same 10 ms: equal to rounding of ten additions.
-        assert!((a - b).abs() < 1e-12 * a.abs().max(1.0), "{i}: {a} vs {b}");
+        let got = ctl.state().sta_integral[i];
+        // Six additions of terms ≤ 1.65 rad/s² (β·h ≤ 550·3e-3): rounding ~1e-15; 1e-12 allows
+        // it and no wrong sign or step (the smallest term is 550·0.25e-3 = 0.14).
+        assert!(
+            (got - expected[i]).abs() < 1e-12,
+            "{i}: {got} vs {}",
+            expected[i]
+        );
     }
 }
 
 #[test]
 fn refuses_nan_inputs_and_bad_steps_and_bad_config() {
     let mut ctl = FlightController::new(ControllerConfig::default()).unwrap();
-    let mut inputs = ControllerInputs::default();
+    // A few valid steps first, off the reference, so the state has non-trivial integrals, an
+    // estimate and a last command: a refused step must leave all of it as it was.
+    let mut valid = ControllerInputs::default();
+    valid.measurements.rotor_speeds = [360.0, 350.0, 362.0, 300.0];
+    valid.measurements.euler = [0.02, -0.01, 0.03];
+    for _ in 0..5 {
+        ctl.step(&valid, 1e-3).unwrap();
+    }
+    let before = *ctl.state();
+    assert_ne!(before, ControllerState::default());
+    let mut inputs = valid;
     inputs.measurements.body_rates[1] = f64::NAN;
     let e = ctl.step(&inputs, 1e-3).unwrap_err();
     assert!(
@@ -189,11 +225,14 @@ fn refuses_nan_inputs_and_bad_steps_and_bad_config() {
         ),
         "{e}"
     );
-    let before = *ctl.state();
-    assert_eq!(*ctl.state(), before);
-    let inputs = ControllerInputs::default();
+    assert_eq!(*ctl.state(), before, "a refused input changed the state");
     for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
-        assert!(matches!(ctl.step(&inputs, dt), Err(InputError::BadStep(_))));
+        assert!(matches!(ctl.step(&valid, dt), Err(InputError::BadStep(_))));
+        assert_eq!(
+            *ctl.state(),
+            before,
+            "a refused step {dt} changed the state"
+        );
     }
     let mut config = ControllerConfig::default();
     config.params.mass = 0.0;

@@ -121,3 +121,40 @@ fn motor_lag_is_not_mistaken_for_a_fault_when_modelled() {
     // Without the model the lag reads as a loss (≈ (300/450)² at the step): the test can fail.
     assert!(worst_naive < 0.8);
 }
+
+/// A rotor whose true loss sits at the activation threshold (5 %), measured with tachometer
+/// noise: without hysteresis its allocation toggles between healthy and faulty again and again;
+/// with 2 % of hysteresis it switches once and stays (the filtered loss wanders by less than the
+/// hysteresis: σ 2 rad/s on 360 rad/s through a 5 ms filter at 1 kHz is ~0.25 % of loss).
+#[test]
+fn hysteresis_stops_noise_from_toggling_the_activation() {
+    use rand::{Rng, SeedableRng};
+    let toggles = |hysteresis: f64| {
+        let config = EstimatorConfig {
+            activation_hysteresis: hysteresis,
+            ..EstimatorConfig::default()
+        };
+        let mut state = EstimatorState::default();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let command = [360.0; 4];
+        // (ω/ω_d)² = 0.95: a loss of exactly the threshold.
+        let true_speed = 360.0 * 0.95f64.sqrt();
+        let mut last = state.effectiveness(&config)[0];
+        let mut count = 0;
+        for _ in 0..5000 {
+            // Uniform noise of the same standard deviation as N(0, 2²): ±2·√3 rad/s.
+            let noise = (rng.random::<f64>() - 0.5) * 2.0 * 2.0 * 3f64.sqrt();
+            state.update(&config, &command, &[true_speed + noise; 4], 1e-3);
+            let k = state.effectiveness(&config)[0];
+            if k != last && (k == 1.0) != (last == 1.0) {
+                count += 1;
+            }
+            last = k;
+        }
+        count
+    };
+    let (plain, with) = (toggles(0.0), toggles(0.02));
+    println!("activation toggles in 5 s: {plain} without hysteresis, {with} with 0.02");
+    assert!(plain > 20, "{plain}");
+    assert!(with <= 1, "{with}");
+}

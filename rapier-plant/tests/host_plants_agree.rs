@@ -2,10 +2,13 @@
 //! same FMU on paper-nominal and paper-fault: the two trajectories must agree over the whole
 //! 10 s (needs `cargo xtask fmu`).
 //!
-//! Bound: 1e-3 rad on every Euler angle and 1e-3 m on altitude, the aim. Both plants
-//! integrate the same rigid-body equations with different schemes; closed-loop feedback keeps
-//! their differences from growing, so the bound is what the weaker integrator (rapier's
-//! explicit gyroscopic term at the scenario's step and substeps) costs.
+//! Bound: 1e-7 rad on every Euler angle and 1e-7 m on altitude. Measured (10 s, 1 ms, one
+//! substep): paper-nominal 3.4e-8 rad / 1.8e-8 m, paper-fault 3.8e-8 rad / 1.8e-8 m,
+//! realistic-fault (first-order motors with spin-up torque, one step of delay, sensor noise,
+//! model mismatch) 2.9e-8 rad / 4.3e-8 m. Both plants integrate the same rigid-body equations
+//! with different second-order schemes; closed-loop feedback keeps their differences from
+//! growing, and the bound leaves 2.3× over the largest measured gap while a first-order error
+//! in either plant (~1e-4, see quadrotor-plant's accuracy table) would exceed it by 1000×.
 
 mod host_common;
 
@@ -46,13 +49,22 @@ fn max_differences(name: &str) -> (f64, f64) {
 #[test]
 fn rapier_and_rk4_agree_on_paper_nominal() {
     let (da, dz) = max_differences("paper-nominal");
-    assert!(da < 1e-3, "max |Δangle| = {da:.3e} rad ≥ 1e-3 rad");
-    assert!(dz < 1e-3, "max |Δz| = {dz:.3e} m ≥ 1e-3 m");
+    assert!(da < 1e-7, "max |Δangle| = {da:.3e} rad ≥ 1e-7 rad");
+    assert!(dz < 1e-7, "max |Δz| = {dz:.3e} m ≥ 1e-7 m");
 }
 
 #[test]
 fn rapier_and_rk4_agree_on_paper_fault() {
     let (da, dz) = max_differences("paper-fault");
-    assert!(da < 1e-3, "max |Δangle| = {da:.3e} rad ≥ 1e-3 rad");
-    assert!(dz < 1e-3, "max |Δz| = {dz:.3e} m ≥ 1e-3 m");
+    assert!(da < 1e-7, "max |Δangle| = {da:.3e} rad ≥ 1e-7 rad");
+    assert!(dz < 1e-7, "max |Δz| = {dz:.3e} m ≥ 1e-7 m");
+}
+
+#[test]
+fn rapier_and_rk4_agree_on_realistic_fault() {
+    // First-order motors with spin-up torque, one step of delay, seeded sensor noise (the same
+    // stream for both plants), model mismatch.
+    let (da, dz) = max_differences("realistic-fault");
+    assert!(da < 1e-7, "max |Δangle| = {da:.3e} rad ≥ 1e-7 rad");
+    assert!(dz < 1e-7, "max |Δz| = {dz:.3e} m ≥ 1e-7 m");
 }
