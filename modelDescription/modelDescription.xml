@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T07:21:13Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T07:52:16Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -204,7 +204,7 @@
     <!-- index 82 -->
     <ScalarVariable name="filter.velocity_time_constant" valueReference="81" description="1/omega_n of the observer of velocity and body rates driven by the predicted rotor forces and torques, with a bias state for model error; 0 = off" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 83 -->
-    <ScalarVariable name="estimator.activation_hysteresis" valueReference="82" description="A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis); at most activation_threshold" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
+    <ScalarVariable name="estimator.activation_hysteresis" valueReference="82" description="A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis; at or above activation_threshold a faulty rotor stays faulty)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

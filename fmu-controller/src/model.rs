@@ -94,7 +94,16 @@ impl FmuConfig {
             allocation: codes::allocation_mode(self.allocation)?,
             estimator: self.estimator,
             actuator: ActuatorConfig {
-                spin_up_compensation: self.spin_up_compensation != 0,
+                spin_up_compensation: match self.spin_up_compensation {
+                    0 => false,
+                    1 => true,
+                    other => {
+                        return Err(format!(
+                            "parameter `actuator.spin_up_compensation` = {other} is out of \
+                             range: allowed 0 (off) or 1 (on)"
+                        ))
+                    }
+                },
                 delay_steps: u32::try_from(self.delay_steps).map_err(|_| {
                     format!(
                         "parameter `actuator.delay_steps` = {} is out of range: allowed 0..={}",
@@ -743,5 +752,5 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("filter.attitude_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Crossover time constant of the attitude complementary filter (body rates integrated, corrected toward the measured angles); 0 = measured angles used directly (the paper)", filter.attitude_time_constant),
     real_parameter!("filter.position_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Crossover time constant of the position complementary filter (velocity integrated, corrected toward the measured position); 0 = off", filter.position_time_constant),
     real_parameter!("filter.velocity_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "1/omega_n of the observer of velocity and body rates driven by the predicted rotor forces and torques, with a bias state for model error; 0 = off", filter.velocity_time_constant),
-    real_parameter!("estimator.activation_hysteresis", "1", Tunable, RealRange::closed(0.0, 1.0), "A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis); at most activation_threshold", estimator.activation_hysteresis),
+    real_parameter!("estimator.activation_hysteresis", "1", Tunable, RealRange::closed(0.0, 1.0), "A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis; at or above activation_threshold a faulty rotor stays faulty)", estimator.activation_hysteresis),
 ];

@@ -433,6 +433,12 @@ fn library_accepts_real(name: &str, value: f64) -> bool {
         "estimator.min_command_speed" => c.estimator.min_command_speed = value,
         "estimator.activation_threshold" => c.estimator.activation_threshold = value,
         "estimator.motor_time_constant" => c.estimator.motor_time_constant = value,
+        "estimator.activation_hysteresis" => c.estimator.activation_hysteresis = value,
+        "actuator.response_time" => c.actuator.response_time = value,
+        "actuator.speed_observer_time_constant" => c.actuator.speed_observer_time_constant = value,
+        "filter.attitude_time_constant" => c.filter.attitude_time_constant = value,
+        "filter.position_time_constant" => c.filter.position_time_constant = value,
+        "filter.velocity_time_constant" => c.filter.velocity_time_constant = value,
         other => panic!("no library field for {other}"),
     };
     FlightController::new(c).is_ok()
@@ -445,6 +451,18 @@ fn library_accepts_integer(name: &str, value: i32) -> bool {
         "continuous_exponent" => {
             value >= 0 && fmu_controller::codes::switching_law(1, value as u32, 1.0).is_ok()
         }
+        "actuator.spin_up_compensation" => fmu_controller::model::FmuConfig {
+            spin_up_compensation: value,
+            ..Default::default()
+        }
+        .controller_config()
+        .is_ok(),
+        "actuator.delay_steps" => fmu_controller::model::FmuConfig {
+            delay_steps: value,
+            ..Default::default()
+        }
+        .controller_config()
+        .is_ok(),
         other => panic!("no library field for {other}"),
     }
 }

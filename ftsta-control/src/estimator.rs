@@ -30,7 +30,8 @@ pub struct EstimatorConfig {
     pub motor_time_constant: f64,
     /// Hysteresis on the activation threshold: a rotor taken as faulty (loss ≥ threshold) is
     /// taken as healthy again only when the loss falls below threshold − hysteresis, so noise
-    /// on a loss near the threshold cannot toggle the allocation every step. 0 = no hysteresis.
+    /// on a loss near the threshold cannot toggle the allocation every step. 0 = no hysteresis;
+    /// at or above the threshold a rotor once taken as faulty stays so.
     #[serde(default)]
     pub activation_hysteresis: f64,
 }
@@ -73,7 +74,7 @@ impl EstimatorConfig {
             "estimator.activation_hysteresis",
             self.activation_hysteresis,
             0.0,
-            self.activation_threshold,
+            1.0,
         )?;
         Ok(())
     }
