@@ -102,6 +102,8 @@ fn euler_rates(euler: &[f64; 3], w: &[f64; 3]) -> [f64; 3] {
 
 /// Folds the sample `measured` (taken `h` after the previous one) into the filters and returns
 /// the measurements the control law should use.
+// The three axes index several arrays in parallel (estimate, measurement, prediction, bias).
+#[allow(clippy::needless_range_loop)]
 pub fn filter_measurements(
     config: &FilterConfig,
     state: &mut FilterState,
@@ -200,9 +202,7 @@ pub fn predict_accelerations(
     let (ss, cs) = psi.sin_cos();
     // Third column of R = Rz(ψ)·Ry(θ)·Rx(φ), eq. (1): the body z axis in the world.
     let body_z = [cp * st * cs + sp * ss, cp * st * ss - sp * cs, cp * ct];
-    for k in 0..3 {
-        state.predicted_accel[k] = body_z[k] * thrust / params.mass;
-    }
+    state.predicted_accel = body_z.map(|b| b * thrust / params.mass);
     state.predicted_accel[2] -= params.gravity;
     let i = [params.inertia_x, params.inertia_y, params.inertia_z];
     let w = state.body_rates;

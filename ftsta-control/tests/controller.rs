@@ -187,15 +187,11 @@ fn integral_is_exact_for_variable_steps() {
             expected[i] += -1.1 * gains.k * s.signum() * h;
         }
     }
-    for i in 0..4 {
+    for (i, want) in expected.iter().enumerate() {
         let got = ctl.state().sta_integral[i];
         // Six additions of terms ≤ 1.65 rad/s² (β·h ≤ 550·3e-3): rounding ~1e-15; 1e-12 allows
         // it and no wrong sign or step (the smallest term is 550·0.25e-3 = 0.14).
-        assert!(
-            (got - expected[i]).abs() < 1e-12,
-            "{i}: {got} vs {}",
-            expected[i]
-        );
+        assert!((got - want).abs() < 1e-12, "{i}: {got} vs {}", want);
     }
 }
 

@@ -35,10 +35,10 @@ fn realistic_fault_meets_its_targets() {
     println!("realistic-fault: {fault:?}\nnoise-free: {quiet:?}\n50 ms motors: {slow:?}");
     assert!(fault.completed && quiet.completed);
     let table3 = paper_values(PaperTable::Table3);
-    for i in 0..4 {
+    for (i, paper) in table3.iter().enumerate() {
         // Peak over the whole run below the paper's Table 3 figure (its overshoot, the bound
         // the target names), and below 1 % after 2 s.
-        assert!(fault.peak_pct[i] < table3[i].1, "channel {i}: {fault:?}");
+        assert!(fault.peak_pct[i] < paper.1, "channel {i}: {fault:?}");
         assert!(
             fault.settled_pct[i] < realistic::SETTLED_TARGET_PCT,
             "channel {i}: {fault:?}"

@@ -1,6 +1,8 @@
 //! `cargo xtask paper`: builds the FMU (the `fmu` task, as a subprocess so both entry points do
 //! exactly the same thing) and runs `rapier-plant paper` in release mode from the workspace
-//! root. Extra arguments are passed on, e.g. `cargo xtask paper --plant ode`.
+//! root: the paper's ideal-plant scenarios, then the realistic profile (`realistic-*.toml`) with
+//! its targets (results/paper/realistic.md). Extra arguments are passed on, e.g.
+//! `cargo xtask paper --plant ode`.
 
 use std::process::Command;
 
@@ -17,7 +19,8 @@ fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
     }
 }
 
-/// Builds `target/fmu/FtStaController.fmu`, then runs the paper's scenarios.
+/// Builds `target/fmu/FtStaController.fmu`, then runs the paper's scenarios and the realistic
+/// profile.
 pub fn run_paper(args: &[String]) -> Result<(), String> {
     let root = root();
     run(
