@@ -79,7 +79,8 @@ pub struct ActuatorState {
 pub struct RotorPrediction {
     /// Mean rotor speed over the interval, rad/s.
     pub mean_speed: [f64; 4],
-    /// Speed change over the interval, rad/s (spin-up torque = −J_R·Σ c_i·Δω_i/h).
+    /// Speed change over the interval, rad/s (spin-up torque = −J_R·Σ c_i·Δω_i/h); 0 with ideal
+    /// motors (τ = 0), whose jumps exert no torque in the model, as in the plant.
     pub speed_change: [f64; 4],
 }
 
@@ -166,7 +167,8 @@ pub fn shape_commands(
     for i in 0..4 {
         let (end, mean) = first_order(state.speed[i], r[i] * acting[i], tau, h);
         prediction.mean_speed[i] = mean;
-        prediction.speed_change[i] = end - state.speed[i];
+        // Ideal motors jump to the command and, as in the plant, exert no spin-up torque.
+        prediction.speed_change[i] = if tau > 0.0 { end - state.speed[i] } else { 0.0 };
         state.speed[i] = end;
     }
     state.in_flight = command;
