@@ -333,19 +333,10 @@ impl Model for FtStaController {
         saved.inputs.validate().map_err(|e| e.to_string())?;
         let o = &saved.outputs;
         let s = &saved.state;
-        let finite = [
-            &o.omega_cmd,
-            &o.u,
-            &o.s,
-            &o.k_est,
-            &s.sta_integral,
-            &s.estimator.k_hat,
-            &s.estimator.expected_speed,
-        ]
-        .iter()
-        .all(|a| all_finite(&a[..]))
-            && all_finite(&s.last_omega_cmd)
-            && all_finite(&s.shortfall_sign);
+        let finite = [&o.omega_cmd, &o.u, &o.s, &o.k_est]
+            .iter()
+            .all(|a| all_finite(&a[..]))
+            && s.is_finite();
         if !finite {
             return Err("serialized model data holds a non-finite output or state".into());
         }

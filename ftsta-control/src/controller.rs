@@ -138,6 +138,37 @@ pub struct ControllerState {
     pub filter: FilterState,
 }
 
+impl ControllerState {
+    /// Whether every number of the state is finite (a restored state must be, or the next step
+    /// would fly a NaN).
+    pub fn is_finite(&self) -> bool {
+        let a = &self.actuator;
+        let f = &self.filter;
+        let e = &self.estimator;
+        [
+            &self.sta_integral[..],
+            &e.k_hat,
+            &e.expected_speed,
+            &self.last_omega_cmd,
+            &self.shortfall_sign,
+            &self.before_last_omega_cmd,
+            &[self.last_step],
+            &a.speed,
+            &a.in_flight,
+            &f.euler,
+            &f.position,
+            &f.velocity,
+            &f.body_rates,
+            &f.accel_bias,
+            &f.angular_bias,
+            &f.predicted_accel,
+            &f.predicted_angular,
+        ]
+        .iter()
+        .all(|v| v.iter().all(|x| x.is_finite()))
+    }
+}
+
 /// The fault-tolerant super-twisting sliding-mode controller with control allocation.
 #[derive(Debug, Clone)]
 pub struct FlightController {

@@ -80,10 +80,6 @@ pub struct FilterState {
     pub predicted_angular: [f64; 3],
 }
 
-fn wrap(a: f64) -> f64 {
-    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-}
-
 /// η̇ = W(η)·ω, ZYX (the controller's kinematics, cos θ kept ≥ 0.1 in magnitude).
 fn euler_rates(euler: &[f64; 3], w: &[f64; 3]) -> [f64; 3] {
     let (sp, cp) = euler[0].sin_cos();
@@ -130,7 +126,9 @@ pub fn filter_measurements(
         );
         for k in 0..3 {
             let predicted = state.euler[k] + h * eta_dot[k];
-            state.euler[k] = wrap(predicted + ga * wrap(measured.euler[k] - predicted));
+            state.euler[k] = crate::angle::wrap_to_pi(
+                predicted + ga * crate::angle::wrap_to_pi(measured.euler[k] - predicted),
+            );
             let predicted = state.position[k] + h * state.velocity[k];
             state.position[k] = predicted + gp * (measured.position[k] - predicted);
         }

@@ -58,8 +58,7 @@ impl RealisticFigures {
             for i in 0..4 {
                 let mut e = response(s, i) - s.reference[i];
                 if i == 3 {
-                    e = (e + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                        - std::f64::consts::PI;
+                    e = ftsta_control::wrap_to_pi(e);
                 }
                 let pct = 100.0 * e.abs() / scale[i];
                 peak[i] = peak[i].max(pct);

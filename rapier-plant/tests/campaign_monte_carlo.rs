@@ -130,3 +130,40 @@ fn bad_monte_carlo_settings_name_the_field() {
         assert!(e.contains(field), "{bad}: {e}");
     }
 }
+
+#[test]
+fn the_motor_time_constant_axis_sets_the_plant_and_tells_the_controller() {
+    use quadrotor_plant::MotorModel;
+    use rapier_plant::fmu::contract::StartValue;
+    let c = Campaign::load(
+        &rapier_plant::paths::workspace_root().join("campaigns/realistic.toml"),
+        None,
+    )
+    .expect("valid campaign");
+    let mut seen = Vec::new();
+    for i in 0..c.len() {
+        let p = c.params(i);
+        let tau = p.motor_time_constant.expect("swept");
+        let sc = c.scenario(&p);
+        match sc.file.plant.motor {
+            MotorModel::Ideal => assert_eq!(tau, 0.0, "run {i}"),
+            MotorModel::FirstOrder {
+                time_constant,
+                time_constant_down,
+                ..
+            } => {
+                assert_eq!(time_constant, tau, "run {i}");
+                assert_eq!(time_constant_down, None, "run {i}");
+            }
+        }
+        assert_eq!(
+            sc.file.parameters.get("estimator.motor_time_constant"),
+            Some(&StartValue::Real(tau)),
+            "run {i}: the controller is told the plant's value"
+        );
+        if !seen.contains(&tau) {
+            seen.push(tau);
+        }
+    }
+    assert_eq!(seen, [0.0, 0.0125, 0.025, 0.05]);
+}

@@ -16,8 +16,14 @@ use crate::scenario::CHANNELS;
 /// The variant of a row: every swept dimension except kind, allocation, rotor and loss.
 fn variant_key(r: &RunRow) -> String {
     format!(
-        "fault at {} s, mass ×{}, inertia ×{}, noise #{}, gains #{}",
-        r.fault_time, r.mass_scale, r.inertia_scale, r.noise, r.gains
+        "fault at {} s, mass ×{}, inertia ×{}, noise #{}, gains #{}{}",
+        r.fault_time,
+        r.mass_scale,
+        r.inertia_scale,
+        r.noise,
+        r.gains,
+        r.motor_tau
+            .map_or(String::new(), |t| format!(", motors τ = {} ms", t * 1e3))
     )
 }
 

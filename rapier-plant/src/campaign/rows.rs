@@ -41,6 +41,8 @@ pub struct RunRow {
     pub noise: usize,
     /// Parameter-override variant.
     pub gains: usize,
+    /// The plant's motor time constant, s (empty: the base scenario's motors).
+    pub motor_tau: Option<f64>,
     /// Sensor-noise seed.
     pub seed: u64,
     /// Whether it ran the whole duration.
@@ -96,7 +98,7 @@ impl RunRow {
 }
 
 /// The CSV header of `runs.csv`.
-pub const CSV_HEADER: &str = "run,rotor,loss_pct,kind,fault_time,allocation,mass_scale,inertia_scale,noise,gains,seed,outcome,crash_time,reason,tracking_kept,peak_z,peak_phi,peak_theta,peak_psi,rms_z,rms_phi,rms_theta,rms_psi,settling_z,settling_phi,settling_theta,settling_psi,saturated_time,max_rotor_speed,simulated_time";
+pub const CSV_HEADER: &str = "run,rotor,loss_pct,kind,fault_time,allocation,mass_scale,inertia_scale,noise,gains,motor_tau,seed,outcome,crash_time,reason,tracking_kept,peak_z,peak_phi,peak_theta,peak_psi,rms_z,rms_phi,rms_theta,rms_psi,settling_z,settling_phi,settling_theta,settling_psi,saturated_time,max_rotor_speed,simulated_time";
 
 /// One CSV line (with its newline). Numbers in Rust's shortest round-trip form, so reading the
 /// file back gives the same values (merge and report depend on that).

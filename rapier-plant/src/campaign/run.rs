@@ -86,6 +86,7 @@ fn params_row(p: &RunParams) -> RunRow {
         inertia_scale: p.inertia_scale,
         noise: p.noise,
         gains: p.gains,
+        motor_tau: p.motor_time_constant,
         seed: p.seed,
         outcome: RunOutcome::Crashed,
         crash_time: None,

@@ -11,7 +11,7 @@ use crate::fmu::contract::{Allocation, StartValue};
 use crate::fmu::Fmu;
 use crate::scenario::{step_count, Scenario, CHANNELS};
 use quadrotor_plant::envelope;
-use quadrotor_plant::{FaultEvent, FaultKind, PlantKind, SensorNoise};
+use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind, SensorNoise};
 
 /// Loss levels, % of thrust effectiveness lost: a list, or `{ from, to, step }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -77,6 +77,11 @@ pub struct SweepSpec {
     /// Sets of FMU parameter overrides (e.g. `{ "gains.phi.k" = 300.0 }`) [default: none].
     #[serde(default)]
     pub gains: Vec<BTreeMap<String, f64>>,
+    /// Time constants of the plant's first-order motors, s, in [0, 10] (0 = ideal motors)
+    /// [default: the base scenario's motors]. Where the base scenario tells the controller its
+    /// motors (`estimator.motor_time_constant`), the controller is told each value too.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub motor_time_constant: Vec<f64>,
     /// Monte Carlo: repeat every grid point with fresh random draws [default: none].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub monte_carlo: Option<MonteCarlo>,
@@ -202,6 +207,8 @@ pub struct RunParams {
     pub noise: usize,
     /// Index into `sweep.gains` (0 when not swept).
     pub gains: usize,
+    /// The plant's motor time constant, s (`None`: the base scenario's motors).
+    pub motor_time_constant: Option<f64>,
     /// Sensor-noise seed of this run.
     pub seed: u64,
 }
@@ -220,6 +227,7 @@ pub struct Campaign {
     levels: Vec<f64>,
     noise: Vec<SensorNoise>,
     gains: Vec<BTreeMap<String, f64>>,
+    motors: Vec<Option<f64>>,
     /// Hash of the definition (campaign and base scenario), to check shards belong together.
     pub hash: String,
 }
@@ -382,6 +390,19 @@ impl Campaign {
                 }
             }
         }
+        for (i, &t) in s.motor_time_constant.iter().enumerate() {
+            if !(t.is_finite() && (0.0..=10.0).contains(&t)) {
+                return Err(bad(
+                    &format!("sweep.motor_time_constant[{i}]"),
+                    format!("{t} s: allowed [0, 10] s (0 = ideal motors)"),
+                ));
+            }
+        }
+        let motors: Vec<Option<f64>> = if s.motor_time_constant.is_empty() {
+            vec![None]
+        } else {
+            s.motor_time_constant.iter().map(|&t| Some(t)).collect()
+        };
         let noise = if s.sensor_noise.is_empty() {
             vec![base.file.plant.sensor_noise]
         } else {
@@ -437,6 +458,7 @@ impl Campaign {
             levels,
             noise,
             gains,
+            motors,
             hash,
         })
     }
@@ -453,6 +475,7 @@ impl Campaign {
             * s.allocation.len()
             * s.rotors.len()
             * self.levels.len()
+            * self.motors.len()
             * s.monte_carlo.map_or(1, |m| m.draws)
     }
 
@@ -480,6 +503,7 @@ impl Campaign {
         let mass = take(s.mass_scale.len());
         let noise = take(self.noise.len());
         let gains = take(self.gains.len());
+        let motor = take(self.motors.len());
         let seed = run_seed(self.file.seed, index);
         let (mut mass_scale, mut inertia_scale) = (s.mass_scale[mass], s.inertia_scale[inertia]);
         if let Some(mc) = &s.monte_carlo {
@@ -506,6 +530,7 @@ impl Campaign {
             inertia_scale,
             noise,
             gains,
+            motor_time_constant: self.motors[motor],
             seed,
         }
     }
@@ -535,6 +560,25 @@ impl Campaign {
         v.inertia_y *= p.inertia_scale;
         v.inertia_z *= p.inertia_scale;
         f.plant.sensor_noise = self.noise[p.noise];
+        if let Some(t) = p.motor_time_constant {
+            f.plant.motor = if t == 0.0 {
+                MotorModel::Ideal
+            } else {
+                match f.plant.motor {
+                    // The base's slew limit stays; both time constants take the swept value.
+                    MotorModel::FirstOrder { slew_limit, .. } => MotorModel::FirstOrder {
+                        time_constant: t,
+                        time_constant_down: None,
+                        slew_limit,
+                    },
+                    MotorModel::Ideal => MotorModel::first_order(t),
+                }
+            };
+            let told = "estimator.motor_time_constant";
+            if f.parameters.contains_key(told) {
+                f.parameters.insert(told.into(), StartValue::Real(t));
+            }
+        }
         f.seed = p.seed;
         sc
     }
