@@ -1,7 +1,8 @@
-//! The FMU's integer codes for the method's enums (`switching`, `allocation`): they belong to
+//! The FMU's integer codes for the method's enums (`switching`, `allocation`, `outer_loop`,
+//! `total_loss.rotor`, `mode`): they belong to
 //! the FMU's variable table, not to the control library, which speaks in typed enums.
 
-use ftsta_control::{AllocationMode, SwitchingLaw};
+use ftsta_control::{AllocationMode, FlightMode, LossEntry, OuterLoop, SwitchingLaw};
 
 /// The `switching` code of a law: 0 sign, 1 continuous, 2 super-twisting.
 pub fn switching_code(law: &SwitchingLaw) -> i32 {
@@ -50,6 +51,57 @@ pub fn allocation_mode(code: i32) -> Result<AllocationMode, String> {
     }
 }
 
+/// The outer loop of an `outer_loop` code: 0 attitude references from the inputs (the paper),
+/// 1 position loop; names the parameter on a bad value.
+pub fn outer_loop(code: i32) -> Result<OuterLoop, String> {
+    match code {
+        0 => Ok(OuterLoop::Attitude),
+        1 => Ok(OuterLoop::Position),
+        _ => Err(format!(
+            "parameter `outer_loop` = {code} is out of range: allowed {{0, 1}}"
+        )),
+    }
+}
+
+/// The `outer_loop` code of an outer loop.
+pub fn outer_loop_code(outer: OuterLoop) -> i32 {
+    match outer {
+        OuterLoop::Attitude => 0,
+        OuterLoop::Position => 1,
+    }
+}
+
+/// The entry of a `total_loss.rotor` code: −1 never, 0 automatic, 1..4 that rotor forced;
+/// names the parameter on a bad value.
+pub fn loss_entry(code: i32) -> Result<LossEntry, String> {
+    match code {
+        -1 => Ok(LossEntry::Disabled),
+        0 => Ok(LossEntry::Automatic),
+        1..=4 => Ok(LossEntry::Forced(code as usize - 1)),
+        _ => Err(format!(
+            "parameter `total_loss.rotor` = {code} is out of range: allowed {{-1, 0, 1, 2, 3, 4}}"
+        )),
+    }
+}
+
+/// The `total_loss.rotor` code of an entry.
+pub fn loss_entry_code(entry: LossEntry) -> i32 {
+    match entry {
+        LossEntry::Disabled => -1,
+        LossEntry::Automatic => 0,
+        LossEntry::Forced(j) => j as i32 + 1,
+    }
+}
+
+/// The `mode` output code: 0 normal, 1 spin-up after a rotor loss, 2 relaxed hover.
+pub fn mode_code(mode: FlightMode) -> i32 {
+    match mode {
+        FlightMode::Normal => 0,
+        FlightMode::SpinUp => 1,
+        FlightMode::RelaxedHover => 2,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,5 +116,13 @@ mod tests {
         let e = switching_law(1, 3, 1.0).unwrap_err();
         assert!(e.contains("continuous_exponent"), "{e}");
         assert!(allocation_mode(-1).unwrap_err().contains("allocation"));
+        for code in 0..2 {
+            assert_eq!(outer_loop_code(outer_loop(code).unwrap()), code);
+        }
+        for code in -1..5 {
+            assert_eq!(loss_entry_code(loss_entry(code).unwrap()), code);
+        }
+        assert!(outer_loop(2).unwrap_err().contains("`outer_loop`"));
+        assert!(loss_entry(5).unwrap_err().contains("`total_loss.rotor`"));
     }
 }

@@ -10,7 +10,10 @@ pub mod estimator;
 pub mod geometry;
 pub mod observer;
 pub mod params;
+pub mod position;
+pub mod relaxed_hover;
 pub mod sliding;
+pub mod supervisor;
 
 pub use actuator::{ActuatorConfig, ActuatorState};
 pub use allocation::{Allocation, AllocationMode, Allocator};
@@ -23,7 +26,10 @@ pub use estimator::{EstimatorConfig, EstimatorState};
 pub use geometry::{Rotor, RotorGeometry, Spin};
 pub use observer::{FilterConfig, FilterState};
 pub use params::{ParamError, VehicleParams};
+pub use position::{HorizontalReference, OuterLoop, PositionGains};
+pub use relaxed_hover::{equilibrium, Equilibrium, RelaxedHoverConfig};
 pub use sliding::{ChannelGains, SwitchingLaw};
+pub use supervisor::{FlightMode, LossEntry, Supervisor, SupervisorConfig, SupervisorState};
 
 /// The method as implemented, with the resolutions of the paper's inconsistencies (this crate's
 /// front page; the FMU's documentation embeds it).

@@ -1,0 +1,117 @@
+//! The one-rotor-off equilibria against Euler's equations written out here (not the crate's
+//! balance), against an independent feasibility study, and the relaxed-hover law's refusals.
+
+use ftsta_control::relaxed_hover::{equilibrium, EquilibriumError};
+use ftsta_control::VehicleParams;
+
+/// Body angular acceleration of the Table 1 vehicle with rotor speeds `w` (rad/s) at body rates
+/// `omega` under yaw damping `gamma`, rotors of eq. (6) typed in: 1 at −x CCW, 2 at −y CW,
+/// 3 at +x CCW, 4 at +y CW.
+fn angular_acceleration(p: &VehicleParams, w: [f64; 4], omega: [f64; 3], gamma: f64) -> [f64; 3] {
+    let l = p.arm_length;
+    let t = w.map(|x| p.thrust_coefficient * x * x);
+    let spin = [1.0, -1.0, 1.0, -1.0];
+    // r × (0, 0, T) for r = (x, y, 0) is (y T, −x T, 0).
+    let tau_x = -l * t[1] + l * t[3];
+    let tau_y = l * t[0] - l * t[2];
+    let tau_z: f64 = (0..4)
+        .map(|i| -spin[i] * p.drag_coefficient * w[i] * w[i])
+        .sum();
+    let h: f64 = (0..4).map(|i| spin[i] * p.rotor_inertia * w[i]).sum();
+    let [wx, wy, wz] = omega;
+    let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
+    [
+        (tau_x - (iz - iy) * wy * wz - h * wy) / ix,
+        (tau_y - (ix - iz) * wz * wx + h * wx) / iy,
+        (tau_z - (iy - ix) * wx * wy - gamma * wz) / iz,
+    ]
+}
+
+#[test]
+fn every_equilibrium_is_a_steady_spin_of_eulers_equations() {
+    let p = VehicleParams::default();
+    for lost in 0..4 {
+        for gamma in [0.0, 1e-3, 2.75e-3, 5e-3] {
+            for tilt_deg in [5.0f64, 10.0, 15.0] {
+                let eq = equilibrium(&p, lost, tilt_deg.to_radians(), gamma).unwrap();
+                let wdot = angular_acceleration(&p, eq.rotor_speeds, eq.body_rates, gamma);
+                // Bisection to rounding leaves the balance at ~1e-12 N·m; / I ~ 1e-3 gives
+                // 1e-9 rad/s². 1e-6 rad/s² (0.06°/s after a 1000 s) is far below anything a
+                // controller would notice.
+                for (axis, v) in wdot.iter().enumerate() {
+                    assert!(
+                        v.abs() < 1e-6,
+                        "rotor {} γ {gamma} tilt {tilt_deg}: ω̇[{axis}] = {v}",
+                        lost + 1
+                    );
+                }
+                assert_eq!(eq.rotor_speeds[lost], 0.0);
+                // Vertical balance: thrust along body z projected on the (vertical) axis.
+                let thrust: f64 = eq
+                    .rotor_speeds
+                    .iter()
+                    .map(|w| p.thrust_coefficient * w * w)
+                    .sum();
+                let vertical = thrust * eq.axis[2];
+                assert!((vertical - p.mass * p.gravity).abs() < 1e-9 * p.mass * p.gravity);
+                // The axis is the spin axis, oriented up (body z side).
+                let n = eq.body_rates.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let s = eq.body_rates[2].signum();
+                for i in 0..3 {
+                    assert!((eq.axis[i] - s * eq.body_rates[i] / n).abs() < 1e-12);
+                }
+                assert!((eq.axis[2].acos() - tilt_deg.to_radians()).abs() < 1e-12);
+                // The spin turns the way the lost rotor's missing drag reaction pushes: a lost
+                // clockwise rotor (2, 4) gives r < 0.
+                let expected_sign = if lost % 2 == 1 { -1.0 } else { 1.0 };
+                assert_eq!(eq.body_rates[2].signum(), expected_sign);
+            }
+        }
+    }
+}
+
+#[test]
+fn without_yaw_damping_the_opposite_rotor_carries_twice_a_side_rotor() {
+    // γ = 0: the drag reactions alone must cancel, −κ(2 f_s − f_o) = 0 (analytic).
+    let p = VehicleParams::default();
+    let eq = equilibrium(&p, 3, 10f64.to_radians(), 0.0).unwrap();
+    let f = eq.rotor_speeds.map(|w| w * w);
+    // Rotor 4 lost: sides 1 and 3, opposite 2. Ratio of squares to rounding.
+    assert!((f[1] / f[0] - 2.0).abs() < 1e-9, "{:?}", eq.rotor_speeds);
+    assert!((f[0] - f[2]).abs() < 1e-9 * f[0]);
+}
+
+#[test]
+fn agrees_with_an_independent_feasibility_study() {
+    // A feasibility study (Table 1, rotor 4 lost, γ = 2.75e-3 N·m·s) found a steady spin
+    // r ≈ −26 rad/s at a tilt ≈ 10° with rotors 1/2/3 ≈ 450/340/460 rad/s. Its figures are
+    // rounded to two digits (and it split rotors 1 and 3 unevenly by 2 %), so 3 % is the
+    // agreement that can be asked for.
+    let p = VehicleParams::default();
+    let eq = equilibrium(&p, 3, 10f64.to_radians(), 2.75e-3).unwrap();
+    let close = |a: f64, b: f64| ((a - b) / b).abs() < 0.03;
+    assert!(close(eq.body_rates[2], -26.0), "{eq:?}");
+    assert!(close(eq.rotor_speeds[0], 455.0), "{eq:?}");
+    assert!(close(eq.rotor_speeds[1], 340.0), "{eq:?}");
+    assert!(close(eq.rotor_speeds[2], 455.0), "{eq:?}");
+}
+
+#[test]
+fn bad_requests_name_the_argument() {
+    let p = VehicleParams::default();
+    let e = equilibrium(&p, 0, 2.0, 0.0).unwrap_err().to_string();
+    assert!(e.contains("`tilt`") && e.contains("allowed"), "{e}");
+    let e = equilibrium(&p, 0, 0.1, -1.0).unwrap_err().to_string();
+    assert!(e.contains("`yaw_damping`"), "{e}");
+    let e = equilibrium(&p, 7, 0.1, 0.0).unwrap_err().to_string();
+    assert!(e.contains("lost_rotor"), "{e}");
+    // A motor too weak for the spin: Ω_max just above hover.
+    let weak = VehicleParams {
+        omega_max: 380.0,
+        ..p
+    };
+    assert!(matches!(
+        equilibrium(&weak, 3, 0.17, 2.75e-3),
+        Err(EquilibriumError::Infeasible { .. })
+    ));
+}

@@ -1,0 +1,233 @@
+//! Closed-loop checks of the position loop and the relaxed-hover mode against a rigid body
+//! written out here (quaternion + Euler's equations, RK4; rotors of eq. (6) typed in), not the
+//! crate's model: hold a position with four rotors, lose rotor 4, detect it from the rotor
+//! speeds, spin up and hold altitude and position, and settle on the computed equilibrium.
+
+use ftsta_control::position::{HorizontalReference, OuterLoop};
+use ftsta_control::relaxed_hover::equilibrium;
+use ftsta_control::supervisor::{FlightMode, Supervisor, SupervisorConfig, SupervisorState};
+use ftsta_control::{ControllerConfig, ControllerInputs, FlightController, VehicleParams};
+
+/// Rigid body: position, velocity (world, z up), unit quaternion body → world, body rates.
+#[derive(Clone, Copy)]
+struct Body {
+    p: [f64; 3],
+    v: [f64; 3],
+    q: [f64; 4],
+    w: [f64; 3],
+}
+
+fn rot(q: [f64; 4]) -> [[f64; 3]; 3] {
+    let [w, x, y, z] = q;
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+fn euler(q: [f64; 4]) -> [f64; 3] {
+    let r = rot(q);
+    [
+        r[2][1].atan2(r[2][2]),
+        -r[2][0].clamp(-1.0, 1.0).asin(),
+        r[1][0].atan2(r[0][0]),
+    ]
+}
+
+fn derivative(p: &VehicleParams, b: &Body, w_rot: &[f64; 4], gamma: f64, force: [f64; 3]) -> Body {
+    let l = p.arm_length;
+    let t = w_rot.map(|x| p.thrust_coefficient * x * x);
+    let spin = [1.0, -1.0, 1.0, -1.0];
+    let tau = [
+        -l * t[1] + l * t[3],
+        l * t[0] - l * t[2],
+        (0..4)
+            .map(|i| -spin[i] * p.drag_coefficient * w_rot[i] * w_rot[i])
+            .sum::<f64>(),
+    ];
+    let h: f64 = (0..4).map(|i| spin[i] * p.rotor_inertia * w_rot[i]).sum();
+    let r = rot(b.q);
+    let f: f64 = t.iter().sum();
+    let a = [0, 1, 2]
+        .map(|i| r[i][2] * f / p.mass + force[i] / p.mass - if i == 2 { p.gravity } else { 0.0 });
+    let [wx, wy, wz] = b.w;
+    let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
+    let wd = [
+        (tau[0] - (iz - iy) * wy * wz - h * wy) / ix,
+        (tau[1] - (ix - iz) * wz * wx + h * wx) / iy,
+        (tau[2] - (iy - ix) * wx * wy - gamma * wz) / iz,
+    ];
+    let [qw, qx, qy, qz] = b.q;
+    let qd = [
+        0.5 * (-qx * wx - qy * wy - qz * wz),
+        0.5 * (qw * wx + qy * wz - qz * wy),
+        0.5 * (qw * wy - qx * wz + qz * wx),
+        0.5 * (qw * wz + qx * wy - qy * wx),
+    ];
+    Body {
+        p: b.v,
+        v: a,
+        q: qd,
+        w: wd,
+    }
+}
+
+fn add(b: &Body, d: &Body, s: f64) -> Body {
+    Body {
+        p: [0, 1, 2].map(|i| b.p[i] + s * d.p[i]),
+        v: [0, 1, 2].map(|i| b.v[i] + s * d.v[i]),
+        q: [0, 1, 2, 3].map(|i| b.q[i] + s * d.q[i]),
+        w: [0, 1, 2].map(|i| b.w[i] + s * d.w[i]),
+    }
+}
+
+fn rk4(p: &VehicleParams, b: &Body, w_rot: &[f64; 4], gamma: f64, force: [f64; 3], h: f64) -> Body {
+    let k1 = derivative(p, b, w_rot, gamma, force);
+    let k2 = derivative(p, &add(b, &k1, h / 2.0), w_rot, gamma, force);
+    let k3 = derivative(p, &add(b, &k2, h / 2.0), w_rot, gamma, force);
+    let k4 = derivative(p, &add(b, &k3, h), w_rot, gamma, force);
+    let mut n = add(
+        &add(&add(&add(b, &k1, h / 6.0), &k2, h / 3.0), &k3, h / 3.0),
+        &k4,
+        h / 6.0,
+    );
+    let norm = n.q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    n.q = n.q.map(|x| x / norm);
+    n
+}
+
+struct Trace {
+    t: Vec<f64>,
+    body: Vec<Body>,
+    mode: Vec<FlightMode>,
+    cmd: Vec<[f64; 4]>,
+}
+
+/// Flies `duration` s at 1 kHz holding (x, y, z) = (0, 0, 2) m with the position loop;
+/// `lost` (index) loses all thrust from `fault_time` on; ideal motors; constant world force.
+fn fly(lost: Option<usize>, fault_time: f64, gamma: f64, force: [f64; 3], duration: f64) -> Trace {
+    let p = VehicleParams::default();
+    let mut ctl = FlightController::new(ControllerConfig::default()).unwrap();
+    let sup = Supervisor::new(
+        SupervisorConfig {
+            outer_loop: OuterLoop::Position,
+            ..SupervisorConfig::default()
+        },
+        &p,
+    )
+    .unwrap();
+    let mut st = SupervisorState::default();
+    let hover = p.hover_speed_squared().sqrt();
+    let mut body = Body {
+        p: [0.0, 0.0, 2.0],
+        v: [0.0; 3],
+        q: [1.0, 0.0, 0.0, 0.0],
+        w: [0.0; 3],
+    };
+    let mut speeds = [hover; 4];
+    let h = 1e-3;
+    let n = (duration / h).round() as usize;
+    let mut trace = Trace {
+        t: vec![],
+        body: vec![],
+        mode: vec![],
+        cmd: vec![],
+    };
+    for i in 0..n {
+        let t = i as f64 * h;
+        let mut inputs = ControllerInputs::default();
+        inputs.measurements.position = body.p;
+        inputs.measurements.velocity = body.v;
+        inputs.measurements.euler = euler(body.q);
+        inputs.measurements.body_rates = body.w;
+        inputs.measurements.rotor_speeds = speeds;
+        inputs.reference.value[0] = 2.0;
+        let (out, extra) = sup
+            .step(
+                &mut ctl,
+                &inputs,
+                &HorizontalReference::default(),
+                &mut st,
+                h,
+            )
+            .unwrap();
+        speeds = out.omega_cmd;
+        if let Some(j) = lost {
+            if t + 1e-9 >= fault_time {
+                speeds[j] = 0.0;
+            }
+        }
+        trace.t.push(t);
+        trace.body.push(body);
+        trace.mode.push(extra.mode);
+        trace.cmd.push(out.omega_cmd);
+        body = rk4(&p, &body, &speeds, gamma, force, h);
+        assert!(body.p.iter().all(|x| x.is_finite()));
+    }
+    trace
+}
+
+#[test]
+fn position_loop_holds_against_a_steady_push() {
+    // 0.2 N sideways (5 % of the weight) from t = 0: the integral takes it out.
+    let tr = fly(None, 0.0, 0.0, [0.2, -0.1, 0.0], 12.0);
+    let last = tr.body.last().unwrap();
+    // The loop's ω_n = 2 rad/s with a 1/s³ integral settles within ~8 s; 5 cm after 12 s is
+    // a steady error the integral has removed (without it: F/(m k_p) = 0.13 m).
+    assert!(last.p[0].hypot(last.p[1]) < 0.05, "{:?}", last.p);
+    assert!((last.p[2] - 2.0).abs() < 0.01, "{:?}", last.p);
+    assert!(tr.mode.iter().all(|&m| m == FlightMode::Normal));
+}
+
+#[test]
+fn rotor_4_lost_in_position_hold_spins_up_and_holds_on_the_computed_equilibrium() {
+    let gamma = 2.75e-3;
+    let tr = fly(Some(3), 1.0, gamma, [0.0; 3], 9.0);
+    // Detected from the rotor speeds within 50 ms.
+    let entered = tr.t[tr
+        .mode
+        .iter()
+        .position(|&m| m != FlightMode::Normal)
+        .expect("mode entered")];
+    assert!(entered >= 1.0 && entered <= 1.05, "entered at {entered}");
+    let mut max_excursion: f64 = 0.0;
+    for (t, b) in tr.t.iter().zip(&tr.body) {
+        max_excursion = max_excursion.max(b.p[0].hypot(b.p[1]));
+        if *t > 4.0 {
+            assert!((b.p[2] - 2.0).abs() < 0.3, "t {t}: z {}", b.p[2]);
+        }
+    }
+    assert!(max_excursion < 2.0, "{max_excursion}");
+    let last = tr.body.last().unwrap();
+    assert!(last.p[0].hypot(last.p[1]) < 0.5, "{:?}", last.p);
+    assert_eq!(*tr.mode.last().unwrap(), FlightMode::RelaxedHover);
+    // Spin: the closed loop settles where the tilt schedule puts it; the controller's model of
+    // γ is 0, so its schedule tilts the axis by the ratio of the spins (within the 1.5 cap) and
+    // the steady spin is the equilibrium at that tilt and the true γ.
+    let r = last.w[2];
+    assert!(r < 0.0);
+    let tilt = (last.w[0].hypot(last.w[1])).atan2(r.abs());
+    let eq = equilibrium(&VehicleParams::default(), 3, tilt, gamma).unwrap();
+    // 2 %: the loop's small residual rate errors and the orbit of the centre of mass.
+    assert!(
+        ((r - eq.body_rates[2]) / eq.body_rates[2]).abs() < 0.02,
+        "r {r} vs {:?}",
+        eq
+    );
+    for cmd in tr.cmd.iter().skip(3000) {
+        assert!(cmd.iter().all(|&w| (0.0..=1047.2).contains(&w)));
+    }
+}
