@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T07:52:16Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:24:12Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -22,6 +22,9 @@
     <Unit name="rad/s3"><BaseUnit s="-3" rad="1"/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="1/s2"><BaseUnit s="-2"/></Unit>
+    <Unit name="1/s3"><BaseUnit s="-3"/></Unit>
+    <Unit name="N.m.s"><BaseUnit kg="1" m="2" s="-1"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
@@ -40,15 +43,15 @@
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="x" valueReference="0" description="Position x, world frame (z up); not used by the altitude/attitude controller" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x" valueReference="0" description="Position x, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
     <!-- index 2 -->
-    <ScalarVariable name="y" valueReference="1" description="Position y, world frame (z up); not used by the altitude/attitude controller" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" description="Position y, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
     <!-- index 3 -->
     <ScalarVariable name="z" valueReference="2" description="Position z (altitude), world frame (z up)" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
     <!-- index 4 -->
-    <ScalarVariable name="vx" valueReference="3" description="Velocity x, world frame; not used by the altitude/attitude controller" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="vx" valueReference="3" description="Velocity x, world frame; used by the position loop (outer_loop = 1) and the loss modes" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
     <!-- index 5 -->
-    <ScalarVariable name="vy" valueReference="4" description="Velocity y, world frame; not used by the altitude/attitude controller" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="vy" valueReference="4" description="Velocity y, world frame; used by the position loop (outer_loop = 1) and the loss modes" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="vz" valueReference="5" description="Velocity z, world frame (z up)" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
     <!-- index 7 -->
@@ -205,6 +208,60 @@
     <ScalarVariable name="filter.velocity_time_constant" valueReference="81" description="1/omega_n of the observer of velocity and body rates driven by the predicted rotor forces and torques, with a bias state for model error; 0 = off" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 83 -->
     <ScalarVariable name="estimator.activation_hysteresis" valueReference="82" description="A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis; at or above activation_threshold a faulty rotor stays faulty)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="ref.x" valueReference="83" description="Position reference x_d, world frame (used when outer_loop = 1, and by the loss modes)" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="ref.y" valueReference="84" description="Position reference y_d, world frame (used when outer_loop = 1, and by the loss modes)" causality="input" variability="continuous"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="ref.x_dot" valueReference="85" description="First time derivative of ref.x" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="ref.y_dot" valueReference="86" description="First time derivative of ref.y" causality="input" variability="continuous"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <!-- index 88 -->
+    <ScalarVariable name="ref.x_ddot" valueReference="87" description="Second time derivative of ref.x" causality="input" variability="continuous"><Real unit="m/s2" start="0.0"/></ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable name="ref.y_ddot" valueReference="88" description="Second time derivative of ref.y" causality="input" variability="continuous"><Real unit="m/s2" start="0.0"/></ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable name="outer_loop" valueReference="89" description="Source of the roll/pitch references: 0 = the inputs ref.phi, ref.theta (the paper); 1 = a position loop on ref.x, ref.y (yaw reference still ref.psi)" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable name="position.kp" valueReference="90" description="Stiffness k_p of the horizontal position loop (outer_loop = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s2" start="4.0" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable name="position.kd" valueReference="91" description="Damping k_d of the horizontal position loop (outer_loop = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="3.5" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable name="position.ki" valueReference="92" description="Integral gain k_i of the horizontal position loop (outer_loop = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s3" start="1.0" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable name="position.max_tilt" valueReference="93" description="Largest tilt of the thrust direction the position loop asks for" causality="parameter" variability="tunable" initial="exact"><Real unit="rad" start="0.5" min="0.0" max="1.5"/></ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="total_loss.rotor" valueReference="94" description="Loss of a rotor: -1 = never leave the normal mode; 0 = enter the relaxed-hover mode automatically when a rotor&apos;s effectiveness in use (estimated with allocation = 1, k_ext with allocation = 2) falls below total_loss.threshold; 1..4 = take that rotor as lost from the first step" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="-1" max="4"/></ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="total_loss.threshold" valueReference="95" description="Thrust effectiveness below which a rotor counts as lost (total_loss.rotor = 0)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.1" min="0.0" max="1.0"/></ScalarVariable>
+    <!-- index 97 -->
+    <ScalarVariable name="total_loss.tilt" valueReference="96" description="Tilt of the spin axis from body z at the nominal spin, relaxed-hover mode" causality="parameter" variability="tunable" initial="exact"><Real unit="rad" start="0.17453292519943295" min="0.0" max="0.6"/></ScalarVariable>
+    <!-- index 98 -->
+    <ScalarVariable name="total_loss.yaw_damping" valueReference="97" description="Aerodynamic yaw damping assumed by the relaxed-hover mode (sets the nominal spin of the tilt schedule)" causality="parameter" variability="tunable" initial="exact"><Real unit="N.m.s" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
+    <!-- index 99 -->
+    <ScalarVariable name="total_loss.spin_fraction" valueReference="98" description="Fraction of the nominal spin at which the full tilt is scheduled (and mode 1 becomes 2)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.7" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="total_loss.max_tilt_factor" valueReference="99" description="Upper bound of the tilt schedule factor: a faster spin tilts the axis up to this multiple of total_loss.tilt" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="1.5" min="1.0" max="5.0"/></ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="total_loss.axis_gain" valueReference="100" description="Gain of the spin-axis direction loop, relaxed-hover mode" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="6.0" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 102 -->
+    <ScalarVariable name="total_loss.rate_gain" valueReference="101" description="Gain of the roll/pitch-rate loop, relaxed-hover mode" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="20.0" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="total_loss.kp_xy" valueReference="102" description="Horizontal position stiffness, relaxed-hover mode" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s2" start="4.0" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="total_loss.kd_xy" valueReference="103" description="Horizontal position damping, relaxed-hover mode" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="3.5" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 105 -->
+    <ScalarVariable name="total_loss.kp_z" valueReference="104" description="Altitude stiffness, relaxed-hover mode" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s2" start="6.0" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="total_loss.kd_z" valueReference="105" description="Altitude damping, relaxed-hover mode" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s" start="4.5" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="total_loss.ki_z" valueReference="106" description="Altitude integral gain, relaxed-hover mode" causality="parameter" variability="tunable" initial="exact"><Real unit="1/s3" start="2.0" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- index 108 -->
+    <ScalarVariable name="total_loss.max_horizontal_accel" valueReference="107" description="Largest horizontal acceleration the relaxed-hover position loop asks for" causality="parameter" variability="tunable" initial="exact"><Real unit="m/s2" start="4.0" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 109 -->
+    <ScalarVariable name="mode" valueReference="108" description="Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up)" causality="output" variability="discrete"><Integer min="0" max="2"/></ScalarVariable>
+    <!-- index 110 -->
+    <ScalarVariable name="lost_rotor" valueReference="109" description="Rotor (1..4) the controller takes as lost, 0 if none" causality="output" variability="discrete"><Integer min="0" max="4"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -225,25 +282,29 @@
       <Unknown index="47" dependencies=""/>
       <Unknown index="48" dependencies=""/>
       <Unknown index="49" dependencies=""/>
+      <Unknown index="109" dependencies=""/>
+      <Unknown index="110" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="33" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
-      <Unknown index="34" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
-      <Unknown index="35" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
-      <Unknown index="36" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
-      <Unknown index="37" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
-      <Unknown index="38" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
-      <Unknown index="39" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
-      <Unknown index="40" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
-      <Unknown index="41" dependencies="3 6 17 21 64"/>
-      <Unknown index="42" dependencies="7 8 10 11 12 18 22 66"/>
-      <Unknown index="43" dependencies="7 8 11 12 19 23 68"/>
-      <Unknown index="44" dependencies="7 8 9 11 12 20 24 70"/>
-      <Unknown index="45" dependencies="29 61"/>
-      <Unknown index="46" dependencies="30 61"/>
-      <Unknown index="47" dependencies="31 61"/>
-      <Unknown index="48" dependencies="32 61"/>
-      <Unknown index="49" dependencies="3 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71"/>
+      <Unknown index="33" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="34" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="35" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="36" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="37" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="38" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="39" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="40" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="41" dependencies="3 6 17 21 64 95 98"/>
+      <Unknown index="42" dependencies="1 2 4 5 7 8 9 10 11 12 18 22 24 25 59 66 84 85 86 87 88 89 90 91 92 93 94 95 98"/>
+      <Unknown index="43" dependencies="1 2 4 5 7 8 9 11 12 19 23 24 25 59 68 84 85 86 87 88 89 90 91 92 93 94 95 98"/>
+      <Unknown index="44" dependencies="7 8 9 11 12 20 24 70 95 98"/>
+      <Unknown index="45" dependencies="29 61 95 98"/>
+      <Unknown index="46" dependencies="30 61 95"/>
+      <Unknown index="47" dependencies="31 61 95"/>
+      <Unknown index="48" dependencies="32 61 95 96 98"/>
+      <Unknown index="49" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="109" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="110" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

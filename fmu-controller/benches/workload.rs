@@ -75,7 +75,7 @@ pub fn as_fmu_inputs(inp: &ControllerInputs) -> [f64; 32] {
     v
 }
 
-/// Value references of the FMU's Real variables of `causality`, in table order (the order of
+/// Value references of the first `N` Real variables of `causality`, in table order (the order of
 /// [`as_fmu_inputs`] for the inputs), taken from the one variable table.
 fn real_value_references<const N: usize>(causality: fmi2_export::Causality) -> [u32; N] {
     use fmi2_export::{Model, VarType};
@@ -84,6 +84,9 @@ fn real_value_references<const N: usize>(causality: fmi2_export::Causality) -> [
         .enumerate()
         .filter(|(_, v)| v.causality == causality && v.value.var_type() == VarType::Real)
         .map(|(i, _)| i as u32)
+        // The paper's contract comes first; rows appended later (position references) are
+        // not part of this workload.
+        .take(N)
         .collect();
     vrs.try_into().unwrap_or_else(|v: Vec<u32>| {
         panic!("expected {N} Real variables, the table has {}", v.len())

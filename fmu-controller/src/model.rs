@@ -16,9 +16,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::codes;
 use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
+use ftsta_control::supervisor::SupervisorOutputs;
 use ftsta_control::{
     ActuatorConfig, ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState,
-    EstimatorConfig, FilterConfig, FlightController, Gains, SwitchingLaw, VehicleParams,
+    EstimatorConfig, FilterConfig, FlightController, Gains, HorizontalReference, Supervisor,
+    SupervisorConfig, SupervisorState, SwitchingLaw, VehicleParams,
 };
 
 /// The configuration as the FMU's parameters hold it (codes rather than enums, so a value can
@@ -47,6 +49,12 @@ pub struct FmuConfig {
     pub delay_steps: i32,
     /// Measurement filters (`filter.*`).
     pub filter: FilterConfig,
+    /// `outer_loop` code: 0 attitude references from the inputs, 1 position loop.
+    pub outer_loop: i32,
+    /// `total_loss.rotor` code: −1 never, 0 automatic, 1..4 forced.
+    pub loss_entry: i32,
+    /// Position loop and loss modes (its `outer_loop` and `loss_entry` are set from the codes).
+    pub supervisor: SupervisorConfig,
 }
 
 /// Boundary layer of the continuous law when the importer sets none (the library has no
@@ -58,6 +66,7 @@ pub const DEFAULT_CONTINUOUS_EXPONENT: i32 = 2;
 impl Default for FmuConfig {
     fn default() -> Self {
         let c = ControllerConfig::default();
+        let sup = SupervisorConfig::default();
         let (n, width) = match c.switching {
             SwitchingLaw::Continuous { n, width } => (n as i32, width),
             _ => (DEFAULT_CONTINUOUS_EXPONENT, DEFAULT_BOUNDARY_LAYER),
@@ -74,6 +83,9 @@ impl Default for FmuConfig {
             spin_up_compensation: i32::from(c.actuator.spin_up_compensation),
             delay_steps: c.actuator.delay_steps as i32,
             filter: c.filter,
+            outer_loop: codes::outer_loop_code(sup.outer_loop),
+            loss_entry: codes::loss_entry_code(sup.loss_entry),
+            supervisor: sup,
         }
     }
 }
@@ -118,6 +130,17 @@ impl FmuConfig {
         config.validate().map_err(|e| e.to_string())?;
         Ok(config)
     }
+
+    /// The position loop's and loss modes' configuration, validated by the library.
+    pub fn supervisor_config(&self) -> Result<SupervisorConfig, String> {
+        let config = SupervisorConfig {
+            outer_loop: codes::outer_loop(self.outer_loop)?,
+            loss_entry: codes::loss_entry(self.loss_entry)?,
+            ..self.supervisor
+        };
+        config.validate().map_err(|e| format!("parameter {e}"))?;
+        Ok(config)
+    }
 }
 
 /// The FMU model: parameters, inputs, outputs and the controller they drive.
@@ -125,8 +148,15 @@ impl FmuConfig {
 pub struct FtStaController {
     config: FmuConfig,
     inputs: ControllerInputs,
+    /// `ref.x`, `ref.y` and their derivatives.
+    horizontal: HorizontalReference,
     outputs: ControllerOutputs,
+    /// Mode, lost rotor and attitude references of the last step.
+    extra: SupervisorOutputs,
     controller: FlightController,
+    /// Position loop and loss modes around `controller`.
+    supervisor: Supervisor,
+    supervisor_state: SupervisorState,
     /// A parameter changed since `controller` was built.
     config_changed: bool,
     /// An input or parameter changed since `outputs` were evaluated (before the first step).
@@ -140,8 +170,11 @@ pub struct FtStaController {
 struct SavedModel {
     config: FmuConfig,
     inputs: ControllerInputs,
+    horizontal: HorizontalReference,
     outputs: ControllerOutputs,
+    extra: SupervisorOutputs,
     state: ControllerState,
+    supervisor_state: SupervisorState,
     config_changed: bool,
     outputs_stale: bool,
     stepped: bool,
@@ -153,7 +186,10 @@ impl FtStaController {
         let mut controller =
             FlightController::new(self.config.controller_config()?).map_err(|e| e.to_string())?;
         controller.set_state(*self.controller.state());
+        let supervisor = Supervisor::new(self.config.supervisor_config()?, &self.config.params)
+            .map_err(|e| format!("parameter {e}"))?;
         self.controller = controller;
+        self.supervisor = supervisor;
         self.config_changed = false;
         Ok(())
     }
@@ -251,11 +287,22 @@ impl Model for FtStaController {
                 .expect("the library's default configuration is valid"),
         )
         .expect("the library's default configuration is valid");
+        let supervisor = Supervisor::new(
+            config
+                .supervisor_config()
+                .expect("the library's default configuration is valid"),
+            &config.params,
+        )
+        .expect("the library's default configuration is valid");
         FtStaController {
             config,
             inputs: ControllerInputs::default(),
+            horizontal: HorizontalReference::default(),
             outputs: ControllerOutputs::default(),
+            extra: SupervisorOutputs::default(),
             controller,
+            supervisor,
+            supervisor_state: SupervisorState::default(),
             config_changed: false,
             outputs_stale: true,
             stepped: false,
@@ -269,12 +316,18 @@ impl Model for FtStaController {
         if self.config_changed {
             self.rebuild()?;
         }
-        let outputs = self
-            .controller
-            .evaluate(&self.inputs)
+        let (outputs, extra) = self
+            .supervisor
+            .evaluate(
+                &self.controller,
+                &self.inputs,
+                &self.horizontal,
+                &self.supervisor_state,
+            )
             .map_err(|e| e.to_string())?;
         non_finite_refusal(&outputs, self.controller.state())?;
         self.outputs = outputs;
+        self.extra = extra;
         self.outputs_stale = false;
         Ok(())
     }
@@ -290,16 +343,37 @@ impl Model for FtStaController {
             self.rebuild()?;
         }
         let before = *self.controller.state();
-        let outputs = self
-            .controller
-            .step(&self.inputs, h)
-            .map_err(|e| e.to_string())?;
+        let mut supervisor_state = self.supervisor_state;
+        let stepped = self.supervisor.step(
+            &mut self.controller,
+            &self.inputs,
+            &self.horizontal,
+            &mut supervisor_state,
+            h,
+        );
+        let (outputs, extra) = match stepped {
+            Ok(o) => o,
+            Err(e) => {
+                self.controller.set_state(before);
+                return Err(e.to_string());
+            }
+        };
         // Finite inputs far outside any flight (e.g. an angle of -1.8e308 rad) can overflow to
         // ±inf inside the laws: refuse the step rather than hand out a non-finite command.
         if let Err(e) = non_finite_refusal(&outputs, self.controller.state()) {
             self.controller.set_state(before);
             return Err(e);
         }
+        if !all_finite(&extra.attitude_reference) {
+            self.controller.set_state(before);
+            return Err(format!(
+                "these inputs give a non-finite attitude reference ({:?}): they are outside the \
+                 controller's numeric range; outputs and internal state are left as they were",
+                extra.attitude_reference
+            ));
+        }
+        self.supervisor_state = supervisor_state;
+        self.extra = extra;
         self.outputs = outputs;
         self.stepped = true;
         self.outputs_stale = false;
@@ -310,8 +384,11 @@ impl Model for FtStaController {
         let saved = SavedModel {
             config: self.config,
             inputs: self.inputs,
+            horizontal: self.horizontal,
             outputs: self.outputs,
+            extra: self.extra,
             state: *self.controller.state(),
+            supervisor_state: self.supervisor_state,
             config_changed: self.config_changed,
             outputs_stale: self.outputs_stale,
             stepped: self.stepped,
@@ -330,7 +407,10 @@ impl Model for FtStaController {
             ));
         }
         let config = saved.config.controller_config()?;
+        let supervisor = Supervisor::new(saved.config.supervisor_config()?, &saved.config.params)
+            .map_err(|e| format!("parameter {e}"))?;
         saved.inputs.validate().map_err(|e| e.to_string())?;
+        saved.horizontal.validate().map_err(|e| e.to_string())?;
         let o = &saved.outputs;
         let s = &saved.state;
         let finite = [
@@ -345,7 +425,15 @@ impl Model for FtStaController {
         .iter()
         .all(|a| all_finite(&a[..]))
             && all_finite(&s.last_omega_cmd)
-            && all_finite(&s.shortfall_sign);
+            && all_finite(&s.shortfall_sign)
+            && all_finite(&saved.extra.attitude_reference)
+            && all_finite(&saved.supervisor_state.hold)
+            && all_finite(&saved.supervisor_state.position.integral)
+            && all_finite(&[
+                saved.supervisor_state.relaxed.altitude_integral,
+                saved.supervisor_state.relaxed.last_thrust,
+            ])
+            && saved.supervisor_state.lost_rotor.is_none_or(|j| j < 4);
         if !finite {
             return Err("serialized model data holds a non-finite output or state".into());
         }
@@ -354,8 +442,12 @@ impl Model for FtStaController {
         Ok(FtStaController {
             config: saved.config,
             inputs: saved.inputs,
+            horizontal: saved.horizontal,
             outputs: saved.outputs,
+            extra: saved.extra,
             controller,
+            supervisor,
+            supervisor_state: saved.supervisor_state,
             config_changed: saved.config_changed,
             outputs_stale: saved.outputs_stale,
             stepped: saved.stepped,
@@ -458,6 +550,28 @@ pub static UNITS: &[Unit] = &[
         s: -1,
         kg: 0,
         m: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "1/s2",
+        s: -2,
+        kg: 0,
+        m: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "1/s3",
+        s: -3,
+        kg: 0,
+        m: 0,
+        rad: 0,
+    },
+    // Yaw damping: torque per body rate, N·m/(rad/s).
+    Unit {
+        name: "N.m.s",
+        kg: 1,
+        m: 2,
+        s: -1,
         rad: 0,
     },
     Unit {
@@ -599,6 +713,48 @@ macro_rules! output {
     };
 }
 
+macro_rules! horizontal_input {
+    ($name:literal, $unit:literal, $desc:literal, $($path:tt)+) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: $unit,
+                range: RealRange::FINITE,
+                get: |m| m.horizontal.$($path)+,
+                set: Some(|m, v| {
+                    m.horizontal.$($path)+ = v;
+                    m.input_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+macro_rules! int_output {
+    ($name:literal, $min:expr, $max:expr, $desc:literal, $get:expr) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            value: Value::Integer {
+                range: IntRange {
+                    min: $min,
+                    max: $max,
+                    even: false,
+                },
+                get: $get,
+                set: None,
+            },
+            initial_dependencies: COMMAND_DEPENDENCIES,
+        }
+    };
+}
+
 /// Knowns that the rotor command (and U, saturation) depends on before the first step: the
 /// altitude and attitude measurements, rotor speeds (gyroscopic term), all references, the
 /// external effectiveness (allocation 2), and every parameter but the estimator's (whose state
@@ -654,15 +810,43 @@ const COMMAND_DEPENDENCIES: &[&str] = &[
     "gains.theta.k",
     "gains.psi.lambda",
     "gains.psi.k",
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "ref.x",
+    "ref.y",
+    "ref.x_dot",
+    "ref.y_dot",
+    "ref.x_ddot",
+    "ref.y_ddot",
+    "outer_loop",
+    "position.kp",
+    "position.kd",
+    "position.ki",
+    "position.max_tilt",
+    "total_loss.rotor",
+    "total_loss.threshold",
+    "total_loss.tilt",
+    "total_loss.yaw_damping",
+    "total_loss.spin_fraction",
+    "total_loss.max_tilt_factor",
+    "total_loss.axis_gain",
+    "total_loss.rate_gain",
+    "total_loss.kp_xy",
+    "total_loss.kd_xy",
+    "total_loss.kp_z",
+    "total_loss.kd_z",
+    "total_loss.max_horizontal_accel",
 ];
 
 /// The variable table. Value reference = index.
 pub static VARIABLES: &[Variable<M>] = &[
-    input!("x", "m", "Position x, world frame (z up); not used by the altitude/attitude controller", measurements.position[0]),
-    input!("y", "m", "Position y, world frame (z up); not used by the altitude/attitude controller", measurements.position[1]),
+    input!("x", "m", "Position x, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes", measurements.position[0]),
+    input!("y", "m", "Position y, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes", measurements.position[1]),
     input!("z", "m", "Position z (altitude), world frame (z up)", measurements.position[2]),
-    input!("vx", "m/s", "Velocity x, world frame; not used by the altitude/attitude controller", measurements.velocity[0]),
-    input!("vy", "m/s", "Velocity y, world frame; not used by the altitude/attitude controller", measurements.velocity[1]),
+    input!("vx", "m/s", "Velocity x, world frame; used by the position loop (outer_loop = 1) and the loss modes", measurements.velocity[0]),
+    input!("vy", "m/s", "Velocity y, world frame; used by the position loop (outer_loop = 1) and the loss modes", measurements.velocity[1]),
     input!("vz", "m/s", "Velocity z, world frame (z up)", measurements.velocity[2]),
     input!("phi", "rad", "Roll angle, ZYX Euler angles of eq. (1)", measurements.euler[0]),
     input!("theta", "rad", "Pitch angle, ZYX Euler angles of eq. (1)", measurements.euler[1]),
@@ -698,14 +882,14 @@ pub static VARIABLES: &[Variable<M>] = &[
     output!("u.tau_phi", "N.m", "Roll torque U2 (about body x) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[1]),
     output!("u.tau_theta", "N.m", "Pitch torque U3 (about body y) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[2]),
     output!("u.tau_psi", "N.m", "Yaw torque U4 (about body z) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[3]),
-    output!("s.z", "m/s", "Sliding variable of the altitude channel, eq. (13): s = de/dt + lambda e, e = z - z_d", &["z", "vz", "ref.z", "ref.z_dot", "gains.z.lambda"], s[0]),
-    output!("s.phi", "rad/s", "Sliding variable of the roll channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "p", "q", "r", "ref.phi", "ref.phi_dot", "gains.phi.lambda"], s[1]),
-    output!("s.theta", "rad/s", "Sliding variable of the pitch channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "q", "r", "ref.theta", "ref.theta_dot", "gains.theta.lambda"], s[2]),
-    output!("s.psi", "rad/s", "Sliding variable of the yaw channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "psi", "q", "r", "ref.psi", "ref.psi_dot", "gains.psi.lambda"], s[3]),
-    output!("k_est[1]", "1", "Thrust effectiveness of rotor 1 the allocator is using", &["allocation", "k_ext[1]"], k_est[0]),
-    output!("k_est[2]", "1", "Thrust effectiveness of rotor 2 the allocator is using", &["allocation", "k_ext[2]"], k_est[1]),
-    output!("k_est[3]", "1", "Thrust effectiveness of rotor 3 the allocator is using", &["allocation", "k_ext[3]"], k_est[2]),
-    output!("k_est[4]", "1", "Thrust effectiveness of rotor 4 the allocator is using", &["allocation", "k_ext[4]"], k_est[3]),
+    output!("s.z", "m/s", "Sliding variable of the altitude channel, eq. (13): s = de/dt + lambda e, e = z - z_d", &["z", "vz", "ref.z", "ref.z_dot", "gains.z.lambda", "total_loss.rotor", "total_loss.yaw_damping"], s[0]),
+    output!("s.phi", "rad/s", "Sliding variable of the roll channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "p", "q", "r", "ref.phi", "ref.phi_dot", "gains.phi.lambda", "gravity", "outer_loop", "position.kd", "position.kp", "psi", "ref.psi_dot", "ref.x", "ref.x_ddot", "ref.x_dot", "ref.y", "ref.y_ddot", "ref.y_dot", "ref.z_ddot", "total_loss.rotor", "total_loss.yaw_damping", "vx", "vy", "x", "y", "position.ki", "position.max_tilt"], s[1]),
+    output!("s.theta", "rad/s", "Sliding variable of the pitch channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "q", "r", "ref.theta", "ref.theta_dot", "gains.theta.lambda", "gravity", "outer_loop", "position.kd", "position.kp", "psi", "ref.psi_dot", "ref.x", "ref.x_ddot", "ref.x_dot", "ref.z_ddot", "total_loss.rotor", "total_loss.yaw_damping", "vx", "x", "position.ki", "position.max_tilt", "ref.y", "ref.y_ddot", "ref.y_dot", "vy", "y"], s[2]),
+    output!("s.psi", "rad/s", "Sliding variable of the yaw channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "psi", "q", "r", "ref.psi", "ref.psi_dot", "gains.psi.lambda", "total_loss.rotor", "total_loss.yaw_damping"], s[3]),
+    output!("k_est[1]", "1", "Thrust effectiveness of rotor 1 the allocator is using", &["allocation", "k_ext[1]", "total_loss.rotor", "total_loss.yaw_damping"], k_est[0]),
+    output!("k_est[2]", "1", "Thrust effectiveness of rotor 2 the allocator is using", &["allocation", "k_ext[2]", "total_loss.rotor"], k_est[1]),
+    output!("k_est[3]", "1", "Thrust effectiveness of rotor 3 the allocator is using", &["allocation", "k_ext[3]", "total_loss.rotor"], k_est[2]),
+    output!("k_est[4]", "1", "Thrust effectiveness of rotor 4 the allocator is using", &["allocation", "k_ext[4]", "total_loss.rotor", "total_loss.threshold", "total_loss.yaw_damping"], k_est[3]),
     Variable::<M> {
         name: "saturated",
         description: "A rotor speed limit was hit, or an axis was given up, in the last step",
@@ -754,4 +938,33 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("filter.position_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "Crossover time constant of the position complementary filter (velocity integrated, corrected toward the measured position); 0 = off", filter.position_time_constant),
     real_parameter!("filter.velocity_time_constant", "s", Tunable, RealRange::closed(0.0, 1e3), "1/omega_n of the observer of velocity and body rates driven by the predicted rotor forces and torques, with a bias state for model error; 0 = off", filter.velocity_time_constant),
     real_parameter!("estimator.activation_hysteresis", "1", Tunable, RealRange::closed(0.0, 1.0), "A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis; at or above activation_threshold a faulty rotor stays faulty)", estimator.activation_hysteresis),
+    // ---- Position control and flight after the loss of a rotor (appended: value references
+    // of the rows above are unchanged).
+    horizontal_input!("ref.x", "m", "Position reference x_d, world frame (used when outer_loop = 1, and by the loss modes)", value[0]),
+    horizontal_input!("ref.y", "m", "Position reference y_d, world frame (used when outer_loop = 1, and by the loss modes)", value[1]),
+    horizontal_input!("ref.x_dot", "m/s", "First time derivative of ref.x", rate[0]),
+    horizontal_input!("ref.y_dot", "m/s", "First time derivative of ref.y", rate[1]),
+    horizontal_input!("ref.x_ddot", "m/s2", "Second time derivative of ref.x", accel[0]),
+    horizontal_input!("ref.y_ddot", "m/s2", "Second time derivative of ref.y", accel[1]),
+    int_parameter!("outer_loop", Tunable, 0, 1, false, "Source of the roll/pitch references: 0 = the inputs ref.phi, ref.theta (the paper); 1 = a position loop on ref.x, ref.y (yaw reference still ref.psi)", outer_loop),
+    real_parameter!("position.kp", "1/s2", Tunable, RealRange::closed(0.0, 1e4), "Stiffness k_p of the horizontal position loop (outer_loop = 1)", supervisor.position.kp),
+    real_parameter!("position.kd", "1/s", Tunable, RealRange::closed(0.0, 1e4), "Damping k_d of the horizontal position loop (outer_loop = 1)", supervisor.position.kd),
+    real_parameter!("position.ki", "1/s3", Tunable, RealRange::closed(0.0, 1e4), "Integral gain k_i of the horizontal position loop (outer_loop = 1)", supervisor.position.ki),
+    real_parameter!("position.max_tilt", "rad", Tunable, RealRange::open(0.0, 1.5), "Largest tilt of the thrust direction the position loop asks for", supervisor.position.max_tilt),
+    int_parameter!("total_loss.rotor", Tunable, -1, 4, false, "Loss of a rotor: -1 = never leave the normal mode; 0 = enter the relaxed-hover mode automatically when a rotor's effectiveness in use (estimated with allocation = 1, k_ext with allocation = 2) falls below total_loss.threshold; 1..4 = take that rotor as lost from the first step", loss_entry),
+    real_parameter!("total_loss.threshold", "1", Tunable, RealRange::closed(0.0, 1.0), "Thrust effectiveness below which a rotor counts as lost (total_loss.rotor = 0)", supervisor.loss_threshold),
+    real_parameter!("total_loss.tilt", "rad", Tunable, RealRange::closed(0.0, 0.6), "Tilt of the spin axis from body z at the nominal spin, relaxed-hover mode", supervisor.relaxed.tilt),
+    real_parameter!("total_loss.yaw_damping", "N.m.s", Tunable, RealRange::closed(0.0, 1.0), "Aerodynamic yaw damping assumed by the relaxed-hover mode (sets the nominal spin of the tilt schedule)", supervisor.relaxed.yaw_damping),
+    real_parameter!("total_loss.spin_fraction", "1", Tunable, RealRange::open(0.0, 1e3), "Fraction of the nominal spin at which the full tilt is scheduled (and mode 1 becomes 2)", supervisor.relaxed.spin_fraction),
+    real_parameter!("total_loss.max_tilt_factor", "1", Tunable, RealRange::closed(1.0, 5.0), "Upper bound of the tilt schedule factor: a faster spin tilts the axis up to this multiple of total_loss.tilt", supervisor.relaxed.max_tilt_factor),
+    real_parameter!("total_loss.axis_gain", "1/s", Tunable, RealRange::open(0.0, 1e4), "Gain of the spin-axis direction loop, relaxed-hover mode", supervisor.relaxed.axis_gain),
+    real_parameter!("total_loss.rate_gain", "1/s", Tunable, RealRange::open(0.0, 1e4), "Gain of the roll/pitch-rate loop, relaxed-hover mode", supervisor.relaxed.rate_gain),
+    real_parameter!("total_loss.kp_xy", "1/s2", Tunable, RealRange::closed(0.0, 1e4), "Horizontal position stiffness, relaxed-hover mode", supervisor.relaxed.kp_xy),
+    real_parameter!("total_loss.kd_xy", "1/s", Tunable, RealRange::closed(0.0, 1e4), "Horizontal position damping, relaxed-hover mode", supervisor.relaxed.kd_xy),
+    real_parameter!("total_loss.kp_z", "1/s2", Tunable, RealRange::closed(0.0, 1e4), "Altitude stiffness, relaxed-hover mode", supervisor.relaxed.kp_z),
+    real_parameter!("total_loss.kd_z", "1/s", Tunable, RealRange::closed(0.0, 1e4), "Altitude damping, relaxed-hover mode", supervisor.relaxed.kd_z),
+    real_parameter!("total_loss.ki_z", "1/s3", Tunable, RealRange::closed(0.0, 1e4), "Altitude integral gain, relaxed-hover mode", supervisor.relaxed.ki_z),
+    real_parameter!("total_loss.max_horizontal_accel", "m/s2", Tunable, RealRange::open(0.0, 1e3), "Largest horizontal acceleration the relaxed-hover position loop asks for", supervisor.relaxed.max_horizontal_accel),
+    int_output!("mode", 0, 2, "Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up)", |m| codes::mode_code(m.extra.mode)),
+    int_output!("lost_rotor", 0, 4, "Rotor (1..4) the controller takes as lost, 0 if none", |m| m.extra.lost_rotor),
 ];

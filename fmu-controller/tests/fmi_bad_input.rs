@@ -405,6 +405,9 @@ fn null_arrays_with_elements_are_errors_and_empty_calls_are_fine() {
 /// The library's verdict on `name = value`, reached through its own configuration types (a
 /// second, independent path to the same rule as the table's range).
 fn library_accepts_real(name: &str, value: f64) -> bool {
+    if let Some(accepted) = supervisor_accepts_real(name, value) {
+        return accepted;
+    }
     let mut c = ControllerConfig::default();
     let p = &mut c.params;
     match name {
@@ -444,8 +447,38 @@ fn library_accepts_real(name: &str, value: f64) -> bool {
     FlightController::new(c).is_ok()
 }
 
+/// The position loop's and loss modes' verdict, through the library's own types; `None` for a
+/// name that is not one of theirs.
+fn supervisor_accepts_real(name: &str, value: f64) -> Option<bool> {
+    let mut c = ftsta_control::SupervisorConfig::default();
+    let slot = match name {
+        "position.kp" => &mut c.position.kp,
+        "position.kd" => &mut c.position.kd,
+        "position.ki" => &mut c.position.ki,
+        "position.max_tilt" => &mut c.position.max_tilt,
+        "total_loss.threshold" => &mut c.loss_threshold,
+        "total_loss.tilt" => &mut c.relaxed.tilt,
+        "total_loss.yaw_damping" => &mut c.relaxed.yaw_damping,
+        "total_loss.spin_fraction" => &mut c.relaxed.spin_fraction,
+        "total_loss.max_tilt_factor" => &mut c.relaxed.max_tilt_factor,
+        "total_loss.axis_gain" => &mut c.relaxed.axis_gain,
+        "total_loss.rate_gain" => &mut c.relaxed.rate_gain,
+        "total_loss.kp_xy" => &mut c.relaxed.kp_xy,
+        "total_loss.kd_xy" => &mut c.relaxed.kd_xy,
+        "total_loss.kp_z" => &mut c.relaxed.kp_z,
+        "total_loss.kd_z" => &mut c.relaxed.kd_z,
+        "total_loss.ki_z" => &mut c.relaxed.ki_z,
+        "total_loss.max_horizontal_accel" => &mut c.relaxed.max_horizontal_accel,
+        _ => return None,
+    };
+    *slot = value;
+    Some(c.validate().is_ok())
+}
+
 fn library_accepts_integer(name: &str, value: i32) -> bool {
     match name {
+        "outer_loop" => fmu_controller::codes::outer_loop(value).is_ok(),
+        "total_loss.rotor" => fmu_controller::codes::loss_entry(value).is_ok(),
         "switching" => fmu_controller::codes::switching_law(value, 2, 1.0).is_ok(),
         "allocation" => fmu_controller::codes::allocation_mode(value).is_ok(),
         "continuous_exponent" => {

@@ -150,6 +150,9 @@ fn observed_dependents(base: &dyn Fn(&Fmu), known: &str) -> Vec<&'static str> {
                         2
                     }
                 }
+                "outer_loop" => 1 - v,
+                // Automatic → rotor 1 forced; rotor n forced → rotor n + 1 (mod 4).
+                "total_loss.rotor" => v % 4 + 1,
                 _ => (v + 1) % 3,
             };
             f.set_integer(known, new)
@@ -231,6 +234,34 @@ fn initial_dependencies_are_exactly_the_observed_ones() {
             }));
         }
     }
+    // The position loop and the loss modes: points where each of their knowns acts (outer
+    // loop 1; rotor 4 forced lost, without and with the position loop; a rotor just above the
+    // automatic-entry threshold, which the ×1.1 perturbation of the threshold crosses).
+    // (outer_loop, total_loss.rotor, x, r): small errors; a spin past the tilt schedule's cap
+    // (r = −40 rad/s for rotor 4, 40 for rotor 1); a position error the tilt and acceleration
+    // limits cut (x = 5 m).
+    for (outer, forced, x, r) in [
+        (1, 0, 0.1, 0.0),
+        (0, 4, 0.1, -40.0),
+        (1, 4, 0.1, -40.0),
+        (1, 1, 0.1, 40.0),
+        (1, 0, 5.0, 0.0),
+        (1, 4, 5.0, -20.0),
+    ] {
+        bases.push(Box::new(move |f: &Fmu| {
+            assert_eq!(f.set_real("ref.phi", 0.01), fmi2OK);
+            assert_eq!(f.set_real("x", x), fmi2OK);
+            assert_eq!(f.set_real("vy", -0.1), fmi2OK);
+            assert_eq!(f.set_real("vz", 0.2), fmi2OK);
+            assert_eq!(f.set_real("r", r), fmi2OK);
+            assert_eq!(f.set_integer("outer_loop", outer), fmi2OK);
+            assert_eq!(f.set_integer("total_loss.rotor", forced), fmi2OK);
+        }));
+    }
+    bases.push(Box::new(|f: &Fmu| {
+        assert_eq!(f.set_integer("allocation", 2), fmi2OK);
+        assert_eq!(f.set_real("k_ext[4]", 0.105), fmi2OK);
+    }));
     let table = FtStaController::variables();
     let knowns: Vec<&str> = table
         .iter()
@@ -259,7 +290,15 @@ fn initial_dependencies_are_exactly_the_observed_ones() {
         // show depends on which desaturation stage is active (thrust is kept first, so U1 rarely
         // sees the attitude side). A superfluous dependency is conservative; only the missing
         // ones (checked above for every output) would mislead an importer.
-        if out.starts_with("u.") || out == "saturated" {
+        // The rotor commands and the mode outputs likewise: in the loss modes the lost rotor's
+        // command is 0 whatever the knowns, and which loss-mode gains show depends on the
+        // spin, the limits active and the rotor forced at each operating point.
+        if out.starts_with("u.")
+            || out == "saturated"
+            || out.starts_with("omega_cmd")
+            || out == "mode"
+            || out == "lost_rotor"
+        {
             continue;
         }
         for d in table[vr(out) as usize].initial_dependencies {

@@ -151,7 +151,12 @@ fn the_fmi_crate_imports_the_fmu_and_reads_the_librarys_outputs() {
     let inputs: Vec<u32> = input_names().iter().map(|n| vr(n)).collect();
     let real_outputs: Vec<&str> = output_names()
         .into_iter()
-        .filter(|n| *n != "saturated")
+        .filter(|n| fmi_common::is_real(n))
+        .collect();
+    let int_outputs: Vec<u32> = output_names()
+        .into_iter()
+        .filter(|n| !fmi_common::is_real(n) && *n != "saturated")
+        .map(|n| vr(n))
         .collect();
     let outputs: Vec<u32> = real_outputs.iter().map(|n| vr(n)).collect();
     let mut inst = import
@@ -173,6 +178,9 @@ fn the_fmi_crate_imports_the_fmu_and_reads_the_librarys_outputs() {
         let mut sat = [0];
         Common::get_boolean(&mut inst, &[vr("saturated")], &mut sat).unwrap();
         got.push(sat[0] as f64);
+        let mut ints = vec![0; int_outputs.len()];
+        Common::get_integer(&mut inst, &int_outputs, &mut ints).unwrap();
+        got.extend(ints.iter().map(|&v| v as f64));
         let expected = library_outputs(&lib.step(&library_inputs(x), h).unwrap());
         // Same arithmetic on the same values in the same order: bitwise equal.
         assert_eq!(got, expected, "step {i}");

@@ -275,7 +275,6 @@ impl Default for RelaxedHoverConfig {
 impl RelaxedHoverConfig {
     /// Refuses out-of-range settings, naming the field.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let inf = f64::INFINITY;
         check_closed("total_loss.tilt", self.tilt, 0.0, 0.6)?;
         check_closed("total_loss.yaw_damping", self.yaw_damping, 0.0, 1.0)?;
         check_open("total_loss.spin_fraction", self.spin_fraction, 0.0, 1e3)?;
@@ -291,7 +290,7 @@ impl RelaxedHoverConfig {
             "total_loss.max_horizontal_accel",
             self.max_horizontal_accel,
             0.0,
-            inf,
+            1e3,
         )?;
         Ok(())
     }

@@ -104,7 +104,7 @@ pub struct SupervisorState {
 }
 
 /// What the modes add to the sliding-mode controller's outputs.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct SupervisorOutputs {
     /// Mode that produced the command.
     pub mode: FlightMode,

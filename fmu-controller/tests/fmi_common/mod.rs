@@ -239,6 +239,8 @@ impl Fmu {
             .map(|n| {
                 if *n == "saturated" {
                     self.get_boolean(n) as i32 as f64
+                } else if !is_real(n) {
+                    self.get_integer(n) as f64
                 } else {
                     self.get_real(n)
                 }
@@ -333,6 +335,9 @@ pub fn library_inputs(values: &[f64]) -> ftsta_control::ControllerInputs {
             "k_ext[2]" => &mut i.k_ext[1],
             "k_ext[3]" => &mut i.k_ext[2],
             "k_ext[4]" => &mut i.k_ext[3],
+            // Position references: read only by the position loop (outer_loop = 1, not the
+            // default) and the loss modes, which the sliding-mode controller alone does not have.
+            n if n.starts_with("ref.x") || n.starts_with("ref.y") => continue,
             other => panic!("unmapped input {other}"),
         };
         *slot = v;
@@ -362,6 +367,8 @@ pub fn library_outputs(o: &ftsta_control::ControllerOutputs) -> Vec<f64> {
             "k_est[3]" => o.k_est[2],
             "k_est[4]" => o.k_est[3],
             "saturated" => o.saturated as i32 as f64,
+            // The library's sliding-mode controller alone is the normal mode, no rotor lost.
+            "mode" | "lost_rotor" => 0.0,
             other => panic!("unmapped output {other}"),
         })
         .collect()
