@@ -16,6 +16,7 @@ use serde::Serialize;
 
 use crate::fmu::contract::{
     set_start_value, ControllerInputValues, ControllerOutputValues, ControllerPorts,
+    OptionalPorts,
 };
 use crate::fmu::{ffi, Fmu, FmuError, LogRouter};
 use crate::scenario::Scenario;
@@ -31,6 +32,12 @@ pub struct Sample {
     pub state: PlantState,
     /// References z, φ, θ, ψ at t_i (m, rad).
     pub reference: [f64; 4],
+    /// Horizontal references x, y at t_i (world frame, m).
+    pub reference_xy: [f64; 2],
+    /// FMU `mode` after the step (0 normal, 1 spin-up, 2 relaxed hover; 0 if not declared).
+    pub mode: i32,
+    /// FMU `lost_rotor` after the step (1..4, 0 if none or not declared).
+    pub lost_rotor: i32,
     /// FMU outputs after `fmi2DoStep(t_i, h)`: the command held over [t_i, t_i + h).
     pub outputs: ControllerOutputValues,
 }
@@ -153,6 +160,7 @@ pub fn run_streaming(
     on_sample: &mut dyn FnMut(&Sample),
 ) -> Result<RunEnd, CosimError> {
     let ports = ControllerPorts::connect(fmu.info())?;
+    let optional = OptionalPorts::connect(fmu.info());
     let router = Arc::new(LogRouter::new(echo_from));
     let mut instance = fmu.instantiate("controller", router.clone(), echo_from.is_some())?;
     if echo_from.is_some_and(|level| level >= ffi::status::WARNING) {
@@ -192,10 +200,21 @@ pub fn run_streaming(
     let truth0 = plant.state();
     let measured0 = sensors.measure(&truth0);
     let inputs0 = inputs_from(&measured0, &truth0, scenario, 0.0, pass_truth);
+    let horizontal = |t: f64| {
+        let [x, y] = scenario.horizontal_at(t);
+        [x.value, y.value, x.rate, y.rate, x.accel, y.accel]
+    };
     ports.set_inputs(&mut instance, &inputs0)?;
+    optional.set_horizontal(&mut instance, &horizontal(0.0))?;
     instance.enter_initialization_mode()?;
     ports.set_inputs(&mut instance, &inputs0)?;
+    optional.set_horizontal(&mut instance, &horizontal(0.0))?;
     instance.exit_initialization_mode()?;
+    // The true effectiveness as a detector with `k_ext_delay` reports it: a queue of the last
+    // `delay/h` samples, the oldest handed out.
+    let delay_steps = (scenario.file.k_ext_delay / h).round() as usize;
+    let mut effectiveness_history: std::collections::VecDeque<[f64; 4]> =
+        std::iter::repeat_n(truth0.rotor_effectiveness, delay_steps).collect();
 
     let mut outcome = Outcome::Completed;
     let mut first_measurement = Some(measured0);
@@ -226,12 +245,23 @@ pub fn run_streaming(
             Some(m) => m,
             None => sensors.measure(&truth),
         };
-        let inputs = inputs_from(&measured, &truth, scenario, t, pass_truth);
+        let mut inputs = inputs_from(&measured, &truth, scenario, t, pass_truth);
+        if pass_truth && delay_steps > 0 {
+            effectiveness_history.push_back(truth.rotor_effectiveness);
+            if let Some(k) = effectiveness_history.pop_front() {
+                inputs.k_ext = k;
+            }
+        }
+        let reference_xy = horizontal(t);
         let step = ports
             .set_inputs(&mut instance, &inputs)
+            .and_then(|_| optional.set_horizontal(&mut instance, &reference_xy))
             .and_then(|_| instance.do_step(t, h))
-            .and_then(|_| ports.get_outputs(&mut instance));
-        let outputs = match step {
+            .and_then(|_| {
+                let outputs = ports.get_outputs(&mut instance)?;
+                Ok((outputs, optional.get_mode(&mut instance)?))
+            });
+        let (outputs, [mode, lost_rotor]) = match step {
             Ok(o) => o,
             Err(e) => {
                 outcome = Outcome::Crashed {
@@ -245,6 +275,9 @@ pub fn run_streaming(
             t,
             state: truth,
             reference: inputs.reference,
+            reference_xy: [reference_xy[0], reference_xy[1]],
+            mode,
+            lost_rotor,
             outputs,
         });
         if !outputs.omega_cmd.iter().all(|w| w.is_finite()) {

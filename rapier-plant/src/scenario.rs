@@ -270,6 +270,13 @@ pub struct ReferenceSpec {
     pub theta: Option<ReferenceSignal>,
     /// Yaw, rad.
     pub psi: Option<ReferenceSignal>,
+    /// Horizontal position x, world frame, m: the FMU's `ref.x` (used by its position loop,
+    /// `outer_loop = 1`, and its loss modes). Missing: the initial x.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<ReferenceSignal>,
+    /// Horizontal position y, world frame, m (`ref.y`). Missing: the initial y.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<ReferenceSignal>,
 }
 
 /// Which of the paper's tables a run is compared with.
@@ -319,6 +326,10 @@ pub struct ScenarioFile {
     /// Seed of the sensor-noise stream (used only when `plant.sensor_noise` is non-zero).
     #[serde(default)]
     pub seed: u64,
+    /// With `allocation = 2`: how long after the plant the `k_ext` handed to the FMU follows
+    /// the true rotor effectiveness, s, in [0, 10] — a fault detector's delay.
+    #[serde(default)]
+    pub k_ext_delay: f64,
 }
 
 /// A validated scenario, references loaded.
@@ -330,6 +341,8 @@ pub struct Scenario {
     pub file: ScenarioFile,
     /// References z, φ, θ, ψ.
     pub references: [Reference; 4],
+    /// Horizontal position references x, y (world frame, m).
+    pub horizontal: [Reference; 2],
     /// Number of communication steps.
     pub steps: usize,
 }
@@ -541,6 +554,25 @@ impl Scenario {
             references.push(r);
         }
         let references: [Reference; 4] = references.try_into().expect("four channels");
+        let mut horizontal = Vec::with_capacity(2);
+        for (i, (axis, spec)) in [("x", &file.reference.x), ("y", &file.reference.y)]
+            .into_iter()
+            .enumerate()
+        {
+            let r = match spec {
+                None => Reference::Constant(file.initial_state.position[i]),
+                Some(s) => resolve_reference(s, base)
+                    .map_err(|(sub, msg)| fail(&format!("reference.{axis}{sub}"), msg))?,
+            };
+            horizontal.push(r);
+        }
+        let horizontal: [Reference; 2] = horizontal.try_into().expect("two axes");
+        if !(file.k_ext_delay.is_finite() && (0.0..=10.0).contains(&file.k_ext_delay)) {
+            return Err(fail(
+                "k_ext_delay",
+                format!("{} s is out of range: allowed [0, 10] s", file.k_ext_delay),
+            ));
+        }
         let name = file.name.clone().unwrap_or_else(|| {
             path.file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
@@ -556,8 +588,25 @@ impl Scenario {
             name,
             file,
             references,
+            horizontal,
             steps,
         })
+    }
+
+    /// The horizontal references x, y at time `t`.
+    pub fn horizontal_at(&self, t: f64) -> [ReferenceSample; 2] {
+        [0, 1].map(|i| self.horizontal[i].at(t))
+    }
+
+    /// Whether the scenario asks for horizontal motion or flies the FMU's position loop (then
+    /// the x–y path is worth a plot).
+    pub fn has_horizontal_reference(&self) -> bool {
+        self.file.reference.x.is_some()
+            || self.file.reference.y.is_some()
+            || matches!(
+                self.file.parameters.get("outer_loop"),
+                Some(StartValue::Integer(1))
+            )
     }
 
     /// The references z, φ, θ, ψ at time `t`.

@@ -223,6 +223,68 @@ impl std::fmt::Display for StartValue {
     }
 }
 
+/// Optional inputs: the position references, set when the FMU declares them (an FMU written for
+/// the altitude/attitude contract alone is driven without them).
+pub const HORIZONTAL_INPUT_NAMES: [&str; 6] =
+    ["ref.x", "ref.y", "ref.x_dot", "ref.y_dot", "ref.x_ddot", "ref.y_ddot"];
+
+/// Optional Integer outputs: the flight mode and the rotor taken as lost.
+pub const MODE_OUTPUT_NAMES: [&str; 2] = ["mode", "lost_rotor"];
+
+/// The optional variables of the contract that this FMU declares.
+#[derive(Debug, Clone, Default)]
+pub struct OptionalPorts {
+    horizontal: Option<[Fmi2ValueReference; 6]>,
+    mode: Option<[Fmi2ValueReference; 2]>,
+}
+
+impl OptionalPorts {
+    /// Looks the optional variables up by name; a group is used only when all of its names are
+    /// declared with the right type and causality.
+    pub fn connect(info: &ModelInfo) -> Self {
+        let find = |names: &[&str], ty: VarType, causality: Causality| -> Option<Vec<u32>> {
+            names
+                .iter()
+                .map(|n| {
+                    info.variable(n)
+                        .filter(|v| v.var_type == ty && v.causality == causality)
+                        .map(|v| v.value_reference)
+                })
+                .collect()
+        };
+        OptionalPorts {
+            horizontal: find(&HORIZONTAL_INPUT_NAMES, VarType::Real, Causality::Input)
+                .and_then(|v| v.try_into().ok()),
+            mode: find(&MODE_OUTPUT_NAMES, VarType::Integer, Causality::Output)
+                .and_then(|v| v.try_into().ok()),
+        }
+    }
+
+    /// Sets x_d, y_d, their rates and accelerations (world frame) if the FMU has them.
+    pub fn set_horizontal(
+        &self,
+        instance: &mut Instance<'_>,
+        values: &[f64; 6],
+    ) -> Result<(), FmuError> {
+        match &self.horizontal {
+            Some(vrs) => instance.set_real(vrs, values),
+            None => Ok(()),
+        }
+    }
+
+    /// (mode, lost rotor) if the FMU has them, (0, 0) otherwise.
+    pub fn get_mode(&self, instance: &mut Instance<'_>) -> Result<[i32; 2], FmuError> {
+        match &self.mode {
+            Some(vrs) => {
+                let mut v = [0; 2];
+                instance.get_integer(vrs, &mut v)?;
+                Ok(v)
+            }
+            None => Ok([0; 2]),
+        }
+    }
+}
+
 /// The contract's value references, found by name.
 #[derive(Debug, Clone)]
 pub struct ControllerPorts {
