@@ -15,8 +15,7 @@ use std::sync::Arc;
 use serde::Serialize;
 
 use crate::fmu::contract::{
-    set_start_value, ControllerInputValues, ControllerOutputValues, ControllerPorts,
-    OptionalPorts,
+    set_start_value, ControllerInputValues, ControllerOutputValues, ControllerPorts, OptionalPorts,
 };
 use crate::fmu::{ffi, Fmu, FmuError, LogRouter};
 use crate::scenario::Scenario;

@@ -1,5 +1,7 @@
 //! PNG plots in the style of the paper's Figs. 8–15: reference red, response blue, with a zoom
-//! panel on 5–5.2 s; plus rotor speeds (commanded and actual) and the effectiveness in use.
+//! panel on 5–5.2 s; plus rotor speeds (commanded and actual) and the effectiveness in use;
+//! for runs with horizontal references or a rotor loss, the x–y path, position against time,
+//! and spin rate, tilt and flight mode.
 //!
 //! Text is rendered with plotters' `ab_glyph` backend and the DejaVu Sans font embedded by the
 //! `dejavu` crate, so no system font or fontconfig is needed.
@@ -113,6 +115,174 @@ fn chart(
     Ok(())
 }
 
+/// An x–y chart (both axes in metres, the same scale on both so the path keeps its shape).
+fn path_chart(area: &Area<'_>, caption: &str, series: &[Series<'_>]) -> Result<(), String> {
+    let x = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.0)));
+    let y = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
+    let half = 0.5 * (x.end - x.start).max(y.end - y.start).max(0.2);
+    let (cx, cy) = (0.5 * (x.start + x.end), 0.5 * (y.start + y.end));
+    let mut c = ChartBuilder::on(area)
+        .caption(caption, (FONT, 20))
+        .margin(8)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d((cx - half)..(cx + half), (cy - half)..(cy + half))
+        .map_err(|e| e.to_string())?;
+    c.configure_mesh()
+        .x_desc("x (m, world)")
+        .y_desc("y (m, world)")
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 15))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for line in series {
+        let style = line.color.stroke_width(line.width);
+        c.draw_series(LineSeries::new(line.points.iter().copied(), style))
+            .map_err(|e| e.to_string())?
+            .label(line.name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], style));
+    }
+    c.configure_series_labels()
+        .label_font((FONT, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Tilt of the body z axis from the world vertical, rad, from a unit quaternion `[w, x, y, z]`
+/// (R33 = 1 − 2(x² + y²)).
+fn tilt(q: [f64; 4]) -> f64 {
+    (1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2]))
+        .clamp(-1.0, 1.0)
+        .acos()
+}
+
+/// Writes `path_xy.png` (horizontal path and reference) and `position.png` (x, y, z against
+/// time) when the scenario has horizontal references or a rotor is lost; `loss.png` (spin rate,
+/// tilt, flight mode) when the FMU left its normal mode.
+fn write_path_plots(
+    dir: &Path,
+    scenario: &Scenario,
+    record: &RunRecord,
+    t_end: f64,
+) -> Result<(), OutputError> {
+    let s = &record.samples;
+    let lost = s.iter().any(|x| x.mode != 0);
+    if !(scenario.has_horizontal_reference() || lost) {
+        return Ok(());
+    }
+    render(&dir.join("path_xy.png"), (900, 900), |root| {
+        path_chart(
+            root,
+            &format!("Horizontal path — {}", scenario.name),
+            &[
+                series(
+                    "response",
+                    RESP,
+                    3,
+                    s.iter()
+                        .map(|x| (x.state.position[0], x.state.position[1]))
+                        .collect(),
+                ),
+                series(
+                    "reference",
+                    REF,
+                    1,
+                    s.iter()
+                        .map(|x| (x.reference_xy[0], x.reference_xy[1]))
+                        .collect(),
+                ),
+            ],
+        )
+    })?;
+    render(&dir.join("position.png"), (1200, 900), |root| {
+        let areas = root.split_evenly((3, 1));
+        for (i, (name, area)) in ["x", "y", "z"].iter().zip(areas.iter()).enumerate() {
+            let reference: Vec<(f64, f64)> = s
+                .iter()
+                .map(|x| {
+                    (
+                        x.t,
+                        if i < 2 {
+                            x.reference_xy[i]
+                        } else {
+                            x.reference[0]
+                        },
+                    )
+                })
+                .collect();
+            chart(
+                area,
+                &format!("{name} against its reference — {}", scenario.name),
+                &format!("{name} (m)"),
+                0.0..t_end,
+                &[
+                    series(
+                        "response",
+                        RESP,
+                        3,
+                        s.iter().map(|x| (x.t, x.state.position[i])).collect(),
+                    ),
+                    series("reference", REF, 1, reference),
+                ],
+                i == 0,
+            )?;
+        }
+        Ok(())
+    })?;
+    if lost {
+        render(&dir.join("loss.png"), (1200, 900), |root| {
+            let areas = root.split_evenly((3, 1));
+            chart(
+                &areas[0],
+                &format!("Spin rate r (body z) — {}", scenario.name),
+                "r (rad/s)",
+                0.0..t_end,
+                &[series(
+                    "r",
+                    RESP,
+                    2,
+                    s.iter().map(|x| (x.t, x.state.body_rates[2])).collect(),
+                )],
+                false,
+            )?;
+            chart(
+                &areas[1],
+                "Tilt of body z from vertical",
+                "tilt (deg)",
+                0.0..t_end,
+                &[series(
+                    "tilt",
+                    RESP,
+                    2,
+                    s.iter()
+                        .map(|x| (x.t, tilt(x.state.quaternion).to_degrees()))
+                        .collect(),
+                )],
+                false,
+            )?;
+            chart(
+                &areas[2],
+                "FMU mode (0 normal, 1 spin-up, 2 relaxed hover)",
+                "mode",
+                0.0..t_end,
+                &[series(
+                    "mode",
+                    REF,
+                    2,
+                    s.iter().map(|x| (x.t, x.mode as f64)).collect(),
+                )],
+                false,
+            )
+        })?;
+    }
+    Ok(())
+}
+
 fn render(
     path: &Path,
     size: (u32, u32),
@@ -141,7 +311,8 @@ const ROTOR: [RGBColor; 4] = [
     RGBColor(148, 103, 189),
 ];
 
-/// Writes `z.png`, `phi.png`, `theta.png`, `psi.png`, `rotor_speeds.png` and `k_est.png`.
+/// Writes `z.png`, `phi.png`, `theta.png`, `psi.png`, `rotor_speeds.png` and `k_est.png`, and
+/// the path and loss plots of `write_path_plots` where they apply.
 pub fn write_plots(dir: &Path, scenario: &Scenario, record: &RunRecord) -> Result<(), OutputError> {
     let s = &record.samples;
     if s.is_empty() {
@@ -265,7 +436,7 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, record: &RunRecord) -> Resul
             true,
         )
     })?;
-    Ok(())
+    write_path_plots(dir, scenario, record, t_end)
 }
 
 trait IntoRgb {

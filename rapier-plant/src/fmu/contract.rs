@@ -225,8 +225,14 @@ impl std::fmt::Display for StartValue {
 
 /// Optional inputs: the position references, set when the FMU declares them (an FMU written for
 /// the altitude/attitude contract alone is driven without them).
-pub const HORIZONTAL_INPUT_NAMES: [&str; 6] =
-    ["ref.x", "ref.y", "ref.x_dot", "ref.y_dot", "ref.x_ddot", "ref.y_ddot"];
+pub const HORIZONTAL_INPUT_NAMES: [&str; 6] = [
+    "ref.x",
+    "ref.y",
+    "ref.x_dot",
+    "ref.y_dot",
+    "ref.x_ddot",
+    "ref.y_ddot",
+];
 
 /// Optional Integer outputs: the flight mode and the rotor taken as lost.
 pub const MODE_OUTPUT_NAMES: [&str; 2] = ["mode", "lost_rotor"];
