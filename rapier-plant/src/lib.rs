@@ -16,3 +16,4 @@ pub mod scenario;
 // Speed and scale: benchmarks, fault campaigns and their envelope report.
 pub mod bench;
 pub mod campaign;
+pub mod total_loss;

@@ -48,6 +48,18 @@ struct Common {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Runs a total-loss campaign (one rotor lost completely: rotor × fault time × detection ×
+    /// motor lag × yaw damping × outer loop × plant) and writes runs.csv and envelope.md.
+    TotalLoss {
+        /// Campaign file (TOML), e.g. campaigns/total-loss.toml.
+        campaign: PathBuf,
+        /// Output folder [default: results/total-loss].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The controller FMU [default: $FTSTA_FMU, else target/fmu/FtStaController.fmu].
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+    },
     /// Runs one scenario and writes its results folder.
     Run {
         /// Scenario file (TOML).
@@ -367,6 +379,22 @@ fn main_inner() -> Result<(), String> {
             if a.json {
                 println!("{}", report.to_json());
             }
+            Ok(())
+        }
+        Command::TotalLoss { campaign, out, fmu } => {
+            let fmu = load_fmu(fmu.as_deref())?;
+            let t0 = std::time::Instant::now();
+            let (file, rows) = rapier_plant::total_loss::run_campaign(&campaign, &fmu)?;
+            let out = out.unwrap_or_else(|| PathBuf::from("results").join("total-loss"));
+            rapier_plant::total_loss::write_report(&out, &file, &rows)?;
+            println!(
+                "{} runs in {:.1} s: {} without a crash, {} meeting every target; results written to {}",
+                rows.len(),
+                t0.elapsed().as_secs_f64(),
+                rows.iter().filter(|r| r.outcome == "completed").count(),
+                rows.iter().filter(|r| r.pass).count(),
+                out.display()
+            );
             Ok(())
         }
         Command::Sweep(a) => {
