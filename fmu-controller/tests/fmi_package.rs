@@ -156,7 +156,7 @@ fn the_fmi_crate_imports_the_fmu_and_reads_the_librarys_outputs() {
     let int_outputs: Vec<u32> = output_names()
         .into_iter()
         .filter(|n| !fmi_common::is_real(n) && *n != "saturated")
-        .map(|n| vr(n))
+        .map(&vr)
         .collect();
     let outputs: Vec<u32> = real_outputs.iter().map(|n| vr(n)).collect();
     let mut inst = import

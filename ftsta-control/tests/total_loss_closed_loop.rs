@@ -202,7 +202,7 @@ fn rotor_4_lost_in_position_hold_spins_up_and_holds_on_the_computed_equilibrium(
         .iter()
         .position(|&m| m != FlightMode::Normal)
         .expect("mode entered")];
-    assert!(entered >= 1.0 && entered <= 1.05, "entered at {entered}");
+    assert!((1.0..=1.05).contains(&entered), "entered at {entered}");
     let mut max_excursion: f64 = 0.0;
     for (t, b) in tr.t.iter().zip(&tr.body) {
         max_excursion = max_excursion.max(b.p[0].hypot(b.p[1]));

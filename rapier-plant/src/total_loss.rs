@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 use crate::cosim::{self, Outcome, Sample};
 use crate::fmu::contract::StartValue;
 use crate::fmu::Fmu;
-use crate::output::write_atomic;
+use crate::files::write_atomic;
 use crate::scenario::Scenario;
 use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind};
 
