@@ -425,6 +425,7 @@ impl Model for FtStaController {
         .iter()
         .all(|a| all_finite(&a[..]))
             && all_finite(&s.last_omega_cmd)
+            && all_finite(&s.before_last_omega_cmd)
             && all_finite(&s.shortfall_sign)
             && all_finite(&saved.extra.attitude_reference)
             && all_finite(&saved.supervisor_state.hold)

@@ -23,6 +23,9 @@ fn compare_open_loop(config: ControllerConfig, setup: impl Fn(&Fmu), seed: u64, 
     let f = Fmu::new("open-loop", false);
     f.enter_init(0.0);
     setup(&f);
+    // The library's sliding-mode controller alone: random rotor speeds can read as a lost
+    // rotor, which would switch the FMU to its loss mode.
+    assert_eq!(f.set_integer("total_loss.rotor", -1), fmi2OK);
     let first = sample_inputs(&mut rng, k_ext);
     f.set_inputs(&first);
     // Before the first step: the evaluation of the current inputs.

@@ -28,9 +28,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::cosim::{self, Outcome, Sample};
+use crate::files::write_atomic;
 use crate::fmu::contract::StartValue;
 use crate::fmu::Fmu;
-use crate::files::write_atomic;
 use crate::scenario::Scenario;
 use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind};
 
@@ -227,7 +227,11 @@ pub fn run_campaign(path: &Path, fmu: &Fmu) -> Result<(TotalLossFile, Vec<TotalL
             }];
             sc.file.plant.yaw_damping = gamma;
             sc.file.plant.motor = if tau > 0.0 {
-                MotorModel::FirstOrder { time_constant: tau }
+                MotorModel::FirstOrder {
+                    time_constant: tau,
+                    time_constant_down: None,
+                    slew_limit: None,
+                }
             } else {
                 MotorModel::Ideal
             };
