@@ -62,6 +62,58 @@ fn contiguous_max(rows: &[&RunRow], ok: impl Fn(&RunRow) -> bool) -> Option<f64>
     best
 }
 
+/// The largest grid level at which every row of that level and of every lower level passes
+/// `ok` (`None`: not even the lowest).
+fn all_pass_up_to(rows: &[&RunRow], ok: impl Fn(&RunRow) -> bool) -> Option<f64> {
+    let mut levels: Vec<f64> = distinct(rows.iter().map(|r| r.loss_pct));
+    levels.sort_by(f64::total_cmp);
+    let mut best = None;
+    for l in levels {
+        if rows.iter().filter(|r| r.loss_pct == l).all(|r| ok(r)) {
+            best = Some(l);
+        } else {
+            break;
+        }
+    }
+    best
+}
+
+/// With the motor time constant swept: per time constant, fault kind and allocation, the
+/// largest loss that every variant (rotor, mismatch, noise, ...) survives and keeps tracking.
+fn motor_summary(md: &mut String, rows: &[RunRow]) {
+    let mut taus: Vec<f64> = distinct(rows.iter().filter_map(|r| r.motor_tau));
+    if taus.is_empty() {
+        return;
+    }
+    taus.sort_by(f64::total_cmp);
+    md.push_str(
+        "## Per motor time constant, over every rotor and variant\n\n\
+         Largest loss (%) that every run of that level and of every lower level survived (no \
+         crash) and kept tracking.\n\n\
+         | motor τ (ms) | fault kind | allocation | runs | survived by all up to | tracking kept by all up to |\n\
+         | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for tau in taus {
+        let at: Vec<&RunRow> = rows.iter().filter(|r| r.motor_tau == Some(tau)).collect();
+        for (kind, alloc) in distinct(at.iter().map(|r| (r.kind, r.allocation))) {
+            let cell: Vec<&RunRow> = at
+                .iter()
+                .copied()
+                .filter(|r| r.kind == kind && r.allocation == alloc)
+                .collect();
+            md.push_str(&format!(
+                "| {} | {kind} | {} | {} | {} | {} |\n",
+                tau * 1e3,
+                mode_name(alloc),
+                cell.len(),
+                pct(all_pass_up_to(&cell, |r| r.survived())),
+                pct(all_pass_up_to(&cell, |r| r.tracking_kept)),
+            ));
+        }
+    }
+    md.push('\n');
+}
+
 fn pct(v: Option<f64>) -> String {
     v.map_or("—".into(), |x| format!("{x}"))
 }
@@ -124,6 +176,8 @@ pub fn report(m: &Manifest, rows: &[RunRow]) -> String {
         ". (The healthy rotors' needs leave [0, Ω_max²] somewhere along the trajectory: \
          these limits are not reachable.)\n\n"
     });
+
+    motor_summary(&mut md, rows);
 
     let variants = distinct(rows.iter().map(variant_key));
     for v in &variants {
