@@ -557,6 +557,7 @@ pub unsafe fn setup_experiment<M: Model>(
                 inst.start_time = start_time;
                 inst.time = start_time;
                 inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
+                inst.model.set_start_time(start_time);
                 Ok(fmi2OK)
             },
         )

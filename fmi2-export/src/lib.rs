@@ -61,4 +61,7 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// HTML fragment for `documentation/index.html`: how the model samples its inputs and
     /// advances its state per step, and where the method is documented.
     fn documentation_html() -> String;
+    /// Told the start time of `fmi2SetupExperiment`, for models whose outputs before the first
+    /// step depend on time (a signal generator). Default: ignored.
+    fn set_start_time(&mut self, _start_time: f64) {}
 }

@@ -20,7 +20,7 @@ use crate::vehicle::{
 };
 
 /// The integrated state.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 struct RigidState {
     p: Vector3<f64>,
     v: Vector3<f64>,
@@ -55,7 +55,7 @@ fn rotate_homogeneous(q: &Quaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
 }
 
 /// Newton–Euler RK4 quadrotor plant.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct OdePlant {
     params: VehicleParams,
     rotors: RotorBank,

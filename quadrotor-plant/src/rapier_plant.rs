@@ -11,12 +11,18 @@ use crate::plant::{Plant, PlantState};
 use crate::vehicle::QuadrotorBody;
 
 /// Ground contact for crash detection.
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct Ground {
     collider: ColliderHandle,
     airframe: [ColliderHandle; 2],
 }
 
 /// rapier3d (f64) quadrotor plant.
+///
+/// Serializable (rapier's `serde-serialize`): the world's bodies, colliders, islands and
+/// broad/narrow phases are all of its state, its pipelines only workspace, so a deserialized (or
+/// cloned) plant continues exactly as the original would.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct RapierPlant {
     world: PhysicsWorld,
     body: QuadrotorBody,
@@ -25,7 +31,42 @@ pub struct RapierPlant {
     crashed_at: Option<f64>,
 }
 
+impl Clone for RapierPlant {
+    /// A copy of the state; the pipelines (workspace only, skipped by rapier's serde as well)
+    /// start afresh, which does not change the continuation.
+    fn clone(&self) -> Self {
+        let w = &self.world;
+        let world = PhysicsWorld {
+            gravity: w.gravity,
+            integration_parameters: w.integration_parameters,
+            islands: w.islands.clone(),
+            broad_phase: w.broad_phase.clone(),
+            narrow_phase: w.narrow_phase.clone(),
+            bodies: w.bodies.clone(),
+            colliders: w.colliders.clone(),
+            impulse_joints: w.impulse_joints.clone(),
+            multibody_joints: w.multibody_joints.clone(),
+            soft_bodies: w.soft_bodies.clone(),
+            ccd_solver: w.ccd_solver.clone(),
+            ..PhysicsWorld::default()
+        };
+        RapierPlant {
+            world,
+            body: self.body.clone(),
+            substeps: self.substeps,
+            ground: self.ground,
+            crashed_at: self.crashed_at,
+        }
+    }
+}
+
 impl RapierPlant {
+    /// The true state, or `None` when the world does not hold the plant's body (only possible
+    /// for a plant deserialized from foreign bytes).
+    pub fn checked_state(&self) -> Option<PlantState> {
+        self.body.state(&self.world.bodies)
+    }
+
     /// A plant with validated `config`, starting from `initial` in hover.
     pub fn new(config: &PlantConfig, initial: &InitialState) -> Result<Self, PlantError> {
         let mut world = PhysicsWorld::new();

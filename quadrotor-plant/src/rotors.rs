@@ -13,7 +13,7 @@ use crate::config::{FaultEvent, FaultKind, MotorModel, PlantConfig};
 const FAULT_TIME_TOLERANCE: f64 = 1e-9;
 
 /// What is currently wrong with one rotor.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum RotorCondition {
     /// Works as designed.
     Healthy,
@@ -90,7 +90,7 @@ impl RotorWrench {
 }
 
 /// The four rotors of the true vehicle: limits, motor model and faults.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RotorBank {
     params: VehicleParams,
     geometry: RotorGeometry,

@@ -10,7 +10,7 @@ use crate::vehicle::quaternion_from_euler;
 
 /// Adds zero-mean Gaussian noise with the configured standard deviations to each measured
 /// quantity. The stream is ChaCha8 from `seed`, so a run is reproducible on any machine.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SensorModel {
     noise: SensorNoise,
     rng: ChaCha8Rng,

@@ -48,7 +48,7 @@ pub fn euler_from_quaternion(q: [f64; 4]) -> [f64; 3] {
 
 /// The ω-dependent part of the airframe's rotational dynamics, body frame: principal inertia,
 /// rotor gyroscopic coupling and yaw damping.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RotationalDynamics {
     /// Principal inertia (I_x, I_y, I_z), kg·m².
     pub inertia: Vector3<f64>,
@@ -126,7 +126,7 @@ pub fn hover_speeds(config: &PlantConfig) -> [f64; 4] {
 /// The quadrotor inside a rapier [`RigidBodySet`]: one dynamic body with the true mass and
 /// principal inertia (colliders add no mass), never sleeping, fast rotation allowed, rapier's own
 /// gyroscopic integration replaced by a more accurate one (see [`Self::apply_rotor_forces`]).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct QuadrotorBody {
     handle: RigidBodyHandle,
     rotors: RotorBank,

@@ -12,6 +12,7 @@ pub mod paths;
 pub mod plot;
 pub mod realistic;
 pub mod scenario;
+pub mod ssp;
 
 // Speed and scale: benchmarks, fault campaigns and their envelope report.
 pub mod bench;

@@ -78,6 +78,35 @@ enum Command {
     Sweep(SweepArgs),
     /// Joins shard folders of one campaign into the files a single sweep writes.
     Merge(MergeArgs),
+    /// Runs an SSP archive (controller, plant and reference FMUs) with a Jacobi (fmpy's) or a
+    /// Gauss–Seidel master; prints steps, real-time factor and peak tracking errors.
+    Ssp {
+        /// The .ssp archive.
+        ssp: PathBuf,
+        /// jacobi (fmpy's algorithm) or gauss-seidel (the built-in run's sequence).
+        #[arg(long, default_value = "gauss-seidel")]
+        master: rapier_plant::ssp::Master,
+        /// Stop time, s [default: the SSD's DefaultExperiment stopTime].
+        #[arg(long)]
+        stop_time: Option<f64>,
+        /// Communication step, s [default: the smallest stepSize the FMUs declare].
+        #[arg(long)]
+        step: Option<f64>,
+        /// Write every connector per step to this CSV (time at the start of each step).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Writes the SSP archive of a scenario from the FMUs in a folder (used by `cargo xtask fmu`).
+    SspWrite {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Folder with FtStaController.fmu, QuadrotorPlant.fmu and Reference.fmu [default: target/fmu].
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+        /// The archive to write [default: target/ssp/<ScenarioName>.ssp].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(clap::Args)]
@@ -402,6 +431,55 @@ fn main_inner() -> Result<(), String> {
                 );
             }
             println!("results written to {}", out.display());
+            Ok(())
+        }
+        Command::Ssp {
+            ssp,
+            master,
+            stop_time,
+            step,
+            out,
+        } => {
+            use rapier_plant::ssp;
+            let opts = ssp::RunOptions {
+                master,
+                stop_time,
+                step,
+            };
+            let run = ssp::run(&ssp, &opts).map_err(|e| e.to_string())?;
+            println!(
+                "{}: {} steps of {} s with the {master:?} master in {:.3} s: {:.0}x real time",
+                ssp.display(),
+                run.time.len(),
+                run.step,
+                run.wall_seconds,
+                run.real_time_factor()
+            );
+            for (c, peak) in run.peak_errors_pct() {
+                println!("  {c:>5}: peak |reference - measured| = {peak:.3} % of the reference's half range");
+            }
+            if let Some(out) = out {
+                write_atomic(&out, run.to_csv().as_bytes()).map_err(|e| e.to_string())?;
+                println!("wrote {}", out.display());
+            }
+            Ok(())
+        }
+        Command::SspWrite {
+            scenario,
+            fmu_dir,
+            out,
+        } => {
+            use rapier_plant::ssp;
+            let sc = Scenario::load(&scenario).map_err(|e| e.to_string())?;
+            let root = paths::workspace_root();
+            let fmu_dir = fmu_dir.unwrap_or_else(|| root.join("target").join("fmu"));
+            let out = out.unwrap_or_else(|| {
+                root.join("target")
+                    .join("ssp")
+                    .join(format!("{}.ssp", ssp::archive_name(&sc)))
+            });
+            ssp::write_scenario_archive(&sc, &fmu_dir, &out).map_err(|e| e.to_string())?;
+            println!("wrote {}", out.display());
             Ok(())
         }
         Command::Merge(a) => {

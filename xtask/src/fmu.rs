@@ -32,13 +32,36 @@ impl FmuCrate {
 }
 
 /// Every FMU the workspace builds.
-pub const FMUS: &[FmuCrate] = &[FmuCrate {
-    package: "fmu-controller",
-    model_identifier: "FtStaController",
-    describe_bin: "fmu-controller-describe",
-    committed_description: "modelDescription/modelDescription.xml",
-    committed_interface: "docs/fmu-interface.md",
-}];
+pub const FMUS: &[FmuCrate] = &[
+    FmuCrate {
+        package: "fmu-controller",
+        model_identifier: "FtStaController",
+        describe_bin: "fmu-controller-describe",
+        committed_description: "modelDescription/modelDescription.xml",
+        committed_interface: "docs/fmu-interface.md",
+    },
+    FmuCrate {
+        package: "fmu-plant",
+        model_identifier: "QuadrotorPlant",
+        describe_bin: "fmu-plant-describe",
+        committed_description: "modelDescription/QuadrotorPlant/modelDescription.xml",
+        committed_interface: "docs/fmu-interface-QuadrotorPlant.md",
+    },
+    FmuCrate {
+        package: "fmu-reference",
+        model_identifier: "Reference",
+        describe_bin: "fmu-reference-describe",
+        committed_description: "modelDescription/Reference/modelDescription.xml",
+        committed_interface: "docs/fmu-interface-Reference.md",
+    },
+];
+
+/// The SSPs `cargo xtask fmu` writes into target/ssp/, from these scenario files (the host's
+/// `ssp-write` generates each one; they are never edited by hand nor committed).
+pub const SSP_SCENARIOS: &[(&str, &str)] = &[
+    ("scenarios/paper-fault.toml", "PaperFault.ssp"),
+    ("scenarios/paper-nominal.toml", "PaperNominal.ssp"),
+];
 
 /// The `generationDateAndTime` attribute of a model description.
 fn generation_date(xml: &str) -> Option<&str> {
@@ -152,10 +175,29 @@ fn platform_folder() -> Result<&'static str, String> {
     }
 }
 
-/// `cargo xtask fmu`: builds each FMU's release cdylib and writes `target/fmu/<id>.fmu`.
+/// `cargo xtask fmu`: builds each FMU's release cdylib and writes `target/fmu/<id>.fmu`, then
+/// the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`.
 pub fn run_fmu(_args: &[String]) -> Result<(), String> {
     for fmu in FMUS {
         package(fmu)?;
+    }
+    let fmu_dir = target_dir().join("fmu");
+    let ssp_dir = target_dir().join("ssp");
+    for (scenario, name) in SSP_SCENARIOS {
+        let out = ssp_dir.join(name);
+        let status = Command::new(cargo())
+            .current_dir(root())
+            .args(["run", "--quiet", "-p", "rapier-plant", "--", "ssp-write"])
+            .arg(root().join(scenario))
+            .arg("--fmu-dir")
+            .arg(&fmu_dir)
+            .arg("--out")
+            .arg(&out)
+            .status()
+            .map_err(|e| format!("cannot run cargo run: {e}"))?;
+        if !status.success() {
+            return Err(format!("rapier-plant ssp-write {scenario} failed: {status}"));
+        }
     }
     Ok(())
 }

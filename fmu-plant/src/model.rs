@@ -1,0 +1,759 @@
+//! The `QuadrotorPlant` FMU model: THE variable table and its mapping onto the plant library
+//! (`quadrotor_plant`): the same [`RapierPlant`] (or RK4 [`OdePlant`]) and [`SensorModel`] the
+//! co-simulation host drives, configured from a [`PlantConfig`] whose defaults are the library's.
+//!
+//! Sampled-data semantics: `fmi2DoStep(t, h)` holds the rotor speed commands set for `t` over
+//! [t, t + h) (the plant does its own substeps) and leaves the outputs at t + h: the measured
+//! state (noise drawn once per communication point from the seeded stream) under the
+//! controller's input names, the true thrust effectiveness `k_true[i]` and the crash flag.
+//! `fmi2ExitInitializationMode` builds the plant from the parameters (checking them all) and
+//! draws the first measurement; before it the outputs are the noise-free initial state.
+
+use serde::{Deserialize, Serialize};
+
+use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
+use quadrotor_plant::{
+    FaultEvent, FaultKind, InitialState, MotorModel, OdePlant, Plant, PlantConfig, PlantState,
+    RapierPlant, SensorModel,
+};
+
+/// Number of fault-event slots (`fault[1..=N].*`); a slot with rotor 0 is unused.
+pub const FAULT_SLOTS: usize = 4;
+
+/// Motor time constant used when the importer selects the first-order motor without setting
+/// one, s (a small quadrotor's ESC and motor).
+pub const DEFAULT_MOTOR_TIME_CONSTANT: f64 = 0.02;
+
+/// One fault-event slot as the FMU's parameters hold it.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct FaultSlot {
+    /// Rotor 1..=4, 0 = slot unused.
+    pub rotor: i32,
+    /// Start time, s.
+    pub time: f64,
+    /// 0 thrust, 1 speed, 2 stuck, 3 loss.
+    pub kind: i32,
+    /// Thrust effectiveness for thrust and speed faults.
+    pub level: f64,
+}
+
+/// Fault kind codes of `fault[i].kind`.
+pub const FAULT_KINDS: [FaultKind; 4] = [
+    FaultKind::Thrust,
+    FaultKind::Speed,
+    FaultKind::Stuck,
+    FaultKind::Loss,
+];
+
+impl FaultSlot {
+    /// The slot for a library fault event.
+    pub fn from_event(e: &FaultEvent) -> Self {
+        FaultSlot {
+            rotor: e.rotor as i32,
+            time: e.time,
+            kind: FAULT_KINDS.iter().position(|k| *k == e.kind).unwrap_or(0) as i32,
+            level: e.level.unwrap_or(0.0),
+        }
+    }
+}
+
+/// Everything the parameters set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlantParameters {
+    /// The plant configuration, faults excepted (they come from `faults`), motor excepted
+    /// (from `motor_kind` / `motor_time_constant`).
+    pub config: PlantConfig,
+    /// 0 ideal, 1 first-order lag.
+    pub motor_kind: i32,
+    /// First-order motor time constant, s.
+    pub motor_time_constant: f64,
+    /// Fault slots.
+    pub faults: [FaultSlot; FAULT_SLOTS],
+    /// Initial state.
+    pub initial: InitialState,
+    /// 0 rapier, 1 RK4.
+    pub plant_kind: i32,
+    /// Seed of the measurement noise.
+    pub seed: i32,
+}
+
+impl Default for PlantParameters {
+    fn default() -> Self {
+        let config = PlantConfig::default();
+        let (motor_kind, motor_time_constant) = match config.motor {
+            MotorModel::FirstOrder { time_constant } => (1, time_constant),
+            _ => (0, DEFAULT_MOTOR_TIME_CONSTANT),
+        };
+        let mut faults = [FaultSlot::default(); FAULT_SLOTS];
+        for (slot, e) in faults.iter_mut().zip(&config.faults) {
+            *slot = FaultSlot::from_event(e);
+        }
+        PlantParameters {
+            config: PlantConfig {
+                faults: Vec::new(),
+                ..config
+            },
+            motor_kind,
+            motor_time_constant,
+            faults,
+            initial: InitialState::default(),
+            plant_kind: 0,
+            seed: 0,
+        }
+    }
+}
+
+impl PlantParameters {
+    /// Parameters equal to a library configuration, initial state and noise seed; errors name
+    /// what the FMU cannot hold (more than [`FAULT_SLOTS`] faults, a disturbance, a seed beyond
+    /// `i32`).
+    pub fn from_library(
+        config: &PlantConfig,
+        initial: &InitialState,
+        seed: u64,
+    ) -> Result<Self, String> {
+        if config.faults.len() > FAULT_SLOTS {
+            return Err(format!(
+                "plant option `faults` has {} events: QuadrotorPlant.fmu holds at most {FAULT_SLOTS}",
+                config.faults.len()
+            ));
+        }
+        if config.disturbance.is_some() {
+            return Err(
+                "plant option `disturbance` is not available in QuadrotorPlant.fmu: allowed none"
+                    .into(),
+            );
+        }
+        let seed = i32::try_from(seed).map_err(|_| {
+            format!("`seed` = {seed} is out of range for QuadrotorPlant.fmu: allowed 0..=2147483647")
+        })?;
+        let mut p = PlantParameters {
+            config: PlantConfig {
+                faults: Vec::new(),
+                ..config.clone()
+            },
+            initial: *initial,
+            seed,
+            faults: [FaultSlot::default(); FAULT_SLOTS],
+            ..PlantParameters::default()
+        };
+        if let MotorModel::FirstOrder { time_constant } = config.motor {
+            p.motor_kind = 1;
+            p.motor_time_constant = time_constant;
+        }
+        for (slot, e) in p.faults.iter_mut().zip(&config.faults) {
+            *slot = FaultSlot::from_event(e);
+        }
+        Ok(p)
+    }
+
+    /// The library's configuration, validated by the library (errors name the field).
+    pub fn plant_config(&self) -> Result<PlantConfig, String> {
+        let mut c = self.config.clone();
+        c.motor = match self.motor_kind {
+            0 => MotorModel::Ideal,
+            1 => MotorModel::FirstOrder {
+                time_constant: self.motor_time_constant,
+            },
+            k => {
+                return Err(format!(
+                    "parameter `motor.kind` = {k} is out of range: allowed 0 ideal, 1 first-order"
+                ))
+            }
+        };
+        c.faults.clear();
+        for (i, s) in self.faults.iter().enumerate() {
+            if s.rotor == 0 {
+                continue;
+            }
+            let kind = usize::try_from(s.kind)
+                .ok()
+                .and_then(|k| FAULT_KINDS.get(k))
+                .copied()
+                .ok_or_else(|| {
+                    format!(
+                        "parameter `fault[{}].kind` = {} is out of range: allowed 0 thrust, 1 speed, 2 stuck, 3 loss",
+                        i + 1,
+                        s.kind
+                    )
+                })?;
+            c.faults.push(FaultEvent {
+                time: s.time,
+                rotor: s.rotor as usize,
+                kind,
+                level: kind.uses_level().then_some(s.level),
+            });
+        }
+        c.validate().map_err(|e| e.to_string())?;
+        self.initial.validate().map_err(|e| e.to_string())?;
+        Ok(c)
+    }
+}
+
+/// The plant inside the FMU (one of the library's two integrators).
+#[derive(Clone, Serialize, Deserialize)]
+enum Integrator {
+    Rapier(Box<RapierPlant>),
+    Ode(Box<OdePlant>),
+}
+
+impl Integrator {
+    fn plant(&self) -> &dyn Plant {
+        match self {
+            Integrator::Rapier(p) => p.as_ref(),
+            Integrator::Ode(p) => p.as_ref(),
+        }
+    }
+
+    fn plant_mut(&mut self) -> &mut dyn Plant {
+        match self {
+            Integrator::Rapier(p) => p.as_mut(),
+            Integrator::Ode(p) => p.as_mut(),
+        }
+    }
+}
+
+/// A running plant: integrator and sensor model.
+#[derive(Clone, Serialize, Deserialize)]
+struct Simulation {
+    integrator: Integrator,
+    sensors: SensorModel,
+}
+
+/// What the outputs show.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+struct Outputs {
+    measured: PlantState,
+    k_true: [f64; 4],
+    crashed: bool,
+}
+
+/// The FMU model.
+#[derive(Clone)]
+pub struct QuadrotorPlantModel {
+    params: PlantParameters,
+    omega_cmd: [f64; 4],
+    sim: Option<Simulation>,
+    outputs: Outputs,
+    /// A parameter changed since `outputs` were computed (before the plant is built).
+    outputs_stale: bool,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    params: PlantParameters,
+    omega_cmd: [f64; 4],
+    sim: Option<Simulation>,
+    outputs: Outputs,
+    outputs_stale: bool,
+}
+
+fn finite_state(s: &PlantState) -> bool {
+    [
+        &s.position[..],
+        &s.velocity,
+        &s.euler,
+        &s.body_rates,
+        &s.rotor_speeds,
+        &s.rotor_effectiveness,
+    ]
+    .iter()
+    .flat_map(|a| a.iter())
+    .fold(0.0, |acc, v| acc + v * 0.0)
+        == 0.0
+}
+
+impl QuadrotorPlantModel {
+    /// The parameters as set.
+    pub fn parameters(&self) -> &PlantParameters {
+        &self.params
+    }
+
+    /// A model at its start values but with `params` (used to write SSP parameter sets as the
+    /// difference to the start values).
+    pub fn with_parameters(params: PlantParameters) -> Self {
+        let mut m = <Self as Model>::new();
+        m.params = params;
+        m
+    }
+
+    fn build(&self) -> Result<Simulation, String> {
+        let config = self.params.plant_config()?;
+        let integrator = match self.params.plant_kind {
+            0 => Integrator::Rapier(Box::new(
+                RapierPlant::new(&config, &self.params.initial).map_err(|e| e.to_string())?,
+            )),
+            1 => Integrator::Ode(Box::new(
+                OdePlant::new(&config, &self.params.initial).map_err(|e| e.to_string())?,
+            )),
+            k => {
+                return Err(format!(
+                    "parameter `plant` = {k} is out of range: allowed 0 rapier, 1 RK4"
+                ))
+            }
+        };
+        let sensors = SensorModel::new(&config.sensor_noise, self.params.seed as u64);
+        Ok(Simulation {
+            integrator,
+            sensors,
+        })
+    }
+
+    fn parameter_changed(&mut self) {
+        self.outputs_stale = true;
+    }
+
+    /// Outputs of the simulation after a measurement of its current state.
+    fn measure(sim: &mut Simulation) -> Result<Outputs, String> {
+        let plant = sim.integrator.plant();
+        let truth = plant.state();
+        if !finite_state(&truth) {
+            return Err(format!(
+                "the plant state at t = {} s is not finite: the commands drove the vehicle outside \
+                 the plant's numeric range",
+                truth.time
+            ));
+        }
+        let crashed = plant.crashed_at().is_some();
+        let measured = sim.sensors.measure(&truth);
+        Ok(Outputs {
+            measured,
+            k_true: truth.rotor_effectiveness,
+            crashed,
+        })
+    }
+}
+
+impl Model for QuadrotorPlantModel {
+    const MODEL_IDENTIFIER: &'static str = "QuadrotorPlant";
+    const MODEL_NAME: &'static str = "QuadrotorPlant";
+    const GUID: &'static str = "{0e6b7c1f-2a4d-4f0e-8d53-7b9a1c2e4f60}";
+    const DESCRIPTION: &'static str = "Quadrotor rigid-body plant (rapier3d or RK4 Newton-Euler) with rotor speed limits, motor model, scheduled rotor faults, seeded sensor noise, yaw damping and ground contact: rotor speed commands in, measured state out";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    const AUTHOR: &'static str = "FtSta project";
+    const LICENSE: &'static str = "MIT OR Apache-2.0";
+    const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
+
+    fn variables() -> &'static [Variable<Self>] {
+        &VARIABLES
+    }
+
+    fn units() -> &'static [Unit] {
+        UNITS
+    }
+
+    fn new() -> Self {
+        let params = PlantParameters::default();
+        let mut m = QuadrotorPlantModel {
+            params,
+            omega_cmd: [0.0; 4],
+            sim: None,
+            outputs: Outputs::default(),
+            outputs_stale: true,
+        };
+        // The library's defaults are valid: the start values of the outputs are the rest state.
+        let _ = m.update_outputs();
+        m
+    }
+
+    fn update_outputs(&mut self) -> Result<(), String> {
+        if self.sim.is_some() || !self.outputs_stale {
+            return Ok(());
+        }
+        // Before the plant exists: the noise-free initial state of a plant built from the
+        // parameters as they stand (built and dropped, so no noise is drawn yet).
+        let sim = self.build()?;
+        let truth = sim.integrator.plant().state();
+        self.outputs = Outputs {
+            measured: truth,
+            k_true: truth.rotor_effectiveness,
+            crashed: false,
+        };
+        self.outputs_stale = false;
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        let mut sim = self.build()?;
+        self.outputs = Self::measure(&mut sim)?;
+        self.sim = Some(sim);
+        self.outputs_stale = false;
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+        let Some(sim) = self.sim.as_mut() else {
+            return Err("the plant is not built: fmi2ExitInitializationMode did not succeed".into());
+        };
+        let plant = sim.integrator.plant_mut();
+        plant.set_rotor_commands(&self.omega_cmd);
+        plant.step(h);
+        // A non-finite state cannot be continued: the error puts the instance in the error
+        // state (only fmi2FreeInstance or an FMU state saved earlier can follow), so there is
+        // nothing to roll back here and no copy of the world is taken per step.
+        self.outputs = Self::measure(sim)?;
+        Ok(())
+    }
+
+    fn save(&self, out: &mut Vec<u8>) {
+        let saved = Saved {
+            params: self.params.clone(),
+            omega_cmd: self.omega_cmd,
+            sim: self.sim.clone(),
+            outputs: self.outputs,
+            outputs_stale: self.outputs_stale,
+        };
+        let bytes = postcard::to_allocvec(&saved).expect("plain data always serializes");
+        out.extend_from_slice(&bytes);
+    }
+
+    fn load(bytes: &[u8]) -> Result<Self, String> {
+        let (saved, rest): (Saved, _) = postcard::take_from_bytes(bytes)
+            .map_err(|e| format!("serialized model data cannot be read: {e}"))?;
+        if !rest.is_empty() {
+            return Err(format!(
+                "serialized model data has {} unexpected trailing bytes",
+                rest.len()
+            ));
+        }
+        saved.params.plant_config()?;
+        if !saved.omega_cmd.iter().all(|w| w.is_finite()) {
+            return Err("serialized model data holds a non-finite rotor command".into());
+        }
+        if !finite_state(&saved.outputs.measured) || !saved.outputs.k_true.iter().all(|k| k.is_finite()) {
+            return Err("serialized model data holds a non-finite output".into());
+        }
+        if let Some(sim) = &saved.sim {
+            let consistent = match &sim.integrator {
+                Integrator::Rapier(p) => p.checked_state().is_some_and(|s| finite_state(&s)),
+                Integrator::Ode(p) => finite_state(&p.state()),
+            };
+            if !consistent {
+                return Err("serialized model data holds a plant without its body or with a non-finite state".into());
+            }
+        }
+        Ok(QuadrotorPlantModel {
+            params: saved.params,
+            omega_cmd: saved.omega_cmd,
+            sim: saved.sim,
+            outputs: saved.outputs,
+            outputs_stale: saved.outputs_stale,
+        })
+    }
+
+    fn documentation_html() -> String {
+        format!(
+            "<p>The plant is the co-simulation host's own: a rapier3d (f64) rigid body with the rotor forces at the \
+             mount points (<code>plant</code> = 0), or the Newton&ndash;Euler equations with fixed-step RK4 \
+             (<code>plant</code> = 1); the rotor layer (speed limit [0, <code>omega_max</code>], motor model, fault \
+             schedule) and the seeded Gaussian sensor noise are shared with the host, so an SSP run and the host's \
+             built-in run of a scenario agree to rounding.</p>\
+             <p><code>fmi2DoStep(t, h)</code> holds <code>omega_cmd[*]</code> (limited to [0, <code>omega_max</code>]; \
+             the host's convention) over [<i>t</i>, <i>t</i>+<i>h</i>) in <code>substeps</code> integration steps and \
+             leaves at the outputs the state at <i>t</i>+<i>h</i> as measured (one noise draw per communication \
+             point, stream ChaCha8 from <code>seed</code>), the true thrust effectiveness <code>k_true[*]</code> \
+             (wire it to the controller's <code>k_ext</code> for allocation 2) and <code>crashed</code> (ground \
+             contact, with <code>ground</code> = true; the plant keeps integrating, the contact is the signal). \
+             A master that sends 0 rad/s before its first exchange (fmpy's SSP master starts every connector at 0 \
+             and moves no value at initialization) stops the rotors for that one step: the vehicle, starting at \
+             hover speed, falls freely for one step (g h&sup2;/2 = 4.9 &micro;m at 1 kHz) and the next \
+             <code>omega_meas</code> reads 0.</p>\
+             <p>All parameters are fixed: <code>fmi2ExitInitializationMode</code> builds the plant and checks the \
+             whole configuration, naming the first offending parameter. Fault slots <code>fault[1..{FAULT_SLOTS}]</code> \
+             with <code>rotor</code> = 0 are unused; fault times count from the start of the plant (time 0 at \
+             <code>fmi2ExitInitializationMode</code>). FMU states hold the whole plant, rapier's world included, so \
+             a master can roll it back and step again to the bit.</p>\
+             <p>Frames: world frame with z up; body frame x forward, y left, z up; attitude as ZYX Euler angles (roll \
+             <code>phi</code>, pitch <code>theta</code>, yaw <code>psi</code>); body rates p, q, r in the body frame. \
+             Rotor numbering and spin directions as in eq. (6) of the paper.</p>"
+        )
+    }
+}
+
+type M = QuadrotorPlantModel;
+
+macro_rules! output {
+    ($name:literal, $unit:literal, $desc:literal, $($path:tt)+) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: $unit,
+                range: RealRange::FINITE,
+                get: |m| m.outputs.$($path)+,
+                set: None,
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+macro_rules! input {
+    ($name:literal, $i:literal) => {
+        Variable::<M> {
+            name: $name,
+            description: concat!(
+                "Speed command of rotor ", $i, " (numbering of eq. (6)), held over the step; limited to [0, omega_max]"
+            ),
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: "rad/s",
+                range: RealRange::FINITE,
+                get: |m| m.omega_cmd[$i - 1],
+                set: Some(|m, v| m.omega_cmd[$i - 1] = v),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+macro_rules! real_parameter {
+    ($name:literal, $unit:literal, $range:expr, $desc:literal, $($path:tt)+) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Real {
+                unit: $unit,
+                range: $range,
+                get: |m| m.params.$($path)+,
+                set: Some(|m, v| {
+                    m.params.$($path)+ = v;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+macro_rules! int_parameter {
+    ($name:literal, $min:expr, $max:expr, $desc:literal, $($path:tt)+) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Integer {
+                range: IntRange { min: $min, max: $max, even: false },
+                get: |m| m.params.$($path)+,
+                set: Some(|m, v| {
+                    m.params.$($path)+ = v;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+fn fault_rows<const I: usize>(rows: &mut Vec<Variable<M>>) {
+    let n = I + 1;
+    let leak = |s: String| -> &'static str { Box::leak(s.into_boxed_str()) };
+    rows.push(Variable {
+        name: leak(format!("fault[{n}].rotor")),
+        description: leak(format!("Fault event {n}: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot")),
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        value: Value::Integer {
+            range: IntRange { min: 0, max: 4, even: false },
+            get: |m| m.params.faults[I].rotor,
+            set: Some(|m, v| {
+                m.params.faults[I].rotor = v;
+                m.parameter_changed();
+            }),
+        },
+        initial_dependencies: &[],
+    });
+    rows.push(Variable {
+        name: leak(format!("fault[{n}].time")),
+        description: leak(format!("Fault event {n}: time at which it starts, counted from the start of the plant")),
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        value: Value::Real {
+            unit: "s",
+            range: RealRange::NON_NEGATIVE,
+            get: |m| m.params.faults[I].time,
+            set: Some(|m, v| {
+                m.params.faults[I].time = v;
+                m.parameter_changed();
+            }),
+        },
+        initial_dependencies: &[],
+    });
+    rows.push(Variable {
+        name: leak(format!("fault[{n}].kind")),
+        description: leak(format!("Fault event {n}: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)")),
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        value: Value::Integer {
+            range: IntRange { min: 0, max: 3, even: false },
+            get: |m| m.params.faults[I].kind,
+            set: Some(|m, v| {
+                m.params.faults[I].kind = v;
+                m.parameter_changed();
+            }),
+        },
+        initial_dependencies: &[],
+    });
+    rows.push(Variable {
+        name: leak(format!("fault[{n}].level")),
+        description: leak(format!("Fault event {n}: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)")),
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        value: Value::Real {
+            unit: "1",
+            range: RealRange::closed(0.0, 1.0),
+            get: |m| m.params.faults[I].level,
+            set: Some(|m, v| {
+                m.params.faults[I].level = v;
+                m.parameter_changed();
+            }),
+        },
+        initial_dependencies: &[],
+    });
+}
+
+fn build_table() -> Vec<Variable<M>> {
+    let mut rows = vec![
+        input!("omega_cmd[1]", 1),
+        input!("omega_cmd[2]", 2),
+        input!("omega_cmd[3]", 3),
+        input!("omega_cmd[4]", 4),
+        output!("x", "m", "Measured position x, world frame (z up)", measured.position[0]),
+        output!("y", "m", "Measured position y, world frame (z up)", measured.position[1]),
+        output!("z", "m", "Measured position z (altitude), world frame (z up)", measured.position[2]),
+        output!("vx", "m/s", "Measured velocity x, world frame", measured.velocity[0]),
+        output!("vy", "m/s", "Measured velocity y, world frame", measured.velocity[1]),
+        output!("vz", "m/s", "Measured velocity z, world frame (z up)", measured.velocity[2]),
+        output!("phi", "rad", "Measured roll angle, ZYX Euler angles of eq. (1)", measured.euler[0]),
+        output!("theta", "rad", "Measured pitch angle, ZYX Euler angles of eq. (1)", measured.euler[1]),
+        output!("psi", "rad", "Measured yaw angle, ZYX Euler angles of eq. (1)", measured.euler[2]),
+        output!("p", "rad/s", "Measured angular velocity about body x (forward), body frame", measured.body_rates[0]),
+        output!("q", "rad/s", "Measured angular velocity about body y (left), body frame", measured.body_rates[1]),
+        output!("r", "rad/s", "Measured angular velocity about body z (up), body frame", measured.body_rates[2]),
+        output!("omega_meas[1]", "rad/s", "Measured speed of rotor 1 (numbering of eq. (6)), >= 0", measured.rotor_speeds[0]),
+        output!("omega_meas[2]", "rad/s", "Measured speed of rotor 2 (numbering of eq. (6)), >= 0", measured.rotor_speeds[1]),
+        output!("omega_meas[3]", "rad/s", "Measured speed of rotor 3 (numbering of eq. (6)), >= 0", measured.rotor_speeds[2]),
+        output!("omega_meas[4]", "rad/s", "Measured speed of rotor 4 (numbering of eq. (6)), >= 0", measured.rotor_speeds[3]),
+        output!("k_true[1]", "1", "True thrust effectiveness of rotor 1 (1 healthy, 0 lost; a stuck rotor reads 1): wire to the controller's k_ext[1] for allocation 2", k_true[0]),
+        output!("k_true[2]", "1", "True thrust effectiveness of rotor 2 (1 healthy, 0 lost; a stuck rotor reads 1): wire to the controller's k_ext[2] for allocation 2", k_true[1]),
+        output!("k_true[3]", "1", "True thrust effectiveness of rotor 3 (1 healthy, 0 lost; a stuck rotor reads 1): wire to the controller's k_ext[3] for allocation 2", k_true[2]),
+        output!("k_true[4]", "1", "True thrust effectiveness of rotor 4 (1 healthy, 0 lost; a stuck rotor reads 1): wire to the controller's k_ext[4] for allocation 2", k_true[3]),
+        Variable::<M> {
+            name: "crashed",
+            description: "The airframe has touched the ground (ground = true); the plant keeps integrating",
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            value: Value::Boolean {
+                get: |m| m.outputs.crashed,
+                set: None,
+            },
+            initial_dependencies: &[],
+        },
+        real_parameter!("mass", "kg", RealRange::POSITIVE, "True total mass m (Table 1 by default)", config.params.mass),
+        real_parameter!("arm_length", "m", RealRange::POSITIVE, "True distance l from the centre of mass to each rotor axis", config.params.arm_length),
+        real_parameter!("rotor_inertia", "kg.m2", RealRange::NON_NEGATIVE, "True moment of inertia J_R of one rotor about its spin axis", config.params.rotor_inertia),
+        real_parameter!("inertia_x", "kg.m2", RealRange::POSITIVE, "True principal moment of inertia I_x about body x", config.params.inertia_x),
+        real_parameter!("inertia_y", "kg.m2", RealRange::POSITIVE, "True principal moment of inertia I_y about body y", config.params.inertia_y),
+        real_parameter!("inertia_z", "kg.m2", RealRange::POSITIVE, "True principal moment of inertia I_z about body z", config.params.inertia_z),
+        real_parameter!("thrust_coefficient", "N.s2/rad2", RealRange::POSITIVE, "True thrust coefficient K_f: rotor thrust = K_f omega^2", config.params.thrust_coefficient),
+        real_parameter!("drag_coefficient", "N.m.s2/rad2", RealRange::POSITIVE, "True drag-torque coefficient K_m: reaction torque = K_m omega^2", config.params.drag_coefficient),
+        real_parameter!("omega_max", "rad/s", RealRange::POSITIVE, "Maximum rotor speed: commands are limited to [0, omega_max]", config.params.omega_max),
+        real_parameter!("gravity", "m/s2", RealRange::POSITIVE, "Gravitational acceleration g, along -z of the world frame", config.params.gravity),
+        int_parameter!("motor.kind", 0, 1, "Motor model: 0 = ideal (speed = limited command at once, the paper's assumption); 1 = first-order lag with motor.time_constant", motor_kind),
+        real_parameter!("motor.time_constant", "s", RealRange::POSITIVE, "Time constant T of the first-order motor, T dw/dt = w_target - w (motor.kind = 1)", motor_time_constant),
+    ];
+    fault_rows::<0>(&mut rows);
+    fault_rows::<1>(&mut rows);
+    fault_rows::<2>(&mut rows);
+    fault_rows::<3>(&mut rows);
+    rows.extend([
+        real_parameter!("sensor_noise.position", "m", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured position component (0 = exact)", config.sensor_noise.position),
+        real_parameter!("sensor_noise.velocity", "m/s", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured velocity component", config.sensor_noise.velocity),
+        real_parameter!("sensor_noise.euler", "rad", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured Euler angle", config.sensor_noise.euler),
+        real_parameter!("sensor_noise.body_rates", "rad/s", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured body rate", config.sensor_noise.body_rates),
+        real_parameter!("sensor_noise.rotor_speeds", "rad/s", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured rotor speed (readings stay >= 0)", config.sensor_noise.rotor_speeds),
+        int_parameter!("seed", 0, i32::MAX, "Seed of the measurement-noise stream (ChaCha8), so a run is reproducible", seed),
+        real_parameter!("yaw_damping", "N.m.s/rad", RealRange::NON_NEGATIVE, "Aerodynamic yaw damping c: torque -c r about body z", config.yaw_damping),
+        Variable::<M> {
+            name: "ground",
+            description: "A ground plane at ground_height exists; touching it sets crashed",
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Boolean {
+                get: |m| m.params.config.ground,
+                set: Some(|m, v| {
+                    m.params.config.ground = v;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        },
+        real_parameter!("ground_height", "m", RealRange::FINITE, "Height of the ground plane, world z", config.ground_height),
+        int_parameter!("plant", 0, 1, "Integrator: 0 = rapier3d rigid body; 1 = Newton-Euler equations with fixed-step RK4", plant_kind),
+        Variable::<M> {
+            name: "substeps",
+            description: "Plant integration steps per communication step",
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Integer {
+                range: IntRange { min: 1, max: quadrotor_plant::config::MAX_SUBSTEPS as i32, even: false },
+                get: |m| m.params.config.substeps as i32,
+                set: Some(|m, v| {
+                    // The table's range (1..=MAX_SUBSTEPS) is checked before this is called.
+                    m.params.config.substeps = v.max(1) as usize;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        },
+        real_parameter!("initial.x", "m", RealRange::FINITE, "Initial position x, world frame", initial.position[0]),
+        real_parameter!("initial.y", "m", RealRange::FINITE, "Initial position y, world frame", initial.position[1]),
+        real_parameter!("initial.z", "m", RealRange::FINITE, "Initial position z (altitude), world frame (z up)", initial.position[2]),
+        real_parameter!("initial.vx", "m/s", RealRange::FINITE, "Initial velocity x, world frame", initial.velocity[0]),
+        real_parameter!("initial.vy", "m/s", RealRange::FINITE, "Initial velocity y, world frame", initial.velocity[1]),
+        real_parameter!("initial.vz", "m/s", RealRange::FINITE, "Initial velocity z, world frame", initial.velocity[2]),
+        real_parameter!("initial.phi", "rad", RealRange::FINITE, "Initial roll angle (ZYX Euler)", initial.euler[0]),
+        real_parameter!("initial.theta", "rad", RealRange::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2), "Initial pitch angle (ZYX Euler), inside (-pi/2, pi/2)", initial.euler[1]),
+        real_parameter!("initial.psi", "rad", RealRange::FINITE, "Initial yaw angle (ZYX Euler)", initial.euler[2]),
+        real_parameter!("initial.p", "rad/s", RealRange::FINITE, "Initial angular velocity about body x", initial.body_rates[0]),
+        real_parameter!("initial.q", "rad/s", RealRange::FINITE, "Initial angular velocity about body y", initial.body_rates[1]),
+        real_parameter!("initial.r", "rad/s", RealRange::FINITE, "Initial angular velocity about body z", initial.body_rates[2]),
+    ]);
+    // Before the first step every output is the initial measurement, which depends on every
+    // parameter (state, vehicle through the hover speed, noise, seed) and on no input.
+    let params: Vec<&'static str> = rows
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .map(|v| v.name)
+        .collect();
+    let params: &'static [&'static str] = Box::leak(params.into_boxed_slice());
+    for v in rows.iter_mut().filter(|v| v.causality == Causality::Output) {
+        v.initial_dependencies = params;
+    }
+    rows
+}
+
+/// The variable table (value reference = index), built once.
+pub static VARIABLES: std::sync::LazyLock<Vec<Variable<M>>> = std::sync::LazyLock::new(build_table);
+
+/// Units with their SI base-unit exponents.
+pub static UNITS: &[Unit] = &[
+    Unit { name: "m", m: 1, kg: 0, s: 0, rad: 0 },
+    Unit { name: "m/s", m: 1, s: -1, kg: 0, rad: 0 },
+    Unit { name: "m/s2", m: 1, s: -2, kg: 0, rad: 0 },
+    Unit { name: "rad", rad: 1, kg: 0, m: 0, s: 0 },
+    Unit { name: "rad/s", rad: 1, s: -1, kg: 0, m: 0 },
+    Unit { name: "s", s: 1, kg: 0, m: 0, rad: 0 },
+    Unit { name: "kg", kg: 1, m: 0, s: 0, rad: 0 },
+    Unit { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0 },
+    Unit { name: "N.s2/rad2", kg: 1, m: 1, s: 0, rad: -2 },
+    Unit { name: "N.m.s2/rad2", kg: 1, m: 2, s: 0, rad: -2 },
+    Unit { name: "N.m.s/rad", kg: 1, m: 2, s: -1, rad: -1 },
+    Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0 },
+];

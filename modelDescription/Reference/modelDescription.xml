@@ -1,0 +1,423 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Reference" guid="{5d0c7a52-8f4e-4d1b-9a57-3c2e61f0b9a4}" description="Reference signals (constant, step, sine, table) with their first two time derivatives for the altitude and attitude channels of a quadrotor flight controller" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T07:39:25Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="Reference"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Calls that returned fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Calls that returned fmi2Discard (always logged): a non-finite input refused, naming the variable and the value; the instance is unchanged"/>
+    <Category name="logStatusError" description="Calls that returned fmi2Error (always logged, whatever fmi2SetDebugLogging says)"/>
+    <Category name="logStatusFatal" description="Calls that returned fmi2Fatal (always logged)"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="ref.z" valueReference="0" description="Altitude reference z_d, world frame (z up)" causality="output" variability="continuous"><Real unit="m"/></ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="ref.z_dot" valueReference="1" description="First time derivative of ref.z" causality="output" variability="continuous"><Real unit="m/s"/></ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="ref.z_ddot" valueReference="2" description="Second time derivative of ref.z" causality="output" variability="continuous"><Real unit="m/s2"/></ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="z.kind" valueReference="3" description="Shape of ref.z: 0 constant (z.value), 1 step (z.from before z.time, z.to from then on), 2 sine (z.offset + z.amplitude sin(z.angular_frequency t + z.phase)), 3 table (linear between the z.table_points samples z.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="z.value" valueReference="4" description="Constant reference value (kind 0) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="z.from" valueReference="5" description="Step: value before the switch time (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="z.to" valueReference="6" description="Step: value from the switch time on (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="z.time" valueReference="7" description="Step: switch time (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="z.amplitude" valueReference="8" description="Sine: amplitude (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="z.angular_frequency" valueReference="9" description="Sine: angular frequency omega (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="z.phase" valueReference="10" description="Sine: phase at t = 0 (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="z.offset" valueReference="11" description="Sine: offset added to the sine (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="z.table_points" valueReference="12" description="Table: number of samples of ref.z used (kind 3), the first z.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="z.table.t[1]" valueReference="13" description="Table: time of sample 1 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="z.table.v[1]" valueReference="14" description="Table: value of sample 1 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="z.table.t[2]" valueReference="15" description="Table: time of sample 2 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="z.table.v[2]" valueReference="16" description="Table: value of sample 2 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="z.table.t[3]" valueReference="17" description="Table: time of sample 3 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="z.table.v[3]" valueReference="18" description="Table: value of sample 3 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="z.table.t[4]" valueReference="19" description="Table: time of sample 4 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="z.table.v[4]" valueReference="20" description="Table: value of sample 4 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="z.table.t[5]" valueReference="21" description="Table: time of sample 5 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="z.table.v[5]" valueReference="22" description="Table: value of sample 5 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="z.table.t[6]" valueReference="23" description="Table: time of sample 6 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="z.table.v[6]" valueReference="24" description="Table: value of sample 6 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="z.table.t[7]" valueReference="25" description="Table: time of sample 7 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="z.table.v[7]" valueReference="26" description="Table: value of sample 7 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="z.table.t[8]" valueReference="27" description="Table: time of sample 8 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="z.table.v[8]" valueReference="28" description="Table: value of sample 8 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="z.table.t[9]" valueReference="29" description="Table: time of sample 9 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="z.table.v[9]" valueReference="30" description="Table: value of sample 9 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="z.table.t[10]" valueReference="31" description="Table: time of sample 10 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="z.table.v[10]" valueReference="32" description="Table: value of sample 10 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="z.table.t[11]" valueReference="33" description="Table: time of sample 11 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="z.table.v[11]" valueReference="34" description="Table: value of sample 11 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="z.table.t[12]" valueReference="35" description="Table: time of sample 12 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="z.table.v[12]" valueReference="36" description="Table: value of sample 12 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="z.table.t[13]" valueReference="37" description="Table: time of sample 13 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="z.table.v[13]" valueReference="38" description="Table: value of sample 13 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="z.table.t[14]" valueReference="39" description="Table: time of sample 14 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="z.table.v[14]" valueReference="40" description="Table: value of sample 14 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="z.table.t[15]" valueReference="41" description="Table: time of sample 15 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="z.table.v[15]" valueReference="42" description="Table: value of sample 15 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="z.table.t[16]" valueReference="43" description="Table: time of sample 16 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="z.table.v[16]" valueReference="44" description="Table: value of sample 16 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="ref.phi" valueReference="45" description="Roll reference phi_d" causality="output" variability="continuous"><Real unit="rad"/></ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="ref.phi_dot" valueReference="46" description="First time derivative of ref.phi" causality="output" variability="continuous"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="ref.phi_ddot" valueReference="47" description="Second time derivative of ref.phi" causality="output" variability="continuous"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="phi.kind" valueReference="48" description="Shape of ref.phi: 0 constant (phi.value), 1 step (phi.from before phi.time, phi.to from then on), 2 sine (phi.offset + phi.amplitude sin(phi.angular_frequency t + phi.phase)), 3 table (linear between the phi.table_points samples phi.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="phi.value" valueReference="49" description="Constant reference value (kind 0) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="phi.from" valueReference="50" description="Step: value before the switch time (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="phi.to" valueReference="51" description="Step: value from the switch time on (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="phi.time" valueReference="52" description="Step: switch time (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="phi.amplitude" valueReference="53" description="Sine: amplitude (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="phi.angular_frequency" valueReference="54" description="Sine: angular frequency omega (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="phi.phase" valueReference="55" description="Sine: phase at t = 0 (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="phi.offset" valueReference="56" description="Sine: offset added to the sine (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="phi.table_points" valueReference="57" description="Table: number of samples of ref.phi used (kind 3), the first phi.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="phi.table.t[1]" valueReference="58" description="Table: time of sample 1 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="phi.table.v[1]" valueReference="59" description="Table: value of sample 1 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="phi.table.t[2]" valueReference="60" description="Table: time of sample 2 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="phi.table.v[2]" valueReference="61" description="Table: value of sample 2 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="phi.table.t[3]" valueReference="62" description="Table: time of sample 3 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="phi.table.v[3]" valueReference="63" description="Table: value of sample 3 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="phi.table.t[4]" valueReference="64" description="Table: time of sample 4 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="phi.table.v[4]" valueReference="65" description="Table: value of sample 4 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 67 -->
+    <ScalarVariable name="phi.table.t[5]" valueReference="66" description="Table: time of sample 5 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <!-- index 68 -->
+    <ScalarVariable name="phi.table.v[5]" valueReference="67" description="Table: value of sample 5 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 69 -->
+    <ScalarVariable name="phi.table.t[6]" valueReference="68" description="Table: time of sample 6 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <!-- index 70 -->
+    <ScalarVariable name="phi.table.v[6]" valueReference="69" description="Table: value of sample 6 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 71 -->
+    <ScalarVariable name="phi.table.t[7]" valueReference="70" description="Table: time of sample 7 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <!-- index 72 -->
+    <ScalarVariable name="phi.table.v[7]" valueReference="71" description="Table: value of sample 7 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 73 -->
+    <ScalarVariable name="phi.table.t[8]" valueReference="72" description="Table: time of sample 8 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="phi.table.v[8]" valueReference="73" description="Table: value of sample 8 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="phi.table.t[9]" valueReference="74" description="Table: time of sample 9 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="phi.table.v[9]" valueReference="75" description="Table: value of sample 9 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="phi.table.t[10]" valueReference="76" description="Table: time of sample 10 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="phi.table.v[10]" valueReference="77" description="Table: value of sample 10 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 79 -->
+    <ScalarVariable name="phi.table.t[11]" valueReference="78" description="Table: time of sample 11 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="phi.table.v[11]" valueReference="79" description="Table: value of sample 11 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="phi.table.t[12]" valueReference="80" description="Table: time of sample 12 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="phi.table.v[12]" valueReference="81" description="Table: value of sample 12 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="phi.table.t[13]" valueReference="82" description="Table: time of sample 13 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="phi.table.v[13]" valueReference="83" description="Table: value of sample 13 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="phi.table.t[14]" valueReference="84" description="Table: time of sample 14 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="phi.table.v[14]" valueReference="85" description="Table: value of sample 14 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="phi.table.t[15]" valueReference="86" description="Table: time of sample 15 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <!-- index 88 -->
+    <ScalarVariable name="phi.table.v[15]" valueReference="87" description="Table: value of sample 15 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable name="phi.table.t[16]" valueReference="88" description="Table: time of sample 16 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable name="phi.table.v[16]" valueReference="89" description="Table: value of sample 16 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable name="ref.theta" valueReference="90" description="Pitch reference theta_d" causality="output" variability="continuous"><Real unit="rad"/></ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable name="ref.theta_dot" valueReference="91" description="First time derivative of ref.theta" causality="output" variability="continuous"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable name="ref.theta_ddot" valueReference="92" description="Second time derivative of ref.theta" causality="output" variability="continuous"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable name="theta.kind" valueReference="93" description="Shape of ref.theta: 0 constant (theta.value), 1 step (theta.from before theta.time, theta.to from then on), 2 sine (theta.offset + theta.amplitude sin(theta.angular_frequency t + theta.phase)), 3 table (linear between the theta.table_points samples theta.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="theta.value" valueReference="94" description="Constant reference value (kind 0) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="theta.from" valueReference="95" description="Step: value before the switch time (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 97 -->
+    <ScalarVariable name="theta.to" valueReference="96" description="Step: value from the switch time on (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 98 -->
+    <ScalarVariable name="theta.time" valueReference="97" description="Step: switch time (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 99 -->
+    <ScalarVariable name="theta.amplitude" valueReference="98" description="Sine: amplitude (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="theta.angular_frequency" valueReference="99" description="Sine: angular frequency omega (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="theta.phase" valueReference="100" description="Sine: phase at t = 0 (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 102 -->
+    <ScalarVariable name="theta.offset" valueReference="101" description="Sine: offset added to the sine (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="theta.table_points" valueReference="102" description="Table: number of samples of ref.theta used (kind 3), the first theta.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="theta.table.t[1]" valueReference="103" description="Table: time of sample 1 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 105 -->
+    <ScalarVariable name="theta.table.v[1]" valueReference="104" description="Table: value of sample 1 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="theta.table.t[2]" valueReference="105" description="Table: time of sample 2 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="theta.table.v[2]" valueReference="106" description="Table: value of sample 2 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 108 -->
+    <ScalarVariable name="theta.table.t[3]" valueReference="107" description="Table: time of sample 3 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <!-- index 109 -->
+    <ScalarVariable name="theta.table.v[3]" valueReference="108" description="Table: value of sample 3 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 110 -->
+    <ScalarVariable name="theta.table.t[4]" valueReference="109" description="Table: time of sample 4 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <!-- index 111 -->
+    <ScalarVariable name="theta.table.v[4]" valueReference="110" description="Table: value of sample 4 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 112 -->
+    <ScalarVariable name="theta.table.t[5]" valueReference="111" description="Table: time of sample 5 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <!-- index 113 -->
+    <ScalarVariable name="theta.table.v[5]" valueReference="112" description="Table: value of sample 5 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 114 -->
+    <ScalarVariable name="theta.table.t[6]" valueReference="113" description="Table: time of sample 6 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <!-- index 115 -->
+    <ScalarVariable name="theta.table.v[6]" valueReference="114" description="Table: value of sample 6 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 116 -->
+    <ScalarVariable name="theta.table.t[7]" valueReference="115" description="Table: time of sample 7 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <!-- index 117 -->
+    <ScalarVariable name="theta.table.v[7]" valueReference="116" description="Table: value of sample 7 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 118 -->
+    <ScalarVariable name="theta.table.t[8]" valueReference="117" description="Table: time of sample 8 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <!-- index 119 -->
+    <ScalarVariable name="theta.table.v[8]" valueReference="118" description="Table: value of sample 8 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 120 -->
+    <ScalarVariable name="theta.table.t[9]" valueReference="119" description="Table: time of sample 9 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <!-- index 121 -->
+    <ScalarVariable name="theta.table.v[9]" valueReference="120" description="Table: value of sample 9 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 122 -->
+    <ScalarVariable name="theta.table.t[10]" valueReference="121" description="Table: time of sample 10 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <!-- index 123 -->
+    <ScalarVariable name="theta.table.v[10]" valueReference="122" description="Table: value of sample 10 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 124 -->
+    <ScalarVariable name="theta.table.t[11]" valueReference="123" description="Table: time of sample 11 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <!-- index 125 -->
+    <ScalarVariable name="theta.table.v[11]" valueReference="124" description="Table: value of sample 11 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 126 -->
+    <ScalarVariable name="theta.table.t[12]" valueReference="125" description="Table: time of sample 12 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <!-- index 127 -->
+    <ScalarVariable name="theta.table.v[12]" valueReference="126" description="Table: value of sample 12 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 128 -->
+    <ScalarVariable name="theta.table.t[13]" valueReference="127" description="Table: time of sample 13 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <!-- index 129 -->
+    <ScalarVariable name="theta.table.v[13]" valueReference="128" description="Table: value of sample 13 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 130 -->
+    <ScalarVariable name="theta.table.t[14]" valueReference="129" description="Table: time of sample 14 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <!-- index 131 -->
+    <ScalarVariable name="theta.table.v[14]" valueReference="130" description="Table: value of sample 14 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 132 -->
+    <ScalarVariable name="theta.table.t[15]" valueReference="131" description="Table: time of sample 15 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <!-- index 133 -->
+    <ScalarVariable name="theta.table.v[15]" valueReference="132" description="Table: value of sample 15 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 134 -->
+    <ScalarVariable name="theta.table.t[16]" valueReference="133" description="Table: time of sample 16 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <!-- index 135 -->
+    <ScalarVariable name="theta.table.v[16]" valueReference="134" description="Table: value of sample 16 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 136 -->
+    <ScalarVariable name="ref.psi" valueReference="135" description="Yaw reference psi_d" causality="output" variability="continuous"><Real unit="rad"/></ScalarVariable>
+    <!-- index 137 -->
+    <ScalarVariable name="ref.psi_dot" valueReference="136" description="First time derivative of ref.psi" causality="output" variability="continuous"><Real unit="rad/s"/></ScalarVariable>
+    <!-- index 138 -->
+    <ScalarVariable name="ref.psi_ddot" valueReference="137" description="Second time derivative of ref.psi" causality="output" variability="continuous"><Real unit="rad/s2"/></ScalarVariable>
+    <!-- index 139 -->
+    <ScalarVariable name="psi.kind" valueReference="138" description="Shape of ref.psi: 0 constant (psi.value), 1 step (psi.from before psi.time, psi.to from then on), 2 sine (psi.offset + psi.amplitude sin(psi.angular_frequency t + psi.phase)), 3 table (linear between the psi.table_points samples psi.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <!-- index 140 -->
+    <ScalarVariable name="psi.value" valueReference="139" description="Constant reference value (kind 0) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 141 -->
+    <ScalarVariable name="psi.from" valueReference="140" description="Step: value before the switch time (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 142 -->
+    <ScalarVariable name="psi.to" valueReference="141" description="Step: value from the switch time on (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 143 -->
+    <ScalarVariable name="psi.time" valueReference="142" description="Step: switch time (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 144 -->
+    <ScalarVariable name="psi.amplitude" valueReference="143" description="Sine: amplitude (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 145 -->
+    <ScalarVariable name="psi.angular_frequency" valueReference="144" description="Sine: angular frequency omega (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 146 -->
+    <ScalarVariable name="psi.phase" valueReference="145" description="Sine: phase at t = 0 (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 147 -->
+    <ScalarVariable name="psi.offset" valueReference="146" description="Sine: offset added to the sine (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 148 -->
+    <ScalarVariable name="psi.table_points" valueReference="147" description="Table: number of samples of ref.psi used (kind 3), the first psi.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
+    <!-- index 149 -->
+    <ScalarVariable name="psi.table.t[1]" valueReference="148" description="Table: time of sample 1 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 150 -->
+    <ScalarVariable name="psi.table.v[1]" valueReference="149" description="Table: value of sample 1 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 151 -->
+    <ScalarVariable name="psi.table.t[2]" valueReference="150" description="Table: time of sample 2 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <!-- index 152 -->
+    <ScalarVariable name="psi.table.v[2]" valueReference="151" description="Table: value of sample 2 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 153 -->
+    <ScalarVariable name="psi.table.t[3]" valueReference="152" description="Table: time of sample 3 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <!-- index 154 -->
+    <ScalarVariable name="psi.table.v[3]" valueReference="153" description="Table: value of sample 3 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 155 -->
+    <ScalarVariable name="psi.table.t[4]" valueReference="154" description="Table: time of sample 4 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <!-- index 156 -->
+    <ScalarVariable name="psi.table.v[4]" valueReference="155" description="Table: value of sample 4 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 157 -->
+    <ScalarVariable name="psi.table.t[5]" valueReference="156" description="Table: time of sample 5 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <!-- index 158 -->
+    <ScalarVariable name="psi.table.v[5]" valueReference="157" description="Table: value of sample 5 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 159 -->
+    <ScalarVariable name="psi.table.t[6]" valueReference="158" description="Table: time of sample 6 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <!-- index 160 -->
+    <ScalarVariable name="psi.table.v[6]" valueReference="159" description="Table: value of sample 6 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 161 -->
+    <ScalarVariable name="psi.table.t[7]" valueReference="160" description="Table: time of sample 7 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <!-- index 162 -->
+    <ScalarVariable name="psi.table.v[7]" valueReference="161" description="Table: value of sample 7 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 163 -->
+    <ScalarVariable name="psi.table.t[8]" valueReference="162" description="Table: time of sample 8 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <!-- index 164 -->
+    <ScalarVariable name="psi.table.v[8]" valueReference="163" description="Table: value of sample 8 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 165 -->
+    <ScalarVariable name="psi.table.t[9]" valueReference="164" description="Table: time of sample 9 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <!-- index 166 -->
+    <ScalarVariable name="psi.table.v[9]" valueReference="165" description="Table: value of sample 9 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 167 -->
+    <ScalarVariable name="psi.table.t[10]" valueReference="166" description="Table: time of sample 10 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <!-- index 168 -->
+    <ScalarVariable name="psi.table.v[10]" valueReference="167" description="Table: value of sample 10 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 169 -->
+    <ScalarVariable name="psi.table.t[11]" valueReference="168" description="Table: time of sample 11 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <!-- index 170 -->
+    <ScalarVariable name="psi.table.v[11]" valueReference="169" description="Table: value of sample 11 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 171 -->
+    <ScalarVariable name="psi.table.t[12]" valueReference="170" description="Table: time of sample 12 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <!-- index 172 -->
+    <ScalarVariable name="psi.table.v[12]" valueReference="171" description="Table: value of sample 12 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 173 -->
+    <ScalarVariable name="psi.table.t[13]" valueReference="172" description="Table: time of sample 13 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <!-- index 174 -->
+    <ScalarVariable name="psi.table.v[13]" valueReference="173" description="Table: value of sample 13 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 175 -->
+    <ScalarVariable name="psi.table.t[14]" valueReference="174" description="Table: time of sample 14 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <!-- index 176 -->
+    <ScalarVariable name="psi.table.v[14]" valueReference="175" description="Table: value of sample 14 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 177 -->
+    <ScalarVariable name="psi.table.t[15]" valueReference="176" description="Table: time of sample 15 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <!-- index 178 -->
+    <ScalarVariable name="psi.table.v[15]" valueReference="177" description="Table: value of sample 15 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 179 -->
+    <ScalarVariable name="psi.table.t[16]" valueReference="178" description="Table: time of sample 16 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <!-- index 180 -->
+    <ScalarVariable name="psi.table.v[16]" valueReference="179" description="Table: value of sample 16 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="1" dependencies=""/>
+      <Unknown index="2" dependencies=""/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="91" dependencies=""/>
+      <Unknown index="92" dependencies=""/>
+      <Unknown index="93" dependencies=""/>
+      <Unknown index="136" dependencies=""/>
+      <Unknown index="137" dependencies=""/>
+      <Unknown index="138" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="1" dependencies="4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+      <Unknown index="2" dependencies="4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+      <Unknown index="3" dependencies="4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
+      <Unknown index="46" dependencies="49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
+      <Unknown index="47" dependencies="49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
+      <Unknown index="48" dependencies="49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90"/>
+      <Unknown index="91" dependencies="94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135"/>
+      <Unknown index="92" dependencies="94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135"/>
+      <Unknown index="93" dependencies="94 95 96 97 98 99 100 101 102 103 104 105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127 128 129 130 131 132 133 134 135"/>
+      <Unknown index="136" dependencies="139 140 141 142 143 144 145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160 161 162 163 164 165 166 167 168 169 170 171 172 173 174 175 176 177 178 179 180"/>
+      <Unknown index="137" dependencies="139 140 141 142 143 144 145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160 161 162 163 164 165 166 167 168 169 170 171 172 173 174 175 176 177 178 179 180"/>
+      <Unknown index="138" dependencies="139 140 141 142 143 144 145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160 161 162 163 164 165 166 167 168 169 170 171 172 173 174 175 176 177 178 179 180"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
