@@ -403,17 +403,17 @@ impl Model for QuadrotorPlantModel {
             outputs: self.outputs,
             outputs_stale: self.outputs_stale,
         };
-        let bytes = postcard::to_allocvec(&saved).expect("plain data always serializes");
-        out.extend_from_slice(&bytes);
+        ciborium::into_writer(&saved, &mut *out).expect("plain data always serializes");
     }
 
     fn load(bytes: &[u8]) -> Result<Self, String> {
-        let (saved, rest): (Saved, _) = postcard::take_from_bytes(bytes)
+        let mut reader = std::io::Cursor::new(bytes);
+        let saved: Saved = ciborium::from_reader(&mut reader)
             .map_err(|e| format!("serialized model data cannot be read: {e}"))?;
-        if !rest.is_empty() {
+        let rest = bytes.len() - reader.position() as usize;
+        if rest != 0 {
             return Err(format!(
-                "serialized model data has {} unexpected trailing bytes",
-                rest.len()
+                "serialized model data has {rest} unexpected trailing bytes"
             ));
         }
         saved.params.plant_config()?;

@@ -1,0 +1,131 @@
+//! The SSP masters against the built-in run (needs `cargo xtask fmu`, which writes the FMUs and
+//! target/ssp/*.ssp).
+//!
+//! - Gauss–Seidel: PaperFault.ssp (controller, plant and reference FMUs through the C ABI)
+//!   equals the built-in `run` of scenarios/paper-fault.toml (controller FMU around the plant
+//!   library) to 1e-12 on the state and the rotor commands at every step: the two runs share
+//!   the plant and controller code but not the wiring (SSD connections vs the host's contract),
+//!   the reference generator (Reference.fmu vs the scenario's) nor the sequencing, so a swapped
+//!   connection, a unit, a sign or a one-step shift shows at once. 1e-12: the references are
+//!   evaluated at t + h by the FMU and at (i + 1)·h by the host, a few ulp apart; everything
+//!   else is the same arithmetic.
+//! - Jacobi: the same archive lags by one step (the command of step i acts at step i + 1) and
+//!   its first controller step sees zeros; it still flies the scenario (peak errors within a few
+//!   percent of the built-in run's) and reaches no NaN.
+//! - The archive's wiring: every controller input is fed.
+
+use std::path::PathBuf;
+
+use rapier_plant::cosim;
+use rapier_plant::fmu::Fmu;
+use rapier_plant::scenario::Scenario;
+use rapier_plant::ssp::{self, Master, RunOptions, SystemStructure};
+use quadrotor_plant::{build_plant, PlantKind, PlantState};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+fn need(p: PathBuf) -> PathBuf {
+    assert!(p.is_file(), "no {}: run `cargo xtask fmu` first", p.display());
+    p
+}
+
+fn paper_fault_ssp() -> PathBuf {
+    need(root().join("target/ssp/PaperFault.ssp"))
+}
+
+#[test]
+fn gauss_seidel_ssp_equals_the_built_in_run() {
+    let scenario = Scenario::load(&root().join("scenarios/paper-fault.toml")).unwrap();
+    let fmu = Fmu::load(&need(root().join("target/fmu/FtStaController.fmu"))).unwrap();
+    let mut plant = build_plant(PlantKind::Rapier, &scenario.file.plant, &scenario.file.initial_state).unwrap();
+    let record = cosim::run(&fmu, plant.as_mut(), &scenario, None, None).unwrap();
+    assert_eq!(record.outcome, cosim::Outcome::Completed);
+
+    let run = ssp::run(
+        &paper_fault_ssp(),
+        &RunOptions { master: Master::GaussSeidel, stop_time: Some(scenario.file.duration), step: Some(scenario.file.step) },
+    )
+    .unwrap();
+    assert_eq!(run.time.len(), record.samples.len());
+
+    let col = |n: &str| run.column(n).unwrap_or_else(|| panic!("no column {n}"));
+    let state_columns: [(&str, fn(&PlantState) -> f64); 8] = [
+        ("plant.z", |s| s.position[2]),
+        ("plant.vz", |s| s.velocity[2]),
+        ("plant.phi", |s| s.euler[0]),
+        ("plant.theta", |s| s.euler[1]),
+        ("plant.psi", |s| s.euler[2]),
+        ("plant.p", |s| s.body_rates[0]),
+        ("plant.q", |s| s.body_rates[1]),
+        ("plant.r", |s| s.body_rates[2]),
+    ];
+    let mut worst = (0.0_f64, String::new());
+    for (name, of) in state_columns {
+        let c = col(name);
+        // Row i holds the plant's outputs after step i: the state at t_{i+1} = sample i + 1.
+        for i in 0..c.len() - 1 {
+            let d = (c[i] - of(&record.samples[i + 1].state)).abs();
+            if d > worst.0 {
+                worst = (d, format!("{name} at step {i}"));
+            }
+        }
+    }
+    for r in 1..=4 {
+        let name = format!("controller.omega_cmd[{r}]");
+        let c = col(&name);
+        for (i, s) in record.samples.iter().enumerate() {
+            let d = (c[i] - s.outputs.omega_cmd[r - 1]).abs() / s.outputs.omega_cmd[r - 1].abs().max(1.0);
+            if d > worst.0 {
+                worst = (d, format!("{name} at step {i}"));
+            }
+        }
+    }
+    println!("Gauss–Seidel SSP vs built-in run: largest difference {:.3e} ({})", worst.0, worst.1);
+    assert!(worst.0 <= 1e-12, "{worst:?}");
+}
+
+#[test]
+fn jacobi_ssp_flies_paper_fault_one_step_behind() {
+    let opts = |master| RunOptions { master, stop_time: Some(10.0), step: Some(1e-3) };
+    let jacobi = ssp::run(&paper_fault_ssp(), &opts(Master::Jacobi)).unwrap();
+    let gs = ssp::run(&paper_fault_ssp(), &opts(Master::GaussSeidel)).unwrap();
+    for row in &jacobi.values {
+        assert!(row.iter().all(|v| v.is_finite()));
+    }
+    // fmpy's first step: all connectors 0, so the plant holds 0 rad/s for one step (ideal
+    // motors: the rotors read 0 after it) and then the controller's first command.
+    let meas = jacobi.column("plant.omega_meas[1]").unwrap();
+    assert_eq!(meas[0], 0.0);
+    assert!(meas[1] > 100.0, "{}", meas[1]);
+    for c in ["z", "phi", "theta", "psi"] {
+        // Outputs after step i on both sides: reference and state at t_{i+1}.
+        let peak = |run: &ssp::SspRun| {
+            let r = run.column(&format!("reference.ref.{c}")).unwrap();
+            let m = run.column(&format!("plant.{c}")).unwrap();
+            let hi = r.iter().cloned().fold(f64::MIN, f64::max);
+            let lo = r.iter().cloned().fold(f64::MAX, f64::min);
+            r.iter().zip(&m).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / ((hi - lo) / 2.0) * 100.0
+        };
+        let (pj, pg) = (peak(&jacobi), peak(&gs));
+        println!("{c:>5}: peak error Jacobi {pj:.3} %, Gauss–Seidel {pg:.3} %");
+        // One step of delay at 1 kHz is small against the channels' bandwidth: the peaks stay
+        // within 2 percentage points of each other (a miswired or unstable loop is off by far more).
+        assert!((pj - pg).abs() < 2.0, "{c}: {pj} vs {pg}");
+    }
+}
+
+#[test]
+fn archive_feeds_every_controller_input() {
+    let s = SystemStructure::read(&paper_fault_ssp()).unwrap();
+    let names: Vec<&str> = s.components.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["controller", "plant", "reference"]);
+    let controller = &s.components[0];
+    let inputs = controller.connectors.iter().filter(|c| c.kind == ssp::ConnectorKind::Input).count();
+    // x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, 4 omega_meas, 12 references, 4 k_ext.
+    assert_eq!(inputs, 32);
+    assert!(s.connections.iter().any(|k| k.from == ("plant".into(), "k_true[4]".into()) && k.to == ("controller".into(), "k_ext[4]".into())));
+    assert!(s.parameters.iter().any(|p| p.name == "plant.fault[1].rotor"));
+    assert!(s.parameters.iter().any(|p| p.name == "controller.allocation"));
+}
