@@ -125,7 +125,9 @@ impl PlantParameters {
             );
         }
         let seed = i32::try_from(seed).map_err(|_| {
-            format!("`seed` = {seed} is out of range for QuadrotorPlant.fmu: allowed 0..=2147483647")
+            format!(
+                "`seed` = {seed} is out of range for QuadrotorPlant.fmu: allowed 0..=2147483647"
+            )
         })?;
         let mut p = PlantParameters {
             config: PlantConfig {
@@ -383,7 +385,9 @@ impl Model for QuadrotorPlantModel {
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
         let Some(sim) = self.sim.as_mut() else {
-            return Err("the plant is not built: fmi2ExitInitializationMode did not succeed".into());
+            return Err(
+                "the plant is not built: fmi2ExitInitializationMode did not succeed".into(),
+            );
         };
         let plant = sim.integrator.plant_mut();
         plant.set_rotor_commands(&self.omega_cmd);
@@ -420,7 +424,9 @@ impl Model for QuadrotorPlantModel {
         if !saved.omega_cmd.iter().all(|w| w.is_finite()) {
             return Err("serialized model data holds a non-finite rotor command".into());
         }
-        if !finite_state(&saved.outputs.measured) || !saved.outputs.k_true.iter().all(|k| k.is_finite()) {
+        if !finite_state(&saved.outputs.measured)
+            || !saved.outputs.k_true.iter().all(|k| k.is_finite())
+        {
             return Err("serialized model data holds a non-finite output".into());
         }
         if let Some(sim) = &saved.sim {
@@ -495,7 +501,9 @@ macro_rules! input {
         Variable::<M> {
             name: $name,
             description: concat!(
-                "Speed command of rotor ", $i, " (numbering of eq. (6)), held over the step; limited to [0, omega_max]"
+                "Speed command of rotor ",
+                $i,
+                " (numbering of eq. (6)), held over the step; limited to [0, omega_max]"
             ),
             causality: Causality::Input,
             variability: Variability::Continuous,
@@ -556,11 +564,17 @@ fn fault_rows<const I: usize>(rows: &mut Vec<Variable<M>>) {
     let leak = |s: String| -> &'static str { Box::leak(s.into_boxed_str()) };
     rows.push(Variable {
         name: leak(format!("fault[{n}].rotor")),
-        description: leak(format!("Fault event {n}: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot")),
+        description: leak(format!(
+            "Fault event {n}: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot"
+        )),
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         value: Value::Integer {
-            range: IntRange { min: 0, max: 4, even: false },
+            range: IntRange {
+                min: 0,
+                max: 4,
+                even: false,
+            },
             get: |m| m.params.faults[I].rotor,
             set: Some(|m, v| {
                 m.params.faults[I].rotor = v;
@@ -571,7 +585,9 @@ fn fault_rows<const I: usize>(rows: &mut Vec<Variable<M>>) {
     });
     rows.push(Variable {
         name: leak(format!("fault[{n}].time")),
-        description: leak(format!("Fault event {n}: time at which it starts, counted from the start of the plant")),
+        description: leak(format!(
+            "Fault event {n}: time at which it starts, counted from the start of the plant"
+        )),
         causality: Causality::Parameter,
         variability: Variability::Fixed,
         value: Value::Real {
@@ -744,16 +760,88 @@ pub static VARIABLES: std::sync::LazyLock<Vec<Variable<M>>> = std::sync::LazyLoc
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[
-    Unit { name: "m", m: 1, kg: 0, s: 0, rad: 0 },
-    Unit { name: "m/s", m: 1, s: -1, kg: 0, rad: 0 },
-    Unit { name: "m/s2", m: 1, s: -2, kg: 0, rad: 0 },
-    Unit { name: "rad", rad: 1, kg: 0, m: 0, s: 0 },
-    Unit { name: "rad/s", rad: 1, s: -1, kg: 0, m: 0 },
-    Unit { name: "s", s: 1, kg: 0, m: 0, rad: 0 },
-    Unit { name: "kg", kg: 1, m: 0, s: 0, rad: 0 },
-    Unit { name: "kg.m2", kg: 1, m: 2, s: 0, rad: 0 },
-    Unit { name: "N.s2/rad2", kg: 1, m: 1, s: 0, rad: -2 },
-    Unit { name: "N.m.s2/rad2", kg: 1, m: 2, s: 0, rad: -2 },
-    Unit { name: "N.m.s/rad", kg: 1, m: 2, s: -1, rad: -1 },
-    Unit { name: "1", kg: 0, m: 0, s: 0, rad: 0 },
+    Unit {
+        name: "m",
+        m: 1,
+        kg: 0,
+        s: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "m/s",
+        m: 1,
+        s: -1,
+        kg: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "m/s2",
+        m: 1,
+        s: -2,
+        kg: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "rad",
+        rad: 1,
+        kg: 0,
+        m: 0,
+        s: 0,
+    },
+    Unit {
+        name: "rad/s",
+        rad: 1,
+        s: -1,
+        kg: 0,
+        m: 0,
+    },
+    Unit {
+        name: "s",
+        s: 1,
+        kg: 0,
+        m: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "kg",
+        kg: 1,
+        m: 0,
+        s: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "kg.m2",
+        kg: 1,
+        m: 2,
+        s: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "N.s2/rad2",
+        kg: 1,
+        m: 1,
+        s: 0,
+        rad: -2,
+    },
+    Unit {
+        name: "N.m.s2/rad2",
+        kg: 1,
+        m: 2,
+        s: 0,
+        rad: -2,
+    },
+    Unit {
+        name: "N.m.s/rad",
+        kg: 1,
+        m: 2,
+        s: -1,
+        rad: -1,
+    },
+    Unit {
+        name: "1",
+        kg: 0,
+        m: 0,
+        s: 0,
+        rad: 0,
+    },
 ];

@@ -8,8 +8,12 @@ use fmi2_export::description::model_description_xml;
 fn committed_description_matches_the_table() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../modelDescription/QuadrotorPlant/modelDescription.xml");
-    let committed = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (run `cargo xtask model-description`)", path.display()));
+    let committed = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (run `cargo xtask model-description`)",
+            path.display()
+        )
+    });
     let key = "generationDateAndTime=\"";
     let start = committed.find(key).expect("a generation date") + key.len();
     let date = &committed[start..start + committed[start..].find('"').unwrap()];

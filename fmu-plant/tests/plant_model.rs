@@ -45,8 +45,25 @@ fn get(m: &M, name: &str) -> f64 {
 }
 
 const OUTPUTS: [&str; 20] = [
-    "x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r", "omega_meas[1]",
-    "omega_meas[2]", "omega_meas[3]", "omega_meas[4]", "k_true[1]", "k_true[2]", "k_true[3]",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "phi",
+    "theta",
+    "psi",
+    "p",
+    "q",
+    "r",
+    "omega_meas[1]",
+    "omega_meas[2]",
+    "omega_meas[3]",
+    "omega_meas[4]",
+    "k_true[1]",
+    "k_true[2]",
+    "k_true[3]",
     "k_true[4]",
 ];
 
@@ -77,8 +94,18 @@ fn command(i: usize, hover: f64) -> [f64; 4] {
 fn library_config() -> (PlantConfig, InitialState) {
     let config = PlantConfig {
         faults: vec![
-            FaultEvent { time: 0.1, rotor: 3, kind: FaultKind::Speed, level: Some(0.6) },
-            FaultEvent { time: 0.4, rotor: 1, kind: FaultKind::Loss, level: None },
+            FaultEvent {
+                time: 0.1,
+                rotor: 3,
+                kind: FaultKind::Speed,
+                level: Some(0.6),
+            },
+            FaultEvent {
+                time: 0.4,
+                rotor: 1,
+                kind: FaultKind::Loss,
+                level: None,
+            },
         ],
         yaw_damping: 0.01,
         ..PlantConfig::default()
@@ -129,7 +156,11 @@ fn compare_with_library(plant_kind: i32, library: &mut dyn Plant) {
     let mut m = configured_fmu(plant_kind);
     m.exit_initialization().unwrap();
     let hover = library.state().rotor_speeds[1];
-    assert_eq!(fmu_outputs(&m), library_outputs(&library.state()), "initial outputs");
+    assert_eq!(
+        fmu_outputs(&m),
+        library_outputs(&library.state()),
+        "initial outputs"
+    );
     for i in 0..600 {
         step_fmu(&mut m, i, hover);
         library.set_rotor_commands(&command(i, hover));
@@ -157,7 +188,13 @@ fn rk4_fmu_equals_the_library_plant() {
 #[test]
 fn noise_is_the_library_sensor_model_draw_for_draw() {
     let (mut config, initial) = library_config();
-    config.sensor_noise = SensorNoise { position: 0.01, velocity: 0.02, euler: 0.003, body_rates: 0.004, rotor_speeds: 5.0 };
+    config.sensor_noise = SensorNoise {
+        position: 0.01,
+        velocity: 0.02,
+        euler: 0.003,
+        body_rates: 0.004,
+        rotor_speeds: 5.0,
+    };
     let mut m = configured_fmu(0);
     for (n, v) in [
         ("sensor_noise.position", 0.01),
@@ -174,14 +211,21 @@ fn noise_is_the_library_sensor_model_draw_for_draw() {
     let mut sensors = SensorModel::new(&config.sensor_noise, 77);
     let hover = plant.state().rotor_speeds[1];
     let truth = plant.state();
-    assert_eq!(fmu_outputs(&m)[..16], library_outputs(&sensors.measure(&truth))[..16]);
+    assert_eq!(
+        fmu_outputs(&m)[..16],
+        library_outputs(&sensors.measure(&truth))[..16]
+    );
     for i in 0..100 {
         step_fmu(&mut m, i, hover);
         plant.set_rotor_commands(&command(i, hover));
         plant.step(1e-3);
         let truth = plant.state();
         let measured = sensors.measure(&truth);
-        assert_eq!(fmu_outputs(&m)[..16], library_outputs(&measured)[..16], "step {i}");
+        assert_eq!(
+            fmu_outputs(&m)[..16],
+            library_outputs(&measured)[..16],
+            "step {i}"
+        );
         // k_true is the truth, not a measurement.
         assert_eq!(fmu_outputs(&m)[16..], library_outputs(&truth)[16..]);
     }
@@ -213,11 +257,19 @@ fn fmu_state_rolls_the_plant_back_to_the_bit() {
         step_fmu(&mut m, i, weak);
         continued.push(fmu_outputs(&m));
     }
-    assert_eq!(get(&m, "crashed"), 1.0, "the continuation must reach the ground");
+    assert_eq!(
+        get(&m, "crashed"),
+        1.0,
+        "the continuation must reach the ground"
+    );
     for mut restored in [in_memory, M::load(&bytes).unwrap()] {
         for (k, i) in (300..900).enumerate() {
             step_fmu(&mut restored, i, weak);
-            assert_eq!(fmu_outputs(&restored), continued[k], "step {i} after restoring");
+            assert_eq!(
+                fmu_outputs(&restored),
+                continued[k],
+                "step {i} after restoring"
+            );
         }
     }
 }
@@ -238,9 +290,18 @@ fn corrupted_state_bytes_are_refused() {
 #[test]
 fn invalid_configurations_name_the_field() {
     let cases: [(&[(&str, f64)], &str); 4] = [
-        (&[("ground", 1.0), ("initial.z", 0.0)], "initial_state.position[2]"),
-        (&[("fault[2].rotor", 2.0), ("fault[2].time", f64::NAN)], "faults[0].time"),
-        (&[("motor.kind", 1.0), ("motor.time_constant", 0.0)], "motor.time_constant"),
+        (
+            &[("ground", 1.0), ("initial.z", 0.0)],
+            "initial_state.position[2]",
+        ),
+        (
+            &[("fault[2].rotor", 2.0), ("fault[2].time", f64::NAN)],
+            "faults[0].time",
+        ),
+        (
+            &[("motor.kind", 1.0), ("motor.time_constant", 0.0)],
+            "motor.time_constant",
+        ),
         (&[("mass", -1.0)], "params.mass"),
     ];
     for (settings, field) in cases {
@@ -248,7 +309,10 @@ fn invalid_configurations_name_the_field() {
         for (n, v) in settings {
             set(&mut m, n, *v);
         }
-        let e = m.exit_initialization().err().unwrap_or_else(|| panic!("{settings:?} accepted"));
+        let e = m
+            .exit_initialization()
+            .err()
+            .unwrap_or_else(|| panic!("{settings:?} accepted"));
         assert!(e.contains(field), "{settings:?}: {e}");
     }
 }

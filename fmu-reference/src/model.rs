@@ -267,7 +267,11 @@ channel_field!(get_from, set_from, from);
 channel_field!(get_to, set_to, to);
 channel_field!(get_time, set_time, time);
 channel_field!(get_amplitude, set_amplitude, amplitude);
-channel_field!(get_angular_frequency, set_angular_frequency, angular_frequency);
+channel_field!(
+    get_angular_frequency,
+    set_angular_frequency,
+    angular_frequency
+);
 channel_field!(get_phase, set_phase, phase);
 channel_field!(get_offset, set_offset, offset);
 
@@ -369,7 +373,12 @@ fn channel_rows<const C: usize>(name: &str, unit: &'static str, rows: &mut Vec<V
     // Parameters that decide this channel's outputs before the first step.
     let mut deps: Vec<&'static str> = Vec::new();
     let start = rows.len();
-    rows.push(output(format!("ref.{name}"), unit, what.to_string(), value_of::<C>));
+    rows.push(output(
+        format!("ref.{name}"),
+        unit,
+        what.to_string(),
+        value_of::<C>,
+    ));
     rows.push(output(
         format!("ref.{name}_dot"),
         rate_unit,
@@ -403,11 +412,41 @@ fn channel_rows<const C: usize>(name: &str, unit: &'static str, rows: &mut Vec<V
         initial_dependencies: &[],
     });
     let fields: [(&str, &'static str, &str, Getter, Setter); 8] = [
-        ("value", unit, "Constant reference value (kind 0)", get_value::<C>, set_value::<C>),
-        ("from", unit, "Step: value before the switch time (kind 1)", get_from::<C>, set_from::<C>),
-        ("to", unit, "Step: value from the switch time on (kind 1)", get_to::<C>, set_to::<C>),
-        ("time", "s", "Step: switch time (kind 1)", get_time::<C>, set_time::<C>),
-        ("amplitude", unit, "Sine: amplitude (kind 2)", get_amplitude::<C>, set_amplitude::<C>),
+        (
+            "value",
+            unit,
+            "Constant reference value (kind 0)",
+            get_value::<C>,
+            set_value::<C>,
+        ),
+        (
+            "from",
+            unit,
+            "Step: value before the switch time (kind 1)",
+            get_from::<C>,
+            set_from::<C>,
+        ),
+        (
+            "to",
+            unit,
+            "Step: value from the switch time on (kind 1)",
+            get_to::<C>,
+            set_to::<C>,
+        ),
+        (
+            "time",
+            "s",
+            "Step: switch time (kind 1)",
+            get_time::<C>,
+            set_time::<C>,
+        ),
+        (
+            "amplitude",
+            unit,
+            "Sine: amplitude (kind 2)",
+            get_amplitude::<C>,
+            set_amplitude::<C>,
+        ),
         (
             "angular_frequency",
             "rad/s",
@@ -415,8 +454,20 @@ fn channel_rows<const C: usize>(name: &str, unit: &'static str, rows: &mut Vec<V
             get_angular_frequency::<C>,
             set_angular_frequency::<C>,
         ),
-        ("phase", "rad", "Sine: phase at t = 0 (kind 2)", get_phase::<C>, set_phase::<C>),
-        ("offset", unit, "Sine: offset added to the sine (kind 2)", get_offset::<C>, set_offset::<C>),
+        (
+            "phase",
+            "rad",
+            "Sine: phase at t = 0 (kind 2)",
+            get_phase::<C>,
+            set_phase::<C>,
+        ),
+        (
+            "offset",
+            unit,
+            "Sine: offset added to the sine (kind 2)",
+            get_offset::<C>,
+            set_offset::<C>,
+        ),
     ];
     for (field, u, desc, get, set) in fields {
         let v = real_parameter(
@@ -453,7 +504,10 @@ fn channel_rows<const C: usize>(name: &str, unit: &'static str, rows: &mut Vec<V
         let t = real_parameter(
             format!("{name}.table.t[{}]", k + 1),
             "s",
-            format!("Table: time of sample {} of ref.{name} (kind 3), strictly increasing", k + 1),
+            format!(
+                "Table: time of sample {} of ref.{name} (kind 3), strictly increasing",
+                k + 1
+            ),
             gt,
             st,
         );
@@ -489,13 +543,55 @@ pub static VARIABLES: LazyLock<Vec<Variable<M>>> = LazyLock::new(build_table);
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[
-    Unit { name: "m", m: 1, kg: 0, s: 0, rad: 0 },
-    Unit { name: "m/s", m: 1, s: -1, kg: 0, rad: 0 },
-    Unit { name: "m/s2", m: 1, s: -2, kg: 0, rad: 0 },
-    Unit { name: "rad", rad: 1, kg: 0, m: 0, s: 0 },
-    Unit { name: "rad/s", rad: 1, s: -1, kg: 0, m: 0 },
-    Unit { name: "rad/s2", rad: 1, s: -2, kg: 0, m: 0 },
-    Unit { name: "s", s: 1, kg: 0, m: 0, rad: 0 },
+    Unit {
+        name: "m",
+        m: 1,
+        kg: 0,
+        s: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "m/s",
+        m: 1,
+        s: -1,
+        kg: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "m/s2",
+        m: 1,
+        s: -2,
+        kg: 0,
+        rad: 0,
+    },
+    Unit {
+        name: "rad",
+        rad: 1,
+        kg: 0,
+        m: 0,
+        s: 0,
+    },
+    Unit {
+        name: "rad/s",
+        rad: 1,
+        s: -1,
+        kg: 0,
+        m: 0,
+    },
+    Unit {
+        name: "rad/s2",
+        rad: 1,
+        s: -2,
+        kg: 0,
+        m: 0,
+    },
+    Unit {
+        name: "s",
+        s: 1,
+        kg: 0,
+        m: 0,
+        rad: 0,
+    },
 ];
 
 impl Model for ReferenceGenerator {
@@ -567,8 +663,7 @@ impl Model for ReferenceGenerator {
         }
         m.validate()?;
         let finite = m.time.is_finite()
-            && m
-                .outputs
+            && m.outputs
                 .iter()
                 .all(|o| o.value.is_finite() && o.rate.is_finite() && o.accel.is_finite());
         if !finite {

@@ -47,7 +47,13 @@ fn at(m: &M, t: f64) -> M {
 #[test]
 fn sine_derivatives_match_finite_differences() {
     let mut m = M::new();
-    for (n, v) in [("phi.kind", 2.0), ("phi.amplitude", 0.4), ("phi.angular_frequency", 3.0), ("phi.phase", 0.7), ("phi.offset", -0.1)] {
+    for (n, v) in [
+        ("phi.kind", 2.0),
+        ("phi.amplitude", 0.4),
+        ("phi.angular_frequency", 3.0),
+        ("phi.phase", 0.7),
+        ("phi.offset", -0.1),
+    ] {
         set(&mut m, n, v);
     }
     m.exit_initialization().unwrap();
@@ -57,8 +63,14 @@ fn sine_derivatives_match_finite_differences() {
         let rate = (get(&hi, "ref.phi") - get(&lo, "ref.phi")) / (2.0 * d);
         let accel = (get(&hi, "ref.phi_dot") - get(&lo, "ref.phi_dot")) / (2.0 * d);
         let scale = 0.4 * 9.0;
-        assert!((get(&mid, "ref.phi_dot") - rate).abs() <= 1e-6 * scale, "t = {t}");
-        assert!((get(&mid, "ref.phi_ddot") - accel).abs() <= 1e-6 * scale, "t = {t}");
+        assert!(
+            (get(&mid, "ref.phi_dot") - rate).abs() <= 1e-6 * scale,
+            "t = {t}"
+        );
+        assert!(
+            (get(&mid, "ref.phi_ddot") - accel).abs() <= 1e-6 * scale,
+            "t = {t}"
+        );
         // Value: offset + amplitude sin(ω t + phase).
         assert!((get(&mid, "ref.phi") - (-0.1 + 0.4 * (3.0 * t + 0.7).sin())).abs() < 1e-15);
     }
@@ -67,7 +79,12 @@ fn sine_derivatives_match_finite_differences() {
 #[test]
 fn outputs_are_for_the_end_of_the_step_and_steps_switch_on_the_grid() {
     let mut m = M::new();
-    for (n, v) in [("z.kind", 1.0), ("z.from", 1.0), ("z.to", 3.0), ("z.time", 0.5)] {
+    for (n, v) in [
+        ("z.kind", 1.0),
+        ("z.from", 1.0),
+        ("z.to", 3.0),
+        ("z.time", 0.5),
+    ] {
         set(&mut m, n, v);
     }
     m.exit_initialization().unwrap();
@@ -79,9 +96,17 @@ fn outputs_are_for_the_end_of_the_step_and_steps_switch_on_the_grid() {
         summed.do_step(t, 1e-3).unwrap();
         t += 1e-3;
     }
-    assert_eq!(get(&summed, "ref.z"), 1.0, "before the step ends at 0.499 + h");
+    assert_eq!(
+        get(&summed, "ref.z"),
+        1.0,
+        "before the step ends at 0.499 + h"
+    );
     summed.do_step(t, 1e-3).unwrap();
-    assert_eq!(get(&summed, "ref.z"), 3.0, "the step ending at 0.5 s reads the switched value");
+    assert_eq!(
+        get(&summed, "ref.z"),
+        3.0,
+        "the step ending at 0.5 s reads the switched value"
+    );
     let mut indexed = m.clone();
     indexed.do_step(499.0 * 1e-3, 1e-3).unwrap();
     assert_eq!(get(&indexed, "ref.z"), 3.0);
@@ -98,9 +123,18 @@ fn table_interpolates_and_holds() {
         set(&mut m, &format!("psi.table.v[{}]", k + 1), *v);
     }
     m.exit_initialization().unwrap();
-    for (t, value, rate) in [(0.5, 0.0, 0.0), (1.5, 0.25, 0.5), (3.0, 0.0, -0.5), (5.0, -0.5, 0.0)] {
+    for (t, value, rate) in [
+        (0.5, 0.0, 0.0),
+        (1.5, 0.25, 0.5),
+        (3.0, 0.0, -0.5),
+        (5.0, -0.5, 0.0),
+    ] {
         let s = at(&m, t);
-        assert!((get(&s, "ref.psi") - value).abs() < 1e-12, "t = {t}: {}", get(&s, "ref.psi"));
+        assert!(
+            (get(&s, "ref.psi") - value).abs() < 1e-12,
+            "t = {t}: {}",
+            get(&s, "ref.psi")
+        );
         assert_eq!(get(&s, "ref.psi_dot"), rate, "t = {t}");
         assert_eq!(get(&s, "ref.psi_ddot"), 0.0);
     }
@@ -114,7 +148,10 @@ fn invalid_tables_and_kinds_are_refused_by_name() {
     set(&mut m, "theta.table.t[1]", 1.0);
     set(&mut m, "theta.table.t[2]", 1.0);
     let e = m.exit_initialization().unwrap_err();
-    assert!(e.contains("theta.table.t[2]") && e.contains("strictly"), "{e}");
+    assert!(
+        e.contains("theta.table.t[2]") && e.contains("strictly"),
+        "{e}"
+    );
     // Kinds beyond the table range cannot be set through the C ABI (the wrapper checks the
     // row's range); the model refuses them too, for a state restored from bytes.
     let mut m = M::new();

@@ -65,6 +65,9 @@ pub struct BenchFigures {
     /// Why the three fmpy figures are null and the command that provides them (`None` when
     /// they were measured).
     pub fmpy_missing: Option<String>,
+    /// The host's SSP master (Gauss–Seidel) on PaperFault.ssp: controller, rapier plant and
+    /// reference FMUs through the C ABI, simulated s per wall s (`None` without the archive).
+    pub ssp_realtime_factor: Option<f64>,
 }
 
 /// Everything measured (the JSON figures and the context printed beside them).
@@ -329,6 +332,9 @@ pub struct BenchOptions {
     pub loop_runs: usize,
     /// Replay passes of the per-step timings (median taken).
     pub passes: usize,
+    /// The SSP archive timed for `ssp_realtime_factor` (`cargo xtask fmu` writes
+    /// target/ssp/PaperFault.ssp).
+    pub ssp: PathBuf,
 }
 
 /// Measures everything on `sc` (the paper-fault scenario by default).
@@ -413,8 +419,36 @@ pub fn measure(
             ),
         }
     };
+    // The SSP run: the median of `loop_runs` Gauss–Seidel runs of the whole archive.
+    let (ssp_realtime_factor, ssp_note) = if opts.ssp.is_file() {
+        let run_opts = crate::ssp::RunOptions {
+            master: crate::ssp::Master::GaussSeidel,
+            stop_time: None,
+            step: None,
+        };
+        let mut factors = Vec::new();
+        for _ in 0..opts.loop_runs.max(1) {
+            let run = crate::ssp::run(&opts.ssp, &run_opts).map_err(|e| e.to_string())?;
+            factors.push(run.real_time_factor());
+        }
+        (Some(median(factors)), None)
+    } else {
+        (
+            None,
+            Some(format!(
+                "no SSP at `{}`: run `cargo xtask fmu`",
+                opts.ssp.display()
+            )),
+        )
+    };
+    // The printed note mentions a missing SSP too; the JSON's `fmpy_missing` is fmpy's alone.
+    let note = match (fmpy_note.clone(), ssp_note) {
+        (Some(a), Some(b)) => Some(format!("{a}; {b}")),
+        (a, b) => a.or(b),
+    };
     Ok(BenchReport {
         figures: BenchFigures {
+            ssp_realtime_factor,
             controller_update_ns: bare,
             fmi_step_ns: fmi,
             fmi_over_bare: fmi / bare,
@@ -431,7 +465,7 @@ pub fn measure(
         scenario: (sc.name.clone(), duration),
         steps: sc.steps,
         run_with_outputs_s: (load_s, run_s),
-        fmpy_note,
+        fmpy_note: note,
         machine: machine(),
     })
 }
@@ -477,6 +511,10 @@ impl BenchReport {
         s.push_str(&format!(
             "host / fmpy, RK4 plant                            {:>10} ×  (target ≥ 50×)\n",
             opt(f.host_over_fmpy_ode, 0)
+        ));
+        s.push_str(&format!(
+            "SSP, Rust host Gauss–Seidel, 3 FMUs (rapier)      {:>10} × real time (target ≥ 150×)\n",
+            opt(f.ssp_realtime_factor, 0)
         ));
         s.push_str(&format!(
             "plain `run` on rapier: FMU unpack + load {:.3} s, run + metrics + CSV + plots {:.3} s\n",

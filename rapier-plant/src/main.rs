@@ -390,6 +390,10 @@ fn main_inner() -> Result<(), String> {
                 python: a.python,
                 loop_runs: 5,
                 passes: 7,
+                ssp: paths::workspace_root()
+                    .join("target")
+                    .join("ssp")
+                    .join("PaperFault.ssp"),
             };
             let report = rapier_plant::bench::measure(&fmu, &sc, &opts)?;
             println!("{}", report.to_text());

@@ -138,7 +138,11 @@ pub struct SystemStructure {
     pub stop_time: Option<f64>,
 }
 
-fn ssp_attr<'a>(node: roxmltree::Node<'a, '_>, name: &str, path: &str) -> Result<&'a str, SspError> {
+fn ssp_attr<'a>(
+    node: roxmltree::Node<'a, '_>,
+    name: &str,
+    path: &str,
+) -> Result<&'a str, SspError> {
     node.attribute(name).ok_or_else(|| {
         format_err(
             path,
@@ -152,21 +156,33 @@ fn children<'a, 'input>(
     ns: &'static str,
     name: &'static str,
 ) -> impl Iterator<Item = roxmltree::Node<'a, 'input>> {
-    node.children()
-        .filter(move |c| c.is_element() && c.tag_name().name() == name && c.tag_name().namespace() == Some(ns))
+    node.children().filter(move |c| {
+        c.is_element() && c.tag_name().name() == name && c.tag_name().namespace() == Some(ns)
+    })
 }
 
 /// Reads a parameter set (`ssv:ParameterSet` element).
-fn parse_parameter_set(node: roxmltree::Node<'_, '_>, path: &str) -> Result<Vec<Parameter>, SspError> {
+fn parse_parameter_set(
+    node: roxmltree::Node<'_, '_>,
+    path: &str,
+) -> Result<Vec<Parameter>, SspError> {
     let mut out = Vec::new();
     for params in children(node, NS_SSV, "Parameters") {
         for p in children(params, NS_SSV, "Parameter") {
             let name = ssp_attr(p, "name", path)?.to_string();
             let Some(v) = p.children().find(|c| c.is_element()) else {
-                return Err(format_err(path, format!("parameter `{name}` has no value element")));
+                return Err(format_err(
+                    path,
+                    format!("parameter `{name}` has no value element"),
+                ));
             };
             let text = ssp_attr(v, "value", path)?;
-            let bad = |ty: &str| format_err(path, format!("parameter `{name}`: `{text}` is not a valid {ty}"));
+            let bad = |ty: &str| {
+                format_err(
+                    path,
+                    format!("parameter `{name}`: `{text}` is not a valid {ty}"),
+                )
+            };
             let value = match v.tag_name().name() {
                 "Real" => StartValue::Real(text.trim().parse().map_err(|_| bad("Real"))?),
                 "Integer" => StartValue::Integer(text.trim().parse().map_err(|_| bad("Integer"))?),
@@ -178,7 +194,9 @@ fn parse_parameter_set(node: roxmltree::Node<'_, '_>, path: &str) -> Result<Vec<
                 other => {
                     return Err(format_err(
                         path,
-                        format!("parameter `{name}` has type {other}: allowed Real, Integer, Boolean"),
+                        format!(
+                            "parameter `{name}` has type {other}: allowed Real, Integer, Boolean"
+                        ),
                     ))
                 }
             };
@@ -188,7 +206,11 @@ fn parse_parameter_set(node: roxmltree::Node<'_, '_>, path: &str) -> Result<Vec<
     Ok(out)
 }
 
-fn read_entry(zip: &mut zip::ZipArchive<std::fs::File>, archive: &str, entry: &str) -> Result<String, SspError> {
+fn read_entry(
+    zip: &mut zip::ZipArchive<std::fs::File>,
+    archive: &str,
+    entry: &str,
+) -> Result<String, SspError> {
     let mut f = zip
         .by_name(entry)
         .map_err(|e| format_err(archive, format!("no entry `{entry}`: {e}")))?;
@@ -206,20 +228,30 @@ impl SystemStructure {
             path: archive.clone(),
             source,
         })?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
+        let mut zip = zip::ZipArchive::new(file)
+            .map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
         let ssd_text = read_entry(&mut zip, &archive, "SystemStructure.ssd")?;
         let path = format!("{archive}!SystemStructure.ssd");
-        let doc = roxmltree::Document::parse(&ssd_text).map_err(|e| format_err(&path, e.to_string()))?;
+        let doc =
+            roxmltree::Document::parse(&ssd_text).map_err(|e| format_err(&path, e.to_string()))?;
         let root = doc.root_element();
-        if root.tag_name().name() != "SystemStructureDescription" || root.tag_name().namespace() != Some(NS_SSD) {
-            return Err(format_err(&path, "the root element is not ssd:SystemStructureDescription"));
+        if root.tag_name().name() != "SystemStructureDescription"
+            || root.tag_name().namespace() != Some(NS_SSD)
+        {
+            return Err(format_err(
+                &path,
+                "the root element is not ssd:SystemStructureDescription",
+            ));
         }
         let name = ssp_attr(root, "name", &path)?.to_string();
         let system = children(root, NS_SSD, "System")
             .next()
             .ok_or_else(|| format_err(&path, "no ssd:System"))?;
         if children(system, NS_SSD, "Connectors").next().is_some() {
-            return Err(format_err(&path, "system-level connectors are not supported: connect components to components"));
+            return Err(format_err(
+                &path,
+                "system-level connectors are not supported: connect components to components",
+            ));
         }
         let mut components = Vec::new();
         for elements in children(system, NS_SSD, "Elements") {
@@ -228,7 +260,9 @@ impl SystemStructure {
                     return Err(format_err(&path, format!("element <{}> is not supported: allowed ssd:Component (one flat system)", el.tag_name().name())));
                 }
                 let cname = ssp_attr(el, "name", &path)?.to_string();
-                let ty = el.attribute("type").unwrap_or("application/x-fmu-sharedlibrary");
+                let ty = el
+                    .attribute("type")
+                    .unwrap_or("application/x-fmu-sharedlibrary");
                 if ty != "application/x-fmu-sharedlibrary" {
                     return Err(format_err(&path, format!("component `{cname}` has type `{ty}`: allowed application/x-fmu-sharedlibrary")));
                 }
@@ -241,13 +275,22 @@ impl SystemStructure {
                             "input" => ConnectorKind::Input,
                             "output" => ConnectorKind::Output,
                             k => {
-                                return Err(format_err(&path, format!("connector `{cname}.{n}` has kind `{k}`: allowed input, output")))
+                                return Err(format_err(
+                                    &path,
+                                    format!(
+                                    "connector `{cname}.{n}` has kind `{k}`: allowed input, output"
+                                ),
+                                ))
                             }
                         };
                         connectors.push(Connector { name: n, kind });
                     }
                 }
-                components.push(Component { name: cname, source, connectors });
+                components.push(Component {
+                    name: cname,
+                    source,
+                    connectors,
+                });
             }
         }
         let mut connections = Vec::new();
@@ -259,8 +302,14 @@ impl SystemStructure {
                     return Err(format_err(&path, "a connection without startElement or endElement (system-level connectors are not supported)"));
                 };
                 connections.push(Connection {
-                    from: (start.to_string(), ssp_attr(c, "startConnector", &path)?.to_string()),
-                    to: (end.to_string(), ssp_attr(c, "endConnector", &path)?.to_string()),
+                    from: (
+                        start.to_string(),
+                        ssp_attr(c, "startConnector", &path)?.to_string(),
+                    ),
+                    to: (
+                        end.to_string(),
+                        ssp_attr(c, "endConnector", &path)?.to_string(),
+                    ),
                 });
             }
         }
@@ -269,13 +318,17 @@ impl SystemStructure {
             for pb in children(pbs, NS_SSD, "ParameterBinding") {
                 if let Some(prefix) = pb.attribute("prefix") {
                     if !prefix.is_empty() {
-                        return Err(format_err(&path, "parameter bindings with a prefix are not supported"));
+                        return Err(format_err(
+                            &path,
+                            "parameter bindings with a prefix are not supported",
+                        ));
                     }
                 }
                 if let Some(source) = pb.attribute("source") {
                     let ssv_path = format!("{archive}!{source}");
                     let text = read_entry(&mut zip, &archive, source)?;
-                    let ssv = roxmltree::Document::parse(&text).map_err(|e| format_err(&ssv_path, e.to_string()))?;
+                    let ssv = roxmltree::Document::parse(&text)
+                        .map_err(|e| format_err(&ssv_path, e.to_string()))?;
                     parameters.extend(parse_parameter_set(ssv.root_element(), &ssv_path)?);
                 }
                 for pv in children(pb, NS_SSD, "ParameterValues") {
@@ -289,13 +342,27 @@ impl SystemStructure {
         if let Some(de) = children(root, NS_SSD, "DefaultExperiment").next() {
             let num = |a: &str| -> Result<Option<f64>, SspError> {
                 de.attribute(a)
-                    .map(|s| s.trim().parse::<f64>().map_err(|_| format_err(&path, format!("DefaultExperiment {a} = `{s}` is not a number"))))
+                    .map(|s| {
+                        s.trim().parse::<f64>().map_err(|_| {
+                            format_err(
+                                &path,
+                                format!("DefaultExperiment {a} = `{s}` is not a number"),
+                            )
+                        })
+                    })
                     .transpose()
             };
             start_time = num("startTime")?.unwrap_or(0.0);
             stop_time = num("stopTime")?;
         }
-        let s = SystemStructure { name, components, connections, parameters, start_time, stop_time };
+        let s = SystemStructure {
+            name,
+            components,
+            connections,
+            parameters,
+            start_time,
+            stop_time,
+        };
         s.check(&path)?;
         Ok(s)
     }
@@ -321,16 +388,37 @@ impl SystemStructure {
             }
         }
         for comp in &self.components {
-            for c in comp.connectors.iter().filter(|c| c.kind == ConnectorKind::Input) {
-                let n = self.connections.iter().filter(|k| k.to.0 == comp.name && k.to.1 == c.name).count();
+            for c in comp
+                .connectors
+                .iter()
+                .filter(|c| c.kind == ConnectorKind::Input)
+            {
+                let n = self
+                    .connections
+                    .iter()
+                    .filter(|k| k.to.0 == comp.name && k.to.1 == c.name)
+                    .count();
                 if n != 1 {
-                    return Err(format_err(path, format!("input `{}.{}` is fed by {n} connections: allowed exactly 1", comp.name, c.name)));
+                    return Err(format_err(
+                        path,
+                        format!(
+                            "input `{}.{}` is fed by {n} connections: allowed exactly 1",
+                            comp.name, c.name
+                        ),
+                    ));
                 }
             }
         }
         for p in &self.parameters {
-            if !self.components.iter().any(|c| p.name.starts_with(&format!("{}.", c.name))) {
-                return Err(format_err(path, format!("parameter `{}` names no component", p.name)));
+            if !self
+                .components
+                .iter()
+                .any(|c| p.name.starts_with(&format!("{}.", c.name)))
+            {
+                return Err(format_err(
+                    path,
+                    format!("parameter `{}` names no component", p.name),
+                ));
             }
         }
         Ok(())
@@ -352,7 +440,9 @@ impl std::str::FromStr for Master {
         match s.trim().to_ascii_lowercase().as_str() {
             "jacobi" => Ok(Master::Jacobi),
             "gauss-seidel" | "gauss_seidel" | "gs" => Ok(Master::GaussSeidel),
-            _ => Err(format!("unknown master `{s}`: allowed jacobi, gauss-seidel")),
+            _ => Err(format!(
+                "unknown master `{s}`: allowed jacobi, gauss-seidel"
+            )),
         }
     }
 }
@@ -408,7 +498,11 @@ impl SspRun {
             let lo = r.iter().copied().fold(f64::INFINITY, f64::min);
             let half = (hi - lo) / 2.0;
             if half > 0.0 {
-                let peak = r.iter().zip(&m).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                let peak = r
+                    .iter()
+                    .zip(&m)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
                 out.push((c, 100.0 * peak / half));
             }
         }
@@ -515,7 +609,11 @@ fn set_inputs(inst: &mut Instance<'_>, b: &mut Batches, ports: &[Port]) -> Resul
     Ok(())
 }
 
-fn get_outputs(inst: &mut Instance<'_>, b: &mut Batches, ports: &mut [Port]) -> Result<(), FmuError> {
+fn get_outputs(
+    inst: &mut Instance<'_>,
+    b: &mut Batches,
+    ports: &mut [Port],
+) -> Result<(), FmuError> {
     if !b.real_outputs.is_empty() {
         inst.get_real(&b.real_output_vrs, &mut b.real_output_values)?;
         for (&i, v) in b.real_outputs.iter().zip(&b.real_output_values) {
@@ -542,14 +640,24 @@ fn move_values(ports: &mut [Port], inputs: &[usize]) {
 pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
     let structure = SystemStructure::read(ssp)?;
     let archive = ssp.display().to_string();
-    let dir = tempfile::tempdir().map_err(|source| SspError::Io { path: "temporary folder".into(), source })?;
-    let file = std::fs::File::open(ssp).map_err(|source| SspError::Io { path: archive.clone(), source })?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
+    let dir = tempfile::tempdir().map_err(|source| SspError::Io {
+        path: "temporary folder".into(),
+        source,
+    })?;
+    let file = std::fs::File::open(ssp).map_err(|source| SspError::Io {
+        path: archive.clone(),
+        source,
+    })?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
     let mut fmus = Vec::new();
     for (k, c) in structure.components.iter().enumerate() {
-        let mut entry = zip
-            .by_name(&c.source)
-            .map_err(|e| format_err(&archive, format!("component `{}`: no entry `{}`: {e}", c.name, c.source)))?;
+        let mut entry = zip.by_name(&c.source).map_err(|e| {
+            format_err(
+                &archive,
+                format!("component `{}`: no entry `{}`: {e}", c.name, c.source),
+            )
+        })?;
         let path: PathBuf = dir.path().join(format!("{k}.fmu"));
         let mut bytes = Vec::new();
         entry
@@ -557,7 +665,10 @@ pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
             .map_err(|e| format_err(&archive, format!("cannot read `{}`: {e}", c.source)))?;
         std::fs::File::create(&path)
             .and_then(|mut f| f.write_all(&bytes))
-            .map_err(|source| SspError::Io { path: path.display().to_string(), source })?;
+            .map_err(|source| SspError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
         fmus.push(Fmu::load(&path).map_err(fmu_err(&c.name))?);
     }
 
@@ -568,11 +679,24 @@ pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
     for (k, c) in structure.components.iter().enumerate() {
         for conn in &c.connectors {
             let Some(v) = fmus[k].info().variable(&conn.name) else {
-                return Err(format_err(&archive, format!("component `{}` ({}) has no variable `{}`", c.name, c.source, conn.name)));
+                return Err(format_err(
+                    &archive,
+                    format!(
+                        "component `{}` ({}) has no variable `{}`",
+                        c.name, c.source, conn.name
+                    ),
+                ));
             };
             index.insert((c.name.clone(), conn.name.clone()), ports.len());
             columns.push(format!("{}.{}", c.name, conn.name));
-            ports.push(Port { component: k, vr: v.value_reference, var_type: v.var_type, kind: conn.kind, source: None, value: 0.0 });
+            ports.push(Port {
+                component: k,
+                vr: v.value_reference,
+                var_type: v.var_type,
+                kind: conn.kind,
+                source: None,
+                value: 0.0,
+            });
         }
     }
     for con in &structure.connections {
@@ -580,12 +704,18 @@ pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
         let to = index[&con.to];
         ports[to].source = Some(from);
     }
-    let inputs: Vec<usize> = (0..ports.len()).filter(|&i| ports[i].kind == ConnectorKind::Input).collect();
+    let inputs: Vec<usize> = (0..ports.len())
+        .filter(|&i| ports[i].kind == ConnectorKind::Input)
+        .collect();
     let mut batches: Vec<Batches> = (0..fmus.len())
         .map(|k| {
             let mine = |kind: ConnectorKind, real: bool| -> Vec<usize> {
                 (0..ports.len())
-                    .filter(|&i| ports[i].component == k && ports[i].kind == kind && (ports[i].var_type == VarType::Real) == real)
+                    .filter(|&i| {
+                        ports[i].component == k
+                            && ports[i].kind == kind
+                            && (ports[i].var_type == VarType::Real) == real
+                    })
                     .collect()
             };
             let real_inputs = mine(ConnectorKind::Input, true);
@@ -607,34 +737,53 @@ pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
         .collect();
 
     let start = structure.start_time;
-    let stop = options
-        .stop_time
-        .or(structure.stop_time)
-        .ok_or_else(|| format_err(&archive, "no stop time: the SSD has no DefaultExperiment stopTime and none was given"))?;
+    let stop = options.stop_time.or(structure.stop_time).ok_or_else(|| {
+        format_err(
+            &archive,
+            "no stop time: the SSD has no DefaultExperiment stopTime and none was given",
+        )
+    })?;
     let step = match options.step {
         Some(h) => h,
         None => fmus
             .iter()
             .filter_map(|f| f.info().default_step)
             .fold(None, |m: Option<f64>, h| Some(m.map_or(h, |m| m.min(h))))
-            .ok_or_else(|| format_err(&archive, "no step size given and no FMU declares a DefaultExperiment stepSize"))?,
+            .ok_or_else(|| {
+                format_err(
+                    &archive,
+                    "no step size given and no FMU declares a DefaultExperiment stepSize",
+                )
+            })?,
     };
     if !(step.is_finite() && step > 0.0) {
-        return Err(SspError::Scenario(format!("step = {step} is out of range: allowed (0, inf)")));
+        return Err(SspError::Scenario(format!(
+            "step = {step} is out of range: allowed (0, inf)"
+        )));
     }
     if !(stop.is_finite() && stop > start) {
-        return Err(SspError::Scenario(format!("stop time = {stop} is out of range: allowed ({start}, inf)")));
+        return Err(SspError::Scenario(format!(
+            "stop time = {stop} is out of range: allowed ({start}, inf)"
+        )));
     }
 
     // Instantiate and initialize like fmpy: setup, parameters, enter and exit initialization.
     let router = Arc::new(LogRouter::new(None));
     let mut instances = Vec::new();
     for (k, c) in structure.components.iter().enumerate() {
-        let mut inst = fmus[k].instantiate(&c.name, router.clone(), false).map_err(fmu_err(&c.name))?;
-        inst.setup_experiment(start, Some(stop)).map_err(fmu_err(&c.name))?;
+        let mut inst = fmus[k]
+            .instantiate(&c.name, router.clone(), false)
+            .map_err(fmu_err(&c.name))?;
+        inst.setup_experiment(start, Some(stop))
+            .map_err(fmu_err(&c.name))?;
         let prefix = format!("{}.", c.name);
-        for p in structure.parameters.iter().filter(|p| p.name.starts_with(&prefix)) {
-            crate::fmu::contract::set_start_value(&mut inst, &p.name[prefix.len()..], p.value).map_err(fmu_err(&c.name))?;
+        for p in structure
+            .parameters
+            .iter()
+            .filter(|p| p.name.starts_with(&prefix))
+        {
+            crate::fmu::contract::set_start_value(&mut inst, &p.name[prefix.len()..], p.value)
+                .map_err(fmu_err(&c.name))?;
         }
         inst.enter_initialization_mode().map_err(fmu_err(&c.name))?;
         inst.exit_initialization_mode().map_err(fmu_err(&c.name))?;
@@ -663,7 +812,8 @@ pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
         }
         Master::GaussSeidel => {
             for (k, inst) in instances.iter_mut().enumerate() {
-                get_outputs(inst, &mut batches[k], &mut ports).map_err(fmu_err(&structure.components[k].name))?;
+                get_outputs(inst, &mut batches[k], &mut ports)
+                    .map_err(fmu_err(&structure.components[k].name))?;
             }
             let n = ((stop - start) / step).round() as usize;
             for i in 0..n {
@@ -683,10 +833,17 @@ pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
     let wall_seconds = wall.elapsed().as_secs_f64();
     for (k, inst) in instances.iter_mut().enumerate() {
         if inst.is_usable() {
-            inst.terminate().map_err(fmu_err(&structure.components[k].name))?;
+            inst.terminate()
+                .map_err(fmu_err(&structure.components[k].name))?;
         }
     }
-    Ok(SspRun { columns, time, values, step, wall_seconds })
+    Ok(SspRun {
+        columns,
+        time,
+        values,
+        step,
+        wall_seconds,
+    })
 }
 
 /// An FMU to put into an archive: its file, its component name, and its variables as its
@@ -740,7 +897,11 @@ pub fn connections_by_name(
 ) -> Result<Vec<Connection>, SspError> {
     let mut out = Vec::new();
     for end in components {
-        for v in end.variables.iter().filter(|v| v.kind == Some(ConnectorKind::Input)) {
+        for v in end
+            .variables
+            .iter()
+            .filter(|v| v.kind == Some(ConnectorKind::Input))
+        {
             let wanted = renames
                 .iter()
                 .find(|(e, _)| *e == v.name)
@@ -783,7 +944,10 @@ pub fn write_archive(
 ) -> Result<(), SspError> {
     let io = |path: &Path| {
         let path = path.display().to_string();
-        move |source| SspError::Io { path: path.clone(), source }
+        move |source| SspError::Io {
+            path: path.clone(),
+            source,
+        }
     };
     let mut ssd = String::new();
     let _ = writeln!(ssd, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
@@ -792,15 +956,28 @@ pub fn write_archive(
         r#"<ssd:SystemStructureDescription xmlns:ssc="{NS_SSC}" xmlns:ssd="{NS_SSD}" xmlns:ssv="{NS_SSV}" version="1.0" name="{}" generationTool="rapier-plant (cargo xtask fmu)">"#,
         xml_escape(name)
     );
-    let _ = writeln!(ssd, r#"  <ssd:System name="{}" description="{}">"#, xml_escape(name), xml_escape(description));
+    let _ = writeln!(
+        ssd,
+        r#"  <ssd:System name="{}" description="{}">"#,
+        xml_escape(name),
+        xml_escape(description)
+    );
     let _ = writeln!(ssd, "    <ssd:ParameterBindings>");
-    let _ = writeln!(ssd, r#"      <ssd:ParameterBinding source="resources/{}.ssv"/>"#, xml_escape(name));
+    let _ = writeln!(
+        ssd,
+        r#"      <ssd:ParameterBinding source="resources/{}.ssv"/>"#,
+        xml_escape(name)
+    );
     let _ = writeln!(ssd, "    </ssd:ParameterBindings>");
     let _ = writeln!(ssd, "    <ssd:Elements>");
     let mut used_units: Vec<String> = Vec::new();
     for c in components {
         let file = c.fmu.file_name().and_then(|s| s.to_str()).ok_or_else(|| {
-            SspError::Scenario(format!("component `{}`: FMU path {} has no file name", c.name, c.fmu.display()))
+            SspError::Scenario(format!(
+                "component `{}`: FMU path {} has no file name",
+                c.name,
+                c.fmu.display()
+            ))
         })?;
         let _ = writeln!(
             ssd,
@@ -861,7 +1038,9 @@ pub fn write_archive(
     let _ = writeln!(ssd, "  <ssd:Units>");
     for u in &used_units {
         let Some((_, e)) = units.iter().find(|(n, _)| n == u) else {
-            return Err(SspError::Scenario(format!("unit `{u}` has no SI definition")));
+            return Err(SspError::Scenario(format!(
+                "unit `{u}` has no SI definition"
+            )));
         };
         let mut base = String::new();
         for (attr, x) in ["kg", "m", "s", "rad"].iter().zip(e) {
@@ -869,10 +1048,17 @@ pub fn write_archive(
                 let _ = write!(base, r#" {attr}="{x}""#);
             }
         }
-        let _ = writeln!(ssd, r#"    <ssc:Unit name="{}"><ssc:BaseUnit{base}/></ssc:Unit>"#, xml_escape(u));
+        let _ = writeln!(
+            ssd,
+            r#"    <ssc:Unit name="{}"><ssc:BaseUnit{base}/></ssc:Unit>"#,
+            xml_escape(u)
+        );
     }
     let _ = writeln!(ssd, "  </ssd:Units>");
-    let _ = writeln!(ssd, r#"  <ssd:DefaultExperiment startTime="0.0" stopTime="{stop_time:?}"/>"#);
+    let _ = writeln!(
+        ssd,
+        r#"  <ssd:DefaultExperiment startTime="0.0" stopTime="{stop_time:?}"/>"#
+    );
     let _ = writeln!(ssd, "</ssd:SystemStructureDescription>");
 
     let mut ssv = String::new();
@@ -913,7 +1099,11 @@ pub fn write_archive(
     ];
     for c in components {
         let bytes = std::fs::read(&c.fmu).map_err(io(&c.fmu))?;
-        let file = c.fmu.file_name().and_then(|s| s.to_str()).unwrap_or_default();
+        let file = c
+            .fmu
+            .file_name()
+            .and_then(|s| s.to_str())
+            .unwrap_or_default();
         entries.push((format!("resources/{file}"), bytes));
     }
     for (n, bytes) in entries {
@@ -925,13 +1115,15 @@ pub fn write_archive(
     Ok(())
 }
 
-
-
 /// Reads the variables and units an FMU declares (its `modelDescription.xml`).
 pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>), SspError> {
     let archive = fmu.display().to_string();
-    let file = std::fs::File::open(fmu).map_err(|source| SspError::Io { path: archive.clone(), source })?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
+    let file = std::fs::File::open(fmu).map_err(|source| SspError::Io {
+        path: archive.clone(),
+        source,
+    })?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
     let text = read_entry(&mut zip, &archive, "modelDescription.xml")?;
     let path = format!("{archive}!modelDescription.xml");
     let doc = roxmltree::Document::parse(&text).map_err(|e| format_err(&path, e.to_string()))?;
@@ -951,7 +1143,10 @@ pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>
                 _ => None,
             };
             let Some(t) = v.children().find(|c| c.is_element()) else {
-                return Err(format_err(&path, format!("variable `{name}` has no type element")));
+                return Err(format_err(
+                    &path,
+                    format!("variable `{name}` has no type element"),
+                ));
             };
             let var_type = match t.tag_name().name() {
                 "Real" => VarType::Real,
@@ -961,7 +1156,12 @@ pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>
                 _ => VarType::String,
             };
             let unit = t.attribute("unit").unwrap_or_default().to_string();
-            variables.push(VariableSpec { name, kind, unit, var_type });
+            variables.push(VariableSpec {
+                name,
+                kind,
+                unit,
+                var_type,
+            });
         }
     }
     let mut units = Vec::new();
@@ -972,7 +1172,12 @@ pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>
             if let Some(b) = element(u, "BaseUnit").first() {
                 for (k, attr) in ["kg", "m", "s", "rad"].iter().enumerate() {
                     if let Some(x) = b.attribute(*attr) {
-                        e[k] = x.parse().map_err(|_| format_err(&path, format!("unit `{name}`: {attr} = `{x}` is not an integer")))?;
+                        e[k] = x.parse().map_err(|_| {
+                            format_err(
+                                &path,
+                                format!("unit `{name}`: {attr} = `{x}` is not an integer"),
+                            )
+                        })?;
                     }
                 }
             }
@@ -1018,11 +1223,14 @@ pub fn plant_parameters(
     }
     if config.disturbance.is_some() {
         return Err(SspError::Scenario(
-            "plant option `disturbance` is not available in QuadrotorPlant.fmu: allowed none".into(),
+            "plant option `disturbance` is not available in QuadrotorPlant.fmu: allowed none"
+                .into(),
         ));
     }
     let seed = i32::try_from(seed).map_err(|_| {
-        SspError::Scenario(format!("`seed` = {seed} is out of range for QuadrotorPlant.fmu: allowed 0..=2147483647"))
+        SspError::Scenario(format!(
+            "`seed` = {seed} is out of range for QuadrotorPlant.fmu: allowed 0..=2147483647"
+        ))
     })?;
     let real = |n: &str, v: f64| (n.to_string(), StartValue::Real(v));
     let int = |n: &str, v: i64| (n.to_string(), StartValue::Integer(v));
@@ -1096,13 +1304,26 @@ pub const REFERENCE_TABLE_POINTS: usize = 16;
 
 /// The Reference.fmu parameters of one channel (`z`, `phi`, `theta`, `psi`): its kind code
 /// (0 constant, 1 step, 2 sine, 3 table) and the fields that kind uses.
-pub fn reference_parameters(r: &Reference, channel: &str) -> Result<Vec<(String, StartValue)>, SspError> {
+pub fn reference_parameters(
+    r: &Reference,
+    channel: &str,
+) -> Result<Vec<(String, StartValue)>, SspError> {
     let real = |f: &str, v: f64| (format!("{channel}.{f}"), StartValue::Real(v));
     let kind = |k: i64| (format!("{channel}.kind"), StartValue::Integer(k));
     Ok(match r {
         Reference::Constant(v) => vec![kind(0), real("value", *v)],
-        Reference::Step { from, to, time } => vec![kind(1), real("from", *from), real("to", *to), real("time", *time)],
-        Reference::Sine { amplitude, omega, phase, offset } => vec![
+        Reference::Step { from, to, time } => vec![
+            kind(1),
+            real("from", *from),
+            real("to", *to),
+            real("time", *time),
+        ],
+        Reference::Sine {
+            amplitude,
+            omega,
+            phase,
+            offset,
+        } => vec![
             kind(2),
             real("amplitude", *amplitude),
             real("angular_frequency", *omega),
@@ -1116,7 +1337,13 @@ pub fn reference_parameters(r: &Reference, channel: &str) -> Result<Vec<(String,
                     t.len()
                 )));
             }
-            let mut out = vec![kind(3), (format!("{channel}.table_points"), StartValue::Integer(t.len() as i64))];
+            let mut out = vec![
+                kind(3),
+                (
+                    format!("{channel}.table_points"),
+                    StartValue::Integer(t.len() as i64),
+                ),
+            ];
             for (k, (tk, vk)) in t.iter().zip(v).enumerate() {
                 out.push(real(&format!("table.t[{}]", k + 1), *tk));
                 out.push(real(&format!("table.v[{}]", k + 1), *vk));
@@ -1144,7 +1371,9 @@ fn typed_parameters(
         .into_iter()
         .map(|(n, v)| {
             let Some(spec) = variables.iter().find(|s| s.name == n && s.kind.is_none()) else {
-                return Err(SspError::Scenario(format!("`{n}` is not a parameter of the {component} FMU")));
+                return Err(SspError::Scenario(format!(
+                    "`{n}` is not a parameter of the {component} FMU"
+                )));
             };
             let v = match (spec.var_type, v) {
                 (VarType::Real, StartValue::Integer(i)) => StartValue::Real(i as f64),
@@ -1168,7 +1397,11 @@ fn typed_parameters(
 /// measured state and rotor speeds from the plant, `k_ext` from the plant's `k_true`, the
 /// references from the reference FMU), the rotor commands to the plant, and the scenario as
 /// the parameter set.
-pub fn write_scenario_archive(scenario: &Scenario, fmu_dir: &Path, out: &Path) -> Result<(), SspError> {
+pub fn write_scenario_archive(
+    scenario: &Scenario,
+    fmu_dir: &Path,
+    out: &Path,
+) -> Result<(), SspError> {
     let mut units: Vec<UnitExponents> = Vec::new();
     let mut describe = |file: &str| -> Result<(PathBuf, Vec<VariableSpec>), SspError> {
         let path = fmu_dir.join(file);
@@ -1184,10 +1417,18 @@ pub fn write_scenario_archive(scenario: &Scenario, fmu_dir: &Path, out: &Path) -
     let (plant_fmu, plant_vars) = describe("QuadrotorPlant.fmu")?;
     let (reference_fmu, reference_vars) = describe("Reference.fmu")?;
 
-    let controller_params: Vec<(String, StartValue)> =
-        scenario.file.parameters.iter().map(|(n, v)| (n.clone(), *v)).collect();
+    let controller_params: Vec<(String, StartValue)> = scenario
+        .file
+        .parameters
+        .iter()
+        .map(|(n, v)| (n.clone(), *v))
+        .collect();
     let controller_params = typed_parameters(CONTROLLER, &controller_vars, controller_params)?;
-    let plant_params = plant_parameters(&scenario.file.plant, &scenario.file.initial_state, scenario.file.seed)?;
+    let plant_params = plant_parameters(
+        &scenario.file.plant,
+        &scenario.file.initial_state,
+        scenario.file.seed,
+    )?;
     let plant_params = typed_parameters(PLANT, &plant_vars, plant_params)?;
     let mut reference_params = Vec::new();
     for (r, name) in scenario.references.iter().zip(["z", "phi", "theta", "psi"]) {
@@ -1196,12 +1437,44 @@ pub fn write_scenario_archive(scenario: &Scenario, fmu_dir: &Path, out: &Path) -
     let reference_params = typed_parameters(REFERENCE, &reference_vars, reference_params)?;
 
     let components = [
-        ComponentSpec { name: CONTROLLER, fmu: controller_fmu, variables: controller_vars, parameters: controller_params },
-        ComponentSpec { name: PLANT, fmu: plant_fmu, variables: plant_vars, parameters: plant_params },
-        ComponentSpec { name: REFERENCE, fmu: reference_fmu, variables: reference_vars, parameters: reference_params },
+        ComponentSpec {
+            name: CONTROLLER,
+            fmu: controller_fmu,
+            variables: controller_vars,
+            parameters: controller_params,
+        },
+        ComponentSpec {
+            name: PLANT,
+            fmu: plant_fmu,
+            variables: plant_vars,
+            parameters: plant_params,
+        },
+        ComponentSpec {
+            name: REFERENCE,
+            fmu: reference_fmu,
+            variables: reference_vars,
+            parameters: reference_params,
+        },
     ];
-    let renames = [("k_ext[1]", "k_true[1]"), ("k_ext[2]", "k_true[2]"), ("k_ext[3]", "k_true[3]"), ("k_ext[4]", "k_true[4]")];
+    let renames = [
+        ("k_ext[1]", "k_true[1]"),
+        ("k_ext[2]", "k_true[2]"),
+        ("k_ext[3]", "k_true[3]"),
+        ("k_ext[4]", "k_true[4]"),
+    ];
     let connections = connections_by_name(&components, &renames)?;
-    let description = scenario.file.description.clone().unwrap_or_else(|| scenario.name.clone());
-    write_archive(out, &archive_name(scenario), &description, scenario.file.duration, &components, &connections, &units)
+    let description = scenario
+        .file
+        .description
+        .clone()
+        .unwrap_or_else(|| scenario.name.clone());
+    write_archive(
+        out,
+        &archive_name(scenario),
+        &description,
+        scenario.file.duration,
+        &components,
+        &connections,
+        &units,
+    )
 }

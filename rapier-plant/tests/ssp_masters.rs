@@ -16,18 +16,25 @@
 
 use std::path::PathBuf;
 
+use quadrotor_plant::{build_plant, PlantKind, PlantState};
 use rapier_plant::cosim;
 use rapier_plant::fmu::Fmu;
 use rapier_plant::scenario::Scenario;
 use rapier_plant::ssp::{self, Master, RunOptions, SystemStructure};
-use quadrotor_plant::{build_plant, PlantKind, PlantState};
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 fn need(p: PathBuf) -> PathBuf {
-    assert!(p.is_file(), "no {}: run `cargo xtask fmu` first", p.display());
+    assert!(
+        p.is_file(),
+        "no {}: run `cargo xtask fmu` first",
+        p.display()
+    );
     p
 }
 
@@ -39,19 +46,29 @@ fn paper_fault_ssp() -> PathBuf {
 fn gauss_seidel_ssp_equals_the_built_in_run() {
     let scenario = Scenario::load(&root().join("scenarios/paper-fault.toml")).unwrap();
     let fmu = Fmu::load(&need(root().join("target/fmu/FtStaController.fmu"))).unwrap();
-    let mut plant = build_plant(PlantKind::Rapier, &scenario.file.plant, &scenario.file.initial_state).unwrap();
+    let mut plant = build_plant(
+        PlantKind::Rapier,
+        &scenario.file.plant,
+        &scenario.file.initial_state,
+    )
+    .unwrap();
     let record = cosim::run(&fmu, plant.as_mut(), &scenario, None, None).unwrap();
     assert_eq!(record.outcome, cosim::Outcome::Completed);
 
     let run = ssp::run(
         &paper_fault_ssp(),
-        &RunOptions { master: Master::GaussSeidel, stop_time: Some(scenario.file.duration), step: Some(scenario.file.step) },
+        &RunOptions {
+            master: Master::GaussSeidel,
+            stop_time: Some(scenario.file.duration),
+            step: Some(scenario.file.step),
+        },
     )
     .unwrap();
     assert_eq!(run.time.len(), record.samples.len());
 
     let col = |n: &str| run.column(n).unwrap_or_else(|| panic!("no column {n}"));
-    let state_columns: [(&str, fn(&PlantState) -> f64); 8] = [
+    type Field = fn(&PlantState) -> f64;
+    let state_columns: [(&str, Field); 8] = [
         ("plant.z", |s| s.position[2]),
         ("plant.vz", |s| s.velocity[2]),
         ("plant.phi", |s| s.euler[0]),
@@ -65,8 +82,8 @@ fn gauss_seidel_ssp_equals_the_built_in_run() {
     for (name, of) in state_columns {
         let c = col(name);
         // Row i holds the plant's outputs after step i: the state at t_{i+1} = sample i + 1.
-        for i in 0..c.len() - 1 {
-            let d = (c[i] - of(&record.samples[i + 1].state)).abs();
+        for (i, (v, next)) in c.iter().zip(&record.samples[1..]).enumerate() {
+            let d = (v - of(&next.state)).abs();
             if d > worst.0 {
                 worst = (d, format!("{name} at step {i}"));
             }
@@ -76,19 +93,27 @@ fn gauss_seidel_ssp_equals_the_built_in_run() {
         let name = format!("controller.omega_cmd[{r}]");
         let c = col(&name);
         for (i, s) in record.samples.iter().enumerate() {
-            let d = (c[i] - s.outputs.omega_cmd[r - 1]).abs() / s.outputs.omega_cmd[r - 1].abs().max(1.0);
+            let d = (c[i] - s.outputs.omega_cmd[r - 1]).abs()
+                / s.outputs.omega_cmd[r - 1].abs().max(1.0);
             if d > worst.0 {
                 worst = (d, format!("{name} at step {i}"));
             }
         }
     }
-    println!("Gauss–Seidel SSP vs built-in run: largest difference {:.3e} ({})", worst.0, worst.1);
+    println!(
+        "Gauss–Seidel SSP vs built-in run: largest difference {:.3e} ({})",
+        worst.0, worst.1
+    );
     assert!(worst.0 <= 1e-12, "{worst:?}");
 }
 
 #[test]
 fn jacobi_ssp_flies_paper_fault_one_step_behind() {
-    let opts = |master| RunOptions { master, stop_time: Some(10.0), step: Some(1e-3) };
+    let opts = |master| RunOptions {
+        master,
+        stop_time: Some(10.0),
+        step: Some(1e-3),
+    };
     let jacobi = ssp::run(&paper_fault_ssp(), &opts(Master::Jacobi)).unwrap();
     let gs = ssp::run(&paper_fault_ssp(), &opts(Master::GaussSeidel)).unwrap();
     for row in &jacobi.values {
@@ -106,7 +131,12 @@ fn jacobi_ssp_flies_paper_fault_one_step_behind() {
             let m = run.column(&format!("plant.{c}")).unwrap();
             let hi = r.iter().cloned().fold(f64::MIN, f64::max);
             let lo = r.iter().cloned().fold(f64::MAX, f64::min);
-            r.iter().zip(&m).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / ((hi - lo) / 2.0) * 100.0
+            r.iter()
+                .zip(&m)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+                / ((hi - lo) / 2.0)
+                * 100.0
         };
         let (pj, pg) = (peak(&jacobi), peak(&gs));
         println!("{c:>5}: peak error Jacobi {pj:.3} %, Gauss–Seidel {pg:.3} %");
@@ -122,10 +152,24 @@ fn archive_feeds_every_controller_input() {
     let names: Vec<&str> = s.components.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(names, ["controller", "plant", "reference"]);
     let controller = &s.components[0];
-    let inputs = controller.connectors.iter().filter(|c| c.kind == ssp::ConnectorKind::Input).count();
+    let inputs = controller
+        .connectors
+        .iter()
+        .filter(|c| c.kind == ssp::ConnectorKind::Input)
+        .count();
     // x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, 4 omega_meas, 12 references, 4 k_ext.
     assert_eq!(inputs, 32);
-    assert!(s.connections.iter().any(|k| k.from == ("plant".into(), "k_true[4]".into()) && k.to == ("controller".into(), "k_ext[4]".into())));
-    assert!(s.parameters.iter().any(|p| p.name == "plant.fault[1].rotor"));
-    assert!(s.parameters.iter().any(|p| p.name == "controller.allocation"));
+    assert!(s
+        .connections
+        .iter()
+        .any(|k| k.from == ("plant".into(), "k_true[4]".into())
+            && k.to == ("controller".into(), "k_ext[4]".into())));
+    assert!(s
+        .parameters
+        .iter()
+        .any(|p| p.name == "plant.fault[1].rotor"));
+    assert!(s
+        .parameters
+        .iter()
+        .any(|p| p.name == "controller.allocation"));
 }

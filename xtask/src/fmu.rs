@@ -196,7 +196,9 @@ pub fn run_fmu(_args: &[String]) -> Result<(), String> {
             .status()
             .map_err(|e| format!("cannot run cargo run: {e}"))?;
         if !status.success() {
-            return Err(format!("rapier-plant ssp-write {scenario} failed: {status}"));
+            return Err(format!(
+                "rapier-plant ssp-write {scenario} failed: {status}"
+            ));
         }
     }
     Ok(())
