@@ -67,6 +67,10 @@ pub struct PlantParameters {
     pub motor_kind: i32,
     /// First-order motor time constant, s.
     pub motor_time_constant: f64,
+    /// First-order motor time constant while slowing down, s (0 = `motor_time_constant`).
+    pub motor_time_constant_down: f64,
+    /// Largest rotor acceleration, rad/s² (0 = no limit).
+    pub motor_slew_limit: f64,
     /// Fault slots.
     pub faults: [FaultSlot; FAULT_SLOTS],
     /// Initial state.
@@ -81,7 +85,7 @@ impl Default for PlantParameters {
     fn default() -> Self {
         let config = PlantConfig::default();
         let (motor_kind, motor_time_constant) = match config.motor {
-            MotorModel::FirstOrder { time_constant } => (1, time_constant),
+            MotorModel::FirstOrder { time_constant, .. } => (1, time_constant),
             _ => (0, DEFAULT_MOTOR_TIME_CONSTANT),
         };
         let mut faults = [FaultSlot::default(); FAULT_SLOTS];
@@ -95,6 +99,8 @@ impl Default for PlantParameters {
             },
             motor_kind,
             motor_time_constant,
+            motor_time_constant_down: 0.0,
+            motor_slew_limit: 0.0,
             faults,
             initial: InitialState::default(),
             plant_kind: 0,
@@ -139,9 +145,16 @@ impl PlantParameters {
             faults: [FaultSlot::default(); FAULT_SLOTS],
             ..PlantParameters::default()
         };
-        if let MotorModel::FirstOrder { time_constant } = config.motor {
+        if let MotorModel::FirstOrder {
+            time_constant,
+            time_constant_down,
+            slew_limit,
+        } = config.motor
+        {
             p.motor_kind = 1;
             p.motor_time_constant = time_constant;
+            p.motor_time_constant_down = time_constant_down.unwrap_or(0.0);
+            p.motor_slew_limit = slew_limit.unwrap_or(0.0);
         }
         for (slot, e) in p.faults.iter_mut().zip(&config.faults) {
             *slot = FaultSlot::from_event(e);
@@ -156,6 +169,9 @@ impl PlantParameters {
             0 => MotorModel::Ideal,
             1 => MotorModel::FirstOrder {
                 time_constant: self.motor_time_constant,
+                time_constant_down: (self.motor_time_constant_down > 0.0)
+                    .then_some(self.motor_time_constant_down),
+                slew_limit: (self.motor_slew_limit > 0.0).then_some(self.motor_slew_limit),
             },
             k => {
                 return Err(format!(
@@ -683,6 +699,8 @@ fn build_table() -> Vec<Variable<M>> {
         real_parameter!("gravity", "m/s2", RealRange::POSITIVE, "Gravitational acceleration g, along -z of the world frame", config.params.gravity),
         int_parameter!("motor.kind", 0, 1, "Motor model: 0 = ideal (speed = limited command at once, the paper's assumption); 1 = first-order lag with motor.time_constant", motor_kind),
         real_parameter!("motor.time_constant", "s", RealRange::POSITIVE, "Time constant T of the first-order motor, T dw/dt = w_target - w (motor.kind = 1)", motor_time_constant),
+        real_parameter!("motor.time_constant_down", "s", RealRange::NON_NEGATIVE, "Time constant of the first-order motor while the speed falls (motor.kind = 1); 0 = motor.time_constant", motor_time_constant_down),
+        real_parameter!("motor.slew_limit", "rad/s2", RealRange::NON_NEGATIVE, "Largest rotor acceleration |dw/dt| of the first-order motor (motor.kind = 1); 0 = no limit", motor_slew_limit),
     ];
     fault_rows::<0>(&mut rows);
     fault_rows::<1>(&mut rows);
@@ -760,6 +778,13 @@ pub static VARIABLES: std::sync::LazyLock<Vec<Variable<M>>> = std::sync::LazyLoc
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[
+    Unit {
+        name: "rad/s2",
+        rad: 1,
+        s: -2,
+        kg: 0,
+        m: 0,
+    },
     Unit {
         name: "m",
         m: 1,

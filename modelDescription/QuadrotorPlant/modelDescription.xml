@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QuadrotorPlant" guid="{0e6b7c1f-2a4d-4f0e-8d53-7b9a1c2e4f60}" description="Quadrotor rigid-body plant (rapier3d or RK4 Newton-Euler) with rotor speed limits, motor model, scheduled rotor faults, seeded sensor noise, yaw damping and ground contact: rotor speed commands in, measured state out" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T07:33:30Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QuadrotorPlant" guid="{0e6b7c1f-2a4d-4f0e-8d53-7b9a1c2e4f60}" description="Quadrotor rigid-body plant (rapier3d or RK4 Newton-Euler) with rotor speed limits, motor model, scheduled rotor faults, seeded sensor noise, yaw damping and ground contact: rotor speed commands in, measured state out" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:32:52Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QuadrotorPlant"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -12,6 +12,7 @@
     canSerializeFMUstate="true"
     providesDirectionalDerivative="false"/>
   <UnitDefinitions>
+    <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
@@ -109,83 +110,87 @@
     <!-- index 37 -->
     <ScalarVariable name="motor.time_constant" valueReference="36" description="Time constant T of the first-order motor, T dw/dt = w_target - w (motor.kind = 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.02" min="0.0"/></ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="fault[1].rotor" valueReference="37" description="Fault event 1: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
+    <ScalarVariable name="motor.time_constant_down" valueReference="37" description="Time constant of the first-order motor while the speed falls (motor.kind = 1); 0 = motor.time_constant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="fault[1].time" valueReference="38" description="Fault event 1: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="motor.slew_limit" valueReference="38" description="Largest rotor acceleration |dw/dt| of the first-order motor (motor.kind = 1); 0 = no limit" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s2" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="fault[1].kind" valueReference="39" description="Fault event 1: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <ScalarVariable name="fault[1].rotor" valueReference="39" description="Fault event 1: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="fault[1].level" valueReference="40" description="Fault event 1: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
+    <ScalarVariable name="fault[1].time" valueReference="40" description="Fault event 1: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="fault[2].rotor" valueReference="41" description="Fault event 2: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
+    <ScalarVariable name="fault[1].kind" valueReference="41" description="Fault event 1: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="fault[2].time" valueReference="42" description="Fault event 2: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[1].level" valueReference="42" description="Fault event 1: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="fault[2].kind" valueReference="43" description="Fault event 2: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <ScalarVariable name="fault[2].rotor" valueReference="43" description="Fault event 2: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="fault[2].level" valueReference="44" description="Fault event 2: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
+    <ScalarVariable name="fault[2].time" valueReference="44" description="Fault event 2: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="fault[3].rotor" valueReference="45" description="Fault event 3: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
+    <ScalarVariable name="fault[2].kind" valueReference="45" description="Fault event 2: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 47 -->
-    <ScalarVariable name="fault[3].time" valueReference="46" description="Fault event 3: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[2].level" valueReference="46" description="Fault event 2: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
     <!-- index 48 -->
-    <ScalarVariable name="fault[3].kind" valueReference="47" description="Fault event 3: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <ScalarVariable name="fault[3].rotor" valueReference="47" description="Fault event 3: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="fault[3].level" valueReference="48" description="Fault event 3: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
+    <ScalarVariable name="fault[3].time" valueReference="48" description="Fault event 3: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 50 -->
-    <ScalarVariable name="fault[4].rotor" valueReference="49" description="Fault event 4: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
+    <ScalarVariable name="fault[3].kind" valueReference="49" description="Fault event 3: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 51 -->
-    <ScalarVariable name="fault[4].time" valueReference="50" description="Fault event 4: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[3].level" valueReference="50" description="Fault event 3: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
     <!-- index 52 -->
-    <ScalarVariable name="fault[4].kind" valueReference="51" description="Fault event 4: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <ScalarVariable name="fault[4].rotor" valueReference="51" description="Fault event 4: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="fault[4].level" valueReference="52" description="Fault event 4: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
+    <ScalarVariable name="fault[4].time" valueReference="52" description="Fault event 4: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 54 -->
-    <ScalarVariable name="sensor_noise.position" valueReference="53" description="Standard deviation of the Gaussian noise on each measured position component (0 = exact)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[4].kind" valueReference="53" description="Fault event 4: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 55 -->
-    <ScalarVariable name="sensor_noise.velocity" valueReference="54" description="Standard deviation of the Gaussian noise on each measured velocity component" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[4].level" valueReference="54" description="Fault event 4: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="sensor_noise.euler" valueReference="55" description="Standard deviation of the Gaussian noise on each measured Euler angle" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.position" valueReference="55" description="Standard deviation of the Gaussian noise on each measured position component (0 = exact)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="sensor_noise.body_rates" valueReference="56" description="Standard deviation of the Gaussian noise on each measured body rate" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.velocity" valueReference="56" description="Standard deviation of the Gaussian noise on each measured velocity component" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="sensor_noise.rotor_speeds" valueReference="57" description="Standard deviation of the Gaussian noise on each measured rotor speed (readings stay &gt;= 0)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.euler" valueReference="57" description="Standard deviation of the Gaussian noise on each measured Euler angle" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="seed" valueReference="58" description="Seed of the measurement-noise stream (ChaCha8), so a run is reproducible" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="2147483647"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.body_rates" valueReference="58" description="Standard deviation of the Gaussian noise on each measured body rate" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="yaw_damping" valueReference="59" description="Aerodynamic yaw damping c: torque -c r about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="N.m.s/rad" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.rotor_speeds" valueReference="59" description="Standard deviation of the Gaussian noise on each measured rotor speed (readings stay &gt;= 0)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 61 -->
-    <ScalarVariable name="ground" valueReference="60" description="A ground plane at ground_height exists; touching it sets crashed" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="seed" valueReference="60" description="Seed of the measurement-noise stream (ChaCha8), so a run is reproducible" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="2147483647"/></ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="ground_height" valueReference="61" description="Height of the ground plane, world z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="yaw_damping" valueReference="61" description="Aerodynamic yaw damping c: torque -c r about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="N.m.s/rad" start="0.0" min="0.0"/></ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="plant" valueReference="62" description="Integrator: 0 = rapier3d rigid body; 1 = Newton-Euler equations with fixed-step RK4" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <ScalarVariable name="ground" valueReference="62" description="A ground plane at ground_height exists; touching it sets crashed" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="substeps" valueReference="63" description="Plant integration steps per communication step" causality="parameter" variability="fixed" initial="exact"><Integer start="1" min="1" max="1000"/></ScalarVariable>
+    <ScalarVariable name="ground_height" valueReference="63" description="Height of the ground plane, world z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="initial.x" valueReference="64" description="Initial position x, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="plant" valueReference="64" description="Integrator: 0 = rapier3d rigid body; 1 = Newton-Euler equations with fixed-step RK4" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="initial.y" valueReference="65" description="Initial position y, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="substeps" valueReference="65" description="Plant integration steps per communication step" causality="parameter" variability="fixed" initial="exact"><Integer start="1" min="1" max="1000"/></ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="initial.z" valueReference="66" description="Initial position z (altitude), world frame (z up)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.x" valueReference="66" description="Initial position x, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="initial.vx" valueReference="67" description="Initial velocity x, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.y" valueReference="67" description="Initial position y, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="initial.vy" valueReference="68" description="Initial velocity y, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.z" valueReference="68" description="Initial position z (altitude), world frame (z up)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="initial.vz" valueReference="69" description="Initial velocity z, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.vx" valueReference="69" description="Initial velocity x, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="initial.phi" valueReference="70" description="Initial roll angle (ZYX Euler)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.vy" valueReference="70" description="Initial velocity y, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="initial.theta" valueReference="71" description="Initial pitch angle (ZYX Euler), inside (-pi/2, pi/2)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-1.5707963267948966" max="1.5707963267948966"/></ScalarVariable>
+    <ScalarVariable name="initial.vz" valueReference="71" description="Initial velocity z, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
     <!-- index 73 -->
-    <ScalarVariable name="initial.psi" valueReference="72" description="Initial yaw angle (ZYX Euler)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.phi" valueReference="72" description="Initial roll angle (ZYX Euler)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
     <!-- index 74 -->
-    <ScalarVariable name="initial.p" valueReference="73" description="Initial angular velocity about body x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.theta" valueReference="73" description="Initial pitch angle (ZYX Euler), inside (-pi/2, pi/2)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-1.5707963267948966" max="1.5707963267948966"/></ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="initial.q" valueReference="74" description="Initial angular velocity about body y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.psi" valueReference="74" description="Initial yaw angle (ZYX Euler)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
     <!-- index 76 -->
-    <ScalarVariable name="initial.r" valueReference="75" description="Initial angular velocity about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.p" valueReference="75" description="Initial angular velocity about body x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="initial.q" valueReference="76" description="Initial angular velocity about body y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="initial.r" valueReference="77" description="Initial angular velocity about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -212,27 +217,27 @@
       <Unknown index="25" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="5" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="6" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="7" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="8" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="9" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="10" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="11" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="12" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="13" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="14" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="15" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="16" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="17" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="18" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="19" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="20" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="21" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="22" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="23" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="24" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
-      <Unknown index="25" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76"/>
+      <Unknown index="5" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="6" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="7" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="8" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="9" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="10" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="11" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="12" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="13" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="14" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="15" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="16" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="17" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="18" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="19" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="20" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="21" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="22" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="23" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="24" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
+      <Unknown index="25" dependencies="26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

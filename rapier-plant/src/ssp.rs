@@ -774,7 +774,8 @@ pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
         let mut inst = fmus[k]
             .instantiate(&c.name, router.clone(), false)
             .map_err(fmu_err(&c.name))?;
-        inst.setup_experiment(start, Some(stop))
+        // No stop time, as fmpy: its running-sum clock may take one step past it.
+        inst.setup_experiment(start, None)
             .map_err(fmu_err(&c.name))?;
         let prefix = format!("{}.", c.name);
         for p in structure
@@ -1249,9 +1250,18 @@ pub fn plant_parameters(
     ];
     match config.motor {
         MotorModel::Ideal => out.push(int("motor.kind", 0)),
-        MotorModel::FirstOrder { time_constant } => {
+        MotorModel::FirstOrder {
+            time_constant,
+            time_constant_down,
+            slew_limit,
+        } => {
             out.push(int("motor.kind", 1));
             out.push(real("motor.time_constant", time_constant));
+            out.push(real(
+                "motor.time_constant_down",
+                time_constant_down.unwrap_or(0.0),
+            ));
+            out.push(real("motor.slew_limit", slew_limit.unwrap_or(0.0)));
         }
     }
     for (i, f) in config.faults.iter().enumerate() {
