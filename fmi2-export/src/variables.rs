@@ -276,3 +276,16 @@ pub struct Unit {
     /// Exponent of rad.
     pub rad: i32,
 }
+
+impl Unit {
+    /// `name` = kg^`kg`·m^`m`·s^`s`·rad^`rad`.
+    pub const fn new(name: &'static str, kg: i32, m: i32, s: i32, rad: i32) -> Unit {
+        Unit {
+            name,
+            kg,
+            m,
+            s,
+            rad,
+        }
+    }
+}

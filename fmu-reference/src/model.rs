@@ -543,55 +543,13 @@ pub static VARIABLES: LazyLock<Vec<Variable<M>>> = LazyLock::new(build_table);
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[
-    Unit {
-        name: "m",
-        m: 1,
-        kg: 0,
-        s: 0,
-        rad: 0,
-    },
-    Unit {
-        name: "m/s",
-        m: 1,
-        s: -1,
-        kg: 0,
-        rad: 0,
-    },
-    Unit {
-        name: "m/s2",
-        m: 1,
-        s: -2,
-        kg: 0,
-        rad: 0,
-    },
-    Unit {
-        name: "rad",
-        rad: 1,
-        kg: 0,
-        m: 0,
-        s: 0,
-    },
-    Unit {
-        name: "rad/s",
-        rad: 1,
-        s: -1,
-        kg: 0,
-        m: 0,
-    },
-    Unit {
-        name: "rad/s2",
-        rad: 1,
-        s: -2,
-        kg: 0,
-        m: 0,
-    },
-    Unit {
-        name: "s",
-        s: 1,
-        kg: 0,
-        m: 0,
-        rad: 0,
-    },
+    Unit::new("m", 0, 1, 0, 0),
+    Unit::new("m/s", 0, 1, -1, 0),
+    Unit::new("m/s2", 0, 1, -2, 0),
+    Unit::new("rad", 0, 0, 0, 1),
+    Unit::new("rad/s", 0, 0, -1, 1),
+    Unit::new("rad/s2", 0, 0, -2, 1),
+    Unit::new("s", 0, 0, 1, 0),
 ];
 
 impl Model for ReferenceGenerator {
