@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:24:12Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:52:55Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"

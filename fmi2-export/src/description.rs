@@ -80,6 +80,34 @@ fn indices<M: Model>(names: &[&str]) -> Result<String, String> {
         .join(" "))
 }
 
+/// The `generationDateAndTime` attribute of a model description, if it has one.
+pub fn generation_date(xml: &str) -> Option<&str> {
+    let key = "generationDateAndTime=\"";
+    let start = xml.find(key)? + key.len();
+    let len = xml[start..].find('"')?;
+    Some(&xml[start..start + len])
+}
+
+/// Checks that the committed description at `path` is exactly what `M`'s table generates with
+/// the committed file's own date; the error says what to run.
+pub fn check_committed<M: Model>(path: &std::path::Path) -> Result<(), String> {
+    let committed = std::fs::read_to_string(path).map_err(|e| {
+        format!(
+            "{}: {e} (run `cargo xtask model-description`)",
+            path.display()
+        )
+    })?;
+    let date = generation_date(&committed)
+        .ok_or_else(|| format!("{}: no generationDateAndTime", path.display()))?;
+    if model_description_xml::<M>(date)? != committed {
+        return Err(format!(
+            "{} differs from the variable table: run `cargo xtask model-description` and commit it",
+            path.display()
+        ));
+    }
+    Ok(())
+}
+
 /// The whole `modelDescription.xml` for `M`, stamped with `generation_date_and_time`
 /// (`YYYY-MM-DDThh:mm:ssZ`).
 pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result<String, String> {
@@ -91,7 +119,7 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" author="{}" version="{}" license="{}" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="{}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" author="{}" version="{}" license="{}" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="{}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
         escape(M::MODEL_NAME),
         escape(M::GUID),
         escape(M::DESCRIPTION),

@@ -4,7 +4,7 @@
 
 use std::str::FromStr;
 
-use fmi2_export::description::{model_description_xml, CAPABILITIES};
+use fmi2_export::description::CAPABILITIES;
 use fmi2_export::logging::CATEGORIES;
 use fmi2_export::{Causality, Model, Value};
 use fmi_schema::fmi2::{Causality as SCausality, Fmi2ModelDescription, ScalarVariableElement};
@@ -20,19 +20,16 @@ fn committed() -> String {
 }
 
 fn date_of(xml: &str) -> &str {
-    let key = "generationDateAndTime=\"";
-    let start = xml.find(key).expect("has a generationDateAndTime") + key.len();
-    &xml[start..start + xml[start..].find('"').unwrap()]
+    fmi2_export::description::generation_date(xml).expect("has a generationDateAndTime")
 }
 
 #[test]
 fn the_committed_description_is_what_the_table_generates() {
-    let xml = committed();
-    let generated = model_description_xml::<FtStaController>(date_of(&xml)).unwrap();
-    assert!(
-        generated == xml,
-        "modelDescription/modelDescription.xml differs from the variable table: run `cargo xtask model-description` and commit it"
-    );
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../modelDescription/modelDescription.xml");
+    if let Err(e) = fmi2_export::description::check_committed::<FtStaController>(&path) {
+        panic!("{e}");
+    }
 }
 
 #[test]

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QuadrotorPlant" guid="{0e6b7c1f-2a4d-4f0e-8d53-7b9a1c2e4f60}" description="Quadrotor rigid-body plant (rapier3d or RK4 Newton-Euler) with rotor speed limits, motor model, scheduled rotor faults, seeded sensor noise, yaw damping and ground contact: rotor speed commands in, measured state out" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:32:52Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QuadrotorPlant" guid="{0e6b7c1f-2a4d-4f0e-8d53-7b9a1c2e4f60}" description="Quadrotor rigid-body plant (rapier3d or RK4 Newton-Euler) with rotor speed limits, motor model, scheduled rotor faults, seeded sensor noise, yaw damping and ground contact: rotor speed commands in, measured state out" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:53:53Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QuadrotorPlant"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Reference" guid="{5d0c7a52-8f4e-4d1b-9a57-3c2e61f0b9a4}" description="Reference signals (constant, step, sine, table) with their first two time derivatives for the altitude and attitude channels of a quadrotor flight controller" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmu-controller FMI 2.0 wrapper (cargo xtask model-description)" generationDateAndTime="2026-12-15T07:39:25Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Reference" guid="{5d0c7a52-8f4e-4d1b-9a57-3c2e61f0b9a4}" description="Reference signals (constant, step, sine, table) with their first two time derivatives for the altitude and attitude channels of a quadrotor flight controller" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:53:57Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Reference"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
