@@ -152,13 +152,26 @@ fn archive_feeds_every_controller_input() {
     let names: Vec<&str> = s.components.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(names, ["controller", "plant", "reference"]);
     let controller = &s.components[0];
-    let inputs = controller
+    let inputs: Vec<&str> = controller
         .connectors
         .iter()
         .filter(|c| c.kind == ssp::ConnectorKind::Input)
-        .count();
-    // x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, 4 omega_meas, 12 references, 4 k_ext.
-    assert_eq!(inputs, 32);
+        .map(|c| c.name.as_str())
+        .collect();
+    let optional = rapier_plant::fmu::contract::HORIZONTAL_INPUT_NAMES;
+    let fed: Vec<&&str> = inputs
+        .iter()
+        .filter(|n| {
+            s.connections
+                .iter()
+                .any(|k| k.to == ("controller".into(), n.to_string()))
+        })
+        .collect();
+    // x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, 4 omega_meas, 12 references, 4 k_ext, each
+    // fed; the optional position references are not connectors (they keep their start values).
+    assert_eq!(fed.len(), 32, "{fed:?}");
+    assert_eq!(fed.len(), inputs.len(), "{inputs:?}");
+    assert!(inputs.iter().all(|n| !optional.contains(n)), "{inputs:?}");
     assert!(s
         .connections
         .iter()

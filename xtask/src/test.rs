@@ -3,7 +3,8 @@
 //! In order: setup (Debian packages through apt-get when missing and running as root, else a
 //! stop with the exact command; the Python virtualenv `.venv` from
 //! `tests/python/requirements.txt`, rebuilt when that file changes), `cargo xtask fmu`,
-//! `cargo test --workspace`, pytest on `tests/python`, and the C host of `tests/c` (built with
+//! `cargo test` (the workspace without fmu-controller and fmi-fuzz, then those two once with
+//! their official-header checks on), pytest on `tests/python`, and the C host of `tests/c` (built with
 //! gcc against the FMI 2.0 headers shipped in the fmi-sys crate's sources, run, then run again
 //! under valgrind memcheck). Every suite runs even when an earlier one failed, so one run shows
 //! every failure; the last line is `N passed, N failed` over everything that ran.
@@ -70,14 +71,27 @@ pub fn run(args: &[String]) -> Result<(), String> {
     section("cargo xtask fmu");
     let fmu_built = suite(&mut results, "fmu", || build_fmu(&root, &cargo));
 
-    section("cargo test --workspace");
+    // The two crates whose checks against the official FMI 2.0 headers need libclang (bindgen
+    // in fmi-sys, installed by the setup) are tested once, with those checks on: building them
+    // twice, without and with the feature, would double the longest part of the run.
+    section("cargo test --workspace (but the two below)");
     suite(&mut results, "cargo test", || {
-        cargo_test(&root, &cargo, &["test", "--workspace", "--no-fail-fast"])
+        cargo_test(
+            &root,
+            &cargo,
+            &[
+                "test",
+                "--workspace",
+                "--exclude",
+                "fmu-controller",
+                "--exclude",
+                "fmi-fuzz",
+                "--no-fail-fast",
+            ],
+        )
     });
 
-    // The checks against the official FMI 2.0 headers need libclang (bindgen in fmi-sys), which
-    // the setup installed: off in a plain `cargo test`, on here.
-    section("cargo test, official FMI headers (libclang)");
+    section("cargo test -p fmu-controller -p fmi-fuzz, official FMI headers (libclang)");
     suite(&mut results, "headers", || {
         cargo_test(
             &root,
