@@ -50,6 +50,11 @@ def reference(tmp_path, times, table, *args):
     return rows[:, 1:]
 
 
+# `total_loss.rotor = -1`: the FMU's total-loss mode never engages, so the FMU is the control law
+# the library reference runs.
+NO_LOSS_MODE = {"total_loss.rotor": -1}
+
+
 def test_simulate_fmu_with_structured_input_matches_library(tmp_path, fmu_path):
     times = ftsta.time_grid(N_STEPS, H)
     table = ftsta.open_loop_inputs(times)
@@ -61,6 +66,10 @@ def test_simulate_fmu_with_structured_input_matches_library(tmp_path, fmu_path):
         output_interval=H,
         input=signals,
         output=ftsta.OUTPUT_NAMES,
+        # The library reference runs the control law alone: keep the FMU's total-loss mode
+        # (entered when an estimated effectiveness falls below 0.1, as these random speed
+        # samples make it) out of the comparison.
+        start_values=NO_LOSS_MODE,
     )
     assert len(result) == len(times), f"fmpy recorded {len(result)} rows, expected {len(times)}"
     np.testing.assert_array_equal(result["time"], times)  # same arithmetic as time_grid
@@ -86,7 +95,7 @@ def test_variable_steps_match_library(tmp_path, new_instance, start_values, args
     times = variable_grid(800)
     table = ftsta.open_loop_inputs(times)
     inst = new_instance()
-    inst.initialize(start_values=start_values, first_inputs=ftsta.row_of(table, 0))
+    inst.initialize(start_values={**NO_LOSS_MODE, **start_values}, first_inputs=ftsta.row_of(table, 0))
     fmu_rows = inst.run(times, table)
     ref_rows = reference(tmp_path, times, table, *args)
     assert_exercised(ref_rows)
