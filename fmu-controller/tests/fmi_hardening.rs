@@ -33,59 +33,6 @@ fn stepping(name: &str, stop: Option<f64>) -> Fmu {
     f
 }
 
-fn get_state(f: &Fmu) -> fmi2FMUstate {
-    let mut s: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(
-        unsafe { fmi2GetFMUstate(f.c, &mut s) },
-        fmi2OK,
-        "{}",
-        f.dump()
-    );
-    assert!(!s.is_null());
-    s
-}
-
-fn serialize(f: &Fmu, s: fmi2FMUstate) -> Vec<u8> {
-    let mut size = 0;
-    assert_eq!(
-        unsafe { fmi2SerializedFMUstateSize(f.c, s, &mut size) },
-        fmi2OK
-    );
-    let mut buf = vec![0u8; size];
-    assert_eq!(
-        unsafe { fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr() as *mut fmi2Byte, size) },
-        fmi2OK
-    );
-    buf
-}
-
-fn deserialize(f: &Fmu, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
-    let mut s: fmi2FMUstate = std::ptr::null_mut();
-    // One spare byte so an empty blob still has a valid pointer.
-    let mut buffer = bytes.to_vec();
-    buffer.push(0);
-    let status = unsafe {
-        fmi2DeSerializeFMUstate(f.c, buffer.as_ptr() as *const fmi2Byte, bytes.len(), &mut s)
-    };
-    (status, s)
-}
-
-/// CRC-32 (IEEE), bitwise: an implementation independent of the FMU's crc32fast.
-fn crc32(data: &[u8]) -> u32 {
-    let mut crc = 0xffff_ffffu32;
-    for &b in data {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 {
-                (crc >> 1) ^ 0xedb8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
-
 /// Offset of the payload-length field, from the documented layout (magic 8, version 4,
 /// GUID length 2 + GUID).
 fn length_at(blob: &[u8]) -> usize {
@@ -452,27 +399,7 @@ fn a_logger_calling_back_into_its_instance_is_refused_without_aliasing() {
     let reentry = Box::<Reentry>::default();
     *reentry.other.lock().unwrap() = other.c as usize;
     let callbacks = fmi2CallbackFunctions {
-        // SAFETY: same call shape as the capturing logger of fmi_common (one `char*` argument).
-        logger: Some(unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                    *const c_char,
-                ),
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                    ...
-                ),
-            >(reentrant)
-        }),
+        logger: as_callback_logger(reentrant),
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,

@@ -37,40 +37,6 @@ fn started(name: &str) -> Fmu {
     f
 }
 
-fn get_state(f: &Fmu) -> fmi2FMUstate {
-    let mut s: fmi2FMUstate = std::ptr::null_mut();
-    assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut s) }, fmi2OK);
-    assert!(!s.is_null());
-    s
-}
-
-fn serialize(f: &Fmu, s: fmi2FMUstate) -> Vec<u8> {
-    let mut size = 0;
-    assert_eq!(
-        unsafe { fmi2SerializedFMUstateSize(f.c, s, &mut size) },
-        fmi2OK
-    );
-    let mut buf = vec![0u8; size];
-    assert_eq!(
-        unsafe { fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr() as *mut fmi2Byte, size) },
-        fmi2OK
-    );
-    buf
-}
-
-fn deserialize(f: &Fmu, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
-    let mut s: fmi2FMUstate = std::ptr::null_mut();
-    let status = unsafe {
-        fmi2DeSerializeFMUstate(f.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut s)
-    };
-    (status, s)
-}
-
-fn free(f: &Fmu, mut s: fmi2FMUstate) {
-    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut s) }, fmi2OK);
-    assert!(s.is_null(), "fmi2FreeFMUstate must clear the pointer");
-}
-
 #[test]
 fn get_and_set_fmu_state_rewind_exactly() {
     let inputs = samples(400);
@@ -88,7 +54,7 @@ fn get_and_set_fmu_state_rewind_exactly() {
     let mut s2 = s;
     assert_eq!(unsafe { fmi2GetFMUstate(f.c, &mut s2) }, fmi2OK);
     assert_eq!(s2, s);
-    free(&f, s);
+    free_state(&f, s);
     let mut null: fmi2FMUstate = std::ptr::null_mut();
     assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut null) }, fmi2OK);
 }
@@ -100,14 +66,14 @@ fn serialized_states_continue_in_the_same_and_in_a_fresh_instance() {
     run(&f, &inputs, 0, 100);
     let s = get_state(&f);
     let bytes = serialize(&f, s);
-    free(&f, s);
+    free_state(&f, s);
     let reference = run(&f, &inputs, 100, 300);
 
     let (status, s) = deserialize(&f, &bytes);
     assert_eq!(status, fmi2OK);
     assert_eq!(unsafe { fmi2SetFMUstate(f.c, s) }, fmi2OK);
     assert_eq!(run(&f, &inputs, 100, 300), reference);
-    free(&f, s);
+    free_state(&f, s);
 
     // A fresh instance, straight after fmi2Instantiate.
     let g = Fmu::new("fresh", false);
@@ -120,7 +86,7 @@ fn serialized_states_continue_in_the_same_and_in_a_fresh_instance() {
         "parameters are part of the state"
     );
     assert_eq!(run(&g, &inputs, 100, 300), reference);
-    free(&g, s);
+    free_state(&g, s);
 }
 
 #[test]
@@ -141,8 +107,8 @@ fn serialized_states_hold_no_pointers() {
         u32::from_le_bytes(bytes[8..12].try_into().unwrap()),
         STATE_FORMAT_VERSION
     );
-    free(&a, sa);
-    free(&b, sb);
+    free_state(&a, sa);
+    free_state(&b, sb);
 }
 
 #[test]
@@ -152,7 +118,7 @@ fn truncated_or_corrupted_blobs_are_refused() {
     run(&f, &inputs, 0, 20);
     let s = get_state(&f);
     let bytes = serialize(&f, s);
-    free(&f, s);
+    free_state(&f, s);
     let g = Fmu::new("corrupt", false);
     let reset = |g: &Fmu| assert_eq!(unsafe { fmi2Reset(g.c) }, fmi2OK);
     // Every truncation, and one byte too many.
@@ -207,22 +173,6 @@ fn truncated_or_corrupted_blobs_are_refused() {
     );
 }
 
-/// CRC-32 (IEEE), bitwise: an independent implementation of the checksum the format uses.
-fn crc32(data: &[u8]) -> u32 {
-    let mut crc = 0xffff_ffffu32;
-    for &b in data {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 {
-                (crc >> 1) ^ 0xedb8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
-
 const CHILD_ENV: &str = "FTSTA_STATE_CHILD";
 
 /// The child's half of `a_state_continues_in_another_process`: reads a blob, restores it in a
@@ -256,7 +206,7 @@ fn a_state_continues_in_another_process() {
     let s = get_state(&f);
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("state.bin"), serialize(&f, s)).unwrap();
-    free(&f, s);
+    free_state(&f, s);
     let reference: Vec<String> = run(&f, &inputs, 100, 300)
         .iter()
         .flatten()

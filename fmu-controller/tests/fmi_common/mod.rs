@@ -70,19 +70,24 @@ unsafe extern "C" fn capture(
 )))]
 compile_error!("the capturing test logger relies on the Linux x86-64/aarch64 variadic ABI");
 
-/// The capturing logger as the FMI callback type.
-pub fn capture_logger() -> fmi2CallbackLogger {
-    // SAFETY: see `capture`: same ABI for the one call shape the FMU uses.
+/// The signature every test logger here has: the one call shape the FMU uses (a single `char*`
+/// after the message, never more variadic arguments).
+pub type FixedLogger = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    *const c_char,
+);
+
+/// `logger` as the FMI callback type.
+pub fn as_callback_logger(logger: FixedLogger) -> fmi2CallbackLogger {
+    // SAFETY: on the targets allowed above a variadic callee reads its first variadic argument
+    // from the same register or slot as a fixed one, and the FMU only calls with one `char*`.
     Some(unsafe {
         std::mem::transmute::<
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                *const c_char,
-            ),
+            FixedLogger,
             unsafe extern "C" fn(
                 fmi2ComponentEnvironment,
                 fmi2String,
@@ -91,8 +96,75 @@ pub fn capture_logger() -> fmi2CallbackLogger {
                 fmi2String,
                 ...
             ),
-        >(capture)
+        >(logger)
     })
+}
+
+/// The capturing logger as the FMI callback type.
+pub fn capture_logger() -> fmi2CallbackLogger {
+    as_callback_logger(capture)
+}
+
+/// Takes an FMU state of `f` (asserting fmi2OK and a non-null handle).
+pub fn get_state(f: &Fmu) -> fmi2FMUstate {
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(
+        unsafe { fmi2GetFMUstate(f.c, &mut s) },
+        fmi2OK,
+        "{}",
+        f.dump()
+    );
+    assert!(!s.is_null());
+    s
+}
+
+/// Serializes the FMU state `s` of `f` (asserting fmi2OK for the size and the bytes).
+pub fn serialize(f: &Fmu, s: fmi2FMUstate) -> Vec<u8> {
+    let mut size = 0;
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(f.c, s, &mut size) },
+        fmi2OK
+    );
+    let mut buf = vec![0u8; size];
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(f.c, s, buf.as_mut_ptr() as *mut fmi2Byte, size) },
+        fmi2OK
+    );
+    buf
+}
+
+/// Deserializes `bytes` into `f`: the status and the state (null unless fmi2OK).
+pub fn deserialize(f: &Fmu, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    // One spare byte so an empty blob still has a valid pointer.
+    let mut buffer = bytes.to_vec();
+    buffer.push(0);
+    let status = unsafe {
+        fmi2DeSerializeFMUstate(f.c, buffer.as_ptr() as *const fmi2Byte, bytes.len(), &mut s)
+    };
+    (status, s)
+}
+
+/// Frees the FMU state `s` of `f`, asserting fmi2OK and that the handle is cleared.
+pub fn free_state(f: &Fmu, mut s: fmi2FMUstate) {
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut s) }, fmi2OK);
+    assert!(s.is_null(), "fmi2FreeFMUstate must clear the pointer");
+}
+
+/// CRC-32 (IEEE), bitwise: an implementation independent of the FMU's crc32fast.
+pub fn crc32(data: &[u8]) -> u32 {
+    let mut crc = 0xffff_ffffu32;
+    for &b in data {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xedb8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
 }
 
 pub const GUID: &str = FtStaController::GUID;
