@@ -14,6 +14,7 @@ pub mod position;
 pub mod relaxed_hover;
 pub mod sliding;
 pub mod supervisor;
+pub mod two_rotor;
 
 pub use actuator::{ActuatorConfig, ActuatorState};
 pub use allocation::{Allocation, AllocationMode, Allocator};

@@ -391,6 +391,10 @@ pub struct RelaxedHoverController {
     arm: [f64; 2],
     /// Nominal spin rate r̄ (signed) for the configured tilt and assumed yaw damping, rad/s.
     nominal_spin: f64,
+    /// Principal inertia about the arm direction a, kg·m².
+    inertia_a: f64,
+    /// Principal inertia about b = e_z × a, kg·m².
+    inertia_b: f64,
 }
 
 impl RelaxedHoverController {
@@ -403,8 +407,12 @@ impl RelaxedHoverController {
         config.validate()?;
         let eq = equilibrium(params, lost_rotor, config.tilt, config.yaw_damping)?;
         let geometry = RotorGeometry::from_params(params);
-        let (arm, _) = arm_direction(params, &geometry, lost_rotor);
+        let (arm, inertia_a) = arm_direction(params, &geometry, lost_rotor);
+        // b = e_z × a is a principal axis too (the layout puts a on x or y).
+        let inertia_b = arm[1] * arm[1] * params.inertia_x + arm[0] * arm[0] * params.inertia_y;
         Ok(RelaxedHoverController {
+            inertia_a,
+            inertia_b,
             params: *params,
             allocator: Allocator::new(params, &geometry),
             geometry,
@@ -503,11 +511,36 @@ impl RelaxedHoverController {
         let q_des = (r * d[1] - dd_x) / dz;
         let p_des = (dd_y + r * d[0]) / dz;
 
-        // Rate loop with Euler's equations inverted (rotor momentum from measured speeds).
-        let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
+        // Rate loop with Euler's equations inverted (rotor momentum from measured speeds),
+        // written along a (towards the lost rotor) and b = e_z × a. The live rotors give τ_a of
+        // either sign (the two side rotors) but τ_b = l·f_o ≥ 0 only (the opposite rotor):
+        // Euler's equation along b, I_b ω̇_b = τ_b − ω_a·G with G = (I_a − I_z)·r − h, can
+        // only be driven the other way through the gyroscopic term, by the rate ω_a. So when
+        // the b-rate loop asks for a τ_b below zero — typically on entry from a state the
+        // four-rotor law left rolling towards the lost rotor — the a-rate target becomes the
+        // ω_a that makes that torque with τ_b = 0 (bounded, as G passes through zero during
+        // spin-up), and the axis target waits until the b-rate is under control.
         let h = p.rotor_inertia * self.geometry.net_rotor_speed(&m.rotor_speeds);
-        let tau_x = ix * c.rate_gain * (p_des - w[0]) + (iz - iy) * w[1] * r + h * w[1];
-        let tau_y = iy * c.rate_gain * (q_des - w[1]) + (ix - iz) * r * w[0] - h * w[0];
+        let (a, b) = (self.arm, [-self.arm[1], self.arm[0]]);
+        let (ia, ib) = (self.inertia_a, self.inertia_b);
+        let iz = p.inertia_z;
+        let w_a = a[0] * w[0] + a[1] * w[1];
+        let w_b = b[0] * w[0] + b[1] * w[1];
+        let mut wa_des = a[0] * p_des + a[1] * q_des;
+        let wb_des = b[0] * p_des + b[1] * q_des;
+        let g_b = (ia - iz) * r - h;
+        let g_a = (iz - ib) * r + h;
+        let wbdot = c.rate_gain * (wb_des - w_b);
+        if ib * wbdot + w_a * g_b < 0.0 && g_b.abs() > 1e-9 {
+            let needed = -ib * wbdot / g_b;
+            wa_des = needed.clamp(-MAX_RECOVERY_RATE, MAX_RECOVERY_RATE);
+        }
+        let tau_a = ia * c.rate_gain * (wa_des - w_a) + w_b * g_a;
+        // The opposite rotor cannot pull: τ_b below 0 is cut here, so that the allocator does
+        // not scale τ_a down with it (its roll/pitch factor is common to both).
+        let tau_b = (ib * wbdot + w_a * g_b).max(0.0);
+        let tau_x = tau_a * a[0] + tau_b * b[0];
+        let tau_y = tau_a * a[1] + tau_b * b[1];
 
         let mut k = k_live.map(|x| {
             if x.is_finite() {
@@ -537,6 +570,12 @@ impl RelaxedHoverController {
         }
     }
 }
+
+/// Largest a-rate the recovery of the b-rate may ask for, rad/s: near the spin rate where the
+/// gyroscopic coefficient G passes through zero the ω_a that would be needed grows without bound.
+/// 3 rad/s measured best of 3, 6, 10, 15 on the delayed-detection runs (campaign
+/// `total-loss.toml`, k_ext 50–200 ms late); larger values tilt the axis further during recovery.
+const MAX_RECOVERY_RATE: f64 = 3.0;
 
 /// Bound on the altitude integral, m·s: with k_i = 2/s³ it can supply 1 m/s² (a 10 % mass error).
 const ALT_INTEGRAL_LIMIT: f64 = 0.5;

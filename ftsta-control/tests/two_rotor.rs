@@ -1,0 +1,80 @@
+//! The two-opposing-rotors-off equilibrium against Euler's equations written out here (not the
+//! crate's balance) and against the closed form r = κ·m g/γ.
+
+use ftsta_control::two_rotor::{two_rotor_equilibrium, TwoRotorError};
+use ftsta_control::VehicleParams;
+
+/// Body angular acceleration with rotor speeds `w` at body rates `omega` under yaw damping
+/// `gamma`; rotors of eq. (6) typed in: 1 at −x CCW, 2 at −y CW, 3 at +x CCW, 4 at +y CW.
+fn angular_acceleration(p: &VehicleParams, w: [f64; 4], omega: [f64; 3], gamma: f64) -> [f64; 3] {
+    let l = p.arm_length;
+    let t = w.map(|x| p.thrust_coefficient * x * x);
+    let spin = [1.0, -1.0, 1.0, -1.0];
+    let tau_x = -l * t[1] + l * t[3];
+    let tau_y = l * t[0] - l * t[2];
+    let tau_z: f64 = (0..4)
+        .map(|i| -spin[i] * p.drag_coefficient * w[i] * w[i])
+        .sum();
+    let h: f64 = (0..4).map(|i| spin[i] * p.rotor_inertia * w[i]).sum();
+    let [wx, wy, wz] = omega;
+    let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
+    [
+        (tau_x - (iz - iy) * wy * wz - h * wy) / ix,
+        (tau_y - (ix - iz) * wz * wx + h * wx) / iy,
+        (tau_z - (iy - ix) * wx * wy - gamma * wz) / iz,
+    ]
+}
+
+#[test]
+fn every_two_rotor_equilibrium_is_a_steady_spin_of_eulers_equations() {
+    let p = VehicleParams::default();
+    for j in 0..4 {
+        for gamma in [1e-3, 2.75e-3, 5e-3] {
+            let eq = two_rotor_equilibrium(&p, j, gamma).unwrap();
+            let wdot = angular_acceleration(&p, eq.rotor_speeds, [0.0, 0.0, eq.spin_rate], gamma);
+            // The closed form leaves only rounding: ~1e-16 N·m / I ~ 1e-3 → 1e-13 rad/s²; 1e-9
+            // rad/s² is far below anything a controller notices.
+            for (axis, v) in wdot.iter().enumerate() {
+                assert!(v.abs() < 1e-9, "lost {} γ {gamma}: ω̇[{axis}] = {v}", j + 1);
+            }
+            assert_eq!(eq.rotor_speeds[j], 0.0);
+            assert_eq!(eq.rotor_speeds[(j + 2) % 4], 0.0);
+            let thrust: f64 = eq
+                .rotor_speeds
+                .iter()
+                .map(|w| p.thrust_coefficient * w * w)
+                .sum();
+            assert!((thrust - p.mass * p.gravity).abs() < 1e-12 * thrust);
+            // Live 2 and 4 turn clockwise, their reactions push +z: r > 0 when 1 and 3 are lost.
+            let expected_sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+            assert_eq!(eq.spin_rate.signum(), expected_sign);
+        }
+    }
+}
+
+#[test]
+fn the_spin_rate_is_inversely_proportional_to_the_yaw_damping() {
+    // Table 1: κ = K_m/K_f, r = κ m g/γ typed out with the paper's numbers (1e-12: rounding).
+    let p = VehicleParams::default();
+    let r = two_rotor_equilibrium(&p, 0, 2.75e-3).unwrap().spin_rate;
+    let expected = 2.42e-7 / 8.05e-6 * 0.429 * 9.81 / 2.75e-3;
+    assert!((r - expected).abs() < 1e-12 * expected, "{r} vs {expected}");
+    let r2 = two_rotor_equilibrium(&p, 0, 5.5e-3).unwrap().spin_rate;
+    assert!((r / r2 - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn without_yaw_damping_there_is_no_equilibrium() {
+    let p = VehicleParams::default();
+    match two_rotor_equilibrium(&p, 1, 0.0) {
+        Err(TwoRotorError::NoDamping { a, b, accel }) => {
+            assert_eq!((a, b), (2, 4));
+            // κ m g / I_z with Table 1 typed in (1e-12: rounding).
+            let expected = 2.42e-7 / 8.05e-6 * 0.429 * 9.81 / 4.80e-3;
+            assert!((accel - expected).abs() < 1e-12 * expected);
+        }
+        other => panic!("expected NoDamping, got {other:?}"),
+    }
+    assert!(two_rotor_equilibrium(&p, 4, 1e-3).is_err());
+    assert!(two_rotor_equilibrium(&p, 0, f64::NAN).is_err());
+}
