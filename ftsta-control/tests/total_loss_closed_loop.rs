@@ -3,6 +3,7 @@
 //! crate's model: hold a position with four rotors, lose rotor 4, detect it from the rotor
 //! speeds, spin up and hold altitude and position, and settle on the computed equilibrium.
 
+use ftsta_control::allocation::AllocationMode;
 use ftsta_control::position::{HorizontalReference, OuterLoop};
 use ftsta_control::relaxed_hover::equilibrium;
 use ftsta_control::supervisor::{FlightMode, Supervisor, SupervisorConfig, SupervisorState};
@@ -119,8 +120,25 @@ struct Trace {
 /// Flies `duration` s at 1 kHz holding (x, y, z) = (0, 0, 2) m with the position loop;
 /// `lost` (index) loses all thrust from `fault_time` on; ideal motors; constant world force.
 fn fly(lost: Option<usize>, fault_time: f64, gamma: f64, force: [f64; 3], duration: f64) -> Trace {
+    fly_detected(lost, fault_time, gamma, force, duration, None)
+}
+
+/// As [`fly`]; with `k_ext_delay` = Some(d) the loss is not read from the rotor speeds but
+/// handed over as k_ext = 0 (allocation 2) d seconds after the fault.
+fn fly_detected(
+    lost: Option<usize>,
+    fault_time: f64,
+    gamma: f64,
+    force: [f64; 3],
+    duration: f64,
+    k_ext_delay: Option<f64>,
+) -> Trace {
     let p = VehicleParams::default();
-    let mut ctl = FlightController::new(ControllerConfig::default()).unwrap();
+    let mut config = ControllerConfig::default();
+    if k_ext_delay.is_some() {
+        config.allocation = AllocationMode::External;
+    }
+    let mut ctl = FlightController::new(config).unwrap();
     let sup = Supervisor::new(
         SupervisorConfig {
             outer_loop: OuterLoop::Position,
@@ -155,6 +173,11 @@ fn fly(lost: Option<usize>, fault_time: f64, gamma: f64, force: [f64; 3], durati
         inputs.measurements.body_rates = body.w;
         inputs.measurements.rotor_speeds = speeds;
         inputs.reference.value[0] = 2.0;
+        if let (Some(j), Some(d)) = (lost, k_ext_delay) {
+            if t + 1e-9 >= fault_time + d {
+                inputs.k_ext[j] = 0.0;
+            }
+        }
         let (out, extra) = sup
             .step(
                 &mut ctl,
@@ -229,5 +252,34 @@ fn rotor_4_lost_in_position_hold_spins_up_and_holds_on_the_computed_equilibrium(
     );
     for cmd in tr.cmd.iter().skip(3000) {
         assert!(cmd.iter().all(|&w| (0.0..=1047.2).contains(&w)));
+    }
+}
+
+#[test]
+fn rotor_4_lost_and_reported_50_ms_late_is_recovered() {
+    // During the 50 ms the four-rotor law, unaware, rolls the vehicle towards the lost rotor
+    // (≈ 5 rad/s about the axis the opposite rotor can only push further); the loss mode must
+    // brake that through the gyroscopic term. Targets of the total-loss campaign: altitude
+    // within 0.3 m from 3 s after the loss, excursion ≤ 2 m, ≤ 0.5 m from 8 s after.
+    let (tf, gamma) = (1.0, 2.75e-3);
+    let tr = fly_detected(Some(3), tf, gamma, [0.0; 3], 10.0, Some(0.05));
+    let entered = tr.t[tr
+        .mode
+        .iter()
+        .position(|&m| m != FlightMode::Normal)
+        .expect("mode entered")];
+    assert!(
+        (entered - (tf + 0.05)).abs() < 1.5e-3,
+        "entered at {entered}"
+    );
+    for (t, b) in tr.t.iter().zip(&tr.body) {
+        let d = b.p[0].hypot(b.p[1]);
+        assert!(d < 2.0, "t {t}: excursion {d}");
+        if *t > tf + 3.0 {
+            assert!((b.p[2] - 2.0).abs() < 0.3, "t {t}: z {}", b.p[2]);
+        }
+        if *t > tf + 8.0 {
+            assert!(d < 0.5, "t {t}: excursion {d}");
+        }
     }
 }
