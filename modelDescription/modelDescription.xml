@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:52:55Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-16T21:50:57Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -259,7 +259,7 @@
     <!-- index 108 -->
     <ScalarVariable name="total_loss.max_horizontal_accel" valueReference="107" description="Largest horizontal acceleration the relaxed-hover position loop asks for" causality="parameter" variability="tunable" initial="exact"><Real unit="m/s2" start="4.0" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 109 -->
-    <ScalarVariable name="mode" valueReference="108" description="Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up)" causality="output" variability="discrete"><Integer min="0" max="2"/></ScalarVariable>
+    <ScalarVariable name="mode" valueReference="108" description="Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up); 3 = two opposing rotors lost, spinning on the live pair (yaw given up; lost_rotor is the first of the pair)" causality="output" variability="discrete"><Integer min="0" max="3"/></ScalarVariable>
     <!-- index 110 -->
     <ScalarVariable name="lost_rotor" valueReference="109" description="Rotor (1..4) the controller takes as lost, 0 if none" causality="output" variability="discrete"><Integer min="0" max="4"/></ScalarVariable>
   </ModelVariables>

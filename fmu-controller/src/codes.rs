@@ -99,6 +99,7 @@ pub fn mode_code(mode: FlightMode) -> i32 {
         FlightMode::Normal => 0,
         FlightMode::SpinUp => 1,
         FlightMode::RelaxedHover => 2,
+        FlightMode::TwoRotorSpin => 3,
     }
 }
 

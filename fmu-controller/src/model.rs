@@ -836,6 +836,6 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("total_loss.kd_z", "1/s", Tunable, RealRange::closed(0.0, 1e4), "Altitude damping, relaxed-hover mode", supervisor.relaxed.kd_z),
     real_parameter!("total_loss.ki_z", "1/s3", Tunable, RealRange::closed(0.0, 1e4), "Altitude integral gain, relaxed-hover mode", supervisor.relaxed.ki_z),
     real_parameter!("total_loss.max_horizontal_accel", "m/s2", Tunable, RealRange::open(0.0, 1e3), "Largest horizontal acceleration the relaxed-hover position loop asks for", supervisor.relaxed.max_horizontal_accel),
-    int_output!("mode", 0, 2, "Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up)", |m| codes::mode_code(m.extra.mode)),
+    int_output!("mode", 0, 3, "Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up); 3 = two opposing rotors lost, spinning on the live pair (yaw given up; lost_rotor is the first of the pair)", |m| codes::mode_code(m.extra.mode)),
     int_output!("lost_rotor", 0, 4, "Rotor (1..4) the controller takes as lost, 0 if none", |m| m.extra.lost_rotor),
 ];

@@ -24,7 +24,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::allocation::Allocator;
+use crate::allocation::{Allocation, Allocator};
 use crate::controller::Measurements;
 use crate::geometry::RotorGeometry;
 use crate::params::{check_closed, check_open, ParamError, VehicleParams};
@@ -438,8 +438,58 @@ impl RelaxedHoverController {
         r * self.nominal_spin.signum() >= self.config.spin_fraction * self.nominal_spin.abs()
     }
 
+    /// Thrust `thrust` (N) and torque `tau_a` (N·m, along a) on the two side rotors alone
+    /// (the lost rotor and its opposite off): the side at +b gives +l·f·a, the one at −b −l·f·a,
+    /// so f± = (F ± τ_a/l)/2; thrust kept first, τ_a cut to what [0, f_max] leaves.
+    fn allocate_pair(&self, thrust: f64, tau_a: f64, k: &[f64; 4]) -> Allocation {
+        let p = &self.params;
+        let b = [-self.arm[1], self.arm[0]];
+        let sides = [(self.lost_rotor + 1) % 4, (self.lost_rotor + 3) % 4];
+        let (plus, minus) = {
+            let [x, y, _] = self.geometry.rotors[sides[0]].position;
+            if x * b[0] + y * b[1] > 0.0 {
+                (sides[0], sides[1])
+            } else {
+                (sides[1], sides[0])
+            }
+        };
+        let kf = p.thrust_coefficient;
+        let f_max = |i: usize| kf * k[i] * p.omega_max * p.omega_max;
+        let cap = f_max(plus).min(f_max(minus));
+        let total = thrust.clamp(0.0, 2.0 * cap);
+        let room = (0.5 * total).min(cap - 0.5 * total).max(0.0);
+        let half_diff = (0.5 * tau_a / p.arm_length).clamp(-room, room);
+        let mut out = Allocation::default();
+        for (i, f) in [
+            (plus, 0.5 * total + half_diff),
+            (minus, 0.5 * total - half_diff),
+        ] {
+            let per = kf * k[i];
+            out.omega_squared[i] = if per > 0.0 { (f / per).max(0.0) } else { 0.0 };
+            out.omega[i] = out.omega_squared[i].sqrt().min(p.omega_max);
+        }
+        let f_plus = kf * k[plus] * out.omega_squared[plus];
+        let f_minus = kf * k[minus] * out.omega_squared[minus];
+        let tau = p.arm_length * (f_plus - f_minus);
+        out.achieved = [f_plus + f_minus, tau * self.arm[0], tau * self.arm[1], 0.0];
+        out.thrust_scale = if thrust > 0.0 {
+            (total / thrust).min(1.0)
+        } else {
+            1.0
+        };
+        out.roll_pitch_scale = if half_diff.abs() < (0.5 * tau_a / p.arm_length).abs() {
+            0.0
+        } else {
+            1.0
+        };
+        out.saturated = out.thrust_scale < 1.0 || out.roll_pitch_scale < 1.0;
+        out.uncontrolled = [false, false, false, true];
+        out
+    }
+
     /// One step: rotor commands from the measurements and the target; `k_live` is the
-    /// effectiveness of the rotors (the lost one is taken as 0 whatever it says); advances
+    /// effectiveness of the rotors (the lost one is taken as 0 whatever it says; 0 on the
+    /// opposite rotor too flies on the side pair alone, two opposing rotors lost); advances
     /// `state` by `dt`.
     pub fn step(
         &self,
@@ -455,6 +505,15 @@ impl RelaxedHoverController {
         let rot = rotation_from_euler(m.euler);
         let w = m.body_rates;
         let r = w[2];
+
+        // The opposite rotor lost as well (k = 0 there): two opposing rotors off, see
+        // [`crate::two_rotor`]. The same law runs with no torque about b at all: a b-rate the
+        // gyroscopic term must brake is steered through ω_a as after a late entry, τ_b is
+        // dropped, and the side pair alone carries thrust and τ_a. (Holding the axis on body z
+        // and steering the b-rate through ω_a all the time diverged in a replay with a 0.5 m
+        // position kick; the tilt schedule and the one-sided override did not.)
+        let opposite = (self.lost_rotor + 2) % 4;
+        let pair_lost = !(k_live[opposite].is_finite() && k_live[opposite] > 0.0);
 
         // Tilt schedule on the spin.
         let frac = (r * self.nominal_spin.signum() / (c.spin_fraction * self.nominal_spin.abs()))
@@ -538,7 +597,11 @@ impl RelaxedHoverController {
         let tau_a = ia * c.rate_gain * (wa_des - w_a) + w_b * g_a;
         // The opposite rotor cannot pull: τ_b below 0 is cut here, so that the allocator does
         // not scale τ_a down with it (its roll/pitch factor is common to both).
-        let tau_b = (ib * wbdot + w_a * g_b).max(0.0);
+        let tau_b = if pair_lost {
+            0.0
+        } else {
+            (ib * wbdot + w_a * g_b).max(0.0)
+        };
         let tau_x = tau_a * a[0] + tau_b * b[0];
         let tau_y = tau_a * a[1] + tau_b * b[1];
 
@@ -550,9 +613,17 @@ impl RelaxedHoverController {
             }
         });
         k[self.lost_rotor] = 0.0;
-        let alloc = self.allocator.allocate(&[thrust, tau_x, tau_y, 0.0], &k);
+        let alloc = if pair_lost {
+            k[opposite] = 0.0;
+            self.allocate_pair(thrust, tau_a, &k)
+        } else {
+            self.allocator.allocate(&[thrust, tau_x, tau_y, 0.0], &k)
+        };
         let mut omega_cmd = alloc.omega;
         omega_cmd[self.lost_rotor] = 0.0;
+        if pair_lost {
+            omega_cmd[opposite] = 0.0;
+        }
 
         // Altitude integral, held while thrust is cut (no wind-up).
         if alloc.thrust_scale >= 1.0 {

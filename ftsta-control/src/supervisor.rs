@@ -32,6 +32,9 @@ pub enum FlightMode {
     SpinUp,
     /// One rotor lost, relaxed hover at the scheduled spin.
     RelaxedHover,
+    /// Two opposing rotors lost: the live pair spins the vehicle about body z and steers the
+    /// axis through the gyroscopic coupling (see [`crate::two_rotor`]).
+    TwoRotorSpin,
 }
 
 /// How the loss mode is entered.
@@ -101,6 +104,9 @@ pub struct SupervisorState {
     pub position: PositionState,
     /// Relaxed-hover controller state.
     pub relaxed: RelaxedHoverState,
+    /// The rotor opposite `lost_rotor` is lost too (two-rotor mode).
+    #[serde(default)]
+    pub lost_pair: bool,
 }
 
 /// What the modes add to the sliding-mode controller's outputs.
@@ -153,16 +159,25 @@ impl Supervisor {
         self.relaxed.get(j).and_then(Option::as_ref)
     }
 
+    /// The effectiveness automatic entry reads, if it reads any.
+    fn effectiveness_in_use(
+        &self,
+        ctl: &FlightController,
+        inputs: &ControllerInputs,
+    ) -> Option<[f64; 4]> {
+        match (self.config.loss_entry, ctl.config().allocation) {
+            (LossEntry::Automatic, AllocationMode::Estimated) => Some(ctl.state().estimator.k_hat),
+            (LossEntry::Automatic, AllocationMode::External) => Some(inputs.k_ext),
+            _ => None,
+        }
+    }
+
     /// The rotor (index) the effectiveness in use says is lost, if any.
     fn detect(&self, ctl: &FlightController, inputs: &ControllerInputs) -> Option<usize> {
         let k = match self.config.loss_entry {
             LossEntry::Disabled => return None,
             LossEntry::Forced(j) => return Some(j),
-            LossEntry::Automatic => match ctl.config().allocation {
-                AllocationMode::Nominal => return None,
-                AllocationMode::Estimated => ctl.state().estimator.k_hat,
-                AllocationMode::External => inputs.k_ext,
-            },
+            LossEntry::Automatic => self.effectiveness_in_use(ctl, inputs)?,
         };
         let (j, kmin) =
             k.iter().enumerate().fold(
@@ -192,7 +207,7 @@ impl Supervisor {
         let mut extra = SupervisorOutputs::default();
         if next.mode == FlightMode::Normal {
             if let Some(j) = self.forced_or_latched_detection(ctl, inputs) {
-                self.enter(&mut next, j, inputs);
+                self.enter(&mut next, j, ctl, inputs);
             } else {
                 let sta_inputs = self.normal_inputs(inputs, horizontal, &next, &mut extra);
                 let out = ctl.step(&sta_inputs, dt)?;
@@ -202,7 +217,7 @@ impl Supervisor {
                 }
                 // The estimator has just folded in this sample's rotor speeds.
                 match self.detect(ctl, inputs) {
-                    Some(j) => self.enter(&mut next, j, inputs),
+                    Some(j) => self.enter(&mut next, j, ctl, inputs),
                     None => {
                         *state = next;
                         extra.mode = FlightMode::Normal;
@@ -230,7 +245,7 @@ impl Supervisor {
         let mut extra = SupervisorOutputs::default();
         if scratch.mode == FlightMode::Normal {
             match self.forced_or_latched_detection(ctl, inputs) {
-                Some(j) => self.enter(&mut scratch, j, inputs),
+                Some(j) => self.enter(&mut scratch, j, ctl, inputs),
                 None => {
                     let sta_inputs = self.normal_inputs(inputs, horizontal, &scratch, &mut extra);
                     return Ok((ctl.evaluate(&sta_inputs)?, extra));
@@ -258,8 +273,23 @@ impl Supervisor {
         }
     }
 
-    fn enter(&self, state: &mut SupervisorState, j: usize, inputs: &ControllerInputs) {
-        state.mode = FlightMode::SpinUp;
+    fn enter(
+        &self,
+        state: &mut SupervisorState,
+        j: usize,
+        ctl: &FlightController,
+        inputs: &ControllerInputs,
+    ) {
+        // Two opposing rotors lost at once: both below the threshold in the same sample (they
+        // go through the same filter from the same step on).
+        state.lost_pair = self
+            .effectiveness_in_use(ctl, inputs)
+            .is_some_and(|k| k[(j + 2) % 4] < self.config.loss_threshold);
+        state.mode = if state.lost_pair {
+            FlightMode::TwoRotorSpin
+        } else {
+            FlightMode::SpinUp
+        };
         state.lost_rotor = Some(j);
         let p = inputs.measurements.position;
         state.hold = [p[0], p[1]];
@@ -311,8 +341,11 @@ impl Supervisor {
         };
         let mut k = [1.0; 4];
         k[j] = 0.0;
+        if state.lost_pair {
+            k[(j + 2) % 4] = 0.0;
+        }
         let cmd = rh.step(&inputs.measurements, &target, &k, &mut state.relaxed, dt);
-        if rh.spun_up(inputs.measurements.body_rates[2]) {
+        if !state.lost_pair && rh.spun_up(inputs.measurements.body_rates[2]) {
             state.mode = FlightMode::RelaxedHover;
         }
         extra.mode = state.mode;

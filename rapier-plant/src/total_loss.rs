@@ -38,7 +38,7 @@ use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind};
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TotalLossSweep {
-    /// Lost rotor, 1..=4.
+    /// Lost rotor, 1..=4; 13 or 24 = that opposing pair lost at once.
     pub rotors: Vec<usize>,
     /// Fault times, s.
     pub fault_times: Vec<f64>,
@@ -187,8 +187,10 @@ pub fn run_campaign(path: &Path, fmu: &Fmu) -> Result<(TotalLossFile, Vec<TotalL
     }
     let s = &file.sweep;
     for &r in &s.rotors {
-        if !(1..=4).contains(&r) {
-            return Err(format!("field `sweep.rotors`: {r}: allowed 1..=4"));
+        if !(1..=4).contains(&r) && r != 13 && r != 24 {
+            return Err(format!(
+                "field `sweep.rotors`: {r}: allowed 1..=4, or 13 / 24 (an opposing pair)"
+            ));
         }
     }
     let mut detections: Vec<Detection> = s
@@ -219,12 +221,20 @@ pub fn run_campaign(path: &Path, fmu: &Fmu) -> Result<(TotalLossFile, Vec<TotalL
         .par_iter()
         .map(|&(rotor, tf, det, tau, gamma, outer, plant)| {
             let mut sc = base.clone();
-            sc.file.plant.faults = vec![FaultEvent {
-                time: tf,
-                rotor,
-                kind: FaultKind::Loss,
-                level: None,
-            }];
+            let lost: Vec<usize> = if rotor > 4 {
+                vec![rotor / 10, rotor % 10]
+            } else {
+                vec![rotor]
+            };
+            sc.file.plant.faults = lost
+                .iter()
+                .map(|&r| FaultEvent {
+                    time: tf,
+                    rotor: r,
+                    kind: FaultKind::Loss,
+                    level: None,
+                })
+                .collect();
             sc.file.plant.yaw_damping = gamma;
             sc.file.plant.motor = if tau > 0.0 {
                 MotorModel::FirstOrder {
