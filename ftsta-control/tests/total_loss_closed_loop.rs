@@ -120,7 +120,7 @@ struct Trace {
 /// Flies `duration` s at 1 kHz holding (x, y, z) = (0, 0, 2) m with the position loop;
 /// `lost` (index) loses all thrust from `fault_time` on; ideal motors; constant world force.
 fn fly(lost: Option<usize>, fault_time: f64, gamma: f64, force: [f64; 3], duration: f64) -> Trace {
-    fly_detected(lost, fault_time, gamma, force, duration, None)
+    fly_detected(lost, fault_time, gamma, force, duration, None, false)
 }
 
 /// As [`fly`]; with `k_ext_delay` = Some(d) the loss is not read from the rotor speeds but
@@ -132,6 +132,7 @@ fn fly_detected(
     force: [f64; 3],
     duration: f64,
     k_ext_delay: Option<f64>,
+    with_opposite: bool,
 ) -> Trace {
     let p = VehicleParams::default();
     let mut config = ControllerConfig::default();
@@ -191,6 +192,9 @@ fn fly_detected(
         if let Some(j) = lost {
             if t + 1e-9 >= fault_time {
                 speeds[j] = 0.0;
+                if with_opposite {
+                    speeds[(j + 2) % 4] = 0.0;
+                }
             }
         }
         trace.t.push(t);
@@ -262,7 +266,7 @@ fn rotor_4_lost_and_reported_50_ms_late_is_recovered() {
     // brake that through the gyroscopic term. Targets of the total-loss campaign: altitude
     // within 0.3 m from 3 s after the loss, excursion ≤ 2 m, ≤ 0.5 m from 8 s after.
     let (tf, gamma) = (1.0, 2.75e-3);
-    let tr = fly_detected(Some(3), tf, gamma, [0.0; 3], 10.0, Some(0.05));
+    let tr = fly_detected(Some(3), tf, gamma, [0.0; 3], 10.0, Some(0.05), false);
     let entered = tr.t[tr
         .mode
         .iter()
@@ -282,4 +286,32 @@ fn rotor_4_lost_and_reported_50_ms_late_is_recovered() {
             assert!(d < 0.5, "t {t}: excursion {d}");
         }
     }
+}
+
+#[test]
+fn two_opposing_rotors_lost_enter_the_two_rotor_mode_and_hold_altitude() {
+    // Rotors 1 and 3 stop at 1 s; detected from the rotor speeds. With ideal motors (this rigid
+    // body) the mode does not hold the position (docs: it does with 25 ms motors), so only what
+    // it does here is checked: entry within 50 ms, altitude within the 0.5 m target from 3 s
+    // after the loss, and the spin in the live pair's reaction direction (+z for clockwise 2, 4),
+    // of the order of the equilibrium κ m g/γ (the tilt schedule leans the axis, which changes
+    // the balance: within 25 %).
+    let (tf, gamma) = (1.0, 2.75e-3);
+    let tr = fly_detected(Some(0), tf, gamma, [0.0; 3], 9.0, None, true);
+    let i = tr
+        .mode
+        .iter()
+        .position(|&m| m != FlightMode::Normal)
+        .expect("mode entered");
+    assert!(tr.t[i] - tf <= 0.05, "entered at {}", tr.t[i]);
+    assert!(tr.mode[i..].iter().all(|&m| m == FlightMode::TwoRotorSpin));
+    for (t, b) in tr.t.iter().zip(&tr.body) {
+        if *t > tf + 3.0 {
+            assert!((b.p[2] - 2.0).abs() < 0.5, "t {t}: z {}", b.p[2]);
+        }
+    }
+    let p = VehicleParams::default();
+    let r_eq = p.drag_coefficient / p.thrust_coefficient * p.mass * p.gravity / gamma;
+    let r = tr.body.last().unwrap().w[2];
+    assert!(r > 0.0 && (r / r_eq - 1.0).abs() < 0.25, "r {r} vs {r_eq}");
 }
