@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:52:55Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-16T21:09:53Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -262,6 +262,24 @@
     <ScalarVariable name="mode" valueReference="108" description="Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up)" causality="output" variability="discrete"><Integer min="0" max="2"/></ScalarVariable>
     <!-- index 110 -->
     <ScalarVariable name="lost_rotor" valueReference="109" description="Rotor (1..4) the controller takes as lost, 0 if none" causality="output" variability="discrete"><Integer min="0" max="4"/></ScalarVariable>
+    <!-- index 111 -->
+    <ScalarVariable name="detector.enable" valueReference="110" description="Thrust-fault detection from the attitude dynamics (allocation = 1): 1 = the measured body rates are compared with the torque the model gives for the measured rotor speeds, and a rotor whose fitted loss reaches detector.threshold gets effectiveness 1 - loss in the allocation and in the total-loss entry (multiplying the speed-based estimate); 0 = off (the paper)" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- index 112 -->
+    <ScalarVariable name="detector.threshold" valueReference="111" description="Fitted thrust loss at which the detector takes a rotor as damaged (released below half of it)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.3" min="0.01" max="1.0"/></ScalarVariable>
+    <!-- index 113 -->
+    <ScalarVariable name="detector.time_constant" valueReference="112" description="Time constant of the first-order low-pass on the detector&apos;s per-sample loss fit" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.01" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 114 -->
+    <ScalarVariable name="detector.min_rotor_speed" valueReference="113" description="Below this measured speed a rotor&apos;s loss estimate is held (its torque signature is too small to fit)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s" start="50.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 115 -->
+    <ScalarVariable name="q.w" valueReference="114" description="Attitude quaternion, scalar part (body to world, world z up), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="1.0"/></ScalarVariable>
+    <!-- index 116 -->
+    <ScalarVariable name="q.x" valueReference="115" description="Attitude quaternion, x component (body to world), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="0.0"/></ScalarVariable>
+    <!-- index 117 -->
+    <ScalarVariable name="q.y" valueReference="116" description="Attitude quaternion, y component (body to world), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="0.0"/></ScalarVariable>
+    <!-- index 118 -->
+    <ScalarVariable name="q.z" valueReference="117" description="Attitude quaternion, z component (body to world), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="0.0"/></ScalarVariable>
+    <!-- index 119 -->
+    <ScalarVariable name="attitude_input" valueReference="118" description="Attitude input: 0 = the ZYX Euler angles phi, theta, psi (the paper); 1 = the quaternion q.* (normalised): the four-rotor law uses its ZYX angles, the total-loss mode its rotation (no yaw wrapping, no singularity at theta = +-90 deg)" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

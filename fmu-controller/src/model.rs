@@ -19,8 +19,8 @@ use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variabilit
 use ftsta_control::supervisor::SupervisorOutputs;
 use ftsta_control::{
     ActuatorConfig, ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState,
-    EstimatorConfig, FilterConfig, FlightController, Gains, HorizontalReference, Supervisor,
-    SupervisorConfig, SupervisorState, SwitchingLaw, VehicleParams,
+    DetectorConfig, EstimatorConfig, FilterConfig, FlightController, Gains, HorizontalReference,
+    Supervisor, SupervisorConfig, SupervisorState, SwitchingLaw, VehicleParams,
 };
 
 /// The configuration as the FMU's parameters hold it (codes rather than enums, so a value can
@@ -55,6 +55,12 @@ pub struct FmuConfig {
     pub loss_entry: i32,
     /// Position loop and loss modes (its `outer_loop` and `loss_entry` are set from the codes).
     pub supervisor: SupervisorConfig,
+    /// Thrust-fault detector: the real-valued settings (`detector.*`).
+    pub detector: DetectorConfig,
+    /// `detector.enable` code: 0 off, 1 on.
+    pub detector_enable: i32,
+    /// `attitude_input` code: 0 Euler angles `phi`, `theta`, `psi`; 1 quaternion `q.*`.
+    pub attitude_input: i32,
 }
 
 /// Boundary layer of the continuous law when the importer sets none (the library has no
@@ -86,6 +92,9 @@ impl Default for FmuConfig {
             outer_loop: codes::outer_loop_code(sup.outer_loop),
             loss_entry: codes::loss_entry_code(sup.loss_entry),
             supervisor: sup,
+            detector: c.detector,
+            detector_enable: i32::from(c.detector.enabled),
+            attitude_input: 0,
         }
     }
 }
@@ -126,6 +135,19 @@ impl FmuConfig {
                 ..self.actuator
             },
             filter: self.filter,
+            detector: DetectorConfig {
+                enabled: match self.detector_enable {
+                    0 => false,
+                    1 => true,
+                    other => {
+                        return Err(format!(
+                            "parameter `detector.enable` = {other} is out of range: allowed 0 \
+                             (off) or 1 (on)"
+                        ))
+                    }
+                },
+                ..self.detector
+            },
         };
         config.validate().map_err(|e| e.to_string())?;
         Ok(config)
@@ -150,6 +172,8 @@ pub struct FtStaController {
     inputs: ControllerInputs,
     /// `ref.x`, `ref.y` and their derivatives.
     horizontal: HorizontalReference,
+    /// `q.w`, `q.x`, `q.y`, `q.z` as set (used with `attitude_input` = 1).
+    quaternion: [f64; 4],
     outputs: ControllerOutputs,
     /// Mode, lost rotor and attitude references of the last step.
     extra: SupervisorOutputs,
@@ -171,6 +195,7 @@ struct SavedModel {
     config: FmuConfig,
     inputs: ControllerInputs,
     horizontal: HorizontalReference,
+    quaternion: [f64; 4],
     outputs: ControllerOutputs,
     extra: SupervisorOutputs,
     state: ControllerState,
@@ -203,6 +228,34 @@ impl FtStaController {
         self.outputs_stale = true;
     }
 
+    /// The inputs the controller steps on: as set, or with `attitude_input` = 1 the attitude
+    /// from `q.*` (normalised; the ZYX angles of eq. (1) derived from it for the four-rotor law,
+    /// the rotation itself for the loss mode).
+    fn controller_inputs(&self) -> Result<ControllerInputs, String> {
+        match self.config.attitude_input {
+            0 => Ok(self.inputs),
+            1 => {
+                let q = self.quaternion;
+                let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if !(n.is_finite() && n > 1e-6) {
+                    return Err(format!(
+                        "inputs `q.w, q.x, q.y, q.z` = {q:?} are not a rotation: allowed a finite \
+                         quaternion of norm > 1e-6 (normalised before use)"
+                    ));
+                }
+                let q = q.map(|v| v / n);
+                let mut inputs = self.inputs;
+                inputs.measurements.euler = euler_from_quaternion(q);
+                inputs.measurements.quaternion = Some(q);
+                Ok(inputs)
+            }
+            other => Err(format!(
+                "parameter `attitude_input` = {other} is out of range: allowed 0 (Euler angles) or \
+                 1 (quaternion)"
+            )),
+        }
+    }
+
     /// The parameters as set.
     pub fn config(&self) -> &FmuConfig {
         &self.config
@@ -217,6 +270,16 @@ impl FtStaController {
     pub fn controller(&self) -> &FlightController {
         &self.controller
     }
+}
+
+/// ZYX Euler angles `[φ, θ, ψ]` (eq. (1)) of the unit quaternion `[w, x, y, z]` (body → world).
+/// At θ = ±90° only φ ∓ ψ is defined; the split there is atan2's.
+pub fn euler_from_quaternion(q: [f64; 4]) -> [f64; 3] {
+    let [w, x, y, z] = q;
+    let phi = (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y));
+    let theta = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin();
+    let psi = (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z));
+    [phi, theta, psi]
 }
 
 /// Whether every value is finite, without a branch per value (this runs on every step): `v·0`
@@ -298,6 +361,7 @@ impl Model for FtStaController {
             config,
             inputs: ControllerInputs::default(),
             horizontal: HorizontalReference::default(),
+            quaternion: [1.0, 0.0, 0.0, 0.0],
             outputs: ControllerOutputs::default(),
             extra: SupervisorOutputs::default(),
             controller,
@@ -320,7 +384,7 @@ impl Model for FtStaController {
             .supervisor
             .evaluate(
                 &self.controller,
-                &self.inputs,
+                &self.controller_inputs()?,
                 &self.horizontal,
                 &self.supervisor_state,
             )
@@ -342,11 +406,12 @@ impl Model for FtStaController {
         if self.config_changed {
             self.rebuild()?;
         }
+        let inputs = self.controller_inputs()?;
         let before = *self.controller.state();
         let mut supervisor_state = self.supervisor_state;
         let stepped = self.supervisor.step(
             &mut self.controller,
-            &self.inputs,
+            &inputs,
             &self.horizontal,
             &mut supervisor_state,
             h,
@@ -385,6 +450,7 @@ impl Model for FtStaController {
             config: self.config,
             inputs: self.inputs,
             horizontal: self.horizontal,
+            quaternion: self.quaternion,
             outputs: self.outputs,
             extra: self.extra,
             state: *self.controller.state(),
@@ -418,6 +484,7 @@ impl Model for FtStaController {
             .all(|a| all_finite(&a[..]))
             && s.is_finite()
             && all_finite(&saved.extra.attitude_reference)
+            && all_finite(&saved.quaternion)
             && all_finite(&saved.supervisor_state.hold)
             && all_finite(&saved.supervisor_state.position.integral)
             && all_finite(&[
@@ -434,6 +501,7 @@ impl Model for FtStaController {
             config: saved.config,
             inputs: saved.inputs,
             horizontal: saved.horizontal,
+            quaternion: saved.quaternion,
             outputs: saved.outputs,
             extra: saved.extra,
             controller,
@@ -597,6 +665,27 @@ macro_rules! horizontal_input {
                 get: |m| m.horizontal.$($path)+,
                 set: Some(|m, v| {
                     m.horizontal.$($path)+ = v;
+                    m.input_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+macro_rules! quaternion_input {
+    ($name:literal, $desc:literal, $index:literal) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: "1",
+                range: RealRange::FINITE,
+                get: |m| m.quaternion[$index],
+                set: Some(|m, v| {
+                    m.quaternion[$index] = v;
                     m.input_changed();
                 }),
             },
@@ -838,4 +927,13 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("total_loss.max_horizontal_accel", "m/s2", Tunable, RealRange::open(0.0, 1e3), "Largest horizontal acceleration the relaxed-hover position loop asks for", supervisor.relaxed.max_horizontal_accel),
     int_output!("mode", 0, 2, "Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up)", |m| codes::mode_code(m.extra.mode)),
     int_output!("lost_rotor", 0, 4, "Rotor (1..4) the controller takes as lost, 0 if none", |m| m.extra.lost_rotor),
+    int_parameter!("detector.enable", Tunable, 0, 1, false, "Thrust-fault detection from the attitude dynamics (allocation = 1): 1 = the measured body rates are compared with the torque the model gives for the measured rotor speeds, and a rotor whose fitted loss reaches detector.threshold gets effectiveness 1 - loss in the allocation and in the total-loss entry (multiplying the speed-based estimate); 0 = off (the paper)", detector_enable),
+    real_parameter!("detector.threshold", "1", Tunable, RealRange::closed(0.01, 1.0), "Fitted thrust loss at which the detector takes a rotor as damaged (released below half of it)", detector.threshold),
+    real_parameter!("detector.time_constant", "s", Tunable, RealRange::open(0.0, 1e3), "Time constant of the first-order low-pass on the detector's per-sample loss fit", detector.time_constant),
+    real_parameter!("detector.min_rotor_speed", "rad/s", Tunable, RealRange::closed(0.0, 1e6), "Below this measured speed a rotor's loss estimate is held (its torque signature is too small to fit)", detector.min_rotor_speed),
+    quaternion_input!("q.w", "Attitude quaternion, scalar part (body to world, world z up), used with attitude_input = 1", 0),
+    quaternion_input!("q.x", "Attitude quaternion, x component (body to world), used with attitude_input = 1", 1),
+    quaternion_input!("q.y", "Attitude quaternion, y component (body to world), used with attitude_input = 1", 2),
+    quaternion_input!("q.z", "Attitude quaternion, z component (body to world), used with attitude_input = 1", 3),
+    int_parameter!("attitude_input", Tunable, 0, 1, false, "Attitude input: 0 = the ZYX Euler angles phi, theta, psi (the paper); 1 = the quaternion q.* (normalised): the four-rotor law uses its ZYX angles, the total-loss mode its rotation (no yaw wrapping, no singularity at theta = +-90 deg)", attitude_input),
 ];

@@ -458,3 +458,95 @@ fn a_panic_becomes_fatal_for_that_instance_only() {
     // Another instance in the same process is unaffected.
     assert_eq!(other.do_step(0.0, 0.01), fmi2OK);
 }
+
+#[test]
+fn outputs_equal_the_library_with_the_thrust_fault_detector() {
+    // Random rates and rotor speeds give large attitude residuals, so the detector flags rotors
+    // and changes the allocation: the FMU must still compute exactly what the library does.
+    let mut c = ControllerConfig::default();
+    c.detector.enabled = true;
+    c.detector.threshold = 0.2;
+    compare_open_loop(
+        c,
+        |f| {
+            assert_eq!(f.set_integer("detector.enable", 1), fmi2OK);
+            assert_eq!(f.set_real("detector.threshold", 0.2), fmi2OK);
+        },
+        4,
+        false,
+    );
+}
+
+/// The unit quaternion [w, x, y, z] of ZYX Euler angles (eq. (1)): q = q_z(ψ)·q_y(θ)·q_x(φ),
+/// written out here independently of the FMU's inverse conversion.
+fn quaternion_of(phi: f64, theta: f64, psi: f64) -> [f64; 4] {
+    let (sf, cf) = (0.5 * phi).sin_cos();
+    let (st, ct) = (0.5 * theta).sin_cos();
+    let (sp, cp) = (0.5 * psi).sin_cos();
+    [
+        cp * ct * cf + sp * st * sf,
+        cp * ct * sf - sp * st * cf,
+        cp * st * cf + sp * ct * sf,
+        sp * ct * cf - cp * st * sf,
+    ]
+}
+
+#[test]
+fn quaternion_attitude_input_flies_as_the_euler_angles_do() {
+    // Two instances on the same random samples: one told the Euler angles, the other (with
+    // attitude_input = 1) the quaternion of the same rotation, scaled by 3 to check the
+    // normalisation, and nonsense Euler inputs it must ignore. The round trip through the
+    // quaternion costs a few ulps of angle; amplified by the gains (λ² ≤ 900/s², J ~ 3e-3 kg·m²)
+    // and the allocator's inverse, 1e-6 of every output (commands ~1e3 rad/s) is far above that
+    // and far below any real difference.
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let euler_fmu = Fmu::new("euler", false);
+    let quat_fmu = Fmu::new("quaternion", false);
+    for f in [&euler_fmu, &quat_fmu] {
+        f.enter_init(0.0);
+        assert_eq!(f.set_integer("total_loss.rotor", -1), fmi2OK);
+    }
+    assert_eq!(quat_fmu.set_integer("attitude_input", 1), fmi2OK);
+    let names = input_names();
+    let at = |n: &str| names.iter().position(|x| *x == n).unwrap();
+    for f in [&euler_fmu, &quat_fmu] {
+        unsafe { assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK, "{}", f.dump()) };
+    }
+    let mut t = 0.0;
+    for i in 0..300 {
+        let x = sample_inputs(&mut rng, false);
+        euler_fmu.set_inputs(&x);
+        let q = quaternion_of(x[at("phi")], x[at("theta")], x[at("psi")]).map(|v| 3.0 * v);
+        let mut y = x.clone();
+        for (n, v) in ["q.w", "q.x", "q.y", "q.z"].iter().zip(q) {
+            y[at(n)] = v;
+        }
+        for n in ["phi", "theta", "psi"] {
+            y[at(n)] = 1.0e3;
+        }
+        quat_fmu.set_inputs(&y);
+        assert_eq!(euler_fmu.do_step(t, 0.001), fmi2OK);
+        assert_eq!(quat_fmu.do_step(t, 0.001), fmi2OK);
+        t += 0.001;
+        for ((n, a), b) in output_names()
+            .iter()
+            .zip(euler_fmu.outputs())
+            .zip(quat_fmu.outputs())
+        {
+            assert!(
+                (a - b).abs() <= 1e-6 * a.abs().max(1.0),
+                "step {i}, {n}: {a} vs {b}"
+            );
+        }
+    }
+    // A zero quaternion is not a rotation: refused, naming the inputs.
+    for n in ["q.w", "q.x", "q.y", "q.z"] {
+        assert_eq!(quat_fmu.set_real(n, 0.0), fmi2OK);
+    }
+    assert_ne!(quat_fmu.do_step(t, 0.001), fmi2OK);
+    assert!(
+        quat_fmu.dump().contains("q.w, q.x, q.y, q.z"),
+        "{}",
+        quat_fmu.dump()
+    );
+}

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::actuator::{ActuatorConfig, ActuatorState};
 use crate::allocation::{AllocationMode, Allocator};
+use crate::detector::{DetectorConfig, DetectorState};
 use crate::estimator::{EstimatorConfig, EstimatorState};
 use crate::geometry::RotorGeometry;
 use crate::observer::{FilterConfig, FilterState};
@@ -47,6 +48,9 @@ pub struct ControllerConfig {
     /// Measurement filters (noise-aware feedback); off by default.
     #[serde(default)]
     pub filter: FilterConfig,
+    /// Thrust-fault detection from the attitude dynamics (allocation 1); off by default.
+    #[serde(default)]
+    pub detector: DetectorConfig,
 }
 
 /// What a flight computer measures, SI units.
@@ -62,6 +66,12 @@ pub struct Measurements {
     pub body_rates: [f64; 3],
     /// Measured rotor speeds ω1..ω4, rad/s.
     pub rotor_speeds: [f64; 4],
+    /// Attitude as a unit quaternion `[w, x, y, z]` (body → world), when the flight computer
+    /// gives one: the loss mode then takes its rotation from it rather than from `euler` (which
+    /// must still hold the ZYX angles of the same rotation, for the four-rotor law). Normalised
+    /// where used; `None`: the rotation of `euler`.
+    #[serde(default)]
+    pub quaternion: Option<[f64; 4]>,
 }
 
 /// References and their first two time derivatives, channel order z, φ, θ, ψ (m or rad, …/s, …/s²).
@@ -136,6 +146,9 @@ pub struct ControllerState {
     pub actuator: ActuatorState,
     /// Measurement filters.
     pub filter: FilterState,
+    /// Thrust-fault detector.
+    #[serde(default)]
+    pub detector: DetectorState,
 }
 
 impl ControllerState {
@@ -166,6 +179,7 @@ impl ControllerState {
         ]
         .iter()
         .all(|v| v.iter().all(|x| x.is_finite()))
+            && self.detector.is_finite()
     }
 }
 
@@ -264,6 +278,7 @@ impl Default for ControllerConfig {
             estimator: EstimatorConfig::default(),
             actuator: ActuatorConfig::default(),
             filter: FilterConfig::default(),
+            detector: DetectorConfig::default(),
         }
     }
 }
@@ -276,7 +291,8 @@ impl ControllerConfig {
         self.switching.validate()?;
         self.estimator.validate()?;
         self.actuator.validate()?;
-        self.filter.validate()
+        self.filter.validate()?;
+        self.detector.validate()
     }
 }
 
@@ -298,7 +314,8 @@ impl ControllerInputs {
             + zero(&r.value)
             + zero(&r.rate)
             + zero(&r.accel)
-            + zero(&self.k_ext);
+            + zero(&self.k_ext)
+            + m.quaternion.map_or(0.0, |q| zero(&q));
         if zero_if_finite == 0.0 {
             return Ok(());
         }
@@ -316,6 +333,12 @@ impl ControllerInputs {
             if let Some(&value) = values.iter().find(|v| !v.is_finite()) {
                 return Err(InputError::NotFinite { field, value });
             }
+        }
+        if let Some(&value) = m.quaternion.iter().flatten().find(|v| !v.is_finite()) {
+            return Err(InputError::NotFinite {
+                field: "q.w, q.x, q.y, q.z",
+                value,
+            });
         }
         if let Some(&value) = self.k_ext.iter().find(|v| !v.is_finite()) {
             return Err(InputError::NotFinite {
@@ -386,6 +409,19 @@ impl FlightController {
         self.state = state;
     }
 
+    /// The thrust effectiveness per rotor that allocation 1 and the loss mode's automatic entry
+    /// see: the speed-based estimate k̂ (unclipped, eqs. (30)–(31)) times the thrust-fault
+    /// detector's estimate where the detector is enabled.
+    pub fn effectiveness_estimate(&self) -> [f64; 4] {
+        let k = self.state.estimator.k_hat;
+        if self.config.detector.enabled {
+            let d = self.state.detector.effectiveness();
+            std::array::from_fn(|i| k[i] * d[i])
+        } else {
+            k
+        }
+    }
+
     /// Back to the initial state (integrals zero, effectiveness 1, no previous command).
     pub fn reset(&mut self) {
         self.state = ControllerState::default();
@@ -431,6 +467,19 @@ impl FlightController {
                 &self.config.estimator,
                 acted,
                 &inputs.measurements.rotor_speeds,
+                interval,
+            );
+        }
+        if self.config.detector.enabled {
+            // Raw (unfiltered) gyro and tachometer samples: the detector does its own filtering,
+            // and the measurement filters' predictions already assume healthy rotors.
+            next.detector.update(
+                &self.config.detector,
+                &self.config.params,
+                &self.geometry,
+                &inputs.measurements.body_rates,
+                &inputs.measurements.rotor_speeds,
+                self.config.estimator.motor_time_constant,
                 interval,
             );
         }
@@ -518,6 +567,11 @@ impl FlightController {
     fn effectiveness(&self, inputs: &ControllerInputs, state: &ControllerState) -> [f64; 4] {
         match self.config.allocation {
             AllocationMode::Nominal => [1.0; 4],
+            AllocationMode::Estimated if self.config.detector.enabled => {
+                let k = state.estimator.effectiveness(&self.config.estimator);
+                let d = state.detector.effectiveness();
+                std::array::from_fn(|i| k[i] * d[i])
+            }
             AllocationMode::Estimated => state.estimator.effectiveness(&self.config.estimator),
             AllocationMode::External => inputs.k_ext.map(|k| k.clamp(0.0, 1.0)),
         }

@@ -6,6 +6,7 @@ pub mod actuator;
 pub mod allocation;
 pub mod angle;
 pub mod controller;
+pub mod detector;
 pub mod estimator;
 pub mod geometry;
 pub mod observer;
@@ -22,6 +23,7 @@ pub use controller::{
     ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState, FlightController,
     Gains, InputError, Measurements, Reference,
 };
+pub use detector::{DetectorConfig, DetectorState};
 pub use estimator::{EstimatorConfig, EstimatorState};
 pub use geometry::{Rotor, RotorGeometry, Spin};
 pub use observer::{FilterConfig, FilterState};

@@ -348,6 +348,33 @@ pub fn rotation_from_euler(euler: [f64; 3]) -> [[f64; 3]; 3] {
     ]
 }
 
+/// Body → world rotation of the quaternion `[w, x, y, z]`, row-major; `q` is normalised first
+/// (a zero quaternion gives the identity).
+pub fn rotation_from_quaternion(q: [f64; 4]) -> [[f64; 3]; 3] {
+    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(n > 0.0) {
+        return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    }
+    let [w, x, y, z] = q.map(|v| v / n);
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
 fn mul(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| r[i][0] * v[0] + r[i][1] * v[1] + r[i][2] * v[2])
 }
@@ -444,7 +471,11 @@ impl RelaxedHoverController {
         let p = &self.params;
         let c = &self.config;
         let g = p.gravity;
-        let rot = rotation_from_euler(m.euler);
+        // The rotation itself, not its angles: no ψ wrapping at high spin, no ZYX singularity.
+        let rot = match m.quaternion {
+            Some(q) => rotation_from_quaternion(q),
+            None => rotation_from_euler(m.euler),
+        };
         let w = m.body_rates;
         let r = w[2];
 

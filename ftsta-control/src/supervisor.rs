@@ -160,7 +160,7 @@ impl Supervisor {
             LossEntry::Forced(j) => return Some(j),
             LossEntry::Automatic => match ctl.config().allocation {
                 AllocationMode::Nominal => return None,
-                AllocationMode::Estimated => ctl.state().estimator.k_hat,
+                AllocationMode::Estimated => ctl.effectiveness_estimate(),
                 AllocationMode::External => inputs.k_ext,
             },
         };

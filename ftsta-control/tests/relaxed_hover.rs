@@ -115,3 +115,40 @@ fn bad_requests_name_the_argument() {
         Err(EquilibriumError::Infeasible { .. })
     ));
 }
+
+#[test]
+fn the_quaternion_rotation_is_the_euler_rotation() {
+    // Two derivations of the same body → world matrix: the ZYX product of eq. (1) and the
+    // quaternion formula, on q = q_z(ψ)·q_y(θ)·q_x(φ) (scaled by 2: normalised where used),
+    // including θ = ±90° where the angles are singular and the rotation is not. Both are a few
+    // products of numbers ≤ 1: 1e-12 is rounding.
+    use ftsta_control::relaxed_hover::{rotation_from_euler, rotation_from_quaternion};
+    for &(phi, theta, psi) in &[
+        (0.0, 0.0, 0.0),
+        (0.3, -0.2, 2.9),
+        (-1.2, 0.7, -3.1),
+        (0.4, std::f64::consts::FRAC_PI_2, 1.0),
+        (2.0, -std::f64::consts::FRAC_PI_2, -0.5),
+    ] {
+        let (sf, cf) = (0.5_f64 * phi).sin_cos();
+        let (st, ct) = (0.5_f64 * theta).sin_cos();
+        let (sp, cp) = (0.5_f64 * psi).sin_cos();
+        let q = [
+            cp * ct * cf + sp * st * sf,
+            cp * ct * sf - sp * st * cf,
+            cp * st * cf + sp * ct * sf,
+            sp * ct * cf - cp * st * sf,
+        ]
+        .map(|v| 2.0 * v);
+        let a = rotation_from_euler([phi, theta, psi]);
+        let b = rotation_from_quaternion(q);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!(
+                    (a[i][j] - b[i][j]).abs() < 1e-12,
+                    "{phi} {theta} {psi}: {a:?} {b:?}"
+                );
+            }
+        }
+    }
+}

@@ -144,6 +144,7 @@ fn replay_table(sc: &Scenario, record: &RunRecord) -> Vec<ControllerInputs> {
                     euler: s.state.euler,
                     body_rates: s.state.body_rates,
                     rotor_speeds: s.state.rotor_speeds,
+                    quaternion: None,
                 },
                 reference: Reference {
                     value: r.map(|x| x.value),

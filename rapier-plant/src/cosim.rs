@@ -16,6 +16,7 @@ use serde::Serialize;
 
 use crate::fmu::contract::{
     set_start_value, ControllerInputValues, ControllerOutputValues, ControllerPorts, OptionalPorts,
+    StartValue,
 };
 use crate::fmu::{ffi, Fmu, FmuError, LogRouter};
 use crate::scenario::Scenario;
@@ -159,7 +160,13 @@ pub fn run_streaming(
     on_sample: &mut dyn FnMut(&Sample),
 ) -> Result<RunEnd, CosimError> {
     let ports = ControllerPorts::connect(fmu.info())?;
-    let optional = OptionalPorts::connect(fmu.info());
+    let mut optional = OptionalPorts::connect(fmu.info());
+    if !matches!(
+        scenario.file.parameters.get("attitude_input"),
+        Some(StartValue::Integer(1))
+    ) {
+        optional = optional.without_quaternion();
+    }
     let router = Arc::new(LogRouter::new(echo_from));
     let mut instance = fmu.instantiate("controller", router.clone(), echo_from.is_some())?;
     if echo_from.is_some_and(|level| level >= ffi::status::WARNING) {
@@ -205,9 +212,11 @@ pub fn run_streaming(
     };
     ports.set_inputs(&mut instance, &inputs0)?;
     optional.set_horizontal(&mut instance, &horizontal(0.0))?;
+    optional.set_quaternion(&mut instance, &measured0.quaternion)?;
     instance.enter_initialization_mode()?;
     ports.set_inputs(&mut instance, &inputs0)?;
     optional.set_horizontal(&mut instance, &horizontal(0.0))?;
+    optional.set_quaternion(&mut instance, &measured0.quaternion)?;
     instance.exit_initialization_mode()?;
     // The true effectiveness as a detector with `k_ext_delay` reports it: a queue of the last
     // `delay/h` samples, the oldest handed out.
@@ -255,6 +264,7 @@ pub fn run_streaming(
         let step = ports
             .set_inputs(&mut instance, &inputs)
             .and_then(|_| optional.set_horizontal(&mut instance, &reference_xy))
+            .and_then(|_| optional.set_quaternion(&mut instance, &measured.quaternion))
             .and_then(|_| instance.do_step(t, h))
             .and_then(|_| {
                 let outputs = ports.get_outputs(&mut instance)?;

@@ -17,4 +17,5 @@ pub mod ssp;
 // Speed and scale: benchmarks, fault campaigns and their envelope report.
 pub mod bench;
 pub mod campaign;
+pub mod detection;
 pub mod total_loss;

@@ -60,6 +60,21 @@ enum Command {
         #[arg(long)]
         fmu: Option<PathBuf>,
     },
+    /// Runs a thrust-fault detection campaign (rotor × loss level × motor lag × mass/inertia
+    /// mismatch, plus long fault-free runs) and writes runs.csv and detection.md.
+    Detection {
+        /// Campaign file (TOML), e.g. campaigns/thrust-detection.toml.
+        campaign: PathBuf,
+        /// Output folder [default: results/thrust-detection].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Plant integrator: ode (RK4, default) or rapier.
+        #[arg(long, default_value = "ode", value_parser = parse_plant)]
+        plant: PlantKind,
+        /// The controller FMU [default: $FTSTA_FMU, else target/fmu/FtStaController.fmu].
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+    },
     /// Runs one scenario and writes its results folder.
     Run {
         /// Scenario file (TOML).
@@ -426,6 +441,27 @@ fn main_inner() -> Result<(), String> {
                 t0.elapsed().as_secs_f64(),
                 rows.iter().filter(|r| r.outcome == "completed").count(),
                 rows.iter().filter(|r| r.pass).count(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Detection {
+            campaign,
+            out,
+            plant,
+            fmu,
+        } => {
+            let fmu = load_fmu(fmu.as_deref())?;
+            let t0 = std::time::Instant::now();
+            let (file, rows) = rapier_plant::detection::run_campaign(&campaign, &fmu, plant)?;
+            let out = out.unwrap_or_else(|| PathBuf::from("results").join("thrust-detection"));
+            rapier_plant::detection::write_report(&out, &file, &rows)?;
+            println!(
+                "{} runs in {:.1} s, {} crashed, {} with a false alarm; results written to {}",
+                rows.len(),
+                t0.elapsed().as_secs_f64(),
+                rows.iter().filter(|r| r.outcome != "completed").count(),
+                rows.iter().filter(|r| r.false_alarm_samples > 0).count(),
                 out.display()
             );
             Ok(())

@@ -117,6 +117,16 @@ fn chart(
 
 /// An x–y chart (both axes in metres, the same scale on both so the path keeps its shape).
 fn path_chart(area: &Area<'_>, caption: &str, series: &[Series<'_>]) -> Result<(), String> {
+    projection_chart(area, caption, ("x (m, world)", "y (m, world)"), series)
+}
+
+/// A chart of one projection of the path, both axes in metres on the same scale.
+fn projection_chart(
+    area: &Area<'_>,
+    caption: &str,
+    axes: (&str, &str),
+    series: &[Series<'_>],
+) -> Result<(), String> {
     let x = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.0)));
     let y = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
     let half = 0.5 * (x.end - x.start).max(y.end - y.start).max(0.2);
@@ -129,8 +139,8 @@ fn path_chart(area: &Area<'_>, caption: &str, series: &[Series<'_>]) -> Result<(
         .build_cartesian_2d((cx - half)..(cx + half), (cy - half)..(cy + half))
         .map_err(|e| e.to_string())?;
     c.configure_mesh()
-        .x_desc("x (m, world)")
-        .y_desc("y (m, world)")
+        .x_desc(axes.0)
+        .y_desc(axes.1)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 15))
         .light_line_style(RGBColor(235, 235, 235))
@@ -279,8 +289,81 @@ fn write_path_plots(
                 false,
             )
         })?;
+        write_loss_flight(dir, scenario, record)?;
     }
     Ok(())
+}
+
+/// Seconds of the run before the FMU leaves its normal mode and after, shown in
+/// `loss_flight.png`'s rotor-speed chart.
+const LOSS_WINDOW: (f64, f64) = (0.5, 3.0);
+
+/// Writes `loss_flight.png`: the path seen from above (x–y) and from the side (x–z), with the
+/// point where the FMU left its normal mode, and the rotor speeds from
+/// [`LOSS_WINDOW`].0 s before that point to [`LOSS_WINDOW`].1 s after it.
+fn write_loss_flight(
+    dir: &Path,
+    scenario: &Scenario,
+    record: &RunRecord,
+) -> Result<(), OutputError> {
+    let s = &record.samples;
+    let Some(entry) = s.iter().find(|x| x.mode != 0) else {
+        return Ok(());
+    };
+    let t0 = entry.t;
+    let before: Vec<&crate::cosim::Sample> = s.iter().filter(|x| x.t <= t0).collect();
+    let after: Vec<&crate::cosim::Sample> = s.iter().filter(|x| x.t >= t0).collect();
+    let proj = |v: &[&crate::cosim::Sample], a: usize, b: usize| -> Vec<(f64, f64)> {
+        v.iter()
+            .map(|x| (x.state.position[a], x.state.position[b]))
+            .collect()
+    };
+    render(&dir.join("loss_flight.png"), (1200, 1100), |root| {
+        let (top, bottom) = root.split_vertically(600);
+        let halves = top.split_evenly((1, 2));
+        for (area, (b, caption, axes)) in halves.iter().zip([
+            (1, "Path from above", ("x (m, world)", "y (m, world)")),
+            (
+                2,
+                "Path from the side",
+                ("x (m, world)", "z (m, world, up)"),
+            ),
+        ]) {
+            projection_chart(
+                area,
+                &format!("{caption} — {}", scenario.name),
+                axes,
+                &[
+                    series("before the loss mode", REF, 2, proj(&before, 0, b)),
+                    series("in the loss mode", RESP, 2, proj(&after, 0, b)),
+                ],
+            )?;
+        }
+        let t_last = s.last().map_or(t0, |x| x.t);
+        let window = (t0 - LOSS_WINDOW.0).max(0.0)..(t0 + LOSS_WINDOW.1).min(t_last.max(t0 + 0.1));
+        let near: Vec<&crate::cosim::Sample> = s.iter().filter(|x| window.contains(&x.t)).collect();
+        let names = ["rotor 1", "rotor 2", "rotor 3", "rotor 4"];
+        let lines: Vec<Series<'_>> = (0..4)
+            .map(|i| {
+                series(
+                    names[i],
+                    ROTOR[i],
+                    2,
+                    near.iter()
+                        .map(|x| (x.t, x.state.rotor_speeds[i]))
+                        .collect(),
+                )
+            })
+            .collect();
+        chart(
+            &bottom,
+            &format!("Rotor speeds across the loss (loss mode from t = {t0:.3} s)"),
+            "rotor speed (rad/s)",
+            window,
+            &lines,
+            true,
+        )
+    })
 }
 
 fn render(

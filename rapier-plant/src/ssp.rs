@@ -892,8 +892,9 @@ fn value_xml(v: &StartValue) -> String {
 /// The wiring of a closed loop: every input of every component is fed by the output of the
 /// same name of another component, or by `renames` (end name → start name, e.g. `k_ext[1]` ←
 /// `k_true[1]`). Errors name an input nothing feeds, except the contract's optional position
-/// references (`ref.x`, `ref.y` and their derivatives: `Reference.fmu` does not produce them yet),
-/// which keep their start values.
+/// references (`ref.x`, `ref.y` and their derivatives: `Reference.fmu` does not produce them yet)
+/// and attitude quaternion (`q.*`, read only with `attitude_input` = 1), which keep their start
+/// values.
 pub fn connections_by_name(
     components: &[ComponentSpec],
     renames: &[(&str, &str)],
@@ -918,7 +919,10 @@ pub fn connections_by_name(
             let Some(start) = start else {
                 // The contract's optional inputs (the position references) may stay at their
                 // start values: the paper's outer loop (`outer_loop` = 0) does not read them.
-                if crate::fmu::contract::HORIZONTAL_INPUT_NAMES.contains(&v.name.as_str()) {
+                let name = v.name.as_str();
+                if crate::fmu::contract::HORIZONTAL_INPUT_NAMES.contains(&name)
+                    || crate::fmu::contract::QUATERNION_INPUT_NAMES.contains(&name)
+                {
                     continue;
                 }
                 return Err(SspError::Scenario(format!(

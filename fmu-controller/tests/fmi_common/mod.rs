@@ -338,6 +338,8 @@ pub fn library_inputs(values: &[f64]) -> ftsta_control::ControllerInputs {
             // Position references: read only by the position loop (outer_loop = 1, not the
             // default) and the loss modes, which the sliding-mode controller alone does not have.
             n if n.starts_with("ref.x") || n.starts_with("ref.y") => continue,
+            // The attitude quaternion: read only with attitude_input = 1 (not the default).
+            "q.w" | "q.x" | "q.y" | "q.z" => continue,
             other => panic!("unmapped input {other}"),
         };
         *slot = v;

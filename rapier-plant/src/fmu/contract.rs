@@ -237,11 +237,16 @@ pub const HORIZONTAL_INPUT_NAMES: [&str; 6] = [
 /// Optional Integer outputs: the flight mode and the rotor taken as lost.
 pub const MODE_OUTPUT_NAMES: [&str; 2] = ["mode", "lost_rotor"];
 
+/// Optional inputs: the attitude quaternion `[w, x, y, z]` (body → world), sent only when the
+/// scenario selects it (`attitude_input = 1`).
+pub const QUATERNION_INPUT_NAMES: [&str; 4] = ["q.w", "q.x", "q.y", "q.z"];
+
 /// The optional variables of the contract that this FMU declares.
 #[derive(Debug, Clone, Default)]
 pub struct OptionalPorts {
     horizontal: Option<[Fmi2ValueReference; 6]>,
     mode: Option<[Fmi2ValueReference; 2]>,
+    quaternion: Option<[Fmi2ValueReference; 4]>,
 }
 
 impl OptionalPorts {
@@ -263,6 +268,26 @@ impl OptionalPorts {
                 .and_then(|v| v.try_into().ok()),
             mode: find(&MODE_OUTPUT_NAMES, VarType::Integer, Causality::Output)
                 .and_then(|v| v.try_into().ok()),
+            quaternion: find(&QUATERNION_INPUT_NAMES, VarType::Real, Causality::Input)
+                .and_then(|v| v.try_into().ok()),
+        }
+    }
+
+    /// Stops sending the quaternion (the scenario does not select it).
+    pub fn without_quaternion(mut self) -> Self {
+        self.quaternion = None;
+        self
+    }
+
+    /// Sets the attitude quaternion `[w, x, y, z]` if the FMU has it and it is wanted.
+    pub fn set_quaternion(
+        &self,
+        instance: &mut Instance<'_>,
+        q: &[f64; 4],
+    ) -> Result<(), FmuError> {
+        match &self.quaternion {
+            Some(vrs) => instance.set_real(vrs, q),
+            None => Ok(()),
         }
     }
 
