@@ -8,7 +8,8 @@
 //!
 //! Entry into the loss modes ([`LossEntry`]): automatically when the smallest effectiveness
 //! the allocator would use falls below the threshold — the estimate from the measured rotor
-//! speeds with [`AllocationMode::Estimated`], `k_ext` with [`AllocationMode::External`] (with
+//! speeds (times the thrust-fault detector's, [`crate::detector`], when enabled) with
+//! [`AllocationMode::Estimated`], `k_ext` with [`AllocationMode::External`] (with
 //! [`AllocationMode::Nominal`] the controller is fault-unaware and never enters); forced for a
 //! given rotor from the first step; or never.
 
