@@ -716,7 +716,8 @@ macro_rules! int_output {
 }
 
 /// Knowns that the rotor command (and U, saturation) depends on before the first step: the
-/// altitude and attitude measurements, rotor speeds (gyroscopic term), all references, the
+/// altitude and attitude measurements (Euler angles or, with `attitude_input` = 1, the
+/// quaternion), rotor speeds (gyroscopic term), all references, the
 /// external effectiveness (allocation 2), and every parameter but the estimator's (whose state
 /// is at rest: k = 1 whatever its settings).
 const COMMAND_DEPENDENCIES: &[&str] = &[
@@ -798,6 +799,11 @@ const COMMAND_DEPENDENCIES: &[&str] = &[
     "total_loss.kp_z",
     "total_loss.kd_z",
     "total_loss.max_horizontal_accel",
+    "attitude_input",
+    "q.w",
+    "q.x",
+    "q.y",
+    "q.z",
 ];
 
 /// The variable table. Value reference = index.
@@ -843,9 +849,9 @@ pub static VARIABLES: &[Variable<M>] = &[
     output!("u.tau_theta", "N.m", "Pitch torque U3 (about body y) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[2]),
     output!("u.tau_psi", "N.m", "Yaw torque U4 (about body z) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[3]),
     output!("s.z", "m/s", "Sliding variable of the altitude channel, eq. (13): s = de/dt + lambda e, e = z - z_d", &["z", "vz", "ref.z", "ref.z_dot", "gains.z.lambda", "total_loss.rotor", "total_loss.yaw_damping"], s[0]),
-    output!("s.phi", "rad/s", "Sliding variable of the roll channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "p", "q", "r", "ref.phi", "ref.phi_dot", "gains.phi.lambda", "gravity", "outer_loop", "position.kd", "position.kp", "psi", "ref.psi_dot", "ref.x", "ref.x_ddot", "ref.x_dot", "ref.y", "ref.y_ddot", "ref.y_dot", "ref.z_ddot", "total_loss.rotor", "total_loss.yaw_damping", "vx", "vy", "x", "y", "position.ki", "position.max_tilt"], s[1]),
-    output!("s.theta", "rad/s", "Sliding variable of the pitch channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "q", "r", "ref.theta", "ref.theta_dot", "gains.theta.lambda", "gravity", "outer_loop", "position.kd", "position.kp", "psi", "ref.psi_dot", "ref.x", "ref.x_ddot", "ref.x_dot", "ref.z_ddot", "total_loss.rotor", "total_loss.yaw_damping", "vx", "x", "position.ki", "position.max_tilt", "ref.y", "ref.y_ddot", "ref.y_dot", "vy", "y"], s[2]),
-    output!("s.psi", "rad/s", "Sliding variable of the yaw channel, eq. (13), with Euler rates from p, q, r", &["phi", "theta", "psi", "q", "r", "ref.psi", "ref.psi_dot", "gains.psi.lambda", "total_loss.rotor", "total_loss.yaw_damping"], s[3]),
+    output!("s.phi", "rad/s", "Sliding variable of the roll channel, eq. (13), with Euler rates from p, q, r", &["attitude_input", "q.w", "q.x", "q.y", "q.z", "phi", "theta", "p", "q", "r", "ref.phi", "ref.phi_dot", "gains.phi.lambda", "gravity", "outer_loop", "position.kd", "position.kp", "psi", "ref.psi_dot", "ref.x", "ref.x_ddot", "ref.x_dot", "ref.y", "ref.y_ddot", "ref.y_dot", "ref.z_ddot", "total_loss.rotor", "total_loss.yaw_damping", "vx", "vy", "x", "y", "position.ki", "position.max_tilt"], s[1]),
+    output!("s.theta", "rad/s", "Sliding variable of the pitch channel, eq. (13), with Euler rates from p, q, r", &["attitude_input", "q.w", "q.x", "q.y", "q.z", "phi", "theta", "q", "r", "ref.theta", "ref.theta_dot", "gains.theta.lambda", "gravity", "outer_loop", "position.kd", "position.kp", "psi", "ref.psi_dot", "ref.x", "ref.x_ddot", "ref.x_dot", "ref.z_ddot", "total_loss.rotor", "total_loss.yaw_damping", "vx", "x", "position.ki", "position.max_tilt", "ref.y", "ref.y_ddot", "ref.y_dot", "vy", "y"], s[2]),
+    output!("s.psi", "rad/s", "Sliding variable of the yaw channel, eq. (13), with Euler rates from p, q, r", &["attitude_input", "q.w", "q.x", "q.y", "q.z", "phi", "theta", "psi", "q", "r", "ref.psi", "ref.psi_dot", "gains.psi.lambda", "total_loss.rotor", "total_loss.yaw_damping"], s[3]),
     output!("k_est[1]", "1", "Thrust effectiveness of rotor 1 the allocator is using", &["allocation", "k_ext[1]", "total_loss.rotor", "total_loss.yaw_damping"], k_est[0]),
     output!("k_est[2]", "1", "Thrust effectiveness of rotor 2 the allocator is using", &["allocation", "k_ext[2]", "total_loss.rotor"], k_est[1]),
     output!("k_est[3]", "1", "Thrust effectiveness of rotor 3 the allocator is using", &["allocation", "k_ext[3]", "total_loss.rotor"], k_est[2]),

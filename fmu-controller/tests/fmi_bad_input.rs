@@ -442,6 +442,9 @@ fn library_accepts_real(name: &str, value: f64) -> bool {
         "filter.attitude_time_constant" => c.filter.attitude_time_constant = value,
         "filter.position_time_constant" => c.filter.position_time_constant = value,
         "filter.velocity_time_constant" => c.filter.velocity_time_constant = value,
+        "detector.threshold" => c.detector.threshold = value,
+        "detector.time_constant" => c.detector.time_constant = value,
+        "detector.min_rotor_speed" => c.detector.min_rotor_speed = value,
         other => panic!("no library field for {other}"),
     };
     FlightController::new(c).is_ok()
@@ -496,6 +499,14 @@ fn library_accepts_integer(name: &str, value: i32) -> bool {
         }
         .controller_config()
         .is_ok(),
+        "detector.enable" => fmu_controller::model::FmuConfig {
+            detector_enable: value,
+            ..Default::default()
+        }
+        .controller_config()
+        .is_ok(),
+        // Checked where the inputs are read (a step), not by the configuration: 0 and 1 only.
+        "attitude_input" => (0..=1).contains(&value),
         other => panic!("no library field for {other}"),
     }
 }

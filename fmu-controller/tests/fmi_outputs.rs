@@ -153,7 +153,7 @@ fn observed_dependents(base: &dyn Fn(&Fmu), known: &str) -> Vec<&'static str> {
                         2
                     }
                 }
-                "outer_loop" => 1 - v,
+                "outer_loop" | "attitude_input" => 1 - v,
                 // Automatic → rotor 1 forced; rotor n forced → rotor n + 1 (mod 4).
                 "total_loss.rotor" => v % 4 + 1,
                 _ => (v + 1) % 3,
@@ -264,6 +264,26 @@ fn initial_dependencies_are_exactly_the_observed_ones() {
     bases.push(Box::new(|f: &Fmu| {
         assert_eq!(f.set_integer("allocation", 2), fmi2OK);
         assert_eq!(f.set_real("k_ext[4]", 0.105), fmi2OK);
+    }));
+    // The quaternion input: a generic attitude (every component nonzero, so each moves every
+    // angle), small rates, rotors near hover.
+    bases.push(Box::new(|f: &Fmu| {
+        assert_eq!(f.set_integer("attitude_input", 1), fmi2OK);
+        for (n, v) in [("q.w", 0.98), ("q.x", 0.05), ("q.y", -0.04), ("q.z", 0.3)] {
+            assert_eq!(f.set_real(n, v), fmi2OK);
+        }
+        for (n, v) in [
+            ("p", 0.01),
+            ("q", -0.02),
+            ("r", 0.03),
+            ("z", 1.0),
+            ("ref.z", 1.0),
+        ] {
+            assert_eq!(f.set_real(n, v), fmi2OK);
+        }
+        for i in 1..=4 {
+            assert_eq!(f.set_real(&format!("omega_meas[{i}]"), 360.0), fmi2OK);
+        }
     }));
     let table = FtStaController::variables();
     let knowns: Vec<&str> = table
@@ -493,29 +513,20 @@ fn quaternion_of(phi: f64, theta: f64, psi: f64) -> [f64; 4] {
 
 #[test]
 fn quaternion_attitude_input_flies_as_the_euler_angles_do() {
-    // Two instances on the same random samples: one told the Euler angles, the other (with
-    // attitude_input = 1) the quaternion of the same rotation, scaled by 3 to check the
-    // normalisation, and nonsense Euler inputs it must ignore. The round trip through the
-    // quaternion costs a few ulps of angle; amplified by the gains (λ² ≤ 900/s², J ~ 3e-3 kg·m²)
-    // and the allocator's inverse, 1e-6 of every output (commands ~1e3 rad/s) is far above that
-    // and far below any real difference.
+    // Pairs of fresh instances on the same random samples: one told the Euler angles, the other
+    // (attitude_input = 1) the quaternion of the same rotation, scaled by 3 to check the
+    // normalisation, with nonsense Euler inputs it must ignore; compared after one step (over
+    // many steps of random samples, rounding-level differences flip the integrals' hold
+    // branches and the two runs drift apart for reasons that have nothing to do with the
+    // attitude). The round trip through the quaternion costs a few ulps of angle; through the
+    // gains and the allocator's inverse that is ≪ 1e-9 relative, so 1e-9 relative plus 1e-9
+    // absolute is rounding; rotor commands are square roots of ω² (~1e6 rad²/s², rounding
+    // ~1e-10), which near a command of 0 turns into up to √1e-10 = 1e-5 rad/s absolute.
     let mut rng = rand::rngs::StdRng::seed_from_u64(5);
-    let euler_fmu = Fmu::new("euler", false);
-    let quat_fmu = Fmu::new("quaternion", false);
-    for f in [&euler_fmu, &quat_fmu] {
-        f.enter_init(0.0);
-        assert_eq!(f.set_integer("total_loss.rotor", -1), fmi2OK);
-    }
-    assert_eq!(quat_fmu.set_integer("attitude_input", 1), fmi2OK);
     let names = input_names();
     let at = |n: &str| names.iter().position(|x| *x == n).unwrap();
-    for f in [&euler_fmu, &quat_fmu] {
-        unsafe { assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK, "{}", f.dump()) };
-    }
-    let mut t = 0.0;
-    for i in 0..300 {
+    for i in 0..100 {
         let x = sample_inputs(&mut rng, false);
-        euler_fmu.set_inputs(&x);
         let q = quaternion_of(x[at("phi")], x[at("theta")], x[at("psi")]).map(|v| 3.0 * v);
         let mut y = x.clone();
         for (n, v) in ["q.w", "q.x", "q.y", "q.z"].iter().zip(q) {
@@ -524,29 +535,44 @@ fn quaternion_attitude_input_flies_as_the_euler_angles_do() {
         for n in ["phi", "theta", "psi"] {
             y[at(n)] = 1.0e3;
         }
-        quat_fmu.set_inputs(&y);
-        assert_eq!(euler_fmu.do_step(t, 0.001), fmi2OK);
-        assert_eq!(quat_fmu.do_step(t, 0.001), fmi2OK);
-        t += 0.001;
+        let euler_fmu = Fmu::new("euler", false);
+        let quat_fmu = Fmu::new("quaternion", false);
+        for (f, inputs) in [(&euler_fmu, &x), (&quat_fmu, &y)] {
+            f.enter_init(0.0);
+            assert_eq!(f.set_integer("total_loss.rotor", -1), fmi2OK);
+            if std::ptr::eq(f, &quat_fmu) {
+                assert_eq!(f.set_integer("attitude_input", 1), fmi2OK);
+            }
+            f.set_inputs(inputs);
+            unsafe { assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK, "{}", f.dump()) };
+            assert_eq!(f.do_step(0.0, 0.001), fmi2OK);
+        }
         for ((n, a), b) in output_names()
             .iter()
             .zip(euler_fmu.outputs())
             .zip(quat_fmu.outputs())
         {
+            let abs = if n.starts_with("omega_cmd") {
+                1e-5
+            } else {
+                1e-9
+            };
             assert!(
-                (a - b).abs() <= 1e-6 * a.abs().max(1.0),
-                "step {i}, {n}: {a} vs {b}"
+                (a - b).abs() <= 1e-9 * a.abs() + abs,
+                "sample {i}, {n}: {a} vs {b}"
+            );
+        }
+        if i == 99 {
+            // A zero quaternion is not a rotation: refused, naming the inputs.
+            for n in ["q.w", "q.x", "q.y", "q.z"] {
+                assert_eq!(quat_fmu.set_real(n, 0.0), fmi2OK);
+            }
+            assert_ne!(quat_fmu.do_step(0.001, 0.001), fmi2OK);
+            assert!(
+                quat_fmu.dump().contains("q.w, q.x, q.y, q.z"),
+                "{}",
+                quat_fmu.dump()
             );
         }
     }
-    // A zero quaternion is not a rotation: refused, naming the inputs.
-    for n in ["q.w", "q.x", "q.y", "q.z"] {
-        assert_eq!(quat_fmu.set_real(n, 0.0), fmi2OK);
-    }
-    assert_ne!(quat_fmu.do_step(t, 0.001), fmi2OK);
-    assert!(
-        quat_fmu.dump().contains("q.w, q.x, q.y, q.z"),
-        "{}",
-        quat_fmu.dump()
-    );
 }

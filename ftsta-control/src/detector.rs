@@ -93,6 +93,7 @@ impl DetectorState {
     /// whether the rotors' spin-up torque is part of the model (ideal motors jump and exert
     /// none) and which speeds acted over the interval (ideal: the ones measured now; lagging:
     /// the mean of the two samples).
+    #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
         config: &DetectorConfig,
@@ -147,8 +148,8 @@ impl DetectorState {
             let w2 = speeds[i] * speeds[i];
             // Torque part of column i of B times ω_i²: (K_f·y, −K_f·x, −spin·K_m)·ω_i².
             signatures[i] = [kf * y * w2, -kf * x * w2, -rotor.spin.sign() * km * w2];
-            for a in 0..3 {
-                needed[a] -= signatures[i][a];
+            for (n, v) in needed.iter_mut().zip(&signatures[i]) {
+                *n -= v;
             }
         }
         let residual = needed;

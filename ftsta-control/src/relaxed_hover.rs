@@ -352,7 +352,7 @@ pub fn rotation_from_euler(euler: [f64; 3]) -> [[f64; 3]; 3] {
 /// (a zero quaternion gives the identity).
 pub fn rotation_from_quaternion(q: [f64; 4]) -> [[f64; 3]; 3] {
     let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if !(n > 0.0) {
+    if n.is_nan() || n <= 0.0 {
         return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     }
     let [w, x, y, z] = q.map(|v| v / n);

@@ -381,6 +381,11 @@ pub fn sample_inputs(rng: &mut impl rand::Rng, k_ext: bool) -> Vec<f64> {
     input_names()
         .iter()
         .map(|name| {
+            // The quaternion (read only with attitude_input = 1) draws nothing, so the samples of
+            // the other inputs are those of the table before it was added.
+            if name.starts_with("q.") {
+                return if *name == "q.w" { 1.0 } else { 0.0 };
+            }
             let u: f64 = rng.random_range(-1.0..1.0);
             match *name {
                 "z" | "ref.z" => 1.0 + 0.5 * u,
