@@ -349,10 +349,7 @@ pub fn write_report(dir: &Path, file: &DetectionFile, rows: &[DetectionRow]) -> 
             let worst = |f: fn(&DetectionRow) -> f64| {
                 g.iter()
                     .map(|x| f(x))
-                    .fold(Some(0.0f64), |acc, t| match acc {
-                        Some(a) if !t.is_nan() => Some(a.max(t)),
-                        _ => None,
-                    })
+                    .try_fold(0.0f64, |a, t| (!t.is_nan()).then_some(a.max(t)))
                     .unwrap_or(f64::NAN)
             };
             let det = worst(|x| x.detection_time);
