@@ -82,6 +82,9 @@ enum Command {
         /// Results folder [default: results/<scenario name>-<plant>].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Also write flight.gif, an animation of the path (6 s, 640 × 320).
+        #[arg(long)]
+        gif: bool,
         #[command(flatten)]
         common: Common,
     },
@@ -367,6 +370,7 @@ fn main_inner() -> Result<(), String> {
         Command::Run {
             scenario,
             out,
+            gif,
             common,
         } => {
             let sc = Scenario::load(&scenario).map_err(|e| e.to_string())?;
@@ -374,7 +378,11 @@ fn main_inner() -> Result<(), String> {
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("results").join(format!("{}-{}", sc.name, common.plant))
             });
-            let m = run_one(&fmu, &sc, &common, &out)?;
+            let (m, record) = run_one_with_record(&fmu, &sc, &common, &out)?;
+            if gif {
+                rapier_plant::plot::write_flight_gif(&out.join("flight.gif"), &sc, &record)
+                    .map_err(|e| e.to_string())?;
+            }
             println!("{}", m.to_markdown());
             println!("results written to {}", out.display());
             Ok(())

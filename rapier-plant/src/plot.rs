@@ -534,3 +534,117 @@ impl IntoRgb for RGBAColor {
         RGBColor(mix(r), mix(g), mix(b))
     }
 }
+
+/// Frames of `flight.gif` and the delay between them: 60 frames of 100 ms, a 6 s animation
+/// whatever the run's length (small: ≈ 0.5 MB at 640 × 320).
+const GIF_FRAMES: usize = 60;
+const GIF_FRAME_DELAY_MS: u32 = 100;
+
+/// Centred ranges of one scale on both axes holding every point, so the path keeps its shape.
+fn square_bounds(points: &[(f64, f64)]) -> (Range<f64>, Range<f64>) {
+    let x = bounds(points.iter().map(|p| &p.0));
+    let y = bounds(points.iter().map(|p| &p.1));
+    let half = 0.5 * (x.end - x.start).max(y.end - y.start).max(0.6);
+    let (cx, cy) = (0.5 * (x.start + x.end), 0.5 * (y.start + y.end));
+    ((cx - half)..(cx + half), (cy - half)..(cy + half))
+}
+
+/// Writes an animated GIF of the flight to `path`: the path so far from above (x–y) and from
+/// the side (x–z), the vehicle as a dot with its thrust axis (body z, 0.3 m long), the time
+/// and the FMU's mode in the captions. Axes are fixed over the whole run.
+pub fn write_flight_gif(
+    path: &Path,
+    scenario: &Scenario,
+    record: &RunRecord,
+) -> Result<(), OutputError> {
+    let s = &record.samples;
+    let Some(last) = s.last() else {
+        return Ok(());
+    };
+    register_font().map_err(|e| OutputError::new(path, e))?;
+    let views = [
+        (1, "from above", "y (m)"),
+        (2, "from the side", "z (m, up)"),
+    ];
+    let ranges: Vec<(Range<f64>, Range<f64>)> = views
+        .iter()
+        .map(|&(b, _, _)| {
+            let pts: Vec<(f64, f64)> = s
+                .iter()
+                .map(|x| (x.state.position[0], x.state.position[b]))
+                .collect();
+            square_bounds(&pts)
+        })
+        .collect();
+    let tmp = temp_sibling(path);
+    let drawn = (|| -> Result<(), String> {
+        let root = BitMapBackend::gif(&tmp, (640, 320), GIF_FRAME_DELAY_MS)
+            .map_err(|e| e.to_string())?
+            .into_drawing_area();
+        for f in 0..=GIF_FRAMES {
+            let t = last.t * f as f64 / GIF_FRAMES as f64;
+            let n = s.partition_point(|x| x.t <= t).max(1);
+            let now = &s[n - 1];
+            root.fill(&WHITE).map_err(|e| e.to_string())?;
+            let halves = root.split_evenly((1, 2));
+            let [w, qx, qy, qz] = now.state.quaternion;
+            // Body z in the world frame: third column of R(q).
+            let axis = [
+                2.0 * (qx * qz + w * qy),
+                2.0 * (qy * qz - w * qx),
+                1.0 - 2.0 * (qx * qx + qy * qy),
+            ];
+            for ((area, &(b, view, y_desc)), (xr, yr)) in halves.iter().zip(&views).zip(&ranges) {
+                let mut c = ChartBuilder::on(area)
+                    .caption(
+                        format!(
+                            "{} {view}, t = {:.1} s, mode {}",
+                            scenario.name, now.t, now.mode
+                        ),
+                        (FONT, 13),
+                    )
+                    .margin(6)
+                    .x_label_area_size(28)
+                    .y_label_area_size(40)
+                    .build_cartesian_2d(xr.clone(), yr.clone())
+                    .map_err(|e| e.to_string())?;
+                c.configure_mesh()
+                    .x_desc("x (m)")
+                    .y_desc(y_desc)
+                    .label_style((FONT, 10))
+                    .light_line_style(RGBColor(235, 235, 235))
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                c.draw_series(LineSeries::new(
+                    s[..n]
+                        .iter()
+                        .map(|x| (x.state.position[0], x.state.position[b])),
+                    RESP.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?;
+                let p = now.state.position;
+                c.draw_series(std::iter::once(PathElement::new(
+                    [(p[0], p[b]), (p[0] + 0.3 * axis[0], p[b] + 0.3 * axis[b])],
+                    REF.stroke_width(3),
+                )))
+                .map_err(|e| e.to_string())?;
+                c.draw_series(std::iter::once(Circle::new(
+                    (p[0], p[b]),
+                    4,
+                    BLACK.filled(),
+                )))
+                .map_err(|e| e.to_string())?;
+            }
+            root.present().map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })();
+    if let Err(e) = drawn {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(OutputError::new(path, e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        OutputError::new(path, e)
+    })
+}
