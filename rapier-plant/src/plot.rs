@@ -536,7 +536,7 @@ impl IntoRgb for RGBAColor {
 }
 
 /// Frames of `flight.gif` and the delay between them: 60 frames of 100 ms, a 6 s animation
-/// whatever the run's length (small: ≈ 0.5 MB at 640 × 320).
+/// whatever the run's length (0.9 MB at 640 × 320 for `total-loss-hover`).
 const GIF_FRAMES: usize = 60;
 const GIF_FRAME_DELAY_MS: u32 = 100;
 
