@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-16T21:50:57Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-16T22:12:18Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -262,6 +262,24 @@
     <ScalarVariable name="mode" valueReference="108" description="Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up); 3 = two opposing rotors lost, spinning on the live pair (yaw given up; lost_rotor is the first of the pair)" causality="output" variability="discrete"><Integer min="0" max="3"/></ScalarVariable>
     <!-- index 110 -->
     <ScalarVariable name="lost_rotor" valueReference="109" description="Rotor (1..4) the controller takes as lost, 0 if none" causality="output" variability="discrete"><Integer min="0" max="4"/></ScalarVariable>
+    <!-- index 111 -->
+    <ScalarVariable name="detector.enable" valueReference="110" description="Thrust-fault detection from the attitude dynamics (allocation = 1): 1 = the measured body rates are compared with the torque the model gives for the measured rotor speeds, and a rotor whose fitted loss reaches detector.threshold gets effectiveness 1 - loss in the allocation and in the total-loss entry (multiplying the speed-based estimate); 0 = off (the paper)" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- index 112 -->
+    <ScalarVariable name="detector.threshold" valueReference="111" description="Fitted thrust loss at which the detector takes a rotor as damaged (released below half of it)" causality="parameter" variability="tunable" initial="exact"><Real unit="1" start="0.3" min="0.01" max="1.0"/></ScalarVariable>
+    <!-- index 113 -->
+    <ScalarVariable name="detector.time_constant" valueReference="112" description="Time constant of the first-order low-pass on the detector&apos;s per-sample loss fit" causality="parameter" variability="tunable" initial="exact"><Real unit="s" start="0.01" min="0.0" max="1000.0"/></ScalarVariable>
+    <!-- index 114 -->
+    <ScalarVariable name="detector.min_rotor_speed" valueReference="113" description="Below this measured speed a rotor&apos;s loss estimate is held (its torque signature is too small to fit)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s" start="50.0" min="0.0" max="1000000.0"/></ScalarVariable>
+    <!-- index 115 -->
+    <ScalarVariable name="q.w" valueReference="114" description="Attitude quaternion, scalar part (body to world, world z up), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="1.0"/></ScalarVariable>
+    <!-- index 116 -->
+    <ScalarVariable name="q.x" valueReference="115" description="Attitude quaternion, x component (body to world), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="0.0"/></ScalarVariable>
+    <!-- index 117 -->
+    <ScalarVariable name="q.y" valueReference="116" description="Attitude quaternion, y component (body to world), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="0.0"/></ScalarVariable>
+    <!-- index 118 -->
+    <ScalarVariable name="q.z" valueReference="117" description="Attitude quaternion, z component (body to world), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="0.0"/></ScalarVariable>
+    <!-- index 119 -->
+    <ScalarVariable name="attitude_input" valueReference="118" description="Attitude input: 0 = the ZYX Euler angles phi, theta, psi (the paper); 1 = the quaternion q.* (normalised): the four-rotor law uses its ZYX angles, the total-loss mode its rotation (no yaw wrapping, no singularity at theta = +-90 deg)" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -286,25 +304,25 @@
       <Unknown index="110" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="33" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="34" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="35" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="36" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="37" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="38" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="39" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="40" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="33" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="34" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="35" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="36" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="37" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="38" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="39" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="40" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
       <Unknown index="41" dependencies="3 6 17 21 64 95 98"/>
-      <Unknown index="42" dependencies="1 2 4 5 7 8 9 10 11 12 18 22 24 25 59 66 84 85 86 87 88 89 90 91 92 93 94 95 98"/>
-      <Unknown index="43" dependencies="1 2 4 5 7 8 9 11 12 19 23 24 25 59 68 84 85 86 87 88 89 90 91 92 93 94 95 98"/>
-      <Unknown index="44" dependencies="7 8 9 11 12 20 24 70 95 98"/>
+      <Unknown index="42" dependencies="1 2 4 5 7 8 9 10 11 12 18 22 24 25 59 66 84 85 86 87 88 89 90 91 92 93 94 95 98 115 116 117 118 119"/>
+      <Unknown index="43" dependencies="1 2 4 5 7 8 9 11 12 19 23 24 25 59 68 84 85 86 87 88 89 90 91 92 93 94 95 98 115 116 117 118 119"/>
+      <Unknown index="44" dependencies="7 8 9 11 12 20 24 70 95 98 115 116 117 118 119"/>
       <Unknown index="45" dependencies="29 61 95 98"/>
       <Unknown index="46" dependencies="30 61 95"/>
       <Unknown index="47" dependencies="31 61 95"/>
       <Unknown index="48" dependencies="32 61 95 96 98"/>
-      <Unknown index="49" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="109" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
-      <Unknown index="110" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108"/>
+      <Unknown index="49" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="109" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
+      <Unknown index="110" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 50 51 52 53 54 55 56 57 58 59 60 61 62 63 64 65 66 67 68 69 70 71 84 85 86 87 88 89 90 91 92 93 94 95 96 97 98 99 100 101 102 103 104 105 106 108 115 116 117 118 119"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -153,7 +153,7 @@ fn observed_dependents(base: &dyn Fn(&Fmu), known: &str) -> Vec<&'static str> {
                         2
                     }
                 }
-                "outer_loop" => 1 - v,
+                "outer_loop" | "attitude_input" => 1 - v,
                 // Automatic → rotor 1 forced; rotor n forced → rotor n + 1 (mod 4).
                 "total_loss.rotor" => v % 4 + 1,
                 _ => (v + 1) % 3,
@@ -264,6 +264,26 @@ fn initial_dependencies_are_exactly_the_observed_ones() {
     bases.push(Box::new(|f: &Fmu| {
         assert_eq!(f.set_integer("allocation", 2), fmi2OK);
         assert_eq!(f.set_real("k_ext[4]", 0.105), fmi2OK);
+    }));
+    // The quaternion input: a generic attitude (every component nonzero, so each moves every
+    // angle), small rates, rotors near hover.
+    bases.push(Box::new(|f: &Fmu| {
+        assert_eq!(f.set_integer("attitude_input", 1), fmi2OK);
+        for (n, v) in [("q.w", 0.98), ("q.x", 0.05), ("q.y", -0.04), ("q.z", 0.3)] {
+            assert_eq!(f.set_real(n, v), fmi2OK);
+        }
+        for (n, v) in [
+            ("p", 0.01),
+            ("q", -0.02),
+            ("r", 0.03),
+            ("z", 1.0),
+            ("ref.z", 1.0),
+        ] {
+            assert_eq!(f.set_real(n, v), fmi2OK);
+        }
+        for i in 1..=4 {
+            assert_eq!(f.set_real(&format!("omega_meas[{i}]"), 360.0), fmi2OK);
+        }
     }));
     let table = FtStaController::variables();
     let knowns: Vec<&str> = table
@@ -457,4 +477,102 @@ fn a_panic_becomes_fatal_for_that_instance_only() {
     }
     // Another instance in the same process is unaffected.
     assert_eq!(other.do_step(0.0, 0.01), fmi2OK);
+}
+
+#[test]
+fn outputs_equal_the_library_with_the_thrust_fault_detector() {
+    // Random rates and rotor speeds give large attitude residuals, so the detector flags rotors
+    // and changes the allocation: the FMU must still compute exactly what the library does.
+    let mut c = ControllerConfig::default();
+    c.detector.enabled = true;
+    c.detector.threshold = 0.2;
+    compare_open_loop(
+        c,
+        |f| {
+            assert_eq!(f.set_integer("detector.enable", 1), fmi2OK);
+            assert_eq!(f.set_real("detector.threshold", 0.2), fmi2OK);
+        },
+        4,
+        false,
+    );
+}
+
+/// The unit quaternion [w, x, y, z] of ZYX Euler angles (eq. (1)): q = q_z(ψ)·q_y(θ)·q_x(φ),
+/// written out here independently of the FMU's inverse conversion.
+fn quaternion_of(phi: f64, theta: f64, psi: f64) -> [f64; 4] {
+    let (sf, cf) = (0.5 * phi).sin_cos();
+    let (st, ct) = (0.5 * theta).sin_cos();
+    let (sp, cp) = (0.5 * psi).sin_cos();
+    [
+        cp * ct * cf + sp * st * sf,
+        cp * ct * sf - sp * st * cf,
+        cp * st * cf + sp * ct * sf,
+        sp * ct * cf - cp * st * sf,
+    ]
+}
+
+#[test]
+fn quaternion_attitude_input_flies_as_the_euler_angles_do() {
+    // Pairs of fresh instances on the same random samples: one told the Euler angles, the other
+    // (attitude_input = 1) the quaternion of the same rotation, scaled by 3 to check the
+    // normalisation, with nonsense Euler inputs it must ignore; compared after one step (over
+    // many steps of random samples, rounding-level differences flip the integrals' hold
+    // branches and the two runs drift apart for reasons that have nothing to do with the
+    // attitude). The round trip through the quaternion costs a few ulps of angle; through the
+    // gains and the allocator's inverse that is ≪ 1e-9 relative, so 1e-9 relative plus 1e-9
+    // absolute is rounding; rotor commands are square roots of ω² (~1e6 rad²/s², rounding
+    // ~1e-10), which near a command of 0 turns into up to √1e-10 = 1e-5 rad/s absolute.
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let names = input_names();
+    let at = |n: &str| names.iter().position(|x| *x == n).unwrap();
+    for i in 0..100 {
+        let x = sample_inputs(&mut rng, false);
+        let q = quaternion_of(x[at("phi")], x[at("theta")], x[at("psi")]).map(|v| 3.0 * v);
+        let mut y = x.clone();
+        for (n, v) in ["q.w", "q.x", "q.y", "q.z"].iter().zip(q) {
+            y[at(n)] = v;
+        }
+        for n in ["phi", "theta", "psi"] {
+            y[at(n)] = 1.0e3;
+        }
+        let euler_fmu = Fmu::new("euler", false);
+        let quat_fmu = Fmu::new("quaternion", false);
+        for (f, inputs) in [(&euler_fmu, &x), (&quat_fmu, &y)] {
+            f.enter_init(0.0);
+            assert_eq!(f.set_integer("total_loss.rotor", -1), fmi2OK);
+            if std::ptr::eq(f, &quat_fmu) {
+                assert_eq!(f.set_integer("attitude_input", 1), fmi2OK);
+            }
+            f.set_inputs(inputs);
+            unsafe { assert_eq!(fmi2ExitInitializationMode(f.c), fmi2OK, "{}", f.dump()) };
+            assert_eq!(f.do_step(0.0, 0.001), fmi2OK);
+        }
+        for ((n, a), b) in output_names()
+            .iter()
+            .zip(euler_fmu.outputs())
+            .zip(quat_fmu.outputs())
+        {
+            let abs = if n.starts_with("omega_cmd") {
+                1e-5
+            } else {
+                1e-9
+            };
+            assert!(
+                (a - b).abs() <= 1e-9 * a.abs() + abs,
+                "sample {i}, {n}: {a} vs {b}"
+            );
+        }
+        if i == 99 {
+            // A zero quaternion is not a rotation: refused, naming the inputs.
+            for n in ["q.w", "q.x", "q.y", "q.z"] {
+                assert_eq!(quat_fmu.set_real(n, 0.0), fmi2OK);
+            }
+            assert_ne!(quat_fmu.do_step(0.001, 0.001), fmi2OK);
+            assert!(
+                quat_fmu.dump().contains("q.w, q.x, q.y, q.z"),
+                "{}",
+                quat_fmu.dump()
+            );
+        }
+    }
 }

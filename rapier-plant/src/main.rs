@@ -60,6 +60,21 @@ enum Command {
         #[arg(long)]
         fmu: Option<PathBuf>,
     },
+    /// Runs a thrust-fault detection campaign (rotor × loss level × motor lag × mass/inertia
+    /// mismatch, plus long fault-free runs) and writes runs.csv and detection.md.
+    Detection {
+        /// Campaign file (TOML), e.g. campaigns/thrust-detection.toml.
+        campaign: PathBuf,
+        /// Output folder [default: results/thrust-detection].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Plant integrator: ode (RK4, default) or rapier.
+        #[arg(long, default_value = "ode", value_parser = parse_plant)]
+        plant: PlantKind,
+        /// The controller FMU [default: $FTSTA_FMU, else target/fmu/FtStaController.fmu].
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+    },
     /// Runs one scenario and writes its results folder.
     Run {
         /// Scenario file (TOML).
@@ -67,6 +82,9 @@ enum Command {
         /// Results folder [default: results/<scenario name>-<plant>].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Also write flight.gif, an animation of the path (6 s, 640 × 320).
+        #[arg(long)]
+        gif: bool,
         #[command(flatten)]
         common: Common,
     },
@@ -352,6 +370,7 @@ fn main_inner() -> Result<(), String> {
         Command::Run {
             scenario,
             out,
+            gif,
             common,
         } => {
             let sc = Scenario::load(&scenario).map_err(|e| e.to_string())?;
@@ -359,7 +378,11 @@ fn main_inner() -> Result<(), String> {
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("results").join(format!("{}-{}", sc.name, common.plant))
             });
-            let m = run_one(&fmu, &sc, &common, &out)?;
+            let (m, record) = run_one_with_record(&fmu, &sc, &common, &out)?;
+            if gif {
+                rapier_plant::plot::write_flight_gif(&out.join("flight.gif"), &sc, &record)
+                    .map_err(|e| e.to_string())?;
+            }
             println!("{}", m.to_markdown());
             println!("results written to {}", out.display());
             Ok(())
@@ -426,6 +449,27 @@ fn main_inner() -> Result<(), String> {
                 t0.elapsed().as_secs_f64(),
                 rows.iter().filter(|r| r.outcome == "completed").count(),
                 rows.iter().filter(|r| r.pass).count(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Detection {
+            campaign,
+            out,
+            plant,
+            fmu,
+        } => {
+            let fmu = load_fmu(fmu.as_deref())?;
+            let t0 = std::time::Instant::now();
+            let (file, rows) = rapier_plant::detection::run_campaign(&campaign, &fmu, plant)?;
+            let out = out.unwrap_or_else(|| PathBuf::from("results").join("thrust-detection"));
+            rapier_plant::detection::write_report(&out, &file, &rows)?;
+            println!(
+                "{} runs in {:.1} s, {} crashed, {} with a false alarm; results written to {}",
+                rows.len(),
+                t0.elapsed().as_secs_f64(),
+                rows.iter().filter(|r| r.outcome != "completed").count(),
+                rows.iter().filter(|r| r.false_alarm_samples > 0).count(),
                 out.display()
             );
             Ok(())

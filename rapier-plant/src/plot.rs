@@ -117,6 +117,16 @@ fn chart(
 
 /// An x–y chart (both axes in metres, the same scale on both so the path keeps its shape).
 fn path_chart(area: &Area<'_>, caption: &str, series: &[Series<'_>]) -> Result<(), String> {
+    projection_chart(area, caption, ("x (m, world)", "y (m, world)"), series)
+}
+
+/// A chart of one projection of the path, both axes in metres on the same scale.
+fn projection_chart(
+    area: &Area<'_>,
+    caption: &str,
+    axes: (&str, &str),
+    series: &[Series<'_>],
+) -> Result<(), String> {
     let x = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.0)));
     let y = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
     let half = 0.5 * (x.end - x.start).max(y.end - y.start).max(0.2);
@@ -129,8 +139,8 @@ fn path_chart(area: &Area<'_>, caption: &str, series: &[Series<'_>]) -> Result<(
         .build_cartesian_2d((cx - half)..(cx + half), (cy - half)..(cy + half))
         .map_err(|e| e.to_string())?;
     c.configure_mesh()
-        .x_desc("x (m, world)")
-        .y_desc("y (m, world)")
+        .x_desc(axes.0)
+        .y_desc(axes.1)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 15))
         .light_line_style(RGBColor(235, 235, 235))
@@ -279,8 +289,81 @@ fn write_path_plots(
                 false,
             )
         })?;
+        write_loss_flight(dir, scenario, record)?;
     }
     Ok(())
+}
+
+/// Seconds of the run before the FMU leaves its normal mode and after, shown in
+/// `loss_flight.png`'s rotor-speed chart.
+const LOSS_WINDOW: (f64, f64) = (0.5, 3.0);
+
+/// Writes `loss_flight.png`: the path seen from above (x–y) and from the side (x–z), with the
+/// point where the FMU left its normal mode, and the rotor speeds from
+/// [`LOSS_WINDOW`].0 s before that point to [`LOSS_WINDOW`].1 s after it.
+fn write_loss_flight(
+    dir: &Path,
+    scenario: &Scenario,
+    record: &RunRecord,
+) -> Result<(), OutputError> {
+    let s = &record.samples;
+    let Some(entry) = s.iter().find(|x| x.mode != 0) else {
+        return Ok(());
+    };
+    let t0 = entry.t;
+    let before: Vec<&crate::cosim::Sample> = s.iter().filter(|x| x.t <= t0).collect();
+    let after: Vec<&crate::cosim::Sample> = s.iter().filter(|x| x.t >= t0).collect();
+    let proj = |v: &[&crate::cosim::Sample], a: usize, b: usize| -> Vec<(f64, f64)> {
+        v.iter()
+            .map(|x| (x.state.position[a], x.state.position[b]))
+            .collect()
+    };
+    render(&dir.join("loss_flight.png"), (1200, 1100), |root| {
+        let (top, bottom) = root.split_vertically(600);
+        let halves = top.split_evenly((1, 2));
+        for (area, (b, caption, axes)) in halves.iter().zip([
+            (1, "Path from above", ("x (m, world)", "y (m, world)")),
+            (
+                2,
+                "Path from the side",
+                ("x (m, world)", "z (m, world, up)"),
+            ),
+        ]) {
+            projection_chart(
+                area,
+                &format!("{caption} — {}", scenario.name),
+                axes,
+                &[
+                    series("before the loss mode", REF, 2, proj(&before, 0, b)),
+                    series("in the loss mode", RESP, 2, proj(&after, 0, b)),
+                ],
+            )?;
+        }
+        let t_last = s.last().map_or(t0, |x| x.t);
+        let window = (t0 - LOSS_WINDOW.0).max(0.0)..(t0 + LOSS_WINDOW.1).min(t_last.max(t0 + 0.1));
+        let near: Vec<&crate::cosim::Sample> = s.iter().filter(|x| window.contains(&x.t)).collect();
+        let names = ["rotor 1", "rotor 2", "rotor 3", "rotor 4"];
+        let lines: Vec<Series<'_>> = (0..4)
+            .map(|i| {
+                series(
+                    names[i],
+                    ROTOR[i],
+                    2,
+                    near.iter()
+                        .map(|x| (x.t, x.state.rotor_speeds[i]))
+                        .collect(),
+                )
+            })
+            .collect();
+        chart(
+            &bottom,
+            &format!("Rotor speeds across the loss (loss mode from t = {t0:.3} s)"),
+            "rotor speed (rad/s)",
+            window,
+            &lines,
+            true,
+        )
+    })
 }
 
 fn render(
@@ -450,4 +533,118 @@ impl IntoRgb for RGBAColor {
         let mix = |c: u8| (c as f64 * a + 255.0 * (1.0 - a)).round() as u8;
         RGBColor(mix(r), mix(g), mix(b))
     }
+}
+
+/// Frames of `flight.gif` and the delay between them: 60 frames of 100 ms, a 6 s animation
+/// whatever the run's length (0.9 MB at 640 × 320 for `total-loss-hover`).
+const GIF_FRAMES: usize = 60;
+const GIF_FRAME_DELAY_MS: u32 = 100;
+
+/// Centred ranges of one scale on both axes holding every point, so the path keeps its shape.
+fn square_bounds(points: &[(f64, f64)]) -> (Range<f64>, Range<f64>) {
+    let x = bounds(points.iter().map(|p| &p.0));
+    let y = bounds(points.iter().map(|p| &p.1));
+    let half = 0.5 * (x.end - x.start).max(y.end - y.start).max(0.6);
+    let (cx, cy) = (0.5 * (x.start + x.end), 0.5 * (y.start + y.end));
+    ((cx - half)..(cx + half), (cy - half)..(cy + half))
+}
+
+/// Writes an animated GIF of the flight to `path`: the path so far from above (x–y) and from
+/// the side (x–z), the vehicle as a dot with its thrust axis (body z, 0.3 m long), the time
+/// and the FMU's mode in the captions. Axes are fixed over the whole run.
+pub fn write_flight_gif(
+    path: &Path,
+    scenario: &Scenario,
+    record: &RunRecord,
+) -> Result<(), OutputError> {
+    let s = &record.samples;
+    let Some(last) = s.last() else {
+        return Ok(());
+    };
+    register_font().map_err(|e| OutputError::new(path, e))?;
+    let views = [
+        (1, "from above", "y (m)"),
+        (2, "from the side", "z (m, up)"),
+    ];
+    let ranges: Vec<(Range<f64>, Range<f64>)> = views
+        .iter()
+        .map(|&(b, _, _)| {
+            let pts: Vec<(f64, f64)> = s
+                .iter()
+                .map(|x| (x.state.position[0], x.state.position[b]))
+                .collect();
+            square_bounds(&pts)
+        })
+        .collect();
+    let tmp = temp_sibling(path);
+    let drawn = (|| -> Result<(), String> {
+        let root = BitMapBackend::gif(&tmp, (640, 320), GIF_FRAME_DELAY_MS)
+            .map_err(|e| e.to_string())?
+            .into_drawing_area();
+        for f in 0..=GIF_FRAMES {
+            let t = last.t * f as f64 / GIF_FRAMES as f64;
+            let n = s.partition_point(|x| x.t <= t).max(1);
+            let now = &s[n - 1];
+            root.fill(&WHITE).map_err(|e| e.to_string())?;
+            let halves = root.split_evenly((1, 2));
+            let [w, qx, qy, qz] = now.state.quaternion;
+            // Body z in the world frame: third column of R(q).
+            let axis = [
+                2.0 * (qx * qz + w * qy),
+                2.0 * (qy * qz - w * qx),
+                1.0 - 2.0 * (qx * qx + qy * qy),
+            ];
+            for ((area, &(b, view, y_desc)), (xr, yr)) in halves.iter().zip(&views).zip(&ranges) {
+                let mut c = ChartBuilder::on(area)
+                    .caption(
+                        format!(
+                            "{} {view}, t = {:.1} s, mode {}",
+                            scenario.name, now.t, now.mode
+                        ),
+                        (FONT, 13),
+                    )
+                    .margin(6)
+                    .x_label_area_size(28)
+                    .y_label_area_size(40)
+                    .build_cartesian_2d(xr.clone(), yr.clone())
+                    .map_err(|e| e.to_string())?;
+                c.configure_mesh()
+                    .x_desc("x (m)")
+                    .y_desc(y_desc)
+                    .label_style((FONT, 10))
+                    .light_line_style(RGBColor(235, 235, 235))
+                    .draw()
+                    .map_err(|e| e.to_string())?;
+                c.draw_series(LineSeries::new(
+                    s[..n]
+                        .iter()
+                        .map(|x| (x.state.position[0], x.state.position[b])),
+                    RESP.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?;
+                let p = now.state.position;
+                c.draw_series(std::iter::once(PathElement::new(
+                    [(p[0], p[b]), (p[0] + 0.3 * axis[0], p[b] + 0.3 * axis[b])],
+                    REF.stroke_width(3),
+                )))
+                .map_err(|e| e.to_string())?;
+                c.draw_series(std::iter::once(Circle::new(
+                    (p[0], p[b]),
+                    4,
+                    BLACK.filled(),
+                )))
+                .map_err(|e| e.to_string())?;
+            }
+            root.present().map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })();
+    if let Err(e) = drawn {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(OutputError::new(path, e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        OutputError::new(path, e)
+    })
 }

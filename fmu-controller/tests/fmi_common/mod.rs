@@ -410,6 +410,8 @@ pub fn library_inputs(values: &[f64]) -> ftsta_control::ControllerInputs {
             // Position references: read only by the position loop (outer_loop = 1, not the
             // default) and the loss modes, which the sliding-mode controller alone does not have.
             n if n.starts_with("ref.x") || n.starts_with("ref.y") => continue,
+            // The attitude quaternion: read only with attitude_input = 1 (not the default).
+            "q.w" | "q.x" | "q.y" | "q.z" => continue,
             other => panic!("unmapped input {other}"),
         };
         *slot = v;
@@ -451,6 +453,11 @@ pub fn sample_inputs(rng: &mut impl rand::Rng, k_ext: bool) -> Vec<f64> {
     input_names()
         .iter()
         .map(|name| {
+            // The quaternion (read only with attitude_input = 1) draws nothing, so the samples of
+            // the other inputs are those of the table before it was added.
+            if name.starts_with("q.") {
+                return if *name == "q.w" { 1.0 } else { 0.0 };
+            }
             let u: f64 = rng.random_range(-1.0..1.0);
             match *name {
                 "z" | "ref.z" => 1.0 + 0.5 * u,
