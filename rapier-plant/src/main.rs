@@ -107,6 +107,10 @@ enum Command {
         /// Write every connector per step to this CSV (time at the start of each step).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// `component.variable=value`, set after the archive's parameter set (repeatable), e.g.
+        /// `plant.plant=1` for the RK4 plant.
+        #[arg(long = "set")]
+        set: Vec<rapier_plant::ssp::Parameter>,
     },
     /// Writes the SSP archive of a scenario from the FMUs in a folder (used by `cargo xtask fmu`).
     SspWrite {
@@ -471,6 +475,7 @@ fn main_inner() -> Result<(), String> {
             stop_time,
             step,
             out,
+            set,
         } => {
             use rapier_plant::ssp;
             let opts = ssp::RunOptions {
@@ -478,7 +483,7 @@ fn main_inner() -> Result<(), String> {
                 stop_time,
                 step,
             };
-            let run = ssp::run(&ssp, &opts).map_err(|e| e.to_string())?;
+            let run = ssp::run_with(&ssp, &opts, &set).map_err(|e| e.to_string())?;
             println!(
                 "{}: {} steps of {} s with the {master:?} master in {:.3} s: {:.0}x real time",
                 ssp.display(),

@@ -434,6 +434,38 @@ pub enum Master {
     GaussSeidel,
 }
 
+impl std::str::FromStr for Parameter {
+    type Err = String;
+    /// `component.variable=value`: `true`/`false` a Boolean, a whole number an Integer (also
+    /// accepted by a Real variable), any other number a Real.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let Some((name, text)) = s.split_once('=') else {
+            return Err(format!("`{s}` is not `component.variable=value`"));
+        };
+        let (name, text) = (name.trim(), text.trim());
+        if !name.contains('.') {
+            return Err(format!("`{name}` is not `component.variable`"));
+        }
+        let value = match text {
+            "true" => StartValue::Boolean(true),
+            "false" => StartValue::Boolean(false),
+            _ => match text.parse::<i64>() {
+                Ok(i) => StartValue::Integer(i),
+                Err(_) => match text.parse::<f64>() {
+                    Ok(x) if x.is_finite() => StartValue::Real(x),
+                    _ => return Err(format!(
+                        "`{name}` = `{text}`: allowed true, false, an integer or a finite number"
+                    )),
+                },
+            },
+        };
+        Ok(Parameter {
+            name: name.to_string(),
+            value,
+        })
+    }
+}
+
 impl std::str::FromStr for Master {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -638,8 +670,37 @@ fn move_values(ports: &mut [Port], inputs: &[usize]) {
 /// Runs the archive `ssp` with `options`. FMU messages at error level are collected into the
 /// error of a failing call.
 pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
-    let structure = SystemStructure::read(ssp)?;
+    run_with(ssp, options, &[])
+}
+
+/// [`run`] with `overrides` (`component.variable` and a value) set after the bound parameter
+/// set, so they win over it.
+pub fn run_with(
+    ssp: &Path,
+    options: &RunOptions,
+    overrides: &[Parameter],
+) -> Result<SspRun, SspError> {
+    let mut structure = SystemStructure::read(ssp)?;
     let archive = ssp.display().to_string();
+    for p in overrides {
+        if !structure
+            .components
+            .iter()
+            .any(|c| p.name.starts_with(&format!("{}.", c.name)))
+        {
+            return Err(SspError::Scenario(format!(
+                "override `{}` names no component: allowed {}",
+                p.name,
+                structure
+                    .components
+                    .iter()
+                    .map(|c| format!("{}.<variable>", c.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+    }
+    structure.parameters.extend_from_slice(overrides);
     let dir = tempfile::tempdir().map_err(|source| SspError::Io {
         path: "temporary folder".into(),
         source,

@@ -4,9 +4,10 @@
 //! stop with the exact command; the Python virtualenv `.venv` from
 //! `tests/python/requirements.txt`, rebuilt when that file changes), `cargo xtask fmu`,
 //! `cargo test` (the workspace without fmu-controller and fmi-fuzz, then those two once with
-//! their official-header checks on), pytest on `tests/python`, and the C host of `tests/c` (built with
-//! gcc against the FMI 2.0 headers shipped in the fmi-sys crate's sources, run, then run again
-//! under valgrind memcheck). Every suite runs even when an earlier one failed, so one run shows
+//! their official-header checks on), pytest on `tests/python`, and the C hosts of `tests/c`
+//! (built with gcc against the FMI 2.0 headers shipped in the fmi-sys crate's sources: the
+//! controller host, and the closed loop of the three FMUs of PaperFault.ssp checked against the
+//! Rust host's Gauss–Seidel master; run, then run again under valgrind memcheck). Every suite runs even when an earlier one failed, so one run shows
 //! every failure; the last line is `N passed, N failed` over everything that ran.
 
 use std::fs;
@@ -124,8 +125,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
         not_run(&mut results, "c host", "the FMU did not build");
     }
 
-    // fmi-fuzz: the fixed fuzz corpus replayed by one runner process under
-    // valgrind memcheck.
+    // fmi-fuzz: the fixed fuzz corpus replayed under valgrind memcheck, one runner process per
+    // FMU.
     section("fuzz corpus under valgrind (fmi-fuzz)");
     if fmu_built {
         suite(&mut results, "fuzz corpus", || {
@@ -597,22 +598,131 @@ fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
     })
 }
 
+/// valgrind memcheck as every suite here runs it: any invalid access or use of uninitialised
+/// memory, or any definite or indirect leak, turns into exit code 99.
+fn memcheck() -> Command {
+    let mut cmd = Command::new("valgrind");
+    cmd.args([
+        "--error-exitcode=99",
+        "--leak-check=full",
+        "--show-leak-kinds=definite,indirect",
+        "--errors-for-leak-kinds=definite,indirect",
+        // The hosts unload the FMUs before exiting: keep their symbols for the report.
+        "--keep-debuginfo=yes",
+        "--quiet",
+    ]);
+    cmd
+}
+
+/// The SSP the C closed loop runs: the paper's fault scenario (rotor 4 at k = 0.4 as a speed
+/// fault from t = 0, fault-aware allocation).
+const CLOSED_LOOP_SSP: &str = "PaperFault.ssp";
+/// Communication step of the closed loop, s (the scenario's).
+const CLOSED_LOOP_STEP: &str = "0.001";
+
+/// One closed-loop case of `tests/c/closed_loop.c`: the C master against the Rust host's
+/// Gauss–Seidel master over `stop` seconds with `overrides`.
+struct ClosedLoopCase {
+    name: &'static str,
+    stop: &'static str,
+    overrides: &'static [&'static str],
+}
+
+/// Natively: 3 s with the rapier plant (the archive as generated), then 0.5 s with the RK4 plant.
+/// Under memcheck only the RK4 case: rapier under memcheck runs ~50x slower than natively (a
+/// few minutes for 3 s), while the RK4 plant goes through the same FMU entry points, the same
+/// parameter binding and the same master; 0.5 s (500 steps of three FMUs) covers the fault and
+/// the transient of the references and keeps the memcheck run to seconds.
+const CLOSED_LOOP_CASES: [ClosedLoopCase; 2] = [
+    ClosedLoopCase {
+        name: "rapier",
+        stop: "3.0",
+        overrides: &[],
+    },
+    ClosedLoopCase {
+        name: "rk4",
+        stop: "0.5",
+        overrides: &["plant.plant=1"],
+    },
+];
+
+/// Unpacks an SSP into `dir` and each FMU `resources/X.fmu` in it into `resources/X/`.
+fn unpack_ssp(ssp: &Path, dir: &Path) -> Result<(), String> {
+    unpack(ssp, dir)?;
+    let resources = dir.join("resources");
+    let entries = fs::read_dir(&resources)
+        .map_err(|e| format!("cannot read {}: {e}", resources.display()))?;
+    for entry in entries.filter_map(|e| e.ok()) {
+        let path = entry.path();
+        if path.extension().is_some_and(|x| x == "fmu") {
+            unpack(&path, &path.with_extension(""))?;
+        }
+    }
+    Ok(())
+}
+
 fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), String> {
     let work = crate::target_dir().join("c-host");
     let unpacked = work.join("FtStaController");
     let host = work.join("host");
+    let closed_loop = work.join("closed_loop");
     let headers = fmi2_headers(root, cargo)?;
     println!("FMI 2.0 headers: {}", headers.display());
     unpack(fmu, &unpacked)?;
-    run_plain(
-        Command::new("gcc")
-            .args(["-std=c11", "-O2", "-g", "-Wall", "-Wextra", "-Werror", "-I"])
-            .arg(&headers)
-            .arg(root.join("tests/c/host.c"))
-            .arg("-o")
-            .arg(&host)
-            .args(["-ldl", "-lm", "-pthread"]),
-    )?;
+    for (source, out, libs) in [
+        ("tests/c/host.c", &host, &["-ldl", "-lm", "-pthread"][..]),
+        ("tests/c/closed_loop.c", &closed_loop, &["-ldl", "-lm"][..]),
+    ] {
+        run_plain(
+            Command::new("gcc")
+                .args(["-std=c11", "-O2", "-g", "-Wall", "-Wextra", "-Werror", "-I"])
+                .arg(&headers)
+                .arg(root.join(source))
+                .arg("-o")
+                .arg(out)
+                .args(libs),
+        )?;
+    }
+
+    // The closed loop's archive, unpacked, and the Rust host's Gauss–Seidel run of each case
+    // (the debug host `cargo xtask fmu` built for `ssp-write`; the FMUs are release builds).
+    let ssp = crate::target_dir().join("ssp").join(CLOSED_LOOP_SSP);
+    let ssp_dir = work.join("ssp");
+    unpack_ssp(&ssp, &ssp_dir)?;
+    let mut csvs = Vec::new();
+    for case in &CLOSED_LOOP_CASES {
+        let csv = work.join(format!("closed-loop-{}.csv", case.name));
+        let mut cmd = Command::new(cargo);
+        cmd.current_dir(root)
+            .args(["run", "--quiet", "-p", "rapier-plant", "--", "ssp"])
+            .arg(&ssp)
+            .args([
+                "--master",
+                "gauss-seidel",
+                "--step",
+                CLOSED_LOOP_STEP,
+                "--stop-time",
+                case.stop,
+            ])
+            .arg("--out")
+            .arg(&csv);
+        for o in case.overrides {
+            cmd.args(["--set", o]);
+        }
+        run_plain(&mut cmd)?;
+        csvs.push(csv);
+    }
+    // The closed-loop host's command line for a case: program, archive, CSV, step, overrides.
+    let closed_loop_args = |case: &ClosedLoopCase, csv: &Path| -> Vec<std::ffi::OsString> {
+        let mut args = vec![
+            closed_loop.clone().into_os_string(),
+            ssp_dir.clone().into_os_string(),
+            csv.as_os_str().to_owned(),
+            CLOSED_LOOP_STEP.into(),
+        ];
+        args.extend(case.overrides.iter().map(|o| o.into()));
+        args
+    };
 
     let mut tally = Tally::default();
     let count = |line: &str, tally: &mut Tally| {
@@ -628,30 +738,40 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
         tally.failed += 1;
         eprintln!("c host exited with {status}");
     }
+    for (case, csv) in CLOSED_LOOP_CASES.iter().zip(&csvs) {
+        println!("-- closed loop, {} plant, {} s", case.name, case.stop);
+        let before = tally.failed;
+        let args = closed_loop_args(case, csv);
+        let status = run_tee(Command::new(&args[0]).args(&args[1..]), |l| {
+            count(l, &mut tally)
+        })?;
+        if !status.success() && tally.failed == before {
+            tally.failed += 1;
+            eprintln!("closed loop exited with {status}");
+        }
+    }
 
-    // Memcheck: any invalid access or use of uninitialised memory, or any definite or indirect
-    // leak, turns into exit code 99. The host's own checks run again and must pass too.
+    // Memcheck: the hosts' own checks run again and must pass too.
     println!("-- under valgrind memcheck");
     let mut under_valgrind = Tally::default();
-    let status = run_tee(
-        Command::new("valgrind")
-            .args([
-                "--error-exitcode=99",
-                "--leak-check=full",
-                "--show-leak-kinds=definite,indirect",
-                "--errors-for-leak-kinds=definite,indirect",
-                // The host unloads the FMU before exiting: keep its symbols for the report.
-                "--keep-debuginfo=yes",
-                "--quiet",
-            ])
-            .arg(&host)
-            .arg(&unpacked),
-        |l| count(l, &mut under_valgrind),
-    )?;
-    let clean = status.success() && under_valgrind.failed == 0;
+    let status = run_tee(memcheck().arg(&host).arg(&unpacked), |l| {
+        count(l, &mut under_valgrind)
+    })?;
+    let mut clean = status.success() && under_valgrind.failed == 0;
+    let (rk4, rk4_csv) = (&CLOSED_LOOP_CASES[1], &csvs[1]);
+    println!(
+        "-- closed loop under valgrind memcheck, {} plant, {} s",
+        rk4.name, rk4.stop
+    );
+    let status = run_tee(memcheck().args(closed_loop_args(rk4, rk4_csv)), |l| {
+        count(l, &mut under_valgrind)
+    })?;
+    clean &= status.success() && under_valgrind.failed == 0;
     if clean {
         tally.passed += 1;
-        println!("PASS valgrind memcheck: no errors, no definite or indirect leaks");
+        println!(
+            "PASS valgrind memcheck (host, closed loop): no errors, no definite or indirect leaks"
+        );
     } else {
         tally.failed += 1;
         println!("FAIL valgrind memcheck: {status}, {} host check(s) failed under it (exit code 99 = memcheck errors)", under_valgrind.failed);
@@ -662,8 +782,27 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
 // ------------------------------------------------------------------------------------------
 // fmi-fuzz: corpus replay under valgrind
 
-/// Replays every `fmi-fuzz/corpus/*.json` in one `fmi-fuzz-run` process under memcheck, with
-/// the C host's settings: zero errors and zero definite or indirect leaks, else exit code 99.
+/// The FMUs whose corpus is replayed under memcheck, one runner process each: the controller
+/// with the generic corpus as written, the other two with it renamed
+/// (`fmi-fuzz/corpus/rename/<id>.json`) plus their own sequences (`fmi-fuzz/corpus/<id>/`).
+const FUZZED_FMUS: [&str; 3] = ["FtStaController", "QuadrotorPlant", "Reference"];
+
+/// The `*.json` files of `dir`, sorted (none if it does not exist).
+fn json_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    if !dir.is_dir() {
+        return Ok(Vec::new());
+    }
+    let mut files: Vec<PathBuf> = fs::read_dir(dir)
+        .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// Replays the fuzz corpus in one `fmi-fuzz-run` process per FMU under memcheck, with the C
+/// host's settings: zero errors and zero definite or indirect leaks, else exit code 99.
 fn fuzz_corpus_valgrind(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), String> {
     run_plain(Command::new(cargo).current_dir(root).args([
         "build",
@@ -675,46 +814,44 @@ fn fuzz_corpus_valgrind(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, 
         "fmi-fuzz-run",
     ]))?;
     let runner = crate::target_dir().join("debug/fmi-fuzz-run");
-    let unpacked = crate::target_dir().join("fmi-fuzz/FtStaController");
-    unpack(fmu, &unpacked)?;
     let corpus_dir = root.join("fmi-fuzz/corpus");
-    let mut corpus: Vec<PathBuf> = fs::read_dir(&corpus_dir)
-        .map_err(|e| format!("cannot read {}: {e}", corpus_dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    corpus.sort();
-    if corpus.is_empty() {
+    let generic = json_files(&corpus_dir)?;
+    if generic.is_empty() {
         return Err(format!("no corpus files in {}", corpus_dir.display()));
     }
-    let status = run_tee(
-        Command::new("valgrind")
-            .args([
-                "--error-exitcode=99",
-                "--leak-check=full",
-                "--show-leak-kinds=definite,indirect",
-                "--errors-for-leak-kinds=definite,indirect",
-                "--keep-debuginfo=yes",
-                "--quiet",
-            ])
-            .arg(&runner)
-            .args(["--quiet", "--fmu"])
-            .arg(&unpacked)
-            .args(&corpus),
-        |_| {},
-    )?;
     let mut tally = Tally::default();
-    if status.success() {
-        tally.passed += 1;
-        println!(
-            "PASS valgrind memcheck over {} corpus sequences: no errors, no definite or indirect leaks",
-            corpus.len()
-        );
-    } else {
-        tally.failed += 1;
-        println!("FAIL valgrind memcheck over the fuzz corpus: {status} (exit code 99 = memcheck errors)");
+    let mut notes = Vec::new();
+    for id in FUZZED_FMUS {
+        let path = if id == "FtStaController" {
+            fmu.to_path_buf()
+        } else {
+            crate::target_dir().join("fmu").join(format!("{id}.fmu"))
+        };
+        let unpacked = crate::target_dir().join("fmi-fuzz").join(id);
+        unpack(&path, &unpacked)?;
+        let mut cmd = memcheck();
+        cmd.arg(&runner).args(["--quiet", "--fmu"]).arg(&unpacked);
+        let mut files = generic.clone();
+        if id != "FtStaController" {
+            cmd.arg("--rename")
+                .arg(corpus_dir.join("rename").join(format!("{id}.json")));
+            files.extend(json_files(&corpus_dir.join(id))?);
+        }
+        println!("-- {id}: {} corpus files", files.len());
+        let status = run_tee(cmd.args(&files), |_| {})?;
+        if status.success() {
+            tally.passed += 1;
+            println!(
+                "PASS valgrind memcheck over {} corpus files on {id}: no errors, no definite or indirect leaks",
+                files.len()
+            );
+        } else {
+            tally.failed += 1;
+            println!("FAIL valgrind memcheck over the fuzz corpus on {id}: {status} (exit code 99 = memcheck errors)");
+        }
+        notes.push(format!("{id} {}", files.len()));
     }
-    Ok((tally, format!("{} sequences", corpus.len())))
+    Ok((tally, format!("corpus files: {}", notes.join(", "))))
 }
 
 #[cfg(test)]
