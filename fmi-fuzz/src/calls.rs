@@ -150,6 +150,16 @@ pub enum Mutation {
     MachineCode(u8),
     /// Structure-aware: the time field (payload bytes 9..17) set to NaN, CRC recomputed.
     NanTime,
+    /// Structure-aware: one byte of the model's own data (payload past the 17 bytes of machine
+    /// state and time) XORed with a non-zero mask, at `at` modulo its length, CRC recomputed, so
+    /// the model's loader (e.g. the plant's rapier world) reads damaged bytes behind a valid
+    /// frame. The result may still be a valid state (a changed mantissa bit).
+    ModelByte {
+        /// Byte position in the model data (modulo its length).
+        at: usize,
+        /// Non-zero XOR mask.
+        xor: u8,
+    },
     /// `len` pseudo-random bytes from `seed` instead of the blob.
     Random {
         /// Seed of the bytes.
@@ -536,6 +546,55 @@ pub struct Sequence {
     pub description: String,
     /// The calls, in order.
     pub calls: Vec<Call>,
+}
+
+/// A renaming of variables, so that the generic corpus (written with FtStaController.fmu's
+/// names) runs against another FMU: each name maps to a variable of that FMU with the same role
+/// (`corpus/rename/<modelIdentifier>.json`). Names it does not list stay as they are (and are
+/// unknown references if that FMU has no such variable, which the oracle checks as well).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Rename {
+    /// Why the mapping is what it is.
+    #[serde(default)]
+    pub about: String,
+    /// Corpus name -> this FMU's name.
+    pub names: std::collections::BTreeMap<String, String>,
+}
+
+impl Rename {
+    /// Reads a rename file; the error names the file.
+    pub fn load(path: &std::path::Path) -> Result<Rename, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// `seq` with every named variable of every call renamed.
+    pub fn apply(&self, seq: &Sequence) -> Sequence {
+        fn walk(v: &mut serde_json::Value, names: &std::collections::BTreeMap<String, String>) {
+            match v {
+                serde_json::Value::Object(m) => {
+                    for (k, x) in m.iter_mut() {
+                        if matches!(k.as_str(), "vars" | "unknowns" | "knowns") {
+                            if let serde_json::Value::Array(items) = x {
+                                for item in items {
+                                    if let Some(to) = item.as_str().and_then(|n| names.get(n)) {
+                                        *item = serde_json::Value::String(to.clone());
+                                    }
+                                }
+                            }
+                        } else {
+                            walk(x, names);
+                        }
+                    }
+                }
+                serde_json::Value::Array(items) => items.iter_mut().for_each(|x| walk(x, names)),
+                _ => {}
+            }
+        }
+        let mut value = serde_json::to_value(seq).expect("sequences serialize");
+        walk(&mut value, &self.names);
+        serde_json::from_value(value).expect("a renamed sequence is still a sequence")
+    }
 }
 
 impl Sequence {

@@ -112,6 +112,12 @@ pub fn mutate(blob: &[u8], mutation: Mutation) -> Vec<u8> {
                 payload[9..17].copy_from_slice(&f64::NAN.to_le_bytes());
             }
         }),
+        Mutation::ModelByte { at, xor } => craft(blob, |payload| {
+            if payload.len() > 17 {
+                let i = 17 + at % (payload.len() - 17);
+                payload[i] ^= if xor == 0 { 0xff } else { xor };
+            }
+        }),
     }
 }
 

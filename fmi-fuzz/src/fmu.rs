@@ -23,6 +23,23 @@ pub fn fmu_path() -> PathBuf {
         })
 }
 
+/// The three FMUs of the workspace, by model identifier: the fuzz tests and the corpus replay
+/// run against each.
+pub const MODEL_IDENTIFIERS: [&str; 3] = ["FtStaController", "QuadrotorPlant", "Reference"];
+
+/// Where the FMU `model_identifier` is: [`fmu_path`] for the controller, else
+/// `target/fmu/<model_identifier>.fmu` of this workspace (`cargo xtask fmu` builds all three).
+pub fn fmu_path_of(model_identifier: &str) -> PathBuf {
+    if model_identifier == "FtStaController" {
+        return fmu_path();
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../target/fmu")
+        .join(format!("{model_identifier}.fmu"))
+        .components()
+        .collect()
+}
+
 /// An FMU ready to call: its unpacked directory, model description and loaded binary.
 pub struct Fmu {
     /// The 34 functions (all checked present at load).
@@ -99,6 +116,15 @@ impl Fmu {
             binary,
             _temp: temp,
         })
+    }
+
+    /// Drops everything but the shared library, which stays loaded until the process ends.
+    /// QuadrotorPlant.fmu and Reference.fmu build their variable tables (generated names) on
+    /// the heap once per process, held by a static: unloading the library strands those
+    /// blocks, which valgrind's memcheck reports as definitely lost. A runner that exits next
+    /// loses nothing by keeping it.
+    pub fn close_keeping_library(self) {
+        std::mem::forget(self.api);
     }
 
     /// Opens the FMU at [`fmu_path`].

@@ -134,6 +134,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         1 => prop_oneof![0u64..64, Just(u64::MAX), Just(u64::MAX - 30)].prop_map(Mutation::PayloadLength),
         1 => any::<u8>().prop_map(Mutation::MachineCode),
         1 => Just(Mutation::NanTime),
+        1 => (any::<usize>(), 1u8..=255).prop_map(|(at, xor)| Mutation::ModelByte { at, xor }),
     ]
 }
 

@@ -878,6 +878,10 @@ impl<'a> Oracle<'a> {
                             self.kind("crafted-blob");
                             (R, "crafted structure with a correct CRC")
                         }
+                        Mutation::ModelByte { .. } => {
+                            self.kind("damaged-model-data");
+                            (A | R, "one byte of the model data changed, CRC recomputed")
+                        }
                     }
                 };
                 let (e, why) = if e != R && foreign {
@@ -888,9 +892,15 @@ impl<'a> Oracle<'a> {
                 };
                 self.verify(c, function, e, rec, why)?;
                 if good {
-                    let Some(restored) = blob else {
+                    let Some(mut restored) = blob else {
                         return Err("accepted an empty buffer".into());
                     };
+                    if matches!(mutation, Mutation::ModelByte { .. }) {
+                        // An accepted damaged state may hold any value the model's loader
+                        // admits: what follows may refuse, and no value is known any more.
+                        restored.wild = true;
+                        restored.values.clear();
+                    }
                     let owner = self.states[*s].as_ref().map_or(c, |x| x.owner);
                     self.states[*s] = Some(Snap {
                         inst: restored,

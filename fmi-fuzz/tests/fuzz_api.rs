@@ -29,8 +29,26 @@ fn env_number(name: &str, default: u64) -> u64 {
 
 #[test]
 fn random_call_sequences_obey_the_fmi2_state_machine() {
-    let fmu = common::fmu();
-    let cases = env_number("FMI_FUZZ_CASES", 64) as u32;
+    fuzz("FtStaController", 64);
+}
+
+/// The plant and the reference get half the controller's cases by default: the generator and
+/// the oracle are the same (driven by each model description), and the three tests together
+/// must stay within a few seconds.
+#[test]
+fn random_call_sequences_obey_the_fmi2_state_machine_plant() {
+    fuzz("QuadrotorPlant", 32);
+}
+
+#[test]
+fn random_call_sequences_obey_the_fmi2_state_machine_reference() {
+    fuzz("Reference", 32);
+}
+
+/// `default_cases` proptest cases (`FMI_FUZZ_CASES` overrides) against the FMU `model_identifier`.
+fn fuzz(model_identifier: &str, default_cases: u64) {
+    let fmu = common::fmu_of(model_identifier);
+    let cases = env_number("FMI_FUZZ_CASES", default_cases) as u32;
     let batch = env_number("FMI_FUZZ_BATCH", 6).max(1) as usize;
     let seed = env_number("FMI_FUZZ_SEED", 0x6d69_2066_757a_7a31);
     let config = Config {
@@ -48,7 +66,7 @@ fn random_call_sequences_obey_the_fmi2_state_machine() {
     let names = Names::of(&fmu.md);
     let totals = RefCell::new((0usize, Summary::default()));
     let result = runner.run(&vec(sequence(&names), 1..=batch), |seqs: Vec<Sequence>| {
-        match common::run_and_check(&seqs) {
+        match common::run_and_check_on(fmu, &seqs) {
             Ok(s) => {
                 let mut t = totals.borrow_mut();
                 t.0 += seqs.len();
@@ -77,7 +95,7 @@ fn random_call_sequences_obey_the_fmi2_state_machine() {
     });
     let (sequences, s) = totals.into_inner();
     println!(
-        "fuzz: {cases} cases, {sequences} sequences, {} calls; statuses OK {} / Warning {} / \
+        "fuzz {model_identifier}: {cases} cases, {sequences} sequences, {} calls; statuses OK {} / Warning {} / \
          Discard {} / Error {} / Fatal {}; {} of 34 functions; kinds: {}",
         s.calls,
         s.statuses[0],

@@ -174,3 +174,72 @@ fn state_round_trips() {
     assert_eq!(back, m);
     assert!(M::load(&bytes[..bytes.len() - 1]).is_err());
 }
+
+/// A sine whose rate a·ω overflows (found by fmi-fuzz: `ref.psi_dot` read as inf with fmi2OK):
+/// refused naming the output, at initialization and at a step, and the outputs stay finite.
+#[test]
+fn overflowing_outputs_are_refused_by_name() {
+    let mut m = M::new();
+    for (n, v) in [
+        ("psi.kind", 2.0),
+        ("psi.amplitude", 1e300),
+        ("psi.angular_frequency", 1e300),
+    ] {
+        set(&mut m, n, v);
+    }
+    let e = m.exit_initialization().unwrap_err();
+    assert!(e.contains("`ref.psi_dot`") && e.contains("psi"), "{e}");
+    // Position channel: a table whose slope overflows between two nearly equal times, met only
+    // once the run reaches them.
+    let mut m = M::new();
+    for (n, v) in [
+        ("x.kind", 3.0),
+        ("x.table_points", 2.0),
+        ("x.table.t[1]", 0.001),
+        ("x.table.t[2]", 0.001 + 1e-15),
+        ("x.table.v[2]", 1e300),
+    ] {
+        set(&mut m, n, v);
+    }
+    m.exit_initialization().unwrap();
+    let e = m.do_step(0.0, 0.001 + 5e-16).unwrap_err();
+    assert!(e.contains("`ref.x") && e.contains("channel `x`"), "{e}");
+    for name in ["ref.x", "ref.x_dot", "ref.x_ddot"] {
+        assert!(get(&m, name).is_finite(), "{name} = {}", get(&m, name));
+    }
+}
+
+/// The horizontal position channels appended after the attitude-loop ones: a sine on x and a
+/// step on y give the controller's position references with their derivatives, and the four
+/// original channels keep their value references 0..=179.
+#[test]
+fn position_channels_follow_the_attitude_channels() {
+    assert_eq!(
+        M::variables()
+            .iter()
+            .position(|v| v.name == "ref.x")
+            .unwrap(),
+        180
+    );
+    let mut m = M::new();
+    for (n, v) in [
+        ("x.kind", 2.0),
+        ("x.amplitude", 2.0),
+        ("x.angular_frequency", 0.5),
+        ("y.kind", 1.0),
+        ("y.from", -1.0),
+        ("y.to", 3.0),
+        ("y.time", 0.5),
+    ] {
+        set(&mut m, n, v);
+    }
+    m.exit_initialization().unwrap();
+    let s = at(&m, 1.0);
+    // Analytic: x = 2 sin(0.5 t), x' = cos(0.5 t), x'' = -0.5 sin(0.5 t); y after the switch.
+    let t: f64 = 1.0;
+    assert!((get(&s, "ref.x") - 2.0 * (0.5 * t).sin()).abs() < 1e-15);
+    assert!((get(&s, "ref.x_dot") - (0.5 * t).cos()).abs() < 1e-15);
+    assert!((get(&s, "ref.x_ddot") + 0.5 * (0.5 * t).sin()).abs() < 1e-15);
+    assert_eq!(get(&s, "ref.y"), 3.0);
+    assert_eq!(get(&s, "ref.y_dot"), 0.0);
+}

@@ -1,18 +1,20 @@
-//! `fmi-fuzz-run [--fmu PATH] [--quiet] [--log] [FILE...]`: replays FMI call sequences against
-//! the FMU's shared library in this process and prints one JSON line per call (see
-//! `fmi_fuzz::calls::Record`).
+//! `fmi-fuzz-run [--fmu PATH] [--rename FILE] [--quiet] [--log] [FILE...]`: replays FMI call
+//! sequences against the FMU's shared library in this process and prints one JSON line per call
+//! (see `fmi_fuzz::calls::Record`).
 //!
 //! Each FILE holds one sequence or a JSON array of them; without FILE, sequences (objects or
 //! arrays, concatenated) are read from stdin. `--fmu` takes an `.fmu` or an unpacked FMU
 //! directory (default `$FTSTA_FMU`, else `target/fmu/FtStaController.fmu`). `--quiet` prints
 //! only the closing summary (for valgrind), `--log` echoes the FMU's messages on stderr.
+//! `--rename` renames the variables of every sequence (`fmi_fuzz::calls::Rename`: the generic
+//! corpus, written with the controller's names, against another FMU).
 //! Exit status: 0 when every sequence ran to its end, 2 on bad arguments or input.
 
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use fmi_fuzz::calls::Sequence;
+use fmi_fuzz::calls::{Rename, Sequence};
 use fmi_fuzz::exec::Executor;
 use fmi_fuzz::fmu::{fmu_path, install_logger, Fmu};
 
@@ -62,22 +64,34 @@ fn run() -> Result<(), String> {
     let mut fmu = fmu_path();
     let mut quiet = false;
     let mut echo = false;
+    let mut rename = None;
     let mut files = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--fmu" => fmu = PathBuf::from(args.next().ok_or("--fmu needs a path")?),
+            "--rename" => {
+                rename = Some(Rename::load(&PathBuf::from(
+                    args.next().ok_or("--rename needs a file")?,
+                ))?)
+            }
             "--quiet" => quiet = true,
             "--log" => echo = true,
             "-h" | "--help" => {
-                return Err("usage: fmi-fuzz-run [--fmu PATH] [--quiet] [--log] [FILE...]".into())
+                return Err(
+                    "usage: fmi-fuzz-run [--fmu PATH] [--rename FILE] [--quiet] [--log] [FILE...]"
+                        .into(),
+                )
             }
             _ if a.starts_with("--") => return Err(format!("unknown option `{a}`")),
             _ => files.push(PathBuf::from(a)),
         }
     }
     install_logger(echo);
-    let sequences = read_inputs(&files)?;
+    let mut sequences = read_inputs(&files)?;
+    if let Some(r) = &rename {
+        sequences = sequences.iter().map(|s| r.apply(s)).collect();
+    }
     let fmu = Fmu::open(&fmu)?;
     let stdout = std::io::stdout();
     let mut out = BufWriter::new(stdout.lock());
@@ -98,6 +112,7 @@ fn run() -> Result<(), String> {
     }
     let _ = out.flush();
     drop(out);
+    fmu.close_keeping_library();
     eprintln!(
         "fmi-fuzz-run: replayed {} sequences, {calls} calls",
         sequences.len()

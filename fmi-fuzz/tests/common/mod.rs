@@ -16,11 +16,23 @@ use wait_timeout::ChildExt;
 
 /// The FMU at `$FTSTA_FMU` or `target/fmu/FtStaController.fmu`, unpacked and loaded once.
 pub fn fmu() -> &'static Fmu {
-    static FMU: OnceLock<Fmu> = OnceLock::new();
-    FMU.get_or_init(|| match Fmu::open_default() {
-        Ok(f) => f,
-        Err(e) => panic!("{e}"),
-    })
+    fmu_of("FtStaController")
+}
+
+/// One of the workspace's FMUs by model identifier (`fmi_fuzz::fmu::MODEL_IDENTIFIERS`),
+/// unpacked and loaded once.
+pub fn fmu_of(model_identifier: &str) -> &'static Fmu {
+    static FMUS: [OnceLock<Fmu>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    let k = fmi_fuzz::fmu::MODEL_IDENTIFIERS
+        .iter()
+        .position(|m| *m == model_identifier)
+        .unwrap_or_else(|| panic!("no FMU `{model_identifier}` in this workspace"));
+    FMUS[k].get_or_init(
+        || match Fmu::open(&fmi_fuzz::fmu::fmu_path_of(model_identifier)) {
+            Ok(f) => f,
+            Err(e) => panic!("{e}"),
+        },
+    )
 }
 
 /// Timeout of one child process, s (`FMI_FUZZ_TIMEOUT`, default 20: a batch takes well under
@@ -36,10 +48,15 @@ pub fn timeout() -> Duration {
 /// Runs `sequences` in one child `fmi-fuzz-run`; Err says how it crashed or hung, with the
 /// last call it reported.
 pub fn run_child(sequences: &[Sequence]) -> Result<Vec<Record>, String> {
+    run_child_on(fmu(), sequences)
+}
+
+/// [`run_child`] against `fmu`.
+pub fn run_child_on(fmu: &Fmu, sequences: &[Sequence]) -> Result<Vec<Record>, String> {
     let input = serde_json::to_vec(sequences).expect("sequences serialize");
     let mut child = Command::new(env!("CARGO_BIN_EXE_fmi-fuzz-run"))
         .arg("--fmu")
-        .arg(&fmu().dir)
+        .arg(&fmu.dir)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -91,11 +108,16 @@ pub fn run_child(sequences: &[Sequence]) -> Result<Vec<Record>, String> {
 
 /// Runs `sequences` in a child and checks each against the oracle; merges the summaries.
 pub fn run_and_check(sequences: &[Sequence]) -> Result<Summary, (usize, String)> {
-    let records = run_child(sequences).map_err(|e| (usize::MAX, e))?;
+    run_and_check_on(fmu(), sequences)
+}
+
+/// [`run_and_check`] against `fmu` (its model description drives the oracle).
+pub fn run_and_check_on(fmu: &Fmu, sequences: &[Sequence]) -> Result<Summary, (usize, String)> {
+    let records = run_child_on(fmu, sequences).map_err(|e| (usize::MAX, e))?;
     let mut total = Summary::default();
     for (k, seq) in sequences.iter().enumerate() {
         let mine: Vec<Record> = records.iter().filter(|r| r.seq == k).cloned().collect();
-        let s = Oracle::check(&fmu().md, seq, &mine).map_err(|e| (k, e))?;
+        let s = Oracle::check(&fmu.md, seq, &mine).map_err(|e| (k, e))?;
         total.calls += s.calls;
         for i in 0..6 {
             total.statuses[i] += s.statuses[i];
