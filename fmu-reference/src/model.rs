@@ -1,9 +1,11 @@
 //! The `Reference` FMU model: THE variable table and the signal generator behind it.
 //!
-//! Four channels (altitude z in m; roll phi, pitch theta, yaw psi in rad), each a constant, a
-//! step, a sine or a table of up to [`TABLE_POINTS`] samples, output with its first and second
-//! time derivatives under the controller's input names (`ref.z`, `ref.z_dot`, `ref.z_ddot`, ...),
-//! so an SSP connects them one to one.
+//! Six channels (altitude z in m; roll phi, pitch theta, yaw psi in rad; then the horizontal
+//! position x, y in m, world frame, appended after the first four so their value references
+//! did not move), each a constant, a step, a sine or a table of up to [`TABLE_POINTS`] samples,
+//! output with its first and second time derivatives under the controller's input names
+//! (`ref.z`, `ref.z_dot`, `ref.z_ddot`, ..., `ref.x`, `ref.y_ddot`), so an SSP connects them one
+//! to one.
 //!
 //! Time: the outputs read after `fmi2DoStep(t, h)` are the references at `t + h`, the time at
 //! which the importer hands them on; before the first step they are those at the start time of
@@ -21,11 +23,12 @@ use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variabilit
 /// Largest number of samples of a table reference.
 pub const TABLE_POINTS: usize = 16;
 
-/// Number of reference channels: z, phi, theta, psi.
-pub const CHANNELS: usize = 4;
+/// Number of reference channels: z, phi, theta, psi, x, y.
+pub const CHANNELS: usize = 6;
 
-/// Channel names, in the order of the controller's references.
-pub const CHANNEL_NAMES: [&str; CHANNELS] = ["z", "phi", "theta", "psi"];
+/// Channel names, in table order: the controller's attitude-loop references, then its
+/// (optional) horizontal position references.
+pub const CHANNEL_NAMES: [&str; CHANNELS] = ["z", "phi", "theta", "psi", "x", "y"];
 
 /// `kind` codes of a channel.
 pub mod kind {
@@ -211,6 +214,29 @@ impl ReferenceGenerator {
         }
     }
 
+    /// Moves to time `t` if every output there is finite; else leaves the model as it was and
+    /// names the first output that is not (a sine whose amplitude times angular frequency
+    /// squared overflows, a table slope over nearly equal times, ...).
+    fn advance_to(&mut self, t: f64) -> Result<(), String> {
+        let mut outputs = self.outputs;
+        for (k, (o, c)) in outputs.iter_mut().zip(&self.channels).enumerate() {
+            *o = c.at(t);
+            let name = CHANNEL_NAMES[k];
+            for (v, suffix) in [(o.value, ""), (o.rate, "_dot"), (o.accel, "_ddot")] {
+                if !v.is_finite() {
+                    return Err(format!(
+                        "output `ref.{name}{suffix}` = {v} at t = {t} s is not finite: the \
+                         parameters of channel `{name}` are out of range (allowed: values whose \
+                         reference and first two derivatives are finite)"
+                    ));
+                }
+            }
+        }
+        self.time = t;
+        self.outputs = outputs;
+        Ok(())
+    }
+
     fn validate(&self) -> Result<(), String> {
         for (c, name) in self.channels.iter().zip(CHANNEL_NAMES) {
             c.validate(name)?;
@@ -219,7 +245,7 @@ impl ReferenceGenerator {
     }
 
     /// A model at its start values but with the channel parameters `channels` (z, phi, theta,
-    /// psi), used to write SSP parameter sets as the difference to the start values.
+    /// psi, x, y), used to write SSP parameter sets as the difference to the start values.
     pub fn with_channels(channels: [ChannelConfig; CHANNELS]) -> Self {
         let mut m = <Self as Model>::new();
         m.channels = channels;
@@ -229,7 +255,7 @@ impl ReferenceGenerator {
         m
     }
 
-    /// The parameters of channel `i` (0 z, 1 phi, 2 theta, 3 psi).
+    /// The parameters of channel `i` (0 z, 1 phi, 2 theta, 3 psi, 4 x, 5 y).
     pub fn channel(&self, i: usize) -> &ChannelConfig {
         &self.channels[i]
     }
@@ -368,7 +394,9 @@ fn channel_rows<const C: usize>(name: &str, unit: &'static str, rows: &mut Vec<V
         "z" => "Altitude reference z_d, world frame (z up)",
         "phi" => "Roll reference phi_d",
         "theta" => "Pitch reference theta_d",
-        _ => "Yaw reference psi_d",
+        "psi" => "Yaw reference psi_d",
+        "x" => "Horizontal position reference x_d, world frame (the controller's outer loop)",
+        _ => "Horizontal position reference y_d, world frame (the controller's outer loop)",
     };
     // Parameters that decide this channel's outputs before the first step.
     let mut deps: Vec<&'static str> = Vec::new();
@@ -535,6 +563,9 @@ fn build_table() -> Vec<Variable<M>> {
     channel_rows::<1>("phi", "rad", &mut rows);
     channel_rows::<2>("theta", "rad", &mut rows);
     channel_rows::<3>("psi", "rad", &mut rows);
+    // Appended: value references of the four channels above stay where they were.
+    channel_rows::<4>("x", "m", &mut rows);
+    channel_rows::<5>("y", "m", &mut rows);
     rows
 }
 
@@ -556,7 +587,7 @@ impl Model for ReferenceGenerator {
     const MODEL_IDENTIFIER: &'static str = "Reference";
     const MODEL_NAME: &'static str = "Reference";
     const GUID: &'static str = "{5d0c7a52-8f4e-4d1b-9a57-3c2e61f0b9a4}";
-    const DESCRIPTION: &'static str = "Reference signals (constant, step, sine, table) with their first two time derivatives for the altitude and attitude channels of a quadrotor flight controller";
+    const DESCRIPTION: &'static str = "Reference signals (constant, step, sine, table) with their first two time derivatives for the altitude, attitude and horizontal position channels of a quadrotor flight controller";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
     const AUTHOR: &'static str = "FtSta project";
     const LICENSE: &'static str = "MIT OR Apache-2.0";
@@ -588,21 +619,18 @@ impl Model for ReferenceGenerator {
         // Before the first step: the references at the start time (a table that is not yet
         // valid is reported at fmi2ExitInitializationMode, and evaluated as a constant here).
         if self.validate().is_ok() {
-            self.refresh();
+            self.advance_to(self.time)?;
         }
         Ok(())
     }
 
     fn exit_initialization(&mut self) -> Result<(), String> {
         self.validate()?;
-        self.refresh();
-        Ok(())
+        self.advance_to(self.time)
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
-        self.time = next_communication_point(t, h);
-        self.refresh();
-        Ok(())
+        self.advance_to(next_communication_point(t, h))
     }
 
     fn save(&self, out: &mut Vec<u8>) {
@@ -632,8 +660,9 @@ impl Model for ReferenceGenerator {
 
     fn documentation_html() -> String {
         format!(
-            "<p>Reference signals for the four channels of the flight controller (altitude <code>z</code> in m, \
-             roll <code>phi</code>, pitch <code>theta</code>, yaw <code>psi</code> in rad), output under the \
+            "<p>Reference signals for the six channels of the flight controller (altitude <code>z</code> in m, \
+             roll <code>phi</code>, pitch <code>theta</code>, yaw <code>psi</code> in rad, horizontal position \
+             <code>x</code>, <code>y</code> in m, world frame), output under the \
              controller's input names with their first and second time derivatives, so an SSP connects \
              <code>ref.*</code> one to one. Each channel is a constant, a step (derivatives zero: the jump's impulse \
              is not passed on), a sine or a table of up to {TABLE_POINTS} samples (linear interpolation, held \

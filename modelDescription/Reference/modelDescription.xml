@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Reference" guid="{5d0c7a52-8f4e-4d1b-9a57-3c2e61f0b9a4}" description="Reference signals (constant, step, sine, table) with their first two time derivatives for the altitude and attitude channels of a quadrotor flight controller" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-15T08:53:57Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Reference" guid="{5d0c7a52-8f4e-4d1b-9a57-3c2e61f0b9a4}" description="Reference signals (constant, step, sine, table) with their first two time derivatives for the altitude, attitude and horizontal position channels of a quadrotor flight controller" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-16T21:04:24Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="Reference"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -389,6 +389,186 @@
     <ScalarVariable name="psi.table.t[16]" valueReference="178" description="Table: time of sample 16 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
     <!-- index 180 -->
     <ScalarVariable name="psi.table.v[16]" valueReference="179" description="Table: value of sample 16 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 181 -->
+    <ScalarVariable name="ref.x" valueReference="180" description="Horizontal position reference x_d, world frame (the controller&apos;s outer loop)" causality="output" variability="continuous"><Real unit="m"/></ScalarVariable>
+    <!-- index 182 -->
+    <ScalarVariable name="ref.x_dot" valueReference="181" description="First time derivative of ref.x" causality="output" variability="continuous"><Real unit="m/s"/></ScalarVariable>
+    <!-- index 183 -->
+    <ScalarVariable name="ref.x_ddot" valueReference="182" description="Second time derivative of ref.x" causality="output" variability="continuous"><Real unit="m/s2"/></ScalarVariable>
+    <!-- index 184 -->
+    <ScalarVariable name="x.kind" valueReference="183" description="Shape of ref.x: 0 constant (x.value), 1 step (x.from before x.time, x.to from then on), 2 sine (x.offset + x.amplitude sin(x.angular_frequency t + x.phase)), 3 table (linear between the x.table_points samples x.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <!-- index 185 -->
+    <ScalarVariable name="x.value" valueReference="184" description="Constant reference value (kind 0) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 186 -->
+    <ScalarVariable name="x.from" valueReference="185" description="Step: value before the switch time (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 187 -->
+    <ScalarVariable name="x.to" valueReference="186" description="Step: value from the switch time on (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 188 -->
+    <ScalarVariable name="x.time" valueReference="187" description="Step: switch time (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 189 -->
+    <ScalarVariable name="x.amplitude" valueReference="188" description="Sine: amplitude (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 190 -->
+    <ScalarVariable name="x.angular_frequency" valueReference="189" description="Sine: angular frequency omega (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 191 -->
+    <ScalarVariable name="x.phase" valueReference="190" description="Sine: phase at t = 0 (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 192 -->
+    <ScalarVariable name="x.offset" valueReference="191" description="Sine: offset added to the sine (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 193 -->
+    <ScalarVariable name="x.table_points" valueReference="192" description="Table: number of samples of ref.x used (kind 3), the first x.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
+    <!-- index 194 -->
+    <ScalarVariable name="x.table.t[1]" valueReference="193" description="Table: time of sample 1 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 195 -->
+    <ScalarVariable name="x.table.v[1]" valueReference="194" description="Table: value of sample 1 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 196 -->
+    <ScalarVariable name="x.table.t[2]" valueReference="195" description="Table: time of sample 2 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <!-- index 197 -->
+    <ScalarVariable name="x.table.v[2]" valueReference="196" description="Table: value of sample 2 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 198 -->
+    <ScalarVariable name="x.table.t[3]" valueReference="197" description="Table: time of sample 3 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <!-- index 199 -->
+    <ScalarVariable name="x.table.v[3]" valueReference="198" description="Table: value of sample 3 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 200 -->
+    <ScalarVariable name="x.table.t[4]" valueReference="199" description="Table: time of sample 4 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <!-- index 201 -->
+    <ScalarVariable name="x.table.v[4]" valueReference="200" description="Table: value of sample 4 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 202 -->
+    <ScalarVariable name="x.table.t[5]" valueReference="201" description="Table: time of sample 5 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <!-- index 203 -->
+    <ScalarVariable name="x.table.v[5]" valueReference="202" description="Table: value of sample 5 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 204 -->
+    <ScalarVariable name="x.table.t[6]" valueReference="203" description="Table: time of sample 6 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <!-- index 205 -->
+    <ScalarVariable name="x.table.v[6]" valueReference="204" description="Table: value of sample 6 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 206 -->
+    <ScalarVariable name="x.table.t[7]" valueReference="205" description="Table: time of sample 7 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <!-- index 207 -->
+    <ScalarVariable name="x.table.v[7]" valueReference="206" description="Table: value of sample 7 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 208 -->
+    <ScalarVariable name="x.table.t[8]" valueReference="207" description="Table: time of sample 8 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <!-- index 209 -->
+    <ScalarVariable name="x.table.v[8]" valueReference="208" description="Table: value of sample 8 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 210 -->
+    <ScalarVariable name="x.table.t[9]" valueReference="209" description="Table: time of sample 9 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <!-- index 211 -->
+    <ScalarVariable name="x.table.v[9]" valueReference="210" description="Table: value of sample 9 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 212 -->
+    <ScalarVariable name="x.table.t[10]" valueReference="211" description="Table: time of sample 10 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <!-- index 213 -->
+    <ScalarVariable name="x.table.v[10]" valueReference="212" description="Table: value of sample 10 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 214 -->
+    <ScalarVariable name="x.table.t[11]" valueReference="213" description="Table: time of sample 11 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <!-- index 215 -->
+    <ScalarVariable name="x.table.v[11]" valueReference="214" description="Table: value of sample 11 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 216 -->
+    <ScalarVariable name="x.table.t[12]" valueReference="215" description="Table: time of sample 12 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <!-- index 217 -->
+    <ScalarVariable name="x.table.v[12]" valueReference="216" description="Table: value of sample 12 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 218 -->
+    <ScalarVariable name="x.table.t[13]" valueReference="217" description="Table: time of sample 13 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <!-- index 219 -->
+    <ScalarVariable name="x.table.v[13]" valueReference="218" description="Table: value of sample 13 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 220 -->
+    <ScalarVariable name="x.table.t[14]" valueReference="219" description="Table: time of sample 14 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <!-- index 221 -->
+    <ScalarVariable name="x.table.v[14]" valueReference="220" description="Table: value of sample 14 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 222 -->
+    <ScalarVariable name="x.table.t[15]" valueReference="221" description="Table: time of sample 15 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <!-- index 223 -->
+    <ScalarVariable name="x.table.v[15]" valueReference="222" description="Table: value of sample 15 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 224 -->
+    <ScalarVariable name="x.table.t[16]" valueReference="223" description="Table: time of sample 16 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <!-- index 225 -->
+    <ScalarVariable name="x.table.v[16]" valueReference="224" description="Table: value of sample 16 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 226 -->
+    <ScalarVariable name="ref.y" valueReference="225" description="Horizontal position reference y_d, world frame (the controller&apos;s outer loop)" causality="output" variability="continuous"><Real unit="m"/></ScalarVariable>
+    <!-- index 227 -->
+    <ScalarVariable name="ref.y_dot" valueReference="226" description="First time derivative of ref.y" causality="output" variability="continuous"><Real unit="m/s"/></ScalarVariable>
+    <!-- index 228 -->
+    <ScalarVariable name="ref.y_ddot" valueReference="227" description="Second time derivative of ref.y" causality="output" variability="continuous"><Real unit="m/s2"/></ScalarVariable>
+    <!-- index 229 -->
+    <ScalarVariable name="y.kind" valueReference="228" description="Shape of ref.y: 0 constant (y.value), 1 step (y.from before y.time, y.to from then on), 2 sine (y.offset + y.amplitude sin(y.angular_frequency t + y.phase)), 3 table (linear between the y.table_points samples y.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
+    <!-- index 230 -->
+    <ScalarVariable name="y.value" valueReference="229" description="Constant reference value (kind 0) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 231 -->
+    <ScalarVariable name="y.from" valueReference="230" description="Step: value before the switch time (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 232 -->
+    <ScalarVariable name="y.to" valueReference="231" description="Step: value from the switch time on (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 233 -->
+    <ScalarVariable name="y.time" valueReference="232" description="Step: switch time (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 234 -->
+    <ScalarVariable name="y.amplitude" valueReference="233" description="Sine: amplitude (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 235 -->
+    <ScalarVariable name="y.angular_frequency" valueReference="234" description="Sine: angular frequency omega (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <!-- index 236 -->
+    <ScalarVariable name="y.phase" valueReference="235" description="Sine: phase at t = 0 (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <!-- index 237 -->
+    <ScalarVariable name="y.offset" valueReference="236" description="Sine: offset added to the sine (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 238 -->
+    <ScalarVariable name="y.table_points" valueReference="237" description="Table: number of samples of ref.y used (kind 3), the first y.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
+    <!-- index 239 -->
+    <ScalarVariable name="y.table.t[1]" valueReference="238" description="Table: time of sample 1 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <!-- index 240 -->
+    <ScalarVariable name="y.table.v[1]" valueReference="239" description="Table: value of sample 1 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 241 -->
+    <ScalarVariable name="y.table.t[2]" valueReference="240" description="Table: time of sample 2 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <!-- index 242 -->
+    <ScalarVariable name="y.table.v[2]" valueReference="241" description="Table: value of sample 2 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 243 -->
+    <ScalarVariable name="y.table.t[3]" valueReference="242" description="Table: time of sample 3 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <!-- index 244 -->
+    <ScalarVariable name="y.table.v[3]" valueReference="243" description="Table: value of sample 3 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 245 -->
+    <ScalarVariable name="y.table.t[4]" valueReference="244" description="Table: time of sample 4 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <!-- index 246 -->
+    <ScalarVariable name="y.table.v[4]" valueReference="245" description="Table: value of sample 4 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 247 -->
+    <ScalarVariable name="y.table.t[5]" valueReference="246" description="Table: time of sample 5 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <!-- index 248 -->
+    <ScalarVariable name="y.table.v[5]" valueReference="247" description="Table: value of sample 5 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 249 -->
+    <ScalarVariable name="y.table.t[6]" valueReference="248" description="Table: time of sample 6 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <!-- index 250 -->
+    <ScalarVariable name="y.table.v[6]" valueReference="249" description="Table: value of sample 6 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 251 -->
+    <ScalarVariable name="y.table.t[7]" valueReference="250" description="Table: time of sample 7 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <!-- index 252 -->
+    <ScalarVariable name="y.table.v[7]" valueReference="251" description="Table: value of sample 7 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 253 -->
+    <ScalarVariable name="y.table.t[8]" valueReference="252" description="Table: time of sample 8 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <!-- index 254 -->
+    <ScalarVariable name="y.table.v[8]" valueReference="253" description="Table: value of sample 8 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 255 -->
+    <ScalarVariable name="y.table.t[9]" valueReference="254" description="Table: time of sample 9 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <!-- index 256 -->
+    <ScalarVariable name="y.table.v[9]" valueReference="255" description="Table: value of sample 9 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 257 -->
+    <ScalarVariable name="y.table.t[10]" valueReference="256" description="Table: time of sample 10 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <!-- index 258 -->
+    <ScalarVariable name="y.table.v[10]" valueReference="257" description="Table: value of sample 10 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 259 -->
+    <ScalarVariable name="y.table.t[11]" valueReference="258" description="Table: time of sample 11 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <!-- index 260 -->
+    <ScalarVariable name="y.table.v[11]" valueReference="259" description="Table: value of sample 11 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 261 -->
+    <ScalarVariable name="y.table.t[12]" valueReference="260" description="Table: time of sample 12 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <!-- index 262 -->
+    <ScalarVariable name="y.table.v[12]" valueReference="261" description="Table: value of sample 12 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 263 -->
+    <ScalarVariable name="y.table.t[13]" valueReference="262" description="Table: time of sample 13 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <!-- index 264 -->
+    <ScalarVariable name="y.table.v[13]" valueReference="263" description="Table: value of sample 13 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 265 -->
+    <ScalarVariable name="y.table.t[14]" valueReference="264" description="Table: time of sample 14 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <!-- index 266 -->
+    <ScalarVariable name="y.table.v[14]" valueReference="265" description="Table: value of sample 14 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 267 -->
+    <ScalarVariable name="y.table.t[15]" valueReference="266" description="Table: time of sample 15 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <!-- index 268 -->
+    <ScalarVariable name="y.table.v[15]" valueReference="267" description="Table: value of sample 15 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <!-- index 269 -->
+    <ScalarVariable name="y.table.t[16]" valueReference="268" description="Table: time of sample 16 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <!-- index 270 -->
+    <ScalarVariable name="y.table.v[16]" valueReference="269" description="Table: value of sample 16 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -404,6 +584,12 @@
       <Unknown index="136" dependencies=""/>
       <Unknown index="137" dependencies=""/>
       <Unknown index="138" dependencies=""/>
+      <Unknown index="181" dependencies=""/>
+      <Unknown index="182" dependencies=""/>
+      <Unknown index="183" dependencies=""/>
+      <Unknown index="226" dependencies=""/>
+      <Unknown index="227" dependencies=""/>
+      <Unknown index="228" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="1" dependencies="4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45"/>
@@ -418,6 +604,12 @@
       <Unknown index="136" dependencies="139 140 141 142 143 144 145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160 161 162 163 164 165 166 167 168 169 170 171 172 173 174 175 176 177 178 179 180"/>
       <Unknown index="137" dependencies="139 140 141 142 143 144 145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160 161 162 163 164 165 166 167 168 169 170 171 172 173 174 175 176 177 178 179 180"/>
       <Unknown index="138" dependencies="139 140 141 142 143 144 145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160 161 162 163 164 165 166 167 168 169 170 171 172 173 174 175 176 177 178 179 180"/>
+      <Unknown index="181" dependencies="184 185 186 187 188 189 190 191 192 193 194 195 196 197 198 199 200 201 202 203 204 205 206 207 208 209 210 211 212 213 214 215 216 217 218 219 220 221 222 223 224 225"/>
+      <Unknown index="182" dependencies="184 185 186 187 188 189 190 191 192 193 194 195 196 197 198 199 200 201 202 203 204 205 206 207 208 209 210 211 212 213 214 215 216 217 218 219 220 221 222 223 224 225"/>
+      <Unknown index="183" dependencies="184 185 186 187 188 189 190 191 192 193 194 195 196 197 198 199 200 201 202 203 204 205 206 207 208 209 210 211 212 213 214 215 216 217 218 219 220 221 222 223 224 225"/>
+      <Unknown index="226" dependencies="229 230 231 232 233 234 235 236 237 238 239 240 241 242 243 244 245 246 247 248 249 250 251 252 253 254 255 256 257 258 259 260 261 262 263 264 265 266 267 268 269 270"/>
+      <Unknown index="227" dependencies="229 230 231 232 233 234 235 236 237 238 239 240 241 242 243 244 245 246 247 248 249 250 251 252 253 254 255 256 257 258 259 260 261 262 263 264 265 266 267 268 269 270"/>
+      <Unknown index="228" dependencies="229 230 231 232 233 234 235 236 237 238 239 240 241 242 243 244 245 246 247 248 249 250 251 252 253 254 255 256 257 258 259 260 261 262 263 264 265 266 267 268 269 270"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
