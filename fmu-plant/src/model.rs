@@ -17,6 +17,10 @@ use quadrotor_plant::{
     RapierPlant, SensorModel,
 };
 
+/// Longest integration step the plant takes, s: `h / substeps` above it is refused by
+/// `fmi2DoStep`. The scenarios integrate at 1 ms and the fuzzer's ordinary steps reach 0.1 s;
+/// far beyond that one fixed step of the rigid body no longer simulates the vehicle.
+pub const MAX_INTEGRATION_STEP: f64 = 0.1;
 /// Number of fault-event slots (`fault[1..=N].*`); a slot with rotor 0 is unused.
 pub const FAULT_SLOTS: usize = 4;
 
@@ -405,6 +409,19 @@ impl Model for QuadrotorPlantModel {
                 "the plant is not built: fmi2ExitInitializationMode did not succeed".into(),
             );
         };
+        // A step far longer than the vehicle's time constants (attitude: tens of ms) is not
+        // integrated faithfully by one fixed step: rapier accepted a 4213 s step (found by
+        // fmi-fuzz) and left a state the next 0.1 ms step could not continue. Refused up front,
+        // naming the way out, before anything changes.
+        let substeps = self.params.config.substeps.max(1);
+        let dt = h / substeps as f64;
+        if dt > MAX_INTEGRATION_STEP {
+            return Err(format!(
+                "step size h = {h} s in substeps = {substeps} gives an integration step of {dt} s: \
+                 allowed at most {MAX_INTEGRATION_STEP} s (a smaller communication step or more \
+                 `substeps`)"
+            ));
+        }
         let plant = sim.integrator.plant_mut();
         plant.set_rotor_commands(&self.omega_cmd);
         plant.step(h);
