@@ -124,7 +124,13 @@ impl Fmu {
     /// blocks, which valgrind's memcheck reports as definitely lost. A runner that exits next
     /// loses nothing by keeping it.
     pub fn close_keeping_library(self) {
-        std::mem::forget(self.api);
+        use std::os::unix::ffi::OsStrExt;
+        if let Ok(path) = CString::new(self.binary.as_os_str().as_bytes()) {
+            // SAFETY: the library is loaded (self.api holds it), so RTLD_NOLOAD only adds a
+            // reference that is never released: the drop below does not unmap it.
+            unsafe { libc::dlopen(path.as_ptr(), libc::RTLD_NOW | libc::RTLD_NOLOAD) };
+        }
+        drop(self);
     }
 
     /// Opens the FMU at [`fmu_path`].
