@@ -453,9 +453,11 @@ impl std::str::FromStr for Parameter {
                 Ok(i) => StartValue::Integer(i),
                 Err(_) => match text.parse::<f64>() {
                     Ok(x) if x.is_finite() => StartValue::Real(x),
-                    _ => return Err(format!(
+                    _ => {
+                        return Err(format!(
                         "`{name}` = `{text}`: allowed true, false, an integer or a finite number"
-                    )),
+                    ))
+                    }
                 },
             },
         };
@@ -953,8 +955,8 @@ fn value_xml(v: &StartValue) -> String {
 /// The wiring of a closed loop: every input of every component is fed by the output of the
 /// same name of another component, or by `renames` (end name → start name, e.g. `k_ext[1]` ←
 /// `k_true[1]`). Errors name an input nothing feeds, except the contract's optional position
-/// references (`ref.x`, `ref.y` and their derivatives: `Reference.fmu` does not produce them yet),
-/// which keep their start values.
+/// references (`ref.x`, `ref.y` and their derivatives), which keep their start values when no
+/// component produces them (a reference FMU with the attitude channels only).
 pub fn connections_by_name(
     components: &[ComponentSpec],
     renames: &[(&str, &str)],
@@ -1380,7 +1382,7 @@ pub fn plant_parameters(
 /// Largest number of samples of a Reference.fmu table.
 pub const REFERENCE_TABLE_POINTS: usize = 16;
 
-/// The Reference.fmu parameters of one channel (`z`, `phi`, `theta`, `psi`): its kind code
+/// The Reference.fmu parameters of one channel (`z`, `phi`, `theta`, `psi`, `x`, `y`): its kind code
 /// (0 constant, 1 step, 2 sine, 3 table) and the fields that kind uses.
 pub fn reference_parameters(
     r: &Reference,
@@ -1509,7 +1511,14 @@ pub fn write_scenario_archive(
     )?;
     let plant_params = typed_parameters(PLANT, &plant_vars, plant_params)?;
     let mut reference_params = Vec::new();
-    for (r, name) in scenario.references.iter().zip(["z", "phi", "theta", "psi"]) {
+    // The attitude-loop references, then the horizontal position ones (Reference.fmu's channels
+    // in table order).
+    for (r, name) in scenario
+        .references
+        .iter()
+        .chain(&scenario.horizontal)
+        .zip(["z", "phi", "theta", "psi", "x", "y"])
+    {
         reference_params.extend(reference_parameters(r, name)?);
     }
     let reference_params = typed_parameters(REFERENCE, &reference_vars, reference_params)?;

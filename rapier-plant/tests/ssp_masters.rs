@@ -167,11 +167,19 @@ fn archive_feeds_every_controller_input() {
                 .any(|k| k.to == ("controller".into(), n.to_string()))
         })
         .collect();
-    // x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, 4 omega_meas, 12 references, 4 k_ext, each
-    // fed; the optional position references are not connectors (they keep their start values).
-    assert_eq!(fed.len(), 32, "{fed:?}");
+    // x, y, z, vx, vy, vz, phi, theta, psi, p, q, r, 4 omega_meas, 12 attitude-loop references,
+    // 4 k_ext and the 6 position references (ref.x, ref.y and derivatives), each fed.
+    assert_eq!(fed.len(), 38, "{fed:?}");
     assert_eq!(fed.len(), inputs.len(), "{inputs:?}");
-    assert!(inputs.iter().all(|n| !optional.contains(n)), "{inputs:?}");
+    for n in optional {
+        assert!(
+            s.connections
+                .iter()
+                .any(|k| k.from == ("reference".into(), n.to_string())
+                    && k.to == ("controller".into(), n.to_string())),
+            "{n} is not connected from the reference"
+        );
+    }
     assert!(s
         .connections
         .iter()
