@@ -1,4 +1,4 @@
-//! Abuse tests of `FtStaController.fmu` through its C ABI.
+//! Abuse tests of the workspace's FMUs (controller, plant, reference) through their C ABI.
 //!
 //! - [`calls`]: a JSON format of FMI 2.0 call sequences (the fixed corpus in `corpus/`).
 //! - [`exec`]: executes sequences against the real `.so` (loaded with libloading through the
