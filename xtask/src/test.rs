@@ -629,10 +629,11 @@ struct ClosedLoopCase {
 }
 
 /// Natively: 3 s with the rapier plant (the archive as generated), then 0.5 s with the RK4 plant.
-/// Under memcheck only the RK4 case: rapier under memcheck runs ~50x slower than natively (a
-/// few minutes for 3 s), while the RK4 plant goes through the same FMU entry points, the same
-/// parameter binding and the same master; 0.5 s (500 steps of three FMUs) covers the fault and
-/// the transient of the references and keeps the memcheck run to seconds.
+/// Under memcheck only the RK4 case: the rapier plant costs ~10 ms of CPU more per step than the
+/// RK4 one under memcheck (measured over 50 steps), so its 3 s would add ~30 s, half the test
+/// budget, while the RK4 plant goes through the same FMU entry points, the same parameter
+/// binding and the same master; 0.5 s (500 steps of three FMUs) covers the fault and the
+/// transient of the references in ~3.3 s of CPU.
 const CLOSED_LOOP_CASES: [ClosedLoopCase; 2] = [
     ClosedLoopCase {
         name: "rapier",
