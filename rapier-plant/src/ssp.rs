@@ -434,6 +434,40 @@ pub enum Master {
     GaussSeidel,
 }
 
+impl std::str::FromStr for Parameter {
+    type Err = String;
+    /// `component.variable=value`: `true`/`false` a Boolean, a whole number an Integer (also
+    /// accepted by a Real variable), any other number a Real.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let Some((name, text)) = s.split_once('=') else {
+            return Err(format!("`{s}` is not `component.variable=value`"));
+        };
+        let (name, text) = (name.trim(), text.trim());
+        if !name.contains('.') {
+            return Err(format!("`{name}` is not `component.variable`"));
+        }
+        let value = match text {
+            "true" => StartValue::Boolean(true),
+            "false" => StartValue::Boolean(false),
+            _ => match text.parse::<i64>() {
+                Ok(i) => StartValue::Integer(i),
+                Err(_) => match text.parse::<f64>() {
+                    Ok(x) if x.is_finite() => StartValue::Real(x),
+                    _ => {
+                        return Err(format!(
+                        "`{name}` = `{text}`: allowed true, false, an integer or a finite number"
+                    ))
+                    }
+                },
+            },
+        };
+        Ok(Parameter {
+            name: name.to_string(),
+            value,
+        })
+    }
+}
+
 impl std::str::FromStr for Master {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -638,8 +672,37 @@ fn move_values(ports: &mut [Port], inputs: &[usize]) {
 /// Runs the archive `ssp` with `options`. FMU messages at error level are collected into the
 /// error of a failing call.
 pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
-    let structure = SystemStructure::read(ssp)?;
+    run_with(ssp, options, &[])
+}
+
+/// [`run`] with `overrides` (`component.variable` and a value) set after the bound parameter
+/// set, so they win over it.
+pub fn run_with(
+    ssp: &Path,
+    options: &RunOptions,
+    overrides: &[Parameter],
+) -> Result<SspRun, SspError> {
+    let mut structure = SystemStructure::read(ssp)?;
     let archive = ssp.display().to_string();
+    for p in overrides {
+        if !structure
+            .components
+            .iter()
+            .any(|c| p.name.starts_with(&format!("{}.", c.name)))
+        {
+            return Err(SspError::Scenario(format!(
+                "override `{}` names no component: allowed {}",
+                p.name,
+                structure
+                    .components
+                    .iter()
+                    .map(|c| format!("{}.<variable>", c.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+    }
+    structure.parameters.extend_from_slice(overrides);
     let dir = tempfile::tempdir().map_err(|source| SspError::Io {
         path: "temporary folder".into(),
         source,
@@ -892,9 +955,9 @@ fn value_xml(v: &StartValue) -> String {
 /// The wiring of a closed loop: every input of every component is fed by the output of the
 /// same name of another component, or by `renames` (end name → start name, e.g. `k_ext[1]` ←
 /// `k_true[1]`). Errors name an input nothing feeds, except the contract's optional position
-/// references (`ref.x`, `ref.y` and their derivatives: `Reference.fmu` does not produce them yet)
-/// and attitude quaternion (`q.*`, read only with `attitude_input` = 1), which keep their start
-/// values.
+/// references (`ref.x`, `ref.y` and their derivatives), which keep their start values when no
+/// component produces them (a reference FMU with the attitude channels only), and the attitude
+/// quaternion (`q.*`, read only with `attitude_input` = 1; the plant FMU gives Euler angles).
 pub fn connections_by_name(
     components: &[ComponentSpec],
     renames: &[(&str, &str)],
@@ -1323,7 +1386,7 @@ pub fn plant_parameters(
 /// Largest number of samples of a Reference.fmu table.
 pub const REFERENCE_TABLE_POINTS: usize = 16;
 
-/// The Reference.fmu parameters of one channel (`z`, `phi`, `theta`, `psi`): its kind code
+/// The Reference.fmu parameters of one channel (`z`, `phi`, `theta`, `psi`, `x`, `y`): its kind code
 /// (0 constant, 1 step, 2 sine, 3 table) and the fields that kind uses.
 pub fn reference_parameters(
     r: &Reference,
@@ -1452,7 +1515,14 @@ pub fn write_scenario_archive(
     )?;
     let plant_params = typed_parameters(PLANT, &plant_vars, plant_params)?;
     let mut reference_params = Vec::new();
-    for (r, name) in scenario.references.iter().zip(["z", "phi", "theta", "psi"]) {
+    // The attitude-loop references, then the horizontal position ones (Reference.fmu's channels
+    // in table order).
+    for (r, name) in scenario
+        .references
+        .iter()
+        .chain(&scenario.horizontal)
+        .zip(["z", "phi", "theta", "psi", "x", "y"])
+    {
         reference_params.extend(reference_parameters(r, name)?);
     }
     let reference_params = typed_parameters(REFERENCE, &reference_vars, reference_params)?;
