@@ -746,9 +746,8 @@ enum RealRule {
 /// instance into a dense array (no enum match, no row of names and descriptions to walk).
 struct RealEntry<M> {
     rule: RealRule,
-    /// The range allows any finite value: no bound to compare.
-    any_finite: bool,
-    range: RealRange,
+    /// Index into [`RealDispatch::blocks`] of the block holding this variable, or [`NO_BLOCK`].
+    block: u32,
     set: Option<fn(&mut M, f64)>,
     get: Option<fn(&M) -> f64>,
 }
@@ -760,64 +759,360 @@ impl<M> Clone for RealEntry<M> {
 }
 impl<M> Copy for RealEntry<M> {}
 
+/// [`RealEntry::block`] of a variable in no block.
+const NO_BLOCK: u32 = u32::MAX;
+
+/// A [`RealBlock`](crate::RealBlock) of the model that passed the checks of [`RealDispatch::build`]: inside the
+/// table, Real rows only, one setting rule for all of them, overlapping no earlier block.
+struct BlockEntry<M> {
+    first: u32,
+    len: u32,
+    values: fn(&M) -> &[f64],
+    values_mut: Option<fn(&mut M) -> &mut [f64]>,
+    changed: fn(&mut M),
+}
+
+impl<M> Clone for BlockEntry<M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<M> Copy for BlockEntry<M> {}
+
 /// The Real dispatch of a model, by value reference.
 pub(crate) struct RealDispatch<M> {
     entries: Box<[RealEntry<M>]>,
+    /// Per value reference, the smallest and largest value allowed: open ends moved to the next
+    /// float inwards, infinite ends to ±`f64::MAX`, so `lo ≤ v ≤ hi` is exactly
+    /// [`RealRange::contains`] (finiteness included; NaN fails both comparisons). Non-Real rows
+    /// get an empty interval. Kept apart from the entries so a run of values is checked against
+    /// two plain slices (a loop the compiler vectorises).
+    lo: Box<[f64]>,
+    hi: Box<[f64]>,
+    blocks: Box<[BlockEntry<M>]>,
+}
+
+/// `lo`, `hi` of [`RealDispatch`] for `range`.
+fn closed_bounds(range: &RealRange) -> (f64, f64) {
+    let lo = if range.min_open {
+        range.min.next_up()
+    } else {
+        range.min
+    };
+    let hi = if range.max_open {
+        range.max.next_down()
+    } else {
+        range.max
+    };
+    (lo.max(-f64::MAX), hi.min(f64::MAX))
+}
+
+fn real_rule<M>(var: &Variable<M>) -> RealRule {
+    match (&var.value, var.causality, var.variability) {
+        (Value::Real { .. }, Causality::Output, _) => RealRule::Refused,
+        (Value::Real { .. }, Causality::Parameter, Variability::Fixed) => RealRule::BeforeStepping,
+        (Value::Real { .. }, _, _) => RealRule::AnySetState,
+        _ => RealRule::Refused,
+    }
 }
 
 impl<M: Model> RealDispatch<M> {
     fn build() -> Self {
-        let entries = M::variables()
-            .iter()
-            .map(|var| match &var.value {
+        let table = M::variables();
+        let mut entries: Vec<RealEntry<M>> = Vec::with_capacity(table.len());
+        let mut lo = Vec::with_capacity(table.len());
+        let mut hi = Vec::with_capacity(table.len());
+        for var in table {
+            let (entry, bounds) = match &var.value {
                 Value::Real {
                     range, get, set, ..
-                } => RealEntry {
-                    rule: match (var.causality, var.variability) {
-                        (Causality::Output, _) => RealRule::Refused,
-                        (Causality::Parameter, Variability::Fixed) => RealRule::BeforeStepping,
-                        _ => RealRule::AnySetState,
+                } => (
+                    RealEntry {
+                        rule: real_rule(var),
+                        block: NO_BLOCK,
+                        set: *set,
+                        get: Some(*get),
                     },
-                    any_finite: range.min == f64::NEG_INFINITY && range.max == f64::INFINITY,
-                    range: *range,
-                    set: *set,
-                    get: Some(*get),
-                },
-                _ => RealEntry {
-                    rule: RealRule::Refused,
-                    any_finite: false,
-                    range: RealRange::FINITE,
-                    set: None,
-                    get: None,
-                },
-            })
-            .collect();
-        RealDispatch { entries }
+                    closed_bounds(range),
+                ),
+                _ => (
+                    RealEntry {
+                        rule: RealRule::Refused,
+                        block: NO_BLOCK,
+                        set: None,
+                        get: None,
+                    },
+                    (f64::INFINITY, f64::NEG_INFINITY),
+                ),
+            };
+            entries.push(entry);
+            lo.push(bounds.0);
+            hi.push(bounds.1);
+        }
+        let mut blocks = Vec::new();
+        for b in M::real_blocks() {
+            let rows = (b.first as usize)..(b.first as usize).saturating_add(b.len as usize);
+            // A block that breaks the rules is not used: its values go through the rows'
+            // accessors, which are always right.
+            let Some(vars) = table.get(rows.clone()) else {
+                continue;
+            };
+            let Some(first) = vars.first() else {
+                continue;
+            };
+            let rule = real_rule(first);
+            let uniform = vars.iter().all(|v| {
+                matches!(v.value, Value::Real { .. }) && real_rule(v) == rule && {
+                    // A settable block must have somewhere to write, an output block must not.
+                    (rule == RealRule::Refused) == b.values_mut.is_none()
+                }
+            });
+            let free = entries[rows.clone()].iter().all(|e| e.block == NO_BLOCK);
+            if !(uniform && free) || blocks.len() >= NO_BLOCK as usize {
+                continue;
+            }
+            let index = blocks.len() as u32;
+            for e in &mut entries[rows] {
+                e.block = index;
+            }
+            blocks.push(BlockEntry {
+                first: b.first,
+                len: b.len,
+                values: b.values,
+                values_mut: b.values_mut,
+                changed: b.changed,
+            });
+        }
+        RealDispatch {
+            entries: entries.into(),
+            lo: lo.into(),
+            hi: hi.into(),
+            blocks: blocks.into(),
+        }
     }
 
-    /// Whether setting `v` at `r` passes every check of [`check_set`] in a state that
-    /// `mask::SET` admits (`before_stepping`: instantiated or initialization mode).
+    /// The length of the run of `vrs` starting at its first element that the bulk path takes in
+    /// one piece: the ascending, contiguous value references from `vrs[0]` that stay inside
+    /// `vrs[0]`'s block; 1 outside blocks. `vrs` is non-empty and `vrs[0]` a valid reference.
     #[inline(always)]
-    fn settable(&self, r: fmi2ValueReference, v: f64, before_stepping: bool) -> bool {
-        let Some(e) = self.entries.get(r as usize) else {
-            return false;
+    fn run_len(&self, vrs: &[fmi2ValueReference]) -> usize {
+        let r = vrs[0];
+        let block = self.entries[r as usize].block;
+        let Some(b) = self.blocks.get(block as usize) else {
+            return 1;
         };
-        let state_ok = match e.rule {
-            RealRule::AnySetState => true,
-            RealRule::BeforeStepping => before_stepping,
-            RealRule::Refused => false,
-        };
-        // Most inputs allow any finite value: then the open/closed ends need no look.
-        state_ok && ((e.any_finite && v.is_finite()) || e.range.contains(v))
+        let max = ((b.first + b.len - r) as usize).min(vrs.len());
+        // The common case, the whole rest of the block in order, in one branch-free pass (the
+        // compiler vectorises it); only a broken run is measured value by value.
+        let whole = vrs[..max]
+            .iter()
+            .zip(r..)
+            .fold(true, |ok, (&v, expected)| ok & (v == expected));
+        if whole {
+            return max;
+        }
+        let mut k = 1;
+        while k < max && vrs[k] == r + k as u32 {
+            k += 1;
+        }
+        k
     }
+
+    /// Whether setting `values` at `vrs` passes every check of [`check_set`] in a state that
+    /// `mask::SET` admits (`before_stepping`: instantiated or initialization mode).
+    fn settable(&self, vrs: &[fmi2ValueReference], values: &[f64], before_stepping: bool) -> bool {
+        let n = vrs.len().min(values.len());
+        let mut i = 0;
+        while i < n {
+            let r = vrs[i] as usize;
+            let Some(e) = self.entries.get(r) else {
+                return false;
+            };
+            let state_ok = match e.rule {
+                RealRule::AnySetState => true,
+                RealRule::BeforeStepping => before_stepping,
+                RealRule::Refused => false,
+            };
+            // One rule for a whole block, so the run's first entry speaks for the run.
+            let k = self.run_len(&vrs[i..n]);
+            let in_range = values[i..i + k]
+                .iter()
+                .zip(&self.lo[r..r + k])
+                .zip(&self.hi[r..r + k])
+                .fold(true, |ok, ((&v, &lo), &hi)| ok & (v >= lo) & (v <= hi));
+            if !(state_ok && in_range) {
+                return false;
+            }
+            i += k;
+        }
+        true
+    }
+
+    /// Applies values that [`RealDispatch::settable`] accepted: a run inside a block as one copy
+    /// (then the block's `changed`), anything else through the rows' setters.
+    fn apply(&self, model: &mut M, vrs: &[fmi2ValueReference], values: &[f64]) {
+        let n = vrs.len().min(values.len());
+        let mut i = 0;
+        while i < n {
+            let r = vrs[i];
+            let k = self.run_len(&vrs[i..n]);
+            let src = &values[i..i + k];
+            let block = self.blocks.get(self.entries[r as usize].block as usize);
+            let copied = match block {
+                Some(b) => match b.values_mut {
+                    Some(values_mut) => {
+                        let start = (r - b.first) as usize;
+                        match values_mut(model).get_mut(start..start + k) {
+                            Some(dst) => {
+                                dst.copy_from_slice(src);
+                                (b.changed)(model);
+                                true
+                            }
+                            None => false,
+                        }
+                    }
+                    None => false,
+                },
+                None => false,
+            };
+            if !copied {
+                for (j, &v) in src.iter().enumerate() {
+                    if let Some(set) = self.entries[r as usize + j].set {
+                        set(model, v);
+                    }
+                }
+            }
+            i += k;
+        }
+    }
+
+    /// Whether every reference names a Real variable.
+    fn all_real(&self, vrs: &[fmi2ValueReference]) -> bool {
+        vrs.iter().all(|&r| {
+            self.entries
+                .get(r as usize)
+                .is_some_and(|e| e.get.is_some())
+        })
+    }
+
+    /// Reads the values of references that [`RealDispatch::all_real`] accepted.
+    fn read(&self, model: &M, vrs: &[fmi2ValueReference], out: &mut [f64]) {
+        let n = vrs.len().min(out.len());
+        let mut i = 0;
+        while i < n {
+            let r = vrs[i];
+            let k = self.run_len(&vrs[i..n]);
+            let dst = &mut out[i..i + k];
+            let block = self.blocks.get(self.entries[r as usize].block as usize);
+            let src = block.and_then(|b| {
+                let start = (r - b.first) as usize;
+                (b.values)(model).get(start..start + k)
+            });
+            match src {
+                Some(src) => dst.copy_from_slice(src),
+                None => {
+                    for (j, o) in dst.iter_mut().enumerate() {
+                        if let Some(get) = self.entries[r as usize + j].get {
+                            *o = get(model);
+                        }
+                    }
+                }
+            }
+            i += k;
+        }
+    }
+}
+
+/// Checks that the [`RealBlock`](crate::RealBlock)s of `M` are usable and say the same as the rows: every block
+/// inside the table, of Real rows with one setting rule, not overlapping another, its slice
+/// `len` long; on a fresh model every element equal to its row's getter, and after setting each
+/// settable row through its setter (to a value distinct from all others) the slice holding that
+/// value at that place and the block's `changed` leaving the rows' values as they are. For a
+/// model's tests: a block that fails is not used by the wrapper (its values go through the
+/// rows), so it would cost speed, not correctness.
+pub fn check_real_blocks<M: Model>() -> Result<(), String> {
+    let table = M::variables();
+    let dispatch = RealDispatch::<M>::build();
+    let declared = M::real_blocks();
+    if dispatch.blocks.len() != declared.len() {
+        return Err(format!(
+            "{} of the {} Real blocks are refused (outside the table, not all Real, mixed causality or variability, settable without values_mut or an output with it, or overlapping)",
+            declared.len() - dispatch.blocks.len(),
+            declared.len()
+        ));
+    }
+    for b in declared {
+        let name = |i: usize| table[b.first as usize + i].name;
+        let mut model = M::new();
+        if (b.values)(&model).len() != b.len as usize {
+            return Err(format!(
+                "the block at value reference {} has {} values, not its len {}",
+                b.first,
+                (b.values)(&model).len(),
+                b.len
+            ));
+        }
+        let get = |m: &M, i: usize| match &table[b.first as usize + i].value {
+            Value::Real { get, .. } => get(m),
+            _ => f64::NAN,
+        };
+        for i in 0..b.len as usize {
+            let (row, slice) = (get(&model, i), (b.values)(&model)[i]);
+            if row.to_bits() != slice.to_bits() {
+                return Err(format!(
+                    "`{}`: the row reads {row}, its place in the block {slice}",
+                    name(i)
+                ));
+            }
+        }
+        let Some(values_mut) = b.values_mut else {
+            continue;
+        };
+        for i in 0..b.len as usize {
+            let Value::Real { set: Some(set), .. } = &table[b.first as usize + i].value else {
+                return Err(format!(
+                    "`{}` is in a settable block without a setter",
+                    name(i)
+                ));
+            };
+            // Distinct from every start value a table is likely to hold.
+            let marker = 1234.5 + i as f64 / 64.0;
+            set(&mut model, marker);
+            let slice = (b.values)(&model);
+            if slice[i] != marker || slice.iter().filter(|&&v| v == marker).count() != 1 {
+                return Err(format!(
+                    "setting `{}` through its row does not store it at place {i} of the block (alone)",
+                    name(i)
+                ));
+            }
+        }
+        // Writes through the slice, then `changed`: the rows must read what was written.
+        for (i, v) in values_mut(&mut model).iter_mut().enumerate() {
+            *v = -4321.25 - i as f64 / 64.0;
+        }
+        (b.changed)(&mut model);
+        for i in 0..b.len as usize {
+            let expected = -4321.25 - i as f64 / 64.0;
+            if get(&model, i) != expected {
+                return Err(format!(
+                    "`{}` reads {} after the block wrote {expected} and called changed",
+                    name(i),
+                    get(&model, i)
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `fmi2SetReal`: all values are checked before any is applied.
 ///
-/// One validation pass over the arrays against the precomputed dispatch, then one pass that
-/// applies them. Only when that pass finds a value it does not accept does the full check run
-/// from the start, in order, so the refusal and its message are those of [`check_set`] for
-/// the first offending value; nothing is applied then.
+/// One validation pass over the arrays against the precomputed dispatch (a contiguous run of
+/// value references inside a [`RealBlock`](crate::RealBlock) checked as one slice against the precomputed bounds),
+/// then one pass that applies them (such a run as one copy). Only when the validation pass
+/// finds a value it does not accept does the full check run from the start, in order, so the
+/// refusal and its message are those of [`check_set`] for the first offending value; nothing
+/// is applied then.
 ///
 /// # Safety
 /// `vr` and `value` NULL or pointing to `nvr` elements.
@@ -845,11 +1140,7 @@ pub unsafe fn set_real<M: Model>(
                     MachineState::Instantiated | MachineState::InitializationMode
                 );
                 let dispatch = &inst.reals;
-                let all_ok = vrs
-                    .iter()
-                    .zip(values)
-                    .all(|(&r, &v)| dispatch.settable(r, v, before_stepping));
-                if !all_ok {
+                if !dispatch.settable(vrs, values, before_stepping) {
                     for (&r, &v) in vrs.iter().zip(values) {
                         check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
                             Value::Real { range, .. } if !range.contains(v) => Some(format!("{v}")),
@@ -862,12 +1153,7 @@ pub unsafe fn set_real<M: Model>(
                         "internal error: the value check of fmi2SetReal is inconsistent; nothing of this call was applied",
                     ));
                 }
-                let model = &mut inst.model;
-                for (&r, &v) in vrs.iter().zip(values) {
-                    if let Some(set) = dispatch.entries[r as usize].set {
-                        set(model, v);
-                    }
-                }
+                dispatch.apply(&mut inst.model, vrs, values);
                 Ok(fmi2OK)
             },
         )
@@ -875,7 +1161,8 @@ pub unsafe fn set_real<M: Model>(
 }
 
 /// `fmi2GetReal`: one validation pass (every reference a Real variable), then one pass that
-/// reads; a refused reference is named by the same check as the other getters.
+/// reads (a contiguous run inside a [`RealBlock`](crate::RealBlock) as one copy); a refused reference is named by
+/// the same check as the other getters.
 ///
 /// # Safety
 /// `vr` and `value` NULL or pointing to `nvr` elements.
@@ -898,11 +1185,7 @@ pub unsafe fn get_real<M: Model>(
                     return Ok(fmi2OK);
                 }
                 inst.model.update_outputs().map_err(Refusal::error)?;
-                let entries = &inst.reals.entries;
-                let all_real = vrs
-                    .iter()
-                    .all(|&r| entries.get(r as usize).is_some_and(|e| e.get.is_some()));
-                if !all_real {
+                if !inst.reals.all_real(vrs) {
                     for &r in vrs {
                         variable::<M>(r, VarType::Real)?;
                     }
@@ -911,12 +1194,7 @@ pub unsafe fn get_real<M: Model>(
                     ));
                 }
                 let out = std::slice::from_raw_parts_mut(out, nvr);
-                let model = &inst.model;
-                for (o, &r) in out.iter_mut().zip(vrs) {
-                    if let Some(get) = entries[r as usize].get {
-                        *o = get(model);
-                    }
-                }
+                inst.reals.read(&inst.model, vrs, out);
                 Ok(fmi2OK)
             },
         )
@@ -1251,5 +1529,447 @@ pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Sta
                 ))
             },
         )
+    }
+}
+
+#[cfg(test)]
+mod bulk_tests {
+    //! The bulk Real path against the rows: a small model with blocks of inputs, tunable and
+    //! fixed parameters and outputs beside rows in no block, driven with value-reference lists
+    //! from a fixed pseudo-random sequence (runs, gaps, descending and repeated references, bad
+    //! values). The reference is the rows alone: `RealRange::contains`, the causality rules of
+    //! `check_settable` and the rows' setters and getters, one value at a time.
+    use super::*;
+    use crate::variables::{RealBlock, Unit};
+
+    #[derive(Clone, Debug, PartialEq)]
+    struct Toy {
+        inputs: [f64; 4],
+        loose: f64,
+        params: [f64; 3],
+        fixed: [f64; 2],
+        out: [f64; 3],
+        /// What `changed` of the input block mirrors, as a model's struct would.
+        mirror: [f64; 4],
+        stale: bool,
+    }
+
+    macro_rules! row {
+        ($name:literal, $c:ident, $v:ident, $range:expr, $($f:tt)+) => {
+            Variable::<Toy> {
+                name: $name,
+                description: "",
+                causality: Causality::$c,
+                variability: Variability::$v,
+                value: Value::Real {
+                    unit: "",
+                    range: $range,
+                    get: |m| m.$($f)+,
+                    set: Some(|m, v| {
+                        m.$($f)+ = v;
+                        m.stale = true;
+                    }),
+                },
+                initial_dependencies: &[],
+            }
+        };
+    }
+
+    static TABLE: &[Variable<Toy>] = &[
+        // 0..3: input block; the setters keep the mirror too, as `changed` does.
+        Variable {
+            name: "in[1]",
+            description: "",
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: "",
+                range: RealRange::FINITE,
+                get: |m| m.inputs[0],
+                set: Some(|m, v| {
+                    m.inputs[0] = v;
+                    m.mirror[0] = v;
+                    m.stale = true;
+                }),
+            },
+            initial_dependencies: &[],
+        },
+        Variable {
+            name: "in[2]",
+            description: "",
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: "",
+                range: RealRange::NON_NEGATIVE,
+                get: |m| m.inputs[1],
+                set: Some(|m, v| {
+                    m.inputs[1] = v;
+                    m.mirror[1] = v;
+                    m.stale = true;
+                }),
+            },
+            initial_dependencies: &[],
+        },
+        Variable {
+            name: "in[3]",
+            description: "",
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: "",
+                range: RealRange::open(-1.0, 1.0),
+                get: |m| m.inputs[2],
+                set: Some(|m, v| {
+                    m.inputs[2] = v;
+                    m.mirror[2] = v;
+                    m.stale = true;
+                }),
+            },
+            initial_dependencies: &[],
+        },
+        Variable {
+            name: "in[4]",
+            description: "",
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: "",
+                range: RealRange::closed(-2.0, 2.0),
+                get: |m| m.inputs[3],
+                set: Some(|m, v| {
+                    m.inputs[3] = v;
+                    m.mirror[3] = v;
+                    m.stale = true;
+                }),
+            },
+            initial_dependencies: &[],
+        },
+        // 4: an input in no block.
+        row!("loose", Input, Continuous, RealRange::POSITIVE, loose),
+        // 5..7: tunable parameters, a block.
+        row!(
+            "p[1]",
+            Parameter,
+            Tunable,
+            RealRange::closed(0.0, 1.0),
+            params[0]
+        ),
+        row!(
+            "p[2]",
+            Parameter,
+            Tunable,
+            RealRange::open(0.0, 10.0),
+            params[1]
+        ),
+        row!("p[3]", Parameter, Tunable, RealRange::FINITE, params[2]),
+        // 8: an Integer between the blocks.
+        Variable {
+            name: "n",
+            description: "",
+            causality: Causality::Parameter,
+            variability: Variability::Tunable,
+            value: Value::Integer {
+                range: crate::variables::IntRange {
+                    min: 0,
+                    max: 3,
+                    even: false,
+                },
+                get: |_| 0,
+                set: Some(|_, _| {}),
+            },
+            initial_dependencies: &[],
+        },
+        // 9..10: fixed parameters, a block.
+        row!("f[1]", Parameter, Fixed, RealRange::POSITIVE, fixed[0]),
+        row!("f[2]", Parameter, Fixed, RealRange::FINITE, fixed[1]),
+        // 11..13: outputs, a block.
+        Variable {
+            name: "o[1]",
+            description: "",
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            value: Value::Real {
+                unit: "",
+                range: RealRange::FINITE,
+                get: |m| m.out[0],
+                set: None,
+            },
+            initial_dependencies: &[],
+        },
+        Variable {
+            name: "o[2]",
+            description: "",
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            value: Value::Real {
+                unit: "",
+                range: RealRange::FINITE,
+                get: |m| m.out[1],
+                set: None,
+            },
+            initial_dependencies: &[],
+        },
+        Variable {
+            name: "o[3]",
+            description: "",
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            value: Value::Real {
+                unit: "",
+                range: RealRange::FINITE,
+                get: |m| m.out[2],
+                set: None,
+            },
+            initial_dependencies: &[],
+        },
+    ];
+
+    static BLOCKS: &[RealBlock<Toy>] = &[
+        RealBlock {
+            first: 0,
+            len: 4,
+            values: |m| &m.inputs,
+            values_mut: Some(|m| &mut m.inputs),
+            changed: |m| {
+                m.mirror = m.inputs;
+                m.stale = true;
+            },
+        },
+        RealBlock {
+            first: 5,
+            len: 3,
+            values: |m| &m.params,
+            values_mut: Some(|m| &mut m.params),
+            changed: |m| m.stale = true,
+        },
+        RealBlock {
+            first: 9,
+            len: 2,
+            values: |m| &m.fixed,
+            values_mut: Some(|m| &mut m.fixed),
+            changed: |m| m.stale = true,
+        },
+        RealBlock {
+            first: 11,
+            len: 3,
+            values: |m| &m.out,
+            values_mut: None,
+            changed: |_| {},
+        },
+    ];
+
+    impl Model for Toy {
+        const MODEL_IDENTIFIER: &'static str = "Toy";
+        const MODEL_NAME: &'static str = "Toy";
+        const GUID: &'static str = "{00000000-0000-0000-0000-000000000000}";
+        const DESCRIPTION: &'static str = "";
+        const VERSION: &'static str = "0";
+        const AUTHOR: &'static str = "";
+        const LICENSE: &'static str = "";
+        const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 1.0, 0.1);
+        fn variables() -> &'static [Variable<Self>] {
+            TABLE
+        }
+        fn units() -> &'static [Unit] {
+            &[]
+        }
+        fn new() -> Self {
+            Toy {
+                inputs: [0.0; 4],
+                loose: 1.0,
+                params: [0.5, 1.0, 0.0],
+                fixed: [1.0, 0.0],
+                out: [7.0, 8.0, 9.0],
+                mirror: [0.0; 4],
+                stale: false,
+            }
+        }
+        fn update_outputs(&mut self) -> Result<(), String> {
+            Ok(())
+        }
+        fn exit_initialization(&mut self) -> Result<(), String> {
+            Ok(())
+        }
+        fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
+            Ok(())
+        }
+        fn save(&self, _out: &mut Vec<u8>) {}
+        fn load(_bytes: &[u8]) -> Result<Self, String> {
+            Err("not saved".into())
+        }
+        fn documentation_html() -> String {
+            String::new()
+        }
+        fn real_blocks() -> &'static [RealBlock<Self>] {
+            BLOCKS
+        }
+    }
+
+    /// The rows' verdict on setting `vrs` = `values` in `state` (a state `mask::SET` admits):
+    /// whether every value passes, one at a time.
+    fn rows_accept(vrs: &[u32], values: &[f64], state: MachineState) -> bool {
+        vrs.iter().zip(values).all(|(&r, &v)| {
+            check_set::<Toy>(state, r, VarType::Real, |val| match val {
+                Value::Real { range, .. } if !range.contains(v) => Some(String::new()),
+                _ => None,
+            })
+            .is_ok()
+        })
+    }
+
+    /// The rows applying `values` one at a time (the mirror kept by the setters).
+    fn rows_apply(model: &mut Toy, vrs: &[u32], values: &[f64]) {
+        for (&r, &v) in vrs.iter().zip(values) {
+            if let Value::Real { set: Some(set), .. } = &TABLE[r as usize].value {
+                set(model, v);
+            }
+        }
+    }
+
+    /// A fixed pseudo-random sequence (64-bit LCG, Knuth's constants).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> u64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            self.0 >> 33
+        }
+        fn below(&mut self, n: u64) -> u64 {
+            self.next() % n
+        }
+    }
+
+    /// Values around every bound of the table: inside, on, just outside, huge, ±inf, NaN.
+    const PROBES: [f64; 14] = [
+        0.0,
+        -0.0,
+        0.5,
+        -0.5,
+        1.0,
+        -1.0,
+        2.0,
+        -2.0,
+        10.0,
+        1e300,
+        -1e300,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+    ];
+
+    #[test]
+    fn every_block_is_accepted_and_is_its_rows_storage() {
+        check_real_blocks::<Toy>().unwrap();
+        assert_eq!(RealDispatch::<Toy>::build().blocks.len(), BLOCKS.len());
+    }
+
+    #[test]
+    fn bulk_set_and_get_agree_with_the_rows_one_value_at_a_time() {
+        let dispatch = RealDispatch::<Toy>::build();
+        let mut rng = Lcg(20_261_216);
+        let n_rows = TABLE.len() as u64;
+        let mut accepted = 0;
+        for case in 0..20_000 {
+            let n = 1 + rng.below(9) as usize;
+            // Mostly runs from a random start (the case the bulk path is for), with jumps,
+            // repeats, steps back and references beyond the table mixed in.
+            let mut vrs = Vec::with_capacity(n);
+            let mut r = rng.below(n_rows + 1) as u32;
+            for _ in 0..n {
+                vrs.push(r);
+                r = match rng.below(8) {
+                    0 => rng.below(n_rows + 2) as u32,
+                    1 => r,
+                    2 => r.saturating_sub(1),
+                    _ => r + 1,
+                };
+            }
+            // Good values most of the time, so that whole calls get through.
+            let values: Vec<f64> = (0..n)
+                .map(|_| {
+                    if rng.below(4) == 0 {
+                        PROBES[rng.below(PROBES.len() as u64) as usize]
+                    } else {
+                        0.25 + rng.below(100) as f64 / 200.0
+                    }
+                })
+                .collect();
+            for state in [
+                MachineState::Instantiated,
+                MachineState::InitializationMode,
+                MachineState::StepComplete,
+            ] {
+                let before = matches!(
+                    state,
+                    MachineState::Instantiated | MachineState::InitializationMode
+                );
+                let expected = rows_accept(&vrs, &values, state);
+                assert_eq!(
+                    dispatch.settable(&vrs, &values, before),
+                    expected,
+                    "case {case}: {vrs:?} = {values:?} in {state:?}"
+                );
+                if !expected {
+                    continue;
+                }
+                accepted += 1;
+                let mut bulk = Toy::new();
+                let mut rows = Toy::new();
+                dispatch.apply(&mut bulk, &vrs, &values);
+                rows_apply(&mut rows, &vrs, &values);
+                assert_eq!(bulk, rows, "case {case}: {vrs:?} = {values:?}");
+            }
+            // Reading: every reference a Real row, then the rows' getters.
+            let all_real = vrs.iter().all(|&r| {
+                TABLE
+                    .get(r as usize)
+                    .is_some_and(|v| matches!(v.value, Value::Real { .. }))
+            });
+            assert_eq!(dispatch.all_real(&vrs), all_real, "case {case}: {vrs:?}");
+            if all_real {
+                let mut model = Toy::new();
+                rows_apply(&mut model, &[0, 1, 5, 9, 10], &[0.1, 0.2, 0.3, 0.4, 0.5]);
+                let mut out = vec![f64::NAN; n];
+                dispatch.read(&model, &vrs, &mut out);
+                for (o, &r) in out.iter().zip(&vrs) {
+                    let Value::Real { get, .. } = &TABLE[r as usize].value else {
+                        unreachable!()
+                    };
+                    assert_eq!(o.to_bits(), get(&model).to_bits(), "case {case}: {vrs:?}");
+                }
+            }
+        }
+        // The sequence must have exercised the accepting path, not only refusals.
+        assert!(accepted > 5_000, "only {accepted} accepted calls");
+    }
+
+    #[test]
+    fn closed_bounds_are_exactly_the_ranges() {
+        let ranges = [
+            RealRange::FINITE,
+            RealRange::POSITIVE,
+            RealRange::NON_NEGATIVE,
+            RealRange::open(-1.0, 1.0),
+            RealRange::closed(-2.0, 2.0),
+            RealRange {
+                min: f64::NEG_INFINITY,
+                min_open: false,
+                max: f64::INFINITY,
+                max_open: false,
+            },
+        ];
+        let mut probes: Vec<f64> = PROBES.to_vec();
+        for x in [0.0f64, 1.0, -1.0, 2.0, -2.0, f64::MAX, -f64::MAX] {
+            probes.extend([x.next_up(), x.next_down()]);
+        }
+        for range in ranges {
+            let (lo, hi) = closed_bounds(&range);
+            for &v in &probes {
+                assert_eq!(v >= lo && v <= hi, range.contains(v), "{range} at {v:e}");
+            }
+        }
     }
 }

@@ -16,7 +16,9 @@ pub mod logging;
 pub mod state;
 pub mod variables;
 
-pub use variables::{Causality, IntRange, RealRange, Unit, Value, VarType, Variability, Variable};
+pub use variables::{
+    Causality, IntRange, RealBlock, RealRange, Unit, Value, VarType, Variability, Variable,
+};
 
 /// A model exported through this wrapper.
 ///
@@ -64,4 +66,10 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Told the start time of `fmi2SetupExperiment`, for models whose outputs before the first
     /// step depend on time (a signal generator). Default: ignored.
     fn set_start_time(&mut self, _start_time: f64) {}
+    /// Blocks of consecutive Real variables stored as plain arrays, for the bulk path of
+    /// `fmi2SetReal` / `fmi2GetReal` (see [`RealBlock`]). Default: none (every value through its
+    /// row's accessor).
+    fn real_blocks() -> &'static [RealBlock<Self>] {
+        &[]
+    }
 }

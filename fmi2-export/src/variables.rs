@@ -289,3 +289,29 @@ impl Unit {
         }
     }
 }
+
+/// A run of consecutive Real variables of the table (value references `first` to
+/// `first + len − 1`) that the model also stores as one plain `[f64]` array, element `i` being
+/// the value of variable `first + i`.
+///
+/// `fmi2SetReal` / `fmi2GetReal` on an ascending, contiguous run of value references inside a
+/// block then check the values against precomputed bounds and copy the slice, instead of one
+/// accessor call per value; everything else (and any value the check refuses) goes through
+/// the rows' accessors as before. The rows stay the source of truth for the model
+/// description, the messages and every other path: the block is only a faster way to the same
+/// storage, which [`check_real_blocks`](crate::instance::check_real_blocks) verifies.
+pub struct RealBlock<M> {
+    /// Value reference of the first variable.
+    pub first: u32,
+    /// Number of variables.
+    pub len: u32,
+    /// The values, `len` of them.
+    pub values: fn(&M) -> &[f64],
+    /// The values for writing, for a block of settable variables (`None` for outputs). The
+    /// rows' setters must store exactly there (besides anything `changed` does).
+    pub values_mut: Option<fn(&mut M) -> &mut [f64]>,
+    /// Called once after values were written through `values_mut`: what the rows' setters do
+    /// besides storing the value (mark outputs stale, mirror the values into the model's
+    /// structs).
+    pub changed: fn(&mut M),
+}

@@ -15,7 +15,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::codes;
-use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
+use fmi2_export::{
+    Causality, IntRange, Model, RealBlock, RealRange, Unit, Value, Variability, Variable,
+};
 use ftsta_control::supervisor::SupervisorOutputs;
 use ftsta_control::{
     ActuatorConfig, ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState,
@@ -159,6 +161,14 @@ pub struct FtStaController {
     supervisor_state: SupervisorState,
     /// A parameter changed since `controller` was built.
     config_changed: bool,
+    /// The first [`INPUT_BLOCK_LEN`] inputs (value references 0..) as one array in table order,
+    /// for the FMI layer's bulk path ([`Model::real_blocks`]); always equal to the same values
+    /// in `inputs`.
+    input_block: [f64; INPUT_BLOCK_LEN],
+    /// `ref.x` .. `ref.y_ddot` in table order; always equal to `horizontal`.
+    horizontal_block: [f64; 6],
+    /// The Real outputs `omega_cmd[1]` .. `k_est[4]` in table order; always equal to `outputs`.
+    output_block: [f64; OUTPUT_BLOCK_LEN],
     /// An input or parameter changed since `outputs` were evaluated (before the first step).
     outputs_stale: bool,
     /// `outputs` hold a step's result.
@@ -196,6 +206,74 @@ impl FtStaController {
 
     fn input_changed(&mut self) {
         self.outputs_stale = true;
+    }
+
+    /// `inputs` from `input_block` (after the FMI layer wrote the block).
+    fn inputs_from_block(&mut self) {
+        let a = &self.input_block;
+        let three = |k: usize| [a[k], a[k + 1], a[k + 2]];
+        let four = |k: usize| [a[k], a[k + 1], a[k + 2], a[k + 3]];
+        let m = &mut self.inputs.measurements;
+        m.position = three(0);
+        m.velocity = three(3);
+        m.euler = three(6);
+        m.body_rates = three(9);
+        m.rotor_speeds = four(12);
+        let r = &mut self.inputs.reference;
+        r.value = four(16);
+        r.rate = four(20);
+        r.accel = four(24);
+        self.inputs.k_ext = four(28);
+        self.outputs_stale = true;
+    }
+
+    /// `horizontal` from `horizontal_block`.
+    fn horizontal_from_block(&mut self) {
+        let a = &self.horizontal_block;
+        self.horizontal.value = [a[0], a[1]];
+        self.horizontal.rate = [a[2], a[3]];
+        self.horizontal.accel = [a[4], a[5]];
+        self.outputs_stale = true;
+    }
+
+    /// `input_block` and `horizontal_block` from `inputs` and `horizontal` (a model built from
+    /// saved data).
+    fn blocks_from_inputs(&mut self) {
+        let i = &self.inputs;
+        let m = &i.measurements;
+        let r = &i.reference;
+        let parts: [&[f64]; 9] = [
+            &m.position,
+            &m.velocity,
+            &m.euler,
+            &m.body_rates,
+            &m.rotor_speeds,
+            &r.value,
+            &r.rate,
+            &r.accel,
+            &i.k_ext,
+        ];
+        for (dst, &src) in self
+            .input_block
+            .iter_mut()
+            .zip(parts.iter().flat_map(|p| p.iter()))
+        {
+            *dst = src;
+        }
+        let h = &self.horizontal;
+        self.horizontal_block = [
+            h.value[0], h.value[1], h.rate[0], h.rate[1], h.accel[0], h.accel[1],
+        ];
+    }
+
+    /// Sets `outputs` and its mirror `output_block`.
+    fn set_outputs(&mut self, o: ControllerOutputs) {
+        self.outputs = o;
+        let b = &mut self.output_block;
+        b[0..4].copy_from_slice(&o.omega_cmd);
+        b[4..8].copy_from_slice(&o.u);
+        b[8..12].copy_from_slice(&o.s);
+        b[12..16].copy_from_slice(&o.k_est);
     }
 
     fn parameter_changed(&mut self) {
@@ -294,7 +372,7 @@ impl Model for FtStaController {
             &config.params,
         )
         .expect("the library's default configuration is valid");
-        FtStaController {
+        let mut model = FtStaController {
             config,
             inputs: ControllerInputs::default(),
             horizontal: HorizontalReference::default(),
@@ -304,9 +382,16 @@ impl Model for FtStaController {
             supervisor,
             supervisor_state: SupervisorState::default(),
             config_changed: false,
+            input_block: [0.0; INPUT_BLOCK_LEN],
+            horizontal_block: [0.0; 6],
+            output_block: [0.0; OUTPUT_BLOCK_LEN],
             outputs_stale: true,
             stepped: false,
-        }
+        };
+        model.blocks_from_inputs();
+        let outputs = model.outputs;
+        model.set_outputs(outputs);
+        model
     }
 
     fn update_outputs(&mut self) -> Result<(), String> {
@@ -326,7 +411,7 @@ impl Model for FtStaController {
             )
             .map_err(|e| e.to_string())?;
         non_finite_refusal(&outputs, self.controller.state())?;
-        self.outputs = outputs;
+        self.set_outputs(outputs);
         self.extra = extra;
         self.outputs_stale = false;
         Ok(())
@@ -374,7 +459,7 @@ impl Model for FtStaController {
         }
         self.supervisor_state = supervisor_state;
         self.extra = extra;
-        self.outputs = outputs;
+        self.set_outputs(outputs);
         self.stepped = true;
         self.outputs_stale = false;
         Ok(())
@@ -430,7 +515,7 @@ impl Model for FtStaController {
         }
         let mut controller = FlightController::new(config).map_err(|e| e.to_string())?;
         controller.set_state(saved.state);
-        Ok(FtStaController {
+        let mut model = FtStaController {
             config: saved.config,
             inputs: saved.inputs,
             horizontal: saved.horizontal,
@@ -440,9 +525,20 @@ impl Model for FtStaController {
             supervisor,
             supervisor_state: saved.supervisor_state,
             config_changed: saved.config_changed,
+            input_block: [0.0; INPUT_BLOCK_LEN],
+            horizontal_block: [0.0; 6],
+            output_block: [0.0; OUTPUT_BLOCK_LEN],
             outputs_stale: saved.outputs_stale,
             stepped: saved.stepped,
-        })
+        };
+        model.blocks_from_inputs();
+        let outputs = model.outputs;
+        model.set_outputs(outputs);
+        Ok(model)
+    }
+
+    fn real_blocks() -> &'static [RealBlock<Self>] {
+        REAL_BLOCKS
     }
 
     fn documentation_html() -> String {
@@ -501,6 +597,26 @@ pub static UNITS: &[Unit] = &[
 type M = FtStaController;
 
 macro_rules! input {
+    // A row of the input block: stored in `input_block[$index]` too (see `REAL_BLOCKS`).
+    ($name:literal, $unit:literal, $desc:literal, $index:literal => $($path:tt)+) => {
+        Variable::<M> {
+            name: $name,
+            description: $desc,
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: $unit,
+                range: RealRange::FINITE,
+                get: |m| m.inputs.$($path)+,
+                set: Some(|m, v| {
+                    m.inputs.$($path)+ = v;
+                    m.input_block[$index] = v;
+                    m.input_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
     ($name:literal, $unit:literal, $desc:literal, $($path:tt)+) => {
         Variable::<M> {
             name: $name,
@@ -585,7 +701,7 @@ macro_rules! output {
 }
 
 macro_rules! horizontal_input {
-    ($name:literal, $unit:literal, $desc:literal, $($path:tt)+) => {
+    ($name:literal, $unit:literal, $desc:literal, $index:literal => $($path:tt)+) => {
         Variable::<M> {
             name: $name,
             description: $desc,
@@ -597,6 +713,7 @@ macro_rules! horizontal_input {
                 get: |m| m.horizontal.$($path)+,
                 set: Some(|m, v| {
                     m.horizontal.$($path)+ = v;
+                    m.horizontal_block[$index] = v;
                     m.input_changed();
                 }),
             },
@@ -711,40 +828,77 @@ const COMMAND_DEPENDENCIES: &[&str] = &[
     "total_loss.max_horizontal_accel",
 ];
 
+/// Number of inputs in the input block (value references 0 ..).
+const INPUT_BLOCK_LEN: usize = 32;
+/// Number of Real outputs in the output block.
+const OUTPUT_BLOCK_LEN: usize = 16;
+/// Value reference of `omega_cmd[1]`, the first output.
+const OUTPUT_BLOCK_FIRST: u32 = 32;
+/// Value reference of `ref.x`, the first position reference.
+const HORIZONTAL_BLOCK_FIRST: u32 = 83;
+
+/// The rows stored as plain arrays too, for the FMI layer's bulk path: the 32 inputs a host sets
+/// every step, the 16 Real outputs it reads, and the 6 position references. (The layer checks
+/// each block against the table and ignores one that does not fit; the model's tests check
+/// that none is ignored and that each reads and writes the rows' storage.)
+static REAL_BLOCKS: &[RealBlock<M>] = &[
+    RealBlock {
+        first: 0,
+        len: INPUT_BLOCK_LEN as u32,
+        values: |m| &m.input_block,
+        values_mut: Some(|m| &mut m.input_block),
+        changed: M::inputs_from_block,
+    },
+    RealBlock {
+        first: OUTPUT_BLOCK_FIRST,
+        len: OUTPUT_BLOCK_LEN as u32,
+        values: |m| &m.output_block,
+        values_mut: None,
+        changed: |_| {},
+    },
+    RealBlock {
+        first: HORIZONTAL_BLOCK_FIRST,
+        len: 6,
+        values: |m| &m.horizontal_block,
+        values_mut: Some(|m| &mut m.horizontal_block),
+        changed: M::horizontal_from_block,
+    },
+];
+
 /// The variable table. Value reference = index.
 pub static VARIABLES: &[Variable<M>] = &[
-    input!("x", "m", "Position x, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes", measurements.position[0]),
-    input!("y", "m", "Position y, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes", measurements.position[1]),
-    input!("z", "m", "Position z (altitude), world frame (z up)", measurements.position[2]),
-    input!("vx", "m/s", "Velocity x, world frame; used by the position loop (outer_loop = 1) and the loss modes", measurements.velocity[0]),
-    input!("vy", "m/s", "Velocity y, world frame; used by the position loop (outer_loop = 1) and the loss modes", measurements.velocity[1]),
-    input!("vz", "m/s", "Velocity z, world frame (z up)", measurements.velocity[2]),
-    input!("phi", "rad", "Roll angle, ZYX Euler angles of eq. (1)", measurements.euler[0]),
-    input!("theta", "rad", "Pitch angle, ZYX Euler angles of eq. (1)", measurements.euler[1]),
-    input!("psi", "rad", "Yaw angle, ZYX Euler angles of eq. (1)", measurements.euler[2]),
-    input!("p", "rad/s", "Angular velocity about body x (forward), body frame, as a gyro measures it", measurements.body_rates[0]),
-    input!("q", "rad/s", "Angular velocity about body y (left), body frame, as a gyro measures it", measurements.body_rates[1]),
-    input!("r", "rad/s", "Angular velocity about body z (up), body frame, as a gyro measures it", measurements.body_rates[2]),
-    input!("omega_meas[1]", "rad/s", "Measured speed of rotor 1 (numbering of eq. (6))", measurements.rotor_speeds[0]),
-    input!("omega_meas[2]", "rad/s", "Measured speed of rotor 2 (numbering of eq. (6))", measurements.rotor_speeds[1]),
-    input!("omega_meas[3]", "rad/s", "Measured speed of rotor 3 (numbering of eq. (6))", measurements.rotor_speeds[2]),
-    input!("omega_meas[4]", "rad/s", "Measured speed of rotor 4 (numbering of eq. (6))", measurements.rotor_speeds[3]),
-    input!("ref.z", "m", "Altitude reference z_d, world frame (z up)", reference.value[0]),
-    input!("ref.phi", "rad", "Roll reference phi_d", reference.value[1]),
-    input!("ref.theta", "rad", "Pitch reference theta_d", reference.value[2]),
-    input!("ref.psi", "rad", "Yaw reference psi_d", reference.value[3]),
-    input!("ref.z_dot", "m/s", "First time derivative of ref.z", reference.rate[0]),
-    input!("ref.phi_dot", "rad/s", "First time derivative of ref.phi", reference.rate[1]),
-    input!("ref.theta_dot", "rad/s", "First time derivative of ref.theta", reference.rate[2]),
-    input!("ref.psi_dot", "rad/s", "First time derivative of ref.psi", reference.rate[3]),
-    input!("ref.z_ddot", "m/s2", "Second time derivative of ref.z", reference.accel[0]),
-    input!("ref.phi_ddot", "rad/s2", "Second time derivative of ref.phi", reference.accel[1]),
-    input!("ref.theta_ddot", "rad/s2", "Second time derivative of ref.theta", reference.accel[2]),
-    input!("ref.psi_ddot", "rad/s2", "Second time derivative of ref.psi", reference.accel[3]),
-    input!("k_ext[1]", "1", "Thrust effectiveness of rotor 1 supplied from outside, used when allocation = 2 (clamped to [0, 1])", k_ext[0]),
-    input!("k_ext[2]", "1", "Thrust effectiveness of rotor 2 supplied from outside, used when allocation = 2 (clamped to [0, 1])", k_ext[1]),
-    input!("k_ext[3]", "1", "Thrust effectiveness of rotor 3 supplied from outside, used when allocation = 2 (clamped to [0, 1])", k_ext[2]),
-    input!("k_ext[4]", "1", "Thrust effectiveness of rotor 4 supplied from outside, used when allocation = 2 (clamped to [0, 1])", k_ext[3]),
+    input!("x", "m", "Position x, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes", 0 => measurements.position[0]),
+    input!("y", "m", "Position y, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes", 1 => measurements.position[1]),
+    input!("z", "m", "Position z (altitude), world frame (z up)", 2 => measurements.position[2]),
+    input!("vx", "m/s", "Velocity x, world frame; used by the position loop (outer_loop = 1) and the loss modes", 3 => measurements.velocity[0]),
+    input!("vy", "m/s", "Velocity y, world frame; used by the position loop (outer_loop = 1) and the loss modes", 4 => measurements.velocity[1]),
+    input!("vz", "m/s", "Velocity z, world frame (z up)", 5 => measurements.velocity[2]),
+    input!("phi", "rad", "Roll angle, ZYX Euler angles of eq. (1)", 6 => measurements.euler[0]),
+    input!("theta", "rad", "Pitch angle, ZYX Euler angles of eq. (1)", 7 => measurements.euler[1]),
+    input!("psi", "rad", "Yaw angle, ZYX Euler angles of eq. (1)", 8 => measurements.euler[2]),
+    input!("p", "rad/s", "Angular velocity about body x (forward), body frame, as a gyro measures it", 9 => measurements.body_rates[0]),
+    input!("q", "rad/s", "Angular velocity about body y (left), body frame, as a gyro measures it", 10 => measurements.body_rates[1]),
+    input!("r", "rad/s", "Angular velocity about body z (up), body frame, as a gyro measures it", 11 => measurements.body_rates[2]),
+    input!("omega_meas[1]", "rad/s", "Measured speed of rotor 1 (numbering of eq. (6))", 12 => measurements.rotor_speeds[0]),
+    input!("omega_meas[2]", "rad/s", "Measured speed of rotor 2 (numbering of eq. (6))", 13 => measurements.rotor_speeds[1]),
+    input!("omega_meas[3]", "rad/s", "Measured speed of rotor 3 (numbering of eq. (6))", 14 => measurements.rotor_speeds[2]),
+    input!("omega_meas[4]", "rad/s", "Measured speed of rotor 4 (numbering of eq. (6))", 15 => measurements.rotor_speeds[3]),
+    input!("ref.z", "m", "Altitude reference z_d, world frame (z up)", 16 => reference.value[0]),
+    input!("ref.phi", "rad", "Roll reference phi_d", 17 => reference.value[1]),
+    input!("ref.theta", "rad", "Pitch reference theta_d", 18 => reference.value[2]),
+    input!("ref.psi", "rad", "Yaw reference psi_d", 19 => reference.value[3]),
+    input!("ref.z_dot", "m/s", "First time derivative of ref.z", 20 => reference.rate[0]),
+    input!("ref.phi_dot", "rad/s", "First time derivative of ref.phi", 21 => reference.rate[1]),
+    input!("ref.theta_dot", "rad/s", "First time derivative of ref.theta", 22 => reference.rate[2]),
+    input!("ref.psi_dot", "rad/s", "First time derivative of ref.psi", 23 => reference.rate[3]),
+    input!("ref.z_ddot", "m/s2", "Second time derivative of ref.z", 24 => reference.accel[0]),
+    input!("ref.phi_ddot", "rad/s2", "Second time derivative of ref.phi", 25 => reference.accel[1]),
+    input!("ref.theta_ddot", "rad/s2", "Second time derivative of ref.theta", 26 => reference.accel[2]),
+    input!("ref.psi_ddot", "rad/s2", "Second time derivative of ref.psi", 27 => reference.accel[3]),
+    input!("k_ext[1]", "1", "Thrust effectiveness of rotor 1 supplied from outside, used when allocation = 2 (clamped to [0, 1])", 28 => k_ext[0]),
+    input!("k_ext[2]", "1", "Thrust effectiveness of rotor 2 supplied from outside, used when allocation = 2 (clamped to [0, 1])", 29 => k_ext[1]),
+    input!("k_ext[3]", "1", "Thrust effectiveness of rotor 3 supplied from outside, used when allocation = 2 (clamped to [0, 1])", 30 => k_ext[2]),
+    input!("k_ext[4]", "1", "Thrust effectiveness of rotor 4 supplied from outside, used when allocation = 2 (clamped to [0, 1])", 31 => k_ext[3]),
     output!("omega_cmd[1]", "rad/s", "Speed command of rotor 1, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[0]),
     output!("omega_cmd[2]", "rad/s", "Speed command of rotor 2, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[1]),
     output!("omega_cmd[3]", "rad/s", "Speed command of rotor 3, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[2]),
@@ -811,12 +965,12 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("estimator.activation_hysteresis", "1", Tunable, RealRange::closed(0.0, 1.0), "A rotor taken as faulty returns to k = 1 only when its estimated loss falls below activation_threshold minus this (0 = no hysteresis; at or above activation_threshold a faulty rotor stays faulty)", estimator.activation_hysteresis),
     // ---- Position control and flight after the loss of a rotor (appended: value references
     // of the rows above are unchanged).
-    horizontal_input!("ref.x", "m", "Position reference x_d, world frame (used when outer_loop = 1, and by the loss modes)", value[0]),
-    horizontal_input!("ref.y", "m", "Position reference y_d, world frame (used when outer_loop = 1, and by the loss modes)", value[1]),
-    horizontal_input!("ref.x_dot", "m/s", "First time derivative of ref.x", rate[0]),
-    horizontal_input!("ref.y_dot", "m/s", "First time derivative of ref.y", rate[1]),
-    horizontal_input!("ref.x_ddot", "m/s2", "Second time derivative of ref.x", accel[0]),
-    horizontal_input!("ref.y_ddot", "m/s2", "Second time derivative of ref.y", accel[1]),
+    horizontal_input!("ref.x", "m", "Position reference x_d, world frame (used when outer_loop = 1, and by the loss modes)", 0 => value[0]),
+    horizontal_input!("ref.y", "m", "Position reference y_d, world frame (used when outer_loop = 1, and by the loss modes)", 1 => value[1]),
+    horizontal_input!("ref.x_dot", "m/s", "First time derivative of ref.x", 2 => rate[0]),
+    horizontal_input!("ref.y_dot", "m/s", "First time derivative of ref.y", 3 => rate[1]),
+    horizontal_input!("ref.x_ddot", "m/s2", "Second time derivative of ref.x", 4 => accel[0]),
+    horizontal_input!("ref.y_ddot", "m/s2", "Second time derivative of ref.y", 5 => accel[1]),
     int_parameter!("outer_loop", Tunable, 0, 1, false, "Source of the roll/pitch references: 0 = the inputs ref.phi, ref.theta (the paper); 1 = a position loop on ref.x, ref.y (yaw reference still ref.psi)", outer_loop),
     real_parameter!("position.kp", "1/s2", Tunable, RealRange::closed(0.0, 1e4), "Stiffness k_p of the horizontal position loop (outer_loop = 1)", supervisor.position.kp),
     real_parameter!("position.kd", "1/s", Tunable, RealRange::closed(0.0, 1e4), "Damping k_d of the horizontal position loop (outer_loop = 1)", supervisor.position.kd),
@@ -839,3 +993,53 @@ pub static VARIABLES: &[Variable<M>] = &[
     int_output!("mode", 0, 2, "Flight mode of the last step: 0 = normal (super-twisting, four rotors); 1 = one rotor lost, spin-up; 2 = one rotor lost, relaxed hover (yaw given up)", |m| codes::mode_code(m.extra.mode)),
     int_output!("lost_rotor", 0, 4, "Rotor (1..4) the controller takes as lost, 0 if none", |m| m.extra.lost_rotor),
 ];
+
+#[cfg(test)]
+mod block_tests {
+    use super::*;
+
+    #[test]
+    fn the_real_blocks_are_used_and_are_the_rows_storage() {
+        // The FMI layer's own check: every block accepted, each element the row's value, each
+        // row's setter storing at its place, `changed` bringing the rows up to date.
+        fmi2_export::instance::check_real_blocks::<FtStaController>().unwrap();
+    }
+
+    #[test]
+    fn the_output_block_holds_the_outputs_of_a_step() {
+        // After a step the block must read what the rows read (the rows read `outputs`, which
+        // the step wrote; the block is its mirror). Bit-for-bit: the same numbers copied.
+        let mut m = FtStaController::new();
+        for (i, var) in VARIABLES.iter().take(INPUT_BLOCK_LEN).enumerate() {
+            if let Value::Real { set: Some(set), .. } = &var.value {
+                // A hover-like sample: 2 m altitude, small angles, rotor speeds near hover.
+                let v = match var.name {
+                    "z" | "ref.z" => 2.0,
+                    n if n.starts_with("omega_meas") => 400.0,
+                    n if n.starts_with("k_ext") => 1.0,
+                    _ => 0.001 * i as f64,
+                };
+                set(&mut m, v);
+            }
+        }
+        m.exit_initialization().unwrap();
+        for k in 0..3 {
+            m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+            for (i, var) in VARIABLES[OUTPUT_BLOCK_FIRST as usize..][..OUTPUT_BLOCK_LEN]
+                .iter()
+                .enumerate()
+            {
+                let Value::Real { get, .. } = &var.value else {
+                    panic!("`{}` is not Real", var.name)
+                };
+                assert_eq!(
+                    get(&m).to_bits(),
+                    m.output_block[i].to_bits(),
+                    "{}",
+                    var.name
+                );
+            }
+        }
+        assert!(m.output_block[..4].iter().any(|&w| w > 0.0));
+    }
+}

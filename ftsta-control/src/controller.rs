@@ -413,6 +413,17 @@ impl FlightController {
             return Err(InputError::BadStep(dt));
         }
         inputs.validate()?;
+        Ok(self.step_validated(inputs, dt))
+    }
+
+    /// [`FlightController::step`] for inputs that passed [`ControllerInputs::validate`] and a
+    /// finite `dt > 0`, as the supervisor has checked them already (the check is not repeated on
+    /// every step).
+    pub(crate) fn step_validated(
+        &mut self,
+        inputs: &ControllerInputs,
+        dt: f64,
+    ) -> ControllerOutputs {
         let mut next = self.state;
         // The measured speeds answer the command that acted over the interval just ended, of
         // the previous step's length (with one step of delay: the command before last).
@@ -458,7 +469,7 @@ impl FlightController {
         next.has_last_command = true;
         next.shortfall_sign = eval.shortfall.map(crate::sliding::sign);
         self.state = next;
-        Ok(eval.outputs)
+        eval.outputs
     }
 
     /// The control law with the realistic-vehicle parts around it (each a no-op while off):

@@ -123,6 +123,11 @@ pub struct Supervisor {
     relaxed: [Option<RelaxedHoverController>; 4],
 }
 
+/// The roll and pitch references the attitude channels use with these inputs.
+fn attitude_reference(inputs: &ControllerInputs) -> [f64; 2] {
+    [inputs.reference.value[1], inputs.reference.value[2]]
+}
+
 impl Supervisor {
     /// Modes for `params` with validated `config`. Fails only on a bad configuration; a vehicle
     /// without an equilibrium for some rotor gets no loss mode for that rotor.
@@ -194,8 +199,18 @@ impl Supervisor {
             if let Some(j) = self.forced_or_latched_detection(ctl, inputs) {
                 self.enter(&mut next, j, inputs);
             } else {
-                let sta_inputs = self.normal_inputs(inputs, horizontal, &next, &mut extra);
-                let out = ctl.step(&sta_inputs, dt)?;
+                let out = match self.position_inputs(inputs, horizontal, &next) {
+                    // References computed from finite inputs can still overflow: checked.
+                    Some(sta_inputs) => {
+                        extra.attitude_reference = attitude_reference(&sta_inputs);
+                        ctl.step(&sta_inputs, dt)?
+                    }
+                    // The inputs and dt were validated above: not again on every step.
+                    None => {
+                        extra.attitude_reference = attitude_reference(inputs);
+                        ctl.step_validated(inputs, dt)
+                    }
+                };
                 if self.config.outer_loop == OuterLoop::Position {
                     self.position
                         .advance(&inputs.measurements, horizontal, &mut next.position, dt);
@@ -232,7 +247,10 @@ impl Supervisor {
             match self.forced_or_latched_detection(ctl, inputs) {
                 Some(j) => self.enter(&mut scratch, j, inputs),
                 None => {
-                    let sta_inputs = self.normal_inputs(inputs, horizontal, &scratch, &mut extra);
+                    let sta_inputs = self
+                        .position_inputs(inputs, horizontal, &scratch)
+                        .unwrap_or(*inputs);
+                    extra.attitude_reference = attitude_reference(&sta_inputs);
                     return Ok((ctl.evaluate(&sta_inputs)?, extra));
                 }
             }
@@ -266,24 +284,26 @@ impl Supervisor {
         state.relaxed = RelaxedHoverState::default();
     }
 
-    fn normal_inputs(
+    /// The inputs of the sliding-mode controller in the normal mode when the position loop
+    /// sets the attitude references; `None` with the attitude outer loop, where they are
+    /// `inputs` themselves (no copy on that path).
+    fn position_inputs(
         &self,
         inputs: &ControllerInputs,
         horizontal: &HorizontalReference,
         state: &SupervisorState,
-        extra: &mut SupervisorOutputs,
-    ) -> ControllerInputs {
-        let mut sta = *inputs;
-        if self.config.outer_loop == OuterLoop::Position {
-            sta.reference = self.position.attitude_reference(
-                &inputs.measurements,
-                horizontal,
-                &inputs.reference,
-                &state.position,
-            );
+    ) -> Option<ControllerInputs> {
+        if self.config.outer_loop != OuterLoop::Position {
+            return None;
         }
-        extra.attitude_reference = [sta.reference.value[1], sta.reference.value[2]];
-        sta
+        let mut sta = *inputs;
+        sta.reference = self.position.attitude_reference(
+            &inputs.measurements,
+            horizontal,
+            &inputs.reference,
+            &state.position,
+        );
+        Some(sta)
     }
 
     fn relaxed_step(

@@ -16,6 +16,7 @@ use serde::Serialize;
 
 use crate::fmu::contract::{
     set_start_value, ControllerInputValues, ControllerOutputValues, ControllerPorts, OptionalPorts,
+    StepInputs,
 };
 use crate::fmu::{ffi, Fmu, FmuError, LogRouter};
 use crate::scenario::Scenario;
@@ -160,6 +161,7 @@ pub fn run_streaming(
 ) -> Result<RunEnd, CosimError> {
     let ports = ControllerPorts::connect(fmu.info())?;
     let optional = OptionalPorts::connect(fmu.info());
+    let step_inputs = StepInputs::new(&ports, &optional);
     let router = Arc::new(LogRouter::new(echo_from));
     let mut instance = fmu.instantiate("controller", router.clone(), echo_from.is_some())?;
     if echo_from.is_some_and(|level| level >= ffi::status::WARNING) {
@@ -203,11 +205,9 @@ pub fn run_streaming(
         let [x, y] = scenario.horizontal_at(t);
         [x.value, y.value, x.rate, y.rate, x.accel, y.accel]
     };
-    ports.set_inputs(&mut instance, &inputs0)?;
-    optional.set_horizontal(&mut instance, &horizontal(0.0))?;
+    step_inputs.set(&mut instance, &inputs0, &horizontal(0.0))?;
     instance.enter_initialization_mode()?;
-    ports.set_inputs(&mut instance, &inputs0)?;
-    optional.set_horizontal(&mut instance, &horizontal(0.0))?;
+    step_inputs.set(&mut instance, &inputs0, &horizontal(0.0))?;
     instance.exit_initialization_mode()?;
     // The true effectiveness as a detector with `k_ext_delay` reports it: a queue of the last
     // `delay/h` samples, the oldest handed out.
@@ -252,9 +252,8 @@ pub fn run_streaming(
             }
         }
         let reference_xy = horizontal(t);
-        let step = ports
-            .set_inputs(&mut instance, &inputs)
-            .and_then(|_| optional.set_horizontal(&mut instance, &reference_xy))
+        let step = step_inputs
+            .set(&mut instance, &inputs, &reference_xy)
             .and_then(|_| instance.do_step(t, h))
             .and_then(|_| {
                 let outputs = ports.get_outputs(&mut instance)?;

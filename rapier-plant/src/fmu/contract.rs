@@ -164,25 +164,23 @@ impl ControllerInputValues {
     /// The values in the order of [`INPUT_NAMES`].
     pub fn to_array(&self) -> [f64; INPUT_COUNT] {
         let mut a = [0.0; INPUT_COUNT];
-        let parts: [&[f64]; 9] = [
-            &self.position,
-            &self.velocity,
-            &self.euler,
-            &self.body_rates,
-            &self.omega_meas,
-            &self.reference,
-            &self.reference_rate,
-            &self.reference_accel,
-            &self.k_ext,
-        ];
-        let mut i = 0;
-        for part in parts {
-            for &v in part {
-                a[i] = v;
-                i += 1;
-            }
-        }
+        self.write_to(&mut a);
         a
+    }
+
+    /// Writes the values in the order of [`INPUT_NAMES`] to the first [`INPUT_COUNT`] elements
+    /// of `out` (fixed offsets, so the copy is a few vector moves). Panics if `out` is shorter.
+    pub fn write_to(&self, out: &mut [f64]) {
+        let out = &mut out[..INPUT_COUNT];
+        out[0..3].copy_from_slice(&self.position);
+        out[3..6].copy_from_slice(&self.velocity);
+        out[6..9].copy_from_slice(&self.euler);
+        out[9..12].copy_from_slice(&self.body_rates);
+        out[12..16].copy_from_slice(&self.omega_meas);
+        out[16..20].copy_from_slice(&self.reference);
+        out[20..24].copy_from_slice(&self.reference_rate);
+        out[24..28].copy_from_slice(&self.reference_accel);
+        out[28..32].copy_from_slice(&self.k_ext);
     }
 }
 
@@ -288,6 +286,47 @@ impl OptionalPorts {
             }
             None => Ok([0; 2]),
         }
+    }
+}
+
+/// Every Real input the host sets per step, in one `fmi2SetReal`: the contract's
+/// [`INPUT_COUNT`] in the order of [`INPUT_NAMES`], then the six position references
+/// ([`HORIZONTAL_INPUT_NAMES`]) when the FMU declares them. One call instead of two halves the
+/// per-call cost (checks, state machine, logging switch) on the FMU's side, and an FMU whose
+/// variables lie in contiguous runs gets each run as one slice.
+#[derive(Debug, Clone)]
+pub struct StepInputs {
+    vrs: [Fmi2ValueReference; INPUT_COUNT + 6],
+    len: usize,
+}
+
+impl StepInputs {
+    /// The references of `ports` and, when declared, the position references of `optional`.
+    pub fn new(ports: &ControllerPorts, optional: &OptionalPorts) -> Self {
+        let mut vrs = [0; INPUT_COUNT + 6];
+        vrs[..INPUT_COUNT].copy_from_slice(&ports.inputs);
+        let len = match &optional.horizontal {
+            Some(h) => {
+                vrs[INPUT_COUNT..].copy_from_slice(h);
+                INPUT_COUNT + 6
+            }
+            None => INPUT_COUNT,
+        };
+        StepInputs { vrs, len }
+    }
+
+    /// Sets `values` and (if the FMU has them) `horizontal` (x_d, y_d, their rates and
+    /// accelerations, world frame) in one `fmi2SetReal`.
+    pub fn set(
+        &self,
+        instance: &mut Instance<'_>,
+        values: &ControllerInputValues,
+        horizontal: &[f64; 6],
+    ) -> Result<(), FmuError> {
+        let mut all = [0.0; INPUT_COUNT + 6];
+        values.write_to(&mut all);
+        all[INPUT_COUNT..].copy_from_slice(horizontal);
+        instance.set_real(&self.vrs[..self.len], &all[..self.len])
     }
 }
 
