@@ -24,7 +24,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::allocation::Allocator;
+use crate::allocation::{Allocation, Allocator};
 use crate::controller::Measurements;
 use crate::geometry::RotorGeometry;
 use crate::params::{check_closed, check_open, ParamError, VehicleParams};
@@ -391,6 +391,10 @@ pub struct RelaxedHoverController {
     arm: [f64; 2],
     /// Nominal spin rate r̄ (signed) for the configured tilt and assumed yaw damping, rad/s.
     nominal_spin: f64,
+    /// Principal inertia about the arm direction a, kg·m².
+    inertia_a: f64,
+    /// Principal inertia about b = e_z × a, kg·m².
+    inertia_b: f64,
 }
 
 impl RelaxedHoverController {
@@ -403,8 +407,12 @@ impl RelaxedHoverController {
         config.validate()?;
         let eq = equilibrium(params, lost_rotor, config.tilt, config.yaw_damping)?;
         let geometry = RotorGeometry::from_params(params);
-        let (arm, _) = arm_direction(params, &geometry, lost_rotor);
+        let (arm, inertia_a) = arm_direction(params, &geometry, lost_rotor);
+        // b = e_z × a is a principal axis too (the layout puts a on x or y).
+        let inertia_b = arm[1] * arm[1] * params.inertia_x + arm[0] * arm[0] * params.inertia_y;
         Ok(RelaxedHoverController {
+            inertia_a,
+            inertia_b,
             params: *params,
             allocator: Allocator::new(params, &geometry),
             geometry,
@@ -430,8 +438,58 @@ impl RelaxedHoverController {
         r * self.nominal_spin.signum() >= self.config.spin_fraction * self.nominal_spin.abs()
     }
 
+    /// Thrust `thrust` (N) and torque `tau_a` (N·m, along a) on the two side rotors alone
+    /// (the lost rotor and its opposite off): the side at +b gives +l·f·a, the one at −b −l·f·a,
+    /// so f± = (F ± τ_a/l)/2; thrust kept first, τ_a cut to what [0, f_max] leaves.
+    fn allocate_pair(&self, thrust: f64, tau_a: f64, k: &[f64; 4]) -> Allocation {
+        let p = &self.params;
+        let b = [-self.arm[1], self.arm[0]];
+        let sides = [(self.lost_rotor + 1) % 4, (self.lost_rotor + 3) % 4];
+        let (plus, minus) = {
+            let [x, y, _] = self.geometry.rotors[sides[0]].position;
+            if x * b[0] + y * b[1] > 0.0 {
+                (sides[0], sides[1])
+            } else {
+                (sides[1], sides[0])
+            }
+        };
+        let kf = p.thrust_coefficient;
+        let f_max = |i: usize| kf * k[i] * p.omega_max * p.omega_max;
+        let cap = f_max(plus).min(f_max(minus));
+        let total = thrust.clamp(0.0, 2.0 * cap);
+        let room = (0.5 * total).min(cap - 0.5 * total).max(0.0);
+        let half_diff = (0.5 * tau_a / p.arm_length).clamp(-room, room);
+        let mut out = Allocation::default();
+        for (i, f) in [
+            (plus, 0.5 * total + half_diff),
+            (minus, 0.5 * total - half_diff),
+        ] {
+            let per = kf * k[i];
+            out.omega_squared[i] = if per > 0.0 { (f / per).max(0.0) } else { 0.0 };
+            out.omega[i] = out.omega_squared[i].sqrt().min(p.omega_max);
+        }
+        let f_plus = kf * k[plus] * out.omega_squared[plus];
+        let f_minus = kf * k[minus] * out.omega_squared[minus];
+        let tau = p.arm_length * (f_plus - f_minus);
+        out.achieved = [f_plus + f_minus, tau * self.arm[0], tau * self.arm[1], 0.0];
+        out.thrust_scale = if thrust > 0.0 {
+            (total / thrust).min(1.0)
+        } else {
+            1.0
+        };
+        out.roll_pitch_scale = if half_diff.abs() < (0.5 * tau_a / p.arm_length).abs() {
+            0.0
+        } else {
+            1.0
+        };
+        out.saturated = out.thrust_scale < 1.0 || out.roll_pitch_scale < 1.0;
+        out.uncontrolled = [false, false, false, true];
+        out
+    }
+
     /// One step: rotor commands from the measurements and the target; `k_live` is the
-    /// effectiveness of the rotors (the lost one is taken as 0 whatever it says); advances
+    /// effectiveness of the rotors (the lost one is taken as 0 whatever it says; 0 on the
+    /// opposite rotor too flies on the side pair alone, two opposing rotors lost); advances
     /// `state` by `dt`.
     pub fn step(
         &self,
@@ -447,6 +505,15 @@ impl RelaxedHoverController {
         let rot = rotation_from_euler(m.euler);
         let w = m.body_rates;
         let r = w[2];
+
+        // The opposite rotor lost as well (k = 0 there): two opposing rotors off, see
+        // [`crate::two_rotor`]. The same law runs with no torque about b at all: a b-rate the
+        // gyroscopic term must brake is steered through ω_a as after a late entry, τ_b is
+        // dropped, and the side pair alone carries thrust and τ_a. (Holding the axis on body z
+        // and steering the b-rate through ω_a all the time diverged in a replay with a 0.5 m
+        // position kick; the tilt schedule and the one-sided override did not.)
+        let opposite = (self.lost_rotor + 2) % 4;
+        let pair_lost = !(k_live[opposite].is_finite() && k_live[opposite] > 0.0);
 
         // Tilt schedule on the spin.
         let frac = (r * self.nominal_spin.signum() / (c.spin_fraction * self.nominal_spin.abs()))
@@ -503,11 +570,40 @@ impl RelaxedHoverController {
         let q_des = (r * d[1] - dd_x) / dz;
         let p_des = (dd_y + r * d[0]) / dz;
 
-        // Rate loop with Euler's equations inverted (rotor momentum from measured speeds).
-        let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
+        // Rate loop with Euler's equations inverted (rotor momentum from measured speeds),
+        // written along a (towards the lost rotor) and b = e_z × a. The live rotors give τ_a of
+        // either sign (the two side rotors) but τ_b = l·f_o ≥ 0 only (the opposite rotor):
+        // Euler's equation along b, I_b ω̇_b = τ_b − ω_a·G with G = (I_a − I_z)·r − h, can
+        // only be driven the other way through the gyroscopic term, by the rate ω_a. So when
+        // the b-rate loop asks for a τ_b below zero — typically on entry from a state the
+        // four-rotor law left rolling towards the lost rotor — the a-rate target becomes the
+        // ω_a that makes that torque with τ_b = 0 (bounded, as G passes through zero during
+        // spin-up), and the axis target waits until the b-rate is under control.
         let h = p.rotor_inertia * self.geometry.net_rotor_speed(&m.rotor_speeds);
-        let tau_x = ix * c.rate_gain * (p_des - w[0]) + (iz - iy) * w[1] * r + h * w[1];
-        let tau_y = iy * c.rate_gain * (q_des - w[1]) + (ix - iz) * r * w[0] - h * w[0];
+        let (a, b) = (self.arm, [-self.arm[1], self.arm[0]]);
+        let (ia, ib) = (self.inertia_a, self.inertia_b);
+        let iz = p.inertia_z;
+        let w_a = a[0] * w[0] + a[1] * w[1];
+        let w_b = b[0] * w[0] + b[1] * w[1];
+        let mut wa_des = a[0] * p_des + a[1] * q_des;
+        let wb_des = b[0] * p_des + b[1] * q_des;
+        let g_b = (ia - iz) * r - h;
+        let g_a = (iz - ib) * r + h;
+        let wbdot = c.rate_gain * (wb_des - w_b);
+        if ib * wbdot + w_a * g_b < 0.0 && g_b.abs() > 1e-9 {
+            let needed = -ib * wbdot / g_b;
+            wa_des = needed.clamp(-MAX_RECOVERY_RATE, MAX_RECOVERY_RATE);
+        }
+        let tau_a = ia * c.rate_gain * (wa_des - w_a) + w_b * g_a;
+        // The opposite rotor cannot pull: τ_b below 0 is cut here, so that the allocator does
+        // not scale τ_a down with it (its roll/pitch factor is common to both).
+        let tau_b = if pair_lost {
+            0.0
+        } else {
+            (ib * wbdot + w_a * g_b).max(0.0)
+        };
+        let tau_x = tau_a * a[0] + tau_b * b[0];
+        let tau_y = tau_a * a[1] + tau_b * b[1];
 
         let mut k = k_live.map(|x| {
             if x.is_finite() {
@@ -517,9 +613,17 @@ impl RelaxedHoverController {
             }
         });
         k[self.lost_rotor] = 0.0;
-        let alloc = self.allocator.allocate(&[thrust, tau_x, tau_y, 0.0], &k);
+        let alloc = if pair_lost {
+            k[opposite] = 0.0;
+            self.allocate_pair(thrust, tau_a, &k)
+        } else {
+            self.allocator.allocate(&[thrust, tau_x, tau_y, 0.0], &k)
+        };
         let mut omega_cmd = alloc.omega;
         omega_cmd[self.lost_rotor] = 0.0;
+        if pair_lost {
+            omega_cmd[opposite] = 0.0;
+        }
 
         // Altitude integral, held while thrust is cut (no wind-up).
         if alloc.thrust_scale >= 1.0 {
@@ -537,6 +641,12 @@ impl RelaxedHoverController {
         }
     }
 }
+
+/// Largest a-rate the recovery of the b-rate may ask for, rad/s: near the spin rate where the
+/// gyroscopic coefficient G passes through zero the ω_a that would be needed grows without bound.
+/// 3 rad/s measured best of 3, 6, 10, 15 on the delayed-detection runs (campaign
+/// `total-loss.toml`, k_ext 50–200 ms late); larger values tilt the axis further during recovery.
+const MAX_RECOVERY_RATE: f64 = 3.0;
 
 /// Bound on the altitude integral, m·s: with k_i = 2/s³ it can supply 1 m/s² (a 10 % mass error).
 const ALT_INTEGRAL_LIMIT: f64 = 0.5;
