@@ -164,25 +164,23 @@ impl ControllerInputValues {
     /// The values in the order of [`INPUT_NAMES`].
     pub fn to_array(&self) -> [f64; INPUT_COUNT] {
         let mut a = [0.0; INPUT_COUNT];
-        let parts: [&[f64]; 9] = [
-            &self.position,
-            &self.velocity,
-            &self.euler,
-            &self.body_rates,
-            &self.omega_meas,
-            &self.reference,
-            &self.reference_rate,
-            &self.reference_accel,
-            &self.k_ext,
-        ];
-        let mut i = 0;
-        for part in parts {
-            for &v in part {
-                a[i] = v;
-                i += 1;
-            }
-        }
+        self.write_to(&mut a);
         a
+    }
+
+    /// Writes the values in the order of [`INPUT_NAMES`] to the first [`INPUT_COUNT`] elements
+    /// of `out` (fixed offsets, so the copy is a few vector moves). Panics if `out` is shorter.
+    pub fn write_to(&self, out: &mut [f64]) {
+        let out = &mut out[..INPUT_COUNT];
+        out[0..3].copy_from_slice(&self.position);
+        out[3..6].copy_from_slice(&self.velocity);
+        out[6..9].copy_from_slice(&self.euler);
+        out[9..12].copy_from_slice(&self.body_rates);
+        out[12..16].copy_from_slice(&self.omega_meas);
+        out[16..20].copy_from_slice(&self.reference);
+        out[20..24].copy_from_slice(&self.reference_rate);
+        out[24..28].copy_from_slice(&self.reference_accel);
+        out[28..32].copy_from_slice(&self.k_ext);
     }
 }
 
@@ -279,30 +277,6 @@ impl OptionalPorts {
         self
     }
 
-    /// Sets the attitude quaternion `[w, x, y, z]` if the FMU has it and it is wanted.
-    pub fn set_quaternion(
-        &self,
-        instance: &mut Instance<'_>,
-        q: &[f64; 4],
-    ) -> Result<(), FmuError> {
-        match &self.quaternion {
-            Some(vrs) => instance.set_real(vrs, q),
-            None => Ok(()),
-        }
-    }
-
-    /// Sets x_d, y_d, their rates and accelerations (world frame) if the FMU has them.
-    pub fn set_horizontal(
-        &self,
-        instance: &mut Instance<'_>,
-        values: &[f64; 6],
-    ) -> Result<(), FmuError> {
-        match &self.horizontal {
-            Some(vrs) => instance.set_real(vrs, values),
-            None => Ok(()),
-        }
-    }
-
     /// (mode, lost rotor) if the FMU has them, (0, 0) otherwise.
     pub fn get_mode(&self, instance: &mut Instance<'_>) -> Result<[i32; 2], FmuError> {
         match &self.mode {
@@ -313,6 +287,71 @@ impl OptionalPorts {
             }
             None => Ok([0; 2]),
         }
+    }
+}
+
+/// Every Real input the host sets per step, in one `fmi2SetReal`: the contract's
+/// [`INPUT_COUNT`] in the order of [`INPUT_NAMES`], then the six position references
+/// ([`HORIZONTAL_INPUT_NAMES`]) when the FMU declares them, then the attitude quaternion
+/// ([`QUATERNION_INPUT_NAMES`]) when declared and selected. One call instead of two halves the
+/// per-call cost (checks, state machine, logging switch) on the FMU's side, and an FMU whose
+/// variables lie in contiguous runs gets each run as one slice.
+#[derive(Debug, Clone)]
+pub struct StepInputs {
+    vrs: [Fmi2ValueReference; STEP_INPUTS_MAX],
+    /// Where the horizontal references sit in `vrs`, and where the quaternion does.
+    horizontal_at: Option<usize>,
+    quaternion_at: Option<usize>,
+    len: usize,
+}
+
+/// The contract's 32 inputs, the 6 position references and the 4 quaternion components.
+const STEP_INPUTS_MAX: usize = INPUT_COUNT + 6 + 4;
+
+impl StepInputs {
+    /// The references of `ports` and, when declared (and wanted), the position references and
+    /// the attitude quaternion of `optional`.
+    pub fn new(ports: &ControllerPorts, optional: &OptionalPorts) -> Self {
+        let mut vrs = [0; STEP_INPUTS_MAX];
+        vrs[..INPUT_COUNT].copy_from_slice(&ports.inputs);
+        let mut len = INPUT_COUNT;
+        let horizontal_at = optional.horizontal.map(|h| {
+            vrs[len..len + 6].copy_from_slice(&h);
+            len += 6;
+            len - 6
+        });
+        let quaternion_at = optional.quaternion.map(|q| {
+            vrs[len..len + 4].copy_from_slice(&q);
+            len += 4;
+            len - 4
+        });
+        StepInputs {
+            vrs,
+            horizontal_at,
+            quaternion_at,
+            len,
+        }
+    }
+
+    /// Sets `values`, (if the FMU has them) `horizontal` (x_d, y_d, their rates and
+    /// accelerations, world frame) and (if sent) the attitude quaternion `[w, x, y, z]`
+    /// (body to world) in one `fmi2SetReal`.
+    pub fn set(
+        &self,
+        instance: &mut Instance<'_>,
+        values: &ControllerInputValues,
+        horizontal: &[f64; 6],
+        quaternion: &[f64; 4],
+    ) -> Result<(), FmuError> {
+        let mut all = [0.0; STEP_INPUTS_MAX];
+        values.write_to(&mut all);
+        if let Some(at) = self.horizontal_at {
+            all[at..at + 6].copy_from_slice(horizontal);
+        }
+        if let Some(at) = self.quaternion_at {
+            all[at..at + 4].copy_from_slice(quaternion);
+        }
+        instance.set_real(&self.vrs[..self.len], &all[..self.len])
     }
 }
 
