@@ -314,6 +314,13 @@ pub struct RelaxedHoverState {
     pub altitude_integral: f64,
     /// Thrust commanded last step, N (for the orbit compensation), 0 before the first step.
     pub last_thrust: f64,
+    /// Two-rotor mode: the lagged rotor-speed commands (see
+    /// [`RelaxedHoverController::pair_command_lag`]), rad/s.
+    #[serde(default)]
+    pub pair_command: [f64; 4],
+    /// Whether `pair_command` has been initialised from the measured rotor speeds.
+    #[serde(default)]
+    pub pair_command_started: bool,
 }
 
 /// What one relaxed-hover step produces.
@@ -514,6 +521,39 @@ impl RelaxedHoverController {
         out
     }
 
+    /// Two-rotor mode: the rotor speed commands `omega_cmd` passed through a first-order lag
+    /// with time constant max(0, T − τ), T = [`PAIR_COMMAND_LAG`], τ = `motor_time_constant`
+    /// (the controller's motor model), so that command lag plus motor lag is at least T;
+    /// started from the measured `rotor_speeds`; `dt` = 0 changes nothing.
+    pub fn pair_command_lag(
+        &self,
+        omega_cmd: &[f64; 4],
+        rotor_speeds: &[f64; 4],
+        motor_time_constant: f64,
+        state: &mut RelaxedHoverState,
+        dt: f64,
+    ) -> [f64; 4] {
+        let lag = (PAIR_COMMAND_LAG - motor_time_constant.max(0.0)).max(0.0);
+        if lag <= 0.0 {
+            return *omega_cmd;
+        }
+        if !state.pair_command_started {
+            state.pair_command_started = true;
+            state.pair_command = rotor_speeds.map(|w| if w.is_finite() { w.max(0.0) } else { 0.0 });
+        }
+        let gain = 1.0 - (-dt / lag).exp();
+        let mut out = [0.0; 4];
+        for i in 0..4 {
+            state.pair_command[i] += gain * (omega_cmd[i] - state.pair_command[i]);
+            out[i] = if omega_cmd[i] == 0.0 {
+                0.0
+            } else {
+                state.pair_command[i]
+            };
+        }
+        out
+    }
+
     /// One step: rotor commands from the measurements and the target; `k_live` is the
     /// effectiveness of the rotors (the lost one is taken as 0 whatever it says; 0 on the
     /// opposite rotor too flies on the side pair alone, two opposing rotors lost); advances
@@ -672,6 +712,10 @@ impl RelaxedHoverController {
         }
     }
 }
+
+/// Lag the two-rotor mode's rotor speed commands need, s (see
+/// [`RelaxedHoverController::pair_command_lag`]).
+const PAIR_COMMAND_LAG: f64 = 0.025;
 
 /// Largest a-rate the recovery of the b-rate may ask for, rad/s: near the spin rate where the
 /// gyroscopic coefficient G passes through zero the ω_a that would be needed grows without bound.

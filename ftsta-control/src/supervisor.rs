@@ -227,7 +227,8 @@ impl Supervisor {
                 }
             }
         }
-        let out = self.relaxed_step(inputs, horizontal, &mut next, &mut extra, dt);
+        let tau = ctl.config().estimator.motor_time_constant;
+        let out = self.relaxed_step(inputs, horizontal, &mut next, &mut extra, tau, dt);
         *state = next;
         Ok((out, extra))
     }
@@ -255,7 +256,8 @@ impl Supervisor {
         }
         // Evaluation must not advance: a zero-length step of the relaxed law changes nothing
         // but the last-thrust memory, which is discarded with `scratch`.
-        let out = self.relaxed_step(inputs, horizontal, &mut scratch, &mut extra, 0.0);
+        let tau = ctl.config().estimator.motor_time_constant;
+        let out = self.relaxed_step(inputs, horizontal, &mut scratch, &mut extra, tau, 0.0);
         Ok((out, extra))
     }
 
@@ -323,6 +325,7 @@ impl Supervisor {
         horizontal: &HorizontalReference,
         state: &mut SupervisorState,
         extra: &mut SupervisorOutputs,
+        motor_time_constant: f64,
         dt: f64,
     ) -> ControllerOutputs {
         let j = state.lost_rotor.unwrap_or(0);
@@ -345,7 +348,16 @@ impl Supervisor {
         if state.lost_pair {
             k[(j + 2) % 4] = 0.0;
         }
-        let cmd = rh.step(&inputs.measurements, &target, &k, &mut state.relaxed, dt);
+        let mut cmd = rh.step(&inputs.measurements, &target, &k, &mut state.relaxed, dt);
+        if state.lost_pair {
+            cmd.omega_cmd = rh.pair_command_lag(
+                &cmd.omega_cmd,
+                &inputs.measurements.rotor_speeds,
+                motor_time_constant,
+                &mut state.relaxed,
+                dt,
+            );
+        }
         if !state.lost_pair && rh.spun_up(inputs.measurements.body_rates[2]) {
             state.mode = FlightMode::RelaxedHover;
         }

@@ -78,3 +78,42 @@ fn without_yaw_damping_there_is_no_equilibrium() {
     assert!(two_rotor_equilibrium(&p, 4, 1e-3).is_err());
     assert!(two_rotor_equilibrium(&p, 0, f64::NAN).is_err());
 }
+
+/// The two-rotor mode's command lag against the closed-form step response of a first-order lag,
+/// 1 − exp(−t/T) with T = 25 ms − τ: exact for a held input, so the tolerance is rounding
+/// (1e-9 of the step). With the controller's motor model already that slow, no lag is added.
+#[test]
+fn the_two_rotor_command_lag_is_the_first_order_lag_the_motor_model_leaves_out() {
+    use ftsta_control::relaxed_hover::{
+        RelaxedHoverConfig, RelaxedHoverController, RelaxedHoverState,
+    };
+    let p = VehicleParams::default();
+    let rh = RelaxedHoverController::new(&p, &RelaxedHoverConfig::default(), 0).unwrap();
+    let start = [0.0, 300.0, 0.0, 300.0];
+    let cmd = [0.0, 400.0, 0.0, 500.0];
+    let dt = 1e-3;
+    for tau in [0.0, 0.01] {
+        let lag = 0.025 - tau;
+        let mut s = RelaxedHoverState::default();
+        let mut out = [0.0; 4];
+        for k in 1..=40 {
+            out = rh.pair_command_lag(&cmd, &start, tau, &mut s, dt);
+            let t = k as f64 * dt;
+            for i in [1, 3] {
+                let want = cmd[i] + (start[i] - cmd[i]) * (-t / lag).exp();
+                assert!(
+                    (out[i] - want).abs() < 1e-9 * (cmd[i] - start[i]),
+                    "{tau} {k} {i}"
+                );
+            }
+        }
+        assert_eq!([out[0], out[2]], [0.0, 0.0], "lost rotors stay off");
+        // A zero-length step (an evaluation) changes nothing.
+        let before = s;
+        rh.pair_command_lag(&cmd, &start, tau, &mut s, 0.0);
+        assert_eq!(before, s);
+    }
+    let mut s = RelaxedHoverState::default();
+    assert_eq!(rh.pair_command_lag(&cmd, &start, 0.025, &mut s, dt), cmd);
+    assert_eq!(rh.pair_command_lag(&cmd, &start, 0.05, &mut s, dt), cmd);
+}
