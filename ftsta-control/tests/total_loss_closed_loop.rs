@@ -289,15 +289,15 @@ fn rotor_4_lost_and_reported_50_ms_late_is_recovered() {
 }
 
 #[test]
-fn two_opposing_rotors_lost_enter_the_two_rotor_mode_and_hold_altitude() {
-    // Rotors 1 and 3 stop at 1 s; detected from the rotor speeds. With ideal motors (this rigid
-    // body) the mode does not hold the position (docs: it does with 25 ms motors), so only what
-    // it does here is checked: entry within 50 ms, altitude within the 0.5 m target from 3 s
-    // after the loss, and the spin in the live pair's reaction direction (+z for clockwise 2, 4),
-    // of the order of the equilibrium κ m g/γ (the tilt schedule leans the axis, which changes
+fn two_opposing_rotors_lost_enter_the_two_rotor_mode_and_hold_altitude_and_position() {
+    // Rotors 1 and 3 stop at 1 s; detected from the rotor speeds; ideal motors (this rigid body),
+    // so the mode's command lag is on. Checked against the targets of this case: entry within
+    // 50 ms, altitude within 0.5 m from 3 s after the loss, within 1 m of the hold point from
+    // 8 s after, and the spin in the live pair's reaction direction (+z for clockwise 2, 4), of
+    // the order of the equilibrium κ m g/γ (the tilt schedule leans the axis, which changes
     // the balance: within 25 %).
     let (tf, gamma) = (1.0, 2.75e-3);
-    let tr = fly_detected(Some(0), tf, gamma, [0.0; 3], 9.0, None, true);
+    let tr = fly_detected(Some(0), tf, gamma, [0.0; 3], 10.0, None, true);
     let i = tr
         .mode
         .iter()
@@ -308,6 +308,10 @@ fn two_opposing_rotors_lost_enter_the_two_rotor_mode_and_hold_altitude() {
     for (t, b) in tr.t.iter().zip(&tr.body) {
         if *t > tf + 3.0 {
             assert!((b.p[2] - 2.0).abs() < 0.5, "t {t}: z {}", b.p[2]);
+        }
+        if *t > tf + 8.0 {
+            let d = b.p[0].hypot(b.p[1]);
+            assert!(d < 1.0, "t {t}: excursion {d}");
         }
     }
     let p = VehicleParams::default();
