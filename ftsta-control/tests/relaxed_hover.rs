@@ -1,31 +1,11 @@
-//! The one-rotor-off equilibria against Euler's equations written out here (not the crate's
+//! The one-rotor-off equilibria against Euler's equations written out in `tests/euler` (not the crate's
 //! balance), against an independent feasibility study, and the relaxed-hover law's refusals.
 
 use ftsta_control::relaxed_hover::{equilibrium, EquilibriumError};
 use ftsta_control::VehicleParams;
 
-/// Body angular acceleration of the Table 1 vehicle with rotor speeds `w` (rad/s) at body rates
-/// `omega` under yaw damping `gamma`, rotors of eq. (6) typed in: 1 at −x CCW, 2 at −y CW,
-/// 3 at +x CCW, 4 at +y CW.
-fn angular_acceleration(p: &VehicleParams, w: [f64; 4], omega: [f64; 3], gamma: f64) -> [f64; 3] {
-    let l = p.arm_length;
-    let t = w.map(|x| p.thrust_coefficient * x * x);
-    let spin = [1.0, -1.0, 1.0, -1.0];
-    // r × (0, 0, T) for r = (x, y, 0) is (y T, −x T, 0).
-    let tau_x = -l * t[1] + l * t[3];
-    let tau_y = l * t[0] - l * t[2];
-    let tau_z: f64 = (0..4)
-        .map(|i| -spin[i] * p.drag_coefficient * w[i] * w[i])
-        .sum();
-    let h: f64 = (0..4).map(|i| spin[i] * p.rotor_inertia * w[i]).sum();
-    let [wx, wy, wz] = omega;
-    let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
-    [
-        (tau_x - (iz - iy) * wy * wz - h * wy) / ix,
-        (tau_y - (ix - iz) * wz * wx + h * wx) / iy,
-        (tau_z - (iy - ix) * wx * wy - gamma * wz) / iz,
-    ]
-}
+mod euler;
+use euler::angular_acceleration;
 
 #[test]
 fn every_equilibrium_is_a_steady_spin_of_eulers_equations() {
