@@ -5,6 +5,11 @@
 //!   of the scenario's closed loop (RK4 plant), median over passes of the mean per step.
 //! - `fmi_step_ns`: the same inputs through the loaded FMU's C ABI: `fmi2SetReal` (32 inputs)
 //!   + `fmi2DoStep` + `fmi2GetReal` (16 outputs); `fmi_over_bare` is their ratio.
+//! - `supervisor_step_ns`: `Supervisor::step` around a `FlightController`, the library call the
+//!   FMU's `fmi2DoStep` makes (input validation, loss detection and mode logic, then the law),
+//!   on the same replay; `fmi_over_supervisor` = `fmi_step_ns / supervisor_step_ns` is the cost
+//!   of the FMI layer alone for equal work. `controller_update_ns` does less than the FMU's
+//!   step (no supervisor), so `fmi_over_bare` charges the supervisor to the FMI layer too.
 //! - `rtf_rapier`, `rtf_ode`: the Rust host's closed loop ([`cosim::run`]: sensors, FMU,
 //!   plant, samples kept), simulated s per wall s, median of several runs, one thread.
 //! - `rtf_fmpy`: the same scenario with fmpy as master around the Python test plant
@@ -24,7 +29,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use ftsta_control::{
-    ControllerConfig, ControllerInputs, FlightController, Measurements, Reference,
+    ControllerConfig, ControllerInputs, FlightController, HorizontalReference, Measurements,
+    Reference, Supervisor, SupervisorConfig, SupervisorState,
 };
 use serde::Serialize;
 
@@ -47,6 +53,10 @@ pub struct BenchFigures {
     pub fmi_step_ns: f64,
     /// `fmi_step_ns / controller_update_ns`.
     pub fmi_over_bare: f64,
+    /// `Supervisor::step` (the library call of the FMU's step), ns per call.
+    pub supervisor_step_ns: f64,
+    /// `fmi_step_ns / supervisor_step_ns`: the FMI layer's cost for equal work.
+    pub fmi_over_supervisor: f64,
     /// Host closed loop with the rapier plant, simulated s per wall s.
     pub rtf_rapier: f64,
     /// Host closed loop with the RK4 plant.
@@ -193,6 +203,40 @@ fn time_library(
         let t0 = Instant::now();
         for inp in table {
             let out = ctl.step(black_box(inp), h).map_err(|e| e.to_string())?;
+            last = black_box(out).omega_cmd;
+        }
+        times.push(t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64);
+    }
+    Ok((median(times), last))
+}
+
+/// Mean ns per `Supervisor::step` (the FMU model's call per step: the horizontal references at
+/// rest, the supervisor's default configuration as the FMU's) over one replay; median over
+/// `passes`. Returns it and the last command.
+fn time_supervisor(
+    sc: &Scenario,
+    table: &[ControllerInputs],
+    passes: usize,
+) -> Result<(f64, [f64; 4]), String> {
+    let mut config = ControllerConfig::default();
+    if let Some(a) = sc.allocation_override() {
+        config.allocation = Allocation::from_code(a, "allocation")?.into();
+    }
+    let supervisor = Supervisor::new(SupervisorConfig::default(), &config.params)
+        .map_err(|e| e.to_string())?;
+    let mut ctl = FlightController::new(config).map_err(|e| e.to_string())?;
+    let horizontal = HorizontalReference::default();
+    let h = sc.file.step;
+    let mut times = Vec::with_capacity(passes);
+    let mut last = [0.0; 4];
+    for _ in 0..passes {
+        ctl.reset();
+        let mut state = SupervisorState::default();
+        let t0 = Instant::now();
+        for inp in table {
+            let (out, _) = supervisor
+                .step(&mut ctl, black_box(inp), &horizontal, &mut state, h)
+                .map_err(|e| e.to_string())?;
             last = black_box(out).omega_cmd;
         }
         times.push(t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64);
@@ -374,20 +418,23 @@ pub fn measure(
     let table = replay_table(sc, ode_record.as_ref().expect("at least one RK4 run"));
     let passes = opts.passes.max(1);
     let (bare, bare_last) = time_library(sc, &table, passes)?;
+    let (sup, sup_last) = time_supervisor(sc, &table, passes)?;
     let (fmi, fmi_last) = time_fmi(fmu, sc, &table, passes)?;
-    // Both replays must have computed the same thing, or the ratio compares different work
+    // The replays must have computed the same thing, or the ratio compares different work
     // (the FMU is this library behind the C ABI; 1e-9 relative allows a different compiler
     // flag set in the cdylib, and is far below any behavioural difference).
-    for i in 0..4 {
-        let d = (bare_last[i] - fmi_last[i]).abs();
-        if d > 1e-9 * bare_last[i].abs().max(1.0) {
-            return Err(format!(
-                "the FMU and the library disagree on the replay (omega_cmd[{}]: {} vs {}): is \
-                 the FMU built from this source? Run `cargo xtask fmu`",
-                i + 1,
-                fmi_last[i],
-                bare_last[i]
-            ));
+    for (what, lib_last) in [("FlightController", bare_last), ("Supervisor", sup_last)] {
+        for i in 0..4 {
+            let d = (lib_last[i] - fmi_last[i]).abs();
+            if d > 1e-9 * lib_last[i].abs().max(1.0) {
+                return Err(format!(
+                    "the FMU and the library ({what}) disagree on the replay (omega_cmd[{}]: {} \
+                     vs {}): is the FMU built from this source? Run `cargo xtask fmu`",
+                    i + 1,
+                    fmi_last[i],
+                    lib_last[i]
+                ));
+            }
         }
     }
 
@@ -453,6 +500,8 @@ pub fn measure(
             controller_update_ns: bare,
             fmi_step_ns: fmi,
             fmi_over_bare: fmi / bare,
+            supervisor_step_ns: sup,
+            fmi_over_supervisor: fmi / sup,
             rtf_rapier: rtf[0],
             rtf_ode: rtf[1],
             rtf_fmpy,
@@ -492,6 +541,10 @@ impl BenchReport {
         s.push_str(&format!(
             "FMI step (SetReal 32 + DoStep + GetReal 16)       {:>10.1} ns   = {:.2} × bare (target ≤ 2×)\n",
             f.fmi_step_ns, f.fmi_over_bare
+        ));
+        s.push_str(&format!(
+            "supervisor step (Supervisor::step, the FMU's call) {:>10.1} ns;  FMI step = {:.2} × it (equal work)\n",
+            f.supervisor_step_ns, f.fmi_over_supervisor
         ));
         s.push_str(&format!(
             "closed loop, Rust host + rapier plant             {:>10.0} × real time (target ≥ 200×)\n",
