@@ -222,14 +222,16 @@ pub(crate) unsafe fn call<M: Model>(
     if unsafe { &(*p).busy }.replace(true) {
         return fmi2Error;
     }
-    // SAFETY: live, no `&mut` alive.
-    unsafe {
-        log_through(p, |logger| {
-            if logger.enabled(CALLS) {
+    // SAFETY: live, no `&mut` alive. Whether calls are logged is a flag of ours (no foreign
+    // code runs to read it), so the guarded logging is entered only when it logs.
+    if unsafe { &(*p).logger }.enabled(CALLS) {
+        // SAFETY: as above.
+        unsafe {
+            log_through(p, |logger| {
                 logger.log(fmi2OK, CALLS, &format!("{function}({})", args()));
-            }
-        })
-    };
+            })
+        };
+    }
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: live; the only reference to the instance until this closure returns (a
         // nested call was refused above, the logger does not run in here).
@@ -779,6 +781,17 @@ impl<M> Clone for BlockEntry<M> {
 }
 impl<M> Copy for BlockEntry<M> {}
 
+/// Runs recorded by [`RealDispatch::check`]: enough for the calls a host makes per step (one
+/// run per block); a call with more runs is walked twice.
+const MAX_RUNS: usize = 8;
+
+/// The runs of one `fmi2SetReal` call: (start in `vr[]`, length), the first [`MAX_RUNS`] of
+/// `count`.
+struct Runs {
+    count: usize,
+    runs: [(usize, usize); MAX_RUNS],
+}
+
 /// The Real dispatch of a model, by value reference.
 pub(crate) struct RealDispatch<M> {
     entries: Box<[RealEntry<M>]>,
@@ -920,14 +933,29 @@ impl<M: Model> RealDispatch<M> {
 
     /// Whether setting `values` at `vrs` passes every check of [`check_set`] in a state that
     /// `mask::SET` admits (`before_stepping`: instantiated or initialization mode).
+    #[cfg(test)]
     fn settable(&self, vrs: &[fmi2ValueReference], values: &[f64], before_stepping: bool) -> bool {
+        self.check(vrs, values, before_stepping).is_some()
+    }
+
+    /// [`RealDispatch::settable`], returning the runs it walked (for
+    /// [`RealDispatch::apply_runs`], so the apply pass does not look for them again), `None`
+    /// if a value is refused.
+    fn check(
+        &self,
+        vrs: &[fmi2ValueReference],
+        values: &[f64],
+        before_stepping: bool,
+    ) -> Option<Runs> {
         let n = vrs.len().min(values.len());
+        let mut runs = Runs {
+            count: 0,
+            runs: [(0, 0); MAX_RUNS],
+        };
         let mut i = 0;
         while i < n {
             let r = vrs[i] as usize;
-            let Some(e) = self.entries.get(r) else {
-                return false;
-            };
+            let e = self.entries.get(r)?;
             let state_ok = match e.rule {
                 RealRule::AnySetState => true,
                 RealRule::BeforeStepping => before_stepping,
@@ -941,48 +969,71 @@ impl<M: Model> RealDispatch<M> {
                 .zip(&self.hi[r..r + k])
                 .fold(true, |ok, ((&v, &lo), &hi)| ok & (v >= lo) & (v <= hi));
             if !(state_ok && in_range) {
-                return false;
+                return None;
             }
+            if let Some(slot) = runs.runs.get_mut(runs.count) {
+                *slot = (i, k);
+            }
+            runs.count += 1;
             i += k;
         }
-        true
+        Some(runs)
     }
 
-    /// Applies values that [`RealDispatch::settable`] accepted: a run inside a block as one copy
+    /// Applies values that [`RealDispatch::check`] accepted, along the runs it found.
+    fn apply_runs(&self, model: &mut M, vrs: &[fmi2ValueReference], values: &[f64], runs: &Runs) {
+        match runs.runs.get(..runs.count) {
+            Some(found) => {
+                for &(i, k) in found {
+                    self.apply_run(model, vrs[i], &values[i..i + k]);
+                }
+            }
+            // More runs than recorded: walk them again.
+            None => self.apply(model, vrs, values),
+        }
+    }
+
+    /// Applies values that [`RealDispatch::check`] accepted: a run inside a block as one copy
     /// (then the block's `changed`), anything else through the rows' setters.
     fn apply(&self, model: &mut M, vrs: &[fmi2ValueReference], values: &[f64]) {
         let n = vrs.len().min(values.len());
         let mut i = 0;
         while i < n {
-            let r = vrs[i];
             let k = self.run_len(&vrs[i..n]);
-            let src = &values[i..i + k];
-            let block = self.blocks.get(self.entries[r as usize].block as usize);
-            let copied = match block {
-                Some(b) => match b.values_mut {
-                    Some(values_mut) => {
-                        let start = (r - b.first) as usize;
-                        match values_mut(model).get_mut(start..start + k) {
-                            Some(dst) => {
-                                dst.copy_from_slice(src);
-                                (b.changed)(model);
-                                true
-                            }
-                            None => false,
+            self.apply_run(model, vrs[i], &values[i..i + k]);
+            i += k;
+        }
+    }
+
+    /// Applies `src` to the run of value references starting at `r` (a run as
+    /// [`RealDispatch::run_len`] finds them).
+    #[inline(always)]
+    fn apply_run(&self, model: &mut M, r: fmi2ValueReference, src: &[f64]) {
+        let k = src.len();
+        let block = self.blocks.get(self.entries[r as usize].block as usize);
+        let copied = match block {
+            Some(b) => match b.values_mut {
+                Some(values_mut) => {
+                    let start = (r - b.first) as usize;
+                    match values_mut(model).get_mut(start..start + k) {
+                        Some(dst) => {
+                            dst.copy_from_slice(src);
+                            (b.changed)(model);
+                            true
                         }
-                    }
-                    None => false,
-                },
-                None => false,
-            };
-            if !copied {
-                for (j, &v) in src.iter().enumerate() {
-                    if let Some(set) = self.entries[r as usize + j].set {
-                        set(model, v);
+                        None => false,
                     }
                 }
+                None => false,
+            },
+            None => false,
+        };
+        if !copied {
+            for (j, &v) in src.iter().enumerate() {
+                if let Some(set) = self.entries[r as usize + j].set {
+                    set(model, v);
+                }
             }
-            i += k;
         }
     }
 
@@ -1140,7 +1191,7 @@ pub unsafe fn set_real<M: Model>(
                     MachineState::Instantiated | MachineState::InitializationMode
                 );
                 let dispatch = &inst.reals;
-                if !dispatch.settable(vrs, values, before_stepping) {
+                let Some(runs) = dispatch.check(vrs, values, before_stepping) else {
                     for (&r, &v) in vrs.iter().zip(values) {
                         check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
                             Value::Real { range, .. } if !range.contains(v) => Some(format!("{v}")),
@@ -1152,8 +1203,8 @@ pub unsafe fn set_real<M: Model>(
                     return Err(Refusal::error(
                         "internal error: the value check of fmi2SetReal is inconsistent; nothing of this call was applied",
                     ));
-                }
-                dispatch.apply(&mut inst.model, vrs, values);
+                };
+                dispatch.apply_runs(&mut inst.model, vrs, values, &runs);
                 Ok(fmi2OK)
             },
         )
@@ -1872,6 +1923,7 @@ mod bulk_tests {
         let mut rng = Lcg(20_261_216);
         let n_rows = TABLE.len() as u64;
         let mut accepted = 0;
+        let mut long_calls = 0;
         for case in 0..20_000 {
             let n = 1 + rng.below(9) as usize;
             // Mostly runs from a random start (the case the bulk path is for), with jumps,
@@ -1921,6 +1973,12 @@ mod bulk_tests {
                 dispatch.apply(&mut bulk, &vrs, &values);
                 rows_apply(&mut rows, &vrs, &values);
                 assert_eq!(bulk, rows, "case {case}: {vrs:?} = {values:?}");
+                // Along the runs the check recorded (all of them, or too many and walked again).
+                let runs = dispatch.check(&vrs, &values, before).expect("accepted above");
+                long_calls += usize::from(runs.count > MAX_RUNS);
+                let mut along = Toy::new();
+                dispatch.apply_runs(&mut along, &vrs, &values, &runs);
+                assert_eq!(along, rows, "case {case}: {vrs:?} = {values:?} along the runs");
             }
             // Reading: every reference a Real row, then the rows' getters.
             let all_real = vrs.iter().all(|&r| {
@@ -1944,6 +2002,8 @@ mod bulk_tests {
         }
         // The sequence must have exercised the accepting path, not only refusals.
         assert!(accepted > 5_000, "only {accepted} accepted calls");
+        // Calls of up to 9 values mostly form fewer than MAX_RUNS runs; a few must not.
+        assert!(long_calls > 0, "no accepted call had more than {MAX_RUNS} runs");
     }
 
     #[test]

@@ -491,12 +491,19 @@ impl Model for FtStaController {
         if self.config_changed {
             self.rebuild()?;
         }
-        let inputs = self.controller_inputs()?;
+        // With Euler angles (the default) the inputs as set are the controller's: no copy.
+        let derived;
+        let inputs = if self.config.attitude_input == 0 {
+            &self.inputs
+        } else {
+            derived = self.controller_inputs()?;
+            &derived
+        };
         let before = *self.controller.state();
         let mut supervisor_state = self.supervisor_state;
         let stepped = self.supervisor.step(
             &mut self.controller,
-            &inputs,
+            inputs,
             &self.horizontal,
             &mut supervisor_state,
             h,

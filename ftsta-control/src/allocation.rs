@@ -64,6 +64,11 @@ pub struct Allocator {
     b: Matrix4<f64>,
     /// B⁻¹, once: (B·diag(k))⁻¹ = diag(1/k)·B⁻¹, so no per-step inversion is needed.
     b_inv: Option<Matrix4<f64>>,
+    /// The signed zeros the off-diagonal terms of the product `B·diag(k)` add to each entry
+    /// (see [`scale_columns`]).
+    b_zeros: Matrix4<f64>,
+    /// The same for `diag(1/k)·B⁻¹` (see [`scale_rows`]).
+    b_inv_zeros: Matrix4<f64>,
     max_speed_squared: f64,
     max_speed: f64,
 }
@@ -75,9 +80,12 @@ impl Allocator {
     /// Allocator for `params` with the mixer derived from `geometry`.
     pub fn new(params: &VehicleParams, geometry: &RotorGeometry) -> Self {
         let b = geometry.effectiveness_matrix(params);
+        let b_inv = b.try_inverse();
         Allocator {
             b,
-            b_inv: b.try_inverse(),
+            b_inv,
+            b_zeros: column_scaling_zeros(&b),
+            b_inv_zeros: b_inv.map_or(Matrix4::zeros(), |m| row_scaling_zeros(&m)),
             max_speed_squared: params.omega_max * params.omega_max,
             max_speed: params.omega_max,
         }
@@ -98,7 +106,7 @@ impl Allocator {
                 0.0
             }
         });
-        let m = self.b * Matrix4::from_diagonal(&Vector4::from(k));
+        let m = scale_columns(&self.b, &self.b_zeros, &k);
         if u.iter().any(|x| !x.is_finite()) {
             return self.finish_with(&m, u, [0.0; 4], true, true, 0.0, 0.0, [true; 4]);
         }
@@ -127,7 +135,7 @@ impl Allocator {
     ) -> Allocation {
         // Every k here is at least DEAD_ROTOR_THRESHOLD, so 1/k is bounded.
         let inv = match self.b_inv {
-            Some(b_inv) => Matrix4::from_diagonal(&Vector4::from(k.map(|x| 1.0 / x))) * b_inv,
+            Some(b_inv) => scale_rows(&b_inv, &self.b_inv_zeros, &k.map(|x| 1.0 / x)),
             None => match m.try_inverse() {
                 Some(inv) => inv,
                 None => return self.allocate_thrust_only(m, u, thrust, &[0, 1, 2, 3]),
@@ -310,6 +318,49 @@ impl Allocator {
     }
 }
 
+// The allocator runs every step; the two products with a diagonal matrix it needs were 4×4
+// matrix products (64 multiplications each). Each entry of such a product is one non-zero term
+// plus three terms `x·0` (signed zeros, their signs those of the constant matrix): adding the
+// zeros changes a non-zero term not at all, and a zero term only in its sign. So the product is
+// exactly `term + zeros`, with `zeros` the sum of the three signed zeros, fixed by the constant
+// matrix and computed once (bit for bit the product nalgebra computes, signed zeros included).
+
+/// `zeros[(i, j)]` = Σ_{l ≠ j} `a[(i, l)]·0` for `a·diag(k)`.
+fn column_scaling_zeros(a: &Matrix4<f64>) -> Matrix4<f64> {
+    Matrix4::from_fn(|i, j| {
+        (0..4)
+            .filter(|&l| l != j)
+            .fold(None, |acc: Option<f64>, l| {
+                let z = a[(i, l)] * 0.0;
+                Some(acc.map_or(z, |s| z + s))
+            })
+            .unwrap_or(0.0)
+    })
+}
+
+/// `zeros[(i, j)]` = Σ_{l ≠ i} `0·a[(l, j)]` for `diag(d)·a`.
+fn row_scaling_zeros(a: &Matrix4<f64>) -> Matrix4<f64> {
+    Matrix4::from_fn(|i, j| {
+        (0..4)
+            .filter(|&l| l != i)
+            .fold(None, |acc: Option<f64>, l| {
+                let z = 0.0 * a[(l, j)];
+                Some(acc.map_or(z, |s| z + s))
+            })
+            .unwrap_or(0.0)
+    })
+}
+
+/// `a·diag(k)`, equal bit for bit to the matrix product (finite `a` and `k`).
+fn scale_columns(a: &Matrix4<f64>, zeros: &Matrix4<f64>, k: &[f64; 4]) -> Matrix4<f64> {
+    Matrix4::from_fn(|i, j| a[(i, j)] * k[j] + zeros[(i, j)])
+}
+
+/// `diag(d)·a`, equal bit for bit to the matrix product (finite `a` and `d`).
+fn scale_rows(a: &Matrix4<f64>, zeros: &Matrix4<f64>, d: &[f64; 4]) -> Matrix4<f64> {
+    Matrix4::from_fn(|i, j| d[i] * a[(i, j)] + zeros[(i, j)])
+}
+
 /// Largest x in [0, 1] with `ok(x)`, given `ok(0)` and a convex feasible set (bisection).
 fn largest_feasible(ok: impl Fn(f64) -> bool) -> f64 {
     if ok(1.0) {
@@ -325,4 +376,49 @@ fn largest_feasible(ok: impl Fn(f64) -> bool) -> f64 {
         }
     }
     lo
+}
+
+#[cfg(test)]
+mod diagonal_product_tests {
+    //! The scaled matrices against nalgebra's matrix products with a diagonal matrix, bit for
+    //! bit (signed zeros included): the allocator's results must not depend on the shortcut.
+    use super::*;
+
+    /// Effectiveness values of every kind the allocator sees: 1, 0, −0 (what `clamp` leaves of
+    /// −0), the dead-rotor threshold and values between.
+    const K: [f64; 7] = [1.0, 0.0, -0.0, DEAD_ROTOR_THRESHOLD, 0.4, 0.123_456_789, 0.999_999];
+
+    fn matrices() -> Vec<Matrix4<f64>> {
+        let params = VehicleParams::default();
+        let b = RotorGeometry::from_params(&params).effectiveness_matrix(&params);
+        let mut v = vec![b, b.try_inverse().unwrap()];
+        // A matrix with zeros of both signs and negative entries in every row and column.
+        v.push(Matrix4::from_fn(|i, j| match (i + 2 * j) % 4 {
+            0 => 0.0,
+            1 => -0.0,
+            2 => -1.5 - i as f64,
+            _ => 2.25 + j as f64,
+        }));
+        v
+    }
+
+    fn same_bits(a: &Matrix4<f64>, b: &Matrix4<f64>) -> bool {
+        a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+
+    #[test]
+    fn scaled_columns_and_rows_equal_the_matrix_products() {
+        for a in matrices() {
+            let (zc, zr) = (column_scaling_zeros(&a), row_scaling_zeros(&a));
+            for k0 in K {
+                for k1 in K {
+                    let k = [k0, k1, K[(k0.to_bits() % 7) as usize], 0.4];
+                    let by_product = a * Matrix4::from_diagonal(&Vector4::from(k));
+                    assert!(same_bits(&scale_columns(&a, &zc, &k), &by_product), "{a} {k:?}");
+                    let by_product = Matrix4::from_diagonal(&Vector4::from(k)) * a;
+                    assert!(same_bits(&scale_rows(&a, &zr, &k), &by_product), "{a} {k:?}");
+                }
+            }
+        }
+    }
 }

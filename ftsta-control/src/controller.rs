@@ -190,6 +190,51 @@ pub struct FlightController {
     geometry: RotorGeometry,
     allocator: Allocator,
     state: ControllerState,
+    /// The filters' gains for the last step length (not state: a function of it).
+    lag_gains: LagGains,
+}
+
+/// The gains `1 − e^(−h/T)` of the exactly discretised first-order lags of one step (estimator
+/// filter, motor model, detector filter) for the step length `h` they were computed for. Every
+/// step of a fixed-step run has the same `h`, and the time constants are fixed for the
+/// controller's life, so `exp` runs only when `h` changes (the gains are the same numbers).
+#[derive(Debug, Clone, Copy)]
+struct LagGains {
+    /// The step length they hold for (NaN: none yet, equal to no step).
+    interval: f64,
+    estimator: f64,
+    motor: f64,
+    detector: f64,
+}
+
+impl LagGains {
+    const NONE: LagGains = LagGains {
+        interval: f64::NAN,
+        estimator: 0.0,
+        motor: 0.0,
+        detector: 0.0,
+    };
+
+    /// The gains for `interval`, recomputed when it is not the last one.
+    fn for_interval(&mut self, config: &ControllerConfig, interval: f64) -> LagGains {
+        if interval.to_bits() != self.interval.to_bits() {
+            *self = LagGains {
+                interval,
+                estimator: crate::estimator::lag_gain(interval, config.estimator.time_constant),
+                motor: crate::estimator::motor_gain(interval, &config.estimator),
+                detector: crate::estimator::lag_gain(interval, config.detector.time_constant),
+            };
+        }
+        *self
+    }
+}
+
+/// What a step needs of the controller besides its state (so the state can be advanced in
+/// place while these are read).
+struct Law<'a> {
+    config: &'a ControllerConfig,
+    geometry: &'a RotorGeometry,
+    allocator: &'a Allocator,
 }
 
 /// An input sample or step that the controller refuses, naming the field.
@@ -369,6 +414,7 @@ impl FlightController {
             geometry,
             config,
             state: ControllerState::default(),
+            lag_gains: LagGains::NONE,
         })
     }
 
@@ -422,6 +468,15 @@ impl FlightController {
         }
     }
 
+    /// The parts of the controller a step reads.
+    fn law(&self) -> Law<'_> {
+        Law {
+            config: &self.config,
+            geometry: &self.geometry,
+            allocator: &self.allocator,
+        }
+    }
+
     /// Back to the initial state (integrals zero, effectiveness 1, no previous command).
     pub fn reset(&mut self) {
         self.state = ControllerState::default();
@@ -434,7 +489,7 @@ impl FlightController {
         // step's end is assumed for them (their prediction over the previous interval was made
         // when that step was taken).
         let mut state = self.state;
-        Ok(self.compute_realistic(inputs, &mut state, 0.0, 0.0).outputs)
+        Ok(self.law().compute_realistic(inputs, &mut state, 0.0, 0.0).outputs)
     }
 
     /// One sampled-data step: folds the measured rotor speeds into the estimator (they answer the
@@ -460,7 +515,19 @@ impl FlightController {
         inputs: &ControllerInputs,
         dt: f64,
     ) -> ControllerOutputs {
-        let mut next = self.state;
+        // The state advances in place: nothing below fails or reads the state as it was.
+        let FlightController {
+            config,
+            geometry,
+            allocator,
+            state: next,
+            lag_gains,
+        } = self;
+        let law = Law {
+            config,
+            geometry,
+            allocator,
+        };
         // The measured speeds answer the command that acted over the interval just ended, of
         // the previous step's length (with one step of delay: the command before last).
         let interval = if next.last_step > 0.0 {
@@ -469,35 +536,39 @@ impl FlightController {
             dt
         };
         if next.has_last_command {
-            let acted = if self.config.actuator.delay_steps >= 1 {
+            let acted = if config.actuator.delay_steps >= 1 {
                 &next.before_last_omega_cmd
             } else {
                 &next.last_omega_cmd
             };
-            next.estimator.update(
-                &self.config.estimator,
+            let gains = lag_gains.for_interval(config, interval);
+            next.estimator.update_with_gains(
+                &config.estimator,
                 acted,
                 &inputs.measurements.rotor_speeds,
-                interval,
+                gains.estimator,
+                gains.motor,
             );
         }
-        if self.config.detector.enabled {
+        if config.detector.enabled {
             // Raw (unfiltered) gyro and tachometer samples: the detector does its own filtering,
             // and the measurement filters' predictions already assume healthy rotors.
-            next.detector.update(
-                &self.config.detector,
-                &self.config.params,
-                &self.geometry,
+            let gain = lag_gains.for_interval(config, interval).detector;
+            next.detector.update_with_gain(
+                &config.detector,
+                &config.params,
+                geometry,
                 &inputs.measurements.body_rates,
                 &inputs.measurements.rotor_speeds,
-                self.config.estimator.motor_time_constant,
+                config.estimator.motor_time_constant,
                 interval,
+                gain,
             );
         }
-        let eval = self.compute_realistic(inputs, &mut next, interval, dt);
-        let law = self.config.switching;
+        let eval = law.compute_realistic(inputs, next, interval, dt);
+        let law = config.switching;
         for i in 0..4 {
-            let gains = self.config.gains.channel(i);
+            let gains = config.gains.channel(i);
             let rate = law.integral_rate(gains, eval.outputs.s[i]);
             // Conditional integration: while the allocator cannot deliver this axis in the
             // direction the integral pushes, hold it (no wind-up during rotor saturation).
@@ -517,10 +588,12 @@ impl FlightController {
         next.last_step = dt;
         next.has_last_command = true;
         next.shortfall_sign = eval.shortfall.map(crate::sliding::sign);
-        self.state = next;
         eval.outputs
     }
 
+}
+
+impl Law<'_> {
     /// The control law with the realistic-vehicle parts around it (each a no-op while off):
     /// the measurements through the filters (`interval`: time since the previous sample), the
     /// law and allocation on the filtered sample, then the allocator's commands shaped for

@@ -104,6 +104,34 @@ impl DetectorState {
         motor_time_constant: f64,
         dt: f64,
     ) {
+        let gain = crate::estimator::lag_gain(dt, config.time_constant);
+        self.update_with_gain(
+            config,
+            params,
+            geometry,
+            body_rates,
+            rotor_speeds,
+            motor_time_constant,
+            dt,
+            gain,
+        );
+    }
+
+    /// [`DetectorState::update`] with the filter's gain given, `gain` =
+    /// [`crate::estimator::lag_gain`]`(dt, time_constant)` (a controller keeps it while the step
+    /// length does not change).
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_with_gain(
+        &mut self,
+        config: &DetectorConfig,
+        params: &VehicleParams,
+        geometry: &RotorGeometry,
+        body_rates: &[f64; 3],
+        rotor_speeds: &[f64; 4],
+        motor_time_constant: f64,
+        dt: f64,
+        gain: f64,
+    ) {
         if !self.has_last || dt <= 0.0 {
             self.has_last = true;
             self.last_body_rates = *body_rates;
@@ -153,7 +181,6 @@ impl DetectorState {
             }
         }
         let residual = needed;
-        let gain = 1.0 - (-dt / config.time_constant).exp();
         for (i, s) in signatures.iter().enumerate() {
             if speeds[i] <= config.min_rotor_speed {
                 continue;

@@ -107,6 +107,21 @@ impl Default for EstimatorState {
     }
 }
 
+/// `1 − e^(−dt/T)`: the gain of a first-order lag of time constant `T` discretised exactly for
+/// an input held over `dt`.
+pub fn lag_gain(dt: f64, time_constant: f64) -> f64 {
+    1.0 - (-dt / time_constant).exp()
+}
+
+/// The motor model's gain, [`lag_gain`] of `motor_time_constant`; 0 (unused) for ideal motors.
+pub fn motor_gain(dt: f64, config: &EstimatorConfig) -> f64 {
+    if config.motor_time_constant > 0.0 {
+        lag_gain(dt, config.motor_time_constant)
+    } else {
+        0.0
+    }
+}
+
 impl EstimatorState {
     /// Folds in one sample: `measured` speeds at the end of an interval of length `dt` over which
     /// `commanded` was held. Rotors whose expected speed is below the minimum keep their estimate.
@@ -119,14 +134,28 @@ impl EstimatorState {
     ) {
         // Exact discretisations of first-order lags for an input held over dt, so neither the
         // estimate nor the motor model depends on the communication step.
-        let gain = 1.0 - (-dt / config.time_constant).exp();
+        let gain = lag_gain(dt, config.time_constant);
+        let motor = motor_gain(dt, config);
+        self.update_with_gains(config, commanded, measured, gain, motor);
+    }
+
+    /// [`EstimatorState::update`] with its two gains given: `gain` = [`lag_gain`]`(dt,
+    /// time_constant)`, `motor` = [`motor_gain`]`(dt, config)` (a controller keeps
+    /// them while the step length does not change).
+    pub fn update_with_gains(
+        &mut self,
+        config: &EstimatorConfig,
+        commanded: &[f64; 4],
+        measured: &[f64; 4],
+        gain: f64,
+        motor: f64,
+    ) {
         if config.motor_time_constant > 0.0 {
             if !self.has_expected {
                 // The motors' state before the first command is only known from measurement.
                 self.expected_speed = measured.map(|w| w.max(0.0));
                 self.has_expected = true;
             }
-            let motor = 1.0 - (-dt / config.motor_time_constant).exp();
             for (expected, &cmd) in self.expected_speed.iter_mut().zip(commanded) {
                 *expected += motor * (cmd - *expected);
             }
