@@ -1974,11 +1974,16 @@ mod bulk_tests {
                 rows_apply(&mut rows, &vrs, &values);
                 assert_eq!(bulk, rows, "case {case}: {vrs:?} = {values:?}");
                 // Along the runs the check recorded (all of them, or too many and walked again).
-                let runs = dispatch.check(&vrs, &values, before).expect("accepted above");
+                let runs = dispatch
+                    .check(&vrs, &values, before)
+                    .expect("accepted above");
                 long_calls += usize::from(runs.count > MAX_RUNS);
                 let mut along = Toy::new();
                 dispatch.apply_runs(&mut along, &vrs, &values, &runs);
-                assert_eq!(along, rows, "case {case}: {vrs:?} = {values:?} along the runs");
+                assert_eq!(
+                    along, rows,
+                    "case {case}: {vrs:?} = {values:?} along the runs"
+                );
             }
             // Reading: every reference a Real row, then the rows' getters.
             let all_real = vrs.iter().all(|&r| {
@@ -2003,7 +2008,10 @@ mod bulk_tests {
         // The sequence must have exercised the accepting path, not only refusals.
         assert!(accepted > 5_000, "only {accepted} accepted calls");
         // Calls of up to 9 values mostly form fewer than MAX_RUNS runs; a few must not.
-        assert!(long_calls > 0, "no accepted call had more than {MAX_RUNS} runs");
+        assert!(
+            long_calls > 0,
+            "no accepted call had more than {MAX_RUNS} runs"
+        );
     }
 
     #[test]

@@ -386,7 +386,15 @@ mod diagonal_product_tests {
 
     /// Effectiveness values of every kind the allocator sees: 1, 0, −0 (what `clamp` leaves of
     /// −0), the dead-rotor threshold and values between.
-    const K: [f64; 7] = [1.0, 0.0, -0.0, DEAD_ROTOR_THRESHOLD, 0.4, 0.123_456_789, 0.999_999];
+    const K: [f64; 7] = [
+        1.0,
+        0.0,
+        -0.0,
+        DEAD_ROTOR_THRESHOLD,
+        0.4,
+        0.123_456_789,
+        0.999_999,
+    ];
 
     fn matrices() -> Vec<Matrix4<f64>> {
         let params = VehicleParams::default();
@@ -403,7 +411,9 @@ mod diagonal_product_tests {
     }
 
     fn same_bits(a: &Matrix4<f64>, b: &Matrix4<f64>) -> bool {
-        a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
+        a.iter()
+            .zip(b.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
     }
 
     #[test]
@@ -414,9 +424,15 @@ mod diagonal_product_tests {
                 for k1 in K {
                     let k = [k0, k1, K[(k0.to_bits() % 7) as usize], 0.4];
                     let by_product = a * Matrix4::from_diagonal(&Vector4::from(k));
-                    assert!(same_bits(&scale_columns(&a, &zc, &k), &by_product), "{a} {k:?}");
+                    assert!(
+                        same_bits(&scale_columns(&a, &zc, &k), &by_product),
+                        "{a} {k:?}"
+                    );
                     let by_product = Matrix4::from_diagonal(&Vector4::from(k)) * a;
-                    assert!(same_bits(&scale_rows(&a, &zr, &k), &by_product), "{a} {k:?}");
+                    assert!(
+                        same_bits(&scale_rows(&a, &zr, &k), &by_product),
+                        "{a} {k:?}"
+                    );
                 }
             }
         }

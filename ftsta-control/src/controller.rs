@@ -489,7 +489,10 @@ impl FlightController {
         // step's end is assumed for them (their prediction over the previous interval was made
         // when that step was taken).
         let mut state = self.state;
-        Ok(self.law().compute_realistic(inputs, &mut state, 0.0, 0.0).outputs)
+        Ok(self
+            .law()
+            .compute_realistic(inputs, &mut state, 0.0, 0.0)
+            .outputs)
     }
 
     /// One sampled-data step: folds the measured rotor speeds into the estimator (they answer the
@@ -590,7 +593,6 @@ impl FlightController {
         next.shortfall_sign = eval.shortfall.map(crate::sliding::sign);
         eval.outputs
     }
-
 }
 
 impl Law<'_> {

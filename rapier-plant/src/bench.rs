@@ -222,8 +222,8 @@ fn time_supervisor(
     if let Some(a) = sc.allocation_override() {
         config.allocation = Allocation::from_code(a, "allocation")?.into();
     }
-    let supervisor = Supervisor::new(SupervisorConfig::default(), &config.params)
-        .map_err(|e| e.to_string())?;
+    let supervisor =
+        Supervisor::new(SupervisorConfig::default(), &config.params).map_err(|e| e.to_string())?;
     let mut ctl = FlightController::new(config).map_err(|e| e.to_string())?;
     let horizontal = HorizontalReference::default();
     let h = sc.file.step;
