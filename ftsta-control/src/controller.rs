@@ -630,7 +630,7 @@ impl Law<'_> {
         let (command, prediction) = crate::actuator::shape_commands(
             &cfg.actuator,
             &cfg.params,
-            &self.geometry,
+            self.geometry,
             &mut state.actuator,
             &eval.outputs.omega_cmd,
             &speed_ratio,
@@ -641,7 +641,7 @@ impl Law<'_> {
         crate::observer::predict_accelerations(
             &mut state.filter,
             &cfg.params,
-            &self.geometry,
+            self.geometry,
             &prediction,
             dt,
         );
