@@ -16,7 +16,7 @@ use crate::plant::{Plant, PlantState};
 use crate::rotors::RotorBank;
 use crate::vehicle::{
     airframe_lowest_z, euler_from_quaternion, hover_speeds, quaternion_from_euler,
-    RotationalDynamics,
+    RotationalDynamics, ARM_HALF_THICKNESS,
 };
 
 /// The integrated state.
@@ -24,7 +24,8 @@ use crate::vehicle::{
 struct RigidState {
     p: Vector3<f64>,
     v: Vector3<f64>,
-    /// Not kept unit inside an RK4 step; normalised after each.
+    /// Not kept unit inside a communication step (RK4 stages and substeps); normalised once
+    /// at its end.
     q: Quaternion<f64>,
     w: Vector3<f64>,
 }
@@ -41,7 +42,9 @@ impl RigidState {
 }
 
 /// The rotation of `v` by the unit quaternion q/|q|, for any non-zero `q`: R(q)·v/|q|² with
-/// R(q) the quadratic (homogeneous) rotation matrix of q.
+/// R(q) the quadratic (homogeneous) rotation matrix of q. (The plant uses its special case
+/// [`rotate_thrust_homogeneous`]; this general form is what the tests hold it to.)
+#[cfg(test)]
 fn rotate_homogeneous(q: &Quaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
     let (w, x, y, z) = (q.w, q.i, q.j, q.k);
     let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
@@ -52,6 +55,36 @@ fn rotate_homogeneous(q: &Quaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
         2.0 * (xy + wz) * v.x + (ww - xx + yy - zz) * v.y + 2.0 * (yz - wx) * v.z,
         2.0 * (xz - wy) * v.x + 2.0 * (yz + wx) * v.y + (ww - xx - yy + zz) * v.z,
     ) * inv
+}
+
+/// [`rotate_homogeneous`] of (0, 0, `f`), the rotor force: the third column of R(q)/|q|²
+/// times `f`. The same roundings as the general form, whose other two columns are multiplied
+/// by zero and add exact zeros, so the same bits, in a third of the work.
+fn rotate_thrust_homogeneous(q: &Quaternion<f64>, f: f64) -> Vector3<f64> {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let (ww, xx, yy, zz) = (w * w, x * x, y * y, z * z);
+    let inv = 1.0 / (ww + xx + yy + zz);
+    Vector3::new(
+        2.0 * (x * z + w * y) * f,
+        2.0 * (y * z - w * x) * f,
+        (ww - xx - yy + zz) * f,
+    ) * inv
+}
+
+/// [`airframe_lowest_z`] for any non-zero quaternion `q` (rotation q/|q|): only the third row
+/// of the rotation is needed, R_3j/|q|², without the square root of a normalisation.
+fn lowest_z_homogeneous(z: f64, q: &Quaternion<f64>, arm_length: f64) -> f64 {
+    let (w, x, y, k) = (q.w, q.i, q.j, q.k);
+    let (ww, xx, yy, kk) = (w * w, x * x, y * y, k * k);
+    let inv = 1.0 / (ww + xx + yy + kk);
+    let r3 = [
+        (2.0 * (x * k - w * y) * inv).abs(),
+        (2.0 * (y * k + w * x) * inv).abs(),
+        ((ww - xx - yy + kk) * inv).abs(),
+    ];
+    let t = ARM_HALF_THICKNESS;
+    let reach = |e: [f64; 3]| r3[0] * e[0] + r3[1] * e[1] + r3[2] * e[2];
+    z - reach([arm_length, t, t]).max(reach([t, arm_length, t]))
 }
 
 /// Newton–Euler RK4 quadrotor plant.
@@ -71,7 +104,8 @@ pub struct OdePlant {
 
 /// Inputs held over one substep.
 struct Held {
-    force_body: Vector3<f64>,
+    /// Total rotor thrust along body +z, N.
+    thrust: f64,
     force_world: Vector3<f64>,
     tau_body: Vector3<f64>,
     rotor_momentum: f64,
@@ -124,7 +158,7 @@ impl OdePlant {
         // R(q)·v for a quaternion that is not unit inside the step: the homogeneous form
         // R(q)/|q|² is the rotation of q/|q| without a square root (the state is normalised
         // once per step, after it).
-        let accel = (rotate_homogeneous(&s.q, &u.force_body) + u.force_world) / self.params.mass
+        let accel = (rotate_thrust_homogeneous(&s.q, u.thrust) + u.force_world) / self.params.mass
             - Vector3::new(0.0, 0.0, self.params.gravity);
         let omega_quat = Quaternion::new(0.0, s.w.x, s.w.y, s.w.z);
         RigidState {
@@ -145,7 +179,7 @@ impl OdePlant {
             None => ([0.0; 3], [0.0; 3]),
         };
         let held = Held {
-            force_body: Vector3::from(wrench.force_body()),
+            thrust: wrench.force_body()[2],
             force_world: Vector3::from(df),
             tau_body: Vector3::from(wrench.torque_body(self.rotors.geometry())) + Vector3::from(dt),
             rotor_momentum: wrench.rotor_momentum,
@@ -155,17 +189,15 @@ impl OdePlant {
         let k2 = self.derivative(&s.add_scaled(&k1, 0.5 * h), &held);
         let k3 = self.derivative(&s.add_scaled(&k2, 0.5 * h), &held);
         let k4 = self.derivative(&s.add_scaled(&k3, h), &held);
-        let mut next = s
+        let next = s
             .add_scaled(&k1, h / 6.0)
             .add_scaled(&k2, h / 3.0)
             .add_scaled(&k3, h / 3.0)
             .add_scaled(&k4, h / 6.0);
-        next.q = next.q.normalize();
         self.state = next;
         self.time += h;
         if let (Some(g), None) = (self.ground, self.crashed_at) {
-            let q = [next.q.w, next.q.i, next.q.j, next.q.k];
-            if airframe_lowest_z(next.p.z, q, self.params.arm_length) <= g {
+            if lowest_z_homogeneous(next.p.z, &next.q, self.params.arm_length) <= g {
                 self.crashed_at = Some(self.time);
             }
         }
@@ -185,6 +217,9 @@ impl Plant for OdePlant {
         for _ in 0..self.substeps {
             self.substep(h);
         }
+        // Once per step: inside it the dynamics use the homogeneous rotation, exact for any
+        // |q| (RK4 drifts |q| by O(h⁵) per substep).
+        self.state.q = self.state.q.normalize();
     }
 
     fn state(&self) -> PlantState {
@@ -226,6 +261,46 @@ mod rotation_tests {
             let ours = rotate_homogeneous(&q, &v);
             assert!(
                 (ours - reference).norm() <= 1e-14 * v.norm(),
+                "{scale}: {ours} vs {reference}"
+            );
+        }
+    }
+
+    #[test]
+    fn thrust_rotation_is_the_general_rotation_bit_for_bit() {
+        // The special case must give the same bits as the general form with (0, 0, f), so the
+        // RK4 plant's trajectories did not change with it; and match nalgebra within 1e-14
+        // relative (a few ulp).
+        for (k, scale) in [0.5, 0.999_999, 1.0, 1.000_003, 2.0].iter().enumerate() {
+            let q = Quaternion::new(0.8, 0.1 * k as f64, -0.3, 0.2 - 0.05 * k as f64) * *scale;
+            for f in [0.0, 1e-3, 9.81, 37.5] {
+                let general = rotate_homogeneous(&q, &Vector3::new(0.0, 0.0, f));
+                let special = rotate_thrust_homogeneous(&q, f);
+                for i in 0..3 {
+                    assert_eq!(
+                        general[i].to_bits() | (1 << 63),
+                        special[i].to_bits() | (1 << 63),
+                        "{scale}, {f}, component {i}: {general} vs {special}"
+                    );
+                }
+                let reference = UnitQuaternion::new_normalize(q) * Vector3::new(0.0, 0.0, f);
+                assert!((special - reference).norm() <= 1e-14 * f.max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn homogeneous_lowest_point_matches_the_normalised_one() {
+        // `airframe_lowest_z` of q/|q| (nalgebra's normalisation and rotation matrix) is the
+        // reference; 1e-14 m is a few ulp of the arm-length products.
+        let arm = 0.25;
+        for (k, scale) in [0.5, 0.999_999, 1.0, 1.000_003, 2.0].iter().enumerate() {
+            let q = Quaternion::new(0.7, -0.2 * k as f64, 0.4, 0.1) * *scale;
+            let u = q.normalize();
+            let reference = airframe_lowest_z(1.5, [u.w, u.i, u.j, u.k], arm);
+            let ours = lowest_z_homogeneous(1.5, &q, arm);
+            assert!(
+                (ours - reference).abs() <= 1e-14,
                 "{scale}: {ours} vs {reference}"
             );
         }

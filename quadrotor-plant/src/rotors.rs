@@ -107,6 +107,27 @@ pub struct RotorBank {
     held: [f64; 4],
     /// Spin-up reaction torque of the last substep, N·m (see [`RotorWrench::spin_up_torque`]).
     spin_up_torque: f64,
+    /// What [`Self::advance`] needs that is fixed between fault events and step-size changes;
+    /// `None` until the next substep rebuilds it. Not serialized: derived from the fields above.
+    #[serde(skip)]
+    fixed: Option<PerStepSize>,
+}
+
+/// Per-run constants of [`RotorBank::advance`], so that a square root and an exponential are
+/// taken once per fault event or step size rather than per rotor per substep.
+#[derive(Debug, Clone, Copy)]
+struct PerStepSize {
+    /// The substep length they are for, s.
+    h: f64,
+    /// The first-order motor's decay over `h`, exp(−h/τ) for τ up and τ down (unused with ideal
+    /// motors, 1 then). The same expression as in [`first_order_substep`], so the same bits.
+    decay: [f64; 2],
+    /// √k of each rotor with a speed fault, 1 otherwise.
+    speed_factor: [f64; 4],
+    /// Thrust and reaction torque per ω² of each rotor, k·K_f and −spin·k·K_m (the leading
+    /// products of [`RotorBank::wrench`], so the same bits).
+    thrust_factor: [f64; 4],
+    reaction_factor: [f64; 4],
 }
 
 impl RotorBank {
@@ -128,6 +149,7 @@ impl RotorBank {
             speed,
             held: speed,
             spin_up_torque: 0.0,
+            fixed: None,
         }
     }
 
@@ -174,6 +196,7 @@ impl RotorBank {
             if self.condition[i] == RotorCondition::Loss {
                 self.speed[i] = 0.0;
             }
+            self.fixed = None;
             self.next_event += 1;
         }
     }
@@ -183,12 +206,22 @@ impl RotorBank {
     pub fn advance(&mut self, t: f64, h: f64) -> RotorWrench {
         self.apply_faults(t);
         let omega_max = self.params.omega_max;
+        let fixed = match self.fixed {
+            Some(f) if f.h.to_bits() == h.to_bits() => f,
+            _ => {
+                let f = self.per_step_size(h);
+                self.fixed = Some(f);
+                f
+            }
+        };
         let start = self.speed;
         let mut change = [0.0; 4];
         for i in 0..4 {
             let target = match self.condition[i] {
                 RotorCondition::Healthy | RotorCondition::Thrust(_) => self.command[i],
-                RotorCondition::Speed(k) => limit(k.sqrt() * self.command[i], omega_max),
+                RotorCondition::Speed(_) => {
+                    limit(fixed.speed_factor[i] * self.command[i], omega_max)
+                }
                 RotorCondition::Stuck(w) => {
                     self.held[i] = w;
                     self.speed[i] = w;
@@ -217,11 +250,12 @@ impl RotorBank {
                     let w0 = self.speed[i];
                     // The target is held over the substep, so the speed moves one way only and
                     // one time constant applies throughout.
-                    let tau = match time_constant_down {
-                        Some(down) if target < w0 => down,
-                        _ => time_constant,
+                    let (tau, decay) = match time_constant_down {
+                        Some(down) if target < w0 => (down, fixed.decay[1]),
+                        _ => (time_constant, fixed.decay[0]),
                     };
-                    let (end, mean) = first_order_substep(w0, target, tau, slew_limit, h);
+                    let (end, mean) =
+                        first_order_substep_with(w0, target, tau, slew_limit, h, decay);
                     self.held[i] = mean;
                     self.speed[i] = end;
                 }
@@ -237,7 +271,50 @@ impl RotorBank {
                 .map(|(r, d)| r.spin.sign() * d)
                 .sum::<f64>()
             / h;
-        self.wrench()
+        self.wrench_with(&fixed)
+    }
+
+    /// The constants of substeps of length `h` under the current conditions.
+    fn per_step_size(&self, h: f64) -> PerStepSize {
+        let decay = match self.motor {
+            MotorModel::Ideal => [1.0; 2],
+            MotorModel::FirstOrder {
+                time_constant,
+                time_constant_down,
+                ..
+            } => {
+                let down = time_constant_down.unwrap_or(time_constant);
+                [(-h / time_constant).exp(), (-h / down).exp()]
+            }
+        };
+        let kf = self.params.thrust_coefficient;
+        let km = self.params.drag_coefficient;
+        let aero = self.condition.map(RotorCondition::aero_factor);
+        PerStepSize {
+            h,
+            decay,
+            speed_factor: self.condition.map(|c| match c {
+                RotorCondition::Speed(k) => k.sqrt(),
+                _ => 1.0,
+            }),
+            thrust_factor: aero.map(|k| k * kf),
+            reaction_factor: std::array::from_fn(|i| {
+                -self.geometry.rotors[i].spin.sign() * aero[i] * km
+            }),
+        }
+    }
+
+    /// [`Self::wrench`] from the factors of `fixed`.
+    fn wrench_with(&self, fixed: &PerStepSize) -> RotorWrench {
+        let mut w = RotorWrench::default();
+        for i in 0..4 {
+            let sq = self.held[i] * self.held[i];
+            w.thrust[i] = fixed.thrust_factor[i] * sq;
+            w.reaction[i] = fixed.reaction_factor[i] * sq;
+        }
+        w.rotor_momentum = self.params.rotor_inertia * self.geometry.net_rotor_speed(&self.held);
+        w.spin_up_torque = self.spin_up_torque;
+        w
     }
 
     /// The wrench of the speeds held over the last substep.
@@ -269,9 +346,23 @@ pub fn first_order_substep(
     slew_limit: Option<f64>,
     h: f64,
 ) -> (f64, f64) {
+    first_order_substep_with(w0, target, tau, slew_limit, h, (-h / tau).exp())
+}
+
+/// [`first_order_substep`] with the decay over the whole substep, `decay_h` = exp(−h/τ), from
+/// the caller (computed once per step size); the remainder after a slew ramp, shorter than `h`,
+/// still takes its own exponential.
+fn first_order_substep_with(
+    w0: f64,
+    target: f64,
+    tau: f64,
+    slew_limit: Option<f64>,
+    h: f64,
+    decay_h: f64,
+) -> (f64, f64) {
     let exponential = |w: f64, dt: f64| -> (f64, f64) {
         // Exact solution of τ·ω̇ = target − ω and its integral over dt.
-        let a = (-dt / tau).exp();
+        let a = if dt == h { decay_h } else { (-dt / tau).exp() };
         let end = target + (w - target) * a;
         let area = target * dt + (w - target) * tau * (1.0 - a);
         (end, area)
@@ -302,5 +393,96 @@ fn limit(w: f64, omega_max: f64) -> f64 {
         0.0
     } else {
         w.clamp(0.0, omega_max)
+    }
+}
+
+#[cfg(test)]
+mod cache_tests {
+    use super::*;
+
+    fn event(time: f64, rotor: usize, kind: FaultKind, level: Option<f64>) -> FaultEvent {
+        FaultEvent {
+            time,
+            rotor,
+            kind,
+            level,
+        }
+    }
+
+    #[test]
+    fn cached_factors_give_the_uncached_speeds_and_wrench_bit_for_bit() {
+        // The per-step-size constants (√k, exp(−h/τ), k·K_f, −spin·k·K_m) are only a cache:
+        // speeds must equal `first_order_substep` (which takes its own exp) on the √k-scaled
+        // command, and the returned wrench must equal `wrench()` (its own products), to the bit,
+        // across fault events (which rebuild the cache) and a change of step size.
+        for motor in [
+            MotorModel::Ideal,
+            MotorModel::first_order(0.03),
+            MotorModel::FirstOrder {
+                time_constant: 0.02,
+                time_constant_down: Some(0.05),
+                slew_limit: None,
+            },
+        ] {
+            let config = PlantConfig {
+                motor,
+                faults: vec![
+                    event(0.004, 2, FaultKind::Speed, Some(0.36)),
+                    event(0.007, 3, FaultKind::Thrust, Some(0.5)),
+                    event(0.011, 1, FaultKind::Stuck, None),
+                    event(0.013, 4, FaultKind::Loss, None),
+                ],
+                ..PlantConfig::default()
+            };
+            let mut bank = RotorBank::new(&config, [400.0; 4]);
+            let omega_max = config.params.omega_max;
+            let mut t = 0.0;
+            for n in 0..20 {
+                let h = if n < 10 { 0.001 } else { 0.0005 };
+                let cmd = [
+                    300.0 + 17.0 * n as f64,
+                    520.0 - 9.0 * n as f64,
+                    450.0,
+                    610.0,
+                ];
+                bank.set_commands(&cmd);
+                let before = bank.speeds();
+                let wrench = bank.advance(t, h);
+                assert_eq!(
+                    format!("{wrench:?}"),
+                    format!("{:?}", bank.wrench()),
+                    "step {n}"
+                );
+                for i in 0..4 {
+                    let factor = match bank.conditions()[i] {
+                        RotorCondition::Speed(k) => k.sqrt(),
+                        RotorCondition::Stuck(_) | RotorCondition::Loss => continue,
+                        _ => 1.0,
+                    };
+                    let target = limit(factor * cmd[i], omega_max);
+                    let expected = match motor {
+                        MotorModel::Ideal => target,
+                        MotorModel::FirstOrder {
+                            time_constant,
+                            time_constant_down,
+                            slew_limit,
+                        } => {
+                            let tau = match time_constant_down {
+                                Some(down) if target < before[i] => down,
+                                _ => time_constant,
+                            };
+                            first_order_substep(before[i], target, tau, slew_limit, h).0
+                        }
+                    };
+                    assert_eq!(
+                        bank.speeds()[i].to_bits(),
+                        expected.to_bits(),
+                        "{motor:?}, step {n}, rotor {}",
+                        i + 1
+                    );
+                }
+                t += h;
+            }
+        }
     }
 }

@@ -19,7 +19,7 @@ use crate::fmu::contract::{
     StartValue, StepInputs,
 };
 use crate::fmu::{ffi, Fmu, FmuError, LogRouter};
-use crate::scenario::Scenario;
+use crate::scenario::{ReferenceSample, Scenario};
 use quadrotor_plant::SensorModel;
 use quadrotor_plant::{Plant, PlantState};
 
@@ -98,11 +98,9 @@ fn state_is_finite(s: &PlantState) -> bool {
 fn inputs_from(
     measured: &PlantState,
     truth: &PlantState,
-    scenario: &Scenario,
-    t: f64,
+    refs: &[ReferenceSample; 4],
     pass_true_effectiveness: bool,
 ) -> ControllerInputValues {
-    let refs = scenario.references_at(t);
     ControllerInputValues {
         position: measured.position,
         velocity: measured.velocity,
@@ -206,24 +204,17 @@ pub fn run_streaming(
     // initialisation mode are those of the real initial state.
     let truth0 = plant.state();
     let measured0 = sensors.measure(&truth0);
-    let inputs0 = inputs_from(&measured0, &truth0, scenario, 0.0, pass_truth);
-    let horizontal = |t: f64| {
-        let [x, y] = scenario.horizontal_at(t);
-        [x.value, y.value, x.rate, y.rate, x.accel, y.accel]
+    // References classified once for the run (the same bits as `Scenario::references_at`).
+    let plan = scenario.reference_plan();
+    let references = |t: f64| {
+        let (refs, [x, y]) = plan.at(t);
+        (refs, [x.value, y.value, x.rate, y.rate, x.accel, y.accel])
     };
-    step_inputs.set(
-        &mut instance,
-        &inputs0,
-        &horizontal(0.0),
-        &measured0.quaternion,
-    )?;
+    let (refs0, horizontal0) = references(0.0);
+    let inputs0 = inputs_from(&measured0, &truth0, &refs0, pass_truth);
+    step_inputs.set(&mut instance, &inputs0, &horizontal0, &measured0.quaternion)?;
     instance.enter_initialization_mode()?;
-    step_inputs.set(
-        &mut instance,
-        &inputs0,
-        &horizontal(0.0),
-        &measured0.quaternion,
-    )?;
+    step_inputs.set(&mut instance, &inputs0, &horizontal0, &measured0.quaternion)?;
     instance.exit_initialization_mode()?;
     // The true effectiveness as a detector with `k_ext_delay` reports it: a queue of the last
     // `delay/h` samples, the oldest handed out.
@@ -260,14 +251,14 @@ pub fn run_streaming(
             Some(m) => m,
             None => sensors.measure(&truth),
         };
-        let mut inputs = inputs_from(&measured, &truth, scenario, t, pass_truth);
+        let (refs, reference_xy) = references(t);
+        let mut inputs = inputs_from(&measured, &truth, &refs, pass_truth);
         if pass_truth && delay_steps > 0 {
             effectiveness_history.push_back(truth.rotor_effectiveness);
             if let Some(k) = effectiveness_history.pop_front() {
                 inputs.k_ext = k;
             }
         }
-        let reference_xy = horizontal(t);
         let step = step_inputs
             .set(&mut instance, &inputs, &reference_xy, &measured.quaternion)
             .and_then(|_| instance.do_step(t, h))

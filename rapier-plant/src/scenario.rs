@@ -643,6 +643,11 @@ impl Scenario {
         out
     }
 
+    /// The six references prepared for evaluation at many times (see [`ReferencePlan`]).
+    pub fn reference_plan(&self) -> ReferencePlan<'_> {
+        ReferencePlan::new(self)
+    }
+
     /// The references sampled at every communication point, as the plant library's envelope
     /// takes them.
     pub fn reference_trajectory(
@@ -694,6 +699,108 @@ impl Scenario {
             })
             .collect();
         parts.join("; ")
+    }
+}
+
+/// How one channel of a [`ReferencePlan`] is evaluated.
+#[derive(Debug, Clone, Copy)]
+enum Slot<'a> {
+    /// The same sample at every time (a constant).
+    Fixed(ReferenceSample),
+    /// A sine whose sin/cos is that of argument `group` of the plan.
+    Sine {
+        amplitude: f64,
+        omega: f64,
+        offset: f64,
+        group: usize,
+    },
+    /// Anything else, through [`Reference::at`].
+    Other(&'a Reference),
+}
+
+/// The references z, φ, θ, ψ, x, y of a scenario, classified once for a run: constants become
+/// fixed samples, and sines of the same angular frequency and phase share one `sin_cos` per
+/// time (the paper's four references: one). Every sample is bit for bit that of
+/// [`Reference::at`] (the same operations on the same operands), so a run with the plan and a
+/// run without it, or the Reference FMU, agree exactly.
+#[derive(Debug, Clone)]
+pub struct ReferencePlan<'a> {
+    slots: [Slot<'a>; 6],
+    /// (ω, phase) of each distinct sine argument.
+    groups: [(f64, f64); 6],
+    n_groups: usize,
+}
+
+impl<'a> ReferencePlan<'a> {
+    /// The plan of `scenario`'s references.
+    pub fn new(scenario: &'a Scenario) -> Self {
+        let mut groups = [(0.0, 0.0); 6];
+        let mut n_groups = 0;
+        let channels = scenario.references.iter().chain(&scenario.horizontal);
+        let mut slots = [Slot::Fixed(ReferenceSample::default()); 6];
+        for (slot, r) in slots.iter_mut().zip(channels) {
+            *slot = match *r {
+                Reference::Constant(_) => Slot::Fixed(r.at(0.0)),
+                Reference::Sine {
+                    amplitude,
+                    omega,
+                    phase,
+                    offset,
+                } => {
+                    // Grouped by the bits of (ω, phase): equal operands, equal sin_cos.
+                    let same = |g: &(f64, f64)| {
+                        (g.0.to_bits(), g.1.to_bits()) == (omega.to_bits(), phase.to_bits())
+                    };
+                    let group = match groups[..n_groups].iter().position(same) {
+                        Some(g) => g,
+                        None => {
+                            groups[n_groups] = (omega, phase);
+                            n_groups += 1;
+                            n_groups - 1
+                        }
+                    };
+                    Slot::Sine {
+                        amplitude,
+                        omega,
+                        offset,
+                        group,
+                    }
+                }
+                _ => Slot::Other(r),
+            };
+        }
+        ReferencePlan {
+            slots,
+            groups,
+            n_groups,
+        }
+    }
+
+    /// z, φ, θ, ψ (as [`Scenario::references_at`]) and x, y (as [`Scenario::horizontal_at`])
+    /// at time `t`.
+    pub fn at(&self, t: f64) -> ([ReferenceSample; 4], [ReferenceSample; 2]) {
+        let mut sc = [(0.0, 0.0); 6];
+        for (v, &(omega, phase)) in sc.iter_mut().zip(&self.groups[..self.n_groups]) {
+            *v = (omega * t + phase).sin_cos();
+        }
+        let sample = |slot: &Slot| match *slot {
+            Slot::Fixed(s) => s,
+            Slot::Sine {
+                amplitude,
+                omega,
+                offset,
+                group,
+            } => {
+                let (s, c) = sc[group];
+                sine_sample(amplitude, omega, offset, s, c)
+            }
+            Slot::Other(r) => r.at(t),
+        };
+        let s = &self.slots;
+        (
+            [sample(&s[0]), sample(&s[1]), sample(&s[2]), sample(&s[3])],
+            [sample(&s[4]), sample(&s[5])],
+        )
     }
 }
 
@@ -885,13 +992,30 @@ mod tests {
             [reference.z]\nkind = \"sine\"\namplitude = 1.0\nangular_frequency = 0.5\noffset = 2.0\n\
             [reference.phi]\nkind = \"sine\"\namplitude = 0.5\nangular_frequency = 0.5\n\
             [reference.theta]\nkind = \"sine\"\namplitude = 0.5\nangular_frequency = 0.5\nphase = 0.3\n\
-            [reference.psi]\nkind = \"step\"\nfrom = 0.0\nto = 0.2\ntime = 1.0\n";
+            [reference.psi]\nkind = \"step\"\nfrom = 0.0\nto = 0.2\ntime = 1.0\n\
+            [reference.x]\nkind = \"sine\"\namplitude = 2.0\nangular_frequency = 0.5\n\
+            [reference.y]\nkind = \"constant\"\nvalue = -1.5\n";
         let sc = Scenario::parse(text, Path::new("mixed.toml")).unwrap();
+        let plan = sc.reference_plan();
+        let bits = |r: &ReferenceSample| [r.value, r.rate, r.accel].map(f64::to_bits);
         for k in 0..=2000 {
             let t = k as f64 * 1e-3;
             let shared = sc.references_at(t);
+            let (planned, planned_xy) = plan.at(t);
             for (i, (got, r)) in shared.iter().zip(&sc.references).enumerate() {
                 assert_eq!(*got, r.at(t), "t = {t}, channel {i}");
+                assert_eq!(
+                    bits(&planned[i]),
+                    bits(&r.at(t)),
+                    "plan, t = {t}, channel {i}"
+                );
+            }
+            for (i, r) in sc.horizontal.iter().enumerate() {
+                assert_eq!(
+                    bits(&planned_xy[i]),
+                    bits(&r.at(t)),
+                    "plan, t = {t}, x/y {i}"
+                );
             }
         }
     }
