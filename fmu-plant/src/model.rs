@@ -592,83 +592,95 @@ macro_rules! int_parameter {
     };
 }
 
-fn fault_rows<const I: usize>(rows: &mut Vec<Variable<M>>) {
-    let n = I + 1;
-    let leak = |s: String| -> &'static str { Box::leak(s.into_boxed_str()) };
-    rows.push(Variable {
-        name: leak(format!("fault[{n}].rotor")),
-        description: leak(format!(
-            "Fault event {n}: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot"
-        )),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        value: Value::Integer {
-            range: IntRange {
-                min: 0,
-                max: 4,
-                even: false,
+/// One row of fault slot `$n` (1-based, a literal so that the name and description are
+/// `concat!`ed at compile time), field `$i` = `$n` − 1 of the parameters.
+macro_rules! fault_row {
+    (rotor, $n:literal, $i:literal) => {
+        Variable::<M> {
+            name: concat!("fault[", $n, "].rotor"),
+            description: concat!(
+                "Fault event ",
+                $n,
+                ": rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot"
+            ),
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Integer {
+                range: IntRange {
+                    min: 0,
+                    max: 4,
+                    even: false,
+                },
+                get: |m| m.params.faults[$i].rotor,
+                set: Some(|m, v| {
+                    m.params.faults[$i].rotor = v;
+                    m.parameter_changed();
+                }),
             },
-            get: |m| m.params.faults[I].rotor,
-            set: Some(|m, v| {
-                m.params.faults[I].rotor = v;
-                m.parameter_changed();
-            }),
-        },
-        initial_dependencies: &[],
-    });
-    rows.push(Variable {
-        name: leak(format!("fault[{n}].time")),
-        description: leak(format!(
-            "Fault event {n}: time at which it starts, counted from the start of the plant"
-        )),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        value: Value::Real {
-            unit: "s",
-            range: RealRange::NON_NEGATIVE,
-            get: |m| m.params.faults[I].time,
-            set: Some(|m, v| {
-                m.params.faults[I].time = v;
-                m.parameter_changed();
-            }),
-        },
-        initial_dependencies: &[],
-    });
-    rows.push(Variable {
-        name: leak(format!("fault[{n}].kind")),
-        description: leak(format!("Fault event {n}: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)")),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        value: Value::Integer {
-            range: IntRange { min: 0, max: 3, even: false },
-            get: |m| m.params.faults[I].kind,
-            set: Some(|m, v| {
-                m.params.faults[I].kind = v;
-                m.parameter_changed();
-            }),
-        },
-        initial_dependencies: &[],
-    });
-    rows.push(Variable {
-        name: leak(format!("fault[{n}].level")),
-        description: leak(format!("Fault event {n}: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)")),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        value: Value::Real {
-            unit: "1",
-            range: RealRange::closed(0.0, 1.0),
-            get: |m| m.params.faults[I].level,
-            set: Some(|m, v| {
-                m.params.faults[I].level = v;
-                m.parameter_changed();
-            }),
-        },
-        initial_dependencies: &[],
-    });
+            initial_dependencies: &[],
+        }
+    };
+    (time, $n:literal, $i:literal) => {
+        Variable::<M> {
+            name: concat!("fault[", $n, "].time"),
+            description: concat!(
+                "Fault event ",
+                $n,
+                ": time at which it starts, counted from the start of the plant"
+            ),
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Real {
+                unit: "s",
+                range: RealRange::NON_NEGATIVE,
+                get: |m| m.params.faults[$i].time,
+                set: Some(|m, v| {
+                    m.params.faults[$i].time = v;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+    (kind, $n:literal, $i:literal) => {
+        Variable::<M> {
+            name: concat!("fault[", $n, "].kind"),
+            description: concat!("Fault event ", $n, ": 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)"),
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Integer {
+                range: IntRange { min: 0, max: 3, even: false },
+                get: |m| m.params.faults[$i].kind,
+                set: Some(|m, v| {
+                    m.params.faults[$i].kind = v;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+    (level, $n:literal, $i:literal) => {
+        Variable::<M> {
+            name: concat!("fault[", $n, "].level"),
+            description: concat!("Fault event ", $n, ": thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)"),
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Real {
+                unit: "1",
+                range: RealRange::closed(0.0, 1.0),
+                get: |m| m.params.faults[$i].level,
+                set: Some(|m, v| {
+                    m.params.faults[$i].level = v;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
 }
 
-fn build_table() -> Vec<Variable<M>> {
-    let mut rows = vec![
+/// The table without the outputs' initial dependencies (filled in by [`VARIABLES`]).
+const ROWS: [Variable<M>; TABLE_LEN] = [
         input!("omega_cmd[1]", 1),
         input!("omega_cmd[2]", 2),
         input!("omega_cmd[3]", 3),
@@ -718,12 +730,22 @@ fn build_table() -> Vec<Variable<M>> {
         real_parameter!("motor.time_constant", "s", RealRange::POSITIVE, "Time constant T of the first-order motor, T dw/dt = w_target - w (motor.kind = 1)", motor_time_constant),
         real_parameter!("motor.time_constant_down", "s", RealRange::NON_NEGATIVE, "Time constant of the first-order motor while the speed falls (motor.kind = 1); 0 = motor.time_constant", motor_time_constant_down),
         real_parameter!("motor.slew_limit", "rad/s2", RealRange::NON_NEGATIVE, "Largest rotor acceleration |dw/dt| of the first-order motor (motor.kind = 1); 0 = no limit", motor_slew_limit),
-    ];
-    fault_rows::<0>(&mut rows);
-    fault_rows::<1>(&mut rows);
-    fault_rows::<2>(&mut rows);
-    fault_rows::<3>(&mut rows);
-    rows.extend([
+    fault_row!(rotor, 1, 0),
+    fault_row!(time, 1, 0),
+    fault_row!(kind, 1, 0),
+    fault_row!(level, 1, 0),
+    fault_row!(rotor, 2, 1),
+    fault_row!(time, 2, 1),
+    fault_row!(kind, 2, 1),
+    fault_row!(level, 2, 1),
+    fault_row!(rotor, 3, 2),
+    fault_row!(time, 3, 2),
+    fault_row!(kind, 3, 2),
+    fault_row!(level, 3, 2),
+    fault_row!(rotor, 4, 3),
+    fault_row!(time, 4, 3),
+    fault_row!(kind, 4, 3),
+    fault_row!(level, 4, 3),
         real_parameter!("sensor_noise.position", "m", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured position component (0 = exact)", config.sensor_noise.position),
         real_parameter!("sensor_noise.velocity", "m/s", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured velocity component", config.sensor_noise.velocity),
         real_parameter!("sensor_noise.euler", "rad", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured Euler angle", config.sensor_noise.euler),
@@ -775,23 +797,59 @@ fn build_table() -> Vec<Variable<M>> {
         real_parameter!("initial.p", "rad/s", RealRange::FINITE, "Initial angular velocity about body x", initial.body_rates[0]),
         real_parameter!("initial.q", "rad/s", RealRange::FINITE, "Initial angular velocity about body y", initial.body_rates[1]),
         real_parameter!("initial.r", "rad/s", RealRange::FINITE, "Initial angular velocity about body z", initial.body_rates[2]),
-    ]);
-    // Before the first step every output is the initial measurement, which depends on every
-    // parameter (state, vehicle through the hover speed, noise, seed) and on no input.
-    let params: Vec<&'static str> = rows
-        .iter()
-        .filter(|v| v.causality == Causality::Parameter)
-        .map(|v| v.name)
-        .collect();
-    let params: &'static [&'static str] = Box::leak(params.into_boxed_slice());
-    for v in rows.iter_mut().filter(|v| v.causality == Causality::Output) {
-        v.initial_dependencies = params;
+];
+
+/// Number of rows of the table.
+const TABLE_LEN: usize = 78;
+
+const fn parameter_count(rows: &[Variable<M>]) -> usize {
+    let mut n = 0;
+    let mut i = 0;
+    while i < rows.len() {
+        if matches!(rows[i].causality, Causality::Parameter) {
+            n += 1;
+        }
+        i += 1;
+    }
+    n
+}
+
+/// Names of the table's parameters, in table order.
+const fn parameter_names<const K: usize>(rows: &[Variable<M>]) -> [&'static str; K] {
+    let mut names = [""; K];
+    let (mut i, mut k) = (0, 0);
+    while i < rows.len() {
+        if matches!(rows[i].causality, Causality::Parameter) {
+            names[k] = rows[i].name;
+            k += 1;
+        }
+        i += 1;
+    }
+    assert!(k == K);
+    names
+}
+
+/// Before the first step every output is the initial measurement, which depends on every
+/// parameter (state, vehicle through the hover speed, noise, seed) and on no input.
+static PARAMETER_NAMES: [&str; parameter_count(&ROWS)] = parameter_names(&ROWS);
+
+const fn with_initial_dependencies(
+    mut rows: [Variable<M>; TABLE_LEN],
+    deps: &'static [&'static str],
+) -> [Variable<M>; TABLE_LEN] {
+    let mut i = 0;
+    while i < TABLE_LEN {
+        if matches!(rows[i].causality, Causality::Output) {
+            rows[i].initial_dependencies = deps;
+        }
+        i += 1;
     }
     rows
 }
 
-/// The variable table (value reference = index), built once.
-pub static VARIABLES: std::sync::LazyLock<Vec<Variable<M>>> = std::sync::LazyLock::new(build_table);
+/// The variable table (value reference = index): static data, built at compile time, so a
+/// host that loads and unloads the library allocates nothing for it.
+pub static VARIABLES: [Variable<M>; TABLE_LEN] = with_initial_dependencies(ROWS, &PARAMETER_NAMES);
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[

@@ -14,8 +14,6 @@
 //! one that multiplies an index by `h` sample a step reference on the same side of its switch
 //! time.
 
-use std::sync::LazyLock;
-
 use serde::{Deserialize, Serialize};
 
 use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
@@ -263,11 +261,6 @@ impl ReferenceGenerator {
 
 type M = ReferenceGenerator;
 
-/// Leaks a generated name or description: the table lives for the whole process.
-fn leak(s: String) -> &'static str {
-    Box::leak(s.into_boxed_str())
-}
-
 fn value_of<const C: usize>(m: &M) -> f64 {
     m.outputs[C].value
 }
@@ -326,251 +319,211 @@ fn set_table_v<const C: usize, const K: usize>(m: &mut M, v: f64) {
     m.channels[C].table_v[K] = v;
 }
 
-type Getter = fn(&M) -> f64;
-type Setter = fn(&mut M, f64);
-
-/// The accessors of the table samples of channel `C`, index k = sample k + 1.
-fn table_accessors<const C: usize>() -> [(Getter, Setter, Getter, Setter); TABLE_POINTS] {
-    macro_rules! row {
-        ($($k:literal)*) => {
-            [$((
-                get_table_t::<C, $k> as Getter,
-                set_table_t::<C, $k> as Setter,
-                get_table_v::<C, $k> as Getter,
-                set_table_v::<C, $k> as Setter,
-            )),*]
-        };
-    }
-    row!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15)
-}
-
-fn output(name: String, unit: &'static str, description: String, get: Getter) -> Variable<M> {
-    Variable {
-        name: leak(name),
-        description: leak(description),
-        causality: Causality::Output,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit,
-            range: RealRange::FINITE,
-            get,
-            set: None,
-        },
-        // Before the first step an output depends on its channel's parameters; the table lists
-        // them in `channel_rows` (filled after the parameters exist, see `build_table`).
-        initial_dependencies: &[],
-    }
-}
-
-fn real_parameter(
-    name: String,
-    unit: &'static str,
-    description: String,
-    get: Getter,
-    set: Setter,
-) -> Variable<M> {
-    Variable {
-        name: leak(name),
-        description: leak(description),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        value: Value::Real {
-            unit,
-            range: RealRange::FINITE,
-            get,
-            set: Some(set),
-        },
-        initial_dependencies: &[],
-    }
-}
-
-/// The rows of channel `C` (`name`, `unit` of its value): outputs first, then parameters.
-fn channel_rows<const C: usize>(name: &str, unit: &'static str, rows: &mut Vec<Variable<M>>) {
-    let (rate_unit, accel_unit) = match unit {
-        "m" => ("m/s", "m/s2"),
-        _ => ("rad/s", "rad/s2"),
-    };
-    let what = match name {
-        "z" => "Altitude reference z_d, world frame (z up)",
-        "phi" => "Roll reference phi_d",
-        "theta" => "Pitch reference theta_d",
-        "psi" => "Yaw reference psi_d",
-        "x" => "Horizontal position reference x_d, world frame (the controller's outer loop)",
-        _ => "Horizontal position reference y_d, world frame (the controller's outer loop)",
-    };
-    // Parameters that decide this channel's outputs before the first step.
-    let mut deps: Vec<&'static str> = Vec::new();
-    let start = rows.len();
-    rows.push(output(
-        format!("ref.{name}"),
-        unit,
-        what.to_string(),
-        value_of::<C>,
-    ));
-    rows.push(output(
-        format!("ref.{name}_dot"),
-        rate_unit,
-        format!("First time derivative of ref.{name}"),
-        rate_of::<C>,
-    ));
-    rows.push(output(
-        format!("ref.{name}_ddot"),
-        accel_unit,
-        format!("Second time derivative of ref.{name}"),
-        accel_of::<C>,
-    ));
-    let kind_name = leak(format!("{name}.kind"));
-    deps.push(kind_name);
-    rows.push(Variable {
-        name: kind_name,
-        description: leak(format!(
-            "Shape of ref.{name}: 0 constant ({name}.value), 1 step ({name}.from before {name}.time, {name}.to from then on), 2 sine ({name}.offset + {name}.amplitude sin({name}.angular_frequency t + {name}.phase)), 3 table (linear between the {name}.table_points samples {name}.table.t/v[k], held outside)"
-        )),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        value: Value::Integer {
-            range: IntRange {
-                min: 0,
-                max: 3,
-                even: false,
+/// An output row (its initial dependencies are filled in by [`VARIABLES`]).
+macro_rules! output {
+    ($name:expr, $unit:expr, $desc:expr, $get:expr) => {
+        Variable {
+            name: $name,
+            description: $desc,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            value: Value::Real {
+                unit: $unit,
+                range: RealRange::FINITE,
+                get: $get,
+                set: None,
             },
-            get: get_kind::<C>,
-            set: Some(set_kind::<C>),
-        },
-        initial_dependencies: &[],
-    });
-    let fields: [(&str, &'static str, &str, Getter, Setter); 8] = [
-        (
-            "value",
-            unit,
-            "Constant reference value (kind 0)",
-            get_value::<C>,
-            set_value::<C>,
-        ),
-        (
-            "from",
-            unit,
-            "Step: value before the switch time (kind 1)",
-            get_from::<C>,
-            set_from::<C>,
-        ),
-        (
-            "to",
-            unit,
-            "Step: value from the switch time on (kind 1)",
-            get_to::<C>,
-            set_to::<C>,
-        ),
-        (
-            "time",
-            "s",
-            "Step: switch time (kind 1)",
-            get_time::<C>,
-            set_time::<C>,
-        ),
-        (
-            "amplitude",
-            unit,
-            "Sine: amplitude (kind 2)",
-            get_amplitude::<C>,
-            set_amplitude::<C>,
-        ),
-        (
-            "angular_frequency",
-            "rad/s",
-            "Sine: angular frequency omega (kind 2)",
-            get_angular_frequency::<C>,
-            set_angular_frequency::<C>,
-        ),
-        (
-            "phase",
-            "rad",
-            "Sine: phase at t = 0 (kind 2)",
-            get_phase::<C>,
-            set_phase::<C>,
-        ),
-        (
-            "offset",
-            unit,
-            "Sine: offset added to the sine (kind 2)",
-            get_offset::<C>,
-            set_offset::<C>,
-        ),
-    ];
-    for (field, u, desc, get, set) in fields {
-        let v = real_parameter(
-            format!("{name}.{field}"),
-            u,
-            format!("{desc} of ref.{name}"),
-            get,
-            set,
-        );
-        deps.push(v.name);
-        rows.push(v);
-    }
-    let points_name = leak(format!("{name}.table_points"));
-    deps.push(points_name);
-    rows.push(Variable {
-        name: points_name,
-        description: leak(format!(
-            "Table: number of samples of ref.{name} used (kind 3), the first {name}.table.t/v[1..n]"
-        )),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        value: Value::Integer {
-            range: IntRange {
-                min: 2,
-                max: TABLE_POINTS as i32,
-                even: false,
-            },
-            get: get_points::<C>,
-            set: Some(set_points::<C>),
-        },
-        initial_dependencies: &[],
-    });
-    for (k, (gt, st, gv, sv)) in table_accessors::<C>().into_iter().enumerate() {
-        let t = real_parameter(
-            format!("{name}.table.t[{}]", k + 1),
-            "s",
-            format!(
-                "Table: time of sample {} of ref.{name} (kind 3), strictly increasing",
-                k + 1
-            ),
-            gt,
-            st,
-        );
-        let v = real_parameter(
-            format!("{name}.table.v[{}]", k + 1),
-            unit,
-            format!("Table: value of sample {} of ref.{name} (kind 3)", k + 1),
-            gv,
-            sv,
-        );
-        deps.push(t.name);
-        deps.push(v.name);
-        rows.push(t);
-        rows.push(v);
-    }
-    let deps: &'static [&'static str] = Box::leak(deps.into_boxed_slice());
-    for row in &mut rows[start..start + 3] {
-        row.initial_dependencies = deps;
-    }
+            initial_dependencies: &[],
+        }
+    };
 }
 
-fn build_table() -> Vec<Variable<M>> {
-    let mut rows = Vec::new();
-    channel_rows::<0>("z", "m", &mut rows);
-    channel_rows::<1>("phi", "rad", &mut rows);
-    channel_rows::<2>("theta", "rad", &mut rows);
-    channel_rows::<3>("psi", "rad", &mut rows);
+macro_rules! real_parameter {
+    ($name:expr, $unit:expr, $desc:expr, $get:expr, $set:expr) => {
+        Variable {
+            name: $name,
+            description: $desc,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Real {
+                unit: $unit,
+                range: RealRange::FINITE,
+                get: $get,
+                set: Some($set),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+/// The table as one array literal: per channel (index `$c`, name, units of the value and its
+/// derivatives, what the value is) its three outputs, then its parameters. Names and
+/// descriptions are `concat!`ed at compile time, so the table is static data.
+macro_rules! table {
+    ($(($c:literal, $name:literal, $unit:literal, $rate:literal, $accel:literal, $what:literal)),* $(,)?) => {
+        [
+            $(
+                output!(concat!("ref.", $name), $unit, $what, value_of::<$c>),
+                output!(concat!("ref.", $name, "_dot"), $rate, concat!("First time derivative of ref.", $name), rate_of::<$c>),
+                output!(concat!("ref.", $name, "_ddot"), $accel, concat!("Second time derivative of ref.", $name), accel_of::<$c>),
+                Variable {
+                    name: concat!($name, ".kind"),
+                    description: concat!("Shape of ref.", $name, ": 0 constant (", $name, ".value), 1 step (", $name, ".from before ", $name, ".time, ", $name, ".to from then on), 2 sine (", $name, ".offset + ", $name, ".amplitude sin(", $name, ".angular_frequency t + ", $name, ".phase)), 3 table (linear between the ", $name, ".table_points samples ", $name, ".table.t/v[k], held outside)"),
+                    causality: Causality::Parameter,
+                    variability: Variability::Fixed,
+                    value: Value::Integer {
+                        range: IntRange { min: 0, max: 3, even: false },
+                        get: get_kind::<$c>,
+                        set: Some(set_kind::<$c>),
+                    },
+                    initial_dependencies: &[],
+                },
+                real_parameter!(concat!($name, ".value"), $unit, concat!("Constant reference value (kind 0) of ref.", $name), get_value::<$c>, set_value::<$c>),
+                real_parameter!(concat!($name, ".from"), $unit, concat!("Step: value before the switch time (kind 1) of ref.", $name), get_from::<$c>, set_from::<$c>),
+                real_parameter!(concat!($name, ".to"), $unit, concat!("Step: value from the switch time on (kind 1) of ref.", $name), get_to::<$c>, set_to::<$c>),
+                real_parameter!(concat!($name, ".time"), "s", concat!("Step: switch time (kind 1) of ref.", $name), get_time::<$c>, set_time::<$c>),
+                real_parameter!(concat!($name, ".amplitude"), $unit, concat!("Sine: amplitude (kind 2) of ref.", $name), get_amplitude::<$c>, set_amplitude::<$c>),
+                real_parameter!(concat!($name, ".angular_frequency"), "rad/s", concat!("Sine: angular frequency omega (kind 2) of ref.", $name), get_angular_frequency::<$c>, set_angular_frequency::<$c>),
+                real_parameter!(concat!($name, ".phase"), "rad", concat!("Sine: phase at t = 0 (kind 2) of ref.", $name), get_phase::<$c>, set_phase::<$c>),
+                real_parameter!(concat!($name, ".offset"), $unit, concat!("Sine: offset added to the sine (kind 2) of ref.", $name), get_offset::<$c>, set_offset::<$c>),
+                Variable {
+                    name: concat!($name, ".table_points"),
+                    description: concat!("Table: number of samples of ref.", $name, " used (kind 3), the first ", $name, ".table.t/v[1..n]"),
+                    causality: Causality::Parameter,
+                    variability: Variability::Fixed,
+                    value: Value::Integer {
+                        range: IntRange { min: 2, max: TABLE_POINTS as i32, even: false },
+                        get: get_points::<$c>,
+                        set: Some(set_points::<$c>),
+                    },
+                    initial_dependencies: &[],
+                },
+                real_parameter!(concat!($name, ".table.t[1]"), "s", concat!("Table: time of sample 1 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 0>, set_table_t::<$c, 0>),
+                real_parameter!(concat!($name, ".table.v[1]"), $unit, concat!("Table: value of sample 1 of ref.", $name, " (kind 3)"), get_table_v::<$c, 0>, set_table_v::<$c, 0>),
+                real_parameter!(concat!($name, ".table.t[2]"), "s", concat!("Table: time of sample 2 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 1>, set_table_t::<$c, 1>),
+                real_parameter!(concat!($name, ".table.v[2]"), $unit, concat!("Table: value of sample 2 of ref.", $name, " (kind 3)"), get_table_v::<$c, 1>, set_table_v::<$c, 1>),
+                real_parameter!(concat!($name, ".table.t[3]"), "s", concat!("Table: time of sample 3 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 2>, set_table_t::<$c, 2>),
+                real_parameter!(concat!($name, ".table.v[3]"), $unit, concat!("Table: value of sample 3 of ref.", $name, " (kind 3)"), get_table_v::<$c, 2>, set_table_v::<$c, 2>),
+                real_parameter!(concat!($name, ".table.t[4]"), "s", concat!("Table: time of sample 4 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 3>, set_table_t::<$c, 3>),
+                real_parameter!(concat!($name, ".table.v[4]"), $unit, concat!("Table: value of sample 4 of ref.", $name, " (kind 3)"), get_table_v::<$c, 3>, set_table_v::<$c, 3>),
+                real_parameter!(concat!($name, ".table.t[5]"), "s", concat!("Table: time of sample 5 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 4>, set_table_t::<$c, 4>),
+                real_parameter!(concat!($name, ".table.v[5]"), $unit, concat!("Table: value of sample 5 of ref.", $name, " (kind 3)"), get_table_v::<$c, 4>, set_table_v::<$c, 4>),
+                real_parameter!(concat!($name, ".table.t[6]"), "s", concat!("Table: time of sample 6 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 5>, set_table_t::<$c, 5>),
+                real_parameter!(concat!($name, ".table.v[6]"), $unit, concat!("Table: value of sample 6 of ref.", $name, " (kind 3)"), get_table_v::<$c, 5>, set_table_v::<$c, 5>),
+                real_parameter!(concat!($name, ".table.t[7]"), "s", concat!("Table: time of sample 7 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 6>, set_table_t::<$c, 6>),
+                real_parameter!(concat!($name, ".table.v[7]"), $unit, concat!("Table: value of sample 7 of ref.", $name, " (kind 3)"), get_table_v::<$c, 6>, set_table_v::<$c, 6>),
+                real_parameter!(concat!($name, ".table.t[8]"), "s", concat!("Table: time of sample 8 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 7>, set_table_t::<$c, 7>),
+                real_parameter!(concat!($name, ".table.v[8]"), $unit, concat!("Table: value of sample 8 of ref.", $name, " (kind 3)"), get_table_v::<$c, 7>, set_table_v::<$c, 7>),
+                real_parameter!(concat!($name, ".table.t[9]"), "s", concat!("Table: time of sample 9 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 8>, set_table_t::<$c, 8>),
+                real_parameter!(concat!($name, ".table.v[9]"), $unit, concat!("Table: value of sample 9 of ref.", $name, " (kind 3)"), get_table_v::<$c, 8>, set_table_v::<$c, 8>),
+                real_parameter!(concat!($name, ".table.t[10]"), "s", concat!("Table: time of sample 10 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 9>, set_table_t::<$c, 9>),
+                real_parameter!(concat!($name, ".table.v[10]"), $unit, concat!("Table: value of sample 10 of ref.", $name, " (kind 3)"), get_table_v::<$c, 9>, set_table_v::<$c, 9>),
+                real_parameter!(concat!($name, ".table.t[11]"), "s", concat!("Table: time of sample 11 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 10>, set_table_t::<$c, 10>),
+                real_parameter!(concat!($name, ".table.v[11]"), $unit, concat!("Table: value of sample 11 of ref.", $name, " (kind 3)"), get_table_v::<$c, 10>, set_table_v::<$c, 10>),
+                real_parameter!(concat!($name, ".table.t[12]"), "s", concat!("Table: time of sample 12 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 11>, set_table_t::<$c, 11>),
+                real_parameter!(concat!($name, ".table.v[12]"), $unit, concat!("Table: value of sample 12 of ref.", $name, " (kind 3)"), get_table_v::<$c, 11>, set_table_v::<$c, 11>),
+                real_parameter!(concat!($name, ".table.t[13]"), "s", concat!("Table: time of sample 13 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 12>, set_table_t::<$c, 12>),
+                real_parameter!(concat!($name, ".table.v[13]"), $unit, concat!("Table: value of sample 13 of ref.", $name, " (kind 3)"), get_table_v::<$c, 12>, set_table_v::<$c, 12>),
+                real_parameter!(concat!($name, ".table.t[14]"), "s", concat!("Table: time of sample 14 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 13>, set_table_t::<$c, 13>),
+                real_parameter!(concat!($name, ".table.v[14]"), $unit, concat!("Table: value of sample 14 of ref.", $name, " (kind 3)"), get_table_v::<$c, 13>, set_table_v::<$c, 13>),
+                real_parameter!(concat!($name, ".table.t[15]"), "s", concat!("Table: time of sample 15 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 14>, set_table_t::<$c, 14>),
+                real_parameter!(concat!($name, ".table.v[15]"), $unit, concat!("Table: value of sample 15 of ref.", $name, " (kind 3)"), get_table_v::<$c, 14>, set_table_v::<$c, 14>),
+                real_parameter!(concat!($name, ".table.t[16]"), "s", concat!("Table: time of sample 16 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 15>, set_table_t::<$c, 15>),
+                real_parameter!(concat!($name, ".table.v[16]"), $unit, concat!("Table: value of sample 16 of ref.", $name, " (kind 3)"), get_table_v::<$c, 15>, set_table_v::<$c, 15>),
+            )*
+        ]
+    };
+}
+
+/// Rows per channel: 3 outputs, `kind`, 8 Real fields, `table_points`, 2 × [`TABLE_POINTS`].
+const CHANNEL_ROWS: usize = 3 + 1 + 8 + 1 + 2 * TABLE_POINTS;
+
+/// Parameters per channel (every row of a channel after its three outputs).
+const CHANNEL_PARAMETERS: usize = CHANNEL_ROWS - 3;
+
+/// The table without the outputs' initial dependencies.
+const ROWS: [Variable<M>; CHANNELS * CHANNEL_ROWS] = table![
+    (
+        0,
+        "z",
+        "m",
+        "m/s",
+        "m/s2",
+        "Altitude reference z_d, world frame (z up)"
+    ),
+    (1, "phi", "rad", "rad/s", "rad/s2", "Roll reference phi_d"),
+    (
+        2,
+        "theta",
+        "rad",
+        "rad/s",
+        "rad/s2",
+        "Pitch reference theta_d"
+    ),
+    (3, "psi", "rad", "rad/s", "rad/s2", "Yaw reference psi_d"),
     // Appended: value references of the four channels above stay where they were.
-    channel_rows::<4>("x", "m", &mut rows);
-    channel_rows::<5>("y", "m", &mut rows);
+    (
+        4,
+        "x",
+        "m",
+        "m/s",
+        "m/s2",
+        "Horizontal position reference x_d, world frame (the controller's outer loop)"
+    ),
+    (
+        5,
+        "y",
+        "m",
+        "m/s",
+        "m/s2",
+        "Horizontal position reference y_d, world frame (the controller's outer loop)"
+    ),
+];
+
+/// Names of each channel's parameters, in table order.
+const fn channel_parameter_names(
+    rows: &[Variable<M>],
+) -> [[&'static str; CHANNEL_PARAMETERS]; CHANNELS] {
+    let mut names = [[""; CHANNEL_PARAMETERS]; CHANNELS];
+    let mut c = 0;
+    while c < CHANNELS {
+        let mut k = 0;
+        while k < CHANNEL_PARAMETERS {
+            let row = &rows[c * CHANNEL_ROWS + 3 + k];
+            assert!(matches!(row.causality, Causality::Parameter));
+            names[c][k] = row.name;
+            k += 1;
+        }
+        c += 1;
+    }
+    names
+}
+
+/// Before the first step an output depends on its channel's parameters.
+static PARAMETER_NAMES: [[&str; CHANNEL_PARAMETERS]; CHANNELS] = channel_parameter_names(&ROWS);
+
+const fn with_initial_dependencies(
+    mut rows: [Variable<M>; CHANNELS * CHANNEL_ROWS],
+    names: &'static [[&'static str; CHANNEL_PARAMETERS]; CHANNELS],
+) -> [Variable<M>; CHANNELS * CHANNEL_ROWS] {
+    let mut c = 0;
+    while c < CHANNELS {
+        let mut k = 0;
+        while k < 3 {
+            let row = &mut rows[c * CHANNEL_ROWS + k];
+            assert!(matches!(row.causality, Causality::Output));
+            row.initial_dependencies = &names[c];
+            k += 1;
+        }
+        c += 1;
+    }
     rows
 }
 
-/// The variable table (value reference = index), built once.
-pub static VARIABLES: LazyLock<Vec<Variable<M>>> = LazyLock::new(build_table);
+/// The variable table (value reference = index): static data, built at compile time, so a
+/// host that loads and unloads the library allocates nothing for it.
+pub static VARIABLES: [Variable<M>; CHANNELS * CHANNEL_ROWS] =
+    with_initial_dependencies(ROWS, &PARAMETER_NAMES);
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[
