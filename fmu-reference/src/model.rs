@@ -442,6 +442,9 @@ const CHANNEL_ROWS: usize = 3 + 1 + 8 + 1 + 2 * TABLE_POINTS;
 const CHANNEL_PARAMETERS: usize = CHANNEL_ROWS - 3;
 
 /// The table without the outputs' initial dependencies.
+// A const, not a static, because `VARIABLES` takes it by value; it is used only in static
+// initialisers, i.e. at compile time, so no copy of it exists at run time.
+#[allow(clippy::large_const_arrays)]
 const ROWS: [Variable<M>; CHANNELS * CHANNEL_ROWS] = table![
     (
         0,
