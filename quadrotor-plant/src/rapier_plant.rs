@@ -10,6 +10,11 @@ use crate::config::{InitialState, PlantConfig, PlantError};
 use crate::plant::{Plant, PlantState};
 use crate::vehicle::QuadrotorBody;
 
+/// Extra distance to the ground, beyond what one step can cover, at which the airframe colliders
+/// are enabled again (and, as hysteresis, kept enabled), m. See
+/// [`RapierPlant::update_contact_detection`].
+const CONTACT_MARGIN: f64 = 0.05;
+
 /// Ground contact for crash detection.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct Ground {
@@ -126,6 +131,54 @@ impl RapierPlant {
         &self.body
     }
 
+    /// Enables the airframe colliders and rapier's CCD only while the ground is within reach of
+    /// the coming step of length `dt` (s); far from it they are disabled.
+    ///
+    /// Why that does not change the motion: rapier acts on a contact only through manifold points,
+    /// which it generates at the start of a step for colliders closer than its prediction
+    /// distance, and through the CCD sweep of the step's motion. While the airframe's lowest
+    /// point is farther from the ground than twice (prediction distance + the step's motion
+    /// bound) plus [`CONTACT_MARGIN`], neither can produce anything: the colliders and the sweep
+    /// are pure cost (two thirds of a step's collision work and CCD for one body). They come back
+    /// a margin ahead, so the pair and its (still empty) manifolds exist again before any point
+    /// can appear, and a touch (distance ≤ 0) is always seen with the colliders enabled.
+    fn update_contact_detection(&mut self, dt: f64) {
+        let Some(g) = self.ground else {
+            return;
+        };
+        let Some((lowest, motion)) = self.body.airframe_motion_bound(&self.world.bodies, dt) else {
+            return;
+        };
+        let Some(ground_z) = self.world.colliders.get(g.collider).map(|c| c.translation().z)
+        else {
+            return;
+        };
+        let enabled = self
+            .world
+            .colliders
+            .get(g.airframe[0])
+            .is_some_and(|c| c.is_enabled());
+        let prediction = self.world.integration_parameters.prediction_distance();
+        // Hysteresis: a vehicle hovering near the threshold does not toggle every step.
+        let hysteresis = if enabled { CONTACT_MARGIN } else { 0.0 };
+        let near = lowest - ground_z <= 2.0 * (prediction + motion) + CONTACT_MARGIN + hysteresis;
+        // A non-finite state compares false: treat it as near (full rapier step, as before).
+        let near = near || !(lowest.is_finite() && motion.is_finite());
+        if near == enabled {
+            return;
+        }
+        for a in g.airframe {
+            if let Some(c) = self.world.colliders.get_mut(a) {
+                c.set_enabled(near);
+            }
+        }
+        self.world.integration_parameters.max_ccd_substeps = if near {
+            IntegrationParameters::default().max_ccd_substeps
+        } else {
+            0
+        };
+    }
+
     fn touching_ground(&self) -> bool {
         let Some(g) = &self.ground else {
             return false;
@@ -153,6 +206,7 @@ impl Plant for RapierPlant {
         self.world.integration_parameters.dt = h;
         for _ in 0..self.substeps {
             self.body.apply_rotor_forces(&mut self.world.bodies, h);
+            self.update_contact_detection(h);
             self.world.step();
             // rapier finds contacts at the start of its step, for the pose the step began with.
             if self.crashed_at.is_none() && self.touching_ground() {

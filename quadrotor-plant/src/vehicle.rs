@@ -325,6 +325,31 @@ impl QuadrotorBody {
         self.half_kick_angular = w_end - w_target;
     }
 
+    /// Lowest world z of the airframe now, m, and a bound on how far any airframe point moves
+    /// during the coming pipeline step of length `dt` (s) under the forces applied so far, m.
+    /// `None` if the body is not in `bodies`.
+    ///
+    /// rapier's step sets the velocity to v + (F/m + g)·dt and ω + I⁻¹τ·dt and then moves the
+    /// pose with them (translation v·dt, rotation by about |ω|·dt), so a point at most `reach`
+    /// from the centre of mass moves by at most (|v| + |ω|·reach)·dt with the new velocities;
+    /// |I⁻¹τ| ≤ |τ|/I_min bounds the angular change.
+    pub(crate) fn airframe_motion_bound(
+        &self,
+        bodies: &RigidBodySet,
+        dt: f64,
+    ) -> Option<(f64, f64)> {
+        let rb = bodies.get(self.handle)?;
+        let l = self.geometry().rotors[0].position[0].abs();
+        let r = rb.rotation();
+        let lowest = airframe_lowest_z(rb.translation().z, [r.w, r.x, r.y, r.z], l);
+        let accel = from_glam(rb.user_force()) / self.mass + self.gravity;
+        let v = (from_glam(rb.linvel()) + accel * dt).norm();
+        let i_min = self.dynamics.inertia.min();
+        let w = from_glam(rb.angvel()).norm() + from_glam(rb.user_torque()).norm() / i_min * dt;
+        let reach = (l * l + 2.0 * ARM_HALF_THICKNESS * ARM_HALF_THICKNESS).sqrt();
+        Some((lowest, (v + w * reach) * dt))
+    }
+
     /// Second half of the last step's velocity change, with the attitude `rotation` at its end.
     fn half_kick_linear(&self, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
         let accel =
