@@ -172,10 +172,22 @@ impl RapierPlant {
                 c.set_enabled(near);
             }
         }
-        self.world.integration_parameters.max_ccd_substeps = if near {
-            IntegrationParameters::default().max_ccd_substeps
+        // The solver's constraint passes (biased PGS, stabilization) have nothing to solve
+        // without contacts (there are no joints): skipped while far, as the CCD.
+        let full = IntegrationParameters::default();
+        let p = &mut self.world.integration_parameters;
+        (
+            p.max_ccd_substeps,
+            p.num_internal_pgs_iterations,
+            p.num_internal_stabilization_iterations,
+        ) = if near {
+            (
+                full.max_ccd_substeps,
+                full.num_internal_pgs_iterations,
+                full.num_internal_stabilization_iterations,
+            )
         } else {
-            0
+            (0, 0, 0)
         };
     }
 

@@ -366,6 +366,37 @@ fn toml_refuses_unknown_fields_and_reads_faults() {
     assert!(e.contains("wobble"), "{e}");
 }
 
+/// A fast dive from far above the ground: the rapier plant keeps its airframe colliders
+/// disabled while the ground is out of reach of a step and must bring them back in time even at
+/// 4 cm per step.
+#[test]
+fn fast_dive_onto_the_ground_is_a_crash_with_its_time() {
+    let config = PlantConfig {
+        ground: true,
+        ground_height: -10.0,
+        ..PlantConfig::default()
+    };
+    let v0 = -40.0;
+    let start = InitialState {
+        velocity: [0.0, 0.0, v0],
+        ..InitialState::default()
+    };
+    for kind in PlantKind::ALL {
+        let mut plant = build_plant(kind, &config, &start).unwrap();
+        run(&mut plant, [0.0; 4], 400);
+        // z(t) = v0·t − g·t²/2 reaches −9.99 (arms' underside 1 cm below the centre at −10):
+        // g/2·t² − v0·t − 9.99 = 0. Reported at the first step boundary at or after the touch:
+        // up to one 1 ms step late (1.5 ms with rounding margin, as for the free fall).
+        let g = config.params.gravity;
+        let expected = (v0 + (v0 * v0 + 2.0 * g * 9.99).sqrt()) / g;
+        let t = plant.crashed_at().expect("dived through the ground");
+        assert!(
+            (t - expected).abs() < 1.5e-3,
+            "{kind}: crash at {t}, expected {expected}"
+        );
+    }
+}
+
 #[test]
 fn ground_touch_is_a_crash_with_its_time() {
     let config = PlantConfig {
