@@ -293,18 +293,25 @@ def write_csv(path: Path, times, table: dict) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
+def workspace_command(package: str, *, example: str | None = None) -> list[str]:
+    """The command that runs a workspace binary: `rapier-plant` (package `rapier-plant`) or an
+    example of `package`. When $FTSTA_BIN_DIR is set (`cargo xtask test` sets it to its test
+    build's folder), the binary already built there; else `cargo run` in the dev profile, which
+    gives the same numbers as --release (Rust does no fast-math at any opt-level, which the 1e-12
+    comparisons with the release FMUs check every run)."""
+    bin_dir = os.environ.get("FTSTA_BIN_DIR")
+    if bin_dir:
+        path = Path(bin_dir) / "examples" / example if example else Path(bin_dir) / package
+        return [str(path)]
+    cargo = os.environ.get("CARGO", "cargo")
+    target = ["--example", example] if example else []
+    return [cargo, "run", "--quiet", "-p", package, *target, "--"]
+
+
 def run_reference(csv_path: Path, *args: str) -> tuple[list[str], np.ndarray]:
     """Runs the `open_loop` example (the controller library called directly) on an input CSV;
-    returns its header and rows.
-
-    Built in the dev profile, not --release: an example links the crate's dev-dependencies
-    (criterion, bindgen through fmi-sys, ...), which `cargo test --workspace` has already built
-    for dev/test but a release build would compile again for minutes. The numbers are the same:
-    Rust does no fast-math at any opt-level, which the 1e-12 comparison with the release FMU
-    checks every run."""
-    cargo = os.environ.get("CARGO", "cargo")
-    cmd = [cargo, "run", "--quiet", "-p", "fmu-controller", "--example",
-           "open_loop", "--", str(csv_path), *args]
+    returns its header and rows."""
+    cmd = [*workspace_command("fmu-controller", example="open_loop"), str(csv_path), *args]
     done = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, timeout=1200)
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({done.returncode}):\n{done.stderr}")

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 import subprocess
 import tomllib
 
@@ -115,12 +114,9 @@ def python_master(md, unzipdir, scenario):
 
 
 def rust_host_run(tmp_path):
-    """`rapier-plant run scenarios/paper-fault.toml --plant ode`, the Rust host's CSV. The
-    dev profile gives the same numbers as --release (no fast-math in either) and saves a
-    release build of rapier3d inside the test command."""
-    cargo = os.environ.get("CARGO", "cargo")
+    """`rapier-plant run scenarios/paper-fault.toml --plant ode`, the Rust host's CSV."""
     out = tmp_path / "host"
-    cmd = [cargo, "run", "--quiet", "-p", "rapier-plant", "--", "run", str(SCENARIO),
+    cmd = [*ftsta.workspace_command("rapier-plant"), "run", str(SCENARIO),
            "--plant", "ode", "--out", str(out), "--fmu", str(ftsta.fmu_file())]
     done = subprocess.run(cmd, cwd=ftsta.REPO_ROOT, capture_output=True, text=True,
                           timeout=1500)

@@ -16,7 +16,6 @@ controller, plant and reference FMUs, their connections and the scenario's param
 from __future__ import annotations
 
 import csv
-import os
 import subprocess
 import zipfile
 from pathlib import Path
@@ -75,11 +74,10 @@ def parameter_set(path: Path):
 
 
 def rust_jacobi(path: Path, tmp_path: Path) -> dict[str, np.ndarray]:
-    """`rapier-plant ssp FILE --master jacobi --out CSV` (dev profile: the FMUs inside the
-    archive are the release binaries either way; the host's loop gives the same numbers)."""
+    """`rapier-plant ssp FILE --master jacobi --out CSV` (the FMUs inside the archive are the
+    release binaries whichever profile built the host)."""
     out = tmp_path / "jacobi.csv"
-    cargo = os.environ.get("CARGO", "cargo")
-    cmd = [cargo, "run", "--quiet", "-p", "rapier-plant", "--", "ssp", str(path),
+    cmd = [*ftsta.workspace_command("rapier-plant"), "ssp", str(path),
            "--master", "jacobi", "--stop-time", "10", "--step", "0.001", "--out", str(out)]
     done = subprocess.run(cmd, cwd=ftsta.REPO_ROOT, capture_output=True, text=True, timeout=1200)
     assert done.returncode == 0, done.stderr

@@ -71,31 +71,61 @@ fn generation_date(xml: &str) -> Option<&str> {
     Some(&xml[start..start + len])
 }
 
-/// Runs the FMU's describe binary (release build) into `out` with `date`.
+/// Builds every FMU's cdylib and describe binary in one release build. One cargo invocation for
+/// the three packages resolves their shared dependencies' features once, so nalgebra, serde and
+/// the rest are compiled once instead of once per package.
+pub fn build_release() -> Result<(), String> {
+    let mut cmd = Command::new(cargo());
+    cmd.current_dir(root()).args(["build", "--release"]);
+    for fmu in FMUS {
+        cmd.args(["-p", fmu.package]);
+    }
+    let status = cmd
+        .args(["--lib", "--bins"])
+        .status()
+        .map_err(|e| format!("cannot run cargo build: {e}"))?;
+    if !status.success() {
+        return Err(format!(
+            "cargo build --release of the FMU crates failed: {status}"
+        ));
+    }
+    Ok(())
+}
+
+/// Runs the FMU's describe binary (built by [`build_release`]) into `out` with `date`.
 fn describe(fmu: &FmuCrate, date: &str, out: &Path) -> Result<(), String> {
-    let status = Command::new(cargo())
+    let bin = target_dir().join("release").join(fmu.describe_bin);
+    let status = Command::new(&bin)
         .current_dir(root())
-        .args([
-            "run",
-            "--quiet",
-            "--release",
-            "-p",
-            fmu.package,
-            "--bin",
-            fmu.describe_bin,
-            "--",
-        ])
         .arg("--date")
         .arg(date)
         .arg("--out")
         .arg(out)
         .stdout(std::process::Stdio::null())
         .status()
-        .map_err(|e| format!("cannot run cargo run: {e}"))?;
+        .map_err(|e| format!("cannot run {}: {e}", bin.display()))?;
     if !status.success() {
         return Err(format!("{} failed: {status}", fmu.describe_bin));
     }
     Ok(())
+}
+
+/// The environment variable naming a folder of already built workspace binaries (the host
+/// `rapier-plant` and the examples). `cargo xtask test` sets it to the test build's folder, so
+/// no step after that build compiles the host again with another feature set.
+pub const BIN_DIR_VAR: &str = "FTSTA_BIN_DIR";
+
+/// The host `rapier-plant` as a command: the binary in [`BIN_DIR_VAR`] when that is set, else
+/// `cargo run -p rapier-plant --` (dev profile).
+pub fn host_command() -> Command {
+    match std::env::var_os(BIN_DIR_VAR) {
+        Some(dir) => Command::new(PathBuf::from(dir).join("rapier-plant")),
+        None => {
+            let mut cmd = Command::new(cargo());
+            cmd.args(["run", "--quiet", "-p", "rapier-plant", "--"]);
+            cmd
+        }
+    }
 }
 
 /// The description and documentation the table generates with `date`.
@@ -128,6 +158,7 @@ fn committed_if_current(fmu: &FmuCrate) -> Result<Option<(String, String)>, Stri
 /// `cargo xtask model-description`: rewrites each committed model description whose table
 /// changed (keeping the file, and its date, when it did not).
 pub fn run_model_description(_args: &[String]) -> Result<(), String> {
+    build_release()?;
     for fmu in FMUS {
         write_interface(fmu)?;
         let path = root().join(fmu.committed_description);
@@ -178,6 +209,7 @@ fn platform_folder() -> Result<&'static str, String> {
 /// `cargo xtask fmu`: builds each FMU's release cdylib and writes `target/fmu/<id>.fmu`, then
 /// the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`.
 pub fn run_fmu(_args: &[String]) -> Result<(), String> {
+    build_release()?;
     for fmu in FMUS {
         package(fmu)?;
     }
@@ -185,16 +217,16 @@ pub fn run_fmu(_args: &[String]) -> Result<(), String> {
     let ssp_dir = target_dir().join("ssp");
     for (scenario, name) in SSP_SCENARIOS {
         let out = ssp_dir.join(name);
-        let status = Command::new(cargo())
+        let status = host_command()
             .current_dir(root())
-            .args(["run", "--quiet", "-p", "rapier-plant", "--", "ssp-write"])
+            .arg("ssp-write")
             .arg(root().join(scenario))
             .arg("--fmu-dir")
             .arg(&fmu_dir)
             .arg("--out")
             .arg(&out)
             .status()
-            .map_err(|e| format!("cannot run cargo run: {e}"))?;
+            .map_err(|e| format!("cannot run rapier-plant: {e}"))?;
         if !status.success() {
             return Err(format!(
                 "rapier-plant ssp-write {scenario} failed: {status}"
@@ -212,17 +244,6 @@ fn package(fmu: &FmuCrate) -> Result<(), String> {
             md_path.display()
         ));
     };
-    let status = Command::new(cargo())
-        .current_dir(root())
-        .args(["build", "--release", "-p", fmu.package, "--lib"])
-        .status()
-        .map_err(|e| format!("cannot run cargo build: {e}"))?;
-    if !status.success() {
-        return Err(format!(
-            "cargo build --release -p {} --lib failed: {status}",
-            fmu.package
-        ));
-    }
     let target = target_dir();
     let so = target.join("release").join(fmu.library_file());
     let binary = fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;

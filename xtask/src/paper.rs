@@ -11,7 +11,7 @@ use crate::{cargo, root};
 fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
     let status = cmd
         .status()
-        .map_err(|e| format!("{what}: cannot start `{}`: {e}", cargo()))?;
+        .map_err(|e| format!("{what}: cannot start {cmd:?}: {e}"))?;
     if status.success() {
         Ok(())
     } else {
@@ -19,20 +19,28 @@ fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
     }
 }
 
-/// Builds `target/fmu/FtStaController.fmu`, then runs the paper's scenarios and the realistic
-/// profile.
+/// Builds the release host and `target/fmu/FtStaController.fmu`, then runs the paper's scenarios
+/// and the realistic profile.
 pub fn run_paper(args: &[String]) -> Result<(), String> {
     let root = root();
+    // The release host first, so `cargo xtask fmu` writes the SSPs with it instead of building
+    // a dev host only for that.
+    run(
+        "building the host (cargo build --release -p rapier-plant)",
+        Command::new(cargo()).current_dir(&root).args([
+            "build",
+            "--release",
+            "--package",
+            "rapier-plant",
+        ]),
+    )?;
+    let bin_dir = crate::target_dir().join("release");
     run(
         "building the FMU (cargo xtask fmu)",
-        Command::new(cargo()).current_dir(&root).args([
-            "run",
-            "--quiet",
-            "--package",
-            "xtask",
-            "--",
-            "fmu",
-        ]),
+        Command::new(cargo())
+            .current_dir(&root)
+            .args(["run", "--quiet", "--package", "xtask", "--", "fmu"])
+            .env(crate::fmu::BIN_DIR_VAR, &bin_dir),
     )?;
     // Where `cargo xtask fmu` writes it: the cargo target dir, which CARGO_TARGET_DIR moves.
     let fmu = crate::target_dir().join("fmu/FtStaController.fmu");
@@ -44,16 +52,9 @@ pub fn run_paper(args: &[String]) -> Result<(), String> {
     }
     run(
         "the paper run (rapier-plant paper)",
-        Command::new(cargo())
+        Command::new(bin_dir.join("rapier-plant"))
             .current_dir(&root)
-            .args([
-                "run",
-                "--release",
-                "--package",
-                "rapier-plant",
-                "--",
-                "paper",
-            ])
+            .arg("paper")
             .arg("--fmu")
             .arg(&fmu)
             .args(args),

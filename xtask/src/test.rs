@@ -2,9 +2,9 @@
 //!
 //! In order: setup (Debian packages through apt-get when missing and running as root, else a
 //! stop with the exact command; the Python virtualenv `.venv` from
-//! `tests/python/requirements.txt`, rebuilt when that file changes), `cargo xtask fmu`,
-//! `cargo test` (the workspace without fmu-controller and fmi-fuzz, then those two once with
-//! their official-header checks on), pytest on `tests/python`, and the C hosts of `tests/c`
+//! `tests/python/requirements.txt`, rebuilt when that file changes), one dev-profile build of
+//! every test and binary of the workspace with the official-header checks on, `cargo xtask fmu`
+//! (release), `cargo test` of that build, pytest on `tests/python`, and the C hosts of `tests/c`
 //! (built with gcc against the FMI 2.0 headers shipped in the fmi-sys crate's sources: the
 //! controller host, and the closed loop of the three FMUs of PaperFault.ssp checked against the
 //! Rust host's Gauss–Seidel master; run, then run again under valgrind memcheck). Every suite runs even when an earlier one failed, so one run shows
@@ -69,45 +69,50 @@ pub fn run(args: &[String]) -> Result<(), String> {
     };
     println!("setup done in {:.1} s", started.elapsed().as_secs_f64());
 
-    section("cargo xtask fmu");
-    let fmu_built = suite(&mut results, "fmu", || build_fmu(&root, &cargo));
-
-    // The two crates whose checks against the official FMI 2.0 headers need libclang (bindgen
-    // in fmi-sys, installed by the setup) are tested once, with those checks on: building them
-    // twice, without and with the feature, would double the longest part of the run.
-    section("cargo test --workspace (but the two below)");
-    suite(&mut results, "cargo test", || {
-        cargo_test(
-            &root,
-            &cargo,
-            &[
-                "test",
-                "--workspace",
-                "--exclude",
-                "fmu-controller",
-                "--exclude",
-                "fmi-fuzz",
-                "--no-fail-fast",
-            ],
-        )
+    // Every dev-profile binary of the run comes from this one build of the whole workspace with
+    // the official-header checks on: cargo resolves dependency features per set of selected
+    // packages, so any other selection (`cargo run -p rapier-plant`, `-p fmi-fuzz`, a second
+    // `cargo test` with the features) would compile nalgebra, rapier and their dependents again.
+    // Later steps run the binaries it leaves in target/debug (FTSTA_BIN_DIR).
+    section("cargo test --workspace, official FMI headers (libclang): build");
+    let test_args = [
+        "test",
+        "--workspace",
+        "--features",
+        OFFICIAL_HEADERS,
+        "--no-fail-fast",
+    ];
+    let built = suite(&mut results, "build", || {
+        let mut args = test_args.to_vec();
+        args.push("--no-run");
+        run_plain(Command::new(&cargo).current_dir(&root).args(&args))?;
+        let bin_dir = bin_dir();
+        for bin in ["rapier-plant", "fmi-fuzz-run", "examples/open_loop"] {
+            if !bin_dir.join(bin).is_file() {
+                return Err(format!(
+                    "the test build left no {}",
+                    bin_dir.join(bin).display()
+                ));
+            }
+        }
+        Ok((
+            Tally {
+                passed: 1,
+                ..Tally::default()
+            },
+            String::new(),
+        ))
     });
 
-    section("cargo test -p fmu-controller -p fmi-fuzz, official FMI headers (libclang)");
-    suite(&mut results, "headers", || {
-        cargo_test(
-            &root,
-            &cargo,
-            &[
-                "test",
-                "-p",
-                "fmu-controller",
-                "-p",
-                "fmi-fuzz",
-                "--features",
-                OFFICIAL_HEADERS,
-                "--no-fail-fast",
-            ],
-        )
+    section("cargo xtask fmu");
+    let fmu_built = built && suite(&mut results, "fmu", || build_fmu(&root, &cargo));
+    if !built {
+        not_run(&mut results, "fmu", "the test build failed");
+    }
+
+    section("cargo test --workspace, official FMI headers (libclang)");
+    suite(&mut results, "cargo test", || {
+        cargo_test(&root, &cargo, &test_args)
     });
 
     let fmu_path = fmu_path();
@@ -130,7 +135,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     section("fuzz corpus under valgrind (fmi-fuzz)");
     if fmu_built {
         suite(&mut results, "fuzz corpus", || {
-            fuzz_corpus_valgrind(&root, &cargo, &fmu_path)
+            fuzz_corpus_valgrind(&root, &fmu_path)
         });
     } else {
         not_run(&mut results, "fuzz corpus", "the FMU did not build");
@@ -168,6 +173,16 @@ pub fn run(args: &[String]) -> Result<(), String> {
     } else {
         Ok(())
     }
+}
+
+/// Where the test build leaves the workspace's binaries and examples.
+fn bin_dir() -> PathBuf {
+    crate::target_dir().join("debug")
+}
+
+/// The test build's `rapier-plant`.
+fn host() -> Command {
+    Command::new(bin_dir().join("rapier-plant"))
 }
 
 fn fmu_path() -> PathBuf {
@@ -396,7 +411,12 @@ fn virtualenv(root: &Path) -> Result<PathBuf, String> {
 // Suites
 
 fn build_fmu(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
-    run_plain(Command::new(cargo).current_dir(root).args(["xtask", "fmu"]))?;
+    run_plain(
+        Command::new(cargo)
+            .current_dir(root)
+            .args(["xtask", "fmu"])
+            .env(crate::fmu::BIN_DIR_VAR, bin_dir()),
+    )?;
     let path = fmu_path();
     if !path.is_file() {
         return Err(format!(
@@ -514,6 +534,7 @@ fn pytest(root: &Path, python: &Path, cargo: &str) -> Result<(Tally, String), St
                 "-rsP",
             ])
             .env("CARGO", cargo)
+            .env(crate::fmu::BIN_DIR_VAR, bin_dir())
             .env("PYTHONDONTWRITEBYTECODE", "1"),
         |line| seen |= parse_pytest_summary(line, &mut tally),
     )?;
@@ -686,16 +707,16 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
     }
 
     // The closed loop's archive, unpacked, and the Rust host's Gauss–Seidel run of each case
-    // (the debug host `cargo xtask fmu` built for `ssp-write`; the FMUs are release builds).
+    // (the test build's host; the FMUs are release builds).
     let ssp = crate::target_dir().join("ssp").join(CLOSED_LOOP_SSP);
     let ssp_dir = work.join("ssp");
     unpack_ssp(&ssp, &ssp_dir)?;
     let mut csvs = Vec::new();
     for case in &CLOSED_LOOP_CASES {
         let csv = work.join(format!("closed-loop-{}.csv", case.name));
-        let mut cmd = Command::new(cargo);
+        let mut cmd = host();
         cmd.current_dir(root)
-            .args(["run", "--quiet", "-p", "rapier-plant", "--", "ssp"])
+            .arg("ssp")
             .arg(&ssp)
             .args([
                 "--master",
@@ -803,25 +824,17 @@ fn json_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
 }
 
 /// Replays the fuzz corpus in one `fmi-fuzz-run` process per FMU under memcheck, with the C
-/// host's settings: zero errors and zero definite or indirect leaks, else exit code 99.
-fn fuzz_corpus_valgrind(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), String> {
-    run_plain(Command::new(cargo).current_dir(root).args([
-        "build",
-        "-p",
-        "fmi-fuzz",
-        "--features",
-        "official-headers",
-        "--bin",
-        "fmi-fuzz-run",
-    ]))?;
-    let runner = crate::target_dir().join("debug/fmi-fuzz-run");
+/// host's settings: zero errors and zero definite or indirect leaks, else exit code 99. The
+/// three processes are independent (each unpacks its own FMU), so they run at the same time
+/// and their output is printed afterwards, one FMU after the other.
+fn fuzz_corpus_valgrind(root: &Path, fmu: &Path) -> Result<(Tally, String), String> {
+    let runner = bin_dir().join("fmi-fuzz-run");
     let corpus_dir = root.join("fmi-fuzz/corpus");
     let generic = json_files(&corpus_dir)?;
     if generic.is_empty() {
         return Err(format!("no corpus files in {}", corpus_dir.display()));
     }
-    let mut tally = Tally::default();
-    let mut notes = Vec::new();
+    let mut runs = Vec::new();
     for id in FUZZED_FMUS {
         let path = if id == "FtStaController" {
             fmu.to_path_buf()
@@ -838,19 +851,39 @@ fn fuzz_corpus_valgrind(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, 
                 .arg(corpus_dir.join("rename").join(format!("{id}.json")));
             files.extend(json_files(&corpus_dir.join(id))?);
         }
-        println!("-- {id}: {} corpus files", files.len());
-        let status = run_tee(cmd.args(&files), |_| {})?;
-        if status.success() {
+        cmd.args(&files).stdin(Stdio::null());
+        runs.push((id, files.len(), cmd));
+    }
+    let outputs: Vec<_> = std::thread::scope(|scope| {
+        let handles: Vec<_> = runs
+            .iter_mut()
+            .map(|(_, _, cmd)| scope.spawn(move || cmd.output()))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a runner thread does not panic"))
+            .collect()
+    });
+    let mut tally = Tally::default();
+    let mut notes = Vec::new();
+    for ((id, n_files, cmd), output) in runs.iter().zip(outputs) {
+        let output = output.map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
+        println!("-- {id}: {n_files} corpus files");
+        print!("{}", String::from_utf8_lossy(&output.stdout));
+        eprint!("{}", String::from_utf8_lossy(&output.stderr));
+        if output.status.success() {
             tally.passed += 1;
             println!(
-                "PASS valgrind memcheck over {} corpus files on {id}: no errors, no definite or indirect leaks",
-                files.len()
+                "PASS valgrind memcheck over {n_files} corpus files on {id}: no errors, no definite or indirect leaks"
             );
         } else {
             tally.failed += 1;
-            println!("FAIL valgrind memcheck over the fuzz corpus on {id}: {status} (exit code 99 = memcheck errors)");
+            println!(
+                "FAIL valgrind memcheck over the fuzz corpus on {id}: {} (exit code 99 = memcheck errors)",
+                output.status
+            );
         }
-        notes.push(format!("{id} {}", files.len()));
+        notes.push(format!("{id} {n_files}"));
     }
     Ok((tally, format!("corpus files: {}", notes.join(", "))))
 }
