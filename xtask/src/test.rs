@@ -181,7 +181,7 @@ fn bin_dir() -> PathBuf {
 }
 
 /// The test build's `rapier-plant`.
-fn host() -> Command {
+fn test_build_host() -> Command {
     Command::new(bin_dir().join("rapier-plant"))
 }
 
@@ -714,7 +714,7 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
     let mut csvs = Vec::new();
     for case in &CLOSED_LOOP_CASES {
         let csv = work.join(format!("closed-loop-{}.csv", case.name));
-        let mut cmd = host();
+        let mut cmd = test_build_host();
         cmd.current_dir(root)
             .arg("ssp")
             .arg(&ssp)
