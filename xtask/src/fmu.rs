@@ -31,6 +31,36 @@ impl FmuCrate {
     }
 }
 
+/// Which build the packaged libraries and the describe binaries come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Build {
+    /// `cargo build --release` of the FMU crates, run by the task itself: what a user ships.
+    Release,
+    /// The libraries that `cargo test --workspace --no-run` left in target/debug (test
+    /// profile: the same sources, opt-level 1, debug assertions on). `cargo xtask test` packages
+    /// these, so the test run does not compile every dependency a second time at opt-level 3.
+    Test,
+}
+
+impl Build {
+    /// The folder of the describe binaries.
+    fn bin_dir(self) -> PathBuf {
+        match self {
+            Build::Release => target_dir().join("release"),
+            Build::Test => target_dir().join("debug"),
+        }
+    }
+
+    /// The cdylib of `fmu`: cargo copies it up to target/release in a build, but leaves a test
+    /// build's in deps/.
+    fn library(self, fmu: &FmuCrate) -> PathBuf {
+        match self {
+            Build::Release => self.bin_dir().join(fmu.library_file()),
+            Build::Test => self.bin_dir().join("deps").join(fmu.library_file()),
+        }
+    }
+}
+
 /// Every FMU the workspace builds.
 pub const FMUS: &[FmuCrate] = &[
     FmuCrate {
@@ -92,9 +122,9 @@ pub fn build_release() -> Result<(), String> {
     Ok(())
 }
 
-/// Runs the FMU's describe binary (built by [`build_release`]) into `out` with `date`.
-fn describe(fmu: &FmuCrate, date: &str, out: &Path) -> Result<(), String> {
-    let bin = target_dir().join("release").join(fmu.describe_bin);
+/// Runs the FMU's describe binary of `build` into `out` with `date`.
+fn describe(fmu: &FmuCrate, build: Build, date: &str, out: &Path) -> Result<(), String> {
+    let bin = build.bin_dir().join(fmu.describe_bin);
     let status = Command::new(&bin)
         .current_dir(root())
         .arg("--date")
@@ -129,9 +159,9 @@ pub fn host_command() -> Command {
 }
 
 /// The description and documentation the table generates with `date`.
-fn generated(fmu: &FmuCrate, date: &str) -> Result<(String, String), String> {
+fn generated(fmu: &FmuCrate, build: Build, date: &str) -> Result<(String, String), String> {
     let dir = target_dir().join("xtask").join(fmu.package);
-    describe(fmu, date, &dir)?;
+    describe(fmu, build, date, &dir)?;
     let read = |p: PathBuf| {
         fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
     };
@@ -143,7 +173,7 @@ fn generated(fmu: &FmuCrate, date: &str) -> Result<(String, String), String> {
 
 /// The committed description if it is exactly what the table generates (with its own date),
 /// with the generated documentation.
-fn committed_if_current(fmu: &FmuCrate) -> Result<Option<(String, String)>, String> {
+fn committed_if_current(fmu: &FmuCrate, build: Build) -> Result<Option<(String, String)>, String> {
     let path = root().join(fmu.committed_description);
     let Ok(xml) = fs::read_to_string(&path) else {
         return Ok(None);
@@ -151,7 +181,7 @@ fn committed_if_current(fmu: &FmuCrate) -> Result<Option<(String, String)>, Stri
     let Some(date) = generation_date(&xml) else {
         return Ok(None);
     };
-    let (fresh, html) = generated(fmu, date)?;
+    let (fresh, html) = generated(fmu, build, date)?;
     Ok((fresh == xml).then_some((xml, html)))
 }
 
@@ -162,12 +192,12 @@ pub fn run_model_description(_args: &[String]) -> Result<(), String> {
     for fmu in FMUS {
         write_interface(fmu)?;
         let path = root().join(fmu.committed_description);
-        if committed_if_current(fmu)?.is_some() {
+        if committed_if_current(fmu, Build::Release)?.is_some() {
             println!("{} is up to date", path.display());
             continue;
         }
         let now = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
-        let (xml, _) = generated(fmu, &now)?;
+        let (xml, _) = generated(fmu, Build::Release, &now)?;
         fs::create_dir_all(path.parent().expect("has a parent"))
             .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
         fs::write(&path, xml).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -179,7 +209,7 @@ pub fn run_model_description(_args: &[String]) -> Result<(), String> {
 /// Rewrites the committed interface contract when the table's differs (it carries no date).
 fn write_interface(fmu: &FmuCrate) -> Result<(), String> {
     let dir = target_dir().join("xtask").join(fmu.package);
-    describe(fmu, "1970-01-01T00:00:00Z", &dir)?;
+    describe(fmu, Build::Release, "1970-01-01T00:00:00Z", &dir)?;
     let fresh = dir.join("fmu-interface.md");
     let text =
         fs::read_to_string(&fresh).map_err(|e| format!("cannot read {}: {e}", fresh.display()))?;
@@ -206,12 +236,29 @@ fn platform_folder() -> Result<&'static str, String> {
     }
 }
 
-/// `cargo xtask fmu`: builds each FMU's release cdylib and writes `target/fmu/<id>.fmu`, then
-/// the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`.
-pub fn run_fmu(_args: &[String]) -> Result<(), String> {
-    build_release()?;
+/// `cargo xtask fmu [--test-build]`: builds each FMU's release cdylib and writes
+/// `target/fmu/<id>.fmu`, then the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`. With
+/// `--test-build` it builds nothing and packages the test build's libraries instead
+/// ([`Build::Test`]).
+pub fn run_fmu(args: &[String]) -> Result<(), String> {
+    let build = match args {
+        [] => Build::Release,
+        [flag] if flag == "--test-build" => Build::Test,
+        [other, ..] => {
+            return Err(format!(
+                "unexpected argument `{other}` (usage: cargo xtask fmu [--test-build])"
+            ))
+        }
+    };
+    match build {
+        Build::Release => build_release()?,
+        Build::Test => println!(
+            "packaging the test build's libraries ({}); `cargo xtask fmu` builds release ones",
+            build.bin_dir().join("deps").display()
+        ),
+    }
     for fmu in FMUS {
-        package(fmu)?;
+        package(fmu, build)?;
     }
     let fmu_dir = target_dir().join("fmu");
     let ssp_dir = target_dir().join("ssp");
@@ -236,16 +283,16 @@ pub fn run_fmu(_args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn package(fmu: &FmuCrate) -> Result<(), String> {
+fn package(fmu: &FmuCrate, build: Build) -> Result<(), String> {
     let md_path = root().join(fmu.committed_description);
-    let Some((xml, html)) = committed_if_current(fmu)? else {
+    let Some((xml, html)) = committed_if_current(fmu, build)? else {
         return Err(format!(
             "{} is missing or differs from what the variable table generates: run `cargo xtask model-description` and commit it",
             md_path.display()
         ));
     };
     let target = target_dir();
-    let so = target.join("release").join(fmu.library_file());
+    let so = build.library(fmu);
     let binary = fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;
 
     let out_dir = target.join("fmu");

@@ -3,8 +3,9 @@
 //! In order: setup (Debian packages through apt-get when missing and running as root, else a
 //! stop with the exact command; the Python virtualenv `.venv` from
 //! `tests/python/requirements.txt`, rebuilt when that file changes), one dev-profile build of
-//! every test and binary of the workspace with the official-header checks on, `cargo xtask fmu`
-//! (release), `cargo test` of that build, pytest on `tests/python`, and the C hosts of `tests/c`
+//! every test and binary of the workspace with the official-header checks on, `cargo xtask fmu
+//! --test-build` (the FMUs and SSPs packaged from that build's libraries, so no second, release
+//! build of every dependency), `cargo test` of that build, pytest on `tests/python`, and the C hosts of `tests/c`
 //! (built with gcc against the FMI 2.0 headers shipped in the fmi-sys crate's sources: the
 //! controller host, and the closed loop of the three FMUs of PaperFault.ssp checked against the
 //! Rust host's Gauss–Seidel master; run, then run again under valgrind memcheck). Every suite runs even when an earlier one failed, so one run shows
@@ -414,7 +415,7 @@ fn build_fmu(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
     run_plain(
         Command::new(cargo)
             .current_dir(root)
-            .args(["xtask", "fmu"])
+            .args(["xtask", "fmu", "--test-build"])
             .env(crate::fmu::BIN_DIR_VAR, bin_dir()),
     )?;
     let path = fmu_path();
@@ -707,7 +708,7 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
     }
 
     // The closed loop's archive, unpacked, and the Rust host's Gauss–Seidel run of each case
-    // (the test build's host; the FMUs are release builds).
+    // (the test build's host and FMUs).
     let ssp = crate::target_dir().join("ssp").join(CLOSED_LOOP_SSP);
     let ssp_dir = work.join("ssp");
     unpack_ssp(&ssp, &ssp_dir)?;
