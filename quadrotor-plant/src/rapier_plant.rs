@@ -24,6 +24,12 @@ struct Ground {
 
 /// rapier3d (f64) quadrotor plant.
 ///
+/// Cost: each substep of [`Plant::step`] is one rapier pipeline step, ≈ 14 k instructions while
+/// the ground is out of reach, nearly all of it rapier's fixed work per step for one awake body
+/// (solver set-up over its persistent colour buckets, the solver's stage machine, broad phase),
+/// with no public switch; the body's own forces and integration are ≈ 2 k. docs/performance.md
+/// has the breakdown.
+///
 /// Serializable (rapier's `serde-serialize`): the world's bodies, colliders, islands and
 /// broad/narrow phases are all of its state, its pipelines only workspace, so a deserialized (or
 /// cloned) plant continues exactly as the original would.
