@@ -11,7 +11,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
+use fmi2_export::{
+    Causality, IntRange, Model, RealBlock, RealRange, Unit, Value, Variability, Variable,
+};
 use quadrotor_plant::{
     FaultEvent, FaultKind, InitialState, MotorModel, OdePlant, Plant, PlantConfig, PlantState,
     RapierPlant, SensorModel,
@@ -257,9 +259,18 @@ pub struct QuadrotorPlantModel {
     omega_cmd: [f64; 4],
     sim: Option<Simulation>,
     outputs: Outputs,
+    /// The Real outputs `x` .. `k_true[4]` in table order, for the FMI layer's bulk path
+    /// ([`Model::real_blocks`]); always equal to `outputs` (written only by
+    /// [`QuadrotorPlantModel::set_outputs`]).
+    output_block: [f64; OUTPUT_BLOCK_LEN],
     /// A parameter changed since `outputs` were computed (before the plant is built).
     outputs_stale: bool,
 }
+
+/// Value reference of `x`, the first Real output (after the four `omega_cmd`).
+const OUTPUT_BLOCK_FIRST: u32 = 4;
+/// `x` .. `r` (12), `omega_meas[1..4]`, `k_true[1..4]`.
+const OUTPUT_BLOCK_LEN: usize = 20;
 
 #[derive(Serialize, Deserialize)]
 struct Saved {
@@ -286,6 +297,19 @@ fn finite_state(s: &PlantState) -> bool {
 }
 
 impl QuadrotorPlantModel {
+    /// Stores `o` as the outputs, in `outputs` and in the bulk path's `output_block`.
+    fn set_outputs(&mut self, o: Outputs) {
+        let m = &o.measured;
+        let b = &mut self.output_block;
+        b[0..3].copy_from_slice(&m.position);
+        b[3..6].copy_from_slice(&m.velocity);
+        b[6..9].copy_from_slice(&m.euler);
+        b[9..12].copy_from_slice(&m.body_rates);
+        b[12..16].copy_from_slice(&m.rotor_speeds);
+        b[16..20].copy_from_slice(&o.k_true);
+        self.outputs = o;
+    }
+
     /// The parameters as set.
     pub fn parameters(&self) -> &PlantParameters {
         &self.params
@@ -371,6 +395,7 @@ impl Model for QuadrotorPlantModel {
             omega_cmd: [0.0; 4],
             sim: None,
             outputs: Outputs::default(),
+            output_block: [0.0; OUTPUT_BLOCK_LEN],
             outputs_stale: true,
         };
         // The library's defaults are valid: the start values of the outputs are the rest state.
@@ -386,18 +411,19 @@ impl Model for QuadrotorPlantModel {
         // parameters as they stand (built and dropped, so no noise is drawn yet).
         let sim = self.build()?;
         let truth = sim.integrator.plant().state();
-        self.outputs = Outputs {
+        self.set_outputs(Outputs {
             measured: truth,
             k_true: truth.rotor_effectiveness,
             crashed: false,
-        };
+        });
         self.outputs_stale = false;
         Ok(())
     }
 
     fn exit_initialization(&mut self) -> Result<(), String> {
         let mut sim = self.build()?;
-        self.outputs = Self::measure(&mut sim)?;
+        let outputs = Self::measure(&mut sim)?;
+        self.set_outputs(outputs);
         self.sim = Some(sim);
         self.outputs_stale = false;
         Ok(())
@@ -428,7 +454,8 @@ impl Model for QuadrotorPlantModel {
         // A non-finite state cannot be continued: the error puts the instance in the error
         // state (only fmi2FreeInstance or an FMU state saved earlier can follow), so there is
         // nothing to roll back here and no copy of the world is taken per step.
-        self.outputs = Self::measure(sim)?;
+        let outputs = Self::measure(sim)?;
+        self.set_outputs(outputs);
         Ok(())
     }
 
@@ -471,13 +498,20 @@ impl Model for QuadrotorPlantModel {
                 return Err("serialized model data holds a plant without its body or with a non-finite state".into());
             }
         }
-        Ok(QuadrotorPlantModel {
+        let mut model = QuadrotorPlantModel {
             params: saved.params,
             omega_cmd: saved.omega_cmd,
             sim: saved.sim,
             outputs: saved.outputs,
+            output_block: [0.0; OUTPUT_BLOCK_LEN],
             outputs_stale: saved.outputs_stale,
-        })
+        };
+        model.set_outputs(saved.outputs);
+        Ok(model)
+    }
+
+    fn real_blocks() -> &'static [RealBlock<Self>] {
+        REAL_BLOCKS
     }
 
     fn documentation_html() -> String {
@@ -510,6 +544,29 @@ impl Model for QuadrotorPlantModel {
 }
 
 type M = QuadrotorPlantModel;
+
+/// The rows a master moves every step, stored as plain arrays too, for the FMI layer's bulk
+/// path: the four rotor commands (value references 0..4, the rows' own storage) and the 20 Real
+/// outputs. (The layer checks each block against the table and ignores one that does not fit;
+/// the model's tests check that none is ignored and that each reads and writes the rows'
+/// storage.)
+static REAL_BLOCKS: &[RealBlock<M>] = &[
+    RealBlock {
+        first: 0,
+        len: 4,
+        values: |m| &m.omega_cmd,
+        values_mut: Some(|m| &mut m.omega_cmd),
+        // The setters only store the command; the step reads it.
+        changed: |_| {},
+    },
+    RealBlock {
+        first: OUTPUT_BLOCK_FIRST,
+        len: OUTPUT_BLOCK_LEN as u32,
+        values: |m| &m.output_block,
+        values_mut: None,
+        changed: |_| {},
+    },
+];
 
 macro_rules! output {
     ($name:literal, $unit:literal, $desc:literal, $($path:tt)+) => {

@@ -82,6 +82,24 @@ fn fmu_outputs(m: &M) -> [f64; 20] {
     OUTPUTS.map(|n| get(m, n))
 }
 
+/// The FMI layer's bulk path reads and writes the model's Real blocks instead of the rows: every
+/// block element must be its row's value to the bit (a block copied at the wrong place or left
+/// behind by one of the model's writers shows), and no block may be ignored by the layer.
+fn assert_blocks_are_rows(m: &M, at: &str) {
+    fmi2_export::instance::check_real_blocks::<M>().unwrap();
+    assert_eq!(M::real_blocks().len(), 2, "commands and outputs");
+    for b in M::real_blocks() {
+        for (i, v) in (b.values)(m).iter().enumerate() {
+            let name = M::variables()[b.first as usize + i].name;
+            assert_eq!(
+                v.to_bits(),
+                get(m, name).to_bits(),
+                "{at}: block value of `{name}`"
+            );
+        }
+    }
+}
+
 /// A command sequence that rolls, pitches and yaws the vehicle (not a hover).
 fn command(i: usize, hover: f64) -> [f64; 4] {
     let t = i as f64 * 1e-3;
@@ -167,6 +185,7 @@ fn compare_with_library(plant_kind: i32, library: &mut dyn Plant) {
         library.step(1e-3);
         let (a, b) = (fmu_outputs(&m), library_outputs(&library.state()));
         assert_eq!(a, b, "step {i}: FMU {a:?} vs library {b:?}");
+        assert_blocks_are_rows(&m, &format!("step {i}"));
     }
     // The faults happened (rotor 1 lost, rotor 3 at 60 %), so the comparison covered them.
     assert_eq!(get(&m, "k_true[1]"), 0.0);
@@ -263,6 +282,7 @@ fn fmu_state_rolls_the_plant_back_to_the_bit() {
         "the continuation must reach the ground"
     );
     for mut restored in [in_memory, M::load(&bytes).unwrap()] {
+        assert_blocks_are_rows(&restored, "restored");
         for (k, i) in (300..900).enumerate() {
             step_fmu(&mut restored, i, weak);
             assert_eq!(

@@ -16,7 +16,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use fmi2_export::{Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable};
+use fmi2_export::{
+    Causality, IntRange, Model, RealBlock, RealRange, Unit, Value, Variability, Variable,
+};
 
 /// Largest number of samples of a table reference.
 pub const TABLE_POINTS: usize = 16;
@@ -203,12 +205,25 @@ pub struct ReferenceGenerator {
     /// Time the outputs are for, s.
     time: f64,
     outputs: [Sample; CHANNELS],
+    /// Per channel its three outputs (value, first and second derivative; table order), for the
+    /// FMI layer's bulk path ([`Model::real_blocks`]); always equal to `outputs` (written with
+    /// them; not saved, rebuilt on load).
+    #[serde(skip)]
+    output_block: [[f64; 3]; CHANNELS],
 }
 
 impl ReferenceGenerator {
     fn refresh(&mut self) {
         for (o, c) in self.outputs.iter_mut().zip(&self.channels) {
             *o = c.at(self.time);
+        }
+        self.sync_block();
+    }
+
+    /// Copies `outputs` into `output_block`.
+    fn sync_block(&mut self) {
+        for (b, o) in self.output_block.iter_mut().zip(&self.outputs) {
+            *b = [o.value, o.rate, o.accel];
         }
     }
 
@@ -232,6 +247,7 @@ impl ReferenceGenerator {
         }
         self.time = t;
         self.outputs = outputs;
+        self.sync_block();
         Ok(())
     }
 
@@ -260,6 +276,30 @@ impl ReferenceGenerator {
 }
 
 type M = ReferenceGenerator;
+
+/// The block of channel `C`'s three outputs (value references `C`·[`CHANNEL_ROWS`] + 0..3).
+const fn output_block<const C: usize>() -> RealBlock<M> {
+    RealBlock {
+        first: (C * CHANNEL_ROWS) as u32,
+        len: 3,
+        values: |m| &m.output_block[C],
+        values_mut: None,
+        changed: |_| {},
+    }
+}
+
+/// The outputs a master reads every step, stored as plain arrays too, for the FMI layer's bulk
+/// path: one block per channel (a channel's three outputs are adjacent rows, its parameters
+/// follow). (The layer checks each block against the table and ignores one that does not fit;
+/// the model's tests check that none is ignored and that each reads the rows' storage.)
+static REAL_BLOCKS: &[RealBlock<M>] = &[
+    output_block::<0>(),
+    output_block::<1>(),
+    output_block::<2>(),
+    output_block::<3>(),
+    output_block::<4>(),
+    output_block::<5>(),
+];
 
 fn value_of<const C: usize>(m: &M) -> f64 {
     m.outputs[C].value
@@ -562,6 +602,7 @@ impl Model for ReferenceGenerator {
             channels: [ChannelConfig::default(); CHANNELS],
             time: 0.0,
             outputs: [Sample::default(); CHANNELS],
+            output_block: [[0.0; 3]; CHANNELS],
         };
         m.refresh();
         m
@@ -595,7 +636,7 @@ impl Model for ReferenceGenerator {
     }
 
     fn load(bytes: &[u8]) -> Result<Self, String> {
-        let (m, rest): (ReferenceGenerator, _) = postcard::take_from_bytes(bytes)
+        let (mut m, rest): (ReferenceGenerator, _) = postcard::take_from_bytes(bytes)
             .map_err(|e| format!("serialized model data cannot be read: {e}"))?;
         if !rest.is_empty() {
             return Err(format!(
@@ -611,7 +652,12 @@ impl Model for ReferenceGenerator {
         if !finite {
             return Err("serialized model data holds a non-finite time or output".into());
         }
+        m.sync_block();
         Ok(m)
+    }
+
+    fn real_blocks() -> &'static [RealBlock<Self>] {
+        REAL_BLOCKS
     }
 
     fn documentation_html() -> String {

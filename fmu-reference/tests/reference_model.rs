@@ -160,6 +160,61 @@ fn invalid_tables_and_kinds_are_refused_by_name() {
     assert!(e.contains("z.kind"), "{e}");
 }
 
+/// The FMI layer's bulk path reads the model's Real blocks instead of the rows: every block
+/// element must be its row's value to the bit (a block at the wrong place or left behind by one
+/// of the model's writers shows), and no block may be ignored by the layer.
+fn assert_blocks_are_rows(m: &M, at: &str) {
+    fmi2_export::instance::check_real_blocks::<M>().unwrap();
+    assert_eq!(M::real_blocks().len(), 6, "one per channel");
+    for b in M::real_blocks() {
+        for (i, v) in (b.values)(m).iter().enumerate() {
+            let name = M::variables()[b.first as usize + i].name;
+            assert_eq!(
+                v.to_bits(),
+                get(m, name).to_bits(),
+                "{at}: block value of `{name}`"
+            );
+        }
+    }
+}
+
+#[test]
+fn real_blocks_hold_the_outputs_at_every_step() {
+    let mut m = M::new();
+    assert_blocks_are_rows(&m, "new");
+    // Every channel moving, each of a different kind, so a block mixed up between channels or
+    // fields shows.
+    for (n, v) in [
+        ("z.kind", 2.0),
+        ("z.amplitude", 1.0),
+        ("z.angular_frequency", 0.5),
+        ("phi.kind", 1.0),
+        ("phi.to", 0.1),
+        ("phi.time", 0.02),
+        ("theta.kind", 2.0),
+        ("theta.amplitude", 0.2),
+        ("theta.angular_frequency", 3.0),
+        ("theta.phase", 0.4),
+        ("psi.value", -0.3),
+        ("x.kind", 2.0),
+        ("x.amplitude", 2.0),
+        ("x.angular_frequency", 1.5),
+        ("y.kind", 3.0),
+        ("y.table_points", 2.0),
+        ("y.table.t[2]", 1.0),
+        ("y.table.v[2]", 4.0),
+    ] {
+        set(&mut m, n, v);
+    }
+    m.update_outputs().unwrap();
+    assert_blocks_are_rows(&m, "before initialization");
+    m.exit_initialization().unwrap();
+    for i in 0..50 {
+        m.do_step(i as f64 * 0.01, 0.01).unwrap();
+        assert_blocks_are_rows(&m, &format!("step {i}"));
+    }
+}
+
 #[test]
 fn state_round_trips() {
     let mut m = M::new();
@@ -172,6 +227,7 @@ fn state_round_trips() {
     m.save(&mut bytes);
     let back = M::load(&bytes).unwrap();
     assert_eq!(back, m);
+    assert_blocks_are_rows(&back, "loaded");
     assert!(M::load(&bytes[..bytes.len() - 1]).is_err());
 }
 

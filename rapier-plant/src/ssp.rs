@@ -575,7 +575,6 @@ struct Port {
     kind: ConnectorKind,
     /// Index of the connector feeding it (inputs only).
     source: Option<usize>,
-    value: f64,
 }
 
 fn fmu_err(component: &str) -> impl Fn(FmuError) -> SspError + '_ {
@@ -585,90 +584,131 @@ fn fmu_err(component: &str) -> impl Fn(FmuError) -> SspError + '_ {
     }
 }
 
-fn set_port(inst: &mut Instance<'_>, p: &Port, v: f64) -> Result<(), FmuError> {
-    match p.var_type {
-        VarType::Real => inst.set_real(&[p.vr], &[v]),
-        VarType::Integer | VarType::Enumeration => inst.set_integer(&[p.vr], &[v as i32]),
-        VarType::Boolean => inst.set_boolean(&[p.vr], &[v != 0.0]),
-        VarType::String => Ok(()),
-    }
+/// The connectors of one component of one FMI type in one direction, ascending by value
+/// reference (the FMU then walks contiguous runs in one piece), with their value buffer: one
+/// `fmi2Set*` / `fmi2Get*` call moves them all.
+struct Batch<T> {
+    vrs: Vec<u32>,
+    /// The connector (index into the per-connector values) of each value reference.
+    ports: Vec<usize>,
+    /// Inputs: the connector each takes its value from (itself when unconnected, so it keeps
+    /// its value).
+    sources: Vec<usize>,
+    buf: Vec<T>,
 }
 
-fn get_port(inst: &mut Instance<'_>, p: &Port) -> Result<f64, FmuError> {
-    Ok(match p.var_type {
-        VarType::Real => {
-            let mut v = [0.0];
-            inst.get_real(&[p.vr], &mut v)?;
-            v[0]
-        }
-        VarType::Integer | VarType::Enumeration => {
-            let mut v = [0];
-            inst.get_integer(&[p.vr], &mut v)?;
-            f64::from(v[0])
-        }
-        VarType::Boolean => {
-            let mut v = [false];
-            inst.get_boolean(&[p.vr], &mut v)?;
-            f64::from(u8::from(v[0]))
-        }
-        VarType::String => 0.0,
-    })
-}
-
-/// The Real ports of one component, batched so each step costs one `fmi2SetReal` and one
-/// `fmi2GetReal` per component; other types go one by one.
-struct Batches {
-    real_inputs: Vec<usize>,
-    real_input_vrs: Vec<u32>,
-    real_input_values: Vec<f64>,
-    real_outputs: Vec<usize>,
-    real_output_vrs: Vec<u32>,
-    real_output_values: Vec<f64>,
-    other_inputs: Vec<usize>,
-    other_outputs: Vec<usize>,
-    /// Every input port of the component.
-    inputs: Vec<usize>,
-}
-
-fn set_inputs(inst: &mut Instance<'_>, b: &mut Batches, ports: &[Port]) -> Result<(), FmuError> {
-    if !b.real_inputs.is_empty() {
-        for (slot, &i) in b.real_input_values.iter_mut().zip(&b.real_inputs) {
-            *slot = ports[i].value;
-        }
-        inst.set_real(&b.real_input_vrs, &b.real_input_values)?;
-    }
-    for &i in &b.other_inputs {
-        set_port(inst, &ports[i], ports[i].value)?;
-    }
-    Ok(())
-}
-
-fn get_outputs(
-    inst: &mut Instance<'_>,
-    b: &mut Batches,
-    ports: &mut [Port],
-) -> Result<(), FmuError> {
-    if !b.real_outputs.is_empty() {
-        inst.get_real(&b.real_output_vrs, &mut b.real_output_values)?;
-        for (&i, v) in b.real_outputs.iter().zip(&b.real_output_values) {
-            ports[i].value = *v;
+impl<T: Copy + Default> Batch<T> {
+    fn new(ports: &[Port], mut mine: Vec<usize>) -> Self {
+        mine.sort_by_key(|&i| ports[i].vr);
+        Batch {
+            vrs: mine.iter().map(|&i| ports[i].vr).collect(),
+            sources: mine.iter().map(|&i| ports[i].source.unwrap_or(i)).collect(),
+            buf: vec![T::default(); mine.len()],
+            ports: mine,
         }
     }
-    for &i in &b.other_outputs {
-        ports[i].value = get_port(inst, &ports[i])?;
-    }
-    Ok(())
-}
 
-/// Moves every output value to the inputs it feeds.
-fn move_values(ports: &mut [Port], inputs: &[usize]) {
-    for &i in inputs {
-        if let Some(s) = ports[i].source {
-            ports[i].value = ports[s].value;
+    /// Fills the buffer from `values`; with `pull`, first moves every input's value from its
+    /// source connector (so `values` shows what was set).
+    #[inline]
+    fn gather(&mut self, values: &mut [f64], pull: bool, to: impl Fn(f64) -> T) {
+        if pull {
+            for ((slot, &p), &s) in self.buf.iter_mut().zip(&self.ports).zip(&self.sources) {
+                let v = values[s];
+                values[p] = v;
+                *slot = to(v);
+            }
+        } else {
+            for (slot, &p) in self.buf.iter_mut().zip(&self.ports) {
+                *slot = to(values[p]);
+            }
+        }
+    }
+
+    /// Writes the buffer back to the connectors' values.
+    #[inline]
+    fn scatter(&self, values: &mut [f64], from: impl Fn(T) -> f64) {
+        for (&p, &v) in self.ports.iter().zip(&self.buf) {
+            values[p] = from(v);
         }
     }
 }
 
+/// What the master exchanges with one component per step, planned once before the first step,
+/// so that a step allocates nothing and looks nothing up: one `fmi2SetReal` and one
+/// `fmi2GetReal`, Integer and Boolean calls only when the component has such connectors
+/// (String connectors carry no value here and stay 0.0).
+struct Plan {
+    real_in: Batch<f64>,
+    real_out: Batch<f64>,
+    int_in: Batch<i32>,
+    int_out: Batch<i32>,
+    bool_in: Batch<bool>,
+    bool_out: Batch<bool>,
+}
+
+impl Plan {
+    fn new(ports: &[Port], k: usize) -> Plan {
+        let mine = |kind: ConnectorKind, types: &[VarType]| -> Vec<usize> {
+            (0..ports.len())
+                .filter(|&i| {
+                    ports[i].component == k
+                        && ports[i].kind == kind
+                        && types.contains(&ports[i].var_type)
+                })
+                .collect()
+        };
+        let ints = [VarType::Integer, VarType::Enumeration];
+        Plan {
+            real_in: Batch::new(ports, mine(ConnectorKind::Input, &[VarType::Real])),
+            real_out: Batch::new(ports, mine(ConnectorKind::Output, &[VarType::Real])),
+            int_in: Batch::new(ports, mine(ConnectorKind::Input, &ints)),
+            int_out: Batch::new(ports, mine(ConnectorKind::Output, &ints)),
+            bool_in: Batch::new(ports, mine(ConnectorKind::Input, &[VarType::Boolean])),
+            bool_out: Batch::new(ports, mine(ConnectorKind::Output, &[VarType::Boolean])),
+        }
+    }
+
+    /// Sets the component's inputs from `values`; with `pull` (Gauss–Seidel) each connected
+    /// input first takes its source's current value.
+    fn set_inputs(
+        &mut self,
+        inst: &mut Instance<'_>,
+        values: &mut [f64],
+        pull: bool,
+    ) -> Result<(), FmuError> {
+        if !self.real_in.vrs.is_empty() {
+            self.real_in.gather(values, pull, |v| v);
+            inst.set_real(&self.real_in.vrs, &self.real_in.buf)?;
+        }
+        if !self.int_in.vrs.is_empty() {
+            self.int_in.gather(values, pull, |v| v as i32);
+            inst.set_integer(&self.int_in.vrs, &self.int_in.buf)?;
+        }
+        if !self.bool_in.vrs.is_empty() {
+            self.bool_in.gather(values, pull, |v| v != 0.0);
+            inst.set_boolean(&self.bool_in.vrs, &self.bool_in.buf)?;
+        }
+        Ok(())
+    }
+
+    /// Reads the component's outputs into `values`.
+    fn get_outputs(&mut self, inst: &mut Instance<'_>, values: &mut [f64]) -> Result<(), FmuError> {
+        if !self.real_out.vrs.is_empty() {
+            inst.get_real(&self.real_out.vrs, &mut self.real_out.buf)?;
+            self.real_out.scatter(values, |v| v);
+        }
+        if !self.int_out.vrs.is_empty() {
+            inst.get_integer(&self.int_out.vrs, &mut self.int_out.buf)?;
+            self.int_out.scatter(values, f64::from);
+        }
+        if !self.bool_out.vrs.is_empty() {
+            inst.get_boolean(&self.bool_out.vrs, &mut self.bool_out.buf)?;
+            self.bool_out.scatter(values, |b| f64::from(u8::from(b)));
+        }
+        Ok(())
+    }
+}
 /// Runs the archive `ssp` with `options`. FMU messages at error level are collected into the
 /// error of a failing call.
 pub fn run(ssp: &Path, options: &RunOptions) -> Result<SspRun, SspError> {
@@ -758,7 +798,6 @@ pub fn run_with(
                 var_type: v.var_type,
                 kind: conn.kind,
                 source: None,
-                value: 0.0,
             });
         }
     }
@@ -767,37 +806,13 @@ pub fn run_with(
         let to = index[&con.to];
         ports[to].source = Some(from);
     }
-    let inputs: Vec<usize> = (0..ports.len())
+    // Jacobi: (input, source) of every connected input, moved after all components stepped.
+    let moves: Vec<(usize, usize)> = (0..ports.len())
         .filter(|&i| ports[i].kind == ConnectorKind::Input)
+        .filter_map(|i| ports[i].source.map(|s| (i, s)))
         .collect();
-    let mut batches: Vec<Batches> = (0..fmus.len())
-        .map(|k| {
-            let mine = |kind: ConnectorKind, real: bool| -> Vec<usize> {
-                (0..ports.len())
-                    .filter(|&i| {
-                        ports[i].component == k
-                            && ports[i].kind == kind
-                            && (ports[i].var_type == VarType::Real) == real
-                    })
-                    .collect()
-            };
-            let real_inputs = mine(ConnectorKind::Input, true);
-            let real_outputs = mine(ConnectorKind::Output, true);
-            Batches {
-                real_input_vrs: real_inputs.iter().map(|&i| ports[i].vr).collect(),
-                real_input_values: vec![0.0; real_inputs.len()],
-                real_inputs,
-                real_output_vrs: real_outputs.iter().map(|&i| ports[i].vr).collect(),
-                real_output_values: vec![0.0; real_outputs.len()],
-                real_outputs,
-                inputs: (0..ports.len())
-                    .filter(|&i| ports[i].component == k && ports[i].kind == ConnectorKind::Input)
-                    .collect(),
-                other_inputs: mine(ConnectorKind::Input, false),
-                other_outputs: mine(ConnectorKind::Output, false),
-            }
-        })
-        .collect();
+    let mut plans: Vec<Plan> = (0..fmus.len()).map(|k| Plan::new(&ports, k)).collect();
+    let mut values = vec![0.0; ports.len()];
 
     let start = structure.start_time;
     let stop = options.stop_time.or(structure.stop_time).ok_or_else(|| {
@@ -854,8 +869,13 @@ pub fn run_with(
         instances.push(inst);
     }
 
-    let mut time = Vec::new();
-    let mut values = Vec::new();
+    // Every row is recorded into one buffer reserved up front (no allocation per step for runs
+    // up to `MAX_RESERVED_ROWS` steps; beyond, it grows by doubling) and cut into rows after the
+    // timed loop.
+    const MAX_RESERVED_ROWS: f64 = 131_072.0;
+    let capacity = ((stop - start) / step).ceil().clamp(0.0, MAX_RESERVED_ROWS) as usize + 1;
+    let mut time = Vec::with_capacity(capacity);
+    let mut rows: Vec<f64> = Vec::with_capacity(capacity.saturating_mul(ports.len()));
     let wall = std::time::Instant::now();
     match options.master {
         Master::Jacobi => {
@@ -864,19 +884,24 @@ pub fn run_with(
             while t < stop {
                 for (k, inst) in instances.iter_mut().enumerate() {
                     let name = &structure.components[k].name;
-                    set_inputs(inst, &mut batches[k], &ports).map_err(fmu_err(name))?;
+                    let plan = &mut plans[k];
+                    plan.set_inputs(inst, &mut values, false)
+                        .map_err(fmu_err(name))?;
                     inst.do_step(t, step).map_err(fmu_err(name))?;
-                    get_outputs(inst, &mut batches[k], &mut ports).map_err(fmu_err(name))?;
+                    plan.get_outputs(inst, &mut values).map_err(fmu_err(name))?;
                 }
-                move_values(&mut ports, &inputs);
+                for &(to, from) in &moves {
+                    values[to] = values[from];
+                }
                 time.push(t);
-                values.push(ports.iter().map(|p| p.value).collect());
+                rows.extend_from_slice(&values);
                 t += step;
             }
         }
         Master::GaussSeidel => {
             for (k, inst) in instances.iter_mut().enumerate() {
-                get_outputs(inst, &mut batches[k], &mut ports)
+                plans[k]
+                    .get_outputs(inst, &mut values)
                     .map_err(fmu_err(&structure.components[k].name))?;
             }
             let n = ((stop - start) / step).round() as usize;
@@ -884,13 +909,14 @@ pub fn run_with(
                 let t = start + i as f64 * step;
                 for (k, inst) in instances.iter_mut().enumerate() {
                     let name = &structure.components[k].name;
-                    move_values(&mut ports, &batches[k].inputs);
-                    set_inputs(inst, &mut batches[k], &ports).map_err(fmu_err(name))?;
+                    let plan = &mut plans[k];
+                    plan.set_inputs(inst, &mut values, true)
+                        .map_err(fmu_err(name))?;
                     inst.do_step(t, step).map_err(fmu_err(name))?;
-                    get_outputs(inst, &mut batches[k], &mut ports).map_err(fmu_err(name))?;
+                    plan.get_outputs(inst, &mut values).map_err(fmu_err(name))?;
                 }
                 time.push(t);
-                values.push(ports.iter().map(|p| p.value).collect());
+                rows.extend_from_slice(&values);
             }
         }
     }
@@ -901,6 +927,11 @@ pub fn run_with(
                 .map_err(fmu_err(&structure.components[k].name))?;
         }
     }
+    let values = if ports.is_empty() {
+        vec![Vec::new(); time.len()]
+    } else {
+        rows.chunks(ports.len()).map(<[f64]>::to_vec).collect()
+    };
     Ok(SspRun {
         columns,
         time,
