@@ -1037,6 +1037,94 @@ impl<M: Model> RealDispatch<M> {
         }
     }
 
+    /// The block and place in it of a call whose value references are one ascending,
+    /// contiguous run inside a single block (the call a host makes per step for a block), with
+    /// the start of the run in the block; `None` for any other call (then the general path
+    /// runs, which also names what is wrong).
+    #[inline(always)]
+    fn whole_block_run(&self, vrs: &[fmi2ValueReference]) -> Option<(&BlockEntry<M>, usize)> {
+        let &r = vrs.first()?;
+        let b = self
+            .blocks
+            .get(self.entries.get(r as usize)?.block as usize)?;
+        let start = (r - b.first) as usize;
+        if vrs.len() > b.len as usize - start {
+            return None;
+        }
+        // Branch-free, so the compiler vectorises it.
+        let contiguous = vrs
+            .iter()
+            .zip(r..)
+            .fold(true, |ok, (&v, expected)| ok & (v == expected));
+        contiguous.then_some((b, start))
+    }
+
+    /// The fused fast path of `fmi2SetReal` for a call that is one run inside a settable block:
+    /// the setting rule once, the range of every value against the precomputed bounds, then one
+    /// copy into the model's slice and the block's `changed`. `false` (nothing applied) for
+    /// any other call or any refused value: then the general path runs and refuses with its
+    /// own message.
+    #[inline(always)]
+    fn set_whole_block(
+        &self,
+        model: &mut M,
+        vrs: &[fmi2ValueReference],
+        values: &[f64],
+        before_stepping: bool,
+    ) -> bool {
+        if vrs.len() != values.len() {
+            return false;
+        }
+        let Some((b, start)) = self.whole_block_run(vrs) else {
+            return false;
+        };
+        let Some(values_mut) = b.values_mut else {
+            return false;
+        };
+        let state_ok = match self.entries[vrs[0] as usize].rule {
+            RealRule::AnySetState => true,
+            RealRule::BeforeStepping => before_stepping,
+            RealRule::Refused => false,
+        };
+        let r = vrs[0] as usize;
+        let n = vrs.len();
+        let in_range = values
+            .iter()
+            .zip(&self.lo[r..r + n])
+            .zip(&self.hi[r..r + n])
+            .fold(true, |ok, ((&v, &lo), &hi)| ok & (v >= lo) & (v <= hi));
+        if !(state_ok && in_range) {
+            return false;
+        }
+        match values_mut(model).get_mut(start..start + n) {
+            Some(dst) => {
+                dst.copy_from_slice(values);
+                (b.changed)(model);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The fast path of `fmi2GetReal` for a call that is one run inside a block: one copy out
+    /// of the model's slice. `false` (nothing written) for any other call.
+    #[inline(always)]
+    fn get_whole_block(&self, model: &M, vrs: &[fmi2ValueReference], out: &mut [f64]) -> bool {
+        if vrs.len() != out.len() {
+            return false;
+        }
+        let Some((b, start)) = self.whole_block_run(vrs) else {
+            return false;
+        };
+        match (b.values)(model).get(start..start + vrs.len()) {
+            Some(src) => {
+                out.copy_from_slice(src);
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Whether every reference names a Real variable.
     fn all_real(&self, vrs: &[fmi2ValueReference]) -> bool {
         vrs.iter().all(|&r| {
@@ -1191,6 +1279,9 @@ pub unsafe fn set_real<M: Model>(
                     MachineState::Instantiated | MachineState::InitializationMode
                 );
                 let dispatch = &inst.reals;
+                if dispatch.set_whole_block(&mut inst.model, vrs, values, before_stepping) {
+                    return Ok(fmi2OK);
+                }
                 let Some(runs) = dispatch.check(vrs, values, before_stepping) else {
                     for (&r, &v) in vrs.iter().zip(values) {
                         check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
@@ -1236,6 +1327,12 @@ pub unsafe fn get_real<M: Model>(
                     return Ok(fmi2OK);
                 }
                 inst.model.update_outputs().map_err(Refusal::error)?;
+                {
+                    let out = std::slice::from_raw_parts_mut(out, nvr);
+                    if inst.reals.get_whole_block(&inst.model, vrs, out) {
+                        return Ok(fmi2OK);
+                    }
+                }
                 if !inst.reals.all_real(vrs) {
                     for &r in vrs {
                         variable::<M>(r, VarType::Real)?;

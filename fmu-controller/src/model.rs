@@ -501,7 +501,13 @@ impl Model for FtStaController {
         };
         let before = *self.controller.state();
         let mut supervisor_state = self.supervisor_state;
-        let stepped = self.supervisor.step(
+        // Every input value the model holds was checked finite before it was stored: the FMI
+        // layer refuses a value outside its row's range (`RealRange::FINITE` for every input)
+        // before a setter or block write runs, `load` validates saved inputs, and the
+        // quaternion path derives finite angles from a finite, normalised quaternion. So the
+        // supervisor does not validate them again (debug builds assert it); a non-finite
+        // result would still be refused below.
+        let stepped = self.supervisor.step_prevalidated(
             &mut self.controller,
             inputs,
             &self.horizontal,

@@ -204,11 +204,36 @@ impl Supervisor {
         state: &mut SupervisorState,
         dt: f64,
     ) -> Result<(ControllerOutputs, SupervisorOutputs), InputError> {
+        // The step size first, as before (which error a call with both wrong gets).
         if !(dt.is_finite() && dt > 0.0) {
             return Err(InputError::BadStep(dt));
         }
         inputs.validate()?;
         horizontal.validate()?;
+        self.step_prevalidated(ctl, inputs, horizontal, state, dt)
+    }
+
+    /// [`Supervisor::step`] for a caller whose inputs passed the checks of
+    /// [`ControllerInputs::validate`] and [`HorizontalReference::validate`] already (every value
+    /// finite), so they are not repeated on every step: the FMU model, whose inputs are only
+    /// ever set through its variable table, which refuses a non-finite value before it is
+    /// stored. `dt` is still checked. Given non-finite inputs anyway, the outputs may be
+    /// non-finite (nothing else goes wrong); debug builds assert the precondition.
+    pub fn step_prevalidated(
+        &self,
+        ctl: &mut FlightController,
+        inputs: &ControllerInputs,
+        horizontal: &HorizontalReference,
+        state: &mut SupervisorState,
+        dt: f64,
+    ) -> Result<(ControllerOutputs, SupervisorOutputs), InputError> {
+        debug_assert!(
+            inputs.validate().is_ok() && horizontal.validate().is_ok(),
+            "step_prevalidated with inputs that do not pass validate"
+        );
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(InputError::BadStep(dt));
+        }
         let mut next = *state;
         let mut extra = SupervisorOutputs::default();
         if next.mode == FlightMode::Normal {
