@@ -2021,6 +2021,7 @@ mod bulk_tests {
         let n_rows = TABLE.len() as u64;
         let mut accepted = 0;
         let mut long_calls = 0;
+        let (mut fast_sets, mut fast_reads) = (0, 0);
         for case in 0..20_000 {
             let n = 1 + rng.below(9) as usize;
             // Mostly runs from a random start (the case the bulk path is for), with jumps,
@@ -2061,6 +2062,18 @@ mod bulk_tests {
                     expected,
                     "case {case}: {vrs:?} = {values:?} in {state:?}"
                 );
+                // The fused whole-block path: when it applies, the rows accept and it stores
+                // what they store; when it does not, it has stored nothing.
+                let mut fast = Toy::new();
+                if dispatch.set_whole_block(&mut fast, &vrs, &values, before) {
+                    fast_sets += 1;
+                    assert!(expected, "case {case}: {vrs:?} = {values:?} in {state:?}");
+                    let mut rows = Toy::new();
+                    rows_apply(&mut rows, &vrs, &values);
+                    assert_eq!(fast, rows, "case {case}: {vrs:?} = {values:?} fused");
+                } else {
+                    assert_eq!(fast, Toy::new(), "case {case}: {vrs:?} refused, yet stored");
+                }
                 if !expected {
                     continue;
                 }
@@ -2089,9 +2102,13 @@ mod bulk_tests {
                     .is_some_and(|v| matches!(v.value, Value::Real { .. }))
             });
             assert_eq!(dispatch.all_real(&vrs), all_real, "case {case}: {vrs:?}");
+            let mut model = Toy::new();
+            rows_apply(&mut model, &[0, 1, 5, 9, 10], &[0.1, 0.2, 0.3, 0.4, 0.5]);
+            let mut fast_out = vec![f64::NAN; n];
+            let fast_read = dispatch.get_whole_block(&model, &vrs, &mut fast_out);
+            // The whole-block read only takes calls of Real rows.
+            assert!(all_real || !fast_read, "case {case}: {vrs:?}");
             if all_real {
-                let mut model = Toy::new();
-                rows_apply(&mut model, &[0, 1, 5, 9, 10], &[0.1, 0.2, 0.3, 0.4, 0.5]);
                 let mut out = vec![f64::NAN; n];
                 dispatch.read(&model, &vrs, &mut out);
                 for (o, &r) in out.iter().zip(&vrs) {
@@ -2100,10 +2117,21 @@ mod bulk_tests {
                     };
                     assert_eq!(o.to_bits(), get(&model).to_bits(), "case {case}: {vrs:?}");
                 }
+                if fast_read {
+                    fast_reads += 1;
+                    for (f, o) in fast_out.iter().zip(&out) {
+                        assert_eq!(f.to_bits(), o.to_bits(), "case {case}: {vrs:?} fused read");
+                    }
+                }
             }
         }
         // The sequence must have exercised the accepting path, not only refusals.
         assert!(accepted > 5_000, "only {accepted} accepted calls");
+        // And the fused whole-block paths, both ways.
+        assert!(
+            fast_sets > 1_000 && fast_reads > 1_000,
+            "fused paths taken: {fast_sets} sets, {fast_reads} reads"
+        );
         // Calls of up to 9 values mostly form fewer than MAX_RUNS runs; a few must not.
         assert!(
             long_calls > 0,
