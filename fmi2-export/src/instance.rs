@@ -1246,6 +1246,10 @@ pub fn check_real_blocks<M: Model>() -> Result<(), String> {
 
 /// `fmi2SetReal`: all values are checked before any is applied.
 ///
+/// A call that is one ascending, contiguous run inside a settable [`RealBlock`](crate::RealBlock)
+/// (a host's per-step call) is checked and stored in one fused pass (`set_whole_block`); any
+/// other call, and any such call it does not accept, takes the general path below.
+///
 /// One validation pass over the arrays against the precomputed dispatch (a contiguous run of
 /// value references inside a [`RealBlock`](crate::RealBlock) checked as one slice against the precomputed bounds),
 /// then one pass that applies them (such a run as one copy). Only when the validation pass
@@ -1302,7 +1306,8 @@ pub unsafe fn set_real<M: Model>(
     }
 }
 
-/// `fmi2GetReal`: one validation pass (every reference a Real variable), then one pass that
+/// `fmi2GetReal`: a call that is one contiguous run inside a block is one copy
+/// (`get_whole_block`); otherwise one validation pass (every reference a Real variable), then one pass that
 /// reads (a contiguous run inside a [`RealBlock`](crate::RealBlock) as one copy); a refused reference is named by
 /// the same check as the other getters.
 ///
