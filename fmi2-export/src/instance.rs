@@ -1037,6 +1037,94 @@ impl<M: Model> RealDispatch<M> {
         }
     }
 
+    /// The block and place in it of a call whose value references are one ascending,
+    /// contiguous run inside a single block (the call a host makes per step for a block), with
+    /// the start of the run in the block; `None` for any other call (then the general path
+    /// runs, which also names what is wrong).
+    #[inline(always)]
+    fn whole_block_run(&self, vrs: &[fmi2ValueReference]) -> Option<(&BlockEntry<M>, usize)> {
+        let &r = vrs.first()?;
+        let b = self
+            .blocks
+            .get(self.entries.get(r as usize)?.block as usize)?;
+        let start = (r - b.first) as usize;
+        if vrs.len() > b.len as usize - start {
+            return None;
+        }
+        // Branch-free, so the compiler vectorises it.
+        let contiguous = vrs
+            .iter()
+            .zip(r..)
+            .fold(true, |ok, (&v, expected)| ok & (v == expected));
+        contiguous.then_some((b, start))
+    }
+
+    /// The fused fast path of `fmi2SetReal` for a call that is one run inside a settable block:
+    /// the setting rule once, the range of every value against the precomputed bounds, then one
+    /// copy into the model's slice and the block's `changed`. `false` (nothing applied) for
+    /// any other call or any refused value: then the general path runs and refuses with its
+    /// own message.
+    #[inline(always)]
+    fn set_whole_block(
+        &self,
+        model: &mut M,
+        vrs: &[fmi2ValueReference],
+        values: &[f64],
+        before_stepping: bool,
+    ) -> bool {
+        if vrs.len() != values.len() {
+            return false;
+        }
+        let Some((b, start)) = self.whole_block_run(vrs) else {
+            return false;
+        };
+        let Some(values_mut) = b.values_mut else {
+            return false;
+        };
+        let state_ok = match self.entries[vrs[0] as usize].rule {
+            RealRule::AnySetState => true,
+            RealRule::BeforeStepping => before_stepping,
+            RealRule::Refused => false,
+        };
+        let r = vrs[0] as usize;
+        let n = vrs.len();
+        let in_range = values
+            .iter()
+            .zip(&self.lo[r..r + n])
+            .zip(&self.hi[r..r + n])
+            .fold(true, |ok, ((&v, &lo), &hi)| ok & (v >= lo) & (v <= hi));
+        if !(state_ok && in_range) {
+            return false;
+        }
+        match values_mut(model).get_mut(start..start + n) {
+            Some(dst) => {
+                dst.copy_from_slice(values);
+                (b.changed)(model);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// The fast path of `fmi2GetReal` for a call that is one run inside a block: one copy out
+    /// of the model's slice. `false` (nothing written) for any other call.
+    #[inline(always)]
+    fn get_whole_block(&self, model: &M, vrs: &[fmi2ValueReference], out: &mut [f64]) -> bool {
+        if vrs.len() != out.len() {
+            return false;
+        }
+        let Some((b, start)) = self.whole_block_run(vrs) else {
+            return false;
+        };
+        match (b.values)(model).get(start..start + vrs.len()) {
+            Some(src) => {
+                out.copy_from_slice(src);
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Whether every reference names a Real variable.
     fn all_real(&self, vrs: &[fmi2ValueReference]) -> bool {
         vrs.iter().all(|&r| {
@@ -1158,6 +1246,10 @@ pub fn check_real_blocks<M: Model>() -> Result<(), String> {
 
 /// `fmi2SetReal`: all values are checked before any is applied.
 ///
+/// A call that is one ascending, contiguous run inside a settable [`RealBlock`](crate::RealBlock)
+/// (a host's per-step call) is checked and stored in one fused pass (`set_whole_block`); any
+/// other call, and any such call it does not accept, takes the general path below.
+///
 /// One validation pass over the arrays against the precomputed dispatch (a contiguous run of
 /// value references inside a [`RealBlock`](crate::RealBlock) checked as one slice against the precomputed bounds),
 /// then one pass that applies them (such a run as one copy). Only when the validation pass
@@ -1191,6 +1283,9 @@ pub unsafe fn set_real<M: Model>(
                     MachineState::Instantiated | MachineState::InitializationMode
                 );
                 let dispatch = &inst.reals;
+                if dispatch.set_whole_block(&mut inst.model, vrs, values, before_stepping) {
+                    return Ok(fmi2OK);
+                }
                 let Some(runs) = dispatch.check(vrs, values, before_stepping) else {
                     for (&r, &v) in vrs.iter().zip(values) {
                         check_set::<M>(inst.machine, r, VarType::Real, |val| match val {
@@ -1211,7 +1306,8 @@ pub unsafe fn set_real<M: Model>(
     }
 }
 
-/// `fmi2GetReal`: one validation pass (every reference a Real variable), then one pass that
+/// `fmi2GetReal`: a call that is one contiguous run inside a block is one copy
+/// (`get_whole_block`); otherwise one validation pass (every reference a Real variable), then one pass that
 /// reads (a contiguous run inside a [`RealBlock`](crate::RealBlock) as one copy); a refused reference is named by
 /// the same check as the other getters.
 ///
@@ -1236,6 +1332,12 @@ pub unsafe fn get_real<M: Model>(
                     return Ok(fmi2OK);
                 }
                 inst.model.update_outputs().map_err(Refusal::error)?;
+                {
+                    let out = std::slice::from_raw_parts_mut(out, nvr);
+                    if inst.reals.get_whole_block(&inst.model, vrs, out) {
+                        return Ok(fmi2OK);
+                    }
+                }
                 if !inst.reals.all_real(vrs) {
                     for &r in vrs {
                         variable::<M>(r, VarType::Real)?;
@@ -1924,6 +2026,7 @@ mod bulk_tests {
         let n_rows = TABLE.len() as u64;
         let mut accepted = 0;
         let mut long_calls = 0;
+        let (mut fast_sets, mut fast_reads) = (0, 0);
         for case in 0..20_000 {
             let n = 1 + rng.below(9) as usize;
             // Mostly runs from a random start (the case the bulk path is for), with jumps,
@@ -1964,6 +2067,18 @@ mod bulk_tests {
                     expected,
                     "case {case}: {vrs:?} = {values:?} in {state:?}"
                 );
+                // The fused whole-block path: when it applies, the rows accept and it stores
+                // what they store; when it does not, it has stored nothing.
+                let mut fast = Toy::new();
+                if dispatch.set_whole_block(&mut fast, &vrs, &values, before) {
+                    fast_sets += 1;
+                    assert!(expected, "case {case}: {vrs:?} = {values:?} in {state:?}");
+                    let mut rows = Toy::new();
+                    rows_apply(&mut rows, &vrs, &values);
+                    assert_eq!(fast, rows, "case {case}: {vrs:?} = {values:?} fused");
+                } else {
+                    assert_eq!(fast, Toy::new(), "case {case}: {vrs:?} refused, yet stored");
+                }
                 if !expected {
                     continue;
                 }
@@ -1992,9 +2107,13 @@ mod bulk_tests {
                     .is_some_and(|v| matches!(v.value, Value::Real { .. }))
             });
             assert_eq!(dispatch.all_real(&vrs), all_real, "case {case}: {vrs:?}");
+            let mut model = Toy::new();
+            rows_apply(&mut model, &[0, 1, 5, 9, 10], &[0.1, 0.2, 0.3, 0.4, 0.5]);
+            let mut fast_out = vec![f64::NAN; n];
+            let fast_read = dispatch.get_whole_block(&model, &vrs, &mut fast_out);
+            // The whole-block read only takes calls of Real rows.
+            assert!(all_real || !fast_read, "case {case}: {vrs:?}");
             if all_real {
-                let mut model = Toy::new();
-                rows_apply(&mut model, &[0, 1, 5, 9, 10], &[0.1, 0.2, 0.3, 0.4, 0.5]);
                 let mut out = vec![f64::NAN; n];
                 dispatch.read(&model, &vrs, &mut out);
                 for (o, &r) in out.iter().zip(&vrs) {
@@ -2003,10 +2122,21 @@ mod bulk_tests {
                     };
                     assert_eq!(o.to_bits(), get(&model).to_bits(), "case {case}: {vrs:?}");
                 }
+                if fast_read {
+                    fast_reads += 1;
+                    for (f, o) in fast_out.iter().zip(&out) {
+                        assert_eq!(f.to_bits(), o.to_bits(), "case {case}: {vrs:?} fused read");
+                    }
+                }
             }
         }
         // The sequence must have exercised the accepting path, not only refusals.
         assert!(accepted > 5_000, "only {accepted} accepted calls");
+        // And the fused whole-block paths, both ways.
+        assert!(
+            fast_sets > 1_000 && fast_reads > 1_000,
+            "fused paths taken: {fast_sets} sets, {fast_reads} reads"
+        );
         // Calls of up to 9 values mostly form fewer than MAX_RUNS runs; a few must not.
         assert!(
             long_calls > 0,
