@@ -1059,11 +1059,12 @@ impl<M: Model> RealDispatch<M> {
         contiguous.then_some((b, start))
     }
 
-    /// The fused fast path of `fmi2SetReal` for a call that is one run inside a settable block:
-    /// the setting rule once, the range of every value against the precomputed bounds, then one
-    /// copy into the model's slice and the block's `changed`. `false` (nothing applied) for
-    /// any other call or any refused value: then the general path runs and refuses with its
-    /// own message.
+    /// The fused fast path of `fmi2SetReal` for a call made of at most [`MAX_RUNS`] runs, each
+    /// ascending and contiguous inside one settable block (a host's per-step call, which may
+    /// span several blocks): per run the setting rule once and the range of every value
+    /// against the precomputed bounds; only when every run passes, one copy per run into the
+    /// model's slice and that block's `changed`. `false` (nothing applied) for any other call
+    /// or any refused value: then the general path runs and refuses with its own message.
     #[inline(always)]
     fn set_whole_block(
         &self,
@@ -1072,38 +1073,58 @@ impl<M: Model> RealDispatch<M> {
         values: &[f64],
         before_stepping: bool,
     ) -> bool {
-        if vrs.len() != values.len() {
-            return false;
-        }
-        let Some((b, start)) = self.whole_block_run(vrs) else {
-            return false;
-        };
-        let Some(values_mut) = b.values_mut else {
-            return false;
-        };
-        let state_ok = match self.entries[vrs[0] as usize].rule {
-            RealRule::AnySetState => true,
-            RealRule::BeforeStepping => before_stepping,
-            RealRule::Refused => false,
-        };
-        let r = vrs[0] as usize;
         let n = vrs.len();
-        let in_range = values
-            .iter()
-            .zip(&self.lo[r..r + n])
-            .zip(&self.hi[r..r + n])
-            .fold(true, |ok, ((&v, &lo), &hi)| ok & (v >= lo) & (v <= hi));
-        if !(state_ok && in_range) {
+        if n != values.len() {
             return false;
         }
-        match values_mut(model).get_mut(start..start + n) {
-            Some(dst) => {
-                dst.copy_from_slice(values);
-                (b.changed)(model);
-                true
+        // (start in the call, length, block, start in the block) of each run.
+        let mut runs = [(0usize, 0usize, 0usize, 0usize); MAX_RUNS];
+        let mut count = 0;
+        let mut i = 0;
+        while i < n {
+            let Some(slot) = runs.get_mut(count) else {
+                return false;
+            };
+            let r = vrs[i];
+            let Some(e) = self.entries.get(r as usize) else {
+                return false;
+            };
+            let Some(b) = self.blocks.get(e.block as usize) else {
+                return false;
+            };
+            if b.values_mut.is_none() {
+                return false;
             }
-            None => false,
+            let state_ok = match e.rule {
+                RealRule::AnySetState => true,
+                RealRule::BeforeStepping => before_stepping,
+                RealRule::Refused => false,
+            };
+            // One rule for a whole block, so the run's first entry speaks for the run.
+            let k = self.run_len(&vrs[i..]);
+            let start = (r - b.first) as usize;
+            let ru = r as usize;
+            let in_range = values[i..i + k]
+                .iter()
+                .zip(&self.lo[ru..ru + k])
+                .zip(&self.hi[ru..ru + k])
+                .fold(true, |ok, ((&v, &lo), &hi)| ok & (v >= lo) & (v <= hi));
+            // The slice must hold the run, checked before anything is stored.
+            if !(state_ok && in_range && (b.values)(model).len() >= start + k) {
+                return false;
+            }
+            *slot = (i, k, e.block as usize, start);
+            count += 1;
+            i += k;
         }
+        for &(i, k, block, start) in &runs[..count] {
+            let b = &self.blocks[block];
+            if let Some(values_mut) = b.values_mut {
+                values_mut(model)[start..start + k].copy_from_slice(&values[i..i + k]);
+                (b.changed)(model);
+            }
+        }
+        true
     }
 
     /// The fast path of `fmi2GetReal` for a call that is one run inside a block: one copy out
@@ -1246,7 +1267,7 @@ pub fn check_real_blocks<M: Model>() -> Result<(), String> {
 
 /// `fmi2SetReal`: all values are checked before any is applied.
 ///
-/// A call that is one ascending, contiguous run inside a settable [`RealBlock`](crate::RealBlock)
+/// A call made of ascending, contiguous runs each inside a settable [`RealBlock`](crate::RealBlock)
 /// (a host's per-step call) is checked and stored in one fused pass (`set_whole_block`); any
 /// other call, and any such call it does not accept, takes the general path below.
 ///
