@@ -1183,6 +1183,39 @@ impl<M: Model> RealDispatch<M> {
     }
 }
 
+/// Checks that every [`RealBlock`](crate::RealBlock) of `M` holds, in `model` as it is now,
+/// its rows' values: each slice `len` long and each element bit for bit what its row's getter
+/// reads. For a model's tests, after the steps, loads and setters that write the blocks (a block
+/// copied at the wrong place, or left behind by one of the model's writers, shows).
+pub fn check_real_blocks_match_rows<M: Model>(model: &M) -> Result<(), String> {
+    let table = M::variables();
+    for b in M::real_blocks() {
+        let values = (b.values)(model);
+        if values.len() != b.len as usize {
+            return Err(format!(
+                "the block at value reference {} has {} values, not its len {}",
+                b.first,
+                values.len(),
+                b.len
+            ));
+        }
+        for (i, &slice) in values.iter().enumerate() {
+            let var = &table[b.first as usize + i];
+            let row = match &var.value {
+                Value::Real { get, .. } => get(model),
+                _ => f64::NAN,
+            };
+            if row.to_bits() != slice.to_bits() {
+                return Err(format!(
+                    "`{}`: the row reads {row}, its place in the block {slice}",
+                    var.name
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Checks that the [`RealBlock`](crate::RealBlock)s of `M` are usable and say the same as the rows: every block
 /// inside the table, of Real rows with one setting rule, not overlapping another, its slice
 /// `len` long; on a fresh model every element equal to its row's getter, and after setting each
@@ -1201,30 +1234,14 @@ pub fn check_real_blocks<M: Model>() -> Result<(), String> {
             declared.len()
         ));
     }
+    check_real_blocks_match_rows(&M::new())?;
     for b in declared {
         let name = |i: usize| table[b.first as usize + i].name;
         let mut model = M::new();
-        if (b.values)(&model).len() != b.len as usize {
-            return Err(format!(
-                "the block at value reference {} has {} values, not its len {}",
-                b.first,
-                (b.values)(&model).len(),
-                b.len
-            ));
-        }
         let get = |m: &M, i: usize| match &table[b.first as usize + i].value {
             Value::Real { get, .. } => get(m),
             _ => f64::NAN,
         };
-        for i in 0..b.len as usize {
-            let (row, slice) = (get(&model, i), (b.values)(&model)[i]);
-            if row.to_bits() != slice.to_bits() {
-                return Err(format!(
-                    "`{}`: the row reads {row}, its place in the block {slice}",
-                    name(i)
-                ));
-            }
-        }
         let Some(values_mut) = b.values_mut else {
             continue;
         };

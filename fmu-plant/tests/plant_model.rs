@@ -88,15 +88,8 @@ fn fmu_outputs(m: &M) -> [f64; 20] {
 fn assert_blocks_are_rows(m: &M, at: &str) {
     fmi2_export::instance::check_real_blocks::<M>().unwrap();
     assert_eq!(M::real_blocks().len(), 2, "commands and outputs");
-    for b in M::real_blocks() {
-        for (i, v) in (b.values)(m).iter().enumerate() {
-            let name = M::variables()[b.first as usize + i].name;
-            assert_eq!(
-                v.to_bits(),
-                get(m, name).to_bits(),
-                "{at}: block value of `{name}`"
-            );
-        }
+    if let Err(e) = fmi2_export::instance::check_real_blocks_match_rows(m) {
+        panic!("{at}: {e}");
     }
 }
 

@@ -183,6 +183,37 @@ fn as_fmu_inputs(i: &ControllerInputs) -> [f64; INPUT_COUNT] {
     .to_array()
 }
 
+/// The controller configuration the scenario runs: the default with its allocation override.
+fn scenario_config(sc: &Scenario) -> Result<ControllerConfig, String> {
+    let mut config = ControllerConfig::default();
+    if let Some(a) = sc.allocation_override() {
+        config.allocation = Allocation::from_code(a, "allocation")?.into();
+    }
+    Ok(config)
+}
+
+/// Mean ns per `step` over one replay of `table`, `reset` before each pass (not timed); median
+/// over `passes`. Returns it and the last command `step` gave.
+fn time_replay<S>(
+    table: &[ControllerInputs],
+    passes: usize,
+    subject: &mut S,
+    reset: impl Fn(&mut S),
+    mut step: impl FnMut(&mut S, &ControllerInputs) -> Result<[f64; 4], String>,
+) -> Result<(f64, [f64; 4]), String> {
+    let mut times = Vec::with_capacity(passes);
+    let mut last = [0.0; 4];
+    for _ in 0..passes {
+        reset(subject);
+        let t0 = Instant::now();
+        for inp in table {
+            last = black_box(step(subject, black_box(inp))?);
+        }
+        times.push(t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64);
+    }
+    Ok((median(times), last))
+}
+
 /// Mean ns per `FlightController::step` over one replay; median over `passes`. Returns it and
 /// the last command (to check the FMU did the same work).
 fn time_library(
@@ -190,24 +221,15 @@ fn time_library(
     table: &[ControllerInputs],
     passes: usize,
 ) -> Result<(f64, [f64; 4]), String> {
-    let mut config = ControllerConfig::default();
-    if let Some(a) = sc.allocation_override() {
-        config.allocation = Allocation::from_code(a, "allocation")?.into();
-    }
-    let mut ctl = FlightController::new(config).map_err(|e| e.to_string())?;
+    let mut ctl = FlightController::new(scenario_config(sc)?).map_err(|e| e.to_string())?;
     let h = sc.file.step;
-    let mut times = Vec::with_capacity(passes);
-    let mut last = [0.0; 4];
-    for _ in 0..passes {
-        ctl.reset();
-        let t0 = Instant::now();
-        for inp in table {
-            let out = ctl.step(black_box(inp), h).map_err(|e| e.to_string())?;
-            last = black_box(out).omega_cmd;
-        }
-        times.push(t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64);
-    }
-    Ok((median(times), last))
+    time_replay(
+        table,
+        passes,
+        &mut ctl,
+        FlightController::reset,
+        |ctl, inp| Ok(ctl.step(inp, h).map_err(|e| e.to_string())?.omega_cmd),
+    )
 }
 
 /// Mean ns per `Supervisor::step` (the FMU model's call per step: the horizontal references at
@@ -218,30 +240,23 @@ fn time_supervisor(
     table: &[ControllerInputs],
     passes: usize,
 ) -> Result<(f64, [f64; 4]), String> {
-    let mut config = ControllerConfig::default();
-    if let Some(a) = sc.allocation_override() {
-        config.allocation = Allocation::from_code(a, "allocation")?.into();
-    }
+    let config = scenario_config(sc)?;
     let supervisor =
         Supervisor::new(SupervisorConfig::default(), &config.params).map_err(|e| e.to_string())?;
-    let mut ctl = FlightController::new(config).map_err(|e| e.to_string())?;
+    let ctl = FlightController::new(config).map_err(|e| e.to_string())?;
     let horizontal = HorizontalReference::default();
     let h = sc.file.step;
-    let mut times = Vec::with_capacity(passes);
-    let mut last = [0.0; 4];
-    for _ in 0..passes {
+    let reset = |(ctl, state): &mut (FlightController, SupervisorState)| {
         ctl.reset();
-        let mut state = SupervisorState::default();
-        let t0 = Instant::now();
-        for inp in table {
-            let (out, _) = supervisor
-                .step(&mut ctl, black_box(inp), &horizontal, &mut state, h)
-                .map_err(|e| e.to_string())?;
-            last = black_box(out).omega_cmd;
-        }
-        times.push(t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64);
-    }
-    Ok((median(times), last))
+        *state = SupervisorState::default();
+    };
+    let mut subject = (ctl, SupervisorState::default());
+    time_replay(table, passes, &mut subject, reset, |(ctl, state), inp| {
+        let (out, _) = supervisor
+            .step(ctl, inp, &horizontal, state, h)
+            .map_err(|e| e.to_string())?;
+        Ok(out.omega_cmd)
+    })
 }
 
 /// Mean ns per FMI step (set inputs, step, get outputs) over one replay; median over `passes`.
