@@ -16,6 +16,15 @@
 //!   (tests/python/bench_fmpy.py, run with the project's `.venv`); the `host_over_fmpy_*`
 //!   ratios divide the host's real-time factor by it.
 //!
+//! - `plant_step_ns_rapier`, `plant_step_ns_ode`: the plant alone (`set_rotor_commands`,
+//!   `step`, `state`, as the host calls them per step), replaying the commands that acted in
+//!   the closed loop, so it flies the same trajectory (checked to the bit).
+//! - `rtf_rapier_floor`, `rtf_ode_floor`: the real-time factor of a host and an FMI layer that
+//!   cost nothing, `h / (plant_step_ns + supervisor_step_ns)`: the plant and the FMU's library
+//!   call alone, measured in this run. No host through the FMU can beat it, so a real-time
+//!   factor target above it is out of reach on this machine whatever the FMI layer and the host
+//!   do.
+//!
 //! - `campaign_runs_per_s_per_core`, `campaign_parallel_efficiency`: [`campaign::sweep`] over
 //!   shard 1/4 of `campaigns/single-rotor.toml` (126 runs of 10 s with the RK4 plant), first on one
 //!   thread, then on all cores; the efficiency is the ratio of the two throughputs per core.
@@ -61,6 +70,15 @@ pub struct BenchFigures {
     pub rtf_rapier: f64,
     /// Host closed loop with the RK4 plant.
     pub rtf_ode: f64,
+    /// The rapier plant alone per step (commands replayed), ns.
+    pub plant_step_ns_rapier: f64,
+    /// The RK4 plant alone per step (commands replayed), ns.
+    pub plant_step_ns_ode: f64,
+    /// `h / (plant_step_ns_rapier + supervisor_step_ns)`: the bound of `rtf_rapier` for a host
+    /// and FMI layer of zero cost.
+    pub rtf_rapier_floor: f64,
+    /// `h / (plant_step_ns_ode + supervisor_step_ns)`: the bound of `rtf_ode`.
+    pub rtf_ode_floor: f64,
     /// fmpy master around the Python plant (`None` when Python/fmpy is not available).
     pub rtf_fmpy: Option<f64>,
     /// `rtf_rapier / rtf_fmpy`.
@@ -259,6 +277,51 @@ fn time_supervisor(
     })
 }
 
+/// Mean ns per plant step (`set_rotor_commands` + `step` + `state`) replaying the commands
+/// that acted in `record` (the closed loop's computation delay included); median over `passes`.
+/// Each pass must fly the recorded trajectory to the bit, or it timed other work.
+fn time_plant(
+    sc: &Scenario,
+    kind: PlantKind,
+    record: &RunRecord,
+    passes: usize,
+) -> Result<f64, String> {
+    let build = || {
+        quadrotor_plant::build_plant(kind, &sc.file.plant, &sc.file.initial_state)
+            .map_err(|e| e.to_string())
+    };
+    let initial = build()?.state().rotor_speeds;
+    let delay = sc.file.plant.computation_delay_steps;
+    let n = record.samples.len();
+    let commands: Vec<[f64; 4]> = (0..n)
+        .map(|i| match i.checked_sub(delay) {
+            Some(j) => record.samples[j].outputs.omega_cmd,
+            None => initial,
+        })
+        .collect();
+    let h = sc.file.step;
+    let mut times = Vec::with_capacity(passes);
+    for _ in 0..passes {
+        let mut plant = build()?;
+        let mut states = Vec::with_capacity(n);
+        let t0 = Instant::now();
+        for command in &commands {
+            states.push(black_box(plant.state()));
+            plant.set_rotor_commands(black_box(command));
+            plant.step(h);
+        }
+        times.push(t0.elapsed().as_secs_f64() * 1e9 / n.max(1) as f64);
+        if let Some(i) = (0..n).find(|&i| states[i] != record.samples[i].state) {
+            return Err(format!(
+                "the {kind} plant replaying the closed loop's commands left the recorded \
+                 trajectory at step {i} (t = {} s): the plant is not deterministic",
+                record.samples[i].t
+            ));
+        }
+    }
+    Ok(median(times))
+}
+
 /// Mean ns per FMI step (set inputs, step, get outputs) over one replay; median over `passes`.
 fn time_fmi(
     fmu: &Fmu,
@@ -418,20 +481,24 @@ pub fn measure(
 
     let duration = sc.steps as f64 * sc.file.step;
     let mut rtf = [0.0; 2];
-    let mut ode_record = None;
+    let mut records = Vec::with_capacity(2);
     for (j, kind) in [PlantKind::Rapier, PlantKind::Ode].into_iter().enumerate() {
         let mut walls = Vec::new();
+        let mut last = None;
         for _ in 0..opts.loop_runs.max(1) {
             let (wall, rec) = closed_loop(fmu, sc, kind)?;
             walls.push(wall);
-            if kind == PlantKind::Ode {
-                ode_record = Some(rec);
-            }
+            last = Some(rec);
         }
         rtf[j] = duration / median(walls);
+        records.push(last.expect("at least one run"));
     }
-    let table = replay_table(sc, ode_record.as_ref().expect("at least one RK4 run"));
+    let table = replay_table(sc, &records[1]);
     let passes = opts.passes.max(1);
+    let plant_ns = [
+        time_plant(sc, PlantKind::Rapier, &records[0], passes)?,
+        time_plant(sc, PlantKind::Ode, &records[1], passes)?,
+    ];
     let (bare, bare_last) = time_library(sc, &table, passes)?;
     let (sup, sup_last) = time_supervisor(sc, &table, passes)?;
     let (fmi, fmi_last) = time_fmi(fmu, sc, &table, passes)?;
@@ -452,6 +519,8 @@ pub fn measure(
             }
         }
     }
+
+    let floor = |plant: f64| sc.file.step * 1e9 / (plant + sup);
 
     let (per_core, efficiency, campaign_runs, cores) = campaign_throughput(fmu, &opts.repo)?;
 
@@ -519,6 +588,10 @@ pub fn measure(
             fmi_over_supervisor: fmi / sup,
             rtf_rapier: rtf[0],
             rtf_ode: rtf[1],
+            plant_step_ns_rapier: plant_ns[0],
+            plant_step_ns_ode: plant_ns[1],
+            rtf_rapier_floor: floor(plant_ns[0]),
+            rtf_ode_floor: floor(plant_ns[1]),
             rtf_fmpy,
             host_over_fmpy_rapier: rtf_fmpy.map(|f| rtf[0] / f),
             host_over_fmpy_ode: rtf_fmpy.map(|f| rtf[1] / f),
@@ -554,7 +627,7 @@ impl BenchReport {
             f.controller_update_ns
         ));
         s.push_str(&format!(
-            "FMI step (SetReal 32 + DoStep + GetReal 16)       {:>10.1} ns   = {:.2} × bare (target ≤ 2×)\n",
+            "FMI step (SetReal 32 + DoStep + GetReal 16)       {:>10.1} ns   = {:.2} × bare (target ≤ 1.3×)\n",
             f.fmi_step_ns, f.fmi_over_bare
         ));
         s.push_str(&format!(
@@ -562,12 +635,16 @@ impl BenchReport {
             f.supervisor_step_ns, f.fmi_over_supervisor
         ));
         s.push_str(&format!(
-            "closed loop, Rust host + rapier plant             {:>10.0} × real time (target ≥ 200×)\n",
+            "closed loop, Rust host + rapier plant             {:>10.0} × real time (target ≥ 300×)\n",
             f.rtf_rapier
         ));
         s.push_str(&format!(
             "closed loop, Rust host + RK4 plant                {:>10.0} × real time (target ≥ 2000×)\n",
             f.rtf_ode
+        ));
+        s.push_str(&format!(
+            "plant alone per step: rapier {:.1} ns, RK4 {:.1} ns; with the supervisor step, the bound for a free host and FMI layer: rapier {:.0} ×, RK4 {:.0} × real time\n",
+            f.plant_step_ns_rapier, f.plant_step_ns_ode, f.rtf_rapier_floor, f.rtf_ode_floor
         ));
         s.push_str(&format!(
             "closed loop, fmpy master + Python plant           {:>10} × real time\n",
