@@ -92,6 +92,15 @@ fn the_package_holds_the_description_the_binary_and_the_documentation() {
         committed,
         "stale FMU: run `cargo xtask fmu`"
     );
+    // Which build the archive holds, so a timing tool can tell a test-profile FMU (what
+    // `cargo xtask test` packages) from the release one.
+    let build = String::from_utf8(entry("documentation/build.txt")).unwrap();
+    assert!(
+        ["profile = release\n", "profile = test\n"]
+            .iter()
+            .any(|p| build.starts_with(p)),
+        "documentation/build.txt names no profile: {build:?}"
+    );
     let html = String::from_utf8(entry("documentation/index.html")).unwrap();
     for name in input_names().into_iter().chain(output_names()) {
         assert!(

@@ -116,6 +116,25 @@ pub struct BenchReport {
     pub fmpy_note: Option<String>,
     /// `lscpu` model name and logical CPU count.
     pub machine: String,
+    /// Why these timings are not the release FMU's (a test-profile FMU was timed), if so.
+    pub build_warning: Option<String>,
+}
+
+/// The build profile `documentation/build.txt` of the FMU archive at `fmu_path` names
+/// (`cargo xtask fmu` writes `release`, `cargo xtask test` packages `test` builds); `None` when
+/// the archive has no such entry (an FMU from elsewhere).
+pub fn packaged_profile(fmu_path: &Path) -> Option<String> {
+    use std::io::Read;
+    let file = std::fs::File::open(fmu_path).ok()?;
+    let mut zip = zip::ZipArchive::new(file).ok()?;
+    let mut text = String::new();
+    zip.by_name("documentation/build.txt")
+        .ok()?
+        .read_to_string(&mut text)
+        .ok()?;
+    text.lines()
+        .find_map(|l| l.strip_prefix("profile = "))
+        .map(|p| p.trim().to_string())
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -467,6 +486,18 @@ pub fn measure(
     opts: &BenchOptions,
 ) -> Result<BenchReport, String> {
     let fmu = fmu_path_loaded;
+    let build_warning = match packaged_profile(&opts.fmu_path).as_deref() {
+        None | Some("release") => None,
+        Some(profile) => Some(format!(
+            "the FMU `{}` holds a {profile}-profile build (packaged by `cargo xtask test`), not \
+             the release build a user ships, and the SSP is made of the same FMUs: these timings \
+             are not the FMUs'. Run `cargo xtask fmu` first",
+            opts.fmu_path.display()
+        )),
+    };
+    if let Some(w) = &build_warning {
+        eprintln!("warning: {w}");
+    }
     // Plain `run`: unpack + load, then run, metrics, CSV and plots into a scratch folder.
     let t0 = Instant::now();
     let fresh = Fmu::load(&opts.fmu_path).map_err(|e| e.to_string())?;
@@ -605,6 +636,7 @@ pub fn measure(
         run_with_outputs_s: (load_s, run_s),
         fmpy_note: note,
         machine: machine(),
+        build_warning,
     })
 }
 
@@ -614,7 +646,11 @@ impl BenchReport {
         let f = &self.figures;
         let opt =
             |v: Option<f64>, d: usize| v.map_or("missing".to_string(), |x| format!("{x:.d$}"));
-        let mut s = format!(
+        let mut s = match &self.build_warning {
+            Some(w) => format!("WARNING: {w}\n\n"),
+            None => String::new(),
+        };
+        s += &format!(
             "machine: {}\nscenario: {} ({} s, {} steps at {} Hz), one thread\n\n",
             self.machine,
             self.scenario.0,
@@ -679,5 +715,41 @@ impl BenchReport {
     /// The figures as one line of JSON.
     pub fn to_json(&self) -> String {
         serde_json::to_string(&self.figures).expect("plain numbers serialise")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::packaged_profile;
+    use std::io::Write;
+
+    fn archive(dir: &std::path::Path, name: &str, build: Option<&str>) -> std::path::PathBuf {
+        let path = dir.join(name);
+        let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+        let options = zip::write::SimpleFileOptions::default();
+        zip.start_file("modelDescription.xml", options).unwrap();
+        zip.write_all(b"<fmiModelDescription/>").unwrap();
+        if let Some(text) = build {
+            zip.start_file("documentation/build.txt", options).unwrap();
+            zip.write_all(text.as_bytes()).unwrap();
+        }
+        zip.finish().unwrap();
+        path
+    }
+
+    #[test]
+    fn the_packaged_profile_is_read_from_the_archive() {
+        let dir = tempfile::tempdir().unwrap();
+        let release = archive(dir.path(), "r.fmu", Some("profile = release\n"));
+        let test = archive(
+            dir.path(),
+            "t.fmu",
+            Some("profile = test\n\nDo not time it.\n"),
+        );
+        let foreign = archive(dir.path(), "f.fmu", None);
+        assert_eq!(packaged_profile(&release).as_deref(), Some("release"));
+        assert_eq!(packaged_profile(&test).as_deref(), Some("test"));
+        assert_eq!(packaged_profile(&foreign), None);
+        assert_eq!(packaged_profile(&dir.path().join("missing.fmu")), None);
     }
 }

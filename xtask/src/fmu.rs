@@ -51,6 +51,18 @@ impl Build {
         }
     }
 
+    /// `documentation/build.txt` of the archive: which build it holds, so a timing tool (and a
+    /// person) can tell a test-profile FMU from the one a user ships.
+    fn note(self) -> &'static str {
+        match self {
+            Build::Release => "profile = release\n",
+            Build::Test => {
+                "profile = test\n\nThe test build's library (opt-level 1, debug assertions on), packaged by \
+                 `cargo xtask test`. Do not time it: `cargo xtask fmu` packages the release build.\n"
+            }
+        }
+    }
+
     /// The cdylib of `fmu`: cargo copies it up to target/release in a build, but leaves a test
     /// build's in deps/.
     fn library(self, fmu: &FmuCrate) -> PathBuf {
@@ -308,10 +320,11 @@ fn package(fmu: &FmuCrate, build: Build) -> Result<(), String> {
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
-    let entries: [(String, &[u8]); 3] = [
+    let entries: [(String, &[u8]); 4] = [
         ("modelDescription.xml".into(), xml.as_bytes()),
         (format!("binaries/{}/{id}.so", platform_folder()?), &binary),
         ("documentation/index.html".into(), html.as_bytes()),
+        ("documentation/build.txt".into(), build.note().as_bytes()),
     ];
     for (name, bytes) in entries {
         zip.start_file(name.as_str(), options)
