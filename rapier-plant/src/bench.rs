@@ -26,8 +26,9 @@
 //!   do.
 //!
 //! - `campaign_runs_per_s_per_core`, `campaign_parallel_efficiency`: [`campaign::sweep`] over
-//!   shard 1/4 of `campaigns/single-rotor.toml` (126 runs of 10 s with the RK4 plant), first on one
-//!   thread, then on all cores; the efficiency is the ratio of the two throughputs per core.
+//!   a quarter of `campaigns/single-rotor.toml` (shards 1–3 of 12, ≈ 126 runs of 10 s with the
+//!   RK4 plant), each shard on one thread and on all cores back to back; the efficiency is the
+//!   ratio of the two throughputs per core.
 //!
 //! Criterion benchmarks of the same paths (with confidence intervals) are in
 //! `fmu-controller/benches` and `rapier-plant/benches`.
@@ -438,8 +439,13 @@ fn fmpy_loop(
     Ok((num("simulated_s")?, num("wall_s")?))
 }
 
-/// Runs shard 1/4 of the single-rotor campaign on one thread and on `cores` threads: (runs per
-/// second on one thread, parallel efficiency, runs, cores).
+/// Runs a quarter of the single-rotor campaign (shards 1–3 of 12) on one thread and on `cores`
+/// threads: (runs per second on one thread, parallel efficiency, runs, cores).
+///
+/// This VM's speed drifts by up to ≈ 1.6× within seconds, so one phase of each mode would
+/// compare a fast phase with a slow one: efficiencies above 1 were measured that way. Each of
+/// the three shards is run in both modes back to back, the order alternating, and each mode's
+/// time is summed over the shards, so a drift falls on both modes alike.
 fn campaign_throughput(fmu: &Fmu, repo: &Path) -> Result<(f64, f64, usize, usize), String> {
     let c = Campaign::load(
         &repo.join("campaigns/single-rotor.toml"),
@@ -447,18 +453,28 @@ fn campaign_throughput(fmu: &Fmu, repo: &Path) -> Result<(f64, f64, usize, usize
     )
     .map_err(|e| e.to_string())?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let shard = Some(Shard { index: 1, count: 4 });
-    let mut rate = [0.0; 2];
-    let mut runs = 0;
-    for (j, threads) in [1, cores].into_iter().enumerate() {
-        let out = tempfile::tempdir().map_err(|e| e.to_string())?;
-        let t0 = Instant::now();
-        let summary = campaign::sweep(&c, fmu, out.path(), Some(threads), shard, false)
-            .map_err(|e| e.to_string())?;
-        runs = summary.runs;
-        rate[j] = summary.runs as f64 / t0.elapsed().as_secs_f64();
+    // (runs, seconds) per mode: one thread, all cores.
+    let mut totals = [(0usize, 0.0f64); 2];
+    for index in 1..=3 {
+        let shard = Some(Shard { index, count: 12 });
+        let modes = if index % 2 == 1 { [0, 1] } else { [1, 0] };
+        for mode in modes {
+            let threads = [1, cores][mode];
+            let out = tempfile::tempdir().map_err(|e| e.to_string())?;
+            let t0 = Instant::now();
+            let summary = campaign::sweep(&c, fmu, out.path(), Some(threads), shard, false)
+                .map_err(|e| e.to_string())?;
+            totals[mode].0 += summary.runs;
+            totals[mode].1 += t0.elapsed().as_secs_f64();
+        }
     }
-    Ok((rate[0], rate[1] / (cores as f64 * rate[0]), runs, cores))
+    let rate = totals.map(|(runs, secs)| runs as f64 / secs);
+    Ok((
+        rate[0],
+        rate[1] / (cores as f64 * rate[0]),
+        totals[0].0,
+        cores,
+    ))
 }
 
 /// Options of a benchmark run.
