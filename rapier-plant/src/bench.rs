@@ -5,6 +5,9 @@
 //!   of the scenario's closed loop (RK4 plant), median over passes of the mean per step.
 //! - `fmi_step_ns`: the same inputs through the loaded FMU's C ABI: `fmi2SetReal` (32 inputs)
 //!   + `fmi2DoStep` + `fmi2GetReal` (16 outputs); `fmi_over_bare` is their ratio.
+//! - The library, supervisor and FMI replays run pass by pass, interleaved, and each ratio is
+//!   the median of the ratios within a pass, so a drift of the machine's speed between phases
+//!   does not enter it.
 //! - `supervisor_step_ns`: `Supervisor::step` around a `FlightController`, the library call the
 //!   FMU's `fmi2DoStep` makes (input validation, loss detection and mode logic, then the law),
 //!   on the same replay; `fmi_over_supervisor` = `fmi_step_ns / supervisor_step_ns` is the cost
@@ -61,11 +64,12 @@ pub struct BenchFigures {
     pub controller_update_ns: f64,
     /// `fmi2SetReal` + `fmi2DoStep` + `fmi2GetReal`, ns per step.
     pub fmi_step_ns: f64,
-    /// `fmi_step_ns / controller_update_ns`.
+    /// `fmi_step_ns / controller_update_ns`, the median of the ratios within a pass.
     pub fmi_over_bare: f64,
     /// `Supervisor::step` (the library call of the FMU's step), ns per call.
     pub supervisor_step_ns: f64,
-    /// `fmi_step_ns / supervisor_step_ns`: the FMI layer's cost for equal work.
+    /// `fmi_step_ns / supervisor_step_ns` (median within a pass): the FMI layer's cost for
+    /// equal work.
     pub fmi_over_supervisor: f64,
     /// Host closed loop with the rapier plant, simulated s per wall s.
     pub rtf_rapier: f64,
@@ -230,70 +234,64 @@ fn scenario_config(sc: &Scenario) -> Result<ControllerConfig, String> {
     Ok(config)
 }
 
-/// Mean ns per `step` over one replay of `table`, `reset` before each pass (not timed); median
-/// over `passes`. Returns it and the last command `step` gave.
-fn time_replay<S>(
+/// One timed pass: mean ns per step over one replay, and the last command (to check the FMU
+/// did the same work as the library).
+type Pass = Result<(f64, [f64; 4]), String>;
+
+/// One replay of `table` through `step`, `reset` before it (not timed).
+fn replay_once<S>(
     table: &[ControllerInputs],
-    passes: usize,
     subject: &mut S,
     reset: impl Fn(&mut S),
     mut step: impl FnMut(&mut S, &ControllerInputs) -> Result<[f64; 4], String>,
-) -> Result<(f64, [f64; 4]), String> {
-    let mut times = Vec::with_capacity(passes);
+) -> Pass {
+    reset(subject);
     let mut last = [0.0; 4];
-    for _ in 0..passes {
-        reset(subject);
-        let t0 = Instant::now();
-        for inp in table {
-            last = black_box(step(subject, black_box(inp))?);
-        }
-        times.push(t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64);
+    let t0 = Instant::now();
+    for inp in table {
+        last = black_box(step(subject, black_box(inp))?);
     }
-    Ok((median(times), last))
+    Ok((t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64, last))
 }
 
-/// Mean ns per `FlightController::step` over one replay; median over `passes`. Returns it and
-/// the last command (to check the FMU did the same work).
-fn time_library(
+/// Passes of `FlightController::step` over the replay.
+fn library_passes<'a>(
     sc: &Scenario,
-    table: &[ControllerInputs],
-    passes: usize,
-) -> Result<(f64, [f64; 4]), String> {
+    table: &'a [ControllerInputs],
+) -> Result<impl FnMut() -> Pass + 'a, String> {
     let mut ctl = FlightController::new(scenario_config(sc)?).map_err(|e| e.to_string())?;
     let h = sc.file.step;
-    time_replay(
-        table,
-        passes,
-        &mut ctl,
-        FlightController::reset,
-        |ctl, inp| Ok(ctl.step(inp, h).map_err(|e| e.to_string())?.omega_cmd),
-    )
+    Ok(move || {
+        replay_once(table, &mut ctl, FlightController::reset, |ctl, inp| {
+            Ok(ctl.step(inp, h).map_err(|e| e.to_string())?.omega_cmd)
+        })
+    })
 }
 
-/// Mean ns per `Supervisor::step` (the FMU model's call per step: the horizontal references at
-/// rest, the supervisor's default configuration as the FMU's) over one replay; median over
-/// `passes`. Returns it and the last command.
-fn time_supervisor(
+/// Passes of `Supervisor::step` (the FMU model's call per step: the horizontal references at
+/// rest, the supervisor's default configuration as the FMU's) over the replay.
+fn supervisor_passes<'a>(
     sc: &Scenario,
-    table: &[ControllerInputs],
-    passes: usize,
-) -> Result<(f64, [f64; 4]), String> {
+    table: &'a [ControllerInputs],
+) -> Result<impl FnMut() -> Pass + 'a, String> {
     let config = scenario_config(sc)?;
     let supervisor =
         Supervisor::new(SupervisorConfig::default(), &config.params).map_err(|e| e.to_string())?;
     let ctl = FlightController::new(config).map_err(|e| e.to_string())?;
     let horizontal = HorizontalReference::default();
     let h = sc.file.step;
-    let reset = |(ctl, state): &mut (FlightController, SupervisorState)| {
-        ctl.reset();
-        *state = SupervisorState::default();
-    };
     let mut subject = (ctl, SupervisorState::default());
-    time_replay(table, passes, &mut subject, reset, |(ctl, state), inp| {
-        let (out, _) = supervisor
-            .step(ctl, inp, &horizontal, state, h)
-            .map_err(|e| e.to_string())?;
-        Ok(out.omega_cmd)
+    Ok(move || {
+        let reset = |(ctl, state): &mut (FlightController, SupervisorState)| {
+            ctl.reset();
+            *state = SupervisorState::default();
+        };
+        replay_once(table, &mut subject, reset, |(ctl, state), inp| {
+            let (out, _) = supervisor
+                .step(ctl, inp, &horizontal, state, h)
+                .map_err(|e| e.to_string())?;
+            Ok(out.omega_cmd)
+        })
     })
 }
 
@@ -342,13 +340,13 @@ fn time_plant(
     Ok(median(times))
 }
 
-/// Mean ns per FMI step (set inputs, step, get outputs) over one replay; median over `passes`.
-fn time_fmi(
-    fmu: &Fmu,
-    sc: &Scenario,
+/// Passes of the FMI step (set inputs, step, get outputs) over the replay, through the loaded
+/// FMU's C ABI; the instance is reset and initialised before each pass (not timed).
+fn fmi_passes<'a>(
+    fmu: &'a Fmu,
+    sc: &'a Scenario,
     table: &[ControllerInputs],
-    passes: usize,
-) -> Result<(f64, [f64; 4]), String> {
+) -> Result<impl FnMut() -> Pass + 'a, String> {
     let info = fmu.info();
     let vr = |name: &str| {
         info.variable(name)
@@ -369,13 +367,13 @@ fn time_fmi(
         .instantiate("bench", router, false)
         .map_err(|e| e.to_string())?;
     let h = sc.file.step;
-    let mut out = [0.0; 16];
-    let mut times = Vec::with_capacity(passes);
-    for pass in 0..passes {
+    let mut fresh = true;
+    Ok(move || {
         let e = |e: crate::fmu::FmuError| e.to_string();
-        if pass > 0 {
+        if !fresh {
             inst.reset().map_err(e)?;
         }
+        fresh = false;
         inst.setup_experiment(0.0, None).map_err(e)?;
         for (name, value) in &sc.file.parameters {
             set_start_value(&mut inst, name, *value).map_err(e)?;
@@ -383,15 +381,16 @@ fn time_fmi(
         inst.enter_initialization_mode().map_err(e)?;
         inst.set_real(&in_vr, &inputs[0]).map_err(e)?;
         inst.exit_initialization_mode().map_err(e)?;
+        let mut out = [0.0; 16];
         let t0 = Instant::now();
         for (i, x) in inputs.iter().enumerate() {
             inst.set_real(&in_vr, black_box(x)).map_err(e)?;
             inst.do_step(i as f64 * h, h).map_err(e)?;
             inst.get_real(&out_vr, &mut out).map_err(e)?;
         }
-        times.push(t0.elapsed().as_secs_f64() * 1e9 / inputs.len() as f64);
-    }
-    Ok((median(times), [out[0], out[1], out[2], out[3]]))
+        let ns = t0.elapsed().as_secs_f64() * 1e9 / inputs.len() as f64;
+        Ok((ns, [out[0], out[1], out[2], out[3]]))
+    })
 }
 
 /// The fmpy-driven loop: (simulated s, wall s) from tests/python/bench_fmpy.py.
@@ -546,9 +545,29 @@ pub fn measure(
         time_plant(sc, PlantKind::Rapier, &records[0], passes)?,
         time_plant(sc, PlantKind::Ode, &records[1], passes)?,
     ];
-    let (bare, bare_last) = time_library(sc, &table, passes)?;
-    let (sup, sup_last) = time_supervisor(sc, &table, passes)?;
-    let (fmi, fmi_last) = time_fmi(fmu, sc, &table, passes)?;
+    // The three per-step timings pass by pass, interleaved, and each ratio taken within a pass:
+    // this VM's speed drifts within seconds, and three phases one after the other would divide
+    // a fast phase by a slow one.
+    let mut library = library_passes(sc, &table)?;
+    let mut supervisor = supervisor_passes(sc, &table)?;
+    let mut fmi_step = fmi_passes(fmu, sc, &table)?;
+    let mut times: [Vec<f64>; 3] = Default::default();
+    let mut ratios: [Vec<f64>; 2] = Default::default();
+    let mut lasts = [[0.0; 4]; 3];
+    for _ in 0..passes {
+        let (l, lib_last) = library()?;
+        let (s, sup_last) = supervisor()?;
+        let (f, fmi_last) = fmi_step()?;
+        for (k, t) in [l, s, f].into_iter().enumerate() {
+            times[k].push(t);
+        }
+        ratios[0].push(f / l);
+        ratios[1].push(f / s);
+        lasts = [lib_last, sup_last, fmi_last];
+    }
+    let [bare, sup, fmi] = times.map(median);
+    let [fmi_over_bare, fmi_over_supervisor] = ratios.map(median);
+    let [bare_last, sup_last, fmi_last] = lasts;
     // The replays must have computed the same thing, or the ratio compares different work
     // (the FMU is this library behind the C ABI; 1e-9 relative allows a different compiler
     // flag set in the cdylib, and is far below any behavioural difference).
@@ -630,9 +649,9 @@ pub fn measure(
             ssp_realtime_factor,
             controller_update_ns: bare,
             fmi_step_ns: fmi,
-            fmi_over_bare: fmi / bare,
+            fmi_over_bare,
             supervisor_step_ns: sup,
-            fmi_over_supervisor: fmi / sup,
+            fmi_over_supervisor,
             rtf_rapier: rtf[0],
             rtf_ode: rtf[1],
             plant_step_ns_rapier: plant_ns[0],
