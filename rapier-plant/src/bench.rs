@@ -501,6 +501,29 @@ pub fn measure(
     opts: &BenchOptions,
 ) -> Result<BenchReport, String> {
     let fmu = fmu_path_loaded;
+    // The library replays run the library's default configuration with the scenario's
+    // allocation; the FMU gets every parameter of the scenario. Any other parameter would make
+    // them do different work (and the agreement check below fail for the wrong reason).
+    let unmirrored: Vec<&str> = sc
+        .file
+        .parameters
+        .keys()
+        .map(String::as_str)
+        .filter(|&name| name != "allocation")
+        .collect();
+    if !unmirrored.is_empty() {
+        return Err(format!(
+            "scenario `{}` sets the FMU parameters {}: bench compares the FMU with the library \
+             at the library's default configuration, so it takes only scenarios whose \
+             [parameters] set nothing but `allocation` (e.g. scenarios/paper-fault.toml)",
+            sc.name,
+            unmirrored
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
     let build_warning = match packaged_profile(&opts.fmu_path).as_deref() {
         None | Some("release") => None,
         Some(profile) => Some(format!(
