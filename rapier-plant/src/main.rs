@@ -148,7 +148,8 @@ struct BenchArgs {
     /// Also print the figures as one JSON object on the last line.
     #[arg(long)]
     json: bool,
-    /// Scenario [default: scenarios/paper-fault.toml].
+    /// Scenario [default: scenarios/paper-fault.toml]; its [parameters] may set only
+    /// `allocation`, since the library replays run the library's default configuration.
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// The controller FMU [default: $FTSTA_FMU, else target/fmu/FtStaController.fmu].
