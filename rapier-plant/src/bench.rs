@@ -142,6 +142,29 @@ pub fn packaged_profile(fmu_path: &Path) -> Option<String> {
         .map(|p| p.trim().to_string())
 }
 
+/// Why `bench` cannot time `sc`, if it cannot: the library replays run the library's default
+/// configuration with the scenario's allocation, while the FMU gets every parameter of the
+/// scenario, so any other parameter would make them do different work (and the agreement
+/// check of [`measure`] fail for the wrong reason).
+fn unmirrored_parameters(sc: &Scenario) -> Option<String> {
+    let names: Vec<String> = sc
+        .file
+        .parameters
+        .keys()
+        .filter(|name| name.as_str() != "allocation")
+        .map(|name| format!("`{name}`"))
+        .collect();
+    (!names.is_empty()).then(|| {
+        format!(
+            "scenario `{}` sets the FMU parameters {}: bench compares the FMU with the library \
+             at the library's default configuration, so it takes only scenarios whose \
+             [parameters] set nothing but `allocation` (e.g. scenarios/paper-fault.toml)",
+            sc.name,
+            names.join(", ")
+        )
+    })
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
@@ -501,28 +524,8 @@ pub fn measure(
     opts: &BenchOptions,
 ) -> Result<BenchReport, String> {
     let fmu = fmu_path_loaded;
-    // The library replays run the library's default configuration with the scenario's
-    // allocation; the FMU gets every parameter of the scenario. Any other parameter would make
-    // them do different work (and the agreement check below fail for the wrong reason).
-    let unmirrored: Vec<&str> = sc
-        .file
-        .parameters
-        .keys()
-        .map(String::as_str)
-        .filter(|&name| name != "allocation")
-        .collect();
-    if !unmirrored.is_empty() {
-        return Err(format!(
-            "scenario `{}` sets the FMU parameters {}: bench compares the FMU with the library \
-             at the library's default configuration, so it takes only scenarios whose \
-             [parameters] set nothing but `allocation` (e.g. scenarios/paper-fault.toml)",
-            sc.name,
-            unmirrored
-                .iter()
-                .map(|n| format!("`{n}`"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ));
+    if let Some(refusal) = unmirrored_parameters(sc) {
+        return Err(refusal);
     }
     let build_warning = match packaged_profile(&opts.fmu_path).as_deref() {
         None | Some("release") => None,
@@ -778,8 +781,25 @@ impl BenchReport {
 
 #[cfg(test)]
 mod tests {
-    use super::packaged_profile;
+    use super::{packaged_profile, unmirrored_parameters};
+    use crate::scenario::Scenario;
     use std::io::Write;
+
+    #[test]
+    fn scenarios_with_parameters_the_library_replay_cannot_mirror_are_refused_by_name() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        let load = |name: &str| Scenario::load(&dir.join(name)).unwrap();
+        // `allocation` only: the replays mirror it.
+        assert_eq!(unmirrored_parameters(&load("paper-fault.toml")), None);
+        let refusal = unmirrored_parameters(&load("realistic-fault.toml")).unwrap();
+        let (named, _) = refusal.split_once(": bench").unwrap();
+        assert!(
+            named.contains("`estimator.motor_time_constant`")
+                && named.contains("`actuator.delay_steps`")
+                && !named.contains("`allocation`"),
+            "{refusal}"
+        );
+    }
 
     fn archive(dir: &std::path::Path, name: &str, build: Option<&str>) -> std::path::PathBuf {
         let path = dir.join(name);
