@@ -1941,13 +1941,7 @@ mod bulk_tests {
             values_mut: Some(|m| &mut m.fixed),
             changed: |m| m.stale = true,
         },
-        RealBlock {
-            first: 11,
-            len: 3,
-            values: |m| &m.out,
-            values_mut: None,
-            changed: |_| {},
-        },
+        RealBlock::outputs(11, 3, |m| &m.out),
     ];
 
     impl Model for Toy {

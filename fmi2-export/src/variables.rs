@@ -315,3 +315,20 @@ pub struct RealBlock<M> {
     /// structs).
     pub changed: fn(&mut M),
 }
+
+impl<M> RealBlock<M> {
+    /// A block of `len` outputs from value reference `first`, read from `values`: nothing to
+    /// write, nothing to do after a write.
+    pub const fn outputs(first: u32, len: u32, values: fn(&M) -> &[f64]) -> Self {
+        RealBlock {
+            first,
+            len,
+            values,
+            values_mut: None,
+            changed: unchanged::<M>,
+        }
+    }
+}
+
+/// [`RealBlock::changed`] of a block whose writes need nothing besides the store.
+fn unchanged<M>(_: &mut M) {}

@@ -957,13 +957,9 @@ static REAL_BLOCKS: &[RealBlock<M>] = &[
         values_mut: Some(|m| &mut m.input_block),
         changed: M::inputs_from_block,
     },
-    RealBlock {
-        first: OUTPUT_BLOCK_FIRST,
-        len: OUTPUT_BLOCK_LEN as u32,
-        values: |m| &m.output_block,
-        values_mut: None,
-        changed: |_| {},
-    },
+    RealBlock::outputs(OUTPUT_BLOCK_FIRST, OUTPUT_BLOCK_LEN as u32, |m| {
+        &m.output_block
+    }),
     RealBlock {
         first: HORIZONTAL_BLOCK_FIRST,
         len: 6,

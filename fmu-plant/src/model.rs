@@ -559,13 +559,9 @@ static REAL_BLOCKS: &[RealBlock<M>] = &[
         // The setters only store the command; the step reads it.
         changed: |_| {},
     },
-    RealBlock {
-        first: OUTPUT_BLOCK_FIRST,
-        len: OUTPUT_BLOCK_LEN as u32,
-        values: |m| &m.output_block,
-        values_mut: None,
-        changed: |_| {},
-    },
+    RealBlock::outputs(OUTPUT_BLOCK_FIRST, OUTPUT_BLOCK_LEN as u32, |m| {
+        &m.output_block
+    }),
 ];
 
 macro_rules! output {

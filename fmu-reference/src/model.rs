@@ -279,13 +279,7 @@ type M = ReferenceGenerator;
 
 /// The block of channel `C`'s three outputs (value references `C`·[`CHANNEL_ROWS`] + 0..3).
 const fn output_block<const C: usize>() -> RealBlock<M> {
-    RealBlock {
-        first: (C * CHANNEL_ROWS) as u32,
-        len: 3,
-        values: |m| &m.output_block[C],
-        values_mut: None,
-        changed: |_| {},
-    }
+    RealBlock::outputs((C * CHANNEL_ROWS) as u32, 3, |m| &m.output_block[C])
 }
 
 /// The outputs a master reads every step, stored as plain arrays too, for the FMI layer's bulk
