@@ -43,8 +43,8 @@ pub enum Build {
 }
 
 impl Build {
-    /// The folder of the describe binaries.
-    fn bin_dir(self) -> PathBuf {
+    /// The folder of the describe binaries and the host.
+    pub fn bin_dir(self) -> PathBuf {
         match self {
             Build::Release => target_dir().join("release"),
             Build::Test => target_dir().join("debug"),
@@ -113,22 +113,30 @@ fn generation_date(xml: &str) -> Option<&str> {
     Some(&xml[start..start + len])
 }
 
-/// Builds every FMU's cdylib and describe binary in one release build. One cargo invocation for
-/// the three packages resolves their shared dependencies' features once, so nalgebra, serde and
-/// the rest are compiled once instead of once per package.
+/// The host built together with the FMUs (see [`build_release`]).
+pub const HOST_PACKAGE: &str = "rapier-plant";
+
+/// Builds every FMU's cdylib and describe binary and the host in one release build. Cargo
+/// resolves dependency features per selection of packages: the FMUs alone and the host alone
+/// would each get their own feature set for shared dependencies (zerocopy, and through it
+/// rand_chacha, the plant library and everything above it), so two invocations compile part of
+/// the graph twice, and the FMUs alone differ from the host in dozens of crates. One
+/// invocation for all four compiles nalgebra, rapier and the rest once, and `cargo xtask fmu`,
+/// `cargo xtask paper` and `cargo xtask model-description` share every artifact.
 pub fn build_release() -> Result<(), String> {
     let mut cmd = Command::new(cargo());
     cmd.current_dir(root()).args(["build", "--release"]);
     for fmu in FMUS {
         cmd.args(["-p", fmu.package]);
     }
+    cmd.args(["-p", HOST_PACKAGE]);
     let status = cmd
         .args(["--lib", "--bins"])
         .status()
         .map_err(|e| format!("cannot run cargo build: {e}"))?;
     if !status.success() {
         return Err(format!(
-            "cargo build --release of the FMU crates failed: {status}"
+            "cargo build --release of the FMU crates and the host failed: {status}"
         ));
     }
     Ok(())
@@ -153,21 +161,16 @@ fn describe(fmu: &FmuCrate, build: Build, date: &str, out: &Path) -> Result<(), 
 }
 
 /// The environment variable naming a folder of already built workspace binaries (the host
-/// `rapier-plant` and the examples). `cargo xtask test` sets it to the test build's folder, so
-/// no step after that build compiles the host again with another feature set.
+/// `rapier-plant` and the examples). `cargo xtask test` sets it to the test build's folder.
 pub const BIN_DIR_VAR: &str = "FTSTA_BIN_DIR";
 
 /// The host `rapier-plant` as a command: the binary in [`BIN_DIR_VAR`] when that is set, else
-/// `cargo run -p rapier-plant --` (dev profile).
-pub fn host_command() -> Command {
-    match std::env::var_os(BIN_DIR_VAR) {
-        Some(dir) => Command::new(PathBuf::from(dir).join("rapier-plant")),
-        None => {
-            let mut cmd = Command::new(cargo());
-            cmd.args(["run", "--quiet", "-p", "rapier-plant", "--"]);
-            cmd
-        }
-    }
+/// the one `build` left (the release build includes the host, so no other build is needed).
+pub fn host_command(build: Build) -> Command {
+    let dir = std::env::var_os(BIN_DIR_VAR)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| build.bin_dir());
+    Command::new(dir.join(HOST_PACKAGE))
 }
 
 /// The description and documentation the table generates with `date`.
@@ -248,10 +251,10 @@ fn platform_folder() -> Result<&'static str, String> {
     }
 }
 
-/// `cargo xtask fmu [--test-build]`: builds each FMU's release cdylib and writes
-/// `target/fmu/<id>.fmu`, then the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`. With
-/// `--test-build` it builds nothing and packages the test build's libraries instead
-/// ([`Build::Test`]).
+/// `cargo xtask fmu [--test-build]`: builds each FMU's release cdylib and the host
+/// ([`build_release`]) and writes `target/fmu/<id>.fmu`, then the SSPs of [`SSP_SCENARIOS`]
+/// into `target/ssp/`. With `--test-build` it builds nothing and packages the test build's
+/// libraries instead ([`Build::Test`]).
 pub fn run_fmu(args: &[String]) -> Result<(), String> {
     let build = match args {
         [] => Build::Release,
@@ -269,6 +272,12 @@ pub fn run_fmu(args: &[String]) -> Result<(), String> {
             build.bin_dir().join("deps").display()
         ),
     }
+    package_all(build)
+}
+
+/// Writes every FMU of [`FMUS`] from `build`'s libraries and the SSPs of [`SSP_SCENARIOS`]
+/// (with `build`'s host); builds nothing.
+pub fn package_all(build: Build) -> Result<(), String> {
     for fmu in FMUS {
         package(fmu, build)?;
     }
@@ -276,7 +285,7 @@ pub fn run_fmu(args: &[String]) -> Result<(), String> {
     let ssp_dir = target_dir().join("ssp");
     for (scenario, name) in SSP_SCENARIOS {
         let out = ssp_dir.join(name);
-        let status = host_command()
+        let status = host_command(build)
             .current_dir(root())
             .arg("ssp-write")
             .arg(root().join(scenario))

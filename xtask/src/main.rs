@@ -2,11 +2,13 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
 mod fmu;
 mod layout;
 mod paper;
 mod test;
+mod time_fresh;
 
 /// The workspace root (xtask lives one level below it).
 pub fn root() -> PathBuf {
@@ -28,6 +30,20 @@ pub fn cargo() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
 }
 
+/// Prints how long one stage of a task took, in the one line format `cargo xtask time-fresh`
+/// reads back: `xtask <task>: stage <stage> took <seconds> s`.
+pub fn report_stage(task: &str, stage: &str, elapsed: Duration) {
+    println!("{}", stage_line(task, stage, elapsed));
+}
+
+/// The line [`report_stage`] prints.
+pub fn stage_line(task: &str, stage: &str, elapsed: Duration) -> String {
+    format!(
+        "xtask {task}: stage {stage} took {:.1} s",
+        elapsed.as_secs_f64()
+    )
+}
+
 fn usage() -> ExitCode {
     eprintln!(
         "usage: cargo xtask <task>\n\n\
@@ -35,7 +51,8 @@ fn usage() -> ExitCode {
          test               run every test of the project (Rust, Python, C)\n  \
          fmu                build target/fmu/FtStaController.fmu\n  \
          model-description  regenerate modelDescription/modelDescription.xml\n  \
-         paper              build the FMU and run the paper's scenarios (metrics and plots)"
+         paper              build the FMU and run the paper's scenarios (metrics and plots)\n  \
+         time-fresh         clone, run `paper` and `test` there as a new user would, print the times per stage"
     );
     ExitCode::from(2)
 }
@@ -50,6 +67,7 @@ fn main() -> ExitCode {
         "fmu" => fmu::run_fmu(&args[1..]),
         "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
+        "time-fresh" => time_fresh::run(&args[1..]),
         _ => return usage(),
     };
     match result {

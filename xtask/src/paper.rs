@@ -1,62 +1,49 @@
-//! `cargo xtask paper`: builds the FMU (the `fmu` task, as a subprocess so both entry points do
-//! exactly the same thing) and runs `rapier-plant paper` in release mode from the workspace
-//! root: the paper's ideal-plant scenarios, then the realistic profile (`realistic-*.toml`) with
-//! its targets (results/paper/realistic.md). Extra arguments are passed on, e.g.
-//! `cargo xtask paper --plant ode`.
+//! `cargo xtask paper`: one release build of the FMUs and the host (the `fmu` task's build, so
+//! the two share every artifact), the FMUs and SSPs packaged from it, then `rapier-plant paper`
+//! from the workspace root: the paper's ideal-plant scenarios, then the realistic profile
+//! (`realistic-*.toml`) with its targets (results/paper/realistic.md). Extra arguments are
+//! passed on, e.g. `cargo xtask paper --plant ode`. Each stage prints its time
+//! ([`crate::report_stage`]).
 
 use std::process::Command;
+use std::time::Instant;
 
-use crate::{cargo, root};
+use crate::fmu::{self, Build, HOST_PACKAGE};
+use crate::{report_stage, root};
 
-fn run(what: &str, cmd: &mut Command) -> Result<(), String> {
-    let status = cmd
-        .status()
-        .map_err(|e| format!("{what}: cannot start {cmd:?}: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("{what} failed ({status})"))
-    }
-}
-
-/// Builds the release host and `target/fmu/FtStaController.fmu`, then runs the paper's scenarios
-/// and the realistic profile.
+/// Builds the release host and the FMUs in one build, packages `target/fmu/*.fmu`, then runs
+/// the paper's scenarios and the realistic profile.
 pub fn run_paper(args: &[String]) -> Result<(), String> {
     let root = root();
-    // The release host first, so `cargo xtask fmu` writes the SSPs with it instead of building
-    // a dev host only for that.
-    run(
-        "building the host (cargo build --release -p rapier-plant)",
-        Command::new(cargo()).current_dir(&root).args([
-            "build",
-            "--release",
-            "--package",
-            "rapier-plant",
-        ]),
-    )?;
-    let bin_dir = crate::target_dir().join("release");
-    run(
-        "building the FMU (cargo xtask fmu)",
-        Command::new(cargo())
-            .current_dir(&root)
-            .args(["run", "--quiet", "--package", "xtask", "--", "fmu"])
-            .env(crate::fmu::BIN_DIR_VAR, &bin_dir),
-    )?;
-    // Where `cargo xtask fmu` writes it: the cargo target dir, which CARGO_TARGET_DIR moves.
+    let started = Instant::now();
+    fmu::build_release()?;
+    report_stage("paper", "build", started.elapsed());
+
+    let started = Instant::now();
+    fmu::package_all(Build::Release)?;
+    // Where the packaging writes it: the cargo target dir, which CARGO_TARGET_DIR moves.
     let fmu = crate::target_dir().join("fmu/FtStaController.fmu");
     if !fmu.is_file() {
         return Err(format!(
-            "`cargo xtask fmu` succeeded but {} does not exist",
+            "packaging succeeded but {} does not exist",
             fmu.display()
         ));
     }
-    run(
-        "the paper run (rapier-plant paper)",
-        Command::new(bin_dir.join("rapier-plant"))
-            .current_dir(&root)
-            .arg("paper")
-            .arg("--fmu")
-            .arg(&fmu)
-            .args(args),
-    )
+    report_stage("paper", "package", started.elapsed());
+
+    let started = Instant::now();
+    let host = Build::Release.bin_dir().join(HOST_PACKAGE);
+    let status = Command::new(&host)
+        .current_dir(&root)
+        .arg("paper")
+        .arg("--fmu")
+        .arg(&fmu)
+        .args(args)
+        .status()
+        .map_err(|e| format!("cannot start {}: {e}", host.display()))?;
+    if !status.success() {
+        return Err(format!("the paper run (rapier-plant paper) failed ({status})"));
+    }
+    report_stage("paper", "runs", started.elapsed());
+    Ok(())
 }

@@ -68,7 +68,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             return Err(format!("setup: {e}"));
         }
     };
-    println!("setup done in {:.1} s", started.elapsed().as_secs_f64());
+    crate::report_stage("test", "setup", started.elapsed());
 
     // Every dev-profile binary of the run comes from this one build of the whole workspace with
     // the official-header checks on: cargo resolves dependency features per set of selected
@@ -217,6 +217,7 @@ fn suite(
         }
     };
     let ok = tally.failed == 0;
+    crate::report_stage("test", name, started.elapsed());
     results.push(SuiteResult {
         name,
         tally,
