@@ -1,8 +1,12 @@
 //! `rapier-plant bench`: the per-step costs and closed-loop throughput, measured in one
 //! process on one machine, with the ratios that stay meaningful on a noisy machine.
 //!
-//! - `controller_update_ns`: `FlightController::step` alone, replaying the controller inputs
-//!   of the scenario's closed loop (RK4 plant), median over passes of the mean per step.
+//! - `controller_update_ns`: `FlightController::step` alone with the paper's settings (the
+//!   library's default configuration, the scenario's allocation), replaying the controller
+//!   inputs of the scenario's closed loop (RK4 plant), median over passes of the mean per step.
+//! - `controller_update_ns_realistic`: the same replay with the controller settings of
+//!   `scenarios/realistic-fault.toml` (motor model, lag compensation, computation delay,
+//!   measurement filters, estimator hysteresis): what those features cost per step.
 //! - `fmi_step_ns`: the same inputs through the loaded FMU's C ABI: `fmi2SetReal` (32 inputs)
 //!   + `fmi2DoStep` + `fmi2GetReal` (16 outputs); `fmi_over_bare` is their ratio.
 //! - The library, supervisor and FMI replays run pass by pass, interleaved, and each ratio is
@@ -60,8 +64,11 @@ use quadrotor_plant::PlantKind;
 /// The figures `--json` prints (exactly these keys).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchFigures {
-    /// `FlightController::step`, ns per call.
+    /// `FlightController::step` with the paper's settings, ns per call.
     pub controller_update_ns: f64,
+    /// `FlightController::step` with the settings of `scenarios/realistic-fault.toml`, ns per
+    /// call, on the same replay.
+    pub controller_update_ns_realistic: f64,
     /// `fmi2SetReal` + `fmi2DoStep` + `fmi2GetReal`, ns per step.
     pub fmi_step_ns: f64,
     /// `fmi_step_ns / controller_update_ns`, the median of the ratios within a pass.
@@ -257,6 +264,9 @@ fn scenario_config(sc: &Scenario) -> Result<ControllerConfig, String> {
     Ok(config)
 }
 
+/// The scenario whose controller settings `controller_update_ns_realistic` times.
+const REALISTIC_SCENARIO: &str = "scenarios/realistic-fault.toml";
+
 /// One timed pass: mean ns per step over one replay, and the last command (to check the FMU
 /// did the same work as the library).
 type Pass = Result<(f64, [f64; 4]), String>;
@@ -277,13 +287,55 @@ fn replay_once<S>(
     Ok((t0.elapsed().as_secs_f64() * 1e9 / table.len() as f64, last))
 }
 
-/// Passes of `FlightController::step` over the replay.
-fn library_passes<'a>(
-    sc: &Scenario,
-    table: &'a [ControllerInputs],
-) -> Result<impl FnMut() -> Pass + 'a, String> {
-    let mut ctl = FlightController::new(scenario_config(sc)?).map_err(|e| e.to_string())?;
-    let h = sc.file.step;
+/// The controller configuration the FMU parameters of `sc` give: the library's default with
+/// each parameter set at the configuration field of the same dotted path (the FMU's parameter
+/// names are those paths: `estimator.motor_time_constant`, `actuator.delay_steps`, ...), the
+/// value converted to the field's type, and `allocation` through its code. A name that is no
+/// field of the configuration is an error naming it.
+fn config_with_parameters(sc: &Scenario) -> Result<ControllerConfig, String> {
+    use crate::fmu::contract::StartValue;
+    let mut tree = toml::Value::try_from(ControllerConfig::default())
+        .map_err(|e| format!("the controller configuration as a table: {e}"))?;
+    for (name, value) in &sc.file.parameters {
+        if name == "allocation" {
+            continue;
+        }
+        let mut node = &mut tree;
+        for key in name.split('.') {
+            node = node.get_mut(key).ok_or_else(|| {
+                format!(
+                    "scenario `{}`: parameter `{name}` is no field of the controller                      configuration",
+                    sc.name
+                )
+            })?;
+        }
+        let number = match *value {
+            StartValue::Boolean(b) => f64::from(u8::from(b)),
+            StartValue::Integer(i) => i as f64,
+            StartValue::Real(x) => x,
+        };
+        *node = match node {
+            toml::Value::Boolean(_) => toml::Value::Boolean(number != 0.0),
+            toml::Value::Integer(_) => toml::Value::Integer(number as i64),
+            _ => toml::Value::Float(number),
+        };
+    }
+    let mut config: ControllerConfig = tree
+        .try_into()
+        .map_err(|e| format!("scenario `{}`: {e}", sc.name))?;
+    if let Some(a) = sc.allocation_override() {
+        config.allocation = Allocation::from_code(a, "allocation")?.into();
+    }
+    Ok(config)
+}
+
+/// Passes of `FlightController::step` with `config` over the replay, step `h`.
+fn library_passes(
+    config: ControllerConfig,
+    h: f64,
+    table: &[ControllerInputs],
+) -> Result<impl FnMut() -> Pass + '_, String> {
+    let mut ctl = FlightController::new(config).map_err(|e| e.to_string())?;
     Ok(move || {
         replay_once(table, &mut ctl, FlightController::reset, |ctl, inp| {
             Ok(ctl.step(inp, h).map_err(|e| e.to_string())?.omega_cmd)
@@ -574,24 +626,29 @@ pub fn measure(
     // The three per-step timings pass by pass, interleaved, and each ratio taken within a pass:
     // this VM's speed drifts within seconds, and three phases one after the other would divide
     // a fast phase by a slow one.
-    let mut library = library_passes(sc, &table)?;
+    let realistic =
+        Scenario::load(&opts.repo.join(REALISTIC_SCENARIO)).map_err(|e| e.to_string())?;
+    let mut library = library_passes(scenario_config(sc)?, sc.file.step, &table)?;
+    let mut library_realistic =
+        library_passes(config_with_parameters(&realistic)?, sc.file.step, &table)?;
     let mut supervisor = supervisor_passes(sc, &table)?;
     let mut fmi_step = fmi_passes(fmu, sc, &table)?;
-    let mut times: [Vec<f64>; 3] = Default::default();
+    let mut times: [Vec<f64>; 4] = Default::default();
     let mut ratios: [Vec<f64>; 2] = Default::default();
     let mut lasts = [[0.0; 4]; 3];
     for _ in 0..passes {
         let (l, lib_last) = library()?;
+        let (r, _) = library_realistic()?;
         let (s, sup_last) = supervisor()?;
         let (f, fmi_last) = fmi_step()?;
-        for (k, t) in [l, s, f].into_iter().enumerate() {
+        for (k, t) in [l, s, f, r].into_iter().enumerate() {
             times[k].push(t);
         }
         ratios[0].push(f / l);
         ratios[1].push(f / s);
         lasts = [lib_last, sup_last, fmi_last];
     }
-    let [bare, sup, fmi] = times.map(median);
+    let [bare, sup, fmi, bare_realistic] = times.map(median);
     let [fmi_over_bare, fmi_over_supervisor] = ratios.map(median);
     let [bare_last, sup_last, fmi_last] = lasts;
     // The replays must have computed the same thing, or the ratio compares different work
@@ -674,6 +731,7 @@ pub fn measure(
         figures: BenchFigures {
             ssp_realtime_factor,
             controller_update_ns: bare,
+            controller_update_ns_realistic: bare_realistic,
             fmi_step_ns: fmi,
             fmi_over_bare,
             supervisor_step_ns: sup,
@@ -720,8 +778,12 @@ impl BenchReport {
             (self.steps as f64 / self.scenario.1).round()
         );
         s.push_str(&format!(
-            "controller update (FlightController::step)        {:>10.1} ns   (target < 500 ns)\n",
+            "controller update (FlightController::step), paper settings     {:>10.1} ns   (target < 500 ns)\n",
             f.controller_update_ns
+        ));
+        s.push_str(&format!(
+            "controller update, settings of {REALISTIC_SCENARIO} {:>10.1} ns\n",
+            f.controller_update_ns_realistic
         ));
         s.push_str(&format!(
             "FMI step (SetReal 32 + DoStep + GetReal 16)       {:>10.1} ns   = {:.2} × bare (target ≤ 1.3×)\n",
@@ -799,6 +861,61 @@ mod tests {
                 && !named.contains("`allocation`"),
             "{refusal}"
         );
+    }
+
+    #[test]
+    fn fmu_parameters_set_the_configuration_fields_of_the_same_path() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        let path = dir.join("realistic-fault.toml");
+        let config = super::config_with_parameters(&Scenario::load(&path).unwrap()).unwrap();
+        // The file read on its own, not through the scenario types: the values as written.
+        let raw: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
+        let p = &raw["parameters"];
+        let real = |name: &str| p[name].as_float().unwrap();
+        let int = |name: &str| p[name].as_integer().unwrap();
+        assert_eq!(
+            config.estimator.motor_time_constant,
+            real("estimator.motor_time_constant")
+        );
+        assert_eq!(
+            config.estimator.activation_hysteresis,
+            real("estimator.activation_hysteresis")
+        );
+        assert_eq!(
+            config.actuator.response_time,
+            real("actuator.response_time")
+        );
+        assert_eq!(
+            config.actuator.spin_up_compensation,
+            int("actuator.spin_up_compensation") != 0
+        );
+        assert_eq!(
+            i64::from(config.actuator.delay_steps),
+            int("actuator.delay_steps")
+        );
+        assert_eq!(
+            config.filter.velocity_time_constant,
+            real("filter.velocity_time_constant")
+        );
+        // What the file does not set stays at the library's default.
+        let default = ftsta_control::ControllerConfig::default();
+        assert_eq!(config.gains, default.gains);
+        assert_eq!(config.params, default.params);
+
+        // paper-fault sets only `allocation`: the paper's settings.
+        let paper = Scenario::load(&dir.join("paper-fault.toml")).unwrap();
+        assert_eq!(
+            super::config_with_parameters(&paper).unwrap(),
+            super::scenario_config(&paper).unwrap()
+        );
+
+        let mut unknown = paper.clone();
+        unknown.file.parameters.insert(
+            "estimator.no_such_field".into(),
+            crate::fmu::contract::StartValue::Real(1.0),
+        );
+        let e = super::config_with_parameters(&unknown).unwrap_err();
+        assert!(e.contains("`estimator.no_such_field`"), "{e}");
     }
 
     fn archive(dir: &std::path::Path, name: &str, build: Option<&str>) -> std::path::PathBuf {
