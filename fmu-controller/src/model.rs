@@ -350,15 +350,8 @@ impl FtStaController {
     }
 }
 
-/// ZYX Euler angles `[φ, θ, ψ]` (eq. (1)) of the unit quaternion `[w, x, y, z]` (body → world).
-/// At θ = ±90° only φ ∓ ψ is defined; the split there is atan2's.
-pub fn euler_from_quaternion(q: [f64; 4]) -> [f64; 3] {
-    let [w, x, y, z] = q;
-    let phi = (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y));
-    let theta = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin();
-    let psi = (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z));
-    [phi, theta, psi]
-}
+/// ZYX Euler angles of a unit quaternion: the one conversion the plant uses too.
+pub use ftsta_control::euler_from_quaternion;
 
 /// Whether every value is finite, without a branch per value (this runs on every step): `v·0`
 /// is ±0 for a finite `v` and NaN for ±inf or NaN, so the sum is zero exactly when all are.

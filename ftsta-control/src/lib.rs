@@ -3,14 +3,18 @@
 #![doc = include_str!("../../docs/workspace.md")]
 
 pub mod actuator;
+// Vehicle parameters, rotor geometry and attitude conversions live in the model crate the plant
+// shares; re-exported so the controller's users need not name it.
+pub use quadrotor_model::{attitude, geometry, params, vehicle_file};
+pub use quadrotor_model::{
+    euler_from_quaternion, quaternion_from_euler, Mismatch, MotorTimeConstants, VehicleFile,
+};
 pub mod allocation;
 pub mod angle;
 pub mod controller;
 pub mod detector;
 pub mod estimator;
-pub mod geometry;
 pub mod observer;
-pub mod params;
 pub mod position;
 pub mod relaxed_hover;
 pub mod sliding;

@@ -4,7 +4,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use ftsta_control::{ParamError, VehicleParams};
+use quadrotor_model::{ParamError, VehicleParams};
 use serde::{Deserialize, Serialize};
 
 /// A plant configuration or initial state that cannot be simulated.

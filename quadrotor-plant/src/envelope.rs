@@ -17,7 +17,7 @@
 use nalgebra::{Matrix4, Vector4};
 use serde::{Deserialize, Serialize};
 
-use ftsta_control::VehicleParams;
+use quadrotor_model::VehicleParams;
 
 /// Physical limits of single-rotor loss for one vehicle and scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -148,11 +148,11 @@ mod tests {
     #[test]
     fn mixer_matches_the_controllers_geometry() {
         // Two derivations of eq. (6): typed from the paper here, derived from rotor positions
-        // and spins in ftsta_control::geometry. Same products of the same numbers: 1e-15
+        // and spins in quadrotor_model::geometry. Same products of the same numbers: 1e-15
         // relative is rounding.
         let p = VehicleParams::default();
         let ours = mixer(&p);
-        let theirs = ftsta_control::RotorGeometry::from_params(&p).effectiveness_matrix(&p);
+        let theirs = quadrotor_model::RotorGeometry::from_params(&p).effectiveness_matrix(&p);
         for i in 0..4 {
             for j in 0..4 {
                 let scale = ours[(i, j)].abs().max(1e-12);

@@ -8,7 +8,7 @@
 //! vehicle, motors, faults, disturbance, yaw damping, ground, substeps) and an [`InitialState`];
 //! the rotors start at the true vehicle's hover speed. Both share the rotor layer
 //! ([`RotorBank`]: limits [0, Ω_max], ideal or first-order motors, the fault schedule) and take
-//! the rotor layout from `ftsta_control::RotorGeometry::from_params`, the definition the
+//! the rotor layout from `quadrotor_model::RotorGeometry::from_params`, the definition the
 //! controller's mixer comes from.
 //!
 //! - [`RapierPlant`]: one rapier3d-f64 dynamic body ([`QuadrotorBody`], usable in anyone's

@@ -8,8 +8,8 @@
 //! I·ω̇ = τ_rotors + τ_dist − ω × Iω − ω × (h·e_z) − c·r·e_z, where τ_rotors includes the
 //! spin-up reaction −J_R·Σ c_i·ω̇_i·e_z of motors with a rate (the mean over the substep).
 
-use ftsta_control::VehicleParams;
 use nalgebra::{Quaternion, Vector3};
+use quadrotor_model::VehicleParams;
 
 use crate::config::{Disturbance, InitialState, PlantConfig, PlantError};
 use crate::plant::{Plant, PlantState};

@@ -3,7 +3,7 @@
 //! body-frame wrench. Keeping this in one place means the two plants can differ only in how
 //! they integrate the rigid body.
 
-use ftsta_control::{RotorGeometry, VehicleParams};
+use quadrotor_model::{RotorGeometry, VehicleParams};
 
 use crate::config::{FaultEvent, FaultKind, MotorModel, PlantConfig};
 

@@ -7,8 +7,9 @@
 //! [`QuadrotorBody::apply_rotor_forces`]. Gravity is the world's: set it to `(0, 0, −g)` (world z
 //! up). The standalone [`crate::RapierPlant`] is one such user.
 
-use ftsta_control::RotorGeometry;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+pub use quadrotor_model::attitude::{euler_from_quaternion, quaternion_from_euler};
+use quadrotor_model::RotorGeometry;
 use rapier3d_f64::prelude::{
     ColliderBuilder, ColliderHandle, ColliderSet, MassProperties, RigidBodyBuilder,
     RigidBodyHandle, RigidBodySet, Rotation, Vector,
@@ -17,34 +18,6 @@ use rapier3d_f64::prelude::{
 use crate::config::{Disturbance, InitialState, PlantConfig, PlantError};
 use crate::plant::PlantState;
 use crate::rotors::{RotorBank, RotorWrench};
-
-/// Unit quaternion `[w, x, y, z]` of R = Rz(ψ)·Ry(θ)·Rx(φ), eq. (1), body → world.
-pub fn quaternion_from_euler(euler: [f64; 3]) -> [f64; 4] {
-    let [phi, theta, psi] = euler;
-    let (sr, cr) = (0.5 * phi).sin_cos();
-    let (sp, cp) = (0.5 * theta).sin_cos();
-    let (sy, cy) = (0.5 * psi).sin_cos();
-    // q = qz(ψ) ⊗ qy(θ) ⊗ qx(φ), multiplied out.
-    [
-        cy * cp * cr + sy * sp * sr,
-        cy * cp * sr - sy * sp * cr,
-        cy * sp * cr + sy * cp * sr,
-        sy * cp * cr - cy * sp * sr,
-    ]
-}
-
-/// ZYX Euler angles `[φ, θ, ψ]` (rad) of the rotation of unit quaternion `[w, x, y, z]`, read off
-/// the elements of eq. (1): φ = atan2(R32, R33), θ = −asin(R31), ψ = atan2(R21, R11).
-/// φ, ψ ∈ (−π, π], θ ∈ [−π/2, π/2].
-pub fn euler_from_quaternion(q: [f64; 4]) -> [f64; 3] {
-    let [w, x, y, z] = q;
-    let r11 = 1.0 - 2.0 * (y * y + z * z);
-    let r21 = 2.0 * (x * y + w * z);
-    let r31 = 2.0 * (x * z - w * y);
-    let r32 = 2.0 * (y * z + w * x);
-    let r33 = 1.0 - 2.0 * (x * x + y * y);
-    [r32.atan2(r33), -r31.clamp(-1.0, 1.0).asin(), r21.atan2(r11)]
-}
 
 /// The ω-dependent part of the airframe's rotational dynamics, body frame: principal inertia,
 /// rotor gyroscopic coupling and yaw damping.

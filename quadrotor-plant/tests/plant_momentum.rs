@@ -5,8 +5,8 @@
 //! airframe only through the spin-up reaction torque −J_R·Σ c_i·ω̇_i and the gyroscopic term
 //! −ω × (h·e_z); dropping either breaks the balance by the rotor momentum exchanged (printed).
 
-use ftsta_control::RotorGeometry;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use quadrotor_model::RotorGeometry;
 use quadrotor_plant::{build_plant, InitialState, MotorModel, PlantConfig, PlantKind};
 
 /// World-frame angular momentum about the centre of mass and the rotors' share J_R·Σ c_i·ω_i.

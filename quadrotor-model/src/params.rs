@@ -21,7 +21,7 @@ pub enum ParamError {
 }
 
 /// Checks `lo < value < hi` (open interval; `hi` may be infinite) and names the field otherwise.
-pub(crate) fn check_open(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
+pub fn check_open(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
     if value.is_finite() && value > lo && value < hi {
         Ok(())
     } else {
@@ -34,7 +34,7 @@ pub(crate) fn check_open(field: &str, value: f64, lo: f64, hi: f64) -> Result<()
 }
 
 /// Checks `lo <= value <= hi` (closed interval) and names the field otherwise.
-pub(crate) fn check_closed(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
+pub fn check_closed(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
     if value.is_finite() && value >= lo && value <= hi {
         Ok(())
     } else {
