@@ -12,14 +12,14 @@ use std::path::PathBuf;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use ftsta_control::VehicleParams;
 use quadrotor_plant::{build_plant, FaultEvent, FaultKind, InitialState, PlantConfig, PlantKind};
-use rapier_plant::cosim;
-use rapier_plant::fmu::Fmu;
-use rapier_plant::scenario::Scenario;
+
+use cosim::scenario::Scenario;
+use fmi_import::Fmu;
 
 const KINDS: [PlantKind; 2] = [PlantKind::Rapier, PlantKind::Ode];
 
 fn repo() -> PathBuf {
-    rapier_plant::paths::workspace_root()
+    cosim::paths::workspace_root()
 }
 
 fn plant_step(c: &mut Criterion) {
@@ -55,7 +55,7 @@ fn plant_step(c: &mut Criterion) {
 }
 
 fn closed_loop(c: &mut Criterion) {
-    let path = rapier_plant::paths::controller_fmu(None);
+    let path = cosim::paths::controller_fmu(None);
     let fmu = match Fmu::load(&path) {
         Ok(f) => f,
         Err(e) => {

@@ -48,13 +48,13 @@ use ftsta_control::{
 use serde::Serialize;
 
 use crate::campaign::{self, Campaign, Shard};
-use crate::cosim::{self, Outcome, RunRecord};
-use crate::fmu::contract::Allocation;
-use crate::fmu::contract::{
+use cosim::contract::Allocation;
+use cosim::contract::{
     set_start_value, ControllerInputValues, INPUT_COUNT, INPUT_NAMES, REAL_OUTPUT_NAMES,
 };
-use crate::fmu::{Fmu, LogRouter};
-use crate::scenario::Scenario;
+use cosim::scenario::Scenario;
+use cosim::{Outcome, RunRecord};
+use fmi_import::{Fmu, LogRouter};
 use quadrotor_plant::PlantKind;
 
 /// The figures `--json` prints (exactly these keys).
@@ -252,7 +252,7 @@ fn as_fmu_inputs(i: &ControllerInputs) -> [f64; INPUT_COUNT] {
 fn scenario_config(sc: &Scenario) -> Result<ControllerConfig, String> {
     let mut config = ControllerConfig::default();
     if let Some(a) = sc.allocation_override() {
-        config.allocation = Allocation::from_code(a, "allocation")?.into();
+        config.allocation = library_allocation(Allocation::from_code(a, "allocation")?);
     }
     Ok(config)
 }
@@ -392,7 +392,7 @@ fn fmi_passes<'a>(
     let h = sc.file.step;
     let mut fresh = true;
     Ok(move || {
-        let e = |e: crate::fmu::FmuError| e.to_string();
+        let e = |e: fmi_import::FmuError| e.to_string();
         if !fresh {
             inst.reset().map_err(e)?;
         }
@@ -645,14 +645,14 @@ pub fn measure(
     };
     // The SSP run: the median of `loop_runs` Gauss–Seidel runs of the whole archive.
     let (ssp_realtime_factor, ssp_note) = if opts.ssp.is_file() {
-        let run_opts = crate::ssp::RunOptions {
-            master: crate::ssp::Master::GaussSeidel,
+        let run_opts = cosim::ssp::RunOptions {
+            master: cosim::ssp::Master::GaussSeidel,
             stop_time: None,
             step: None,
         };
         let mut factors = Vec::new();
         for _ in 0..opts.loop_runs.max(1) {
-            let run = crate::ssp::run(&opts.ssp, &run_opts).map_err(|e| e.to_string())?;
+            let run = cosim::ssp::run(&opts.ssp, &run_opts).map_err(|e| e.to_string())?;
             factors.push(run.real_time_factor());
         }
         (Some(median(factors)), None)
@@ -779,10 +779,19 @@ impl BenchReport {
     }
 }
 
+/// The library's allocation mode of an FMU `allocation` code, for the library replays.
+fn library_allocation(a: Allocation) -> ftsta_control::AllocationMode {
+    match a {
+        Allocation::Nominal => ftsta_control::AllocationMode::Nominal,
+        Allocation::Estimated => ftsta_control::AllocationMode::Estimated,
+        Allocation::External => ftsta_control::AllocationMode::External,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::{packaged_profile, unmirrored_parameters};
-    use crate::scenario::Scenario;
+    use cosim::scenario::Scenario;
     use std::io::Write;
 
     #[test]

@@ -29,11 +29,11 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::cosim::{self, Outcome, Sample};
-use crate::files::write_atomic;
-use crate::fmu::contract::StartValue;
-use crate::fmu::Fmu;
-use crate::scenario::Scenario;
+use cosim::contract::StartValue;
+use cosim::files::write_atomic;
+use cosim::scenario::Scenario;
+use cosim::{Outcome, Sample};
+use fmi_import::Fmu;
 use ftsta_control::VehicleParams;
 use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind};
 

@@ -1,18 +1,13 @@
-//! The co-simulation host around `FtStaController.fmu`: FMU import ([`fmu`]), the master loop
-//! ([`cosim`]) around a plant of [`quadrotor_plant`], scenarios, metrics, outputs, plots,
-//! benchmarks and fault campaigns. The command line is `rapier-plant`.
+//! The command line's library: metrics of a run, result folders and plots, the paper's
+//! realistic-vehicle report, benchmarks and fault campaigns, over the simulation library
+//! [`cosim`] (scenarios, the master, SSP) and FMU import [`fmi_import`]. The command line is
+//! `rapier-plant`.
 #![doc = include_str!("../../docs/workspace.md")]
 
-pub mod cosim;
-pub mod files;
-pub mod fmu;
 pub mod metrics;
 pub mod output;
-pub mod paths;
 pub mod plot;
 pub mod realistic;
-pub mod scenario;
-pub mod ssp;
 
 // Speed and scale: benchmarks, fault campaigns and their envelope report.
 pub mod bench;

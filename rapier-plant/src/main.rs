@@ -12,15 +12,15 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use cosim::files::write_atomic;
+use cosim::paths;
+use cosim::scenario::Scenario;
+use cosim::Outcome;
+use fmi_import::{ffi, Fmu};
 use quadrotor_plant::{build_plant, PlantKind};
-use rapier_plant::cosim::{self, Outcome};
-use rapier_plant::files::write_atomic;
-use rapier_plant::fmu::{ffi, Fmu};
 use rapier_plant::metrics::{self, RunMetrics};
 use rapier_plant::output;
-use rapier_plant::paths;
 use rapier_plant::realistic;
-use rapier_plant::scenario::Scenario;
 
 #[derive(Parser)]
 #[command(
@@ -115,7 +115,7 @@ enum Command {
         ssp: PathBuf,
         /// jacobi (fmpy's algorithm) or gauss-seidel (the built-in run's sequence).
         #[arg(long, default_value = "gauss-seidel")]
-        master: rapier_plant::ssp::Master,
+        master: cosim::ssp::Master,
         /// Stop time, s [default: the SSD's DefaultExperiment stopTime].
         #[arg(long)]
         stop_time: Option<f64>,
@@ -128,7 +128,7 @@ enum Command {
         /// `component.variable=value`, set after the archive's parameter set (repeatable), e.g.
         /// `plant.plant=1` for the RK4 plant.
         #[arg(long = "set")]
-        set: Vec<rapier_plant::ssp::Parameter>,
+        set: Vec<cosim::ssp::Parameter>,
     },
     /// Writes the SSP archive of a scenario from the FMUs in a folder (used by `cargo xtask fmu`).
     SspWrite {
@@ -522,7 +522,7 @@ fn main_inner() -> Result<(), String> {
             out,
             set,
         } => {
-            use rapier_plant::ssp;
+            use cosim::ssp;
             let opts = ssp::RunOptions {
                 master,
                 stop_time,
@@ -551,7 +551,7 @@ fn main_inner() -> Result<(), String> {
             fmu_dir,
             out,
         } => {
-            use rapier_plant::ssp;
+            use cosim::ssp;
             let sc = Scenario::load(&scenario).map_err(|e| e.to_string())?;
             let root = paths::workspace_root();
             let fmu_dir = fmu_dir.unwrap_or_else(|| root.join("target").join("fmu"));

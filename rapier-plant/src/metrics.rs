@@ -15,8 +15,8 @@
 
 use serde::Serialize;
 
-use crate::cosim::{Outcome, RunRecord};
-use crate::scenario::{PaperTable, Scenario, CHANNELS};
+use cosim::scenario::{PaperTable, Scenario, CHANNELS};
+use cosim::{Outcome, RunRecord};
 
 /// The paper's reported values, per channel z, φ, θ, ψ: (rise time s, overshoot %, settling s).
 /// Used ONLY for the column labelled as the paper's.
@@ -194,7 +194,7 @@ pub struct RunMetrics {
 }
 
 /// Response of channel `i` (z, φ, θ, ψ) at sample `s`.
-pub fn response(s: &crate::cosim::Sample, i: usize) -> f64 {
+pub fn response(s: &cosim::Sample, i: usize) -> f64 {
     if i == 0 {
         s.state.position[2]
     } else {

@@ -4,11 +4,11 @@
 
 use std::path::Path;
 
-use crate::files::{write_atomic, OutputError};
+use cosim::files::{write_atomic, OutputError};
 
-use crate::cosim::RunRecord;
 use crate::metrics::RunMetrics;
-use crate::scenario::Scenario;
+use cosim::scenario::Scenario;
+use cosim::RunRecord;
 
 /// Column names of `timeseries.csv` (the project's convention).
 pub fn csv_header() -> Vec<String> {

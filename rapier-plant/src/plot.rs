@@ -13,10 +13,10 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use crate::cosim::RunRecord;
-use crate::files::{temp_sibling, OutputError};
 use crate::metrics::response;
-use crate::scenario::Scenario;
+use cosim::files::{temp_sibling, OutputError};
+use cosim::scenario::Scenario;
+use cosim::RunRecord;
 
 const FONT: &str = "sans-serif";
 /// The zoom window of Figs. 8–15, s.
@@ -311,9 +311,9 @@ fn write_loss_flight(
         return Ok(());
     };
     let t0 = entry.t;
-    let before: Vec<&crate::cosim::Sample> = s.iter().filter(|x| x.t <= t0).collect();
-    let after: Vec<&crate::cosim::Sample> = s.iter().filter(|x| x.t >= t0).collect();
-    let proj = |v: &[&crate::cosim::Sample], a: usize, b: usize| -> Vec<(f64, f64)> {
+    let before: Vec<&cosim::Sample> = s.iter().filter(|x| x.t <= t0).collect();
+    let after: Vec<&cosim::Sample> = s.iter().filter(|x| x.t >= t0).collect();
+    let proj = |v: &[&cosim::Sample], a: usize, b: usize| -> Vec<(f64, f64)> {
         v.iter()
             .map(|x| (x.state.position[a], x.state.position[b]))
             .collect()
@@ -341,7 +341,7 @@ fn write_loss_flight(
         }
         let t_last = s.last().map_or(t0, |x| x.t);
         let window = (t0 - LOSS_WINDOW.0).max(0.0)..(t0 + LOSS_WINDOW.1).min(t_last.max(t0 + 0.1));
-        let near: Vec<&crate::cosim::Sample> = s.iter().filter(|x| window.contains(&x.t)).collect();
+        let near: Vec<&cosim::Sample> = s.iter().filter(|x| window.contains(&x.t)).collect();
         let names = ["rotor 1", "rotor 2", "rotor 3", "rotor 4"];
         let lines: Vec<Series<'_>> = (0..4)
             .map(|i| {

@@ -11,9 +11,9 @@
 
 use serde::Serialize;
 
-use crate::cosim::{Outcome, RunRecord};
 use crate::metrics::{paper_values, response};
-use crate::scenario::{PaperTable, Scenario, CHANNELS};
+use cosim::scenario::{PaperTable, Scenario, CHANNELS};
+use cosim::{Outcome, RunRecord};
 
 /// Time after which the "settled" peak error is taken, s.
 pub const SETTLED_AFTER: f64 = 2.0;
@@ -117,7 +117,7 @@ pub fn with_motor_time_constant(scenario: &Scenario, time_constant: f64) -> Scen
     };
     s.file.parameters.insert(
         "estimator.motor_time_constant".into(),
-        crate::fmu::contract::StartValue::Real(time_constant),
+        cosim::contract::StartValue::Real(time_constant),
     );
     s
 }

@@ -5,12 +5,12 @@
 
 use std::path::{Path, PathBuf};
 
+use cosim::scenario::Scenario;
 use ftsta_control::{AllocationMode, ControllerConfig, ControllerInputs, FlightController};
 use quadrotor_plant::envelope::{limits, required_effective_thrusts};
-use rapier_plant::scenario::Scenario;
 
 fn repo() -> PathBuf {
-    rapier_plant::paths::workspace_root()
+    cosim::paths::workspace_root()
 }
 
 #[test]

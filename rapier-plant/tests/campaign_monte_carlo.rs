@@ -4,11 +4,11 @@
 
 use std::path::Path;
 
+use fmi_import::Fmu;
 use rapier_plant::campaign::{for_each_row, merge, sweep, Campaign, Shard};
-use rapier_plant::fmu::Fmu;
 
 fn fmu() -> Fmu {
-    let path = rapier_plant::paths::controller_fmu(None);
+    let path = cosim::paths::controller_fmu(None);
     assert!(
         path.is_file(),
         "no FMU at `{}`: run `cargo xtask fmu` first (or set FTSTA_FMU)",
@@ -18,7 +18,7 @@ fn fmu() -> Fmu {
 }
 
 fn campaign(dir: &Path, draws: usize) -> Campaign {
-    let base = rapier_plant::paths::workspace_root().join("scenarios/paper-fault.toml");
+    let base = cosim::paths::workspace_root().join("scenarios/paper-fault.toml");
     let text = format!(
         r#"
 name = "mc"
@@ -108,7 +108,7 @@ fn draws_stay_in_their_ranges_and_shards_merge_exactly() {
 #[test]
 fn bad_monte_carlo_settings_name_the_field() {
     let tmp = tempfile::tempdir().unwrap();
-    let base = rapier_plant::paths::workspace_root().join("scenarios/paper-fault.toml");
+    let base = cosim::paths::workspace_root().join("scenarios/paper-fault.toml");
     for (bad, field) in [
         ("{ draws = 0 }", "sweep.monte_carlo.draws"),
         (
@@ -133,10 +133,10 @@ fn bad_monte_carlo_settings_name_the_field() {
 
 #[test]
 fn the_motor_time_constant_axis_sets_the_plant_and_tells_the_controller() {
+    use cosim::contract::StartValue;
     use quadrotor_plant::MotorModel;
-    use rapier_plant::fmu::contract::StartValue;
     let c = Campaign::load(
-        &rapier_plant::paths::workspace_root().join("campaigns/realistic.toml"),
+        &cosim::paths::workspace_root().join("campaigns/realistic.toml"),
         None,
     )
     .expect("valid campaign");

@@ -5,19 +5,19 @@
 
 use std::path::{Path, PathBuf};
 
+use cosim::contract::Allocation;
+use fmi_import::Fmu;
 use quadrotor_plant::{build_plant, FaultKind, PlantKind};
 use rapier_plant::campaign::RunOutcome;
 use rapier_plant::campaign::{merge, read_rows, run_one, sweep, Campaign, Shard};
-use rapier_plant::fmu::contract::Allocation;
-use rapier_plant::fmu::Fmu;
-use rapier_plant::{cosim, metrics};
+use rapier_plant::metrics;
 
 fn repo() -> PathBuf {
-    rapier_plant::paths::workspace_root()
+    cosim::paths::workspace_root()
 }
 
 fn fmu() -> Fmu {
-    let path = rapier_plant::paths::controller_fmu(None);
+    let path = cosim::paths::controller_fmu(None);
     assert!(
         path.is_file(),
         "no FMU at `{}`: run `cargo xtask fmu` first (or set FTSTA_FMU)",

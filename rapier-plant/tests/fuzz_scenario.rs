@@ -7,8 +7,8 @@
 
 use std::path::Path;
 
+use cosim::scenario::Scenario;
 use proptest::prelude::*;
-use rapier_plant::scenario::Scenario;
 
 const FILE: &str = "fuzz.toml";
 
@@ -139,7 +139,7 @@ fn render(overrides: &[(&str, &str)]) -> String {
     text
 }
 
-fn parse(text: &str) -> Result<Scenario, rapier_plant::scenario::ScenarioError> {
+fn parse(text: &str) -> Result<Scenario, cosim::scenario::ScenarioError> {
     Scenario::parse(text, Path::new(FILE))
 }
 

@@ -13,11 +13,11 @@ mod host_common;
 
 use std::sync::Arc;
 
+use cosim::scenario::PaperTable;
+use cosim::Outcome;
+use fmi_import::{FmuError, LogRouter};
 use quadrotor_plant::PlantKind;
-use rapier_plant::cosim::Outcome;
-use rapier_plant::fmu::{FmuError, LogRouter};
 use rapier_plant::metrics::{paper_values, RunMetrics};
-use rapier_plant::scenario::PaperTable;
 
 fn table(m: &RunMetrics) -> String {
     let mut s = format!("{} ({:?}):\n", m.scenario, m.outcome);
@@ -147,8 +147,7 @@ fn losing_every_rotor_ends_the_run_as_a_crash_at_the_free_fall_time() {
         rotor = 4
         kind = "loss"
     "#;
-    let s =
-        rapier_plant::scenario::Scenario::parse(text, std::path::Path::new("drop.toml")).unwrap();
+    let s = cosim::scenario::Scenario::parse(text, std::path::Path::new("drop.toml")).unwrap();
     let fmu = host_common::load_fmu();
     // Hovering at 2 m until 0.5 s, then free fall until the airframe's lowest point (1 cm
     // below the centre when level) touches z = 0: t = 0.5 + √(2·1.99/9.81) = 1.1370 s.
@@ -200,20 +199,20 @@ fn problem_only_echo_restricts_the_fmu_to_its_status_categories() {
     assert!(calls.is_empty(), "{calls:?}");
 }
 
-fn short_scenario(extra_parameters: &str, plant_extra: &str) -> rapier_plant::scenario::Scenario {
+fn short_scenario(extra_parameters: &str, plant_extra: &str) -> cosim::scenario::Scenario {
     let text = format!(
         "duration = 0.2\n[initial_state]\nposition = [0.0, 0.0, 2.0]\n\
          [reference.phi]\nkind = \"sine\"\namplitude = 0.5\nangular_frequency = 0.5\n\
          [parameters]\n{extra_parameters}\n[plant]\n{plant_extra}\n"
     );
-    rapier_plant::scenario::Scenario::parse(&text, std::path::Path::new("short.toml")).unwrap()
+    cosim::scenario::Scenario::parse(&text, std::path::Path::new("short.toml")).unwrap()
 }
 
-fn start_error(s: &rapier_plant::scenario::Scenario) -> String {
+fn start_error(s: &cosim::scenario::Scenario) -> String {
     let fmu = host_common::load_fmu();
     let mut plant =
         quadrotor_plant::build_plant(PlantKind::Ode, &s.file.plant, &s.file.initial_state).unwrap();
-    rapier_plant::cosim::run(&fmu, plant.as_mut(), s, None, None)
+    cosim::run(&fmu, plant.as_mut(), s, None, None)
         .map(|_| ())
         .unwrap_err()
         .to_string()
@@ -251,7 +250,7 @@ fn sensor_noise_is_reproducible_from_the_seed() {
     a.file.seed = 7;
     let (rc, _) = host_common::run(&fmu, &a, PlantKind::Ode);
     let (clean, _) = host_common::run(&fmu, &short_scenario("", ""), PlantKind::Ode);
-    let omega1 = |r: &rapier_plant::cosim::RunRecord| -> Vec<f64> {
+    let omega1 = |r: &cosim::RunRecord| -> Vec<f64> {
         r.samples.iter().map(|s| s.outputs.omega_cmd[0]).collect()
     };
     // Same seed: bit-identical commands. Another seed, or no noise: different.

@@ -5,8 +5,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use rapier_plant::fmu::contract::{ControllerPorts, INPUT_NAMES, REAL_OUTPUT_NAMES, SATURATED};
-use rapier_plant::fmu::{Fmu, FmuError, ModelInfo};
+use cosim::contract::{ControllerPorts, INPUT_NAMES, REAL_OUTPUT_NAMES, SATURATED};
+use fmi_import::{Fmu, FmuError, ModelInfo};
 
 fn zip_with(path: &Path, files: &[(&str, &[u8])]) {
     let mut w = zip::ZipWriter::new(std::fs::File::create(path).unwrap());

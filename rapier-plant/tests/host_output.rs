@@ -4,9 +4,9 @@
 
 mod host_common;
 
+use cosim::scenario::Scenario;
 use quadrotor_plant::PlantKind;
 use rapier_plant::output::{csv_header, write_results};
-use rapier_plant::scenario::Scenario;
 
 const SHORT: &str = r#"
 name = "short"

@@ -22,13 +22,13 @@ fn max_differences(name: &str) -> (f64, f64) {
     let (b, mb) = host_common::run(&fmu, &s, PlantKind::Ode);
     assert_eq!(
         ma.outcome,
-        rapier_plant::cosim::Outcome::Completed,
+        cosim::Outcome::Completed,
         "rapier: {:?}",
         ma.outcome
     );
     assert_eq!(
         mb.outcome,
-        rapier_plant::cosim::Outcome::Completed,
+        cosim::Outcome::Completed,
         "ode: {:?}",
         mb.outcome
     );

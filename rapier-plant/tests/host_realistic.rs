@@ -10,14 +10,14 @@
 
 mod host_common;
 
+use cosim::contract::StartValue;
+use cosim::scenario::{PaperTable, Scenario};
+use cosim::Outcome;
 use quadrotor_plant::PlantKind;
-use rapier_plant::cosim::Outcome;
-use rapier_plant::fmu::contract::StartValue;
 use rapier_plant::metrics::paper_values;
 use rapier_plant::realistic::{self, RealisticFigures};
-use rapier_plant::scenario::{PaperTable, Scenario};
 
-fn figures(fmu: &rapier_plant::fmu::Fmu, sc: &Scenario) -> RealisticFigures {
+fn figures(fmu: &fmi_import::Fmu, sc: &Scenario) -> RealisticFigures {
     let (record, _) = host_common::run(fmu, sc, PlantKind::Ode);
     RealisticFigures::of(sc, &record, sc.file.plant.params.omega_max)
 }

@@ -5,7 +5,7 @@ mod host_common;
 
 use std::path::Path;
 
-use rapier_plant::scenario::{Reference, Scenario};
+use cosim::scenario::{Reference, Scenario};
 
 const GOOD: &str = r#"
 duration = 2.0

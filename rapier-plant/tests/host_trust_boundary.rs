@@ -10,7 +10,7 @@ use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
 
-use rapier_plant::fmu::{Fmu, FmuError, LogRouter, UnpackLimits};
+use fmi_import::{Fmu, FmuError, LogRouter, UnpackLimits};
 
 fn zip_with(path: &Path, files: &[(&str, &[u8])]) {
     let mut w = zip::ZipWriter::new(std::fs::File::create(path).unwrap());

@@ -17,10 +17,10 @@
 use std::path::PathBuf;
 
 use quadrotor_plant::{build_plant, PlantKind, PlantState};
-use rapier_plant::cosim;
-use rapier_plant::fmu::Fmu;
-use rapier_plant::scenario::Scenario;
-use rapier_plant::ssp::{self, Master, RunOptions, SystemStructure};
+
+use cosim::scenario::Scenario;
+use cosim::ssp::{self, Master, RunOptions, SystemStructure};
+use fmi_import::Fmu;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -158,7 +158,7 @@ fn archive_feeds_every_controller_input() {
         .filter(|c| c.kind == ssp::ConnectorKind::Input)
         .map(|c| c.name.as_str())
         .collect();
-    let optional = rapier_plant::fmu::contract::HORIZONTAL_INPUT_NAMES;
+    let optional = cosim::contract::HORIZONTAL_INPUT_NAMES;
     let fed: Vec<&&str> = inputs
         .iter()
         .filter(|n| {

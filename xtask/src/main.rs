@@ -35,7 +35,8 @@ fn usage() -> ExitCode {
          test               run every test of the project (Rust, Python, C)\n  \
          fmu                build target/fmu/FtStaController.fmu\n  \
          model-description  regenerate modelDescription/modelDescription.xml\n  \
-         paper              build the FMU and run the paper's scenarios (metrics and plots)"
+         paper              build the FMU and run the paper's scenarios (metrics and plots)\n  \
+         layout             check the workspace's layout rules (file size, dependency direction, import circles)"
     );
     ExitCode::from(2)
 }
@@ -50,6 +51,7 @@ fn main() -> ExitCode {
         "fmu" => fmu::run_fmu(&args[1..]),
         "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
+        "layout" => layout::run_layout(&args[1..]),
         _ => return usage(),
     };
     match result {

@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::{CampaignError, Tolerance};
-use crate::files::write_atomic;
+use cosim::files::write_atomic;
 use quadrotor_plant::envelope::Limits;
 
 /// `campaign.json`: what a folder of rows holds, for merging and for the report.

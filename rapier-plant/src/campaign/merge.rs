@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use super::manifest::{read_manifest, write_manifest};
 use super::report::write_report;
 use super::{err, CampaignError, Manifest, CSV_HEADER};
-use crate::files::write_atomic;
+use cosim::files::write_atomic;
 
 /// Joins shard folders (outputs of `sweep --shard K/N`, or whole campaigns) into `out`: the
 /// same runs.csv, campaign.json, envelope.md and heat maps a single run writes. Refuses

@@ -9,9 +9,9 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 
 use super::{for_each_row, read_rows, CampaignError, Manifest, RunRow};
-use crate::files::{temp_sibling, write_atomic};
-use crate::fmu::contract::Allocation;
-use crate::scenario::CHANNELS;
+use cosim::contract::Allocation;
+use cosim::files::{temp_sibling, write_atomic};
+use cosim::scenario::CHANNELS;
 
 /// The variant of a row: every swept dimension except kind, allocation, rotor and loss.
 fn variant_key(r: &RunRow) -> String {

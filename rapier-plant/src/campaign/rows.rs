@@ -5,7 +5,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::{err, CampaignError};
-use crate::fmu::contract::Allocation;
+use cosim::contract::Allocation;
 use quadrotor_plant::FaultKind;
 
 /// How a run ended.

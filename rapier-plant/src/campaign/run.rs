@@ -2,9 +2,9 @@
 
 use super::rows::{RunOutcome, RunRow};
 use super::spec::{Campaign, RunParams};
-use crate::cosim::{self, Outcome, Sample};
-use crate::fmu::Fmu;
 use crate::metrics::response;
+use cosim::{Outcome, Sample};
+use fmi_import::Fmu;
 
 /// Streaming measures of one run.
 struct Meter {

@@ -7,9 +7,9 @@ use fmi_schema::fmi2::Causality;
 use serde::{Deserialize, Serialize};
 
 use super::{err, CampaignError, Manifest, Shard};
-use crate::fmu::contract::{Allocation, StartValue};
-use crate::fmu::Fmu;
-use crate::scenario::{step_count, Scenario, CHANNELS};
+use cosim::contract::{Allocation, StartValue};
+use cosim::scenario::{step_count, Scenario, CHANNELS};
+use fmi_import::Fmu;
 use quadrotor_plant::envelope;
 use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind, SensorNoise};
 

@@ -10,7 +10,7 @@ use rayon::iter::{ParallelBridge, ParallelIterator};
 use super::manifest::{read_manifest, write_manifest};
 use super::report::write_report;
 use super::{csv_line, err, run_one, Campaign, CampaignError, RunRow, CSV_HEADER};
-use crate::fmu::Fmu;
+use fmi_import::Fmu;
 
 /// `--shard K/N`: run indices i with i mod N = K − 1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -104,7 +104,7 @@ pub fn sweep(
     bar.set_prefix(campaign.name.clone());
 
     let csv_path = out.join("runs.csv");
-    let tmp = crate::files::temp_sibling(&csv_path);
+    let tmp = cosim::files::temp_sibling(&csv_path);
     let file = std::fs::File::create(&tmp)
         .map_err(|e| CampaignError(format!("cannot write `{}`: {e}", tmp.display())))?;
     let mut writer = std::io::BufWriter::new(file);

@@ -3,20 +3,20 @@
 
 use std::path::PathBuf;
 
+use cosim::scenario::Scenario;
+use cosim::RunRecord;
+use fmi_import::Fmu;
 use quadrotor_plant::{build_plant, PlantKind};
-use rapier_plant::cosim::{self, RunRecord};
-use rapier_plant::fmu::Fmu;
 use rapier_plant::metrics::{self, RunMetrics};
-use rapier_plant::scenario::Scenario;
 
 /// The workspace root.
 pub fn root() -> PathBuf {
-    rapier_plant::paths::workspace_root()
+    cosim::paths::workspace_root()
 }
 
 /// `$FTSTA_FMU`, else target/fmu/FtStaController.fmu; panics with what to do if it is missing.
 pub fn fmu_path() -> PathBuf {
-    let p = rapier_plant::paths::controller_fmu(None);
+    let p = cosim::paths::controller_fmu(None);
     assert!(
         p.is_file(),
         "no FMU at {}: run `cargo xtask fmu` first (or set FTSTA_FMU)",

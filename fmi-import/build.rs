@@ -3,9 +3,9 @@
 //! `vsnprintf` and hand the finished string to Rust.
 
 fn main() {
-    println!("cargo:rerun-if-changed=src/fmu/logger_shim.c");
+    println!("cargo:rerun-if-changed=src/fmi2/logger_shim.c");
     cc::Build::new()
-        .file("src/fmu/logger_shim.c")
+        .file("src/fmi2/logger_shim.c")
         .warnings(true)
         .compile("ftsta_host_logger");
 }

@@ -5,8 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use fmi_schema::fmi2::Causality;
 
-use super::ffi::Fmi2ValueReference;
-use super::{FmuError, Instance, ModelInfo, VarType, VariableInfo};
+use fmi_import::ffi::Fmi2ValueReference;
+use fmi_import::{FmuError, Instance, ModelInfo, VarType, VariableInfo};
 
 /// The FMU's `allocation` parameter, typed; its integer codes are the contract's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -62,16 +62,6 @@ impl TryFrom<i64> for Allocation {
 impl From<Allocation> for i64 {
     fn from(a: Allocation) -> i64 {
         a.code()
-    }
-}
-
-impl From<Allocation> for ftsta_control::AllocationMode {
-    fn from(a: Allocation) -> Self {
-        match a {
-            Allocation::Nominal => ftsta_control::AllocationMode::Nominal,
-            Allocation::Estimated => ftsta_control::AllocationMode::Estimated,
-            Allocation::External => ftsta_control::AllocationMode::External,
-        }
     }
 }
 

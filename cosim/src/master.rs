@@ -14,12 +14,12 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::fmu::contract::{
+use crate::contract::{
     set_start_value, ControllerInputValues, ControllerOutputValues, ControllerPorts, OptionalPorts,
     StartValue, StepInputs,
 };
-use crate::fmu::{ffi, Fmu, FmuError, LogRouter};
 use crate::scenario::{ReferenceSample, Scenario};
+use fmi_import::{ffi, Fmu, FmuError, LogRouter};
 use quadrotor_plant::SensorModel;
 use quadrotor_plant::{Plant, PlantState};
 

@@ -1,0 +1,312 @@
+//! A scenario as an archive: the plant and reference FMUs' parameters of a scenario and the
+//! closed loop of the three FMUs written from it.
+
+use std::path::{Path, PathBuf};
+
+use crate::contract::StartValue;
+use crate::scenario::{Reference, Scenario};
+use fmi_import::VarType;
+use quadrotor_plant::{FaultKind, InitialState, MotorModel, PlantConfig};
+
+use super::*;
+
+/// The archive name of a scenario: its name in CamelCase (`paper-fault` → `PaperFault`).
+pub fn archive_name(scenario: &Scenario) -> String {
+    scenario
+        .name
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .map(|w| {
+            let mut cs = w.chars();
+            match cs.next() {
+                Some(f) => f.to_ascii_uppercase().to_string() + cs.as_str(),
+                None => String::new(),
+            }
+        })
+        .collect()
+}
+
+/// Number of fault-event slots of QuadrotorPlant.fmu (`fault[1..=4].*`).
+pub const PLANT_FAULT_SLOTS: usize = 4;
+
+/// The QuadrotorPlant.fmu parameters of a plant configuration, initial state and noise seed,
+/// under the FMU's names (see its documentation). Every parameter the configuration decides is
+/// listed, except a Boolean that is false (its start value): fmpy 0.3 reads any Boolean value
+/// text as true. Errors name what the FMU cannot hold.
+pub fn plant_parameters(
+    config: &PlantConfig,
+    initial: &InitialState,
+    seed: u64,
+) -> Result<Vec<(String, StartValue)>, SspError> {
+    if config.faults.len() > PLANT_FAULT_SLOTS {
+        return Err(SspError::Scenario(format!(
+            "plant option `faults` has {} events: QuadrotorPlant.fmu holds at most {PLANT_FAULT_SLOTS}",
+            config.faults.len()
+        )));
+    }
+    if config.disturbance.is_some() {
+        return Err(SspError::Scenario(
+            "plant option `disturbance` is not available in QuadrotorPlant.fmu: allowed none"
+                .into(),
+        ));
+    }
+    let seed = i32::try_from(seed).map_err(|_| {
+        SspError::Scenario(format!(
+            "`seed` = {seed} is out of range for QuadrotorPlant.fmu: allowed 0..=2147483647"
+        ))
+    })?;
+    let real = |n: &str, v: f64| (n.to_string(), StartValue::Real(v));
+    let int = |n: &str, v: i64| (n.to_string(), StartValue::Integer(v));
+    let p = &config.params;
+    let mut out = vec![
+        real("mass", p.mass),
+        real("arm_length", p.arm_length),
+        real("rotor_inertia", p.rotor_inertia),
+        real("inertia_x", p.inertia_x),
+        real("inertia_y", p.inertia_y),
+        real("inertia_z", p.inertia_z),
+        real("thrust_coefficient", p.thrust_coefficient),
+        real("drag_coefficient", p.drag_coefficient),
+        real("omega_max", p.omega_max),
+        real("gravity", p.gravity),
+    ];
+    match config.motor {
+        MotorModel::Ideal => out.push(int("motor.kind", 0)),
+        MotorModel::FirstOrder {
+            time_constant,
+            time_constant_down,
+            slew_limit,
+        } => {
+            out.push(int("motor.kind", 1));
+            out.push(real("motor.time_constant", time_constant));
+            out.push(real(
+                "motor.time_constant_down",
+                time_constant_down.unwrap_or(0.0),
+            ));
+            out.push(real("motor.slew_limit", slew_limit.unwrap_or(0.0)));
+        }
+    }
+    for (i, f) in config.faults.iter().enumerate() {
+        let n = i + 1;
+        let kind = match f.kind {
+            FaultKind::Thrust => 0,
+            FaultKind::Speed => 1,
+            FaultKind::Stuck => 2,
+            FaultKind::Loss => 3,
+        };
+        out.push(int(&format!("fault[{n}].rotor"), f.rotor as i64));
+        out.push(real(&format!("fault[{n}].time"), f.time));
+        out.push(int(&format!("fault[{n}].kind"), kind));
+        if let Some(level) = f.level {
+            out.push(real(&format!("fault[{n}].level"), level));
+        }
+    }
+    let noise = &config.sensor_noise;
+    out.extend([
+        real("sensor_noise.position", noise.position),
+        real("sensor_noise.velocity", noise.velocity),
+        real("sensor_noise.euler", noise.euler),
+        real("sensor_noise.body_rates", noise.body_rates),
+        real("sensor_noise.rotor_speeds", noise.rotor_speeds),
+        int("seed", i64::from(seed)),
+        real("yaw_damping", config.yaw_damping),
+        real("ground_height", config.ground_height),
+        int("substeps", config.substeps as i64),
+    ]);
+    if config.ground {
+        out.push(("ground".to_string(), StartValue::Boolean(true)));
+    }
+    for (name, v) in ["x", "y", "z"].iter().zip(initial.position) {
+        out.push(real(&format!("initial.{name}"), v));
+    }
+    for (name, v) in ["vx", "vy", "vz"].iter().zip(initial.velocity) {
+        out.push(real(&format!("initial.{name}"), v));
+    }
+    for (name, v) in ["phi", "theta", "psi"].iter().zip(initial.euler) {
+        out.push(real(&format!("initial.{name}"), v));
+    }
+    for (name, v) in ["p", "q", "r"].iter().zip(initial.body_rates) {
+        out.push(real(&format!("initial.{name}"), v));
+    }
+    Ok(out)
+}
+
+/// Largest number of samples of a Reference.fmu table.
+pub const REFERENCE_TABLE_POINTS: usize = 16;
+
+/// The Reference.fmu parameters of one channel (`z`, `phi`, `theta`, `psi`, `x`, `y`): its kind code
+/// (0 constant, 1 step, 2 sine, 3 table) and the fields that kind uses.
+pub fn reference_parameters(
+    r: &Reference,
+    channel: &str,
+) -> Result<Vec<(String, StartValue)>, SspError> {
+    let real = |f: &str, v: f64| (format!("{channel}.{f}"), StartValue::Real(v));
+    let kind = |k: i64| (format!("{channel}.kind"), StartValue::Integer(k));
+    Ok(match r {
+        Reference::Constant(v) => vec![kind(0), real("value", *v)],
+        Reference::Step { from, to, time } => vec![
+            kind(1),
+            real("from", *from),
+            real("to", *to),
+            real("time", *time),
+        ],
+        Reference::Sine {
+            amplitude,
+            omega,
+            phase,
+            offset,
+        } => vec![
+            kind(2),
+            real("amplitude", *amplitude),
+            real("angular_frequency", *omega),
+            real("phase", *phase),
+            real("offset", *offset),
+        ],
+        Reference::Table { t, v } => {
+            if t.len() > REFERENCE_TABLE_POINTS {
+                return Err(SspError::Scenario(format!(
+                    "reference.{channel} is a table of {} samples: Reference.fmu holds at most {REFERENCE_TABLE_POINTS}",
+                    t.len()
+                )));
+            }
+            let mut out = vec![
+                kind(3),
+                (
+                    format!("{channel}.table_points"),
+                    StartValue::Integer(t.len() as i64),
+                ),
+            ];
+            for (k, (tk, vk)) in t.iter().zip(v).enumerate() {
+                out.push(real(&format!("table.t[{}]", k + 1), *tk));
+                out.push(real(&format!("table.v[{}]", k + 1), *vk));
+            }
+            out
+        }
+    })
+}
+
+/// Checks each parameter against the component's variables (a parameter of that name and
+/// type), converting an integer given for a Real.
+fn typed_parameters(
+    component: &str,
+    variables: &[VariableSpec],
+    params: Vec<(String, StartValue)>,
+) -> Result<Vec<(String, StartValue)>, SspError> {
+    params
+        .into_iter()
+        .map(|(n, v)| {
+            let Some(spec) = variables.iter().find(|s| s.name == n && s.kind.is_none()) else {
+                return Err(SspError::Scenario(format!(
+                    "`{n}` is not a parameter of the {component} FMU"
+                )));
+            };
+            let v = match (spec.var_type, v) {
+                (VarType::Real, StartValue::Integer(i)) => StartValue::Real(i as f64),
+                (VarType::Real, v @ StartValue::Real(_)) => v,
+                (VarType::Integer | VarType::Enumeration, v @ StartValue::Integer(_)) => v,
+                (VarType::Boolean, v @ StartValue::Boolean(_)) => v,
+                (t, v) => {
+                    return Err(SspError::Scenario(format!(
+                        "{component} parameter `{n}` is {t:?} in the FMU but the scenario gives {v}"
+                    )))
+                }
+            };
+            Ok((n, v))
+        })
+        .collect()
+}
+
+/// Writes the closed loop of `scenario` as an SSP: the controller, plant and reference FMUs
+/// of `fmu_dir` (`FtStaController.fmu`, `QuadrotorPlant.fmu`, `Reference.fmu`) in that order —
+/// the Gauss–Seidel order of the built-in run — with every controller input connected (the
+/// measured state and rotor speeds from the plant, `k_ext` from the plant's `k_true`, the
+/// references from the reference FMU), the rotor commands to the plant, and the scenario as
+/// the parameter set.
+pub fn write_scenario_archive(
+    scenario: &Scenario,
+    fmu_dir: &Path,
+    out: &Path,
+) -> Result<(), SspError> {
+    let mut units: Vec<UnitExponents> = Vec::new();
+    let mut describe = |file: &str| -> Result<(PathBuf, Vec<VariableSpec>), SspError> {
+        let path = fmu_dir.join(file);
+        let (vars, us) = describe_fmu(&path)?;
+        for u in us {
+            if !units.iter().any(|(n, _)| *n == u.0) {
+                units.push(u);
+            }
+        }
+        Ok((path, vars))
+    };
+    let (controller_fmu, controller_vars) = describe("FtStaController.fmu")?;
+    let (plant_fmu, plant_vars) = describe("QuadrotorPlant.fmu")?;
+    let (reference_fmu, reference_vars) = describe("Reference.fmu")?;
+
+    let controller_params: Vec<(String, StartValue)> = scenario
+        .file
+        .parameters
+        .iter()
+        .map(|(n, v)| (n.clone(), *v))
+        .collect();
+    let controller_params = typed_parameters(CONTROLLER, &controller_vars, controller_params)?;
+    let plant_params = plant_parameters(
+        &scenario.file.plant,
+        &scenario.file.initial_state,
+        scenario.file.seed,
+    )?;
+    let plant_params = typed_parameters(PLANT, &plant_vars, plant_params)?;
+    let mut reference_params = Vec::new();
+    // The attitude-loop references, then the horizontal position ones (Reference.fmu's channels
+    // in table order).
+    for (r, name) in scenario
+        .references
+        .iter()
+        .chain(&scenario.horizontal)
+        .zip(["z", "phi", "theta", "psi", "x", "y"])
+    {
+        reference_params.extend(reference_parameters(r, name)?);
+    }
+    let reference_params = typed_parameters(REFERENCE, &reference_vars, reference_params)?;
+
+    let components = [
+        ComponentSpec {
+            name: CONTROLLER,
+            fmu: controller_fmu,
+            variables: controller_vars,
+            parameters: controller_params,
+        },
+        ComponentSpec {
+            name: PLANT,
+            fmu: plant_fmu,
+            variables: plant_vars,
+            parameters: plant_params,
+        },
+        ComponentSpec {
+            name: REFERENCE,
+            fmu: reference_fmu,
+            variables: reference_vars,
+            parameters: reference_params,
+        },
+    ];
+    let renames = [
+        ("k_ext[1]", "k_true[1]"),
+        ("k_ext[2]", "k_true[2]"),
+        ("k_ext[3]", "k_true[3]"),
+        ("k_ext[4]", "k_true[4]"),
+    ];
+    let connections = connections_by_name(&components, &renames)?;
+    let description = scenario
+        .file
+        .description
+        .clone()
+        .unwrap_or_else(|| scenario.name.clone());
+    write_archive(
+        out,
+        &archive_name(scenario),
+        &description,
+        scenario.file.duration,
+        &components,
+        &connections,
+        &units,
+    )
+}
