@@ -52,7 +52,8 @@ fn usage() -> ExitCode {
          fmu                build target/fmu/FtStaController.fmu\n  \
          model-description  regenerate modelDescription/modelDescription.xml\n  \
          paper              build the FMU and run the paper's scenarios (metrics and plots)\n  \
-         time-fresh         clone, run `paper` and `test` there as a new user would, print the times per stage"
+         time-fresh         clone, run `paper` and `test` there as a new user would, print the times per stage\n  \
+         layout             check the workspace's layout rules (file size, dependency direction, import circles)"
     );
     ExitCode::from(2)
 }
@@ -68,6 +69,7 @@ fn main() -> ExitCode {
         "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
         "time-fresh" => time_fresh::run(&args[1..]),
+        "layout" => layout::run_layout(&args[1..]),
         _ => return usage(),
     };
     match result {
