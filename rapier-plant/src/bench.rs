@@ -293,7 +293,7 @@ fn replay_once<S>(
 /// value converted to the field's type, and `allocation` through its code. A name that is no
 /// field of the configuration is an error naming it.
 fn config_with_parameters(sc: &Scenario) -> Result<ControllerConfig, String> {
-    use crate::fmu::contract::StartValue;
+    use cosim::contract::StartValue;
     let mut tree = toml::Value::try_from(ControllerConfig::default())
         .map_err(|e| format!("the controller configuration as a table: {e}"))?;
     for (name, value) in &sc.file.parameters {
@@ -921,7 +921,7 @@ mod tests {
         let mut unknown = paper.clone();
         unknown.file.parameters.insert(
             "estimator.no_such_field".into(),
-            crate::fmu::contract::StartValue::Real(1.0),
+            cosim::contract::StartValue::Real(1.0),
         );
         let e = super::config_with_parameters(&unknown).unwrap_err();
         assert!(e.contains("`estimator.no_such_field`"), "{e}");
