@@ -15,7 +15,12 @@
  *
  *   gcc -std=c11 -O2 -g -Wall -Wextra -Werror -I <fmi-sys>/fmi-standard2/headers \
  *       tests/c/closed_loop.c -o closed_loop -ldl -lm
- *   ./closed_loop <unpacked SSP> <reference CSV> <step, s> [component.variable=value ...]
+ *   ./closed_loop [--rel-tol=X] <unpacked SSP> <reference CSV> <step, s> \
+ *       [component.variable=value ...]
+ *
+ * The same source builds for Windows x86-64 (mingw-w64, run under wine) and Linux aarch64 (run
+ * under qemu), each loading its platform's libraries from the FMUs (fmi_host.h); --rel-tol
+ * replaces the tolerance below for a comparison with a reference from another platform.
  *
  * Prints one line per check ("PASS name: ..." / "FAIL name: ...") and exits 0 only if all pass.
  */
@@ -35,7 +40,7 @@ enum { MAX_COMPONENTS = 8, MAX_PORTS = 256, NAME_SIZE = 128 };
  * few thousand steps; a wrong connection, a parameter not bound, or one step of lag moves values
  * by 1e-4 or more within the first steps.
  */
-static const double REL_TOL = 1e-9;
+static const double DEFAULT_REL_TOL = 1e-9;
 
 typedef enum { T_REAL, T_INTEGER, T_BOOLEAN } VarType;
 
@@ -171,7 +176,7 @@ static int load_component(int k, const char *ssp_dir, const char *source) {
         fprintf(stderr, "closed_loop: %s: no guid or modelIdentifier\n", path);
         return 0;
     }
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", cp->dir, id);
+    snprintf(path, sizeof path, "%s/binaries/" FMI_BINARIES "/%s" FMI_LIBRARY_SUFFIX, cp->dir, id);
     if (!load_api(&cp->api, path)) return 0;
     snprintf(resources, sizeof resources, "file://%s/resources", cp->dir);
     cp->log.quiet = 0;
@@ -327,6 +332,24 @@ static int get_outputs(int k) {
     return ok;
 }
 
+/* Reads one line of `f` into *line (grown as needed, *size its capacity), as POSIX getline
+ * does (Windows' C library has no getline). Returns the line's length, or -1 at the end. */
+static long read_line(char **line, size_t *size, FILE *f) {
+    size_t len = 0;
+    for (;;) {
+        if (*size < len + 2) {
+            size_t grown = *size ? 2 * *size : 4096;
+            char *p = realloc(*line, grown);
+            if (!p) return -1;
+            *line = p;
+            *size = grown;
+        }
+        if (!fgets(*line + len, (int)(*size - len), f)) return len ? (long)len : -1;
+        len += strlen(*line + len);
+        if (len > 0 && (*line)[len - 1] == '\n') return (long)len;
+    }
+}
+
 /* Splits a CSV line in place at commas into `fields`; returns the count. */
 static int split_csv(char *line, char **fields, int max) {
     int n = 0;
@@ -342,9 +365,23 @@ static int split_csv(char *line, char **fields, int max) {
 }
 
 int main(int argc, char **argv) {
+    double rel_tol = DEFAULT_REL_TOL;
+    if (argc > 1 && strncmp(argv[1], "--rel-tol=", 10) == 0) {
+        char *rest = NULL;
+        rel_tol = strtod(argv[1] + 10, &rest);
+        if (*rest != '\0' || !(rel_tol >= 0.0)) {
+            fprintf(stderr, "closed_loop: --rel-tol must be a number >= 0, got `%s`\n",
+                    argv[1] + 10);
+            return 2;
+        }
+        argv[1] = argv[0];
+        argv++;
+        argc--;
+    }
     if (argc < 4) {
         fprintf(stderr,
-                "usage: %s <unpacked SSP> <reference CSV> <step, s> [component.variable=value ...]\n",
+                "usage: %s [--rel-tol=X] <unpacked SSP> <reference CSV> <step, s> "
+                "[component.variable=value ...]\n",
                 argv[0]);
         return 2;
     }
@@ -378,7 +415,7 @@ int main(int argc, char **argv) {
     int column_port[MAX_PORTS + 1], n_columns = 0;
     if (ok) {
         char *fields[MAX_PORTS + 1];
-        int found = csv && getline(&line, &line_size, csv) > 0;
+        int found = csv && read_line(&line, &line_size, csv) > 0;
         n_columns = found ? split_csv(line, fields, MAX_PORTS + 1) : 0;
         found &= n_columns == n_ports + 1 && strcmp(fields[0], "time") == 0;
         for (int j = 1; j < n_columns && found; j++) {
@@ -405,7 +442,7 @@ int main(int argc, char **argv) {
     const char *worst_name = "-";
     int finite = 1, rows_ok = 1;
     char *fields[MAX_PORTS + 1];
-    while (ok && getline(&line, &line_size, csv) > 0) {
+    while (ok && read_line(&line, &line_size, csv) > 0) {
         const double t = (double)steps * h;
         for (int k = 0; k < n_comps && ok; k++) {
             ok &= set_inputs(k);
@@ -438,9 +475,9 @@ int main(int argc, char **argv) {
     check(rows_ok && steps > 0 && finite,
           "closed loop: one CSV row per step at t = i*h, every connector finite", "%ld rows",
           steps);
-    check(ok && rows_ok && steps > 0 && worst <= REL_TOL,
+    check(ok && rows_ok && steps > 0 && worst <= rel_tol,
           "closed loop: every connector equals the Rust Gauss-Seidel master's at every step",
-          "max |c - r| / max(1, |r|) = %.3e (tolerance %.0e), at %s, t = %.3f s", worst, REL_TOL,
+          "max |c - r| / max(1, |r|) = %.3e (tolerance %.0e), at %s, t = %.3f s", worst, rel_tol,
           worst_name, worst_time);
 
     free(line);

@@ -1,12 +1,19 @@
 /*
- * What the C hosts of tests/c share: PASS/FAIL checks, the FMI 2.0 API loaded with dlopen,
- * attribute reading in modelDescription.xml / SSD files, and a counting logger. Header-only
- * (static functions), so each host is still built from one .c file.
+ * What the C hosts of tests/c share: PASS/FAIL checks, the FMI 2.0 API loaded with dlopen (or
+ * LoadLibrary on Windows), attribute reading in modelDescription.xml / SSD files, and a counting
+ * logger. Header-only (static functions), so each host is still built from one .c file.
+ *
+ * The hosts build for Linux x86-64 and aarch64 (gcc) and for Windows x86-64 (mingw-w64 gcc);
+ * FMI_BINARIES and FMI_LIBRARY_SUFFIX name where in an unpacked FMU this platform's library is.
  */
 #ifndef FMI_HOST_H
 #define FMI_HOST_H
 
+#ifdef _WIN32
+#include <windows.h>
+#else
 #include <dlfcn.h>
+#endif
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,7 +38,27 @@ static inline void check(int ok, const char *name, const char *fmt, ...) {
 }
 
 /* ---------------------------------------------------------------------------------------- */
-/* The FMU's API, loaded with dlopen                                                        */
+/* The FMU's API, loaded with dlopen / LoadLibrary                                          */
+
+/*
+ * The folder of binaries/ this host loads from and the library's file suffix. FMI 2.0 names
+ * win64 and linux64; it names no folder for Linux on aarch64, where the folder of FMI 3.0
+ * (aarch64-linux) is used.
+ */
+#ifndef FMI_BINARIES
+#if defined(_WIN32)
+#define FMI_BINARIES "win64"
+#elif defined(__aarch64__)
+#define FMI_BINARIES "aarch64-linux"
+#else
+#define FMI_BINARIES "linux64"
+#endif
+#endif
+#ifdef _WIN32
+#define FMI_LIBRARY_SUFFIX ".dll"
+#else
+#define FMI_LIBRARY_SUFFIX ".so"
+#endif
 
 typedef struct {
     void *library;
@@ -57,20 +84,45 @@ typedef struct {
     fmi2DeSerializeFMUstateTYPE *deSerializeFMUstate;
 } Api;
 
+#ifdef _WIN32
+/* The address of `symbol` in `library`, or NULL (GetProcAddress returns a function pointer; it
+ * travels through void * as dlsym's does). */
+static inline void *library_symbol(void *library, const char *symbol) {
+    FARPROC f = GetProcAddress((HMODULE)library, symbol);
+    void *p;
+    memcpy(&p, &f, sizeof p);
+    return p;
+}
+static inline const char *library_error(void) {
+    static char text[64];
+    snprintf(text, sizeof text, "Windows error %lu", (unsigned long)GetLastError());
+    return text;
+}
+static inline void *library_open(const char *path) { return (void *)LoadLibraryA(path); }
+static inline void library_close(void *library) { FreeLibrary((HMODULE)library); }
+#else
+static inline void *library_symbol(void *library, const char *symbol) {
+    return dlsym(library, symbol);
+}
+static inline const char *library_error(void) { return dlerror(); }
+static inline void *library_open(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+static inline void library_close(void *library) { dlclose(library); }
+#endif
+
 /* POSIX guarantees a data pointer from dlsym converts to a function pointer this way. */
 #define LOAD(api, field, symbol)                                                              \
     do {                                                                                      \
-        *(void **)(&(api)->field) = dlsym((api)->library, symbol);                            \
+        *(void **)(&(api)->field) = library_symbol((api)->library, symbol);                   \
         if (!(api)->field) {                                                                  \
-            fprintf(stderr, "host: symbol %s missing: %s\n", symbol, dlerror());              \
+            fprintf(stderr, "host: symbol %s missing: %s\n", symbol, library_error());        \
             return 0;                                                                         \
         }                                                                                     \
     } while (0)
 
 static inline int load_api(Api *api, const char *so_path) {
-    api->library = dlopen(so_path, RTLD_NOW | RTLD_LOCAL);
+    api->library = library_open(so_path);
     if (!api->library) {
-        fprintf(stderr, "host: dlopen %s: %s\n", so_path, dlerror());
+        fprintf(stderr, "host: loading %s: %s\n", so_path, library_error());
         return 0;
     }
     LOAD(api, instantiate, "fmi2Instantiate");

@@ -1,6 +1,6 @@
 /*
  * A small FMI 2.0 Co-Simulation host in C for FtStaController.fmu: loads the binary with
- * dlopen, finds value references by name in modelDescription.xml, and
+ * dlopen (LoadLibrary on Windows), finds value references by name in modelDescription.xml, and
  *
  *   1. flies 10 s of closed-loop hover at 1 ms around its own few-line rigid-body plant and
  *      checks that altitude and attitude are held,
@@ -16,7 +16,11 @@
  *
  *   gcc -std=c11 -O2 -g -Wall -Wextra -Werror -I <fmi-sys>/fmi-standard2/headers \
  *       tests/c/host.c -o host -ldl -lm -pthread
- *   ./host <unzipped FMU directory>
+ *   ./host <unzipped FMU directory> [hover trace CSV]
+ *
+ * The trace holds every step of the 10 s hover of 1. (the state after the step and the rotor
+ * commands, 17 significant digits), so the runs of one FMU built for several platforms (Windows
+ * under wine, aarch64 under qemu) can be compared with the native one.
  *
  * Prints one line per check ("PASS name: ..." / "FAIL name: ...") and exits 0 only if all pass.
  * Frames: world z up; body x forward, y left, z up; ZYX Euler angles (roll phi, pitch theta,
@@ -107,6 +111,7 @@ typedef struct {
     const Setup *setup;
     double duration;      /* s */
     double h;             /* communication step, s */
+    FILE *trace;          /* if not NULL: one CSV row per step */
     /* results */
     Plant final;
     double max_z_err, max_angle_err; /* over the last half of the run */
@@ -170,6 +175,14 @@ static void *hover(void *arg) {
             if (cmd[i] > run->max_cmd) run->max_cmd = cmd[i];
         }
         plant_step(&s, cmd, run->h);
+        if (run->trace) {
+            const double row[17] = {(k + 1) * run->h, s.pos[0], s.pos[1], s.pos[2], s.vel[0],
+                                    s.vel[1], s.vel[2], s.euler[0], s.euler[1], s.euler[2],
+                                    s.rates[0], s.rates[1], s.rates[2], cmd[0], cmd[1], cmd[2],
+                                    cmd[3]};
+            for (int i = 0; i < 17; i++) fprintf(run->trace, "%.17g,", row[i]);
+            fprintf(run->trace, "%d\n", saturated ? 1 : 0);
+        }
         if (k >= n / 2) {
             const double ez = fabs(s.pos[2] - Z_REF);
             if (ez > run->max_z_err || isnan(ez)) run->max_z_err = ez;
@@ -188,8 +201,12 @@ static void *hover(void *arg) {
     return NULL;
 }
 
-static void test_hover(const Setup *st) {
-    HoverRun run = {.setup = st, .duration = 10.0, .h = 1e-3};
+static void test_hover(const Setup *st, FILE *trace) {
+    HoverRun run = {.setup = st, .duration = 10.0, .h = 1e-3, .trace = trace};
+    if (trace) {
+        fprintf(trace, "time,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,omega_cmd_1,omega_cmd_2,"
+                       "omega_cmd_3,omega_cmd_4,saturated\n");
+    }
     hover(&run);
     check(run.ok_calls, "hover: every FMI call returned fmi2OK", "%d error message(s) logged",
           run.errors_logged);
@@ -325,8 +342,8 @@ static void test_cycles(const Setup *st, int cycles) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 2) {
-        fprintf(stderr, "usage: %s <unzipped FMU directory>\n", argv[0]);
+    if (argc != 2 && argc != 3) {
+        fprintf(stderr, "usage: %s <unzipped FMU directory> [hover trace CSV]\n", argv[0]);
         return 2;
     }
     const char *dir = argv[1];
@@ -338,7 +355,8 @@ int main(int argc, char **argv) {
         return 2;
     }
     Api api;
-    snprintf(path, sizeof path, "%s/binaries/linux64/FtStaController.so", dir);
+    snprintf(path, sizeof path, "%s/binaries/" FMI_BINARIES "/FtStaController" FMI_LIBRARY_SUFFIX,
+             dir);
     if (!load_api(&api, path)) {
         free(xml);
         return 2;
@@ -377,13 +395,20 @@ int main(int argc, char **argv) {
     free(xml);
     check(found, "model description: GUID and every value reference found by name",
           "guid %s, omega_max %.1f rad/s", guid, st.omega_max);
+    FILE *trace = NULL;
+    if (found && argc == 3) {
+        trace = fopen(argv[2], "w");
+        check(trace != NULL, "hover trace: file opened", "%s", argv[2]);
+        found = trace != NULL;
+    }
     if (found) {
-        test_hover(&st);
+        test_hover(&st, trace);
+        if (trace) fclose(trace);
         test_threads(&st);
         test_refusals(&st);
         test_cycles(&st, 200);
     }
-    dlclose(api.library);
+    library_close(api.library);
     printf("c host: %d passed, %d failed\n", n_passed, n_failed);
     return n_failed == 0 && n_passed > 0 ? 0 : 1;
 }
