@@ -21,8 +21,13 @@ def test_package_layout(fmu_path, md):
     with zipfile.ZipFile(fmu_path) as z:
         names = set(z.namelist())
     for required in ["modelDescription.xml", "binaries/linux64/FtStaController.so",
-                     "documentation/index.html"]:
+                     "binaries/win64/FtStaController.dll", "documentation/index.html"]:
         assert required in names, f"{required} missing from {fmu_path}: {sorted(names)}"
+    with zipfile.ZipFile(fmu_path) as z:
+        # An ELF shared object for linux64, a PE image (DOS stub "MZ") for win64; both are run
+        # by the C hosts (natively, and under wine).
+        assert z.read("binaries/linux64/FtStaController.so")[:4] == b"\x7fELF"
+        assert z.read("binaries/win64/FtStaController.dll")[:2] == b"MZ"
     assert md.fmiVersion == "2.0"
     assert md.coSimulation is not None and md.modelExchange is None
     assert md.coSimulation.modelIdentifier == "FtStaController"

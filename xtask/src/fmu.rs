@@ -7,6 +7,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::cross::{self, BuiltLibrary, Platform};
 use crate::{cargo, root, target_dir};
 
 /// One FMU of the workspace.
@@ -58,8 +59,18 @@ impl Build {
             Build::Release => "profile = release\n",
             Build::Test => {
                 "profile = test\n\nThe test build's library (opt-level 1, debug assertions on), packaged by \
-                 `cargo xtask test`. Do not time it: `cargo xtask fmu` packages the release build.\n"
+                 `cargo xtask test`; the libraries of the other platforms are cargo profile \
+                 `cross-test` (opt-level 0). Do not time them: `cargo xtask fmu` packages the \
+                 release build.\n"
             }
+        }
+    }
+
+    /// The cargo profile of the cross-compiled libraries.
+    fn cross_profile(self) -> &'static str {
+        match self {
+            Build::Release => "release",
+            Build::Test => CROSS_TEST_PROFILE,
         }
     }
 
@@ -72,6 +83,13 @@ impl Build {
         }
     }
 }
+
+/// The cargo profile (`.cargo/config.toml`) of the cross-compiled libraries `cargo xtask test`
+/// packages and runs. Its code is compiled without optimisation, the cheapest build: each
+/// target compiles rapier and nalgebra once more, and those run only for short checks under
+/// wine and qemu. Rust's floating-point semantics do not depend on the optimisation level (no
+/// contraction into FMA, no reassociation), so the values it computes are the optimised build's.
+pub const CROSS_TEST_PROFILE: &str = "cross-test";
 
 /// Every FMU the workspace builds.
 pub const FMUS: &[FmuCrate] = &[
@@ -237,31 +255,70 @@ fn write_interface(fmu: &FmuCrate) -> Result<(), String> {
     Ok(())
 }
 
-/// The platform folder of `binaries/` for this host.
-fn platform_folder() -> Result<&'static str, String> {
+/// Packaging runs on Linux x86-64: the archives' `linux64` binary is the build machine's own
+/// library, and the other platforms are cross-compiled from it.
+fn check_build_machine() -> Result<(), String> {
     match (std::env::consts::OS, std::env::consts::ARCH) {
-        // FMI 2.0 predates Linux on aarch64; importers look in linux64 there too.
-        ("linux", "x86_64") | ("linux", "aarch64") => Ok("linux64"),
+        ("linux", "x86_64") => Ok(()),
         (os, arch) => Err(format!(
-            "packaging for {os}/{arch} is not supported: allowed linux on x86_64 or aarch64"
+            "packaging on {os}/{arch} is not supported: allowed Linux on x86_64 (the other \
+             platforms are cross-compiled from there)"
         )),
     }
 }
 
-/// `cargo xtask fmu [--test-build]`: builds each FMU's release cdylib and writes
-/// `target/fmu/<id>.fmu`, then the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`. With
-/// `--test-build` it builds nothing and packages the test build's libraries instead
-/// ([`Build::Test`]).
+/// The cdylibs of every FMU for the platforms other than the build machine's
+/// ([`cross::CROSS_PLATFORMS`]: Windows x86-64, Linux aarch64), built with the profile of
+/// `build` (release, or [`CROSS_TEST_PROFILE`] for the test build).
+pub fn build_cross(build: Build) -> Result<Vec<BuiltLibrary>, String> {
+    let packages: Vec<&str> = FMUS.iter().map(|f| f.package).collect();
+    cross::build_cdylibs(&packages, &cross::CROSS_PLATFORMS, build.cross_profile())
+}
+
+/// The library of `fmu` for `platform` among `cross` (the build machine's own comes from
+/// `build`).
+pub fn library_for(
+    fmu: &FmuCrate,
+    platform: &Platform,
+    build: Build,
+    cross: &[BuiltLibrary],
+) -> Result<PathBuf, String> {
+    if platform.triple == cross::LINUX_X86_64.triple {
+        return Ok(build.library(fmu));
+    }
+    cross
+        .iter()
+        .find(|l| l.package == fmu.package && l.platform.triple == platform.triple)
+        .map(|l| l.path.clone())
+        .ok_or_else(|| {
+            format!(
+                "no {} library of {} was built",
+                platform.triple, fmu.package
+            )
+        })
+}
+
+/// `cargo xtask fmu [--test-build] [--host-only]`: builds each FMU's release cdylib for every
+/// platform of [`cross::PLATFORMS`] and writes `target/fmu/<id>.fmu` (with `binaries/linux64`
+/// and `binaries/win64`), then the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`. With
+/// `--test-build` it packages the test build's libraries instead ([`Build::Test`]) and builds
+/// only the other platforms' (profile [`CROSS_TEST_PROFILE`]). With `--host-only` the
+/// archives carry the build machine's binary alone and nothing is cross-compiled (for a quick
+/// local run such as `cargo xtask paper`; not for distribution).
 pub fn run_fmu(args: &[String]) -> Result<(), String> {
-    let build = match args {
-        [] => Build::Release,
-        [flag] if flag == "--test-build" => Build::Test,
-        [other, ..] => {
-            return Err(format!(
-                "unexpected argument `{other}` (usage: cargo xtask fmu [--test-build])"
-            ))
+    let mut build = Build::Release;
+    let mut host_only = false;
+    for arg in args {
+        match arg.as_str() {
+            "--test-build" => build = Build::Test,
+            "--host-only" => host_only = true,
+            other => {
+                return Err(format!(
+                    "unexpected argument `{other}` (usage: cargo xtask fmu [--test-build] [--host-only])"
+                ))
+            }
         }
-    };
+    }
     match build {
         Build::Release => build_release()?,
         Build::Test => println!(
@@ -269,8 +326,18 @@ pub fn run_fmu(args: &[String]) -> Result<(), String> {
             build.bin_dir().join("deps").display()
         ),
     }
+    let cross = if host_only {
+        Vec::new()
+    } else {
+        build_cross(build)?
+    };
+    let platforms: Vec<&Platform> = if host_only {
+        vec![&cross::LINUX_X86_64]
+    } else {
+        cross::PLATFORMS.to_vec()
+    };
     for fmu in FMUS {
-        package(fmu, build)?;
+        package(fmu, build, &platforms, &cross)?;
     }
     let fmu_dir = target_dir().join("fmu");
     let ssp_dir = target_dir().join("ssp");
@@ -295,7 +362,14 @@ pub fn run_fmu(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn package(fmu: &FmuCrate, build: Build) -> Result<(), String> {
+/// Writes `target/fmu/<id>.fmu` with the binaries of every platform of `platforms` that FMI 2.0
+/// names.
+fn package(
+    fmu: &FmuCrate,
+    build: Build,
+    platforms: &[&Platform],
+    cross: &[BuiltLibrary],
+) -> Result<(), String> {
     let md_path = root().join(fmu.committed_description);
     let Some((xml, html)) = committed_if_current(fmu, build)? else {
         return Err(format!(
@@ -303,14 +377,21 @@ fn package(fmu: &FmuCrate, build: Build) -> Result<(), String> {
             md_path.display()
         ));
     };
-    let target = target_dir();
-    let so = build.library(fmu);
-    let binary = fs::read(&so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;
+    check_build_machine()?;
+    let id = fmu.model_identifier;
+    let mut binaries = Vec::new();
+    for platform in platforms {
+        let Some(name) = platform.fmi2_binary(id) else {
+            continue;
+        };
+        let path = library_for(fmu, platform, build, cross)?;
+        let bytes = fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        binaries.push((name, bytes));
+    }
 
-    let out_dir = target.join("fmu");
+    let out_dir = target_dir().join("fmu");
     fs::create_dir_all(&out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-    let id = fmu.model_identifier;
     let path = out_dir.join(format!("{id}.fmu"));
     // Written beside and renamed, so a reader never sees half an archive.
     let partial = out_dir.join(format!("{id}.fmu.partial"));
@@ -320,12 +401,10 @@ fn package(fmu: &FmuCrate, build: Build) -> Result<(), String> {
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
-    let entries: [(String, &[u8]); 4] = [
-        ("modelDescription.xml".into(), xml.as_bytes()),
-        (format!("binaries/{}/{id}.so", platform_folder()?), &binary),
-        ("documentation/index.html".into(), html.as_bytes()),
-        ("documentation/build.txt".into(), build.note().as_bytes()),
-    ];
+    let mut entries: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), xml.as_bytes())];
+    entries.extend(binaries.iter().map(|(n, b)| (n.clone(), b.as_slice())));
+    entries.push(("documentation/index.html".into(), html.as_bytes()));
+    entries.push(("documentation/build.txt".into(), build.note().as_bytes()));
     for (name, bytes) in entries {
         zip.start_file(name.as_str(), options)
             .map_err(|e| format!("cannot add {name} to the FMU: {e}"))?;

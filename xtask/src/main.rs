@@ -3,10 +3,12 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod cross;
 mod fmu;
 mod layout;
 mod paper;
 mod test;
+mod test_cross;
 
 /// The workspace root (xtask lives one level below it).
 pub fn root() -> PathBuf {
@@ -33,9 +35,11 @@ fn usage() -> ExitCode {
         "usage: cargo xtask <task>\n\n\
          tasks:\n  \
          test               run every test of the project (Rust, Python, C)\n  \
-         fmu                build target/fmu/FtStaController.fmu\n  \
+         fmu                build the three FMUs (Linux x86-64 + Windows x86-64 binaries) and the SSPs\n  \
          model-description  regenerate modelDescription/modelDescription.xml\n  \
-         paper              build the FMU and run the paper's scenarios (metrics and plots)"
+         paper              build the FMU and run the paper's scenarios (metrics and plots)\n  \
+         test-cross         the Windows (wine) and aarch64 (qemu) stage of `test` alone, on the\n                            \
+         archives `cargo xtask fmu --test-build` left"
     );
     ExitCode::from(2)
 }
@@ -50,6 +54,7 @@ fn main() -> ExitCode {
         "fmu" => fmu::run_fmu(&args[1..]),
         "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
+        "test-cross" => test_cross::run_alone(&args[1..]),
         _ => return usage(),
     };
     match result {

@@ -39,7 +39,18 @@ pub fn run_paper(args: &[String]) -> Result<(), String> {
         "building the FMU (cargo xtask fmu)",
         Command::new(cargo())
             .current_dir(&root)
-            .args(["run", "--quiet", "--package", "xtask", "--", "fmu"])
+            // This machine's binaries only: the paper run loads nothing else, and the
+            // distribution build of the other platforms (`cargo xtask fmu`) compiles rapier
+            // and nalgebra once per target.
+            .args([
+                "run",
+                "--quiet",
+                "--package",
+                "xtask",
+                "--",
+                "fmu",
+                "--host-only",
+            ])
             .env(crate::fmu::BIN_DIR_VAR, &bin_dir),
     )?;
     // Where `cargo xtask fmu` writes it: the cargo target dir, which CARGO_TARGET_DIR moves.
