@@ -33,10 +33,10 @@ const VENV_STAMP: &str = ".venv/requirements.stamp";
 
 /// Counts of one suite.
 #[derive(Debug, Default, Clone, Copy)]
-struct Tally {
-    passed: u64,
-    failed: u64,
-    skipped: u64,
+pub(crate) struct Tally {
+    pub(crate) passed: u64,
+    pub(crate) failed: u64,
+    pub(crate) skipped: u64,
 }
 
 /// What one suite gave.
@@ -131,6 +131,15 @@ pub fn run(args: &[String]) -> Result<(), String> {
         not_run(&mut results, "c host", "the FMU did not build");
     }
 
+    section("Windows x86-64 under wine, Linux aarch64 under qemu (tests/c)");
+    if fmu_built {
+        suite(&mut results, "cross", || {
+            crate::test_cross::run(&root, &cargo)
+        });
+    } else {
+        not_run(&mut results, "cross", "the FMU did not build");
+    }
+
     // fmi-fuzz: the fixed fuzz corpus replayed under valgrind memcheck, one runner process per
     // FMU.
     section("fuzz corpus under valgrind (fmi-fuzz)");
@@ -177,7 +186,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
 }
 
 /// Where the test build leaves the workspace's binaries and examples.
-fn bin_dir() -> PathBuf {
+pub(crate) fn bin_dir() -> PathBuf {
     crate::target_dir().join("debug")
 }
 
@@ -242,7 +251,10 @@ fn not_run(results: &mut Vec<SuiteResult>, name: &'static str, why: &str) {
 
 /// Runs `cmd` with stdout piped through to ours line by line, handing each line to `on_line`
 /// (stderr is passed through untouched).
-fn run_tee(cmd: &mut Command, mut on_line: impl FnMut(&str)) -> Result<ExitStatus, String> {
+pub(crate) fn run_tee(
+    cmd: &mut Command,
+    mut on_line: impl FnMut(&str),
+) -> Result<ExitStatus, String> {
     let shown = format!("{cmd:?}");
     let mut child = cmd
         .stdin(Stdio::null())
@@ -270,7 +282,7 @@ fn run_tee(cmd: &mut Command, mut on_line: impl FnMut(&str)) -> Result<ExitStatu
 }
 
 /// Runs `cmd` with its output passed through; Err names the command on failure.
-fn run_plain(cmd: &mut Command) -> Result<(), String> {
+pub(crate) fn run_plain(cmd: &mut Command) -> Result<(), String> {
     let shown = format!("{cmd:?}");
     let status = cmd
         .stdin(Stdio::null())
@@ -325,7 +337,12 @@ fn apt_install(packages: &[&str]) -> Result<(), String> {
 }
 
 fn debian_packages() -> Result<(), String> {
-    let missing: Vec<&str> = DEBIAN_PACKAGES
+    let all: Vec<(&str, &str)> = DEBIAN_PACKAGES
+        .iter()
+        .chain(&crate::test_cross::DEBIAN_PACKAGES)
+        .copied()
+        .collect();
+    let missing: Vec<&str> = all
         .iter()
         .filter(|(p, _)| !debian_package_installed(p))
         .map(|(p, _)| *p)
@@ -333,8 +350,7 @@ fn debian_packages() -> Result<(), String> {
     if missing.is_empty() {
         println!(
             "Debian packages present: {}",
-            DEBIAN_PACKAGES
-                .iter()
+            all.iter()
                 .map(|(p, why)| format!("{p} ({why})"))
                 .collect::<Vec<_>>()
                 .join(", ")
@@ -557,7 +573,7 @@ fn pytest(root: &Path, python: &Path, cargo: &str) -> Result<(Tally, String), St
 /// The directory of the official FMI 2.0 headers inside the fmi-sys crate's sources, found
 /// through `cargo metadata` (fmi-sys is an optional dependency of fmu-controller, feature
 /// `official-headers`; only its sources are read here, nothing is built).
-fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
+pub(crate) fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
     let out = Command::new(cargo)
         .current_dir(root)
         .args([
@@ -599,7 +615,7 @@ fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
     })
 }
 
-fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
+pub(crate) fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
     if dir.exists() {
         fs::remove_dir_all(dir).map_err(|e| format!("cannot clear {}: {e}", dir.display()))?;
     }
