@@ -8,6 +8,11 @@
 //! controller's input names, the true thrust effectiveness `k_true[i]` and the crash flag.
 //! `fmi2ExitInitializationMode` builds the plant from the parameters (checking them all) and
 //! draws the first measurement; before it the outputs are the noise-free initial state.
+//! With `computation_delay_steps` = d > 0 the command set for t_i acts over [t_(i+d), t_(i+d+1))
+//! (the flight computer's computation and transport delay, as the host's built-in master
+//! applies it); until the first command arrives the rotors keep their initial speeds.
+
+use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
@@ -237,11 +242,14 @@ impl Integrator {
     }
 }
 
-/// A running plant: integrator and sensor model.
+/// A running plant: integrator, sensor model and the rotor commands in flight.
 #[derive(Clone, Serialize, Deserialize)]
 struct Simulation {
     integrator: Integrator,
     sensors: SensorModel,
+    /// The last `computation_delay_steps` commands, oldest first: each step hands the oldest
+    /// to the rotors and queues the one just set.
+    in_flight: VecDeque<[f64; 4]>,
 }
 
 /// What the outputs show.
@@ -339,9 +347,12 @@ impl QuadrotorPlantModel {
             }
         };
         let sensors = SensorModel::new(&config.sensor_noise, self.params.seed as u64);
+        let initial_speeds = integrator.plant().state().rotor_speeds;
         Ok(Simulation {
             integrator,
             sensors,
+            in_flight: std::iter::repeat_n(initial_speeds, config.computation_delay_steps)
+                .collect(),
         })
     }
 
@@ -448,8 +459,10 @@ impl Model for QuadrotorPlantModel {
                  `substeps`)"
             ));
         }
+        sim.in_flight.push_back(self.omega_cmd);
+        let acting = sim.in_flight.pop_front().unwrap_or(self.omega_cmd);
         let plant = sim.integrator.plant_mut();
-        plant.set_rotor_commands(&self.omega_cmd);
+        plant.set_rotor_commands(&acting);
         plant.step(h);
         // A non-finite state cannot be continued: the error puts the instance in the error
         // state (only fmi2FreeInstance or an FMU state saved earlier can follow), so there is
@@ -497,6 +510,16 @@ impl Model for QuadrotorPlantModel {
             if !consistent {
                 return Err("serialized model data holds a plant without its body or with a non-finite state".into());
             }
+            let delay = saved.params.config.computation_delay_steps;
+            if sim.in_flight.len() != delay
+                || !sim.in_flight.iter().flatten().all(|w| w.is_finite())
+            {
+                return Err(format!(
+                    "serialized model data holds {} rotor commands in flight for \
+                     computation_delay_steps = {delay}, or a non-finite one",
+                    sim.in_flight.len()
+                ));
+            }
         }
         let mut model = QuadrotorPlantModel {
             params: saved.params,
@@ -527,6 +550,9 @@ impl Model for QuadrotorPlantModel {
              point, stream ChaCha8 from <code>seed</code>), the true thrust effectiveness <code>k_true[*]</code> \
              (wire it to the controller's <code>k_ext</code> for allocation 2) and <code>crashed</code> (ground \
              contact, with <code>ground</code> = true; the plant keeps integrating, the contact is the signal). \
+             With <code>computation_delay_steps</code> = <i>d</i> &gt; 0 the command set for <i>t<sub>i</sub></i> \
+             acts over [<i>t<sub>i+d</sub></i>, <i>t<sub>i+d+1</sub></i>) instead (the flight computer's computation \
+             and transport delay); until the first command arrives the rotors keep their initial speeds. \
              A master that sends 0 rad/s before its first exchange (fmpy's SSP master starts every connector at 0 \
              and moves no value at initialization) stops the rotors for that one step: the vehicle, starting at \
              hover speed, falls freely for one step (g h&sup2;/2 = 4.9 &micro;m at 1 kHz) and the next \
@@ -850,10 +876,26 @@ const ROWS: [Variable<M>; TABLE_LEN] = [
         real_parameter!("initial.p", "rad/s", RealRange::FINITE, "Initial angular velocity about body x", initial.body_rates[0]),
         real_parameter!("initial.q", "rad/s", RealRange::FINITE, "Initial angular velocity about body y", initial.body_rates[1]),
         real_parameter!("initial.r", "rad/s", RealRange::FINITE, "Initial angular velocity about body z", initial.body_rates[2]),
+        Variable::<M> {
+            name: "computation_delay_steps",
+            description: "Computation delay in communication steps: the rotor command set for t_i acts from t_(i+d) on; until then the rotors keep their initial speeds (0 = none, the paper's setting)",
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            value: Value::Integer {
+                range: IntRange { min: 0, max: quadrotor_plant::config::MAX_DELAY_STEPS as i32, even: false },
+                get: |m| m.params.config.computation_delay_steps as i32,
+                set: Some(|m, v| {
+                    // The table's range (0..=MAX_DELAY_STEPS) is checked before this is called.
+                    m.params.config.computation_delay_steps = v.max(0) as usize;
+                    m.parameter_changed();
+                }),
+            },
+            initial_dependencies: &[],
+        },
 ];
 
 /// Number of rows of the table.
-const TABLE_LEN: usize = 78;
+const TABLE_LEN: usize = 79;
 
 const fn parameter_count(rows: &[Variable<M>]) -> usize {
     let mut n = 0;

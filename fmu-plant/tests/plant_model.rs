@@ -344,3 +344,57 @@ fn first_step_at_zero_command_is_a_free_fall_step() {
     assert!((dz + 0.5 * g * 1e-6).abs() < 1e-9, "dz = {dz}");
     assert_eq!(get(&m, "omega_meas[1]"), 0.0);
 }
+
+/// `computation_delay_steps` = 3: the FMU stepped with the command sequence equals the library
+/// plant stepped with the same sequence three steps late (the initial rotor speeds before the
+/// first command arrives), bit for bit — the host's built-in master's delay, built here by
+/// hand. An FMU state taken mid-run holds the commands in flight: restored, the run continues
+/// to the bit.
+#[test]
+fn a_computation_delay_holds_each_command_for_that_many_steps() {
+    const DELAY: usize = 3;
+    let (config, initial) = library_config();
+    let mut library = OdePlant::new(&config, &initial).unwrap();
+    let mut m = configured_fmu(1);
+    set(&mut m, "computation_delay_steps", DELAY as f64);
+    m.exit_initialization().unwrap();
+    let initial_speeds = library.state().rotor_speeds;
+    let hover = initial_speeds[1];
+    let mut saved = Vec::new();
+    let mut after_save = Vec::new();
+    for i in 0..400 {
+        if i == 200 {
+            m.save(&mut saved);
+        }
+        step_fmu(&mut m, i, hover);
+        let acting = match i.checked_sub(DELAY) {
+            Some(j) => command(j, hover),
+            None => initial_speeds,
+        };
+        library.set_rotor_commands(&acting);
+        library.step(1e-3);
+        let (a, b) = (fmu_outputs(&m), library_outputs(&library.state()));
+        assert_eq!(a, b, "step {i}: FMU {a:?} vs delayed library {b:?}");
+        if i >= 200 {
+            after_save.push(a);
+        }
+    }
+    // Without the delay the same commands give another trajectory: the delay is applied.
+    let mut undelayed = configured_fmu(1);
+    undelayed.exit_initialization().unwrap();
+    for i in 0..400 {
+        step_fmu(&mut undelayed, i, hover);
+    }
+    assert_ne!(fmu_outputs(&undelayed), fmu_outputs(&m));
+
+    let mut restored = M::load(&saved).unwrap();
+    for (k, expected) in after_save.iter().enumerate() {
+        step_fmu(&mut restored, 200 + k, hover);
+        assert_eq!(
+            &fmu_outputs(&restored),
+            expected,
+            "restored, step {}",
+            200 + k
+        );
+    }
+}
