@@ -215,19 +215,30 @@ fn committed_if_current(fmu: &FmuCrate, build: Build) -> Result<Option<(String, 
     Ok((fresh == xml).then_some((xml, html)))
 }
 
-/// `cargo xtask model-description`: rewrites each committed model description whose table
-/// changed (keeping the file, and its date, when it did not).
-pub fn run_model_description(_args: &[String]) -> Result<(), String> {
-    build_release()?;
+/// `cargo xtask model-description [--test-build]`: rewrites each committed model description
+/// whose table changed (keeping the file, and its date, when it did not). With `--test-build`
+/// it runs the describe binaries the test build left in target/debug instead of building
+/// release ones (the description does not depend on the profile).
+pub fn run_model_description(args: &[String]) -> Result<(), String> {
+    let build = match args {
+        [] => Build::Release,
+        [flag] if flag == "--test-build" => Build::Test,
+        [other, ..] => return Err(format!(
+            "unexpected argument `{other}` (usage: cargo xtask model-description [--test-build])"
+        )),
+    };
+    if build == Build::Release {
+        build_release()?;
+    }
     for fmu in FMUS {
-        write_interface(fmu)?;
+        write_interface(fmu, build)?;
         let path = root().join(fmu.committed_description);
-        if committed_if_current(fmu, Build::Release)?.is_some() {
+        if committed_if_current(fmu, build)?.is_some() {
             println!("{} is up to date", path.display());
             continue;
         }
         let now = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
-        let (xml, _) = generated(fmu, Build::Release, &now)?;
+        let (xml, _) = generated(fmu, build, &now)?;
         fs::create_dir_all(path.parent().expect("has a parent"))
             .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
         fs::write(&path, xml).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -237,9 +248,9 @@ pub fn run_model_description(_args: &[String]) -> Result<(), String> {
 }
 
 /// Rewrites the committed interface contract when the table's differs (it carries no date).
-fn write_interface(fmu: &FmuCrate) -> Result<(), String> {
+fn write_interface(fmu: &FmuCrate, build: Build) -> Result<(), String> {
     let dir = target_dir().join("xtask").join(fmu.package);
-    describe(fmu, Build::Release, "1970-01-01T00:00:00Z", &dir)?;
+    describe(fmu, build, "1970-01-01T00:00:00Z", &dir)?;
     let fresh = dir.join("fmu-interface.md");
     let text =
         fs::read_to_string(&fresh).map_err(|e| format!("cannot read {}: {e}", fresh.display()))?;
