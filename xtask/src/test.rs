@@ -8,7 +8,9 @@
 //! build of every dependency), `cargo test` of that build, pytest on `tests/python`, and the C hosts of `tests/c`
 //! (built with gcc against the FMI 2.0 headers shipped in the fmi-sys crate's sources: the
 //! controller host, and the closed loop of the three FMUs of PaperFault.ssp checked against the
-//! Rust host's Gauss–Seidel master; run, then run again under valgrind memcheck). Every suite runs even when an earlier one failed, so one run shows
+//! Rust host's Gauss–Seidel master; run, then run again under valgrind memcheck), the same C hosts
+//! cross-compiled on the Windows binaries under wine and the aarch64 ones under qemu
+//! (`test_cross.rs`). Every suite runs even when an earlier one failed, so one run shows
 //! every failure; the last line is `N passed, N failed` over everything that ran.
 
 use std::fs;

@@ -53,9 +53,10 @@ const AARCH64_SYSROOT: &str = "/usr/aarch64-linux-gnu";
 /// contraction into FMA (Rust never contracts; the hosts are compiled with -std=c11, where gcc
 /// does not either), so what differs is the math library: glibc on both Linux targets, wine's
 /// msvcrt on Windows, each within an ulp or so of the exact sin, cos, tan and sqrt. The hover is
-/// a contracting loop, so such last-bit differences stay at that level instead of growing; the
-/// bound leaves six orders of magnitude above them, and sits five below the host's own hover
-/// bound of 1e-4, which a wrong value reference, a step of lag or a wrong sign miss by far.
+/// a stable loop, so such last-bit differences stay small (measured: identical on aarch64,
+/// 1.8e-13 on Windows after 10 000 steps); the bound leaves four orders of magnitude above
+/// that, and sits five below the host's own hover bound of 1e-4, which a wrong value
+/// reference, a step of lag or a wrong sign miss by far (docs/platforms.md).
 const HOVER_REL_TOL: f64 = 1e-9;
 
 /// The closed loop of the three FMUs on another platform, against the Rust master on this
