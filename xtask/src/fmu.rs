@@ -44,8 +44,8 @@ pub enum Build {
 }
 
 impl Build {
-    /// The folder of the describe binaries.
-    fn bin_dir(self) -> PathBuf {
+    /// The folder of the describe binaries and the host.
+    pub fn bin_dir(self) -> PathBuf {
         match self {
             Build::Release => target_dir().join("release"),
             Build::Test => target_dir().join("debug"),
@@ -131,22 +131,30 @@ fn generation_date(xml: &str) -> Option<&str> {
     Some(&xml[start..start + len])
 }
 
-/// Builds every FMU's cdylib and describe binary in one release build. One cargo invocation for
-/// the three packages resolves their shared dependencies' features once, so nalgebra, serde and
-/// the rest are compiled once instead of once per package.
+/// The host built together with the FMUs (see [`build_release`]).
+pub const HOST_PACKAGE: &str = "rapier-plant";
+
+/// Builds every FMU's cdylib and describe binary and the host in one release build. Cargo
+/// resolves dependency features per selection of packages: the FMUs alone and the host alone
+/// would each get their own feature set for shared dependencies (zerocopy, and through it
+/// rand_chacha, the plant library and everything above it), so two invocations compile part of
+/// the graph twice, and the FMUs alone differ from the host in dozens of crates. One
+/// invocation for all four compiles nalgebra, rapier and the rest once, and `cargo xtask fmu`,
+/// `cargo xtask paper` and `cargo xtask model-description` share every artifact.
 pub fn build_release() -> Result<(), String> {
     let mut cmd = Command::new(cargo());
     cmd.current_dir(root()).args(["build", "--release"]);
     for fmu in FMUS {
         cmd.args(["-p", fmu.package]);
     }
+    cmd.args(["-p", HOST_PACKAGE]);
     let status = cmd
         .args(["--lib", "--bins"])
         .status()
         .map_err(|e| format!("cannot run cargo build: {e}"))?;
     if !status.success() {
         return Err(format!(
-            "cargo build --release of the FMU crates failed: {status}"
+            "cargo build --release of the FMU crates and the host failed: {status}"
         ));
     }
     Ok(())
@@ -171,21 +179,16 @@ fn describe(fmu: &FmuCrate, build: Build, date: &str, out: &Path) -> Result<(), 
 }
 
 /// The environment variable naming a folder of already built workspace binaries (the host
-/// `rapier-plant` and the examples). `cargo xtask test` sets it to the test build's folder, so
-/// no step after that build compiles the host again with another feature set.
+/// `rapier-plant` and the examples). `cargo xtask test` sets it to the test build's folder.
 pub const BIN_DIR_VAR: &str = "FTSTA_BIN_DIR";
 
 /// The host `rapier-plant` as a command: the binary in [`BIN_DIR_VAR`] when that is set, else
-/// `cargo run -p rapier-plant --` (dev profile).
-pub fn host_command() -> Command {
-    match std::env::var_os(BIN_DIR_VAR) {
-        Some(dir) => Command::new(PathBuf::from(dir).join("rapier-plant")),
-        None => {
-            let mut cmd = Command::new(cargo());
-            cmd.args(["run", "--quiet", "-p", "rapier-plant", "--"]);
-            cmd
-        }
-    }
+/// the one `build` left (the release build includes the host, so no other build is needed).
+pub fn host_command(build: Build) -> Command {
+    let dir = std::env::var_os(BIN_DIR_VAR)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| build.bin_dir());
+    Command::new(dir.join(HOST_PACKAGE))
 }
 
 /// The description and documentation the table generates with `date`.
@@ -223,9 +226,11 @@ pub fn run_model_description(args: &[String]) -> Result<(), String> {
     let build = match args {
         [] => Build::Release,
         [flag] if flag == "--test-build" => Build::Test,
-        [other, ..] => return Err(format!(
+        [other, ..] => {
+            return Err(format!(
             "unexpected argument `{other}` (usage: cargo xtask model-description [--test-build])"
-        )),
+        ))
+        }
     };
     if build == Build::Release {
         build_release()?;
@@ -309,9 +314,10 @@ pub fn library_for(
         })
 }
 
-/// `cargo xtask fmu [--test-build] [--host-only]`: builds each FMU's release cdylib for every
-/// platform of [`cross::PLATFORMS`] and writes `target/fmu/<id>.fmu` (with `binaries/linux64`
-/// and `binaries/win64`), then the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`. With
+/// `cargo xtask fmu [--test-build] [--host-only]`: builds each FMU's release cdylib and the host
+/// ([`build_release`]) and the FMUs' cdylibs for the other platforms of [`cross::PLATFORMS`]
+/// ([`build_cross`]) and writes `target/fmu/<id>.fmu` (with `binaries/linux64` and
+/// `binaries/win64`), then the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`. With
 /// `--test-build` it packages the test build's libraries instead ([`Build::Test`]) and builds
 /// only the other platforms' (profile [`CROSS_TEST_PROFILE`]). With `--host-only` the
 /// archives carry the build machine's binary alone and nothing is cross-compiled (for a quick
@@ -342,19 +348,28 @@ pub fn run_fmu(args: &[String]) -> Result<(), String> {
     } else {
         build_cross(build)?
     };
-    let platforms: Vec<&Platform> = if host_only {
-        vec![&cross::LINUX_X86_64]
-    } else {
-        cross::PLATFORMS.to_vec()
-    };
+    package_all(build, &cross)
+}
+
+/// Writes every FMU of [`FMUS`] from `build`'s libraries, with the binaries of the other
+/// platforms among `cross` (none: the build machine's alone), and the SSPs of
+/// [`SSP_SCENARIOS`] (with `build`'s host); builds nothing.
+pub fn package_all(build: Build, cross: &[BuiltLibrary]) -> Result<(), String> {
+    let platforms: Vec<&Platform> = cross::PLATFORMS
+        .into_iter()
+        .filter(|p| {
+            p.triple == cross::LINUX_X86_64.triple
+                || cross.iter().any(|l| l.platform.triple == p.triple)
+        })
+        .collect();
     for fmu in FMUS {
-        package(fmu, build, &platforms, &cross)?;
+        package(fmu, build, &platforms, cross)?;
     }
     let fmu_dir = target_dir().join("fmu");
     let ssp_dir = target_dir().join("ssp");
     for (scenario, name) in SSP_SCENARIOS {
         let out = ssp_dir.join(name);
-        let status = host_command()
+        let status = host_command(build)
             .current_dir(root())
             .arg("ssp-write")
             .arg(root().join(scenario))

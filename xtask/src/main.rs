@@ -2,6 +2,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
 mod cross;
 mod fmu;
@@ -9,6 +10,7 @@ mod layout;
 mod paper;
 mod test;
 mod test_cross;
+mod time_fresh;
 
 /// The workspace root (xtask lives one level below it).
 pub fn root() -> PathBuf {
@@ -30,6 +32,20 @@ pub fn cargo() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
 }
 
+/// Prints how long one stage of a task took, in the one line format `cargo xtask time-fresh`
+/// reads back: `xtask <task>: stage <stage> took <seconds> s`.
+pub fn report_stage(task: &str, stage: &str, elapsed: Duration) {
+    println!("{}", stage_line(task, stage, elapsed));
+}
+
+/// The line [`report_stage`] prints.
+pub fn stage_line(task: &str, stage: &str, elapsed: Duration) -> String {
+    format!(
+        "xtask {task}: stage {stage} took {:.1} s",
+        elapsed.as_secs_f64()
+    )
+}
+
 fn usage() -> ExitCode {
     eprintln!(
         "usage: cargo xtask <task>\n\n\
@@ -39,7 +55,8 @@ fn usage() -> ExitCode {
          model-description  regenerate modelDescription/modelDescription.xml\n  \
          paper              build the FMU and run the paper's scenarios (metrics and plots)\n  \
          test-cross         the Windows (wine) and aarch64 (qemu) stage of `test` alone, on the\n                            \
-         archives `cargo xtask fmu --test-build` left"
+         archives `cargo xtask fmu --test-build` left\n  \
+         time-fresh         clone, run `paper` and `test` there as a new user would, print the times per stage"
     );
     ExitCode::from(2)
 }
@@ -55,6 +72,7 @@ fn main() -> ExitCode {
         "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
         "test-cross" => test_cross::run_alone(&args[1..]),
+        "time-fresh" => time_fresh::run(&args[1..]),
         _ => return usage(),
     };
     match result {
