@@ -4,10 +4,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
+mod cross;
 mod fmu;
 mod layout;
 mod paper;
 mod test;
+mod test_cross;
 mod time_fresh;
 
 /// The workspace root (xtask lives one level below it).
@@ -49,9 +51,11 @@ fn usage() -> ExitCode {
         "usage: cargo xtask <task>\n\n\
          tasks:\n  \
          test               run every test of the project (Rust, Python, C)\n  \
-         fmu                build target/fmu/FtStaController.fmu\n  \
+         fmu                build the three FMUs (Linux x86-64 + Windows x86-64 binaries) and the SSPs\n  \
          model-description  regenerate modelDescription/modelDescription.xml\n  \
          paper              build the FMU and run the paper's scenarios (metrics and plots)\n  \
+         test-cross         the Windows (wine) and aarch64 (qemu) stage of `test` alone, on the\n                            \
+         archives `cargo xtask fmu --test-build` left\n  \
          time-fresh         clone, run `paper` and `test` there as a new user would, print the times per stage\n  \
          layout             check the workspace's layout rules (file size, dependency direction, import circles)"
     );
@@ -68,6 +72,7 @@ fn main() -> ExitCode {
         "fmu" => fmu::run_fmu(&args[1..]),
         "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
+        "test-cross" => test_cross::run_alone(&args[1..]),
         "time-fresh" => time_fresh::run(&args[1..]),
         "layout" => layout::run_layout(&args[1..]),
         _ => return usage(),
