@@ -18,4 +18,5 @@ pub mod ssp;
 pub mod bench;
 pub mod campaign;
 pub mod detection;
+pub mod slurm;
 pub mod total_loss;

@@ -108,6 +108,12 @@ enum Command {
     Sweep(SweepArgs),
     /// Joins shard folders of one campaign into the files a single sweep writes.
     Merge(MergeArgs),
+    /// Runs a campaign on a Slurm cluster as a job array of shards and a merge job
+    /// (rapier_plant::slurm), and reports on it.
+    Slurm {
+        #[command(subcommand)]
+        command: rapier_plant::slurm::SlurmCommand,
+    },
     /// Runs an SSP archive (controller, plant and reference FMUs) with a Jacobi (fmpy's) or a
     /// Gauss–Seidel master; prints steps, real-time factor and peak tracking errors.
     Ssp {
@@ -563,6 +569,11 @@ fn main_inner() -> Result<(), String> {
             ssp::write_scenario_archive(&sc, &fmu_dir, &out).map_err(|e| e.to_string())?;
             println!("wrote {}", out.display());
             Ok(())
+        }
+        Command::Slurm { command } => {
+            let program = std::env::current_exe()
+                .map_err(|e| format!("cannot find this program's path: {e}"))?;
+            rapier_plant::slurm::run_command(&command, &program).map_err(|e| e.to_string())
         }
         Command::Merge(a) => {
             let n = rapier_plant::campaign::merge(&a.dirs, &a.out).map_err(|e| e.to_string())?;

@@ -136,15 +136,39 @@ fn threads_and_shards_give_the_same_bytes() {
         .unwrap();
     assert_ne!(quiet.peak_phi, noisy.peak_phi);
 
-    // Refusals: a shard missing, a shard given twice, another campaign's folder.
+    // Refusals: a shard missing, a shard given twice, another campaign's folder, a shard whose
+    // rows were cut short or changed after it finished.
     let e = merge(std::slice::from_ref(&a), &tmp.path().join("x"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("12 of 24 runs are missing"), "{e}");
+    assert!(e.contains("shard 2/2 is missing"), "{e}");
     let e = merge(&[a.clone(), a.clone()], &tmp.path().join("y"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("is in both"), "{e}");
+    assert!(e.contains("shard 1/2 is given twice"), "{e}");
+    let csv = read(&b.join("runs.csv"));
+    let text = String::from_utf8(csv.clone()).unwrap();
+    let cut = text.trim_end().rsplit_once('\n').unwrap().0.to_string() + "\n";
+    std::fs::write(b.join("runs.csv"), &cut).unwrap();
+    let e = merge(&[a.clone(), b.clone()], &tmp.path().join("w"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("(shard 2/2) is incomplete: runs.csv holds 11 rows, campaign.json records 12"),
+        "{e}"
+    );
+    // Same row count, one digit changed: only the checksum sees it.
+    let changed = text.replacen(",0,", ",9,", 1);
+    assert_ne!(changed, text);
+    std::fs::write(b.join("runs.csv"), &changed).unwrap();
+    let e = merge(&[a.clone(), b.clone()], &tmp.path().join("v"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("(shard 2/2) is incomplete: runs.csv has checksum"),
+        "{e}"
+    );
+    std::fs::write(b.join("runs.csv"), &csv).unwrap();
     let mut other = tiny(tmp.path());
     other.hash = "0000000000000000".into();
     let o = tmp.path().join("other");

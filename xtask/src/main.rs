@@ -6,6 +6,7 @@ use std::process::ExitCode;
 mod fmu;
 mod layout;
 mod paper;
+mod slurm_cluster;
 mod test;
 
 /// The workspace root (xtask lives one level below it).
@@ -35,7 +36,8 @@ fn usage() -> ExitCode {
          test               run every test of the project (Rust, Python, C)\n  \
          fmu                build target/fmu/FtStaController.fmu\n  \
          model-description  regenerate modelDescription/modelDescription.xml\n  \
-         paper              build the FMU and run the paper's scenarios (metrics and plots)"
+         paper              build the FMU and run the paper's scenarios (metrics and plots)\n  \
+         slurm-cluster      start|stop [DIR]: a one-node Slurm cluster (Debian's slurm-wlm, root);\n                     test: the Slurm stage of `test` alone"
     );
     ExitCode::from(2)
 }
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         "fmu" => fmu::run_fmu(&args[1..]),
         "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
+        "slurm-cluster" => slurm_cluster::run(&args[1..]),
         _ => return usage(),
     };
     match result {

@@ -17,6 +17,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
+#[path = "test_slurm.rs"]
+pub(crate) mod test_slurm;
+
 /// Debian packages the tests need: libclang for bindgen in fmi-sys (feature `official-headers`: the FMU
 /// itself never needs it), valgrind for the C host's memcheck, gcc to build that host.
 const DEBIAN_PACKAGES: [(&str, &str); 3] = [
@@ -141,6 +144,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
     } else {
         not_run(&mut results, "fuzz corpus", "the FMU did not build");
     }
+
+    test_slurm::stage(&mut results, fmu_built, &fmu_path);
 
     section("summary");
     let mut total = Tally::default();

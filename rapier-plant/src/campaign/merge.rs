@@ -3,26 +3,39 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::manifest::{read_manifest, write_manifest};
+use super::manifest::{shard_of, verify_folder, write_manifest};
 use super::report::write_report;
 use super::{err, CampaignError, Manifest, CSV_HEADER};
 use crate::files::write_atomic;
 
 /// Joins shard folders (outputs of `sweep --shard K/N`, or whole campaigns) into `out`: the
 /// same runs.csv, campaign.json, envelope.md and heat maps a single run writes. Refuses
-/// folders of different campaigns, duplicate runs and missing runs.
+/// folders of different campaigns, incomplete shards (rows that do not match the count and
+/// checksum their campaign.json records), a shard given twice, duplicate runs and missing runs,
+/// naming the folder and shard.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, CampaignError> {
     if dirs.is_empty() {
         return err("merge: give at least one folder");
     }
     let mut manifest: Option<Manifest> = None;
     let mut lines: BTreeMap<usize, (String, PathBuf)> = BTreeMap::new();
+    let mut shards: BTreeMap<(usize, usize), &PathBuf> = BTreeMap::new();
     for dir in dirs {
-        let m = read_manifest(dir)?;
+        let m = verify_folder(dir)?;
+        let label = m.shard.as_deref().unwrap_or("whole campaign");
+        if let Some(shard) = shard_of(&m) {
+            if let Some(other) = shards.insert((shard.count, shard.index), dir) {
+                return err(format!(
+                    "shard {shard} is given twice: `{}` and `{}`",
+                    other.display(),
+                    dir.display()
+                ));
+            }
+        }
         if let Some(first) = &manifest {
             if first.definition_hash != m.definition_hash || first.total_runs != m.total_runs {
                 return err(format!(
-                    "`{}` belongs to another campaign (definition {} with {} runs, not {} with {})",
+                    "`{}` ({label}) belongs to another campaign (definition {} with {} runs, not {} with {})",
                     dir.display(),
                     m.definition_hash,
                     m.total_runs,
@@ -60,6 +73,25 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, CampaignError> {
         }
     }
     let mut manifest = manifest.expect("at least one folder");
+    // Shards of one count: name the missing shards, which says more than their runs.
+    if let Some(&(count, _)) = shards.keys().next() {
+        let one_count = shards.keys().all(|&(n, _)| n == count);
+        if one_count && shards.len() == dirs.len() && shards.len() < count {
+            let absent: Vec<String> = (1..=count)
+                .filter(|k| !shards.contains_key(&(count, *k)))
+                .map(|k| format!("{k}/{count}"))
+                .collect();
+            let (noun, verb) = if absent.len() == 1 {
+                ("shard", "is")
+            } else {
+                ("shards", "are")
+            };
+            return err(format!(
+                "{noun} {} {verb} missing: merge every shard",
+                absent.join(", ")
+            ));
+        }
+    }
     let missing: Vec<usize> = (0..manifest.total_runs)
         .filter(|i| !lines.contains_key(i))
         .collect();
@@ -84,6 +116,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, CampaignError> {
     let csv_path = out.join("runs.csv");
     write_atomic(&csv_path, csv_text.as_bytes()).map_err(|e| CampaignError(e.to_string()))?;
     manifest.shard = None;
+    manifest.shard_runs = None;
+    manifest.rows_checksum = None;
     write_manifest(out, &manifest)?;
     write_report(out, &manifest, &csv_path)?;
     Ok(lines.len())

@@ -618,6 +618,8 @@ impl Campaign {
             gains_variants: self.gains.clone(),
             limits: envelope::limits(&b.file.plant.params, b.reference_trajectory()),
             monte_carlo: self.file.sweep.monte_carlo,
+            shard_runs: None,
+            rows_checksum: None,
         }
     }
 }

@@ -7,7 +7,7 @@ use std::sync::mpsc;
 
 use rayon::iter::{ParallelBridge, ParallelIterator};
 
-use super::manifest::{read_manifest, write_manifest};
+use super::manifest::{read_manifest, write_manifest, RowsChecksum};
 use super::report::write_report;
 use super::{csv_line, err, run_one, Campaign, CampaignError, RunRow, CSV_HEADER};
 use crate::fmu::Fmu;
@@ -109,7 +109,10 @@ pub fn sweep(
         .map_err(|e| CampaignError(format!("cannot write `{}`: {e}", tmp.display())))?;
     let mut writer = std::io::BufWriter::new(file);
     let io = |e: std::io::Error| CampaignError(format!("cannot write `{}`: {e}", tmp.display()));
-    writeln!(writer, "{CSV_HEADER}").map_err(io)?;
+    let mut checksum = RowsChecksum::default();
+    let header = format!("{CSV_HEADER}\n");
+    checksum.update(header.as_bytes());
+    writer.write_all(header.as_bytes()).map_err(io)?;
 
     let (tx, rx) = mpsc::channel::<RunRow>();
     let (mut survived, mut kept) = (0, 0);
@@ -138,7 +141,9 @@ pub fn sweep(
                 };
                 survived += row.survived() as usize;
                 kept += row.tracking_kept as usize;
-                writer.write_all(csv_line(&row).as_bytes()).map_err(io)?;
+                let line = csv_line(&row);
+                checksum.update(line.as_bytes());
+                writer.write_all(line.as_bytes()).map_err(io)?;
                 next += 1;
                 bar.inc(1);
             }
@@ -153,9 +158,13 @@ pub fn sweep(
     drop(writer);
     std::fs::rename(&tmp, &csv_path)
         .map_err(|e| CampaignError(format!("cannot write `{}`: {e}", csv_path.display())))?;
-    let manifest = campaign.manifest(Some(shard));
-    write_manifest(out, &manifest)?;
+    let mut manifest = campaign.manifest(Some(shard));
     let complete = shard.count == 1;
+    if !complete {
+        manifest.shard_runs = Some(n);
+        manifest.rows_checksum = Some(checksum.hex());
+    }
+    write_manifest(out, &manifest)?;
     if complete {
         // From the files as written, exactly as `merge` does, so both give the same report.
         write_report(out, &read_manifest(out)?, &csv_path)?;
