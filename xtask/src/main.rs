@@ -2,12 +2,14 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
 mod fmu;
 mod layout;
 mod paper;
 mod slurm_cluster;
 mod test;
+mod time_fresh;
 
 /// The workspace root (xtask lives one level below it).
 pub fn root() -> PathBuf {
@@ -29,6 +31,20 @@ pub fn cargo() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
 }
 
+/// Prints how long one stage of a task took, in the one line format `cargo xtask time-fresh`
+/// reads back: `xtask <task>: stage <stage> took <seconds> s`.
+pub fn report_stage(task: &str, stage: &str, elapsed: Duration) {
+    println!("{}", stage_line(task, stage, elapsed));
+}
+
+/// The line [`report_stage`] prints.
+pub fn stage_line(task: &str, stage: &str, elapsed: Duration) -> String {
+    format!(
+        "xtask {task}: stage {stage} took {:.1} s",
+        elapsed.as_secs_f64()
+    )
+}
+
 fn usage() -> ExitCode {
     eprintln!(
         "usage: cargo xtask <task>\n\n\
@@ -37,6 +53,7 @@ fn usage() -> ExitCode {
          fmu                build target/fmu/FtStaController.fmu\n  \
          model-description  regenerate modelDescription/modelDescription.xml\n  \
          paper              build the FMU and run the paper's scenarios (metrics and plots)\n  \
+         time-fresh         clone, run `paper` and `test` there as a new user would, print the times per stage\n  \
          slurm-cluster      start|stop [DIR]: a one-node Slurm cluster (Debian's slurm-wlm, root);\n                     test: the Slurm stage of `test` alone"
     );
     ExitCode::from(2)
@@ -52,6 +69,7 @@ fn main() -> ExitCode {
         "fmu" => fmu::run_fmu(&args[1..]),
         "model-description" => fmu::run_model_description(&args[1..]),
         "paper" => paper::run_paper(&args[1..]),
+        "time-fresh" => time_fresh::run(&args[1..]),
         "slurm-cluster" => slurm_cluster::run(&args[1..]),
         _ => return usage(),
     };
