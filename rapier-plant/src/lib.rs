@@ -13,4 +13,5 @@ pub mod realistic;
 pub mod bench;
 pub mod campaign;
 pub mod detection;
+pub mod slurm;
 pub mod total_loss;

@@ -8,6 +8,7 @@ mod cross;
 mod fmu;
 mod layout;
 mod paper;
+mod slurm_cluster;
 mod test;
 mod test_cross;
 mod time_fresh;
@@ -57,7 +58,8 @@ fn usage() -> ExitCode {
          test-cross         the Windows (wine) and aarch64 (qemu) stage of `test` alone, on the\n                            \
          archives `cargo xtask fmu --test-build` left\n  \
          time-fresh         clone, run `paper` and `test` there as a new user would, print the times per stage\n  \
-         layout             check the workspace's layout rules (file size, dependency direction, import circles)"
+         layout             check the workspace's layout rules (file size, dependency direction, import circles)\n  \
+         slurm-cluster      start|stop [DIR]: a one-node Slurm cluster (Debian's slurm-wlm, root);\n                     test: the Slurm stage of `test` alone"
     );
     ExitCode::from(2)
 }
@@ -75,6 +77,7 @@ fn main() -> ExitCode {
         "test-cross" => test_cross::run_alone(&args[1..]),
         "time-fresh" => time_fresh::run(&args[1..]),
         "layout" => layout::run_layout(&args[1..]),
+        "slurm-cluster" => slurm_cluster::run(&args[1..]),
         _ => return usage(),
     };
     match result {
