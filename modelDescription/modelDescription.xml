@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-16T22:12:18Z" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FtStaController" guid="{befdcc47-cbae-4974-8bae-e17875dc71e4}" description="Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)" author="FtSta project" version="0.1.0" license="MIT OR Apache-2.0" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="2026-12-22T04:55:00Z" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FtStaController"
     needsExecutionTool="false"
     canHandleVariableCommunicationStepSize="true"
@@ -280,6 +280,18 @@
     <ScalarVariable name="q.z" valueReference="117" description="Attitude quaternion, z component (body to world), used with attitude_input = 1" causality="input" variability="continuous"><Real unit="1" start="0.0"/></ScalarVariable>
     <!-- index 119 -->
     <ScalarVariable name="attitude_input" valueReference="118" description="Attitude input: 0 = the ZYX Euler angles phi, theta, psi (the paper); 1 = the quaternion q.* (normalised): the four-rotor law uses its ZYX angles, the total-loss mode its rotation (no yaw wrapping, no singularity at theta = +-90 deg)" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- index 120 -->
+    <ScalarVariable name="tuning" valueReference="119" description="Actuator and filter settings: 0 = as set (the defaults switch them off: the paper); 1 = every actuator.*, filter.* setting and estimator.activation_hysteresis left at 0 derived from the vehicle, estimator.motor_time_constant, actuator.delay_steps, the communication step and noise.* (design rule in the documentation); a setting given a non-zero value keeps it" causality="parameter" variability="tunable" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
+    <!-- index 121 -->
+    <ScalarVariable name="noise.attitude" valueReference="120" description="Standard deviation of the Euler-angle measurement noise, used by the derived settings (tuning = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad" start="0.0" min="0.0"/></ScalarVariable>
+    <!-- index 122 -->
+    <ScalarVariable name="noise.body_rates" valueReference="121" description="Standard deviation of the body-rate measurement noise, used by the derived settings (tuning = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s" start="0.0" min="0.0"/></ScalarVariable>
+    <!-- index 123 -->
+    <ScalarVariable name="noise.position" valueReference="122" description="Standard deviation of the position measurement noise, used by the derived settings (tuning = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="m" start="0.0" min="0.0"/></ScalarVariable>
+    <!-- index 124 -->
+    <ScalarVariable name="noise.velocity" valueReference="123" description="Standard deviation of the velocity measurement noise, used by the derived settings (tuning = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="m/s" start="0.0" min="0.0"/></ScalarVariable>
+    <!-- index 125 -->
+    <ScalarVariable name="noise.rotor_speed" valueReference="124" description="Standard deviation of the rotor-speed measurement noise, used by the derived settings (tuning = 1)" causality="parameter" variability="tunable" initial="exact"><Real unit="rad/s" start="0.0" min="0.0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

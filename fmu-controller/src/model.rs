@@ -22,7 +22,7 @@ use ftsta_control::supervisor::SupervisorOutputs;
 use ftsta_control::{
     ActuatorConfig, ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState,
     DetectorConfig, EstimatorConfig, FilterConfig, FlightController, Gains, HorizontalReference,
-    Supervisor, SupervisorConfig, SupervisorState, SwitchingLaw, VehicleParams,
+    NoiseFigures, Supervisor, SupervisorConfig, SupervisorState, SwitchingLaw, VehicleParams,
 };
 
 /// The configuration as the FMU's parameters hold it (codes rather than enums, so a value can
@@ -63,7 +63,16 @@ pub struct FmuConfig {
     pub detector_enable: i32,
     /// `attitude_input` code: 0 Euler angles `phi`, `theta`, `psi`; 1 quaternion `q.*`.
     pub attitude_input: i32,
+    /// `tuning` code: 0 the actuator and filter settings as set; 1 those left at 0 derived from
+    /// the vehicle, motor time constant, step, delay and `noise.*` (`ftsta_control::tuning`).
+    pub tuning: i32,
+    /// `noise.*`: the measurement noise the derived settings are designed for.
+    pub noise: NoiseFigures,
 }
+
+/// Step the derived settings are computed for until the first `fmi2DoStep` gives the real one
+/// (the default experiment's step), s.
+pub const TUNING_DEFAULT_STEP: f64 = 0.001;
 
 /// Boundary layer of the continuous law when the importer sets none (the library has no
 /// default): 1 m/s or rad/s, the order of the sliding variables in the paper's manoeuvres.
@@ -97,13 +106,39 @@ impl Default for FmuConfig {
             detector: c.detector,
             detector_enable: i32::from(c.detector.enabled),
             attitude_input: 0,
+            tuning: 0,
+            noise: NoiseFigures::default(),
         }
     }
 }
 
 impl FmuConfig {
-    /// The library's configuration, validated field by field by the library.
+    /// The library's configuration, validated field by field by the library, with the derived
+    /// settings (`tuning` = 1) for the default step.
     pub fn controller_config(&self) -> Result<ControllerConfig, String> {
+        self.controller_config_for_step(TUNING_DEFAULT_STEP)
+    }
+
+    /// [`Self::controller_config`] with the derived settings (`tuning` = 1) for step `h`, s.
+    pub fn controller_config_for_step(&self, h: f64) -> Result<ControllerConfig, String> {
+        let config = self.explicit_controller_config()?;
+        match self.tuning {
+            0 => Ok(config),
+            1 => {
+                self.noise.validate().map_err(|e| e.to_string())?;
+                let derived = ftsta_control::tuning::derive(&config, &self.noise, h);
+                derived.validate().map_err(|e| e.to_string())?;
+                Ok(derived)
+            }
+            other => Err(format!(
+                "parameter `tuning` = {other} is out of range: allowed 0 (explicit settings) or \
+                 1 (derived from the vehicle)"
+            )),
+        }
+    }
+
+    /// The library's configuration from the parameters as set (no derived settings).
+    fn explicit_controller_config(&self) -> Result<ControllerConfig, String> {
         let n = u32::try_from(self.continuous_exponent).map_err(|_| {
             format!(
                 "parameter `continuous_exponent` = {} is out of range: allowed even integers 2..=64",
@@ -197,6 +232,8 @@ pub struct FtStaController {
     outputs_stale: bool,
     /// `outputs` hold a step's result.
     stepped: bool,
+    /// Step the derived settings (`tuning` = 1) were computed for, s.
+    tuned_step: f64,
 }
 
 /// What an FMU state of this model holds (the controller is rebuilt from `config`).
@@ -213,13 +250,15 @@ struct SavedModel {
     config_changed: bool,
     outputs_stale: bool,
     stepped: bool,
+    /// Step the derived settings (`tuning` = 1) were computed for, s.
+    tuned_step: f64,
 }
 
 impl FtStaController {
     /// The controller for the current configuration, keeping the internal state.
     fn rebuild(&mut self) -> Result<(), String> {
-        let mut controller =
-            FlightController::new(self.config.controller_config()?).map_err(|e| e.to_string())?;
+        let config = self.config.controller_config_for_step(self.tuned_step)?;
+        let mut controller = FlightController::new(config).map_err(|e| e.to_string())?;
         controller.set_state(*self.controller.state());
         let supervisor = Supervisor::new(self.config.supervisor_config()?, &self.config.params)
             .map_err(|e| format!("parameter {e}"))?;
@@ -444,6 +483,7 @@ impl Model for FtStaController {
             output_block: [0.0; OUTPUT_BLOCK_LEN],
             outputs_stale: true,
             stepped: false,
+            tuned_step: TUNING_DEFAULT_STEP,
         };
         model.blocks_from_inputs();
         let outputs = model.outputs;
@@ -481,6 +521,11 @@ impl Model for FtStaController {
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
+        // Derived settings depend on the step: computed again when it changes.
+        if self.config.tuning == 1 && h != self.tuned_step {
+            self.tuned_step = h;
+            self.config_changed = true;
+        }
         if self.config_changed {
             self.rebuild()?;
         }
@@ -549,6 +594,7 @@ impl Model for FtStaController {
             config_changed: self.config_changed,
             outputs_stale: self.outputs_stale,
             stepped: self.stepped,
+            tuned_step: self.tuned_step,
         };
         let bytes = postcard::to_allocvec(&saved).expect("plain data always serializes");
         out.extend_from_slice(&bytes);
@@ -563,7 +609,12 @@ impl Model for FtStaController {
                 rest.len()
             ));
         }
-        let config = saved.config.controller_config()?;
+        if !(saved.tuned_step.is_finite() && saved.tuned_step > 0.0) {
+            return Err(
+                "serialized model data holds a step that is not finite and positive".into(),
+            );
+        }
+        let config = saved.config.controller_config_for_step(saved.tuned_step)?;
         let supervisor = Supervisor::new(saved.config.supervisor_config()?, &saved.config.params)
             .map_err(|e| format!("parameter {e}"))?;
         saved.inputs.validate().map_err(|e| e.to_string())?;
@@ -604,6 +655,7 @@ impl Model for FtStaController {
             output_block: [0.0; OUTPUT_BLOCK_LEN],
             outputs_stale: saved.outputs_stale,
             stepped: saved.stepped,
+            tuned_step: saved.tuned_step,
         };
         model.blocks_from_inputs();
         let outputs = model.outputs;
@@ -1098,6 +1150,13 @@ pub static VARIABLES: &[Variable<M>] = &[
     quaternion_input!("q.y", "Attitude quaternion, y component (body to world), used with attitude_input = 1", 2),
     quaternion_input!("q.z", "Attitude quaternion, z component (body to world), used with attitude_input = 1", 3),
     int_parameter!("attitude_input", Tunable, 0, 1, false, "Attitude input: 0 = the ZYX Euler angles phi, theta, psi (the paper); 1 = the quaternion q.* (normalised): the four-rotor law uses its ZYX angles, the total-loss mode its rotation (no yaw wrapping, no singularity at theta = +-90 deg)", attitude_input),
+    // Derived settings (tuning = 1): added after every earlier row, so value references stay.
+    int_parameter!("tuning", Tunable, 0, 1, false, "Actuator and filter settings: 0 = as set (the defaults switch them off: the paper); 1 = every actuator.*, filter.* setting and estimator.activation_hysteresis left at 0 derived from the vehicle, estimator.motor_time_constant, actuator.delay_steps, the communication step and noise.* (design rule in the documentation); a setting given a non-zero value keeps it", tuning),
+    real_parameter!("noise.attitude", "rad", Tunable, RealRange::NON_NEGATIVE, "Standard deviation of the Euler-angle measurement noise, used by the derived settings (tuning = 1)", noise.attitude),
+    real_parameter!("noise.body_rates", "rad/s", Tunable, RealRange::NON_NEGATIVE, "Standard deviation of the body-rate measurement noise, used by the derived settings (tuning = 1)", noise.body_rates),
+    real_parameter!("noise.position", "m", Tunable, RealRange::NON_NEGATIVE, "Standard deviation of the position measurement noise, used by the derived settings (tuning = 1)", noise.position),
+    real_parameter!("noise.velocity", "m/s", Tunable, RealRange::NON_NEGATIVE, "Standard deviation of the velocity measurement noise, used by the derived settings (tuning = 1)", noise.velocity),
+    real_parameter!("noise.rotor_speed", "rad/s", Tunable, RealRange::NON_NEGATIVE, "Standard deviation of the rotor-speed measurement noise, used by the derived settings (tuning = 1)", noise.rotor_speed),
 ];
 
 #[cfg(test)]

@@ -408,6 +408,22 @@ fn library_accepts_real(name: &str, value: f64) -> bool {
     if let Some(accepted) = supervisor_accepts_real(name, value) {
         return accepted;
     }
+    if let Some(field) = name.strip_prefix("noise.") {
+        // The noise figures are checked where the derived settings use them (tuning = 1).
+        let mut f = fmu_controller::model::FmuConfig {
+            tuning: 1,
+            ..Default::default()
+        };
+        match field {
+            "attitude" => f.noise.attitude = value,
+            "body_rates" => f.noise.body_rates = value,
+            "position" => f.noise.position = value,
+            "velocity" => f.noise.velocity = value,
+            "rotor_speed" => f.noise.rotor_speed = value,
+            other => panic!("no library field for noise.{other}"),
+        }
+        return f.controller_config().is_ok();
+    }
     let mut c = ControllerConfig::default();
     let p = &mut c.params;
     match name {
@@ -501,6 +517,12 @@ fn library_accepts_integer(name: &str, value: i32) -> bool {
         .is_ok(),
         "detector.enable" => fmu_controller::model::FmuConfig {
             detector_enable: value,
+            ..Default::default()
+        }
+        .controller_config()
+        .is_ok(),
+        "tuning" => fmu_controller::model::FmuConfig {
+            tuning: value,
             ..Default::default()
         }
         .controller_config()

@@ -82,6 +82,8 @@ pub struct RotorPrediction {
     /// Speed change over the interval, rad/s (spin-up torque = −J_R·Σ c_i·Δω_i/h); 0 with ideal
     /// motors (τ = 0), whose jumps exert no torque in the model, as in the plant.
     pub speed_change: [f64; 4],
+    /// Whether a shaped command fell outside [0, Ω_max] this step and was clipped.
+    pub limited: bool,
 }
 
 /// First-order motor: speed after `h` from `w0` toward `target` with time constant `tau`
@@ -140,6 +142,7 @@ pub fn shape_commands(
         state.speed
     };
     let active = config.is_active(tau);
+    let mut limited = false;
     let command = if active {
         let gain = (tau / config.response_time).max(1.0);
         let spin: [f64; 4] = std::array::from_fn(|i| geometry.rotors[i].spin.sign());
@@ -156,14 +159,21 @@ pub fn shape_commands(
         };
         std::array::from_fn(|i| {
             let target = start[i] + gain * (dev[i] - spin[i] * yaw) + yaw_gain * spin[i] * yaw;
-            (target / r[i]).clamp(0.0, params.omega_max)
+            let u = target / r[i];
+            if !(0.0..=params.omega_max).contains(&u) {
+                limited = true;
+            }
+            u.clamp(0.0, params.omega_max)
         })
     } else {
         *allocated
     };
     // The interval [t, t + h) is driven by the command in flight (delay) or the new one.
     let acting = if delayed { state.in_flight } else { command };
-    let mut prediction = RotorPrediction::default();
+    let mut prediction = RotorPrediction {
+        limited,
+        ..RotorPrediction::default()
+    };
     for i in 0..4 {
         let (end, mean) = first_order(state.speed[i], r[i] * acting[i], tau, h);
         prediction.mean_speed[i] = mean;

@@ -646,6 +646,8 @@ impl Law<'_> {
             dt,
         );
         eval.outputs.omega_cmd = command;
+        // A rotor limit that shortened the lag compensation is a limit hit too.
+        eval.outputs.saturated |= prediction.limited;
         eval
     }
 
@@ -722,9 +724,30 @@ impl Law<'_> {
         let tau_y = iy * wdot_y + (ix - iz) * wz * wx - wx * h;
         let tau_z = iz * wdot_z + (iy - ix) * wx * wy;
 
-        let request = [u1, tau_x, tau_y, tau_z];
+        let mut request = [u1, tau_x, tau_y, tau_z];
         let k = self.effectiveness(inputs, state);
-        let alloc = self.allocator.allocate(&request, &k);
+        let mut alloc = self.allocator.allocate(&request, &k);
+        // Yaw given up: ψ̈ will not be the one requested, and ṗ, q̇ carry ψ̈ through
+        // −sθ·ψ̈ and sφ·cθ·ψ̈. Recompute the roll and pitch torques for the ψ̈ the allocated yaw
+        // torque gives (from the r-row of Euler's equations and of ω̇ = E·η̈ + Ė·η̇), then
+        // allocate again; the roll/pitch change moves the achievable yaw torque a little, so
+        // the pass is repeated once with the new achieved yaw.
+        if alloc.yaw_given_up {
+            for _ in 0..2 {
+                let wdot_z_achieved = (alloc.achieved[3] - (iy - ix) * wx * wy) / iz;
+                let sdd_achieved = (wdot_z_achieved
+                    + sphi * tdd
+                    + cphi * phi_dot * theta_dot
+                    + sphi * cth * phi_dot * psi_dot
+                    + cphi * sth * theta_dot * psi_dot)
+                    / safe_cos(cphi * cth);
+                let dx = -sth * (sdd_achieved - sdd);
+                let dy = sphi * cth * (sdd_achieved - sdd);
+                request[1] = tau_x + ix * dx;
+                request[2] = tau_y + iy * dy;
+                alloc = self.allocator.allocate(&request, &k);
+            }
+        }
         let scale = [
             p.mass * p.gravity,
             p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,

@@ -19,6 +19,7 @@ pub mod position;
 pub mod relaxed_hover;
 pub mod sliding;
 pub mod supervisor;
+pub mod tuning;
 pub mod two_rotor;
 
 pub use actuator::{ActuatorConfig, ActuatorState};
@@ -37,6 +38,7 @@ pub use position::{HorizontalReference, OuterLoop, PositionGains};
 pub use relaxed_hover::{equilibrium, Equilibrium, RelaxedHoverConfig};
 pub use sliding::{ChannelGains, SwitchingLaw};
 pub use supervisor::{FlightMode, LossEntry, Supervisor, SupervisorConfig, SupervisorState};
+pub use tuning::{DerivedSettings, NoiseFigures};
 
 /// The method as implemented, with the resolutions of the paper's inconsistencies (this crate's
 /// front page; the FMU's documentation embeds it).
