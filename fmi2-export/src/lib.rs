@@ -63,6 +63,12 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// HTML fragment for `documentation/index.html`: how the model samples its inputs and
     /// advances its state per step, and where the method is documented.
     fn documentation_html() -> String;
+    /// Checks a model just read by [`Model::load`] against the instance clock of the same
+    /// serialized state (`fmi2SetupExperiment`'s start time and the current time, s): a model
+    /// with a clock of its own refuses one that disagrees. Default: nothing to check.
+    fn check_clock(&self, _start_time: f64, _time: f64) -> Result<(), String> {
+        Ok(())
+    }
     /// Told the start time of `fmi2SetupExperiment`, for models whose outputs before the first
     /// step depend on time (a signal generator). Default: ignored.
     fn set_start_time(&mut self, _start_time: f64) {}

@@ -256,6 +256,7 @@ impl<M: Model> Snapshot<M> {
         };
         let model = M::load(&payload[p.pos..])?;
         check_table_ranges(&model)?;
+        model.check_clock(start_time, time)?;
         Ok(Snapshot {
             machine,
             start_time,

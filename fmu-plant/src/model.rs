@@ -15,8 +15,8 @@ use fmi2_export::{
     Causality, IntRange, Model, RealBlock, RealRange, Unit, Value, Variability, Variable,
 };
 use quadrotor_plant::{
-    FaultEvent, FaultKind, InitialState, MotorModel, OdePlant, Plant, PlantConfig, PlantState,
-    RapierPlant, SensorModel,
+    FaultEvent, FaultKind, InitialState, MotorModel, NoiseStream, OdeDynamics, OdePlant, Plant,
+    PlantConfig, PlantState, RapierDynamics, RapierPlant, SensorModel,
 };
 
 /// Longest integration step the plant takes, s: `h / substeps` above it is refused by
@@ -26,12 +26,76 @@ pub const MAX_INTEGRATION_STEP: f64 = 0.1;
 /// Number of fault-event slots (`fault[1..=N].*`); a slot with rotor 0 is unused.
 pub const FAULT_SLOTS: usize = 4;
 
+/// The parameters' ranges: what a physical multirotor can have, wide enough for any vehicle from
+/// a gram-scale micro drone to a heavy-lift octocopter, narrow enough that no product the plant
+/// forms (thrust K_f·Ω², noise σ·z, kinematics over a run) overflows. A value beyond them is
+/// refused by the setter, naming the range.
+pub mod ranges {
+    use fmi2_export::RealRange;
+
+    /// (0, max].
+    const fn positive_up_to(max: f64) -> RealRange {
+        RealRange {
+            min: 0.0,
+            min_open: true,
+            max,
+            max_open: false,
+        }
+    }
+
+    /// Total mass, kg: up to 10 t.
+    pub const MASS: RealRange = positive_up_to(1e4);
+    /// Arm length, m: up to 100 m.
+    pub const ARM_LENGTH: RealRange = positive_up_to(100.0);
+    /// One rotor's spin inertia, kg·m².
+    pub const ROTOR_INERTIA: RealRange = RealRange::closed(0.0, 1e3);
+    /// Principal moments of inertia, kg·m².
+    pub const INERTIA: RealRange = positive_up_to(1e6);
+    /// Thrust and drag-torque coefficients, N·s²/rad² and N·m·s²/rad².
+    pub const ROTOR_COEFFICIENT: RealRange = positive_up_to(1e3);
+    /// Largest rotor speed, rad/s: 1e5 rad/s is ten times the fastest small brushless motor.
+    pub const OMEGA_MAX: RealRange = positive_up_to(1e5);
+    /// Gravitational acceleration, m/s²: a magnitude along −z of the world frame (never a
+    /// sign), up to 100 m/s² (Jupiter's is 24.8).
+    pub const GRAVITY: RealRange = positive_up_to(100.0);
+    /// First-order motor time constant, s.
+    pub const TIME_CONSTANT: RealRange = positive_up_to(1e3);
+    /// Time constant while slowing down, s (0 = the rising one).
+    pub const TIME_CONSTANT_DOWN: RealRange = RealRange::closed(0.0, 1e3);
+    /// Largest rotor acceleration, rad/s² (0 = no limit).
+    pub const SLEW_LIMIT: RealRange = RealRange::closed(0.0, 1e9);
+    /// Fault start time, s: up to 1e9 s (three decades of flight).
+    pub const FAULT_TIME: RealRange = RealRange::closed(0.0, 1e9);
+    /// Standard deviation of the position noise, m.
+    pub const NOISE_POSITION: RealRange = RealRange::closed(0.0, 1e3);
+    /// Standard deviation of the velocity noise, m/s.
+    pub const NOISE_VELOCITY: RealRange = RealRange::closed(0.0, 1e3);
+    /// Standard deviation of the Euler-angle noise, rad.
+    pub const NOISE_EULER: RealRange = RealRange::closed(0.0, 10.0);
+    /// Standard deviation of the body-rate noise, rad/s.
+    pub const NOISE_BODY_RATES: RealRange = RealRange::closed(0.0, 1e3);
+    /// Standard deviation of the rotor-speed noise, rad/s (up to the largest `omega_max`).
+    pub const NOISE_ROTOR_SPEEDS: RealRange = RealRange::closed(0.0, 1e5);
+    /// Yaw damping, N·m·s/rad.
+    pub const YAW_DAMPING: RealRange = RealRange::closed(0.0, 1e6);
+    /// A position or height, m: within 1000 km of the origin.
+    pub const POSITION: RealRange = RealRange::closed(-1e6, 1e6);
+    /// A velocity component, m/s.
+    pub const VELOCITY: RealRange = RealRange::closed(-1e4, 1e4);
+    /// A body rate, rad/s.
+    pub const BODY_RATE: RealRange = RealRange::closed(-1e4, 1e4);
+    /// Roll or yaw angle, rad: a thousand turns either way.
+    pub const ANGLE: RealRange =
+        RealRange::closed(-2e3 * std::f64::consts::PI, 2e3 * std::f64::consts::PI);
+}
+
 /// Motor time constant used when the importer selects the first-order motor without setting
 /// one, s (a small quadrotor's ESC and motor).
 pub const DEFAULT_MOTOR_TIME_CONSTANT: f64 = 0.02;
 
 /// One fault-event slot as the FMU's parameters hold it.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FaultSlot {
     /// Rotor 1..=4, 0 = slot unused.
     pub rotor: i32,
@@ -65,6 +129,7 @@ impl FaultSlot {
 
 /// Everything the parameters set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlantParameters {
     /// The plant configuration, faults excepted (they come from `faults`), motor excepted
     /// (from `motor_kind` / `motor_time_constant`).
@@ -215,7 +280,7 @@ impl PlantParameters {
 }
 
 /// The plant inside the FMU (one of the library's two integrators).
-#[derive(Clone, Serialize, Deserialize)]
+#[derive(Clone)]
 enum Integrator {
     Rapier(Box<RapierPlant>),
     Ode(Box<OdePlant>),
@@ -238,7 +303,7 @@ impl Integrator {
 }
 
 /// A running plant: integrator and sensor model.
-#[derive(Clone, Serialize, Deserialize)]
+#[derive(Clone)]
 struct Simulation {
     integrator: Integrator,
     sensors: SensorModel,
@@ -246,6 +311,7 @@ struct Simulation {
 
 /// What the outputs show.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Outputs {
     measured: PlantState,
     k_true: [f64; 4],
@@ -272,13 +338,52 @@ const OUTPUT_BLOCK_FIRST: u32 = 4;
 /// `x` .. `r` (12), `omega_meas[1..4]`, `k_true[1..4]`.
 const OUTPUT_BLOCK_LEN: usize = 20;
 
+/// The serialized model: the parameters, inputs and outputs and, once the plant is built, only
+/// its dynamic state. Loading rebuilds the plant from the (validated) parameters and carries the
+/// dynamic state over, checked (`quadrotor_plant::restore`): a blob cannot bring its own solver
+/// settings, substeps, rotor limits, gravity or fault schedule.
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Saved {
     params: PlantParameters,
     omega_cmd: [f64; 4],
-    sim: Option<Simulation>,
+    sim: Option<SavedSimulation>,
     outputs: Outputs,
     outputs_stale: bool,
+}
+
+/// The dynamic state of a built plant.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SavedSimulation {
+    plant: SavedPlant,
+    noise: NoiseStream,
+}
+
+/// The dynamic state of the integrator, of the kind `plant` selects.
+#[derive(Serialize, Deserialize)]
+enum SavedPlant {
+    Rapier(RapierDynamics),
+    Ode(OdeDynamics),
+}
+
+/// Deepest nesting of CBOR arrays and maps the loader follows. The saved model nests at most 6
+/// deep (model, simulation, plant kind, rotors, condition); a crafted blob nesting hundreds of
+/// maps is refused before the parser's recursion can exhaust a small thread's stack (the test
+/// `deeply_nested_cbor_is_refused_on_a_small_stack` runs it on 128 KiB).
+pub const CBOR_RECURSION_LIMIT: usize = 16;
+
+/// Largest distance of a saved measurement from the truth, in standard deviations of its
+/// noise: the Gaussian sampler draws nothing near it (P(|z| > 64) is below 1e-890), so only a
+/// crafted state exceeds it.
+pub const MEASUREMENT_SIGMAS: f64 = 64.0;
+
+/// Relative tolerance between the plant's clock and the instance's in a deserialized state.
+pub const CLOCK_TOLERANCE: f64 = 1e-6;
+
+/// Names of the Real outputs in `output_block` order, for errors.
+fn output_name(i: usize) -> &'static str {
+    VARIABLES[OUTPUT_BLOCK_FIRST as usize + i].name
 }
 
 fn finite_state(s: &PlantState) -> bool {
@@ -362,10 +467,109 @@ impl QuadrotorPlantModel {
         }
         let crashed = plant.crashed_at().is_some();
         let measured = sim.sensors.measure(&truth);
-        Ok(Outputs {
+        let outputs = Outputs {
             measured,
             k_true: truth.rotor_effectiveness,
             crashed,
+        };
+        Self::check_outputs(&outputs, truth.time)?;
+        Ok(outputs)
+    }
+
+    /// Every Real output finite, else an error naming the first one that is not.
+    fn check_outputs(o: &Outputs, time: f64) -> Result<(), String> {
+        let m = &o.measured;
+        let values = m
+            .position
+            .iter()
+            .chain(&m.velocity)
+            .chain(&m.euler)
+            .chain(&m.body_rates)
+            .chain(&m.rotor_speeds)
+            .chain(&o.k_true);
+        for (i, v) in values.enumerate() {
+            if !v.is_finite() {
+                return Err(format!(
+                    "output `{}` = {v} at plant time {time} s is not finite: the vehicle or its \
+                     measurement left the plant's numeric range (parameters or commands far \
+                     outside a physical vehicle)",
+                    output_name(i)
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A saved measurement `m` of the plant's state `truth` must be one the sensor model can
+    /// draw: the same time, and each component within [`MEASUREMENT_SIGMAS`] standard deviations
+    /// of the truth (exactly the truth where the deviation is 0).
+    fn check_measurement(
+        m: &PlantState,
+        truth: &PlantState,
+        noise: &quadrotor_plant::SensorNoise,
+    ) -> Result<(), String> {
+        if m.time != truth.time {
+            return Err(format!(
+                "serialized model data holds a measurement at t = {} s of a plant at t = {} s",
+                m.time, truth.time
+            ));
+        }
+        let groups: [(&str, &[f64], &[f64], f64); 5] = [
+            ("position", &m.position, &truth.position, noise.position),
+            ("velocity", &m.velocity, &truth.velocity, noise.velocity),
+            ("euler", &m.euler, &truth.euler, noise.euler),
+            (
+                "body_rates",
+                &m.body_rates,
+                &truth.body_rates,
+                noise.body_rates,
+            ),
+            (
+                "rotor_speeds",
+                &m.rotor_speeds,
+                &truth.rotor_speeds,
+                noise.rotor_speeds,
+            ),
+        ];
+        for (name, measured, true_values, sigma) in groups {
+            for (i, (a, b)) in measured.iter().zip(true_values).enumerate() {
+                if (a - b).abs() > MEASUREMENT_SIGMAS * sigma {
+                    return Err(format!(
+                        "serialized model data holds measured {name}[{i}] = {a}, the plant's is \
+                         {b}: allowed within {MEASUREMENT_SIGMAS} x sensor_noise.{name} = {sigma}"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The simulation of `params` (validated into `config`) continuing from `saved`.
+    fn restore_simulation(
+        params: &PlantParameters,
+        config: &PlantConfig,
+        saved: &SavedSimulation,
+    ) -> Result<Simulation, String> {
+        let e = |e: quadrotor_plant::PlantError| format!("serialized model data: {e}");
+        let integrator = match (params.plant_kind, &saved.plant) {
+            (0, SavedPlant::Rapier(d)) => Integrator::Rapier(Box::new(
+                RapierPlant::restore(config, &params.initial, d, MAX_INTEGRATION_STEP)
+                    .map_err(e)?,
+            )),
+            (1, SavedPlant::Ode(d)) => Integrator::Ode(Box::new(
+                OdePlant::restore(config, &params.initial, d, MAX_INTEGRATION_STEP).map_err(e)?,
+            )),
+            (k, _) => {
+                return Err(format!(
+                    "serialized model data holds the state of the other integrator than \
+                     parameter `plant` = {k} selects"
+                ))
+            }
+        };
+        let sensors = SensorModel::with_stream(&config.sensor_noise, &saved.noise).map_err(e)?;
+        Ok(Simulation {
+            integrator,
+            sensors,
         })
     }
 }
@@ -463,7 +667,13 @@ impl Model for QuadrotorPlantModel {
         let saved = Saved {
             params: self.params.clone(),
             omega_cmd: self.omega_cmd,
-            sim: self.sim.clone(),
+            sim: self.sim.as_ref().map(|s| SavedSimulation {
+                plant: match &s.integrator {
+                    Integrator::Rapier(p) => SavedPlant::Rapier(p.dynamics()),
+                    Integrator::Ode(p) => SavedPlant::Ode(p.dynamics()),
+                },
+                noise: s.sensors.stream(),
+            }),
             outputs: self.outputs,
             outputs_stale: self.outputs_stale,
         };
@@ -472,42 +682,76 @@ impl Model for QuadrotorPlantModel {
 
     fn load(bytes: &[u8]) -> Result<Self, String> {
         let mut reader = std::io::Cursor::new(bytes);
-        let saved: Saved = ciborium::from_reader(&mut reader)
-            .map_err(|e| format!("serialized model data cannot be read: {e}"))?;
+        let saved: Saved =
+            ciborium::de::from_reader_with_recursion_limit(&mut reader, CBOR_RECURSION_LIMIT)
+                .map_err(|e| format!("serialized model data cannot be read: {e}"))?;
         let rest = bytes.len() - reader.position() as usize;
         if rest != 0 {
             return Err(format!(
                 "serialized model data has {rest} unexpected trailing bytes"
             ));
         }
-        saved.params.plant_config()?;
+        let config = saved.params.plant_config()?;
         if !saved.omega_cmd.iter().all(|w| w.is_finite()) {
             return Err("serialized model data holds a non-finite rotor command".into());
         }
-        if !finite_state(&saved.outputs.measured)
-            || !saved.outputs.k_true.iter().all(|k| k.is_finite())
-        {
-            return Err("serialized model data holds a non-finite output".into());
-        }
-        if let Some(sim) = &saved.sim {
-            let consistent = match &sim.integrator {
-                Integrator::Rapier(p) => p.checked_state().is_some_and(|s| finite_state(&s)),
-                Integrator::Ode(p) => finite_state(&p.state()),
-            };
-            if !consistent {
-                return Err("serialized model data holds a plant without its body or with a non-finite state".into());
+        Self::check_outputs(&saved.outputs, saved.outputs.measured.time)
+            .map_err(|e| format!("serialized model data: {e}"))?;
+        let sim = match &saved.sim {
+            Some(s) => Some(Self::restore_simulation(&saved.params, &config, s)?),
+            None => None,
+        };
+        if let Some(sim) = &sim {
+            let plant = sim.integrator.plant();
+            let truth = plant.state();
+            if !finite_state(&truth) {
+                return Err("serialized model data holds a plant whose state is not finite".into());
+            }
+            // What the outputs show of the truth without noise must be the truth.
+            if saved.outputs.k_true != truth.rotor_effectiveness {
+                return Err(format!(
+                    "serialized model data holds k_true = {:?}, the plant's rotors have {:?}",
+                    saved.outputs.k_true, truth.rotor_effectiveness
+                ));
+            }
+            Self::check_measurement(&saved.outputs.measured, &truth, &config.sensor_noise)?;
+            if saved.outputs.crashed != plant.crashed_at().is_some() {
+                return Err(format!(
+                    "serialized model data holds crashed = {}, the plant's crash time is {:?}",
+                    saved.outputs.crashed,
+                    plant.crashed_at()
+                ));
             }
         }
         let mut model = QuadrotorPlantModel {
             params: saved.params,
             omega_cmd: saved.omega_cmd,
-            sim: saved.sim,
+            sim,
             outputs: saved.outputs,
             output_block: [0.0; OUTPUT_BLOCK_LEN],
             outputs_stale: saved.outputs_stale,
         };
         model.set_outputs(saved.outputs);
         Ok(model)
+    }
+
+    fn check_clock(&self, start_time: f64, time: f64) -> Result<(), String> {
+        let Some(sim) = &self.sim else {
+            return Ok(());
+        };
+        // The plant's clock sums the steps since fmi2ExitInitializationMode; the instance's is
+        // the importer's. They differ by rounding only (1e6 steps accumulate ~1e-10 relative).
+        let plant = sim.integrator.plant().state().time;
+        let elapsed = time - start_time;
+        let tolerance = CLOCK_TOLERANCE * elapsed.abs().max(1.0);
+        if (plant - elapsed).abs() > tolerance {
+            return Err(format!(
+                "serialized state holds a plant at t = {plant} s after the start, while the \
+                 instance is {elapsed} s after it (time {time} s, start {start_time} s): allowed \
+                 within {tolerance:e} s"
+            ));
+        }
+        Ok(())
     }
 
     fn real_blocks() -> &'static [RealBlock<Self>] {
@@ -534,8 +778,13 @@ impl Model for QuadrotorPlantModel {
              <p>All parameters are fixed: <code>fmi2ExitInitializationMode</code> builds the plant and checks the \
              whole configuration, naming the first offending parameter. Fault slots <code>fault[1..{FAULT_SLOTS}]</code> \
              with <code>rotor</code> = 0 are unused; fault times count from the start of the plant (time 0 at \
-             <code>fmi2ExitInitializationMode</code>). FMU states hold the whole plant, rapier's world included, so \
-             a master can roll it back and step again to the bit.</p>\
+             <code>fmi2ExitInitializationMode</code>). FMU states hold the parameters and the plant's dynamic state \
+             (kinematics, rotor speeds, fault progress, crash time, noise stream), so a master can roll it back and \
+             step again to the bit; a deserialized state rebuilds the plant from its parameters and admits only a \
+             dynamic state within them (finite, unit quaternion, rotor speeds in [0, <code>omega_max</code>], fault \
+             progress and crash time consistent with the plant's clock), naming the first field that is not. After \
+             every step each output is checked finite: a vehicle driven out of the numeric range ends the step with \
+             <code>fmi2Error</code> naming the output.</p>\
              <p>Frames: world frame with z up; body frame x forward, y left, z up; attitude as ZYX Euler angles (roll \
              <code>phi</code>, pitch <code>theta</code>, yaw <code>psi</code>); body rates p, q, r in the body frame. \
              Rotor numbering and spin directions as in eq. (6) of the paper.</p>"
@@ -685,7 +934,7 @@ macro_rules! fault_row {
             variability: Variability::Fixed,
             value: Value::Real {
                 unit: "s",
-                range: RealRange::NON_NEGATIVE,
+                range: ranges::FAULT_TIME,
                 get: |m| m.params.faults[$i].time,
                 set: Some(|m, v| {
                     m.params.faults[$i].time = v;
@@ -769,20 +1018,20 @@ const ROWS: [Variable<M>; TABLE_LEN] = [
             },
             initial_dependencies: &[],
         },
-        real_parameter!("mass", "kg", RealRange::POSITIVE, "True total mass m (Table 1 by default)", config.params.mass),
-        real_parameter!("arm_length", "m", RealRange::POSITIVE, "True distance l from the centre of mass to each rotor axis", config.params.arm_length),
-        real_parameter!("rotor_inertia", "kg.m2", RealRange::NON_NEGATIVE, "True moment of inertia J_R of one rotor about its spin axis", config.params.rotor_inertia),
-        real_parameter!("inertia_x", "kg.m2", RealRange::POSITIVE, "True principal moment of inertia I_x about body x", config.params.inertia_x),
-        real_parameter!("inertia_y", "kg.m2", RealRange::POSITIVE, "True principal moment of inertia I_y about body y", config.params.inertia_y),
-        real_parameter!("inertia_z", "kg.m2", RealRange::POSITIVE, "True principal moment of inertia I_z about body z", config.params.inertia_z),
-        real_parameter!("thrust_coefficient", "N.s2/rad2", RealRange::POSITIVE, "True thrust coefficient K_f: rotor thrust = K_f omega^2", config.params.thrust_coefficient),
-        real_parameter!("drag_coefficient", "N.m.s2/rad2", RealRange::POSITIVE, "True drag-torque coefficient K_m: reaction torque = K_m omega^2", config.params.drag_coefficient),
-        real_parameter!("omega_max", "rad/s", RealRange::POSITIVE, "Maximum rotor speed: commands are limited to [0, omega_max]", config.params.omega_max),
-        real_parameter!("gravity", "m/s2", RealRange::POSITIVE, "Gravitational acceleration g, along -z of the world frame", config.params.gravity),
+        real_parameter!("mass", "kg", ranges::MASS, "True total mass m (Table 1 by default)", config.params.mass),
+        real_parameter!("arm_length", "m", ranges::ARM_LENGTH, "True distance l from the centre of mass to each rotor axis", config.params.arm_length),
+        real_parameter!("rotor_inertia", "kg.m2", ranges::ROTOR_INERTIA, "True moment of inertia J_R of one rotor about its spin axis", config.params.rotor_inertia),
+        real_parameter!("inertia_x", "kg.m2", ranges::INERTIA, "True principal moment of inertia I_x about body x", config.params.inertia_x),
+        real_parameter!("inertia_y", "kg.m2", ranges::INERTIA, "True principal moment of inertia I_y about body y", config.params.inertia_y),
+        real_parameter!("inertia_z", "kg.m2", ranges::INERTIA, "True principal moment of inertia I_z about body z", config.params.inertia_z),
+        real_parameter!("thrust_coefficient", "N.s2/rad2", ranges::ROTOR_COEFFICIENT, "True thrust coefficient K_f: rotor thrust = K_f omega^2", config.params.thrust_coefficient),
+        real_parameter!("drag_coefficient", "N.m.s2/rad2", ranges::ROTOR_COEFFICIENT, "True drag-torque coefficient K_m: reaction torque = K_m omega^2", config.params.drag_coefficient),
+        real_parameter!("omega_max", "rad/s", ranges::OMEGA_MAX, "Maximum rotor speed: commands are limited to [0, omega_max]", config.params.omega_max),
+        real_parameter!("gravity", "m/s2", ranges::GRAVITY, "Gravitational acceleration g, along -z of the world frame", config.params.gravity),
         int_parameter!("motor.kind", 0, 1, "Motor model: 0 = ideal (speed = limited command at once, the paper's assumption); 1 = first-order lag with motor.time_constant", motor_kind),
-        real_parameter!("motor.time_constant", "s", RealRange::POSITIVE, "Time constant T of the first-order motor, T dw/dt = w_target - w (motor.kind = 1)", motor_time_constant),
-        real_parameter!("motor.time_constant_down", "s", RealRange::NON_NEGATIVE, "Time constant of the first-order motor while the speed falls (motor.kind = 1); 0 = motor.time_constant", motor_time_constant_down),
-        real_parameter!("motor.slew_limit", "rad/s2", RealRange::NON_NEGATIVE, "Largest rotor acceleration |dw/dt| of the first-order motor (motor.kind = 1); 0 = no limit", motor_slew_limit),
+        real_parameter!("motor.time_constant", "s", ranges::TIME_CONSTANT, "Time constant T of the first-order motor, T dw/dt = w_target - w (motor.kind = 1)", motor_time_constant),
+        real_parameter!("motor.time_constant_down", "s", ranges::TIME_CONSTANT_DOWN, "Time constant of the first-order motor while the speed falls (motor.kind = 1); 0 = motor.time_constant", motor_time_constant_down),
+        real_parameter!("motor.slew_limit", "rad/s2", ranges::SLEW_LIMIT, "Largest rotor acceleration |dw/dt| of the first-order motor (motor.kind = 1); 0 = no limit", motor_slew_limit),
     fault_row!(rotor, 1, 0),
     fault_row!(time, 1, 0),
     fault_row!(kind, 1, 0),
@@ -799,13 +1048,13 @@ const ROWS: [Variable<M>; TABLE_LEN] = [
     fault_row!(time, 4, 3),
     fault_row!(kind, 4, 3),
     fault_row!(level, 4, 3),
-        real_parameter!("sensor_noise.position", "m", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured position component (0 = exact)", config.sensor_noise.position),
-        real_parameter!("sensor_noise.velocity", "m/s", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured velocity component", config.sensor_noise.velocity),
-        real_parameter!("sensor_noise.euler", "rad", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured Euler angle", config.sensor_noise.euler),
-        real_parameter!("sensor_noise.body_rates", "rad/s", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured body rate", config.sensor_noise.body_rates),
-        real_parameter!("sensor_noise.rotor_speeds", "rad/s", RealRange::NON_NEGATIVE, "Standard deviation of the Gaussian noise on each measured rotor speed (readings stay >= 0)", config.sensor_noise.rotor_speeds),
+        real_parameter!("sensor_noise.position", "m", ranges::NOISE_POSITION, "Standard deviation of the Gaussian noise on each measured position component (0 = exact)", config.sensor_noise.position),
+        real_parameter!("sensor_noise.velocity", "m/s", ranges::NOISE_VELOCITY, "Standard deviation of the Gaussian noise on each measured velocity component", config.sensor_noise.velocity),
+        real_parameter!("sensor_noise.euler", "rad", ranges::NOISE_EULER, "Standard deviation of the Gaussian noise on each measured Euler angle", config.sensor_noise.euler),
+        real_parameter!("sensor_noise.body_rates", "rad/s", ranges::NOISE_BODY_RATES, "Standard deviation of the Gaussian noise on each measured body rate", config.sensor_noise.body_rates),
+        real_parameter!("sensor_noise.rotor_speeds", "rad/s", ranges::NOISE_ROTOR_SPEEDS, "Standard deviation of the Gaussian noise on each measured rotor speed (readings stay >= 0)", config.sensor_noise.rotor_speeds),
         int_parameter!("seed", 0, i32::MAX, "Seed of the measurement-noise stream (ChaCha8), so a run is reproducible", seed),
-        real_parameter!("yaw_damping", "N.m.s/rad", RealRange::NON_NEGATIVE, "Aerodynamic yaw damping c: torque -c r about body z", config.yaw_damping),
+        real_parameter!("yaw_damping", "N.m.s/rad", ranges::YAW_DAMPING, "Aerodynamic yaw damping c: torque -c r about body z", config.yaw_damping),
         Variable::<M> {
             name: "ground",
             description: "A ground plane at ground_height exists; touching it sets crashed",
@@ -820,7 +1069,7 @@ const ROWS: [Variable<M>; TABLE_LEN] = [
             },
             initial_dependencies: &[],
         },
-        real_parameter!("ground_height", "m", RealRange::FINITE, "Height of the ground plane, world z", config.ground_height),
+        real_parameter!("ground_height", "m", ranges::POSITION, "Height of the ground plane, world z", config.ground_height),
         int_parameter!("plant", 0, 1, "Integrator: 0 = rapier3d rigid body; 1 = Newton-Euler equations with fixed-step RK4", plant_kind),
         Variable::<M> {
             name: "substeps",
@@ -838,18 +1087,18 @@ const ROWS: [Variable<M>; TABLE_LEN] = [
             },
             initial_dependencies: &[],
         },
-        real_parameter!("initial.x", "m", RealRange::FINITE, "Initial position x, world frame", initial.position[0]),
-        real_parameter!("initial.y", "m", RealRange::FINITE, "Initial position y, world frame", initial.position[1]),
-        real_parameter!("initial.z", "m", RealRange::FINITE, "Initial position z (altitude), world frame (z up)", initial.position[2]),
-        real_parameter!("initial.vx", "m/s", RealRange::FINITE, "Initial velocity x, world frame", initial.velocity[0]),
-        real_parameter!("initial.vy", "m/s", RealRange::FINITE, "Initial velocity y, world frame", initial.velocity[1]),
-        real_parameter!("initial.vz", "m/s", RealRange::FINITE, "Initial velocity z, world frame", initial.velocity[2]),
-        real_parameter!("initial.phi", "rad", RealRange::FINITE, "Initial roll angle (ZYX Euler)", initial.euler[0]),
+        real_parameter!("initial.x", "m", ranges::POSITION, "Initial position x, world frame", initial.position[0]),
+        real_parameter!("initial.y", "m", ranges::POSITION, "Initial position y, world frame", initial.position[1]),
+        real_parameter!("initial.z", "m", ranges::POSITION, "Initial position z (altitude), world frame (z up)", initial.position[2]),
+        real_parameter!("initial.vx", "m/s", ranges::VELOCITY, "Initial velocity x, world frame", initial.velocity[0]),
+        real_parameter!("initial.vy", "m/s", ranges::VELOCITY, "Initial velocity y, world frame", initial.velocity[1]),
+        real_parameter!("initial.vz", "m/s", ranges::VELOCITY, "Initial velocity z, world frame", initial.velocity[2]),
+        real_parameter!("initial.phi", "rad", ranges::ANGLE, "Initial roll angle (ZYX Euler)", initial.euler[0]),
         real_parameter!("initial.theta", "rad", RealRange::open(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2), "Initial pitch angle (ZYX Euler), inside (-pi/2, pi/2)", initial.euler[1]),
-        real_parameter!("initial.psi", "rad", RealRange::FINITE, "Initial yaw angle (ZYX Euler)", initial.euler[2]),
-        real_parameter!("initial.p", "rad/s", RealRange::FINITE, "Initial angular velocity about body x", initial.body_rates[0]),
-        real_parameter!("initial.q", "rad/s", RealRange::FINITE, "Initial angular velocity about body y", initial.body_rates[1]),
-        real_parameter!("initial.r", "rad/s", RealRange::FINITE, "Initial angular velocity about body z", initial.body_rates[2]),
+        real_parameter!("initial.psi", "rad", ranges::ANGLE, "Initial yaw angle (ZYX Euler)", initial.euler[2]),
+        real_parameter!("initial.p", "rad/s", ranges::BODY_RATE, "Initial angular velocity about body x", initial.body_rates[0]),
+        real_parameter!("initial.q", "rad/s", ranges::BODY_RATE, "Initial angular velocity about body y", initial.body_rates[1]),
+        real_parameter!("initial.r", "rad/s", ranges::BODY_RATE, "Initial angular velocity about body z", initial.body_rates[2]),
 ];
 
 /// Number of rows of the table.

@@ -372,6 +372,27 @@ macro_rules! output {
     };
 }
 
+/// Range of a parameter by its unit: what a flight reference can physically be, wide enough
+/// for any vehicle, narrow enough that a sine's second derivative (amplitude × ω²) and every
+/// value the channel forms stay finite. Positions within 1000 km; angles within a thousand
+/// turns; times within 1e9 s (three decades); angular frequencies within 1e4 rad/s (1.6 kHz,
+/// far beyond any attitude loop).
+const fn parameter_range(unit: &str) -> RealRange {
+    let u = unit.as_bytes();
+    let bound = match u {
+        b"m" => 1e6,
+        b"rad" => 2e3 * std::f64::consts::PI,
+        b"s" => 1e9,
+        b"rad/s" => 1e4,
+        _ => f64::INFINITY,
+    };
+    if bound.is_finite() {
+        RealRange::closed(-bound, bound)
+    } else {
+        RealRange::FINITE
+    }
+}
+
 macro_rules! real_parameter {
     ($name:expr, $unit:expr, $desc:expr, $get:expr, $set:expr) => {
         Variable {
@@ -381,7 +402,7 @@ macro_rules! real_parameter {
             variability: Variability::Fixed,
             value: Value::Real {
                 unit: $unit,
-                range: RealRange::FINITE,
+                range: parameter_range($unit),
                 get: $get,
                 set: Some($set),
             },
@@ -639,15 +660,31 @@ impl Model for ReferenceGenerator {
             ));
         }
         m.validate()?;
-        let finite = m.time.is_finite()
-            && m.outputs
-                .iter()
-                .all(|o| o.value.is_finite() && o.rate.is_finite() && o.accel.is_finite());
-        if !finite {
-            return Err("serialized model data holds a non-finite time or output".into());
+        if !m.time.is_finite() {
+            return Err(format!(
+                "serialized model data holds time = {}: allowed finite",
+                m.time
+            ));
         }
-        m.sync_block();
+        // The outputs are a function of the parameters and the time: recomputed rather than
+        // taken from the bytes, so a crafted state cannot show values its channels do not
+        // produce (an error names an output that is not finite there).
+        m.advance_to(m.time)
+            .map_err(|e| format!("serialized model data: {e}"))?;
         Ok(m)
+    }
+
+    fn check_clock(&self, _start_time: f64, time: f64) -> Result<(), String> {
+        // The outputs are for the instance's time (snapped to the step grid within 1e-9 h).
+        let tolerance = 1e-6 * time.abs().max(1.0);
+        if (self.time - time).abs() > tolerance {
+            return Err(format!(
+                "serialized state holds references for t = {} s, the instance is at {time} s: \
+                 allowed within {tolerance:e} s",
+                self.time
+            ));
+        }
+        Ok(())
     }
 
     fn real_blocks() -> &'static [RealBlock<Self>] {

@@ -60,6 +60,7 @@ pub mod envelope;
 pub mod ode_plant;
 pub mod plant;
 pub mod rapier_plant;
+pub mod restore;
 pub mod rotors;
 pub mod sensors;
 pub mod vehicle;
@@ -71,6 +72,7 @@ pub use config::{
 pub use ode_plant::OdePlant;
 pub use plant::{Plant, PlantState};
 pub use rapier_plant::RapierPlant;
+pub use restore::{NoiseStream, OdeDynamics, RapierDynamics, RotorDynamics};
 pub use rotors::{RotorBank, RotorCondition, RotorWrench};
 pub use sensors::SensorModel;
 pub use vehicle::{euler_from_quaternion, quaternion_from_euler, QuadrotorBody};

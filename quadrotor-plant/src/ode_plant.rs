@@ -21,13 +21,13 @@ use crate::vehicle::{
 
 /// The integrated state.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-struct RigidState {
-    p: Vector3<f64>,
-    v: Vector3<f64>,
+pub(crate) struct RigidState {
+    pub(crate) p: Vector3<f64>,
+    pub(crate) v: Vector3<f64>,
     /// Not kept unit inside a communication step (RK4 stages and substeps); normalised once
     /// at its end.
-    q: Quaternion<f64>,
-    w: Vector3<f64>,
+    pub(crate) q: Quaternion<f64>,
+    pub(crate) w: Vector3<f64>,
 }
 
 impl RigidState {
@@ -91,15 +91,15 @@ fn lowest_z_homogeneous(z: f64, q: &Quaternion<f64>, arm_length: f64) -> f64 {
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct OdePlant {
     params: VehicleParams,
-    rotors: RotorBank,
+    pub(crate) rotors: RotorBank,
     dynamics: RotationalDynamics,
     disturbance: Option<Disturbance>,
     substeps: usize,
-    state: RigidState,
-    time: f64,
+    pub(crate) state: RigidState,
+    pub(crate) time: f64,
     /// Ground height when the ground is enabled, m.
     ground: Option<f64>,
-    crashed_at: Option<f64>,
+    pub(crate) crashed_at: Option<f64>,
 }
 
 /// Inputs held over one substep.

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// True state of the vehicle, SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlantState {
     /// Simulated time, s.
     pub time: f64,

@@ -17,9 +17,9 @@ const CONTACT_MARGIN: f64 = 0.05;
 
 /// Ground contact for crash detection.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
-struct Ground {
-    collider: ColliderHandle,
-    airframe: [ColliderHandle; 2],
+pub(crate) struct Ground {
+    pub(crate) collider: ColliderHandle,
+    pub(crate) airframe: [ColliderHandle; 2],
 }
 
 /// rapier3d (f64) quadrotor plant.
@@ -35,11 +35,11 @@ struct Ground {
 /// cloned) plant continues exactly as the original would.
 #[derive(serde::Serialize, serde::Deserialize)]
 pub struct RapierPlant {
-    world: PhysicsWorld,
-    body: QuadrotorBody,
+    pub(crate) world: PhysicsWorld,
+    pub(crate) body: QuadrotorBody,
     substeps: usize,
-    ground: Option<Ground>,
-    crashed_at: Option<f64>,
+    pub(crate) ground: Option<Ground>,
+    pub(crate) crashed_at: Option<f64>,
 }
 
 impl Clone for RapierPlant {
@@ -179,6 +179,15 @@ impl RapierPlant {
         if near == enabled {
             return;
         }
+        self.set_contact_detection(near);
+    }
+
+    /// Enables or disables the airframe colliders and the solver's contact passes (see
+    /// [`Self::update_contact_detection`]); nothing without a ground.
+    pub(crate) fn set_contact_detection(&mut self, near: bool) {
+        let Some(g) = self.ground else {
+            return;
+        };
         for a in g.airframe {
             if let Some(c) = self.world.colliders.get_mut(a) {
                 c.set_enabled(near);

@@ -10,7 +10,7 @@ use crate::config::{FaultEvent, FaultKind, MotorModel, PlantConfig};
 /// A fault event at `time` is in force from the first (sub)step that starts at or after
 /// `time − FAULT_TIME_TOLERANCE`: the plant's clock is a sum of step sizes and an event meant for
 /// t = 0.2 s must not slip one step because the clock reads 0.19999999999999998.
-const FAULT_TIME_TOLERANCE: f64 = 1e-9;
+pub(crate) const FAULT_TIME_TOLERANCE: f64 = 1e-9;
 
 /// What is currently wrong with one rotor.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -92,31 +92,31 @@ impl RotorWrench {
 /// The four rotors of the true vehicle: limits, motor model and faults.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RotorBank {
-    params: VehicleParams,
+    pub(crate) params: VehicleParams,
     geometry: RotorGeometry,
     motor: MotorModel,
     /// Fault events sorted by time (stable: same-time events apply in file order).
-    schedule: Vec<FaultEvent>,
-    next_event: usize,
-    condition: [RotorCondition; 4],
+    pub(crate) schedule: Vec<FaultEvent>,
+    pub(crate) next_event: usize,
+    pub(crate) condition: [RotorCondition; 4],
     /// Last commands, limited to [0, Ω_max], rad/s.
-    command: [f64; 4],
+    pub(crate) command: [f64; 4],
     /// Speeds the rotors have now, rad/s.
-    speed: [f64; 4],
+    pub(crate) speed: [f64; 4],
     /// Speeds held over the last substep (what the forces used), rad/s.
-    held: [f64; 4],
+    pub(crate) held: [f64; 4],
     /// Spin-up reaction torque of the last substep, N·m (see [`RotorWrench::spin_up_torque`]).
-    spin_up_torque: f64,
+    pub(crate) spin_up_torque: f64,
     /// What [`Self::advance`] needs that is fixed between fault events and step-size changes;
     /// `None` until the next substep rebuilds it. Not serialized: derived from the fields above.
     #[serde(skip)]
-    fixed: Option<PerStepSize>,
+    pub(crate) fixed: Option<PerStepSize>,
 }
 
 /// Per-run constants of [`RotorBank::advance`], so that a square root and an exponential are
 /// taken once per fault event or step size rather than per rotor per substep.
 #[derive(Debug, Clone, Copy)]
-struct PerStepSize {
+pub(crate) struct PerStepSize {
     /// The substep length they are for, s.
     h: f64,
     /// The first-order motor's decay over `h`, exp(−h/τ) for τ up and τ down (unused with ideal

@@ -13,7 +13,7 @@ use crate::vehicle::quaternion_from_euler;
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SensorModel {
     noise: SensorNoise,
-    rng: ChaCha8Rng,
+    pub(crate) rng: ChaCha8Rng,
 }
 
 impl SensorModel {

@@ -128,12 +128,12 @@ pub fn hover_speeds(config: &PlantConfig) -> [f64; 4] {
 /// gyroscopic integration replaced by a more accurate one (see [`Self::apply_rotor_forces`]).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct QuadrotorBody {
-    handle: RigidBodyHandle,
-    rotors: RotorBank,
+    pub(crate) handle: RigidBodyHandle,
+    pub(crate) rotors: RotorBank,
     dynamics: RotationalDynamics,
     disturbance: Option<Disturbance>,
     /// Time of the body's own clock (advanced by `apply_rotor_forces`), s.
-    time: f64,
+    pub(crate) time: f64,
     /// Mass, kg, and gravity vector assumed for the world, m/s² (world frame).
     mass: f64,
     gravity: Vector3<f64>,
@@ -141,11 +141,11 @@ pub struct QuadrotorBody {
     /// the step length, s. rapier's stored velocity is at the half step (see
     /// `apply_rotor_forces`); the true one at the clock time adds the second half of the last
     /// step's acceleration, evaluated with the attitude at the end of the step.
-    last_force_body: Vector3<f64>,
-    last_force_world: Vector3<f64>,
-    last_dt: f64,
+    pub(crate) last_force_body: Vector3<f64>,
+    pub(crate) last_force_world: Vector3<f64>,
+    pub(crate) last_dt: f64,
     /// True body rates at the clock time minus rapier's stored ones, body frame, rad/s.
-    half_kick_angular: Vector3<f64>,
+    pub(crate) half_kick_angular: Vector3<f64>,
 }
 
 impl QuadrotorBody {
