@@ -86,37 +86,37 @@
     <!-- index 25 -->
     <ScalarVariable name="crashed" valueReference="24" description="The airframe has touched the ground (ground = true); the plant keeps integrating" causality="output" variability="discrete"><Boolean/></ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="mass" valueReference="25" description="True total mass m (Table 1 by default)" causality="parameter" variability="fixed" initial="exact"><Real unit="kg" start="0.429" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="mass" valueReference="25" description="True total mass m (Table 1 by default)" causality="parameter" variability="fixed" initial="exact"><Real unit="kg" start="0.429" min="0.0" max="10000.0"/></ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="arm_length" valueReference="26" description="True distance l from the centre of mass to each rotor axis" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.1785" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="arm_length" valueReference="26" description="True distance l from the centre of mass to each rotor axis" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.1785" min="0.0" max="100.0"/></ScalarVariable>
     <!-- index 28 -->
-    <ScalarVariable name="rotor_inertia" valueReference="27" description="True moment of inertia J_R of one rotor about its spin axis" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="2.03e-5" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="rotor_inertia" valueReference="27" description="True moment of inertia J_R of one rotor about its spin axis" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="2.03e-5" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 29 -->
-    <ScalarVariable name="inertia_x" valueReference="28" description="True principal moment of inertia I_x about body x" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.00224" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="inertia_x" valueReference="28" description="True principal moment of inertia I_x about body x" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.00224" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="inertia_y" valueReference="29" description="True principal moment of inertia I_y about body y" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.00298" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="inertia_y" valueReference="29" description="True principal moment of inertia I_y about body y" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.00298" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 31 -->
-    <ScalarVariable name="inertia_z" valueReference="30" description="True principal moment of inertia I_z about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.0048" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="inertia_z" valueReference="30" description="True principal moment of inertia I_z about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="kg.m2" start="0.0048" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 32 -->
-    <ScalarVariable name="thrust_coefficient" valueReference="31" description="True thrust coefficient K_f: rotor thrust = K_f omega^2" causality="parameter" variability="fixed" initial="exact"><Real unit="N.s2/rad2" start="8.05e-6" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="thrust_coefficient" valueReference="31" description="True thrust coefficient K_f: rotor thrust = K_f omega^2" causality="parameter" variability="fixed" initial="exact"><Real unit="N.s2/rad2" start="8.05e-6" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 33 -->
-    <ScalarVariable name="drag_coefficient" valueReference="32" description="True drag-torque coefficient K_m: reaction torque = K_m omega^2" causality="parameter" variability="fixed" initial="exact"><Real unit="N.m.s2/rad2" start="2.42e-7" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="drag_coefficient" valueReference="32" description="True drag-torque coefficient K_m: reaction torque = K_m omega^2" causality="parameter" variability="fixed" initial="exact"><Real unit="N.m.s2/rad2" start="2.42e-7" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 34 -->
-    <ScalarVariable name="omega_max" valueReference="33" description="Maximum rotor speed: commands are limited to [0, omega_max]" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="1047.2" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="omega_max" valueReference="33" description="Maximum rotor speed: commands are limited to [0, omega_max]" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="1047.2" min="0.0" max="100000.0"/></ScalarVariable>
     <!-- index 35 -->
-    <ScalarVariable name="gravity" valueReference="34" description="Gravitational acceleration g, along -z of the world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" start="9.81" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="gravity" valueReference="34" description="Gravitational acceleration g, along -z of the world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s2" start="9.81" min="0.0" max="100.0"/></ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="motor.kind" valueReference="35" description="Motor model: 0 = ideal (speed = limited command at once, the paper&apos;s assumption); 1 = first-order lag with motor.time_constant" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="motor.time_constant" valueReference="36" description="Time constant T of the first-order motor, T dw/dt = w_target - w (motor.kind = 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.02" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="motor.time_constant" valueReference="36" description="Time constant T of the first-order motor, T dw/dt = w_target - w (motor.kind = 1)" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.02" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="motor.time_constant_down" valueReference="37" description="Time constant of the first-order motor while the speed falls (motor.kind = 1); 0 = motor.time_constant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="motor.time_constant_down" valueReference="37" description="Time constant of the first-order motor while the speed falls (motor.kind = 1); 0 = motor.time_constant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="motor.slew_limit" valueReference="38" description="Largest rotor acceleration |dw/dt| of the first-order motor (motor.kind = 1); 0 = no limit" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s2" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="motor.slew_limit" valueReference="38" description="Largest rotor acceleration |dw/dt| of the first-order motor (motor.kind = 1); 0 = no limit" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s2" start="0.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="fault[1].rotor" valueReference="39" description="Fault event 1: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="fault[1].time" valueReference="40" description="Fault event 1: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[1].time" valueReference="40" description="Fault event 1: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 42 -->
     <ScalarVariable name="fault[1].kind" valueReference="41" description="Fault event 1: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 43 -->
@@ -124,7 +124,7 @@
     <!-- index 44 -->
     <ScalarVariable name="fault[2].rotor" valueReference="43" description="Fault event 2: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="fault[2].time" valueReference="44" description="Fault event 2: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[2].time" valueReference="44" description="Fault event 2: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable name="fault[2].kind" valueReference="45" description="Fault event 2: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 47 -->
@@ -132,7 +132,7 @@
     <!-- index 48 -->
     <ScalarVariable name="fault[3].rotor" valueReference="47" description="Fault event 3: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="fault[3].time" valueReference="48" description="Fault event 3: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[3].time" valueReference="48" description="Fault event 3: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 50 -->
     <ScalarVariable name="fault[3].kind" valueReference="49" description="Fault event 3: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 51 -->
@@ -140,57 +140,57 @@
     <!-- index 52 -->
     <ScalarVariable name="fault[4].rotor" valueReference="51" description="Fault event 4: rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="4"/></ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="fault[4].time" valueReference="52" description="Fault event 4: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="fault[4].time" valueReference="52" description="Fault event 4: time at which it starts, counted from the start of the plant" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="0.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 54 -->
     <ScalarVariable name="fault[4].kind" valueReference="53" description="Fault event 4: 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 55 -->
     <ScalarVariable name="fault[4].level" valueReference="54" description="Fault event 4: thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" start="0.0" min="0.0" max="1.0"/></ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="sensor_noise.position" valueReference="55" description="Standard deviation of the Gaussian noise on each measured position component (0 = exact)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.position" valueReference="55" description="Standard deviation of the Gaussian noise on each measured position component (0 = exact)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="sensor_noise.velocity" valueReference="56" description="Standard deviation of the Gaussian noise on each measured velocity component" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.velocity" valueReference="56" description="Standard deviation of the Gaussian noise on each measured velocity component" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="sensor_noise.euler" valueReference="57" description="Standard deviation of the Gaussian noise on each measured Euler angle" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.euler" valueReference="57" description="Standard deviation of the Gaussian noise on each measured Euler angle" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="0.0" max="10.0"/></ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="sensor_noise.body_rates" valueReference="58" description="Standard deviation of the Gaussian noise on each measured body rate" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.body_rates" valueReference="58" description="Standard deviation of the Gaussian noise on each measured body rate" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="0.0" max="1000.0"/></ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="sensor_noise.rotor_speeds" valueReference="59" description="Standard deviation of the Gaussian noise on each measured rotor speed (readings stay &gt;= 0)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="sensor_noise.rotor_speeds" valueReference="59" description="Standard deviation of the Gaussian noise on each measured rotor speed (readings stay &gt;= 0)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="0.0" max="100000.0"/></ScalarVariable>
     <!-- index 61 -->
     <ScalarVariable name="seed" valueReference="60" description="Seed of the measurement-noise stream (ChaCha8), so a run is reproducible" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="2147483647"/></ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="yaw_damping" valueReference="61" description="Aerodynamic yaw damping c: torque -c r about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="N.m.s/rad" start="0.0" min="0.0"/></ScalarVariable>
+    <ScalarVariable name="yaw_damping" valueReference="61" description="Aerodynamic yaw damping c: torque -c r about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="N.m.s/rad" start="0.0" min="0.0" max="1000000.0"/></ScalarVariable>
     <!-- index 63 -->
     <ScalarVariable name="ground" valueReference="62" description="A ground plane at ground_height exists; touching it sets crashed" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="ground_height" valueReference="63" description="Height of the ground plane, world z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="ground_height" valueReference="63" description="Height of the ground plane, world z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 65 -->
     <ScalarVariable name="plant" valueReference="64" description="Integrator: 0 = rapier3d rigid body; 1 = Newton-Euler equations with fixed-step RK4" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="1"/></ScalarVariable>
     <!-- index 66 -->
     <ScalarVariable name="substeps" valueReference="65" description="Plant integration steps per communication step" causality="parameter" variability="fixed" initial="exact"><Integer start="1" min="1" max="1000"/></ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="initial.x" valueReference="66" description="Initial position x, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.x" valueReference="66" description="Initial position x, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="initial.y" valueReference="67" description="Initial position y, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.y" valueReference="67" description="Initial position y, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="initial.z" valueReference="68" description="Initial position z (altitude), world frame (z up)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.z" valueReference="68" description="Initial position z (altitude), world frame (z up)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="initial.vx" valueReference="69" description="Initial velocity x, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.vx" valueReference="69" description="Initial velocity x, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="initial.vy" valueReference="70" description="Initial velocity y, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.vy" valueReference="70" description="Initial velocity y, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="initial.vz" valueReference="71" description="Initial velocity z, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.vz" valueReference="71" description="Initial velocity z, world frame" causality="parameter" variability="fixed" initial="exact"><Real unit="m/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 73 -->
-    <ScalarVariable name="initial.phi" valueReference="72" description="Initial roll angle (ZYX Euler)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.phi" valueReference="72" description="Initial roll angle (ZYX Euler)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 74 -->
     <ScalarVariable name="initial.theta" valueReference="73" description="Initial pitch angle (ZYX Euler), inside (-pi/2, pi/2)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-1.5707963267948966" max="1.5707963267948966"/></ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="initial.psi" valueReference="74" description="Initial yaw angle (ZYX Euler)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.psi" valueReference="74" description="Initial yaw angle (ZYX Euler)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 76 -->
-    <ScalarVariable name="initial.p" valueReference="75" description="Initial angular velocity about body x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.p" valueReference="75" description="Initial angular velocity about body x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 77 -->
-    <ScalarVariable name="initial.q" valueReference="76" description="Initial angular velocity about body y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.q" valueReference="76" description="Initial angular velocity about body y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 78 -->
-    <ScalarVariable name="initial.r" valueReference="77" description="Initial angular velocity about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="initial.r" valueReference="77" description="Initial angular velocity about body z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

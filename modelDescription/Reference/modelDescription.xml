@@ -38,87 +38,87 @@
     <!-- index 4 -->
     <ScalarVariable name="z.kind" valueReference="3" description="Shape of ref.z: 0 constant (z.value), 1 step (z.from before z.time, z.to from then on), 2 sine (z.offset + z.amplitude sin(z.angular_frequency t + z.phase)), 3 table (linear between the z.table_points samples z.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 5 -->
-    <ScalarVariable name="z.value" valueReference="4" description="Constant reference value (kind 0) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.value" valueReference="4" description="Constant reference value (kind 0) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 6 -->
-    <ScalarVariable name="z.from" valueReference="5" description="Step: value before the switch time (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.from" valueReference="5" description="Step: value before the switch time (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 7 -->
-    <ScalarVariable name="z.to" valueReference="6" description="Step: value from the switch time on (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.to" valueReference="6" description="Step: value from the switch time on (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 8 -->
-    <ScalarVariable name="z.time" valueReference="7" description="Step: switch time (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.time" valueReference="7" description="Step: switch time (kind 1) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 9 -->
-    <ScalarVariable name="z.amplitude" valueReference="8" description="Sine: amplitude (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.amplitude" valueReference="8" description="Sine: amplitude (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="z.angular_frequency" valueReference="9" description="Sine: angular frequency omega (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.angular_frequency" valueReference="9" description="Sine: angular frequency omega (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="z.phase" valueReference="10" description="Sine: phase at t = 0 (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.phase" valueReference="10" description="Sine: phase at t = 0 (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 12 -->
-    <ScalarVariable name="z.offset" valueReference="11" description="Sine: offset added to the sine (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.offset" valueReference="11" description="Sine: offset added to the sine (kind 2) of ref.z" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 13 -->
     <ScalarVariable name="z.table_points" valueReference="12" description="Table: number of samples of ref.z used (kind 3), the first z.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
     <!-- index 14 -->
-    <ScalarVariable name="z.table.t[1]" valueReference="13" description="Table: time of sample 1 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[1]" valueReference="13" description="Table: time of sample 1 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 15 -->
-    <ScalarVariable name="z.table.v[1]" valueReference="14" description="Table: value of sample 1 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[1]" valueReference="14" description="Table: value of sample 1 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 16 -->
-    <ScalarVariable name="z.table.t[2]" valueReference="15" description="Table: time of sample 2 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[2]" valueReference="15" description="Table: time of sample 2 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 17 -->
-    <ScalarVariable name="z.table.v[2]" valueReference="16" description="Table: value of sample 2 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[2]" valueReference="16" description="Table: value of sample 2 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 18 -->
-    <ScalarVariable name="z.table.t[3]" valueReference="17" description="Table: time of sample 3 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[3]" valueReference="17" description="Table: time of sample 3 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="z.table.v[3]" valueReference="18" description="Table: value of sample 3 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[3]" valueReference="18" description="Table: value of sample 3 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 20 -->
-    <ScalarVariable name="z.table.t[4]" valueReference="19" description="Table: time of sample 4 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[4]" valueReference="19" description="Table: time of sample 4 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 21 -->
-    <ScalarVariable name="z.table.v[4]" valueReference="20" description="Table: value of sample 4 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[4]" valueReference="20" description="Table: value of sample 4 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="z.table.t[5]" valueReference="21" description="Table: time of sample 5 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[5]" valueReference="21" description="Table: time of sample 5 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="z.table.v[5]" valueReference="22" description="Table: value of sample 5 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[5]" valueReference="22" description="Table: value of sample 5 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="z.table.t[6]" valueReference="23" description="Table: time of sample 6 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[6]" valueReference="23" description="Table: time of sample 6 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="z.table.v[6]" valueReference="24" description="Table: value of sample 6 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[6]" valueReference="24" description="Table: value of sample 6 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="z.table.t[7]" valueReference="25" description="Table: time of sample 7 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[7]" valueReference="25" description="Table: time of sample 7 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="z.table.v[7]" valueReference="26" description="Table: value of sample 7 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[7]" valueReference="26" description="Table: value of sample 7 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 28 -->
-    <ScalarVariable name="z.table.t[8]" valueReference="27" description="Table: time of sample 8 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[8]" valueReference="27" description="Table: time of sample 8 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 29 -->
-    <ScalarVariable name="z.table.v[8]" valueReference="28" description="Table: value of sample 8 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[8]" valueReference="28" description="Table: value of sample 8 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="z.table.t[9]" valueReference="29" description="Table: time of sample 9 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[9]" valueReference="29" description="Table: time of sample 9 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 31 -->
-    <ScalarVariable name="z.table.v[9]" valueReference="30" description="Table: value of sample 9 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[9]" valueReference="30" description="Table: value of sample 9 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 32 -->
-    <ScalarVariable name="z.table.t[10]" valueReference="31" description="Table: time of sample 10 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[10]" valueReference="31" description="Table: time of sample 10 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 33 -->
-    <ScalarVariable name="z.table.v[10]" valueReference="32" description="Table: value of sample 10 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[10]" valueReference="32" description="Table: value of sample 10 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 34 -->
-    <ScalarVariable name="z.table.t[11]" valueReference="33" description="Table: time of sample 11 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[11]" valueReference="33" description="Table: time of sample 11 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 35 -->
-    <ScalarVariable name="z.table.v[11]" valueReference="34" description="Table: value of sample 11 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[11]" valueReference="34" description="Table: value of sample 11 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 36 -->
-    <ScalarVariable name="z.table.t[12]" valueReference="35" description="Table: time of sample 12 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[12]" valueReference="35" description="Table: time of sample 12 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="z.table.v[12]" valueReference="36" description="Table: value of sample 12 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[12]" valueReference="36" description="Table: value of sample 12 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="z.table.t[13]" valueReference="37" description="Table: time of sample 13 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[13]" valueReference="37" description="Table: time of sample 13 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="z.table.v[13]" valueReference="38" description="Table: value of sample 13 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[13]" valueReference="38" description="Table: value of sample 13 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="z.table.t[14]" valueReference="39" description="Table: time of sample 14 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[14]" valueReference="39" description="Table: time of sample 14 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="z.table.v[14]" valueReference="40" description="Table: value of sample 14 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[14]" valueReference="40" description="Table: value of sample 14 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="z.table.t[15]" valueReference="41" description="Table: time of sample 15 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[15]" valueReference="41" description="Table: time of sample 15 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="z.table.v[15]" valueReference="42" description="Table: value of sample 15 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[15]" valueReference="42" description="Table: value of sample 15 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="z.table.t[16]" valueReference="43" description="Table: time of sample 16 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.t[16]" valueReference="43" description="Table: time of sample 16 of ref.z (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="z.table.v[16]" valueReference="44" description="Table: value of sample 16 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="z.table.v[16]" valueReference="44" description="Table: value of sample 16 of ref.z (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 46 -->
     <ScalarVariable name="ref.phi" valueReference="45" description="Roll reference phi_d" causality="output" variability="continuous"><Real unit="rad"/></ScalarVariable>
     <!-- index 47 -->
@@ -128,87 +128,87 @@
     <!-- index 49 -->
     <ScalarVariable name="phi.kind" valueReference="48" description="Shape of ref.phi: 0 constant (phi.value), 1 step (phi.from before phi.time, phi.to from then on), 2 sine (phi.offset + phi.amplitude sin(phi.angular_frequency t + phi.phase)), 3 table (linear between the phi.table_points samples phi.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 50 -->
-    <ScalarVariable name="phi.value" valueReference="49" description="Constant reference value (kind 0) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.value" valueReference="49" description="Constant reference value (kind 0) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 51 -->
-    <ScalarVariable name="phi.from" valueReference="50" description="Step: value before the switch time (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.from" valueReference="50" description="Step: value before the switch time (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 52 -->
-    <ScalarVariable name="phi.to" valueReference="51" description="Step: value from the switch time on (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.to" valueReference="51" description="Step: value from the switch time on (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="phi.time" valueReference="52" description="Step: switch time (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.time" valueReference="52" description="Step: switch time (kind 1) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 54 -->
-    <ScalarVariable name="phi.amplitude" valueReference="53" description="Sine: amplitude (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.amplitude" valueReference="53" description="Sine: amplitude (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 55 -->
-    <ScalarVariable name="phi.angular_frequency" valueReference="54" description="Sine: angular frequency omega (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.angular_frequency" valueReference="54" description="Sine: angular frequency omega (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="phi.phase" valueReference="55" description="Sine: phase at t = 0 (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.phase" valueReference="55" description="Sine: phase at t = 0 (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="phi.offset" valueReference="56" description="Sine: offset added to the sine (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.offset" valueReference="56" description="Sine: offset added to the sine (kind 2) of ref.phi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 58 -->
     <ScalarVariable name="phi.table_points" valueReference="57" description="Table: number of samples of ref.phi used (kind 3), the first phi.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="phi.table.t[1]" valueReference="58" description="Table: time of sample 1 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[1]" valueReference="58" description="Table: time of sample 1 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="phi.table.v[1]" valueReference="59" description="Table: value of sample 1 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[1]" valueReference="59" description="Table: value of sample 1 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 61 -->
-    <ScalarVariable name="phi.table.t[2]" valueReference="60" description="Table: time of sample 2 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[2]" valueReference="60" description="Table: time of sample 2 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="phi.table.v[2]" valueReference="61" description="Table: value of sample 2 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[2]" valueReference="61" description="Table: value of sample 2 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="phi.table.t[3]" valueReference="62" description="Table: time of sample 3 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[3]" valueReference="62" description="Table: time of sample 3 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="phi.table.v[3]" valueReference="63" description="Table: value of sample 3 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[3]" valueReference="63" description="Table: value of sample 3 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="phi.table.t[4]" valueReference="64" description="Table: time of sample 4 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[4]" valueReference="64" description="Table: time of sample 4 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="phi.table.v[4]" valueReference="65" description="Table: value of sample 4 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[4]" valueReference="65" description="Table: value of sample 4 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="phi.table.t[5]" valueReference="66" description="Table: time of sample 5 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[5]" valueReference="66" description="Table: time of sample 5 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="phi.table.v[5]" valueReference="67" description="Table: value of sample 5 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[5]" valueReference="67" description="Table: value of sample 5 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="phi.table.t[6]" valueReference="68" description="Table: time of sample 6 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[6]" valueReference="68" description="Table: time of sample 6 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="phi.table.v[6]" valueReference="69" description="Table: value of sample 6 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[6]" valueReference="69" description="Table: value of sample 6 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="phi.table.t[7]" valueReference="70" description="Table: time of sample 7 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[7]" valueReference="70" description="Table: time of sample 7 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="phi.table.v[7]" valueReference="71" description="Table: value of sample 7 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[7]" valueReference="71" description="Table: value of sample 7 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 73 -->
-    <ScalarVariable name="phi.table.t[8]" valueReference="72" description="Table: time of sample 8 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[8]" valueReference="72" description="Table: time of sample 8 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 74 -->
-    <ScalarVariable name="phi.table.v[8]" valueReference="73" description="Table: value of sample 8 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[8]" valueReference="73" description="Table: value of sample 8 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="phi.table.t[9]" valueReference="74" description="Table: time of sample 9 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[9]" valueReference="74" description="Table: time of sample 9 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 76 -->
-    <ScalarVariable name="phi.table.v[9]" valueReference="75" description="Table: value of sample 9 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[9]" valueReference="75" description="Table: value of sample 9 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 77 -->
-    <ScalarVariable name="phi.table.t[10]" valueReference="76" description="Table: time of sample 10 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[10]" valueReference="76" description="Table: time of sample 10 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 78 -->
-    <ScalarVariable name="phi.table.v[10]" valueReference="77" description="Table: value of sample 10 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[10]" valueReference="77" description="Table: value of sample 10 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 79 -->
-    <ScalarVariable name="phi.table.t[11]" valueReference="78" description="Table: time of sample 11 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[11]" valueReference="78" description="Table: time of sample 11 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 80 -->
-    <ScalarVariable name="phi.table.v[11]" valueReference="79" description="Table: value of sample 11 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[11]" valueReference="79" description="Table: value of sample 11 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 81 -->
-    <ScalarVariable name="phi.table.t[12]" valueReference="80" description="Table: time of sample 12 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[12]" valueReference="80" description="Table: time of sample 12 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 82 -->
-    <ScalarVariable name="phi.table.v[12]" valueReference="81" description="Table: value of sample 12 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[12]" valueReference="81" description="Table: value of sample 12 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 83 -->
-    <ScalarVariable name="phi.table.t[13]" valueReference="82" description="Table: time of sample 13 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[13]" valueReference="82" description="Table: time of sample 13 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 84 -->
-    <ScalarVariable name="phi.table.v[13]" valueReference="83" description="Table: value of sample 13 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[13]" valueReference="83" description="Table: value of sample 13 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 85 -->
-    <ScalarVariable name="phi.table.t[14]" valueReference="84" description="Table: time of sample 14 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[14]" valueReference="84" description="Table: time of sample 14 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 86 -->
-    <ScalarVariable name="phi.table.v[14]" valueReference="85" description="Table: value of sample 14 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[14]" valueReference="85" description="Table: value of sample 14 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 87 -->
-    <ScalarVariable name="phi.table.t[15]" valueReference="86" description="Table: time of sample 15 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[15]" valueReference="86" description="Table: time of sample 15 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 88 -->
-    <ScalarVariable name="phi.table.v[15]" valueReference="87" description="Table: value of sample 15 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[15]" valueReference="87" description="Table: value of sample 15 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 89 -->
-    <ScalarVariable name="phi.table.t[16]" valueReference="88" description="Table: time of sample 16 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.t[16]" valueReference="88" description="Table: time of sample 16 of ref.phi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 90 -->
-    <ScalarVariable name="phi.table.v[16]" valueReference="89" description="Table: value of sample 16 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="phi.table.v[16]" valueReference="89" description="Table: value of sample 16 of ref.phi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 91 -->
     <ScalarVariable name="ref.theta" valueReference="90" description="Pitch reference theta_d" causality="output" variability="continuous"><Real unit="rad"/></ScalarVariable>
     <!-- index 92 -->
@@ -218,87 +218,87 @@
     <!-- index 94 -->
     <ScalarVariable name="theta.kind" valueReference="93" description="Shape of ref.theta: 0 constant (theta.value), 1 step (theta.from before theta.time, theta.to from then on), 2 sine (theta.offset + theta.amplitude sin(theta.angular_frequency t + theta.phase)), 3 table (linear between the theta.table_points samples theta.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 95 -->
-    <ScalarVariable name="theta.value" valueReference="94" description="Constant reference value (kind 0) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.value" valueReference="94" description="Constant reference value (kind 0) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 96 -->
-    <ScalarVariable name="theta.from" valueReference="95" description="Step: value before the switch time (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.from" valueReference="95" description="Step: value before the switch time (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 97 -->
-    <ScalarVariable name="theta.to" valueReference="96" description="Step: value from the switch time on (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.to" valueReference="96" description="Step: value from the switch time on (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 98 -->
-    <ScalarVariable name="theta.time" valueReference="97" description="Step: switch time (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.time" valueReference="97" description="Step: switch time (kind 1) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 99 -->
-    <ScalarVariable name="theta.amplitude" valueReference="98" description="Sine: amplitude (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.amplitude" valueReference="98" description="Sine: amplitude (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 100 -->
-    <ScalarVariable name="theta.angular_frequency" valueReference="99" description="Sine: angular frequency omega (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.angular_frequency" valueReference="99" description="Sine: angular frequency omega (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 101 -->
-    <ScalarVariable name="theta.phase" valueReference="100" description="Sine: phase at t = 0 (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.phase" valueReference="100" description="Sine: phase at t = 0 (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 102 -->
-    <ScalarVariable name="theta.offset" valueReference="101" description="Sine: offset added to the sine (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.offset" valueReference="101" description="Sine: offset added to the sine (kind 2) of ref.theta" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 103 -->
     <ScalarVariable name="theta.table_points" valueReference="102" description="Table: number of samples of ref.theta used (kind 3), the first theta.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
     <!-- index 104 -->
-    <ScalarVariable name="theta.table.t[1]" valueReference="103" description="Table: time of sample 1 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[1]" valueReference="103" description="Table: time of sample 1 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 105 -->
-    <ScalarVariable name="theta.table.v[1]" valueReference="104" description="Table: value of sample 1 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[1]" valueReference="104" description="Table: value of sample 1 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 106 -->
-    <ScalarVariable name="theta.table.t[2]" valueReference="105" description="Table: time of sample 2 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[2]" valueReference="105" description="Table: time of sample 2 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 107 -->
-    <ScalarVariable name="theta.table.v[2]" valueReference="106" description="Table: value of sample 2 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[2]" valueReference="106" description="Table: value of sample 2 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 108 -->
-    <ScalarVariable name="theta.table.t[3]" valueReference="107" description="Table: time of sample 3 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[3]" valueReference="107" description="Table: time of sample 3 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 109 -->
-    <ScalarVariable name="theta.table.v[3]" valueReference="108" description="Table: value of sample 3 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[3]" valueReference="108" description="Table: value of sample 3 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 110 -->
-    <ScalarVariable name="theta.table.t[4]" valueReference="109" description="Table: time of sample 4 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[4]" valueReference="109" description="Table: time of sample 4 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 111 -->
-    <ScalarVariable name="theta.table.v[4]" valueReference="110" description="Table: value of sample 4 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[4]" valueReference="110" description="Table: value of sample 4 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 112 -->
-    <ScalarVariable name="theta.table.t[5]" valueReference="111" description="Table: time of sample 5 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[5]" valueReference="111" description="Table: time of sample 5 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 113 -->
-    <ScalarVariable name="theta.table.v[5]" valueReference="112" description="Table: value of sample 5 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[5]" valueReference="112" description="Table: value of sample 5 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 114 -->
-    <ScalarVariable name="theta.table.t[6]" valueReference="113" description="Table: time of sample 6 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[6]" valueReference="113" description="Table: time of sample 6 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 115 -->
-    <ScalarVariable name="theta.table.v[6]" valueReference="114" description="Table: value of sample 6 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[6]" valueReference="114" description="Table: value of sample 6 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 116 -->
-    <ScalarVariable name="theta.table.t[7]" valueReference="115" description="Table: time of sample 7 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[7]" valueReference="115" description="Table: time of sample 7 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 117 -->
-    <ScalarVariable name="theta.table.v[7]" valueReference="116" description="Table: value of sample 7 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[7]" valueReference="116" description="Table: value of sample 7 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 118 -->
-    <ScalarVariable name="theta.table.t[8]" valueReference="117" description="Table: time of sample 8 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[8]" valueReference="117" description="Table: time of sample 8 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 119 -->
-    <ScalarVariable name="theta.table.v[8]" valueReference="118" description="Table: value of sample 8 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[8]" valueReference="118" description="Table: value of sample 8 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 120 -->
-    <ScalarVariable name="theta.table.t[9]" valueReference="119" description="Table: time of sample 9 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[9]" valueReference="119" description="Table: time of sample 9 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 121 -->
-    <ScalarVariable name="theta.table.v[9]" valueReference="120" description="Table: value of sample 9 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[9]" valueReference="120" description="Table: value of sample 9 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 122 -->
-    <ScalarVariable name="theta.table.t[10]" valueReference="121" description="Table: time of sample 10 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[10]" valueReference="121" description="Table: time of sample 10 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 123 -->
-    <ScalarVariable name="theta.table.v[10]" valueReference="122" description="Table: value of sample 10 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[10]" valueReference="122" description="Table: value of sample 10 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 124 -->
-    <ScalarVariable name="theta.table.t[11]" valueReference="123" description="Table: time of sample 11 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[11]" valueReference="123" description="Table: time of sample 11 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 125 -->
-    <ScalarVariable name="theta.table.v[11]" valueReference="124" description="Table: value of sample 11 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[11]" valueReference="124" description="Table: value of sample 11 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 126 -->
-    <ScalarVariable name="theta.table.t[12]" valueReference="125" description="Table: time of sample 12 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[12]" valueReference="125" description="Table: time of sample 12 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 127 -->
-    <ScalarVariable name="theta.table.v[12]" valueReference="126" description="Table: value of sample 12 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[12]" valueReference="126" description="Table: value of sample 12 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 128 -->
-    <ScalarVariable name="theta.table.t[13]" valueReference="127" description="Table: time of sample 13 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[13]" valueReference="127" description="Table: time of sample 13 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 129 -->
-    <ScalarVariable name="theta.table.v[13]" valueReference="128" description="Table: value of sample 13 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[13]" valueReference="128" description="Table: value of sample 13 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 130 -->
-    <ScalarVariable name="theta.table.t[14]" valueReference="129" description="Table: time of sample 14 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[14]" valueReference="129" description="Table: time of sample 14 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 131 -->
-    <ScalarVariable name="theta.table.v[14]" valueReference="130" description="Table: value of sample 14 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[14]" valueReference="130" description="Table: value of sample 14 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 132 -->
-    <ScalarVariable name="theta.table.t[15]" valueReference="131" description="Table: time of sample 15 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[15]" valueReference="131" description="Table: time of sample 15 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 133 -->
-    <ScalarVariable name="theta.table.v[15]" valueReference="132" description="Table: value of sample 15 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[15]" valueReference="132" description="Table: value of sample 15 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 134 -->
-    <ScalarVariable name="theta.table.t[16]" valueReference="133" description="Table: time of sample 16 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.t[16]" valueReference="133" description="Table: time of sample 16 of ref.theta (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 135 -->
-    <ScalarVariable name="theta.table.v[16]" valueReference="134" description="Table: value of sample 16 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="theta.table.v[16]" valueReference="134" description="Table: value of sample 16 of ref.theta (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 136 -->
     <ScalarVariable name="ref.psi" valueReference="135" description="Yaw reference psi_d" causality="output" variability="continuous"><Real unit="rad"/></ScalarVariable>
     <!-- index 137 -->
@@ -308,87 +308,87 @@
     <!-- index 139 -->
     <ScalarVariable name="psi.kind" valueReference="138" description="Shape of ref.psi: 0 constant (psi.value), 1 step (psi.from before psi.time, psi.to from then on), 2 sine (psi.offset + psi.amplitude sin(psi.angular_frequency t + psi.phase)), 3 table (linear between the psi.table_points samples psi.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 140 -->
-    <ScalarVariable name="psi.value" valueReference="139" description="Constant reference value (kind 0) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.value" valueReference="139" description="Constant reference value (kind 0) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 141 -->
-    <ScalarVariable name="psi.from" valueReference="140" description="Step: value before the switch time (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.from" valueReference="140" description="Step: value before the switch time (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 142 -->
-    <ScalarVariable name="psi.to" valueReference="141" description="Step: value from the switch time on (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.to" valueReference="141" description="Step: value from the switch time on (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 143 -->
-    <ScalarVariable name="psi.time" valueReference="142" description="Step: switch time (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.time" valueReference="142" description="Step: switch time (kind 1) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 144 -->
-    <ScalarVariable name="psi.amplitude" valueReference="143" description="Sine: amplitude (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.amplitude" valueReference="143" description="Sine: amplitude (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 145 -->
-    <ScalarVariable name="psi.angular_frequency" valueReference="144" description="Sine: angular frequency omega (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.angular_frequency" valueReference="144" description="Sine: angular frequency omega (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 146 -->
-    <ScalarVariable name="psi.phase" valueReference="145" description="Sine: phase at t = 0 (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.phase" valueReference="145" description="Sine: phase at t = 0 (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 147 -->
-    <ScalarVariable name="psi.offset" valueReference="146" description="Sine: offset added to the sine (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.offset" valueReference="146" description="Sine: offset added to the sine (kind 2) of ref.psi" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 148 -->
     <ScalarVariable name="psi.table_points" valueReference="147" description="Table: number of samples of ref.psi used (kind 3), the first psi.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
     <!-- index 149 -->
-    <ScalarVariable name="psi.table.t[1]" valueReference="148" description="Table: time of sample 1 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[1]" valueReference="148" description="Table: time of sample 1 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 150 -->
-    <ScalarVariable name="psi.table.v[1]" valueReference="149" description="Table: value of sample 1 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[1]" valueReference="149" description="Table: value of sample 1 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 151 -->
-    <ScalarVariable name="psi.table.t[2]" valueReference="150" description="Table: time of sample 2 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[2]" valueReference="150" description="Table: time of sample 2 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 152 -->
-    <ScalarVariable name="psi.table.v[2]" valueReference="151" description="Table: value of sample 2 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[2]" valueReference="151" description="Table: value of sample 2 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 153 -->
-    <ScalarVariable name="psi.table.t[3]" valueReference="152" description="Table: time of sample 3 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[3]" valueReference="152" description="Table: time of sample 3 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 154 -->
-    <ScalarVariable name="psi.table.v[3]" valueReference="153" description="Table: value of sample 3 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[3]" valueReference="153" description="Table: value of sample 3 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 155 -->
-    <ScalarVariable name="psi.table.t[4]" valueReference="154" description="Table: time of sample 4 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[4]" valueReference="154" description="Table: time of sample 4 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 156 -->
-    <ScalarVariable name="psi.table.v[4]" valueReference="155" description="Table: value of sample 4 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[4]" valueReference="155" description="Table: value of sample 4 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 157 -->
-    <ScalarVariable name="psi.table.t[5]" valueReference="156" description="Table: time of sample 5 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[5]" valueReference="156" description="Table: time of sample 5 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 158 -->
-    <ScalarVariable name="psi.table.v[5]" valueReference="157" description="Table: value of sample 5 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[5]" valueReference="157" description="Table: value of sample 5 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 159 -->
-    <ScalarVariable name="psi.table.t[6]" valueReference="158" description="Table: time of sample 6 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[6]" valueReference="158" description="Table: time of sample 6 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 160 -->
-    <ScalarVariable name="psi.table.v[6]" valueReference="159" description="Table: value of sample 6 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[6]" valueReference="159" description="Table: value of sample 6 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 161 -->
-    <ScalarVariable name="psi.table.t[7]" valueReference="160" description="Table: time of sample 7 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[7]" valueReference="160" description="Table: time of sample 7 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 162 -->
-    <ScalarVariable name="psi.table.v[7]" valueReference="161" description="Table: value of sample 7 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[7]" valueReference="161" description="Table: value of sample 7 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 163 -->
-    <ScalarVariable name="psi.table.t[8]" valueReference="162" description="Table: time of sample 8 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[8]" valueReference="162" description="Table: time of sample 8 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 164 -->
-    <ScalarVariable name="psi.table.v[8]" valueReference="163" description="Table: value of sample 8 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[8]" valueReference="163" description="Table: value of sample 8 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 165 -->
-    <ScalarVariable name="psi.table.t[9]" valueReference="164" description="Table: time of sample 9 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[9]" valueReference="164" description="Table: time of sample 9 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 166 -->
-    <ScalarVariable name="psi.table.v[9]" valueReference="165" description="Table: value of sample 9 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[9]" valueReference="165" description="Table: value of sample 9 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 167 -->
-    <ScalarVariable name="psi.table.t[10]" valueReference="166" description="Table: time of sample 10 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[10]" valueReference="166" description="Table: time of sample 10 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 168 -->
-    <ScalarVariable name="psi.table.v[10]" valueReference="167" description="Table: value of sample 10 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[10]" valueReference="167" description="Table: value of sample 10 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 169 -->
-    <ScalarVariable name="psi.table.t[11]" valueReference="168" description="Table: time of sample 11 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[11]" valueReference="168" description="Table: time of sample 11 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 170 -->
-    <ScalarVariable name="psi.table.v[11]" valueReference="169" description="Table: value of sample 11 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[11]" valueReference="169" description="Table: value of sample 11 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 171 -->
-    <ScalarVariable name="psi.table.t[12]" valueReference="170" description="Table: time of sample 12 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[12]" valueReference="170" description="Table: time of sample 12 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 172 -->
-    <ScalarVariable name="psi.table.v[12]" valueReference="171" description="Table: value of sample 12 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[12]" valueReference="171" description="Table: value of sample 12 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 173 -->
-    <ScalarVariable name="psi.table.t[13]" valueReference="172" description="Table: time of sample 13 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[13]" valueReference="172" description="Table: time of sample 13 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 174 -->
-    <ScalarVariable name="psi.table.v[13]" valueReference="173" description="Table: value of sample 13 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[13]" valueReference="173" description="Table: value of sample 13 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 175 -->
-    <ScalarVariable name="psi.table.t[14]" valueReference="174" description="Table: time of sample 14 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[14]" valueReference="174" description="Table: time of sample 14 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 176 -->
-    <ScalarVariable name="psi.table.v[14]" valueReference="175" description="Table: value of sample 14 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[14]" valueReference="175" description="Table: value of sample 14 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 177 -->
-    <ScalarVariable name="psi.table.t[15]" valueReference="176" description="Table: time of sample 15 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[15]" valueReference="176" description="Table: time of sample 15 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 178 -->
-    <ScalarVariable name="psi.table.v[15]" valueReference="177" description="Table: value of sample 15 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[15]" valueReference="177" description="Table: value of sample 15 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 179 -->
-    <ScalarVariable name="psi.table.t[16]" valueReference="178" description="Table: time of sample 16 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.t[16]" valueReference="178" description="Table: time of sample 16 of ref.psi (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 180 -->
-    <ScalarVariable name="psi.table.v[16]" valueReference="179" description="Table: value of sample 16 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="psi.table.v[16]" valueReference="179" description="Table: value of sample 16 of ref.psi (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 181 -->
     <ScalarVariable name="ref.x" valueReference="180" description="Horizontal position reference x_d, world frame (the controller&apos;s outer loop)" causality="output" variability="continuous"><Real unit="m"/></ScalarVariable>
     <!-- index 182 -->
@@ -398,87 +398,87 @@
     <!-- index 184 -->
     <ScalarVariable name="x.kind" valueReference="183" description="Shape of ref.x: 0 constant (x.value), 1 step (x.from before x.time, x.to from then on), 2 sine (x.offset + x.amplitude sin(x.angular_frequency t + x.phase)), 3 table (linear between the x.table_points samples x.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 185 -->
-    <ScalarVariable name="x.value" valueReference="184" description="Constant reference value (kind 0) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.value" valueReference="184" description="Constant reference value (kind 0) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 186 -->
-    <ScalarVariable name="x.from" valueReference="185" description="Step: value before the switch time (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.from" valueReference="185" description="Step: value before the switch time (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 187 -->
-    <ScalarVariable name="x.to" valueReference="186" description="Step: value from the switch time on (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.to" valueReference="186" description="Step: value from the switch time on (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 188 -->
-    <ScalarVariable name="x.time" valueReference="187" description="Step: switch time (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.time" valueReference="187" description="Step: switch time (kind 1) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 189 -->
-    <ScalarVariable name="x.amplitude" valueReference="188" description="Sine: amplitude (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.amplitude" valueReference="188" description="Sine: amplitude (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 190 -->
-    <ScalarVariable name="x.angular_frequency" valueReference="189" description="Sine: angular frequency omega (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.angular_frequency" valueReference="189" description="Sine: angular frequency omega (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 191 -->
-    <ScalarVariable name="x.phase" valueReference="190" description="Sine: phase at t = 0 (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.phase" valueReference="190" description="Sine: phase at t = 0 (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 192 -->
-    <ScalarVariable name="x.offset" valueReference="191" description="Sine: offset added to the sine (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.offset" valueReference="191" description="Sine: offset added to the sine (kind 2) of ref.x" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 193 -->
     <ScalarVariable name="x.table_points" valueReference="192" description="Table: number of samples of ref.x used (kind 3), the first x.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
     <!-- index 194 -->
-    <ScalarVariable name="x.table.t[1]" valueReference="193" description="Table: time of sample 1 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[1]" valueReference="193" description="Table: time of sample 1 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 195 -->
-    <ScalarVariable name="x.table.v[1]" valueReference="194" description="Table: value of sample 1 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[1]" valueReference="194" description="Table: value of sample 1 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 196 -->
-    <ScalarVariable name="x.table.t[2]" valueReference="195" description="Table: time of sample 2 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[2]" valueReference="195" description="Table: time of sample 2 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 197 -->
-    <ScalarVariable name="x.table.v[2]" valueReference="196" description="Table: value of sample 2 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[2]" valueReference="196" description="Table: value of sample 2 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 198 -->
-    <ScalarVariable name="x.table.t[3]" valueReference="197" description="Table: time of sample 3 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[3]" valueReference="197" description="Table: time of sample 3 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 199 -->
-    <ScalarVariable name="x.table.v[3]" valueReference="198" description="Table: value of sample 3 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[3]" valueReference="198" description="Table: value of sample 3 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 200 -->
-    <ScalarVariable name="x.table.t[4]" valueReference="199" description="Table: time of sample 4 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[4]" valueReference="199" description="Table: time of sample 4 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 201 -->
-    <ScalarVariable name="x.table.v[4]" valueReference="200" description="Table: value of sample 4 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[4]" valueReference="200" description="Table: value of sample 4 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 202 -->
-    <ScalarVariable name="x.table.t[5]" valueReference="201" description="Table: time of sample 5 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[5]" valueReference="201" description="Table: time of sample 5 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 203 -->
-    <ScalarVariable name="x.table.v[5]" valueReference="202" description="Table: value of sample 5 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[5]" valueReference="202" description="Table: value of sample 5 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 204 -->
-    <ScalarVariable name="x.table.t[6]" valueReference="203" description="Table: time of sample 6 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[6]" valueReference="203" description="Table: time of sample 6 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 205 -->
-    <ScalarVariable name="x.table.v[6]" valueReference="204" description="Table: value of sample 6 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[6]" valueReference="204" description="Table: value of sample 6 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 206 -->
-    <ScalarVariable name="x.table.t[7]" valueReference="205" description="Table: time of sample 7 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[7]" valueReference="205" description="Table: time of sample 7 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 207 -->
-    <ScalarVariable name="x.table.v[7]" valueReference="206" description="Table: value of sample 7 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[7]" valueReference="206" description="Table: value of sample 7 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 208 -->
-    <ScalarVariable name="x.table.t[8]" valueReference="207" description="Table: time of sample 8 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[8]" valueReference="207" description="Table: time of sample 8 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 209 -->
-    <ScalarVariable name="x.table.v[8]" valueReference="208" description="Table: value of sample 8 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[8]" valueReference="208" description="Table: value of sample 8 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 210 -->
-    <ScalarVariable name="x.table.t[9]" valueReference="209" description="Table: time of sample 9 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[9]" valueReference="209" description="Table: time of sample 9 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 211 -->
-    <ScalarVariable name="x.table.v[9]" valueReference="210" description="Table: value of sample 9 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[9]" valueReference="210" description="Table: value of sample 9 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 212 -->
-    <ScalarVariable name="x.table.t[10]" valueReference="211" description="Table: time of sample 10 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[10]" valueReference="211" description="Table: time of sample 10 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 213 -->
-    <ScalarVariable name="x.table.v[10]" valueReference="212" description="Table: value of sample 10 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[10]" valueReference="212" description="Table: value of sample 10 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 214 -->
-    <ScalarVariable name="x.table.t[11]" valueReference="213" description="Table: time of sample 11 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[11]" valueReference="213" description="Table: time of sample 11 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 215 -->
-    <ScalarVariable name="x.table.v[11]" valueReference="214" description="Table: value of sample 11 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[11]" valueReference="214" description="Table: value of sample 11 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 216 -->
-    <ScalarVariable name="x.table.t[12]" valueReference="215" description="Table: time of sample 12 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[12]" valueReference="215" description="Table: time of sample 12 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 217 -->
-    <ScalarVariable name="x.table.v[12]" valueReference="216" description="Table: value of sample 12 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[12]" valueReference="216" description="Table: value of sample 12 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 218 -->
-    <ScalarVariable name="x.table.t[13]" valueReference="217" description="Table: time of sample 13 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[13]" valueReference="217" description="Table: time of sample 13 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 219 -->
-    <ScalarVariable name="x.table.v[13]" valueReference="218" description="Table: value of sample 13 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[13]" valueReference="218" description="Table: value of sample 13 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 220 -->
-    <ScalarVariable name="x.table.t[14]" valueReference="219" description="Table: time of sample 14 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[14]" valueReference="219" description="Table: time of sample 14 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 221 -->
-    <ScalarVariable name="x.table.v[14]" valueReference="220" description="Table: value of sample 14 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[14]" valueReference="220" description="Table: value of sample 14 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 222 -->
-    <ScalarVariable name="x.table.t[15]" valueReference="221" description="Table: time of sample 15 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[15]" valueReference="221" description="Table: time of sample 15 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 223 -->
-    <ScalarVariable name="x.table.v[15]" valueReference="222" description="Table: value of sample 15 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[15]" valueReference="222" description="Table: value of sample 15 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 224 -->
-    <ScalarVariable name="x.table.t[16]" valueReference="223" description="Table: time of sample 16 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.t[16]" valueReference="223" description="Table: time of sample 16 of ref.x (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 225 -->
-    <ScalarVariable name="x.table.v[16]" valueReference="224" description="Table: value of sample 16 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="x.table.v[16]" valueReference="224" description="Table: value of sample 16 of ref.x (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 226 -->
     <ScalarVariable name="ref.y" valueReference="225" description="Horizontal position reference y_d, world frame (the controller&apos;s outer loop)" causality="output" variability="continuous"><Real unit="m"/></ScalarVariable>
     <!-- index 227 -->
@@ -488,87 +488,87 @@
     <!-- index 229 -->
     <ScalarVariable name="y.kind" valueReference="228" description="Shape of ref.y: 0 constant (y.value), 1 step (y.from before y.time, y.to from then on), 2 sine (y.offset + y.amplitude sin(y.angular_frequency t + y.phase)), 3 table (linear between the y.table_points samples y.table.t/v[k], held outside)" causality="parameter" variability="fixed" initial="exact"><Integer start="0" min="0" max="3"/></ScalarVariable>
     <!-- index 230 -->
-    <ScalarVariable name="y.value" valueReference="229" description="Constant reference value (kind 0) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.value" valueReference="229" description="Constant reference value (kind 0) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 231 -->
-    <ScalarVariable name="y.from" valueReference="230" description="Step: value before the switch time (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.from" valueReference="230" description="Step: value before the switch time (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 232 -->
-    <ScalarVariable name="y.to" valueReference="231" description="Step: value from the switch time on (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.to" valueReference="231" description="Step: value from the switch time on (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 233 -->
-    <ScalarVariable name="y.time" valueReference="232" description="Step: switch time (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.time" valueReference="232" description="Step: switch time (kind 1) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 234 -->
-    <ScalarVariable name="y.amplitude" valueReference="233" description="Sine: amplitude (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.amplitude" valueReference="233" description="Sine: amplitude (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 235 -->
-    <ScalarVariable name="y.angular_frequency" valueReference="234" description="Sine: angular frequency omega (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.angular_frequency" valueReference="234" description="Sine: angular frequency omega (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad/s" start="0.0" min="-10000.0" max="10000.0"/></ScalarVariable>
     <!-- index 236 -->
-    <ScalarVariable name="y.phase" valueReference="235" description="Sine: phase at t = 0 (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.phase" valueReference="235" description="Sine: phase at t = 0 (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" start="0.0" min="-6283.185307179586" max="6283.185307179586"/></ScalarVariable>
     <!-- index 237 -->
-    <ScalarVariable name="y.offset" valueReference="236" description="Sine: offset added to the sine (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.offset" valueReference="236" description="Sine: offset added to the sine (kind 2) of ref.y" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 238 -->
     <ScalarVariable name="y.table_points" valueReference="237" description="Table: number of samples of ref.y used (kind 3), the first y.table.t/v[1..n]" causality="parameter" variability="fixed" initial="exact"><Integer start="2" min="2" max="16"/></ScalarVariable>
     <!-- index 239 -->
-    <ScalarVariable name="y.table.t[1]" valueReference="238" description="Table: time of sample 1 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[1]" valueReference="238" description="Table: time of sample 1 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="0.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 240 -->
-    <ScalarVariable name="y.table.v[1]" valueReference="239" description="Table: value of sample 1 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[1]" valueReference="239" description="Table: value of sample 1 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 241 -->
-    <ScalarVariable name="y.table.t[2]" valueReference="240" description="Table: time of sample 2 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[2]" valueReference="240" description="Table: time of sample 2 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="1.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 242 -->
-    <ScalarVariable name="y.table.v[2]" valueReference="241" description="Table: value of sample 2 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[2]" valueReference="241" description="Table: value of sample 2 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 243 -->
-    <ScalarVariable name="y.table.t[3]" valueReference="242" description="Table: time of sample 3 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[3]" valueReference="242" description="Table: time of sample 3 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="2.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 244 -->
-    <ScalarVariable name="y.table.v[3]" valueReference="243" description="Table: value of sample 3 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[3]" valueReference="243" description="Table: value of sample 3 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 245 -->
-    <ScalarVariable name="y.table.t[4]" valueReference="244" description="Table: time of sample 4 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[4]" valueReference="244" description="Table: time of sample 4 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 246 -->
-    <ScalarVariable name="y.table.v[4]" valueReference="245" description="Table: value of sample 4 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[4]" valueReference="245" description="Table: value of sample 4 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 247 -->
-    <ScalarVariable name="y.table.t[5]" valueReference="246" description="Table: time of sample 5 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[5]" valueReference="246" description="Table: time of sample 5 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="4.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 248 -->
-    <ScalarVariable name="y.table.v[5]" valueReference="247" description="Table: value of sample 5 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[5]" valueReference="247" description="Table: value of sample 5 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 249 -->
-    <ScalarVariable name="y.table.t[6]" valueReference="248" description="Table: time of sample 6 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[6]" valueReference="248" description="Table: time of sample 6 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="5.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 250 -->
-    <ScalarVariable name="y.table.v[6]" valueReference="249" description="Table: value of sample 6 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[6]" valueReference="249" description="Table: value of sample 6 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 251 -->
-    <ScalarVariable name="y.table.t[7]" valueReference="250" description="Table: time of sample 7 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[7]" valueReference="250" description="Table: time of sample 7 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="6.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 252 -->
-    <ScalarVariable name="y.table.v[7]" valueReference="251" description="Table: value of sample 7 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[7]" valueReference="251" description="Table: value of sample 7 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 253 -->
-    <ScalarVariable name="y.table.t[8]" valueReference="252" description="Table: time of sample 8 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[8]" valueReference="252" description="Table: time of sample 8 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="7.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 254 -->
-    <ScalarVariable name="y.table.v[8]" valueReference="253" description="Table: value of sample 8 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[8]" valueReference="253" description="Table: value of sample 8 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 255 -->
-    <ScalarVariable name="y.table.t[9]" valueReference="254" description="Table: time of sample 9 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[9]" valueReference="254" description="Table: time of sample 9 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="8.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 256 -->
-    <ScalarVariable name="y.table.v[9]" valueReference="255" description="Table: value of sample 9 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[9]" valueReference="255" description="Table: value of sample 9 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 257 -->
-    <ScalarVariable name="y.table.t[10]" valueReference="256" description="Table: time of sample 10 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[10]" valueReference="256" description="Table: time of sample 10 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="9.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 258 -->
-    <ScalarVariable name="y.table.v[10]" valueReference="257" description="Table: value of sample 10 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[10]" valueReference="257" description="Table: value of sample 10 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 259 -->
-    <ScalarVariable name="y.table.t[11]" valueReference="258" description="Table: time of sample 11 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[11]" valueReference="258" description="Table: time of sample 11 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="10.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 260 -->
-    <ScalarVariable name="y.table.v[11]" valueReference="259" description="Table: value of sample 11 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[11]" valueReference="259" description="Table: value of sample 11 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 261 -->
-    <ScalarVariable name="y.table.t[12]" valueReference="260" description="Table: time of sample 12 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[12]" valueReference="260" description="Table: time of sample 12 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="11.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 262 -->
-    <ScalarVariable name="y.table.v[12]" valueReference="261" description="Table: value of sample 12 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[12]" valueReference="261" description="Table: value of sample 12 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 263 -->
-    <ScalarVariable name="y.table.t[13]" valueReference="262" description="Table: time of sample 13 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[13]" valueReference="262" description="Table: time of sample 13 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="12.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 264 -->
-    <ScalarVariable name="y.table.v[13]" valueReference="263" description="Table: value of sample 13 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[13]" valueReference="263" description="Table: value of sample 13 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 265 -->
-    <ScalarVariable name="y.table.t[14]" valueReference="264" description="Table: time of sample 14 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[14]" valueReference="264" description="Table: time of sample 14 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="13.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 266 -->
-    <ScalarVariable name="y.table.v[14]" valueReference="265" description="Table: value of sample 14 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[14]" valueReference="265" description="Table: value of sample 14 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 267 -->
-    <ScalarVariable name="y.table.t[15]" valueReference="266" description="Table: time of sample 15 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[15]" valueReference="266" description="Table: time of sample 15 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="14.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 268 -->
-    <ScalarVariable name="y.table.v[15]" valueReference="267" description="Table: value of sample 15 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[15]" valueReference="267" description="Table: value of sample 15 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
     <!-- index 269 -->
-    <ScalarVariable name="y.table.t[16]" valueReference="268" description="Table: time of sample 16 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.t[16]" valueReference="268" description="Table: time of sample 16 of ref.y (kind 3), strictly increasing" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="15.0" min="-1000000000.0" max="1000000000.0"/></ScalarVariable>
     <!-- index 270 -->
-    <ScalarVariable name="y.table.v[16]" valueReference="269" description="Table: value of sample 16 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0"/></ScalarVariable>
+    <ScalarVariable name="y.table.v[16]" valueReference="269" description="Table: value of sample 16 of ref.y (kind 3)" causality="parameter" variability="fixed" initial="exact"><Real unit="m" start="0.0" min="-1000000.0" max="1000000.0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
