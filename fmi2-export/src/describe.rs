@@ -1,6 +1,7 @@
 //! The command line of an FMU crate's `describe` binary: writes the model's
 //! `modelDescription.xml`, `documentation/index.html` and `fmu-interface.md` (the interface
-//! contract in Markdown), generated from its variable table, so
+//! contract in Markdown), and the same three for FMI 3.0 under `fmi3/`, generated from its
+//! variable table, so
 //! that packaging tools never link the FMU's exported symbols themselves.
 //!
 //! ```text
@@ -11,6 +12,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use crate::description::{documentation_html, interface_markdown, model_description_xml};
+use crate::description3;
 use crate::Model;
 
 /// Parses `--date` and `--out`, writes `DIR/modelDescription.xml`,
@@ -49,6 +51,27 @@ fn run<M: Model>(method_text: &str, args: Vec<String>) -> Result<(), String> {
     let interface = out.join("fmu-interface.md");
     std::fs::write(&interface, interface_markdown::<M>())
         .map_err(|e| format!("cannot write {}: {e}", interface.display()))?;
+    // The FMI 3.0 archive's files, from the same table, under DIR/fmi3.
+    let out3 = out.join("fmi3");
+    let docs3 = out3.join("documentation");
+    std::fs::create_dir_all(&docs3)
+        .map_err(|e| format!("cannot create {}: {e}", docs3.display()))?;
+    for (path, text) in [
+        (
+            out3.join("modelDescription.xml"),
+            description3::model_description_xml::<M>(&date)?,
+        ),
+        (
+            docs3.join("index.html"),
+            description3::documentation_html::<M>(method_text),
+        ),
+        (
+            out3.join("fmu-interface.md"),
+            description3::interface_markdown::<M>(),
+        ),
+    ] {
+        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
     println!("{}", M::MODEL_IDENTIFIER);
     Ok(())
 }

@@ -9,7 +9,7 @@
 macro_rules! fmi2_export_cs {
     ($model:ty) => {
         use $crate::abi::*;
-        use $crate::{instance as __inst, state as __state};
+        use $crate::{fmu_state as __state, instance as __inst};
 
         /// `fmi2GetTypesPlatform`.
         #[no_mangle]

@@ -1,18 +1,32 @@
 #![warn(missing_docs)]
-//! A generic FMI 2.0 Co-Simulation wrapper, in the manner of the Modelica Reference-FMUs: one
+//! A generic FMI Co-Simulation wrapper, in the manner of the Modelica Reference-FMUs: one
 //! model file (a [`Model`] implementation with its variable table) beside this layer, which
-//! only translates — C types ([`abi`]), value references and their checks, the state machine
-//! of FMI 2.0.4 §4.2.4 ([`instance`]), logging, FMU-state serialization ([`state`]), and the
-//! model description and documentation generated from the table ([`description`]). It knows
-//! nothing of the model's physics; [`fmi2_export_cs!`] emits the 34 C functions for one model.
+//! only translates. It knows nothing of the model's physics.
+//!
+//! What does not depend on the FMI version is here once: the variable table ([`variables`]),
+//! the state machine ([`machine`]), the guard every call runs in and the value checks
+//! ([`call`]), the bulk Real path ([`dispatch`]), logging ([`logging`]), FMU-state snapshots
+//! and their serialized form ([`state`], [`fmu_state`]). Two thin layers translate C types
+//! and function names: FMI 2.0 ([`abi`], [`instance`], [`description`], and
+//! [`fmi2_export_cs!`] for the 34 C functions) and FMI 3.0 ([`abi3`], [`fmi3`],
+//! [`description3`], and [`fmi3_export_cs!`]). The two sets of symbols differ by prefix, so
+//! one binary carries both.
 #![doc = include_str!("../../docs/workspace.md")]
 
 pub mod abi;
+pub mod abi3;
+pub mod call;
 pub mod describe;
 pub mod description;
+pub mod description3;
+pub mod dispatch;
 pub mod exports;
+pub mod exports3;
+pub mod fmi3;
+pub mod fmu_state;
 pub mod instance;
 pub mod logging;
+pub mod machine;
 pub mod state;
 pub mod variables;
 
@@ -30,7 +44,8 @@ pub trait Model: Clone + Send + Sized + 'static {
     const MODEL_IDENTIFIER: &'static str;
     /// `modelName`.
     const MODEL_NAME: &'static str;
-    /// `guid`, in braces; `fmi2Instantiate` refuses any other.
+    /// `guid` (FMI 2) and `instantiationToken` (FMI 3), in braces; instantiation refuses any
+    /// other.
     const GUID: &'static str;
     /// `description` of the model.
     const DESCRIPTION: &'static str;

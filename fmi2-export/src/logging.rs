@@ -7,6 +7,16 @@
 use std::ffi::{CStr, CString};
 
 use super::abi::*;
+use super::abi3::fmi3LogMessageCallback;
+
+/// The importer's logging callback, of the API the instance was created through.
+#[derive(Debug, Clone, Copy)]
+enum Callback {
+    /// FMI 2's variadic `fmi2CallbackLogger` (called with the format `"%s"`).
+    Fmi2(fmi2CallbackLogger),
+    /// FMI 3's `fmi3LogMessageCallback` (a plain message, no format).
+    Fmi3(fmi3LogMessageCallback),
+}
 
 /// A log category of `<LogCategories>`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,7 +65,7 @@ pub const CATEGORIES: [Category; 5] = [
 /// The importer's logger with the per-instance debug-logging settings.
 #[derive(Debug, Clone)]
 pub struct Logger {
-    callback: fmi2CallbackLogger,
+    callback: Callback,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     logging_on: bool,
@@ -71,13 +81,27 @@ impl Logger {
         logging_on: bool,
     ) -> Self {
         Logger {
-            callback,
+            callback: Callback::Fmi2(callback),
             environment,
             instance_name,
             logging_on,
             // loggingOn of fmi2Instantiate switches every category; fmi2SetDebugLogging may then
             // pick single ones.
             enabled: [logging_on; CATEGORIES.len()],
+        }
+    }
+
+    /// A logger calling FMI 3's `logMessage` with `environment` (the instance name is the
+    /// importer's to add: FMI 3 does not pass it).
+    pub fn new_fmi3(
+        callback: fmi3LogMessageCallback,
+        environment: fmi2ComponentEnvironment,
+        instance_name: CString,
+        logging_on: bool,
+    ) -> Self {
+        Logger {
+            callback: Callback::Fmi3(callback),
+            ..Logger::new(None, environment, instance_name, logging_on)
         }
     }
 
@@ -129,22 +153,32 @@ impl Logger {
         if !self.enabled(category) {
             return;
         }
-        let Some(callback) = self.callback else {
-            return;
-        };
         // An interior NUL would cut the message short: show it instead.
         let text = CString::new(message.replace('\0', "\\0")).unwrap_or_default();
-        // SAFETY: the importer's logger, called as the standard prescribes, with "%s" and one
-        // NUL-terminated string so nothing in the message is taken as a conversion.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                CATEGORIES[category].name.as_ptr(),
-                c"%s".as_ptr(),
-                text.as_ptr(),
-            );
+        match self.callback {
+            // SAFETY: the importer's logger, called as the standard prescribes, with "%s" and
+            // one NUL-terminated string so nothing in the message is taken as a conversion.
+            Callback::Fmi2(Some(callback)) => unsafe {
+                callback(
+                    self.environment,
+                    self.instance_name.as_ptr(),
+                    status,
+                    CATEGORIES[category].name.as_ptr(),
+                    c"%s".as_ptr(),
+                    text.as_ptr(),
+                );
+            },
+            // SAFETY: the importer's logMessage with its four arguments; FMI 3 passes the
+            // message as is (no format string).
+            Callback::Fmi3(Some(callback)) => unsafe {
+                callback(
+                    self.environment,
+                    status,
+                    CATEGORIES[category].name.as_ptr(),
+                    text.as_ptr(),
+                );
+            },
+            Callback::Fmi2(None) | Callback::Fmi3(None) => {}
         }
     }
 

@@ -32,13 +32,12 @@
 //! ranges ([`check_table_ranges`]), so a blob crafted with a correct CRC is refused like a
 //! damaged one: `fmi2Error`, nothing changed.
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::abi::*;
-use super::instance::{call, mask, Instance, MachineState, Refusal};
-use super::variables::Value;
-use super::Model;
+use crate::abi::fmi2FMUstate;
+use crate::machine::MachineState;
+use crate::variables::Value;
+use crate::Model;
 
 /// First bytes of a serialized state.
 pub const STATE_MAGIC: &[u8; 8] = b"FMI2STAT";
@@ -51,11 +50,11 @@ pub const FIXED_PAYLOAD_BYTES: usize = 1 + 8 + 8 + 1 + 8;
 /// A saved state, kept in its instance's [`StateRegistry`].
 #[derive(Clone)]
 pub struct Snapshot<M: Model> {
-    machine: MachineState,
-    start_time: f64,
-    time: f64,
-    stop_time: Option<f64>,
-    model: M,
+    pub(crate) machine: MachineState,
+    pub(crate) start_time: f64,
+    pub(crate) time: f64,
+    pub(crate) stop_time: Option<f64>,
+    pub(crate) model: M,
 }
 
 /// The states an instance issued, by token.
@@ -77,36 +76,36 @@ static NEXT_TOKEN: AtomicUsize = AtomicUsize::new(0x5354_0000);
 
 impl<M: Model> StateRegistry<M> {
     /// Registers `snapshot` and returns its token.
-    fn insert(&mut self, snapshot: Snapshot<M>) -> fmi2FMUstate {
+    pub(crate) fn insert(&mut self, snapshot: Snapshot<M>) -> fmi2FMUstate {
         let token = NEXT_TOKEN.fetch_add(16, Ordering::Relaxed);
         self.entries.push((token, Box::new(snapshot)));
         token as fmi2FMUstate
     }
 
-    fn position(&self, state: fmi2FMUstate) -> Result<usize, Refusal> {
+    fn position(&self, state: fmi2FMUstate) -> Result<usize, String> {
         if state.is_null() {
-            return Err(Refusal::error("FMUstate is NULL"));
+            return Err("FMUstate is NULL".into());
         }
         self.entries
             .iter()
             .position(|(t, _)| *t == state as usize)
             .ok_or_else(|| {
-                Refusal::error(format!(
+                format!(
                     "FMUstate {state:p} is not a live state of this instance: already freed, \
-                     of another instance (move states between instances with \
-                     fmi2SerializeFMUstate / fmi2DeSerializeFMUstate), or not a state at all"
-                ))
+                     of another instance (move states between instances by serializing and \
+                     deserializing them), or not a state at all"
+                )
             })
     }
 
     /// The snapshot behind `state`, refused unless this registry issued it and it is live.
-    fn get_mut(&mut self, state: fmi2FMUstate) -> Result<&mut Snapshot<M>, Refusal> {
+    pub(crate) fn get_mut(&mut self, state: fmi2FMUstate) -> Result<&mut Snapshot<M>, String> {
         let i = self.position(state)?;
         Ok(&mut self.entries[i].1)
     }
 
     /// Removes `state` and returns its snapshot.
-    fn remove(&mut self, state: fmi2FMUstate) -> Result<Box<Snapshot<M>>, Refusal> {
+    pub(crate) fn remove(&mut self, state: fmi2FMUstate) -> Result<Box<Snapshot<M>>, String> {
         let i = self.position(state)?;
         Ok(self.entries.swap_remove(i).1)
     }
@@ -143,16 +142,6 @@ pub fn check_table_ranges<M: Model>(model: &M) -> Result<(), String> {
 }
 
 impl<M: Model> Snapshot<M> {
-    fn of(inst: &Instance<M>) -> Self {
-        Snapshot {
-            machine: inst.machine,
-            start_time: inst.start_time,
-            time: inst.time,
-            stop_time: inst.stop_time,
-            model: inst.model.clone(),
-        }
-    }
-
     /// The serialized form described in the module docs.
     pub fn serialize(&self) -> Vec<u8> {
         let mut payload = Vec::with_capacity(1024);
@@ -288,176 +277,5 @@ impl<'a> Reader<'a> {
 
     fn array<const N: usize>(&mut self) -> Result<[u8; N], String> {
         Ok(self.take(N)?.try_into().expect("length checked"))
-    }
-}
-
-/// `fmi2GetFMUstate`: a new state, or the given one overwritten.
-///
-/// # Safety
-/// `state` NULL or valid; `*state` NULL or from this module.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        call::<M>(
-            c,
-            "fmi2GetFMUstate",
-            mask::ANY_BUT_FATAL,
-            String::new,
-            |inst| {
-                if state.is_null() {
-                    return Err(Refusal::error("FMUstate pointer is NULL"));
-                }
-                let snap = Snapshot::of(inst);
-                if (*state).is_null() {
-                    *state = inst.states.insert(snap);
-                } else {
-                    *inst.states.get_mut(*state)? = snap;
-                }
-                Ok(fmi2OK)
-            },
-        )
-    }
-}
-
-/// `fmi2SetFMUstate`: the instance continues exactly from the saved state.
-///
-/// # Safety
-/// `state` NULL or from this module.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        call::<M>(
-            c,
-            "fmi2SetFMUstate",
-            mask::ANY_BUT_FATAL,
-            String::new,
-            |inst| {
-                let s = inst.states.get_mut(state)?;
-                inst.machine = s.machine;
-                inst.start_time = s.start_time;
-                inst.time = s.time;
-                inst.stop_time = s.stop_time;
-                inst.model = s.model.clone();
-                Ok(fmi2OK)
-            },
-        )
-    }
-}
-
-/// `fmi2FreeFMUstate`: frees the state and sets `*state` to NULL (a NULL `*state` is a no-op).
-///
-/// # Safety
-/// `state` NULL or valid; `*state` NULL or from this module, not used afterwards.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe {
-        call::<M>(
-            c,
-            "fmi2FreeFMUstate",
-            mask::ANY_BUT_FATAL,
-            String::new,
-            |inst| {
-                if state.is_null() || (*state).is_null() {
-                    return Ok(fmi2OK);
-                }
-                let boxed = inst.states.remove(*state)?;
-                *state = std::ptr::null_mut();
-                let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
-                Ok(fmi2OK)
-            },
-        )
-    }
-}
-
-/// `fmi2SerializedFMUstateSize`.
-///
-/// # Safety
-/// `size` NULL or valid; `state` NULL or from this module.
-pub unsafe fn serialized_fmu_state_size<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    size: *mut usize,
-) -> fmi2Status {
-    unsafe {
-        call::<M>(
-            c,
-            "fmi2SerializedFMUstateSize",
-            mask::ANY_BUT_FATAL,
-            String::new,
-            |inst| {
-                if size.is_null() {
-                    return Err(Refusal::error("size is NULL"));
-                }
-                *size = inst.states.get_mut(state)?.serialize().len();
-                Ok(fmi2OK)
-            },
-        )
-    }
-}
-
-/// `fmi2SerializeFMUstate`: `size` must be at least `fmi2SerializedFMUstateSize`.
-///
-/// # Safety
-/// `buffer` NULL or `size` writable bytes; `state` NULL or from this module.
-pub unsafe fn serialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    buffer: *mut fmi2Byte,
-    size: usize,
-) -> fmi2Status {
-    unsafe {
-        call::<M>(
-            c,
-            "fmi2SerializeFMUstate",
-            mask::ANY_BUT_FATAL,
-            || format!("size={size}"),
-            |inst| {
-                let bytes = inst.states.get_mut(state)?.serialize();
-                if buffer.is_null() {
-                    return Err(Refusal::error("serializedState is NULL"));
-                }
-                if size < bytes.len() {
-                    return Err(Refusal::error(format!(
-                    "size = {size} is too small: the state needs {} bytes (fmi2SerializedFMUstateSize)",
-                    bytes.len()
-                )));
-                }
-                std::ptr::copy_nonoverlapping(bytes.as_ptr(), buffer as *mut u8, bytes.len());
-                Ok(fmi2OK)
-            },
-        )
-    }
-}
-
-/// `fmi2DeSerializeFMUstate`: a new state (or `*state` overwritten) from serialized bytes.
-///
-/// # Safety
-/// `buffer` NULL or `size` readable bytes; `state` NULL or valid, `*state` NULL or from here.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    buffer: *const fmi2Byte,
-    size: usize,
-    state: *mut fmi2FMUstate,
-) -> fmi2Status {
-    unsafe {
-        call::<M>(
-            c,
-            "fmi2DeSerializeFMUstate",
-            mask::ANY_BUT_FATAL,
-            || format!("size={size}"),
-            |inst| {
-                if buffer.is_null() {
-                    return Err(Refusal::error("serializedState is NULL"));
-                }
-                if state.is_null() {
-                    return Err(Refusal::error("FMUstate pointer is NULL"));
-                }
-                let bytes = std::slice::from_raw_parts(buffer as *const u8, size);
-                let snap = Snapshot::<M>::deserialize(bytes).map_err(Refusal::error)?;
-                if (*state).is_null() {
-                    *state = inst.states.insert(snap);
-                } else {
-                    *inst.states.get_mut(*state)? = snap;
-                }
-                Ok(fmi2OK)
-            },
-        )
     }
 }

@@ -1,0 +1,480 @@
+//! The bulk Real path against the rows: a small model with blocks of inputs, tunable and
+//! fixed parameters and outputs beside rows in no block, driven with value-reference lists
+//! from a fixed pseudo-random sequence (runs, gaps, descending and repeated references, bad
+//! values). The reference is the rows alone: `RealRange::contains`, the causality rules of
+//! `check_settable` and the rows' setters and getters, one value at a time.
+use super::*;
+use crate::call::{check_set, Version};
+use crate::machine::MachineState;
+use crate::variables::VarType;
+use crate::variables::{RealBlock, Unit};
+
+#[derive(Clone, Debug, PartialEq)]
+struct Toy {
+    inputs: [f64; 4],
+    loose: f64,
+    params: [f64; 3],
+    fixed: [f64; 2],
+    out: [f64; 3],
+    /// What `changed` of the input block mirrors, as a model's struct would.
+    mirror: [f64; 4],
+    stale: bool,
+}
+
+macro_rules! row {
+    ($name:literal, $c:ident, $v:ident, $range:expr, $($f:tt)+) => {
+        Variable::<Toy> {
+            name: $name,
+            description: "",
+            causality: Causality::$c,
+            variability: Variability::$v,
+            value: Value::Real {
+                unit: "",
+                range: $range,
+                get: |m| m.$($f)+,
+                set: Some(|m, v| {
+                    m.$($f)+ = v;
+                    m.stale = true;
+                }),
+            },
+            initial_dependencies: &[],
+        }
+    };
+}
+
+static TABLE: &[Variable<Toy>] = &[
+    // 0..3: input block; the setters keep the mirror too, as `changed` does.
+    Variable {
+        name: "in[1]",
+        description: "",
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        value: Value::Real {
+            unit: "",
+            range: RealRange::FINITE,
+            get: |m| m.inputs[0],
+            set: Some(|m, v| {
+                m.inputs[0] = v;
+                m.mirror[0] = v;
+                m.stale = true;
+            }),
+        },
+        initial_dependencies: &[],
+    },
+    Variable {
+        name: "in[2]",
+        description: "",
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        value: Value::Real {
+            unit: "",
+            range: RealRange::NON_NEGATIVE,
+            get: |m| m.inputs[1],
+            set: Some(|m, v| {
+                m.inputs[1] = v;
+                m.mirror[1] = v;
+                m.stale = true;
+            }),
+        },
+        initial_dependencies: &[],
+    },
+    Variable {
+        name: "in[3]",
+        description: "",
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        value: Value::Real {
+            unit: "",
+            range: RealRange::open(-1.0, 1.0),
+            get: |m| m.inputs[2],
+            set: Some(|m, v| {
+                m.inputs[2] = v;
+                m.mirror[2] = v;
+                m.stale = true;
+            }),
+        },
+        initial_dependencies: &[],
+    },
+    Variable {
+        name: "in[4]",
+        description: "",
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        value: Value::Real {
+            unit: "",
+            range: RealRange::closed(-2.0, 2.0),
+            get: |m| m.inputs[3],
+            set: Some(|m, v| {
+                m.inputs[3] = v;
+                m.mirror[3] = v;
+                m.stale = true;
+            }),
+        },
+        initial_dependencies: &[],
+    },
+    // 4: an input in no block.
+    row!("loose", Input, Continuous, RealRange::POSITIVE, loose),
+    // 5..7: tunable parameters, a block.
+    row!(
+        "p[1]",
+        Parameter,
+        Tunable,
+        RealRange::closed(0.0, 1.0),
+        params[0]
+    ),
+    row!(
+        "p[2]",
+        Parameter,
+        Tunable,
+        RealRange::open(0.0, 10.0),
+        params[1]
+    ),
+    row!("p[3]", Parameter, Tunable, RealRange::FINITE, params[2]),
+    // 8: an Integer between the blocks.
+    Variable {
+        name: "n",
+        description: "",
+        causality: Causality::Parameter,
+        variability: Variability::Tunable,
+        value: Value::Integer {
+            range: crate::variables::IntRange {
+                min: 0,
+                max: 3,
+                even: false,
+            },
+            get: |_| 0,
+            set: Some(|_, _| {}),
+        },
+        initial_dependencies: &[],
+    },
+    // 9..10: fixed parameters, a block.
+    row!("f[1]", Parameter, Fixed, RealRange::POSITIVE, fixed[0]),
+    row!("f[2]", Parameter, Fixed, RealRange::FINITE, fixed[1]),
+    // 11..13: outputs, a block.
+    Variable {
+        name: "o[1]",
+        description: "",
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        value: Value::Real {
+            unit: "",
+            range: RealRange::FINITE,
+            get: |m| m.out[0],
+            set: None,
+        },
+        initial_dependencies: &[],
+    },
+    Variable {
+        name: "o[2]",
+        description: "",
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        value: Value::Real {
+            unit: "",
+            range: RealRange::FINITE,
+            get: |m| m.out[1],
+            set: None,
+        },
+        initial_dependencies: &[],
+    },
+    Variable {
+        name: "o[3]",
+        description: "",
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        value: Value::Real {
+            unit: "",
+            range: RealRange::FINITE,
+            get: |m| m.out[2],
+            set: None,
+        },
+        initial_dependencies: &[],
+    },
+];
+
+static BLOCKS: &[RealBlock<Toy>] = &[
+    RealBlock {
+        first: 0,
+        len: 4,
+        values: |m| &m.inputs,
+        values_mut: Some(|m| &mut m.inputs),
+        changed: |m| {
+            m.mirror = m.inputs;
+            m.stale = true;
+        },
+    },
+    RealBlock {
+        first: 5,
+        len: 3,
+        values: |m| &m.params,
+        values_mut: Some(|m| &mut m.params),
+        changed: |m| m.stale = true,
+    },
+    RealBlock {
+        first: 9,
+        len: 2,
+        values: |m| &m.fixed,
+        values_mut: Some(|m| &mut m.fixed),
+        changed: |m| m.stale = true,
+    },
+    RealBlock::outputs(11, 3, |m| &m.out),
+];
+
+impl Model for Toy {
+    const MODEL_IDENTIFIER: &'static str = "Toy";
+    const MODEL_NAME: &'static str = "Toy";
+    const GUID: &'static str = "{00000000-0000-0000-0000-000000000000}";
+    const DESCRIPTION: &'static str = "";
+    const VERSION: &'static str = "0";
+    const AUTHOR: &'static str = "";
+    const LICENSE: &'static str = "";
+    const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 1.0, 0.1);
+    fn variables() -> &'static [Variable<Self>] {
+        TABLE
+    }
+    fn units() -> &'static [Unit] {
+        &[]
+    }
+    fn new() -> Self {
+        Toy {
+            inputs: [0.0; 4],
+            loose: 1.0,
+            params: [0.5, 1.0, 0.0],
+            fixed: [1.0, 0.0],
+            out: [7.0, 8.0, 9.0],
+            mirror: [0.0; 4],
+            stale: false,
+        }
+    }
+    fn update_outputs(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
+        Ok(())
+    }
+    fn save(&self, _out: &mut Vec<u8>) {}
+    fn load(_bytes: &[u8]) -> Result<Self, String> {
+        Err("not saved".into())
+    }
+    fn documentation_html() -> String {
+        String::new()
+    }
+    fn real_blocks() -> &'static [RealBlock<Self>] {
+        BLOCKS
+    }
+}
+
+/// The rows' verdict on setting `vrs` = `values` in `state` (a state `mask::SET` admits):
+/// whether every value passes, one at a time.
+fn rows_accept(vrs: &[u32], values: &[f64], state: MachineState) -> bool {
+    vrs.iter().zip(values).all(|(&r, &v)| {
+        check_set::<Toy>((Version::Fmi2, state), r, VarType::Real, |val| match val {
+            Value::Real { range, .. } if !range.contains(v) => Some(String::new()),
+            _ => None,
+        })
+        .is_ok()
+    })
+}
+
+/// The rows applying `values` one at a time (the mirror kept by the setters).
+fn rows_apply(model: &mut Toy, vrs: &[u32], values: &[f64]) {
+    for (&r, &v) in vrs.iter().zip(values) {
+        if let Value::Real { set: Some(set), .. } = &TABLE[r as usize].value {
+            set(model, v);
+        }
+    }
+}
+
+/// A fixed pseudo-random sequence (64-bit LCG, Knuth's constants).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+}
+
+/// Values around every bound of the table: inside, on, just outside, huge, ±inf, NaN.
+const PROBES: [f64; 14] = [
+    0.0,
+    -0.0,
+    0.5,
+    -0.5,
+    1.0,
+    -1.0,
+    2.0,
+    -2.0,
+    10.0,
+    1e300,
+    -1e300,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    f64::NAN,
+];
+
+#[test]
+fn every_block_is_accepted_and_is_its_rows_storage() {
+    check_real_blocks::<Toy>().unwrap();
+    assert_eq!(RealDispatch::<Toy>::build().blocks.len(), BLOCKS.len());
+}
+
+#[test]
+fn bulk_set_and_get_agree_with_the_rows_one_value_at_a_time() {
+    let dispatch = RealDispatch::<Toy>::build();
+    let mut rng = Lcg(20_261_216);
+    let n_rows = TABLE.len() as u64;
+    let mut accepted = 0;
+    let mut long_calls = 0;
+    let (mut fast_sets, mut fast_reads) = (0, 0);
+    for case in 0..20_000 {
+        let n = 1 + rng.below(9) as usize;
+        // Mostly runs from a random start (the case the bulk path is for), with jumps,
+        // repeats, steps back and references beyond the table mixed in.
+        let mut vrs = Vec::with_capacity(n);
+        let mut r = rng.below(n_rows + 1) as u32;
+        for _ in 0..n {
+            vrs.push(r);
+            r = match rng.below(8) {
+                0 => rng.below(n_rows + 2) as u32,
+                1 => r,
+                2 => r.saturating_sub(1),
+                _ => r + 1,
+            };
+        }
+        // Good values most of the time, so that whole calls get through.
+        let values: Vec<f64> = (0..n)
+            .map(|_| {
+                if rng.below(4) == 0 {
+                    PROBES[rng.below(PROBES.len() as u64) as usize]
+                } else {
+                    0.25 + rng.below(100) as f64 / 200.0
+                }
+            })
+            .collect();
+        for state in [
+            MachineState::Instantiated,
+            MachineState::InitializationMode,
+            MachineState::StepComplete,
+        ] {
+            let before = matches!(
+                state,
+                MachineState::Instantiated | MachineState::InitializationMode
+            );
+            let expected = rows_accept(&vrs, &values, state);
+            assert_eq!(
+                dispatch.settable(&vrs, &values, before),
+                expected,
+                "case {case}: {vrs:?} = {values:?} in {state:?}"
+            );
+            // The fused whole-block path: when it applies, the rows accept and it stores
+            // what they store; when it does not, it has stored nothing.
+            let mut fast = Toy::new();
+            if dispatch.set_whole_block(&mut fast, &vrs, &values, before) {
+                fast_sets += 1;
+                assert!(expected, "case {case}: {vrs:?} = {values:?} in {state:?}");
+                let mut rows = Toy::new();
+                rows_apply(&mut rows, &vrs, &values);
+                assert_eq!(fast, rows, "case {case}: {vrs:?} = {values:?} fused");
+            } else {
+                assert_eq!(fast, Toy::new(), "case {case}: {vrs:?} refused, yet stored");
+            }
+            if !expected {
+                continue;
+            }
+            accepted += 1;
+            let mut bulk = Toy::new();
+            let mut rows = Toy::new();
+            dispatch.apply(&mut bulk, &vrs, &values);
+            rows_apply(&mut rows, &vrs, &values);
+            assert_eq!(bulk, rows, "case {case}: {vrs:?} = {values:?}");
+            // Along the runs the check recorded (all of them, or too many and walked again).
+            let runs = dispatch
+                .check(&vrs, &values, before)
+                .expect("accepted above");
+            long_calls += usize::from(runs.count > MAX_RUNS);
+            let mut along = Toy::new();
+            dispatch.apply_runs(&mut along, &vrs, &values, &runs);
+            assert_eq!(
+                along, rows,
+                "case {case}: {vrs:?} = {values:?} along the runs"
+            );
+        }
+        // Reading: every reference a Real row, then the rows' getters.
+        let all_real = vrs.iter().all(|&r| {
+            TABLE
+                .get(r as usize)
+                .is_some_and(|v| matches!(v.value, Value::Real { .. }))
+        });
+        assert_eq!(dispatch.all_real(&vrs), all_real, "case {case}: {vrs:?}");
+        let mut model = Toy::new();
+        rows_apply(&mut model, &[0, 1, 5, 9, 10], &[0.1, 0.2, 0.3, 0.4, 0.5]);
+        let mut fast_out = vec![f64::NAN; n];
+        let fast_read = dispatch.get_whole_block(&model, &vrs, &mut fast_out);
+        // The whole-block read only takes calls of Real rows.
+        assert!(all_real || !fast_read, "case {case}: {vrs:?}");
+        if all_real {
+            let mut out = vec![f64::NAN; n];
+            dispatch.read(&model, &vrs, &mut out);
+            for (o, &r) in out.iter().zip(&vrs) {
+                let Value::Real { get, .. } = &TABLE[r as usize].value else {
+                    unreachable!()
+                };
+                assert_eq!(o.to_bits(), get(&model).to_bits(), "case {case}: {vrs:?}");
+            }
+            if fast_read {
+                fast_reads += 1;
+                for (f, o) in fast_out.iter().zip(&out) {
+                    assert_eq!(f.to_bits(), o.to_bits(), "case {case}: {vrs:?} fused read");
+                }
+            }
+        }
+    }
+    // The sequence must have exercised the accepting path, not only refusals.
+    assert!(accepted > 5_000, "only {accepted} accepted calls");
+    // And the fused whole-block paths, both ways.
+    assert!(
+        fast_sets > 1_000 && fast_reads > 1_000,
+        "fused paths taken: {fast_sets} sets, {fast_reads} reads"
+    );
+    // Calls of up to 9 values mostly form fewer than MAX_RUNS runs; a few must not.
+    assert!(
+        long_calls > 0,
+        "no accepted call had more than {MAX_RUNS} runs"
+    );
+}
+
+#[test]
+fn closed_bounds_are_exactly_the_ranges() {
+    let ranges = [
+        RealRange::FINITE,
+        RealRange::POSITIVE,
+        RealRange::NON_NEGATIVE,
+        RealRange::open(-1.0, 1.0),
+        RealRange::closed(-2.0, 2.0),
+        RealRange {
+            min: f64::NEG_INFINITY,
+            min_open: false,
+            max: f64::INFINITY,
+            max_open: false,
+        },
+    ];
+    let mut probes: Vec<f64> = PROBES.to_vec();
+    for x in [0.0f64, 1.0, -1.0, 2.0, -2.0, f64::MAX, -f64::MAX] {
+        probes.extend([x.next_up(), x.next_down()]);
+    }
+    for range in ranges {
+        let (lo, hi) = closed_bounds(&range);
+        for &v in &probes {
+            assert_eq!(v >= lo && v <= hi, range.contains(v), "{range} at {v:e}");
+        }
+    }
+}
