@@ -334,3 +334,21 @@ fn the_interface_contract_is_met() {
     names.dedup();
     assert_eq!(names.len(), table.len(), "duplicate names");
 }
+
+/// The committed FMI 3.0 description and interface contract are what the same table generates.
+#[test]
+fn committed_fmi3_description_and_interface_match_the_table() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let xml = root.join("modelDescription/fmi3/FtStaController/modelDescription.xml");
+    let md = root.join("docs/fmu-interface-fmi3-FtStaController.md");
+    for check in [
+        fmi2_export::description3::check_committed::<fmu_controller::FtStaController>(&xml),
+        fmi2_export::description3::check_committed_interface::<fmu_controller::FtStaController>(
+            &md,
+        ),
+    ] {
+        if let Err(e) = check {
+            panic!("{e}");
+        }
+    }
+}

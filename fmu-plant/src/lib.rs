@@ -16,3 +16,9 @@ pub use model::{PlantParameters, QuadrotorPlantModel, FAULT_SLOTS, UNITS, VARIAB
 pub mod exports {
     fmi2_export::fmi2_export_cs!(crate::model::QuadrotorPlantModel);
 }
+
+/// The FMI 3.0 Co-Simulation functions of `QuadrotorPlant`'s library (the same binary serves the FMI 2.0
+/// and the FMI 3.0 archive: the symbols differ by prefix).
+pub mod exports3 {
+    fmi2_export::fmi3_export_cs!(crate::model::QuadrotorPlantModel);
+}

@@ -18,3 +18,9 @@ pub use model::{
 pub mod exports {
     fmi2_export::fmi2_export_cs!(crate::model::ReferenceGenerator);
 }
+
+/// The FMI 3.0 Co-Simulation functions of `Reference`'s library (the same binary serves the FMI 2.0
+/// and the FMI 3.0 archive: the symbols differ by prefix).
+pub mod exports3 {
+    fmi2_export::fmi3_export_cs!(crate::model::ReferenceGenerator);
+}

@@ -53,7 +53,7 @@ impl Build {
 
     /// `documentation/build.txt` of the archive: which build it holds, so a timing tool (and a
     /// person) can tell a test-profile FMU from the one a user ships.
-    fn note(self) -> &'static str {
+    pub(crate) fn note(self) -> &'static str {
         match self {
             Build::Release => "profile = release\n",
             Build::Test => {
@@ -65,7 +65,7 @@ impl Build {
 
     /// The cdylib of `fmu`: cargo copies it up to target/release in a build, but leaves a test
     /// build's in deps/.
-    fn library(self, fmu: &FmuCrate) -> PathBuf {
+    pub(crate) fn library(self, fmu: &FmuCrate) -> PathBuf {
         match self {
             Build::Release => self.bin_dir().join(fmu.library_file()),
             Build::Test => self.bin_dir().join("deps").join(fmu.library_file()),
@@ -106,7 +106,7 @@ pub const SSP_SCENARIOS: &[(&str, &str)] = &[
 ];
 
 /// The `generationDateAndTime` attribute of a model description.
-fn generation_date(xml: &str) -> Option<&str> {
+pub(crate) fn generation_date(xml: &str) -> Option<&str> {
     let key = "generationDateAndTime=\"";
     let start = xml.find(key)? + key.len();
     let len = xml[start..].find('"')?;
@@ -135,7 +135,7 @@ pub fn build_release() -> Result<(), String> {
 }
 
 /// Runs the FMU's describe binary of `build` into `out` with `date`.
-fn describe(fmu: &FmuCrate, build: Build, date: &str, out: &Path) -> Result<(), String> {
+pub(crate) fn describe(fmu: &FmuCrate, build: Build, date: &str, out: &Path) -> Result<(), String> {
     let bin = build.bin_dir().join(fmu.describe_bin);
     let status = Command::new(&bin)
         .current_dir(root())
@@ -202,6 +202,7 @@ fn committed_if_current(fmu: &FmuCrate, build: Build) -> Result<Option<(String, 
 pub fn run_model_description(_args: &[String]) -> Result<(), String> {
     build_release()?;
     for fmu in FMUS {
+        crate::fmu3::write_committed(fmu)?;
         write_interface(fmu)?;
         let path = root().join(fmu.committed_description);
         if committed_if_current(fmu, Build::Release)?.is_some() {
@@ -271,6 +272,8 @@ pub fn run_fmu(args: &[String]) -> Result<(), String> {
     }
     for fmu in FMUS {
         package(fmu, build)?;
+        let host = crate::fmu3::host_platform()?;
+        crate::fmu3::package(fmu, build, &[(host, build.library(fmu))])?;
     }
     let fmu_dir = target_dir().join("fmu");
     let ssp_dir = target_dir().join("ssp");

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod fmu;
+mod fmu3;
 mod layout;
 mod paper;
 mod test;

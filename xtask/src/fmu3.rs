@@ -1,0 +1,143 @@
+//! The FMI 3.0 archives: `target/fmu/<id>-fmi3.fmu` beside each FMI 2.0 `<id>.fmu`, from the
+//! same library (it exports both versions' functions) and the FMI 3 description the FMU crate's
+//! `describe` binary writes under `fmi3/`. The committed FMI 3 descriptions and interface
+//! contracts live in `modelDescription/fmi3/<id>/` and `docs/fmu-interface-fmi3-<id>.md`.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::fmu::{describe, Build, FmuCrate};
+use crate::{root, target_dir};
+
+/// The committed FMI 3 model description of `fmu`.
+fn committed_description(fmu: &FmuCrate) -> PathBuf {
+    root()
+        .join("modelDescription/fmi3")
+        .join(fmu.model_identifier)
+        .join("modelDescription.xml")
+}
+
+/// The committed FMI 3 interface contract of `fmu`.
+fn committed_interface(fmu: &FmuCrate) -> PathBuf {
+    root().join(format!(
+        "docs/fmu-interface-fmi3-{}.md",
+        fmu.model_identifier
+    ))
+}
+
+/// The FMI 3 files (description, documentation, interface) the table generates with `date`.
+fn generated(fmu: &FmuCrate, build: Build, date: &str) -> Result<[String; 3], String> {
+    let dir = target_dir().join("xtask").join(fmu.package);
+    describe(fmu, build, date, &dir)?;
+    let dir = dir.join("fmi3");
+    let read = |p: PathBuf| {
+        fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))
+    };
+    Ok([
+        read(dir.join("modelDescription.xml"))?,
+        read(dir.join("documentation").join("index.html"))?,
+        read(dir.join("fmu-interface.md"))?,
+    ])
+}
+
+/// The committed date of `fmu`'s FMI 3 description, if it is exactly what the table generates.
+fn current(fmu: &FmuCrate, build: Build) -> Result<Option<[String; 3]>, String> {
+    let Ok(xml) = fs::read_to_string(committed_description(fmu)) else {
+        return Ok(None);
+    };
+    let Some(date) = crate::fmu::generation_date(&xml) else {
+        return Ok(None);
+    };
+    let files = generated(fmu, build, date)?;
+    Ok((files[0] == xml).then_some(files))
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    if fs::read_to_string(path).ok().as_deref() == Some(text) {
+        println!("{} is up to date", path.display());
+        return Ok(());
+    }
+    fs::create_dir_all(path.parent().expect("has a parent"))
+        .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// `cargo xtask model-description`, FMI 3 part: rewrites the committed description when the
+/// table changed (keeping it, and its date, when not) and the interface contract.
+pub fn write_committed(fmu: &FmuCrate) -> Result<(), String> {
+    let files = match current(fmu, Build::Release)? {
+        Some(files) => files,
+        None => {
+            let now = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
+            generated(fmu, Build::Release, &now)?
+        }
+    };
+    write(&committed_description(fmu), &files[0])?;
+    write(&committed_interface(fmu), &files[2])
+}
+
+/// The FMI 3.0 platform tuple of this host's binary (FMI 3.0 §2.5.1.1).
+pub fn host_platform() -> Result<&'static str, String> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Ok("x86_64-linux"),
+        ("linux", "aarch64") => Ok("aarch64-linux"),
+        (os, arch) => Err(format!(
+            "FMI 3 packaging for {os}/{arch} is not supported: allowed linux on x86_64 or aarch64"
+        )),
+    }
+}
+
+/// Writes `target/fmu/<id>-fmi3.fmu` with the committed FMI 3 description and, for each
+/// `(platform tuple, library file)` of `binaries`, `binaries/<tuple>/<id>.<ext>` (the
+/// extension from the file). Refuses a committed description that drifted from the table.
+pub fn package(fmu: &FmuCrate, build: Build, binaries: &[(&str, PathBuf)]) -> Result<(), String> {
+    let Some([xml, html, _]) = current(fmu, build)? else {
+        return Err(format!(
+            "{} is missing or differs from what the variable table generates: run `cargo xtask model-description` and commit it",
+            committed_description(fmu).display()
+        ));
+    };
+    let out_dir = target_dir().join("fmu");
+    fs::create_dir_all(&out_dir)
+        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    let id = fmu.model_identifier;
+    let path = out_dir.join(format!("{id}-fmi3.fmu"));
+    // Written beside and renamed, so a reader never sees half an archive.
+    let partial = out_dir.join(format!("{id}-fmi3.fmu.partial"));
+    let file = fs::File::create(&partial)
+        .map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    let mut entries: Vec<(String, Vec<u8>)> = vec![
+        ("modelDescription.xml".into(), xml.into_bytes()),
+        ("documentation/index.html".into(), html.into_bytes()),
+        (
+            "documentation/build.txt".into(),
+            build.note().as_bytes().to_vec(),
+        ),
+    ];
+    for (tuple, lib) in binaries {
+        let ext = lib
+            .extension()
+            .and_then(|e| e.to_str())
+            .ok_or_else(|| format!("{} has no extension", lib.display()))?;
+        let bytes = fs::read(lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
+        entries.push((format!("binaries/{tuple}/{id}.{ext}"), bytes));
+    }
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| format!("cannot add {name} to the FMU: {e}"))?;
+        zip.write_all(&bytes)
+            .map_err(|e| format!("cannot write {name} into the FMU: {e}"))?;
+    }
+    zip.finish()
+        .map_err(|e| format!("cannot finish {}: {e}", partial.display()))?;
+    fs::rename(&partial, &path).map_err(|e| format!("cannot move the FMU into place: {e}"))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
