@@ -8,6 +8,7 @@ mod fmu3;
 mod layout;
 mod paper;
 mod test;
+mod test_fmi3;
 
 /// The workspace root (xtask lives one level below it).
 pub fn root() -> PathBuf {
