@@ -434,6 +434,12 @@ pub(crate) unsafe fn set_real_as<M: Model>(
             |inst| {
                 check_n_values(nvr, n_values)?;
                 let (vrs, values) = arrays(vr, nvr, value)?;
+                if version == Version::Fmi3 && vrs.contains(&crate::fmi3::TIME_VALUE_REFERENCE) {
+                    return Err(Refusal::error(format!(
+                        "`time` (value reference {}) is the independent variable and cannot be set",
+                        crate::fmi3::TIME_VALUE_REFERENCE
+                    )));
+                }
                 let values: &[fmi2Real] = if nvr == 0 {
                     &[]
                 } else {

@@ -362,6 +362,12 @@ fn the_state_machine_and_the_refusals_name_the_fmi3_function_and_state() {
     );
     // time is read-only, and types the table lacks are refused by name.
     assert_eq!(f.set_f64(&[TIME_VALUE_REFERENCE], &[0.0]), fmi3Error);
+    assert!(
+        f.messages()
+            .contains("`time` (value reference 1000000) is the independent variable"),
+        "{}",
+        f.messages()
+    );
     unsafe { assert_eq!(fmi3::reset::<Lag>(f.c), fmi3OK) };
     f.init(0.0, None);
     let st = unsafe { fmi3::absent_type::<Lag>(f.c, "fmi3GetFloat32", false, (&X, 1), "Float32") };
