@@ -2,7 +2,8 @@
 //! the same variable table as the FMI 2.0 ones ([`description`](crate::description)): the same
 //! names, value references, units, causalities, variabilities, start values and ranges; Real,
 //! Integer and Boolean rows become `<Float64>`, `<Int32>` and `<Boolean>`, plus the independent
-//! variable `time` FMI 3 requires.
+//! variable `time` FMI 3 requires. A Real's unit is given by a `<Float64Type>` named after the
+//! unit (`declaredType`).
 
 use std::fmt::Write;
 
@@ -133,6 +134,19 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
     }
     let _ = writeln!(x, "  </UnitDefinitions>");
 
+    // One Float64 type per unit, named after it: the variables name their unit through
+    // declaredType, the form importers of FMI 3 read most widely (some parsers know no unit
+    // attribute on a variable).
+    let _ = writeln!(x, "  <TypeDefinitions>");
+    for (name, _) in &units {
+        let _ = writeln!(
+            x,
+            r#"    <Float64Type name="{0}" unit="{0}"/>"#,
+            escape(name)
+        );
+    }
+    let _ = writeln!(x, "  </TypeDefinitions>");
+
     let _ = writeln!(x, "  <LogCategories>");
     for c in CATEGORIES {
         let _ = writeln!(
@@ -154,7 +168,7 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
     let _ = writeln!(x, "  <ModelVariables>");
     let _ = writeln!(
         x,
-        r#"    <Float64 name="time" valueReference="{TIME_VALUE_REFERENCE}" description="Simulation time: the end of the last step (the start time before the first)" causality="independent" variability="continuous" unit="{TIME_UNIT}"/>"#
+        r#"    <Float64 name="time" valueReference="{TIME_VALUE_REFERENCE}" description="Simulation time: the end of the last step (the start time before the first)" causality="independent" variability="continuous" declaredType="{TIME_UNIT}"/>"#
     );
     for (i, v) in table.iter().enumerate() {
         if v.description.is_empty() {
@@ -183,7 +197,7 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
                     return Err(format!("unit `{unit}` of `{}` is not declared", v.name));
                 }
                 if !unit.is_empty() {
-                    let _ = write!(x, r#" unit="{}""#, escape(unit));
+                    let _ = write!(x, r#" declaredType="{}""#, escape(unit));
                 }
                 let _ = write!(x, "{start}");
                 if range.min.is_finite() {

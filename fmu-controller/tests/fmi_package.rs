@@ -1,6 +1,7 @@
 //! The packaged `FtStaController.fmu` (from `cargo xtask fmu`): its contents, its dynamic
-//! symbols (exactly the 34 FMI 2.0 CS functions), and a run through the third-party `fmi`
-//! crate importer that reads the same outputs as the library called directly.
+//! symbols (exactly the 34 FMI 2.0 CS functions and the functions of `fmi3Functions.h`), and a
+//! run through the third-party `fmi` crate importer that reads the same outputs as the library
+//! called directly.
 
 mod fmi_common;
 
@@ -50,6 +51,86 @@ const FMI2_CS_FUNCTIONS: [&str; 34] = [
     "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus",
     "fmi2GetStringStatus",
+];
+
+/// Every function of the official `fmi3Functions.h` (the library serves the FMI 3.0 archive
+/// too; the functions of the interfaces and features it lacks return fmi3Error).
+const FMI3_FUNCTIONS: [&str; 75] = [
+    "fmi3ActivateModelPartition",
+    "fmi3CompletedIntegratorStep",
+    "fmi3DeserializeFMUState",
+    "fmi3DoStep",
+    "fmi3EnterConfigurationMode",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3EnterEventMode",
+    "fmi3EnterInitializationMode",
+    "fmi3EnterStepMode",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3ExitConfigurationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3FreeFMUState",
+    "fmi3FreeInstance",
+    "fmi3GetAdjointDerivative",
+    "fmi3GetBinary",
+    "fmi3GetBoolean",
+    "fmi3GetClock",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetContinuousStates",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetEventIndicators",
+    "fmi3GetFMUState",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt16",
+    "fmi3GetInt32",
+    "fmi3GetInt64",
+    "fmi3GetInt8",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetOutputDerivatives",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3GetString",
+    "fmi3GetUInt16",
+    "fmi3GetUInt32",
+    "fmi3GetUInt64",
+    "fmi3GetUInt8",
+    "fmi3GetVariableDependencies",
+    "fmi3GetVersion",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3Reset",
+    "fmi3SerializeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SetBinary",
+    "fmi3SetBoolean",
+    "fmi3SetClock",
+    "fmi3SetContinuousStates",
+    "fmi3SetDebugLogging",
+    "fmi3SetFMUState",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt16",
+    "fmi3SetInt32",
+    "fmi3SetInt64",
+    "fmi3SetInt8",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3SetString",
+    "fmi3SetTime",
+    "fmi3SetUInt16",
+    "fmi3SetUInt32",
+    "fmi3SetUInt64",
+    "fmi3SetUInt8",
+    "fmi3Terminate",
+    "fmi3UpdateDiscreteStates",
 ];
 
 fn fmu_path() -> PathBuf {
@@ -121,7 +202,7 @@ fn the_package_holds_the_description_the_binary_and_the_documentation() {
 }
 
 #[test]
-fn the_binary_exports_exactly_the_34_functions() {
+fn the_binary_exports_exactly_the_34_fmi2_and_the_fmi3_functions() {
     let dir = tempfile::tempdir().unwrap();
     let so = dir.path().join("FtStaController.so");
     std::fs::write(&so, entry("binaries/linux64/FtStaController.so")).unwrap();
@@ -140,7 +221,11 @@ fn the_binary_exports_exactly_the_34_functions() {
         .filter_map(|l| l.split_whitespace().last().map(str::to_string))
         .collect();
     symbols.sort();
-    let mut expected: Vec<String> = FMI2_CS_FUNCTIONS.iter().map(|s| s.to_string()).collect();
+    let mut expected: Vec<String> = FMI2_CS_FUNCTIONS
+        .iter()
+        .chain(&FMI3_FUNCTIONS)
+        .map(|s| s.to_string())
+        .collect();
     expected.sort();
     assert_eq!(symbols, expected);
 }

@@ -49,14 +49,17 @@ def test_the_fmi3_variables_are_the_fmi2_contract(model):
     md3 = fmpy.read_model_description(archive(model, 3))
     assert md3.guid == md2.guid, "instantiationToken is the GUID"
 
+    def unit(v):
+        return v.unit if v.unit is not None else (v.declaredType.unit if v.declaredType else None)
+
     def rows(md, types):
         return sorted((v.name, v.valueReference, v.causality, v.variability, types(v.type),
-                       v.unit, v.start, v.min, v.max)
+                       unit(v), v.start, v.min, v.max)
                       for v in md.modelVariables if v.causality != "independent")
 
     assert rows(md3, str) == rows(md2, FMI3_TYPE.get)
     independent = [v for v in md3.modelVariables if v.causality == "independent"]
-    assert [(v.name, v.type, v.unit) for v in independent] == [("time", "Float64", "s")]
+    assert [(v.name, v.type, unit(v)) for v in independent] == [("time", "Float64", "s")]
     assert md3.defaultExperiment.stepSize == md2.defaultExperiment.stepSize
 
 
