@@ -31,6 +31,11 @@ pub(crate) const INSTANCE_MAGIC: u64 = 0x4654_5354_4132_494e;
 /// is refused like a foreign pointer.
 pub(crate) const INSTANCE_MAGIC_FMI3: u64 = 0x4654_5354_4133_494e;
 
+/// Value reference of FMI 3's independent variable `time` (FMI 3 requires exactly one): far
+/// above any table's rows (value reference = row index), and within `int32` for importers that
+/// keep value references signed.
+pub const TIME_VALUE_REFERENCE: u32 = 1_000_000;
+
 /// The FMI version an instance was created through; it names functions and states in messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Version {

@@ -29,10 +29,7 @@ use crate::machine::{mask, MachineState};
 use crate::variables::{Value, VarType};
 use crate::Model;
 
-/// Value reference of the independent variable `time` (FMI 3 requires exactly one): far above
-/// any table's rows (value reference = row index), and within `int32` for importers that keep
-/// value references signed.
-pub const TIME_VALUE_REFERENCE: fmi3ValueReference = 1_000_000;
+pub use crate::call::TIME_VALUE_REFERENCE;
 
 const V3: Version = Version::Fmi3;
 

@@ -7,7 +7,7 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::fmu::{describe, Build, FmuCrate};
+use crate::fmu::{describe, Build, FmuCrate, FMUS};
 use crate::{root, target_dir};
 
 /// The committed FMI 3 model description of `fmu`.
@@ -140,4 +140,24 @@ pub fn package(fmu: &FmuCrate, build: Build, binaries: &[(&str, PathBuf)]) -> Re
     fs::rename(&partial, &path).map_err(|e| format!("cannot move the FMU into place: {e}"))?;
     println!("wrote {}", path.display());
     Ok(())
+}
+
+/// `cargo xtask fmu [--test-build]`, FMI 3 part (after the FMI 2 archives, whose build it
+/// reuses): `target/fmu/<id>-fmi3.fmu` for every FMU.
+pub fn run_fmu(args: &[String]) -> Result<(), String> {
+    let build = match args {
+        [flag] if flag == "--test-build" => Build::Test,
+        _ => Build::Release,
+    };
+    let host = host_platform()?;
+    for fmu in FMUS {
+        package(fmu, build, &[(host, build.library(fmu))])?;
+    }
+    Ok(())
+}
+
+/// `cargo xtask model-description`, FMI 3 part (after the FMI 2 part, whose release build it
+/// reuses).
+pub fn run_model_description() -> Result<(), String> {
+    FMUS.iter().try_for_each(write_committed)
 }

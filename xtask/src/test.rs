@@ -68,7 +68,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             return Err(format!("setup: {e}"));
         }
     };
-    println!("setup done in {:.1} s", started.elapsed().as_secs_f64());
+    crate::report_stage("test", "setup", started.elapsed());
 
     // Every dev-profile binary of the run comes from this one build of the whole workspace with
     // the official-header checks on: cargo resolves dependency features per set of selected
@@ -128,7 +128,16 @@ pub fn run(args: &[String]) -> Result<(), String> {
     if fmu_built {
         suite(&mut results, "c host", || c_host(&root, &cargo, &fmu_path));
         suite(&mut results, "c host fmi3", || {
-            crate::test_fmi3::c_host(&root, &cargo)
+            let (passed, failed) =
+                crate::test_fmi3::c_host(&root, &fmi2_headers(&root, &cargo)?, unpack)?;
+            Ok((
+                Tally {
+                    passed,
+                    failed,
+                    ..Tally::default()
+                },
+                String::new(),
+            ))
         });
     } else {
         not_run(&mut results, "c host", "the FMU did not build");
@@ -220,6 +229,7 @@ fn suite(
         }
     };
     let ok = tally.failed == 0;
+    crate::report_stage("test", name, started.elapsed());
     results.push(SuiteResult {
         name,
         tally,
