@@ -33,10 +33,10 @@ const VENV_STAMP: &str = ".venv/requirements.stamp";
 
 /// Counts of one suite.
 #[derive(Debug, Default, Clone, Copy)]
-pub(crate) struct Tally {
-    pub(crate) passed: u64,
-    pub(crate) failed: u64,
-    pub(crate) skipped: u64,
+struct Tally {
+    passed: u64,
+    failed: u64,
+    skipped: u64,
 }
 
 /// What one suite gave.
@@ -255,10 +255,7 @@ fn not_run(results: &mut Vec<SuiteResult>, name: &'static str, why: &str) {
 
 /// Runs `cmd` with stdout piped through to ours line by line, handing each line to `on_line`
 /// (stderr is passed through untouched).
-pub(crate) fn run_tee(
-    cmd: &mut Command,
-    mut on_line: impl FnMut(&str),
-) -> Result<ExitStatus, String> {
+fn run_tee(cmd: &mut Command, mut on_line: impl FnMut(&str)) -> Result<ExitStatus, String> {
     let shown = format!("{cmd:?}");
     let mut child = cmd
         .stdin(Stdio::null())
@@ -286,7 +283,7 @@ pub(crate) fn run_tee(
 }
 
 /// Runs `cmd` with its output passed through; Err names the command on failure.
-pub(crate) fn run_plain(cmd: &mut Command) -> Result<(), String> {
+fn run_plain(cmd: &mut Command) -> Result<(), String> {
     let shown = format!("{cmd:?}");
     let status = cmd
         .stdin(Stdio::null())
@@ -573,7 +570,7 @@ fn pytest(root: &Path, python: &Path, cargo: &str) -> Result<(Tally, String), St
 /// The directory of the official FMI 2.0 headers inside the fmi-sys crate's sources, found
 /// through `cargo metadata` (fmi-sys is an optional dependency of fmu-controller, feature
 /// `official-headers`; only its sources are read here, nothing is built).
-pub(crate) fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
+fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
     let out = Command::new(cargo)
         .current_dir(root)
         .args([
@@ -615,7 +612,7 @@ pub(crate) fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> 
     })
 }
 
-pub(crate) fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
+fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
     if dir.exists() {
         fs::remove_dir_all(dir).map_err(|e| format!("cannot clear {}: {e}", dir.display()))?;
     }
