@@ -54,7 +54,7 @@ impl Build {
 
     /// `documentation/build.txt` of the archive: which build it holds, so a timing tool (and a
     /// person) can tell a test-profile FMU from the one a user ships.
-    fn note(self) -> &'static str {
+    pub(crate) fn note(self) -> &'static str {
         match self {
             Build::Release => "profile = release\n",
             Build::Test => {
@@ -76,7 +76,7 @@ impl Build {
 
     /// The cdylib of `fmu`: cargo copies it up to target/release in a build, but leaves a test
     /// build's in deps/.
-    fn library(self, fmu: &FmuCrate) -> PathBuf {
+    pub(crate) fn library(self, fmu: &FmuCrate) -> PathBuf {
         match self {
             Build::Release => self.bin_dir().join(fmu.library_file()),
             Build::Test => self.bin_dir().join("deps").join(fmu.library_file()),
@@ -124,7 +124,7 @@ pub const SSP_SCENARIOS: &[(&str, &str)] = &[
 ];
 
 /// The `generationDateAndTime` attribute of a model description.
-fn generation_date(xml: &str) -> Option<&str> {
+pub(crate) fn generation_date(xml: &str) -> Option<&str> {
     let key = "generationDateAndTime=\"";
     let start = xml.find(key)? + key.len();
     let len = xml[start..].find('"')?;
@@ -161,7 +161,7 @@ pub fn build_release() -> Result<(), String> {
 }
 
 /// Runs the FMU's describe binary of `build` into `out` with `date`.
-fn describe(fmu: &FmuCrate, build: Build, date: &str, out: &Path) -> Result<(), String> {
+pub(crate) fn describe(fmu: &FmuCrate, build: Build, date: &str, out: &Path) -> Result<(), String> {
     let bin = build.bin_dir().join(fmu.describe_bin);
     let status = Command::new(&bin)
         .current_dir(root())

@@ -6,11 +6,13 @@ use std::time::Duration;
 
 mod cross;
 mod fmu;
+mod fmu3;
 mod layout;
 mod paper;
 mod slurm_cluster;
 mod test;
 mod test_cross;
+mod test_fmi3;
 mod time_fresh;
 
 /// The workspace root (xtask lives one level below it).
@@ -71,8 +73,10 @@ fn main() -> ExitCode {
     };
     let result: Result<(), String> = match task.as_str() {
         "test" => test::run(&args[1..]),
-        "fmu" => fmu::run_fmu(&args[1..]),
-        "model-description" => fmu::run_model_description(&args[1..]),
+        "fmu" => fmu::run_fmu(&args[1..]).and_then(|()| fmu3::run_fmu(&args[1..])),
+        "model-description" => {
+            fmu::run_model_description(&args[1..]).and_then(|()| fmu3::run_model_description())
+        }
         "paper" => paper::run_paper(&args[1..]),
         "test-cross" => test_cross::run_alone(&args[1..]),
         "time-fresh" => time_fresh::run(&args[1..]),

@@ -132,6 +132,18 @@ pub fn run(args: &[String]) -> Result<(), String> {
     section("C host (tests/c)");
     if fmu_built {
         suite(&mut results, "c host", || c_host(&root, &cargo, &fmu_path));
+        suite(&mut results, "c host fmi3", || {
+            let (passed, failed) =
+                crate::test_fmi3::c_host(&root, &fmi2_headers(&root, &cargo)?, unpack)?;
+            Ok((
+                Tally {
+                    passed,
+                    failed,
+                    ..Tally::default()
+                },
+                String::new(),
+            ))
+        });
     } else {
         not_run(&mut results, "c host", "the FMU did not build");
     }
