@@ -10,7 +10,7 @@
 //!   only through FMU variables; no crate but an FMU crate links an FMU (whose `fmi2*` exports
 //!   are global symbols); the control method and the export layer know nothing of each other;
 //! - no tracked file refers to anything a clone does not have (a `shared/` folder beside the
-//!   repository, a machine's paths).
+//!   repository, a machine's paths, "this round" of a journal).
 //!
 //! A rule listed in [`PENDING`] is reported but does not fail the task: it names a rule the code
 //! does not meet yet, so that the check is ready the day it does.
@@ -514,5 +514,6 @@ mod tests {
         "fmi2-export/src/state.rs",
         "fmu-controller/src/model.rs",
         "fmi-fuzz/src/oracle.rs",
+        "ftsta-control/src/controller.rs",
     ];
 }
