@@ -24,10 +24,9 @@ use serde_json::Value;
 /// Largest number of lines of a non-test source file.
 pub const MAX_LINES: usize = 1000;
 
-/// Rules the code does not meet yet, reported without failing. `plant-knows-no-controller`:
-/// `quadrotor-plant` still takes the vehicle parameters and rotor geometry from
-/// `ftsta-control`; a ground-floor crate both depend on removes the edge.
-pub const PENDING: &[&str] = &["plant-knows-no-controller"];
+/// Rules the code does not meet yet, reported without failing (none: `plant-knows-no-controller`
+/// holds since the vehicle parameters and rotor geometry live in `quadrotor-model`).
+pub const PENDING: &[&str] = &[];
 
 /// One broken rule: its name and what breaks it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -38,8 +37,8 @@ pub struct Violation {
     pub what: String,
 }
 
-/// Workspace members and the resolved graph: package name → names of its direct dependencies
-/// (all kinds), and package name → its manifest folder.
+/// Workspace members and the resolved graph: package name → names of its direct normal and
+/// build dependencies, and package name → its manifest folder.
 pub struct Graph {
     /// Names of the workspace members.
     pub members: BTreeSet<String>,
@@ -90,10 +89,16 @@ pub fn graph() -> Result<Graph, String> {
     let mut deps = BTreeMap::new();
     for node in meta["resolve"]["nodes"].as_array().into_iter().flatten() {
         let name = name_of(node["id"].as_str().unwrap_or_default());
+        // Dev-dependencies (a test's or an example's) are not what a dependent links.
         let d: Vec<String> = node["deps"]
             .as_array()
             .into_iter()
             .flatten()
+            .filter(|d| {
+                d["dep_kinds"]
+                    .as_array()
+                    .is_none_or(|k| k.iter().any(|k| k["kind"] != "dev"))
+            })
             .map(|d| name_of(d["pkg"].as_str().unwrap_or_default()))
             .collect();
         deps.entry(name).or_insert_with(Vec::new).extend(d);

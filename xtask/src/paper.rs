@@ -42,7 +42,9 @@ pub fn run_paper(args: &[String]) -> Result<(), String> {
         .status()
         .map_err(|e| format!("cannot start {}: {e}", host.display()))?;
     if !status.success() {
-        return Err(format!("the paper run (rapier-plant paper) failed ({status})"));
+        return Err(format!(
+            "the paper run (rapier-plant paper) failed ({status})"
+        ));
     }
     report_stage("paper", "runs", started.elapsed());
     Ok(())

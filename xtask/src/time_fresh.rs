@@ -63,7 +63,12 @@ fn clock_ticks_per_s() -> f64 {
         .arg("CLK_TCK")
         .output()
         .ok()
-        .and_then(|o| String::from_utf8_lossy(&o.stdout).trim().parse::<f64>().ok())
+        .and_then(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .trim()
+                .parse::<f64>()
+                .ok()
+        })
         .filter(|t| *t > 0.0)
         .unwrap_or(100.0)
 }
@@ -206,7 +211,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
         "paper",
     )?);
     if !skip_test {
-        runs.push(time_task("`cargo xtask test`, after the two", &clone, "test")?);
+        runs.push(time_task(
+            "`cargo xtask test`, after the two",
+            &clone,
+            "test",
+        )?);
     }
 
     let machine = format!(
