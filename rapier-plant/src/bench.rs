@@ -324,7 +324,7 @@ fn config_with_parameters(sc: &Scenario) -> Result<ControllerConfig, String> {
         .try_into()
         .map_err(|e| format!("scenario `{}`: {e}", sc.name))?;
     if let Some(a) = sc.allocation_override() {
-        config.allocation = Allocation::from_code(a, "allocation")?.into();
+        config.allocation = library_allocation(Allocation::from_code(a, "allocation")?);
     }
     Ok(config)
 }

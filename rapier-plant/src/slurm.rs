@@ -305,7 +305,7 @@ fn write_record(out: &Path, r: &Record) -> Result<(), SlurmError> {
     let mut text = serde_json::to_string_pretty(r)
         .map_err(|e| SlurmError(format!("submissions.json: {e}")))?;
     text.push('\n');
-    crate::files::write_atomic(&record_path(out), text.as_bytes())
+    cosim::files::write_atomic(&record_path(out), text.as_bytes())
         .map_err(|e| SlurmError(e.to_string()))
 }
 
@@ -616,7 +616,7 @@ pub fn submit(a: &SubmitArgs, program: &Path) -> Result<Option<Submitted>, Slurm
             campaign.name
         ));
     }
-    let fmu = crate::paths::controller_fmu(a.fmu.as_deref());
+    let fmu = cosim::paths::controller_fmu(a.fmu.as_deref());
     if !fmu.is_file() {
         return fail(format!(
             "no FMU at `{}`: run `cargo xtask fmu` to build it (or pass --fmu PATH / set FTSTA_FMU)",
@@ -721,7 +721,7 @@ pub fn submit(a: &SubmitArgs, program: &Path) -> Result<Option<Submitted>, Slurm
     let slurm_dir = out.join("slurm");
     let write = |name: &str, text: String| -> Result<PathBuf, SlurmError> {
         let p = slurm_dir.join(name);
-        crate::files::write_atomic(&p, text.as_bytes()).map_err(|e| SlurmError(e.to_string()))?;
+        cosim::files::write_atomic(&p, text.as_bytes()).map_err(|e| SlurmError(e.to_string()))?;
         Ok(p)
     };
     let shard_sh = write("shard.sh", shard_script(&program, &out, &record)?)?;

@@ -67,12 +67,12 @@ fn write(path: &Path, text: &str) -> Result<(), String> {
 
 /// `cargo xtask model-description`, FMI 3 part: rewrites the committed description when the
 /// table changed (keeping it, and its date, when not) and the interface contract.
-pub fn write_committed(fmu: &FmuCrate) -> Result<(), String> {
-    let files = match current(fmu, Build::Release)? {
+pub fn write_committed(fmu: &FmuCrate, build: Build) -> Result<(), String> {
+    let files = match current(fmu, build)? {
         Some(files) => files,
         None => {
             let now = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
-            generated(fmu, Build::Release, &now)?
+            generated(fmu, build, &now)?
         }
     };
     write(&committed_description(fmu), &files[0])?;
@@ -145,10 +145,7 @@ pub fn package(fmu: &FmuCrate, build: Build, binaries: &[(&str, PathBuf)]) -> Re
 /// `cargo xtask fmu [--test-build]`, FMI 3 part (after the FMI 2 archives, whose build it
 /// reuses): `target/fmu/<id>-fmi3.fmu` for every FMU.
 pub fn run_fmu(args: &[String]) -> Result<(), String> {
-    let build = match args {
-        [flag] if flag == "--test-build" => Build::Test,
-        _ => Build::Release,
-    };
+    let build = build_of(args);
     let host = host_platform()?;
     for fmu in FMUS {
         package(fmu, build, &[(host, build.library(fmu))])?;
@@ -156,8 +153,18 @@ pub fn run_fmu(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-/// `cargo xtask model-description`, FMI 3 part (after the FMI 2 part, whose release build it
-/// reuses).
-pub fn run_model_description() -> Result<(), String> {
-    FMUS.iter().try_for_each(write_committed)
+/// `cargo xtask model-description [--test-build]`, FMI 3 part (after the FMI 2 part, whose
+/// build it reuses).
+pub fn run_model_description(args: &[String]) -> Result<(), String> {
+    let build = build_of(args);
+    FMUS.iter().try_for_each(|fmu| write_committed(fmu, build))
+}
+
+/// The build the FMI 2 part of the same task used (its arguments were checked there).
+fn build_of(args: &[String]) -> Build {
+    if args.iter().any(|a| a == "--test-build") {
+        Build::Test
+    } else {
+        Build::Release
+    }
 }
