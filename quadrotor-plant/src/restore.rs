@@ -182,9 +182,9 @@ impl RotorBank {
                 };
             }
         }
-        for i in 0..4 {
+        for (i, &want) in expected.iter().enumerate() {
             let field = format!("state.rotors.condition[{i}]");
-            match (expected[i], d.condition[i]) {
+            match (want, d.condition[i]) {
                 (RotorCondition::Stuck(_), RotorCondition::Stuck(w)) => {
                     if !(w.is_finite() && w >= 0.0 && w <= top) {
                         return Err(invalid(field, w, &allowed));

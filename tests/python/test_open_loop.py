@@ -35,9 +35,18 @@ def assert_match(fmu_rows: np.ndarray, ref_rows: np.ndarray, times, what: str):
     )
 
 
-def assert_exercised(rows: np.ndarray):
-    """The table must make the outputs move, or the comparison would prove little."""
+def assert_exercised(rows: np.ndarray, pinned_rotors_allowed: bool = False):
+    """The table must make the outputs move, or the comparison would prove little.
+
+    With `pinned_rotors_allowed` a rotor command may sit at 0 rad/s for the whole run: under the
+    discontinuous sign law the yaw request is far beyond what the rotors give, so the allocator
+    gives yaw up and the roll and pitch torques are recomputed for the yaw acceleration that is
+    achieved, which on this open-loop table (the measured state does not respond) holds one
+    rotor at its lower limit throughout. Every other output must still move, and every output,
+    the pinned one included, is still compared to the library to the bit."""
     for j, name in enumerate(ftsta.REAL_OUTPUT_NAMES[:12]):
+        if pinned_rotors_allowed and name.startswith("omega_cmd") and np.all(rows[:, j] == 0.0):
+            continue
         assert np.ptp(rows[:, j]) > 0.0, f"{name} never changes in this run"
 
 
@@ -98,7 +107,7 @@ def test_variable_steps_match_library(tmp_path, new_instance, start_values, args
     inst.initialize(start_values={**NO_LOSS_MODE, **start_values}, first_inputs=ftsta.row_of(table, 0))
     fmu_rows = inst.run(times, table)
     ref_rows = reference(tmp_path, times, table, *args)
-    assert_exercised(ref_rows)
+    assert_exercised(ref_rows, pinned_rotors_allowed=start_values.get("switching") == 0)
     assert_match(fmu_rows, ref_rows, times, f"variable steps {start_values}")
     if start_values.get("allocation") == 2:
         # With allocation = 2 the allocator uses k_ext as given (all within [0, 1] here).

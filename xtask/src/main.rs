@@ -10,6 +10,7 @@ mod fmu3;
 mod layout;
 mod paper;
 mod slurm_cluster;
+mod stage;
 mod test;
 mod test_cross;
 mod test_fmi3;

@@ -19,7 +19,7 @@ use std::process::Command;
 
 use crate::cross::{Platform, LINUX_AARCH64, WINDOWS_X86_64};
 use crate::fmu::{CROSS_TEST_PROFILE, FMUS};
-use crate::test::{bin_dir, fmi2_headers, run_plain, run_tee, unpack, Tally};
+use crate::stage::{bin_dir, fmi2_headers, run_plain, run_tee, unpack, Tally};
 
 /// Debian packages the stage needs, with why (installed by the test command's setup).
 pub const DEBIAN_PACKAGES: [(&str, &str); 5] = [

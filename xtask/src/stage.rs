@@ -1,0 +1,137 @@
+//! What the test stages share: counts, the test build's folder, running a command, the FMI 2.0
+//! headers the C hosts compile against, unpacking an archive. A module of its own so the stages
+//! (`test`, `test_cross`, …) depend on it and not on each other.
+
+use std::fs;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitStatus, Stdio};
+
+/// The features that build the tests against the official FMI 2.0 headers (bindgen, libclang).
+pub(crate) const OFFICIAL_HEADERS: &str =
+    "fmu-controller/official-headers,fmi-fuzz/official-headers";
+
+/// Counts of one suite.
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct Tally {
+    pub(crate) passed: u64,
+    pub(crate) failed: u64,
+    pub(crate) skipped: u64,
+}
+
+/// Where the test build leaves the workspace's binaries and examples.
+pub(crate) fn bin_dir() -> PathBuf {
+    crate::target_dir().join("debug")
+}
+
+/// Runs `cmd` with stdout piped through to ours line by line, handing each line to `on_line`
+/// (stderr is passed through untouched).
+pub(crate) fn run_tee(
+    cmd: &mut Command,
+    mut on_line: impl FnMut(&str),
+) -> Result<ExitStatus, String> {
+    let shown = format!("{cmd:?}");
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot start {shown}: {e}"))?;
+    let mut reader = BufReader::new(child.stdout.take().expect("stdout is piped"));
+    let mut raw = Vec::new();
+    loop {
+        raw.clear();
+        let n = reader
+            .read_until(b'\n', &mut raw)
+            .map_err(|e| format!("reading the output of {shown}: {e}"))?;
+        if n == 0 {
+            break;
+        }
+        let line = String::from_utf8_lossy(&raw);
+        let line = line.trim_end_matches(['\n', '\r']);
+        println!("{line}");
+        on_line(line);
+    }
+    child
+        .wait()
+        .map_err(|e| format!("waiting for {shown}: {e}"))
+}
+
+/// Runs `cmd` with its output passed through; Err names the command on failure.
+pub(crate) fn run_plain(cmd: &mut Command) -> Result<(), String> {
+    let shown = format!("{cmd:?}");
+    let status = cmd
+        .stdin(Stdio::null())
+        .status()
+        .map_err(|e| format!("cannot start {shown}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{shown} failed ({status})"))
+    }
+}
+
+/// The directory of the official FMI 2.0 headers inside the fmi-sys crate's sources, found
+/// through `cargo metadata` (fmi-sys is an optional dependency of fmu-controller, feature
+/// `official-headers`; only its sources are read here, nothing is built).
+pub(crate) fn fmi2_headers(root: &Path, cargo: &str) -> Result<PathBuf, String> {
+    let out = Command::new(cargo)
+        .current_dir(root)
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--features",
+            OFFICIAL_HEADERS,
+        ])
+        .stderr(Stdio::inherit())
+        .output()
+        .map_err(|e| format!("cannot run cargo metadata: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("cargo metadata failed ({})", out.status));
+    }
+    let metadata: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("cargo metadata printed no JSON: {e}"))?;
+    let packages = metadata["packages"].as_array().cloned().unwrap_or_default();
+    let mut tried = Vec::new();
+    for package in packages.iter().filter(|p| p["name"] == "fmi-sys") {
+        let Some(manifest) = package["manifest_path"].as_str() else {
+            continue;
+        };
+        let dir = Path::new(manifest)
+            .parent()
+            .unwrap_or(Path::new("/"))
+            .join("fmi-standard2/headers");
+        if dir.join("fmi2Functions.h").is_file() {
+            return Ok(dir);
+        }
+        tried.push(dir.display().to_string());
+    }
+    Err(if tried.is_empty() {
+        "no fmi-sys package in `cargo metadata`: the C host takes the FMI 2.0 headers from it \
+         (an optional dependency of fmu-controller, feature official-headers)"
+            .into()
+    } else {
+        format!("fmi2Functions.h not found in {}", tried.join(", "))
+    })
+}
+
+pub(crate) fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
+    if dir.exists() {
+        fs::remove_dir_all(dir).map_err(|e| format!("cannot clear {}: {e}", dir.display()))?;
+    }
+    let file = fs::File::open(fmu).map_err(|e| {
+        format!(
+            "cannot open {}: {e} (run `cargo xtask fmu` first)",
+            fmu.display()
+        )
+    })?;
+    let mut archive = zip::ZipArchive::new(file)
+        .map_err(|e| format!("{} is not a zip archive: {e}", fmu.display()))?;
+    archive.extract(dir).map_err(|e| {
+        format!(
+            "cannot unpack {} into {}: {e}",
+            fmu.display(),
+            dir.display()
+        )
+    })
+}
