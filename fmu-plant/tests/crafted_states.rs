@@ -18,7 +18,7 @@ use std::time::Duration;
 use ciborium::Value as Cbor;
 use fmi2_export::{Model, Value};
 use fmu_plant::QuadrotorPlantModel;
-use quadrotor_plant::{InitialState, PlantConfig, RapierPlant, SensorModel, SensorNoise};
+use quadrotor_plant::{PlantConfig, SensorModel, SensorNoise};
 
 type M = QuadrotorPlantModel;
 
@@ -174,6 +174,48 @@ fn insert(v: &mut Cbor, key: &str, value: Cbor) {
     m.push((Cbor::Text(key.into()), value));
 }
 
+/// The fields of the rapier plant as the old layout saved it (rapier's own serialization of
+/// its world, the body with its rotor bank), reduced to those the attacks below edit: the plant
+/// no longer serializes rapier's types, and the loader refuses the layout at its first key,
+/// whatever the world holds.
+fn old_rapier_plant_layout() -> Cbor {
+    let text = |k: &str| Cbor::Text(k.into());
+    let vector = |z: f64| Cbor::Array(vec![Cbor::Float(0.0), Cbor::Float(0.0), Cbor::Float(z)]);
+    Cbor::Map(vec![
+        (
+            text("world"),
+            Cbor::Map(vec![
+                (text("gravity"), vector(-9.81)),
+                (
+                    text("integration_parameters"),
+                    Cbor::Map(vec![(
+                        text("num_internal_stabilization_iterations"),
+                        Cbor::Integer(1.into()),
+                    )]),
+                ),
+            ]),
+        ),
+        (
+            text("body"),
+            Cbor::Map(vec![
+                (text("handle"), Cbor::Integer(0.into())),
+                (text("gravity"), vector(-9.81)),
+                (
+                    text("rotors"),
+                    Cbor::Map(vec![
+                        (
+                            text("params"),
+                            Cbor::Map(vec![(text("omega_max"), Cbor::Float(1047.2))]),
+                        ),
+                        (text("next_event"), Cbor::Integer(0.into())),
+                    ]),
+                ),
+            ]),
+        ),
+        (text("substeps"), Cbor::Integer(1.into())),
+    ])
+}
+
 /// The blob in the layout the plant used to write: its own rapier world, rotor bank and sensor
 /// model under `sim`, each open to `edit` (world, rotor bank, sensor model as CBOR values).
 fn whole_simulation_blob(edit: impl FnOnce(&mut Cbor, &mut Cbor)) -> Vec<u8> {
@@ -186,11 +228,7 @@ fn whole_simulation_blob(edit: impl FnOnce(&mut Cbor, &mut Cbor)) -> Vec<u8> {
         },
         ..PlantConfig::default()
     };
-    let initial = InitialState {
-        position: [0.0, 0.0, 1.5],
-        ..InitialState::default()
-    };
-    let mut plant = Cbor::serialized(&RapierPlant::new(&config, &initial).unwrap()).unwrap();
+    let mut plant = old_rapier_plant_layout();
     let mut sensors = Cbor::serialized(&SensorModel::new(&config.sensor_noise, 0)).unwrap();
     edit(&mut plant, &mut sensors);
     let sim = at(&mut v, "sim");

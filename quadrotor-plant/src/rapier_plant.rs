@@ -16,7 +16,7 @@ use crate::vehicle::QuadrotorBody;
 const CONTACT_MARGIN: f64 = 0.05;
 
 /// Ground contact for crash detection.
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct Ground {
     pub(crate) collider: ColliderHandle,
     pub(crate) airframe: [ColliderHandle; 2],
@@ -30,10 +30,9 @@ pub(crate) struct Ground {
 /// with no public switch; the body's own forces and integration are ≈ 2 k. docs/performance.md
 /// has the breakdown.
 ///
-/// Serializable (rapier's `serde-serialize`): the world's bodies, colliders, islands and
-/// broad/narrow phases are all of its state, its pipelines only workspace, so a deserialized (or
-/// cloned) plant continues exactly as the original would.
-#[derive(serde::Serialize, serde::Deserialize)]
+/// Cloneable: the world's bodies, colliders, islands and broad/narrow phases are all of its
+/// state, its pipelines only workspace, so a clone continues exactly as the original would. An
+/// FMU state carries [`crate::RapierDynamics`] instead and rebuilds the world (restore.rs).
 pub struct RapierPlant {
     pub(crate) world: PhysicsWorld,
     pub(crate) body: QuadrotorBody,

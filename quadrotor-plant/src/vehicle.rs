@@ -99,7 +99,7 @@ pub fn hover_speeds(config: &PlantConfig) -> [f64; 4] {
 /// The quadrotor inside a rapier [`RigidBodySet`]: one dynamic body with the true mass and
 /// principal inertia (colliders add no mass), never sleeping, fast rotation allowed, rapier's own
 /// gyroscopic integration replaced by a more accurate one (see [`Self::apply_rotor_forces`]).
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone)]
 pub struct QuadrotorBody {
     pub(crate) handle: RigidBodyHandle,
     pub(crate) rotors: RotorBank,

@@ -3,10 +3,10 @@
 //! cross linkers (`gcc-mingw-w64-x86-64`, `gcc-aarch64-linux-gnu`, named per target in
 //! `.cargo/config.toml`), and one `cargo build` with one `--target` per platform.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use crate::{cargo, root, target_dir};
+use crate::{cargo, root};
 
 /// One platform an FMU binary is built for.
 #[derive(Debug)]
@@ -205,29 +205,44 @@ pub fn ensure_toolchains(platforms: &[&Platform]) -> Result<(), String> {
     Ok(())
 }
 
+/// The cargo command that builds the cdylib of each of `packages` for each of `targets` (none:
+/// the build machine's own platform) with cargo profile `profile`, in target dir `dir`.
+pub fn cdylib_command(
+    packages: &[&str],
+    targets: &[&Platform],
+    profile: &str,
+    dir: &Path,
+) -> Command {
+    let mut cmd = Command::new(cargo());
+    cmd.current_dir(root())
+        .args(["build", "--lib", "--profile", profile])
+        .arg("--target-dir")
+        .arg(dir);
+    for p in packages {
+        cmd.args(["-p", p]);
+    }
+    for t in targets {
+        cmd.args(["--target", t.triple]);
+    }
+    cmd
+}
+
 /// Builds the cdylib of each of `packages` for each of `platforms` with cargo profile
-/// `profile`, in one cargo invocation (cargo builds several targets at once and shares the
-/// host's build scripts and proc macros between them), and returns the libraries, one per
-/// package and platform. The build machine's own platform is built without `--target`, into
-/// the folder a plain `cargo build --profile PROFILE` uses.
+/// `profile` in target dir `dir`, in one cargo invocation (cargo builds several targets at once
+/// and shares the host's build scripts and proc macros between them), and returns the
+/// libraries, one per package and platform. The build machine's own platform is built without
+/// `--target`, into the folder a plain `cargo build --profile PROFILE` uses.
 pub fn build_cdylibs(
     packages: &[&str],
     platforms: &[&'static Platform],
     profile: &str,
+    dir: &Path,
 ) -> Result<Vec<BuiltLibrary>, String> {
     ensure_toolchains(platforms)?;
     let (host, cross): (Vec<&'static Platform>, Vec<&'static Platform>) =
         platforms.iter().partition(|p| p.is_host());
     let build = |targets: &[&Platform]| -> Result<(), String> {
-        let mut cmd = Command::new(cargo());
-        cmd.current_dir(root())
-            .args(["build", "--lib", "--profile", profile]);
-        for p in packages {
-            cmd.args(["-p", p]);
-        }
-        for t in targets {
-            cmd.args(["--target", t.triple]);
-        }
+        let mut cmd = cdylib_command(packages, targets, profile, dir);
         let shown = format!("{cmd:?}");
         let status = cmd
             .status()
@@ -246,15 +261,13 @@ pub fn build_cdylibs(
     }
     let mut built = Vec::new();
     for platform in platforms {
-        let dir = if platform.is_host() {
-            target_dir().join(profile_dir(profile))
+        let out = if platform.is_host() {
+            dir.join(profile_dir(profile))
         } else {
-            target_dir()
-                .join(platform.triple)
-                .join(profile_dir(profile))
+            dir.join(platform.triple).join(profile_dir(profile))
         };
         for package in packages {
-            let path = dir.join(platform.library_file(package));
+            let path = out.join(platform.library_file(package));
             if !path.is_file() {
                 return Err(format!(
                     "cargo built {package} for {} but left no {}",

@@ -74,6 +74,18 @@ impl Build {
         }
     }
 
+    /// The cargo target dir of the other platforms' libraries. The test build's are built in a
+    /// folder of their own, so `cargo xtask test` can build them while it runs the build
+    /// machine's tests: cargo locks a target dir for the whole of a build, and a second cargo in
+    /// the same one (`cargo test`) would wait for it. The release build shares the host's target
+    /// dir (and with it the build scripts and proc macros).
+    pub(crate) fn cross_target_dir(self) -> PathBuf {
+        match self {
+            Build::Release => target_dir(),
+            Build::Test => target_dir().join("cross-build"),
+        }
+    }
+
     /// The cdylib of `fmu`: cargo copies it up to target/release in a build, but leaves a test
     /// build's in deps/.
     pub(crate) fn library(self, fmu: &FmuCrate) -> PathBuf {
@@ -287,8 +299,27 @@ fn check_build_machine() -> Result<(), String> {
 /// ([`cross::CROSS_PLATFORMS`]: Windows x86-64, Linux aarch64), built with the profile of
 /// `build` (release, or [`CROSS_TEST_PROFILE`] for the test build).
 pub fn build_cross(build: Build) -> Result<Vec<BuiltLibrary>, String> {
-    let packages: Vec<&str> = FMUS.iter().map(|f| f.package).collect();
-    cross::build_cdylibs(&packages, &cross::CROSS_PLATFORMS, build.cross_profile())
+    cross::build_cdylibs(
+        &fmu_packages(),
+        &cross::CROSS_PLATFORMS,
+        build.cross_profile(),
+        &build.cross_target_dir(),
+    )
+}
+
+/// The cargo command of [`build_cross`] alone (the Rust targets and linkers must be there:
+/// [`cross::ensure_toolchains`]), for a caller that runs it in the background.
+pub fn cross_command(build: Build) -> Command {
+    cross::cdylib_command(
+        &fmu_packages(),
+        &cross::CROSS_PLATFORMS,
+        build.cross_profile(),
+        &build.cross_target_dir(),
+    )
+}
+
+fn fmu_packages() -> Vec<&'static str> {
+    FMUS.iter().map(|f| f.package).collect()
 }
 
 /// The library of `fmu` for `platform` among `cross` (the build machine's own comes from

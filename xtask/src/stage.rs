@@ -5,7 +5,7 @@
 use std::fs;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitStatus, Stdio};
+use std::process::{Child, Command, ExitStatus, Stdio};
 
 /// The features that build the tests against the official FMI 2.0 headers (bindgen, libclang).
 pub(crate) const OFFICIAL_HEADERS: &str =
@@ -134,4 +134,66 @@ pub(crate) fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
             dir.display()
         )
     })
+}
+
+/// A command running in the background while other stages run, its output going to a log file
+/// (printed when it is waited for) so the log of the stages in front stays readable. Dropped
+/// without [`Background::finish`], it kills the command.
+pub(crate) struct Background {
+    child: Option<Child>,
+    log: PathBuf,
+    shown: String,
+}
+
+impl Background {
+    /// Starts `cmd` with stdout and stderr into `log`.
+    pub(crate) fn spawn(cmd: &mut Command, log: PathBuf) -> Result<Self, String> {
+        let shown = format!("{cmd:?}");
+        if let Some(dir) = log.parent() {
+            fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        }
+        let out =
+            fs::File::create(&log).map_err(|e| format!("cannot create {}: {e}", log.display()))?;
+        let err = out
+            .try_clone()
+            .map_err(|e| format!("cannot share {}: {e}", log.display()))?;
+        let child = cmd
+            .stdin(Stdio::null())
+            .stdout(out)
+            .stderr(err)
+            .spawn()
+            .map_err(|e| format!("cannot start {shown}: {e}"))?;
+        println!("started in the background: {shown} (log {})", log.display());
+        Ok(Background {
+            child: Some(child),
+            log,
+            shown,
+        })
+    }
+
+    /// Waits for the command, prints its log, and says whether it succeeded.
+    pub(crate) fn finish(mut self) -> Result<(), String> {
+        let mut child = self.child.take().expect("finished once");
+        let status = child
+            .wait()
+            .map_err(|e| format!("waiting for {}: {e}", self.shown))?;
+        match fs::read_to_string(&self.log) {
+            Ok(text) => print!("{text}"),
+            Err(e) => println!("(cannot read {}: {e})", self.log.display()),
+        }
+        if status.success() {
+            Ok(())
+        } else {
+            Err(format!("{} failed ({status})", self.shown))
+        }
+    }
+}
+
+impl Drop for Background {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
 }

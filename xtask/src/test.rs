@@ -1,16 +1,20 @@
 //! `cargo xtask test`: every test of the project, also on a fresh machine.
 //!
 //! In order: setup (Debian packages through apt-get when missing and running as root, else a
-//! stop with the exact command; the Python virtualenv `.venv` from
-//! `tests/python/requirements.txt`, rebuilt when that file changes), one dev-profile build of
-//! every test and binary of the workspace with the official-header checks on, `cargo xtask fmu
-//! --test-build` (the FMUs and SSPs packaged from that build's libraries, so no second, release
-//! build of every dependency), `cargo test` of that build, pytest on `tests/python`, and the C hosts of `tests/c`
-//! (built with gcc against the FMI 2.0 headers shipped in the fmi-sys crate's sources: the
-//! controller host, and the closed loop of the three FMUs of PaperFault.ssp checked against the
-//! Rust host's Gauss–Seidel master; run, then run again under valgrind memcheck), the same C hosts
-//! cross-compiled on the Windows binaries under wine and the aarch64 ones under qemu
-//! (`test_cross.rs`). Every suite runs even when an earlier one failed, so one run shows
+//! stop with the exact command; the Rust targets of the other platforms; the Python virtualenv
+//! `.venv` from `tests/python/requirements.txt`, rebuilt when that file changes), with one
+//! dev-profile build of every test and binary of the workspace, official-header checks on,
+//! compiling meanwhile (it needs only libclang, installed first); `cargo xtask fmu --test-build
+//! --host-only` (the FMUs and SSPs packaged from that build's libraries, so no second, release
+//! build of every dependency), after which the other platforms' libraries compile in the
+//! background while `cargo test` of the build, the C hosts of `tests/c` (built with gcc
+//! against the FMI headers shipped in the fmi-sys crate's sources: the controller host, and the
+//! closed loop of the three FMUs of PaperFault.ssp checked against the Rust host's
+//! Gauss–Seidel master; run, then run again under valgrind memcheck), the fuzz corpus under
+//! valgrind and the one-node Slurm cluster run; then the archives with every platform, pytest
+//! on `tests/python`, and the C hosts cross-compiled on the Windows binaries under wine and the
+//! aarch64 ones under qemu (`test_cross.rs`). Every suite runs even when an earlier one failed,
+//! so one run shows
 //! every failure; the last line is `N passed, N failed` over everything that ran.
 
 use std::fs;
@@ -18,20 +22,24 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::stage::{bin_dir, fmi2_headers, run_plain, run_tee, unpack, Tally, OFFICIAL_HEADERS};
+use crate::stage::{
+    bin_dir, fmi2_headers, run_plain, run_tee, unpack, Background, Tally, OFFICIAL_HEADERS,
+};
 
 #[path = "test_slurm.rs"]
 pub(crate) mod test_slurm;
 
 /// Debian packages the tests need: libclang for bindgen in fmi-sys (feature `official-headers`: the FMU
 /// itself never needs it), valgrind for the C host's memcheck, gcc to build that host.
-const DEBIAN_PACKAGES: [(&str, &str); 3] = [
+const DEBIAN_PACKAGES: [(&str, &str); 1] = [("valgrind", "memcheck of the C host")];
+
+/// The Debian packages the test build itself needs, installed before it starts.
+const BUILD_PACKAGES: [(&str, &str); 2] = [
     (
         "libclang-dev",
         "bindgen in fmi-sys, feature official-headers",
     ),
-    ("valgrind", "memcheck of the C host"),
-    ("gcc", "building the C host"),
+    ("gcc", "linking, and building the C host"),
 ];
 
 /// The file that records which requirements `.venv` was built from.
@@ -58,8 +66,42 @@ pub fn run(args: &[String]) -> Result<(), String> {
 
     section("setup");
     let started = Instant::now();
-    let python = match debian_packages().and_then(|()| virtualenv(&root)) {
-        Ok(python) => python,
+    // Every dev-profile binary of the run comes from this one build of the whole workspace with
+    // the official-header checks on: cargo resolves dependency features per set of selected
+    // packages, so any other selection (`cargo run -p rapier-plant`, `-p fmi-fuzz`, a second
+    // `cargo test` with the features) would compile nalgebra, rapier and their dependents again.
+    // Later steps run the binaries it leaves in target/debug (FTSTA_BIN_DIR).
+    let test_args = [
+        "test",
+        "--workspace",
+        "--features",
+        OFFICIAL_HEADERS,
+        "--no-fail-fast",
+    ];
+    // The build needs only the packages of BUILD_PACKAGES; it compiles while the rest of the
+    // setup (apt, rustup, pip: mostly waiting on downloads and dpkg) runs on the other core.
+    let setup = debian_packages(&BUILD_PACKAGES).and_then(|()| {
+        let mut args = test_args.to_vec();
+        args.push("--no-run");
+        Background::spawn(
+            Command::new(&cargo).current_dir(&root).args(&args),
+            crate::target_dir().join("xtask/test-build.log"),
+        )
+    });
+    let (python, build) = match setup.and_then(|build| {
+        let rest: Vec<(&str, &str)> = DEBIAN_PACKAGES
+            .iter()
+            .chain(&crate::test_cross::DEBIAN_PACKAGES)
+            .copied()
+            .collect();
+        debian_packages(&rest)?;
+        crate::cross::ensure_toolchains(&crate::cross::CROSS_PLATFORMS)?;
+        // The Slurm stage's packages too, while the build runs (the stage itself says why when
+        // the cluster cannot run here).
+        let _ = crate::slurm_cluster::available();
+        Ok((virtualenv(&root)?, build))
+    }) {
+        Ok(r) => r,
         Err(e) => {
             // Nothing can run without the setup; still close with the line CI reads.
             println!("0 passed, 1 failed");
@@ -68,23 +110,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
     };
     crate::report_stage("test", "setup", started.elapsed());
 
-    // Every dev-profile binary of the run comes from this one build of the whole workspace with
-    // the official-header checks on: cargo resolves dependency features per set of selected
-    // packages, so any other selection (`cargo run -p rapier-plant`, `-p fmi-fuzz`, a second
-    // `cargo test` with the features) would compile nalgebra, rapier and their dependents again.
-    // Later steps run the binaries it leaves in target/debug (FTSTA_BIN_DIR).
-    section("cargo test --workspace, official FMI headers (libclang): build");
-    let test_args = [
-        "test",
-        "--workspace",
-        "--features",
-        OFFICIAL_HEADERS,
-        "--no-fail-fast",
-    ];
+    section(
+        "cargo test --workspace, official FMI headers (libclang): build (started with the setup)",
+    );
     let built = suite(&mut results, "build", || {
-        let mut args = test_args.to_vec();
-        args.push("--no-run");
-        run_plain(Command::new(&cargo).current_dir(&root).args(&args))?;
+        build.finish()?;
         let bin_dir = bin_dir();
         for bin in ["rapier-plant", "fmi-fuzz-run", "examples/open_loop"] {
             if !bin_dir.join(bin).is_file() {
@@ -103,8 +133,21 @@ pub fn run(args: &[String]) -> Result<(), String> {
         ))
     });
 
-    section("cargo xtask fmu");
-    let fmu_built = built && suite(&mut results, "fmu", || build_fmu(&root, &cargo));
+    // The FMUs with this machine's binary first, for every stage but pytest (which checks the
+    // distribution layout) and the cross one; the other platforms' libraries compile in the
+    // background meanwhile, in a target dir of their own (crate::fmu::Build::cross_target_dir),
+    // and the archives are written again with them before pytest.
+    section("cargo xtask fmu --host-only, then the other platforms' libraries in the background");
+    let mut cross_build = None;
+    let fmu_built = built
+        && suite(&mut results, "fmu", || {
+            let built = build_fmu(&root, &cargo, &["--host-only"])?;
+            cross_build = Some(Background::spawn(
+                &mut crate::fmu::cross_command(crate::fmu::Build::Test),
+                crate::target_dir().join("xtask/cross-build.log"),
+            )?);
+            Ok(built)
+        });
     if !built {
         not_run(&mut results, "fmu", "the test build failed");
     }
@@ -115,13 +158,6 @@ pub fn run(args: &[String]) -> Result<(), String> {
     });
 
     let fmu_path = fmu_path();
-    section("pytest tests/python");
-    if fmu_built {
-        suite(&mut results, "pytest", || pytest(&root, &python, &cargo));
-    } else {
-        not_run(&mut results, "pytest", "the FMU did not build");
-    }
-
     section("C host (tests/c)");
     if fmu_built {
         suite(&mut results, "c host", || c_host(&root, &cargo, &fmu_path));
@@ -141,15 +177,6 @@ pub fn run(args: &[String]) -> Result<(), String> {
         not_run(&mut results, "c host", "the FMU did not build");
     }
 
-    section("Windows x86-64 under wine, Linux aarch64 under qemu (tests/c)");
-    if fmu_built {
-        suite(&mut results, "cross", || {
-            crate::test_cross::run(&root, &cargo)
-        });
-    } else {
-        not_run(&mut results, "cross", "the FMU did not build");
-    }
-
     // fmi-fuzz: the fixed fuzz corpus replayed under valgrind memcheck, one runner process per
     // FMU.
     section("fuzz corpus under valgrind (fmi-fuzz)");
@@ -162,6 +189,45 @@ pub fn run(args: &[String]) -> Result<(), String> {
     }
 
     test_slurm::stage(&mut results, fmu_built, &fmu_path);
+
+    section("the other platforms' libraries (background build), then cargo xtask fmu --test-build");
+    let all_platforms = fmu_built
+        && suite(&mut results, "fmu cross", || {
+            cross_build
+                .take()
+                .ok_or("the background build of the other platforms did not start")?
+                .finish()?;
+            // Finds those libraries built (cargo only checks them) and writes every archive
+            // with all its platforms, and the SSPs.
+            build_fmu(&root, &cargo, &[])
+        });
+    if !fmu_built {
+        not_run(&mut results, "fmu cross", "the FMU did not build");
+    }
+
+    section("pytest tests/python");
+    if all_platforms {
+        suite(&mut results, "pytest", || pytest(&root, &python, &cargo));
+    } else {
+        not_run(
+            &mut results,
+            "pytest",
+            "the FMUs with every platform did not build",
+        );
+    }
+
+    section("Windows x86-64 under wine, Linux aarch64 under qemu (tests/c)");
+    if all_platforms {
+        suite(&mut results, "cross", || {
+            crate::test_cross::run(&root, &cargo)
+        });
+    } else {
+        not_run(
+            &mut results,
+            "cross",
+            "the FMUs with every platform did not build",
+        );
+    }
 
     section("summary");
     let mut total = Tally::default();
@@ -285,11 +351,15 @@ fn apt_install(packages: &[&str]) -> Result<(), String> {
         ));
     }
     println!("installing missing Debian packages: {list}");
-    run_plain(
-        Command::new("apt-get")
-            .arg("update")
-            .env("DEBIAN_FRONTEND", "noninteractive"),
-    )?;
+    // One index update per run: the setup installs in two rounds (the build's packages first).
+    static UPDATED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    if !UPDATED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+        run_plain(
+            Command::new("apt-get")
+                .arg("update")
+                .env("DEBIAN_FRONTEND", "noninteractive"),
+        )?;
+    }
     run_plain(
         Command::new("apt-get")
             .args(["install", "-y", "--no-install-recommends"])
@@ -298,12 +368,8 @@ fn apt_install(packages: &[&str]) -> Result<(), String> {
     )
 }
 
-fn debian_packages() -> Result<(), String> {
-    let all: Vec<(&str, &str)> = DEBIAN_PACKAGES
-        .iter()
-        .chain(&crate::test_cross::DEBIAN_PACKAGES)
-        .copied()
-        .collect();
+/// Installs those of `all` (package, why) that are missing.
+fn debian_packages(all: &[(&str, &str)]) -> Result<(), String> {
     let missing: Vec<&str> = all
         .iter()
         .filter(|(p, _)| !debian_package_installed(p))
@@ -389,11 +455,13 @@ fn virtualenv(root: &Path) -> Result<PathBuf, String> {
 // ------------------------------------------------------------------------------------------
 // Suites
 
-fn build_fmu(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
+/// `cargo xtask fmu --test-build` with `extra` arguments.
+fn build_fmu(root: &Path, cargo: &str, extra: &[&str]) -> Result<(Tally, String), String> {
     run_plain(
         Command::new(cargo)
             .current_dir(root)
             .args(["xtask", "fmu", "--test-build"])
+            .args(extra)
             .env(crate::fmu::BIN_DIR_VAR, bin_dir()),
     )?;
     let path = fmu_path();

@@ -170,7 +170,8 @@ fn compile(
 
 /// The aarch64 cdylib of `package` that `cargo xtask fmu --test-build` built.
 fn aarch64_library(package: &str) -> PathBuf {
-    crate::target_dir()
+    crate::fmu::Build::Test
+        .cross_target_dir()
         .join(LINUX_AARCH64.triple)
         .join(CROSS_TEST_PROFILE)
         .join(LINUX_AARCH64.library_file(package))
