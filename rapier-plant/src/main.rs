@@ -136,7 +136,9 @@ enum Command {
         #[arg(long = "set")]
         set: Vec<cosim::ssp::Parameter>,
     },
-    /// Writes the SSP archive of a scenario from the FMUs in a folder (used by `cargo xtask fmu`).
+    /// Writes the SSP archive of a scenario from the FMUs in a folder (used by `cargo xtask fmu`);
+    /// refuses, naming the field, what the three FMUs cannot carry (a disturbance, a delayed
+    /// k_ext, the quaternion attitude input, a step other than the FMUs').
     SspWrite {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -566,7 +568,8 @@ fn main_inner() -> Result<(), String> {
                     .join("ssp")
                     .join(format!("{}.ssp", ssp::archive_name(&sc)))
             });
-            ssp::write_scenario_archive(&sc, &fmu_dir, &out).map_err(|e| e.to_string())?;
+            ssp::write_scenario_archive(&sc, &fmu_dir, &out)
+                .map_err(|e| format!("{}: not written as an SSP: {e}", scenario.display()))?;
             println!("wrote {}", out.display());
             Ok(())
         }

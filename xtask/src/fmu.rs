@@ -121,6 +121,7 @@ pub const FMUS: &[FmuCrate] = &[
 pub const SSP_SCENARIOS: &[(&str, &str)] = &[
     ("scenarios/paper-fault.toml", "PaperFault.ssp"),
     ("scenarios/paper-nominal.toml", "PaperNominal.ssp"),
+    ("scenarios/realistic-fault.toml", "RealisticFault.ssp"),
 ];
 
 /// The `generationDateAndTime` attribute of a model description.

@@ -2,12 +2,12 @@
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use fmi_import::{Fmu, FmuError, Instance, LogRouter, VarType};
+use fmi_import::{Fmu, FmuError, Instance, LogRouter, UnpackLimits, VarType};
 
+use super::read::Entries;
 use super::*;
 
 /// What [`run`] is asked to do.
@@ -251,7 +251,19 @@ pub fn run_with(
     options: &RunOptions,
     overrides: &[Parameter],
 ) -> Result<SspRun, SspError> {
-    let mut structure = SystemStructure::read(ssp)?;
+    run_with_limits(ssp, options, overrides, UnpackLimits::default())
+}
+
+/// [`run_with`], every archive entry (SSD, parameter sets, FMUs) read under `limits`, the
+/// same limits as FMU import applies to each FMU's own entries.
+pub fn run_with_limits(
+    ssp: &Path,
+    options: &RunOptions,
+    overrides: &[Parameter],
+    limits: UnpackLimits,
+) -> Result<SspRun, SspError> {
+    let mut entries = Entries::open(ssp, limits)?;
+    let mut structure = SystemStructure::read_from(&mut entries)?;
     let archive = ssp.display().to_string();
     for p in overrides {
         if !structure
@@ -276,32 +288,19 @@ pub fn run_with(
         path: "temporary folder".into(),
         source,
     })?;
-    let file = std::fs::File::open(ssp).map_err(|source| SspError::Io {
-        path: archive.clone(),
-        source,
-    })?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
     let mut fmus = Vec::new();
     for (k, c) in structure.components.iter().enumerate() {
-        let mut entry = zip.by_name(&c.source).map_err(|e| {
-            format_err(
-                &archive,
-                format!("component `{}`: no entry `{}`: {e}", c.name, c.source),
-            )
-        })?;
         let path: PathBuf = dir.path().join(format!("{k}.fmu"));
-        let mut bytes = Vec::new();
-        entry
-            .read_to_end(&mut bytes)
-            .map_err(|e| format_err(&archive, format!("cannot read `{}`: {e}", c.source)))?;
-        std::fs::File::create(&path)
-            .and_then(|mut f| f.write_all(&bytes))
-            .map_err(|source| SspError::Io {
-                path: path.display().to_string(),
-                source,
-            })?;
-        fmus.push(Fmu::load(&path).map_err(fmu_err(&c.name))?);
+        entries.extract(&c.source, &path).map_err(|e| match e {
+            SspError::Format { path, message } => SspError::Format {
+                path,
+                message: format!("component `{}`: {message}", c.name),
+            },
+            e => e,
+        })?;
+        fmus.push(Fmu::load_with_limits(&path, limits).map_err(fmu_err(&c.name))?);
+        // The FMU is unpacked into a folder of its own: the copy of the archive can go.
+        let _ = std::fs::remove_file(&path);
     }
 
     // Ports, bound to value references.
@@ -368,11 +367,26 @@ pub fn run_with(
             "step = {step} is out of range: allowed (0, inf)"
         )));
     }
+    if !start.is_finite() {
+        return Err(SspError::Scenario(format!(
+            "start time = {start} s is out of range: allowed a finite number"
+        )));
+    }
     if !(stop.is_finite() && stop > start) {
         return Err(SspError::Scenario(format!(
             "stop time = {stop} is out of range: allowed ({start}, inf)"
         )));
     }
+    check_step_count(
+        start,
+        stop,
+        step,
+        structure
+            .components
+            .iter()
+            .map(|c| c.connectors.len())
+            .sum(),
+    )?;
 
     // Instantiate and initialize like fmpy: setup, parameters, enter and exit initialization.
     let router = Arc::new(LogRouter::new(None));
@@ -468,4 +482,36 @@ pub fn run_with(
         step,
         wall_seconds,
     })
+}
+
+/// Largest number of communication steps of a run: the scenarios' own bound.
+pub const MAX_RUN_STEPS: u64 = crate::scenario::MAX_STEPS as u64;
+/// Largest number of values a run records (steps × connectors, 8 bytes each): 4 GiB.
+pub const MAX_RECORDED_VALUES: u64 = 1 << 29;
+
+/// Refuses, before the loop, a step that does not advance the clock at the run's largest time
+/// (`t + step == t` in binary64: both masters would loop forever) and a run of more steps or
+/// recorded values than the bounds above, with the figures.
+fn check_step_count(start: f64, stop: f64, step: f64, columns: usize) -> Result<(), SspError> {
+    // The clock's spacing grows with |t|: if the step moves the largest |t| of the run, it
+    // moves every t of it.
+    for t in [start, stop] {
+        if t + step == t {
+            return Err(SspError::Scenario(format!(
+                "step = {step:e} s does not advance the time t = {t:e} s (t + step == t in \
+                 binary64): allowed a step above the spacing of the times between start = \
+                 {start:e} s and stop = {stop:e} s"
+            )));
+        }
+    }
+    let steps = ((stop - start) / step).ceil();
+    let values = steps * (columns as f64 + 1.0);
+    if !(steps <= MAX_RUN_STEPS as f64 && values <= MAX_RECORDED_VALUES as f64) {
+        return Err(SspError::Scenario(format!(
+            "(stop - start) / step = ({stop:e} - {start:e}) s / {step:e} s = {steps:e} steps of \
+             {columns} connectors: allowed at most {MAX_RUN_STEPS} steps and \
+             {MAX_RECORDED_VALUES} recorded values"
+        )));
+    }
+    Ok(())
 }

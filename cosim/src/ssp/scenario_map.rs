@@ -38,15 +38,30 @@ pub fn plant_parameters(
     initial: &InitialState,
     seed: u64,
 ) -> Result<Vec<(String, StartValue)>, SspError> {
-    if config.faults.len() > PLANT_FAULT_SLOTS {
+    // Every option named, so that a new plant option cannot be left out of the archive
+    // silently: it fails to compile here until it is mapped or refused.
+    let PlantConfig {
+        params: _,
+        motor: _,
+        faults,
+        sensor_noise: _,
+        disturbance,
+        yaw_damping: _,
+        ground: _,
+        ground_height: _,
+        substeps: _,
+        computation_delay_steps: _,
+    } = config;
+    if faults.len() > PLANT_FAULT_SLOTS {
         return Err(SspError::Scenario(format!(
-            "plant option `faults` has {} events: QuadrotorPlant.fmu holds at most {PLANT_FAULT_SLOTS}",
-            config.faults.len()
+            "`plant.faults` has {} events: QuadrotorPlant.fmu holds at most {PLANT_FAULT_SLOTS}",
+            faults.len()
         )));
     }
-    if config.disturbance.is_some() {
+    if disturbance.is_some() {
         return Err(SspError::Scenario(
-            "plant option `disturbance` is not available in QuadrotorPlant.fmu: allowed none"
+            "`plant.disturbance` is not available in QuadrotorPlant.fmu (it has no external \
+             force or torque): allowed none"
                 .into(),
         ));
     }
@@ -112,6 +127,10 @@ pub fn plant_parameters(
         real("yaw_damping", config.yaw_damping),
         real("ground_height", config.ground_height),
         int("substeps", config.substeps as i64),
+        int(
+            "computation_delay_steps",
+            config.computation_delay_steps as i64,
+        ),
     ]);
     if config.ground {
         out.push(("ground".to_string(), StartValue::Boolean(true)));
@@ -165,7 +184,7 @@ pub fn reference_parameters(
         Reference::Table { t, v } => {
             if t.len() > REFERENCE_TABLE_POINTS {
                 return Err(SspError::Scenario(format!(
-                    "reference.{channel} is a table of {} samples: Reference.fmu holds at most {REFERENCE_TABLE_POINTS}",
+                    "`reference.{channel}` is a table of {} samples: Reference.fmu holds at most {REFERENCE_TABLE_POINTS}",
                     t.len()
                 )));
             }
@@ -216,6 +235,39 @@ fn typed_parameters(
         .collect()
 }
 
+/// Refuses what a scenario has and the three FMUs wired by name cannot reproduce, naming the
+/// scenario field and what is allowed. (The plant options the plant FMU lacks are refused by
+/// [`plant_parameters`], a reference the reference FMU cannot hold by [`reference_parameters`].)
+fn check_expressible(scenario: &Scenario, fmu_step: Option<f64>) -> Result<(), SspError> {
+    let f = &scenario.file;
+    // An SSP 1.0 DefaultExperiment has no step: a tool takes the FMUs' (the smallest of their
+    // DefaultExperiment stepSize, as the Rust runner does).
+    if fmu_step != Some(f.step) {
+        return Err(SspError::Scenario(format!(
+            "`step` = {} s: an SSP carries no communication step, and the FMUs' DefaultExperiment \
+             stepSize is {}: allowed that step",
+            f.step,
+            fmu_step.map_or("not given".to_string(), |h| format!("{h} s"))
+        )));
+    }
+    if scenario.allocation_override() == Some(2) && f.k_ext_delay != 0.0 {
+        return Err(SspError::Scenario(format!(
+            "`k_ext_delay` = {} s with allocation = 2: the archive connects the plant's k_true to \
+             the controller's k_ext directly, no FMU delays it: allowed 0",
+            f.k_ext_delay
+        )));
+    }
+    if let Some(v) = f.parameters.get("attitude_input") {
+        if *v != StartValue::Integer(0) {
+            return Err(SspError::Scenario(format!(
+                "`parameters.attitude_input` = {v}: QuadrotorPlant.fmu gives the attitude as Euler \
+                 angles, no quaternion for the controller's q.* inputs: allowed 0"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Writes the closed loop of `scenario` as an SSP: the controller, plant and reference FMUs
 /// of `fmu_dir` (`FtStaController.fmu`, `QuadrotorPlant.fmu`, `Reference.fmu`) in that order —
 /// the Gauss–Seidel order of the built-in run — with every controller input connected (the
@@ -238,6 +290,14 @@ pub fn write_scenario_archive(
         }
         Ok((path, vars))
     };
+    let fmu_step = ["FtStaController.fmu", "QuadrotorPlant.fmu", "Reference.fmu"]
+        .iter()
+        .map(|f| default_step(&fmu_dir.join(f)))
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .flatten()
+        .reduce(f64::min);
+    check_expressible(scenario, fmu_step)?;
     let (controller_fmu, controller_vars) = describe("FtStaController.fmu")?;
     let (plant_fmu, plant_vars) = describe("QuadrotorPlant.fmu")?;
     let (reference_fmu, reference_vars) = describe("Reference.fmu")?;

@@ -53,6 +53,39 @@ fn value_xml(v: &StartValue) -> String {
     }
 }
 
+/// Appends an `ssv:ParameterSet` named `set_name` of `params` (full names), each line indented by
+/// `indent`; `namespaces` declares the SSV and SSC namespaces (a stand-alone `.ssv`; inline in
+/// the SSD they are declared on its root).
+fn parameter_set_xml<'a>(
+    out: &mut String,
+    indent: &str,
+    set_name: &str,
+    params: impl Iterator<Item = (String, &'a StartValue)>,
+    namespaces: bool,
+) {
+    let ns = if namespaces {
+        format!(r#" xmlns:ssc="{NS_SSC}" xmlns:ssv="{NS_SSV}""#)
+    } else {
+        String::new()
+    };
+    let _ = writeln!(
+        out,
+        r#"{indent}<ssv:ParameterSet{ns} version="1.0" name="{}">"#,
+        xml_escape(set_name)
+    );
+    let _ = writeln!(out, "{indent}  <ssv:Parameters>");
+    for (n, v) in params {
+        let _ = writeln!(
+            out,
+            r#"{indent}    <ssv:Parameter name="{}">{}</ssv:Parameter>"#,
+            xml_escape(&n),
+            value_xml(v)
+        );
+    }
+    let _ = writeln!(out, "{indent}  </ssv:Parameters>");
+    let _ = writeln!(out, "{indent}</ssv:ParameterSet>");
+}
+
 /// The wiring of a closed loop: every input of every component is fed by the output of the
 /// same name of another component, or by `renames` (end name → start name, e.g. `k_ext[1]` ←
 /// `k_true[1]`). Errors name an input nothing feeds, except the contract's optional position
@@ -108,7 +141,9 @@ pub type UnitExponents = (String, [i32; 4]);
 
 /// Writes an SSP archive: `SystemStructure.ssd` with `components` (in this order: the
 /// Gauss–Seidel order of [`run`]) and `connections`, the FMUs under `resources/`, and the
-/// parameter set `resources/<name>.ssv` bound to the system.
+/// parameter set twice: `resources/<name>.ssv` bound to the system (names
+/// `component.variable`, what fmpy is handed) and each component's part inline in its own
+/// `ssd:ParameterBindings` (names relative to the component, what libcosim applies).
 pub fn write_archive(
     out: &Path,
     name: &str,
@@ -195,6 +230,23 @@ pub fn write_archive(
             );
         }
         let _ = writeln!(ssd, "        </ssd:Connectors>");
+        // The component's own binding, names relative to it: what libcosim applies (it reads no
+        // system-level binding). The same values as the system-level set, which fmpy is given.
+        if !c.parameters.is_empty() {
+            let _ = writeln!(ssd, "        <ssd:ParameterBindings>");
+            let _ = writeln!(ssd, "          <ssd:ParameterBinding>");
+            let _ = writeln!(ssd, "            <ssd:ParameterValues>");
+            parameter_set_xml(
+                &mut ssd,
+                "              ",
+                &format!("{name}.{}", c.name),
+                c.parameters.iter().map(|(n, v)| (n.clone(), v)),
+                false,
+            );
+            let _ = writeln!(ssd, "            </ssd:ParameterValues>");
+            let _ = writeln!(ssd, "          </ssd:ParameterBinding>");
+            let _ = writeln!(ssd, "        </ssd:ParameterBindings>");
+        }
         let _ = writeln!(ssd, "      </ssd:Component>");
     }
     let _ = writeln!(ssd, "    </ssd:Elements>");
@@ -239,25 +291,17 @@ pub fn write_archive(
 
     let mut ssv = String::new();
     let _ = writeln!(ssv, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-    let _ = writeln!(
-        ssv,
-        r#"<ssv:ParameterSet xmlns:ssc="{NS_SSC}" xmlns:ssv="{NS_SSV}" version="1.0" name="{}">"#,
-        xml_escape(name)
+    parameter_set_xml(
+        &mut ssv,
+        "",
+        name,
+        components.iter().flat_map(|c| {
+            c.parameters
+                .iter()
+                .map(move |(n, v)| (format!("{}.{n}", c.name), v))
+        }),
+        true,
     );
-    let _ = writeln!(ssv, "  <ssv:Parameters>");
-    for c in components {
-        for (n, v) in &c.parameters {
-            let _ = writeln!(
-                ssv,
-                r#"    <ssv:Parameter name="{}.{}">{}</ssv:Parameter>"#,
-                xml_escape(c.name),
-                xml_escape(n),
-                value_xml(v)
-            );
-        }
-    }
-    let _ = writeln!(ssv, "  </ssv:Parameters>");
-    let _ = writeln!(ssv, "</ssv:ParameterSet>");
 
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
@@ -361,4 +405,35 @@ pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>
         }
     }
     Ok((variables, units))
+}
+
+/// The `DefaultExperiment` stepSize an FMU's model description declares, s, if any.
+pub fn default_step(fmu: &Path) -> Result<Option<f64>, SspError> {
+    let archive = fmu.display().to_string();
+    let file = std::fs::File::open(fmu).map_err(|source| SspError::Io {
+        path: archive.clone(),
+        source,
+    })?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
+    let text = read_entry(&mut zip, &archive, "modelDescription.xml")?;
+    let path = format!("{archive}!modelDescription.xml");
+    let doc = roxmltree::Document::parse(&text).map_err(|e| format_err(&path, e.to_string()))?;
+    let Some(de) = doc
+        .root_element()
+        .children()
+        .find(|c| c.is_element() && c.tag_name().name() == "DefaultExperiment")
+    else {
+        return Ok(None);
+    };
+    de.attribute("stepSize")
+        .map(|h| {
+            h.trim().parse::<f64>().map_err(|_| {
+                format_err(
+                    &path,
+                    format!("DefaultExperiment stepSize = `{h}` is not a number"),
+                )
+            })
+        })
+        .transpose()
 }

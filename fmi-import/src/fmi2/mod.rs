@@ -127,19 +127,42 @@ impl Fmu {
             unpacker.extract_entry(name)?;
         }
         if !found_binary {
-            let mut found: Vec<String> = archive
-                .file_names()
-                .filter_map(|n| n.ok().map(|n| n.into_owned()))
-                .filter(|n| n.starts_with("binaries/") && !n.ends_with('/'))
-                .collect();
+            // Only regular files count as found: a symbolic link (or folder) under the expected
+            // name is what was refused, so the message says so instead of listing it.
+            let mut found = Vec::new();
+            let mut not_regular = None;
+            for i in 0..archive.len() {
+                let Ok(entry) = archive.by_index_raw(i) else {
+                    continue;
+                };
+                let Ok(name) = entry.name().map(|n| n.into_owned()) else {
+                    continue;
+                };
+                if !name.starts_with("binaries/") || name.ends_with('/') {
+                    continue;
+                }
+                if entry.is_file() {
+                    found.push(name);
+                } else if name == rel {
+                    not_regular = Some(if entry.is_symlink() {
+                        "a symbolic link"
+                    } else {
+                        "not a regular file"
+                    });
+                }
+            }
             found.sort();
+            let mut found = if found.is_empty() {
+                "none".to_string()
+            } else {
+                found.join(", ")
+            };
+            if let Some(what) = not_regular {
+                found.push_str(&format!("; `{rel}` is {what}: allowed a regular file"));
+            }
             return Err(FmuError::NoBinary {
                 expected: rel,
-                found: if found.is_empty() {
-                    "none".into()
-                } else {
-                    found.join(", ")
-                },
+                found,
             });
         }
         let lib_path = root.join(&rel);
