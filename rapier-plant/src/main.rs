@@ -114,12 +114,13 @@ enum Command {
         #[command(subcommand)]
         command: rapier_plant::slurm::SlurmCommand,
     },
-    /// Runs an SSP archive (controller, plant and reference FMUs) with a Jacobi (fmpy's) or a
-    /// Gauss–Seidel master; prints steps, real-time factor and peak tracking errors.
+    /// Runs an SSP archive (controller, plant and reference FMUs) with a Jacobi (fmpy's or
+    /// libcosim's) or a Gauss–Seidel master; prints steps, real-time factor and peak tracking errors.
     Ssp {
         /// The .ssp archive.
         ssp: PathBuf,
-        /// jacobi (fmpy's algorithm) or gauss-seidel (the built-in run's sequence).
+        /// jacobi (fmpy's algorithm), initialized-jacobi (libcosim's) or gauss-seidel (the
+        /// built-in run's sequence).
         #[arg(long, default_value = "gauss-seidel")]
         master: cosim::ssp::Master,
         /// Stop time, s [default: the SSD's DefaultExperiment stopTime].

@@ -31,7 +31,7 @@ from fmpy.ssp.ssd import read_ssd
 import ftsta
 
 SSP_DIR = ftsta.REPO_ROOT / "target" / "ssp"
-ARCHIVES = ["PaperFault.ssp", "PaperNominal.ssp"]
+ARCHIVES = ["PaperFault.ssp", "PaperNominal.ssp", "RealisticFault.ssp"]
 SCHEMA_DIR = Path(fmpy.ssp.__file__).parent / "schema"
 CHANNELS = ["z", "phi", "theta", "psi"]
 
@@ -66,6 +66,25 @@ def test_archive_is_valid_against_the_ssp_schema(name):
             assert c.get("source") in names, c.get("source")
         # Component to component only: no system-level connectors.
         assert ssd.find("ssd:System/ssd:Connectors", ns) is None
+        # Each component carries its part of the set again, names relative to it (what
+        # libcosim applies): together exactly the system-level set.
+        ns["ssv"] = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+
+        def values(params, prefix=""):
+            out = {}
+            for p in params:
+                (v,) = list(p)
+                out[prefix + p.get("name")] = (etree.QName(v).localname, v.get("value"))
+            return out
+
+        system_set = values(ssv.findall("ssv:Parameters/ssv:Parameter", ns))
+        component_sets = {}
+        for c in ssd.findall("ssd:System/ssd:Elements/ssd:Component", ns):
+            params = c.findall("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/"
+                               "ssv:ParameterSet/ssv:Parameters/ssv:Parameter", ns)
+            component_sets.update(values(params, c.get("name") + "."))
+        assert component_sets == system_set, set(component_sets.items()) ^ set(system_set.items())
+        assert len(system_set) > 20, len(system_set)
 
 
 def parameter_set(path: Path):

@@ -11,18 +11,20 @@ tool at hand, each holding the paper's tracking on every channel, and the tools 
 Each run's peak tracking error per channel (max |reference − measured| over the 10 s as % of
 the reference's half range) is within the paper's table for the scenario (Table 3 for the fault
 run, Table 2 for the nominal one; the paper's figures are overshoot, a different measure used
-here as a bound, in the constant labelled as the paper's), and close to the Rust host's run
-with the master that sequences the step as the tool does:
+here as a bound, in the constant labelled as the paper's), and within 0.1 percentage point of
+the Rust host's run with the master that sequences the step as the tool does:
 
 - fmpy is a Jacobi master whose connectors start at 0: the Rust host's `--master jacobi` is
-  the same algorithm, and the peaks agree to 0.1 percentage point (in fact to rounding);
-- libcosim's fixed-step master is a Jacobi master that exchanges the outputs once after
-  initialization: its first step equals the Gauss–Seidel one, later steps lag by one step.
-  No Rust master is that algorithm. The peaks of PaperFault lie in the first 30 ms (the fault
-  acts from t = 0), where one step of lag matters most: measured on roll, libcosim 3.29 %,
-  Rust Gauss–Seidel 3.06 %, Rust Jacobi 3.16 %. The bound against Gauss–Seidel is therefore
-  0.3 pp, not 0.1 pp; a parameter set not applied (the failure this guards against: every FMU
-  at its defaults) moves the peaks by tens of points.
+  the same algorithm (in fact equal to rounding);
+- libcosim's fixed-step master exchanges values in initialization mode (one round per
+  component), once more after it, and then steps as a Jacobi master: the Rust host's
+  `--master initialized-jacobi` (measured: the outputs equal libcosim's to 1e-11 over the first
+  50 steps of PaperFault, the references' time a few ulp apart).
+
+The masters differ from each other by one step of lag, which moves the peaks of PaperFault
+(they lie in the first 30 ms, the fault acting from t = 0) by up to 0.23 pp on roll between
+libcosim and Gauss–Seidel; those figures are printed, not bounded. A parameter set not applied
+(every FMU at its defaults: the references stay at 0) moves the peaks by tens of points.
 """
 
 from __future__ import annotations
@@ -52,7 +54,7 @@ PAPER_TABLE = {
 ARCHIVES = list(PAPER_TABLE)
 # Largest difference of a channel's peak error to the Rust host's, percentage points, per tool
 # and the Rust master it is compared with (see the module documentation).
-AGREEMENT_PP = {"fmpy": ("jacobi", 0.1), "libcosim": ("gauss-seidel", 0.3)}
+AGREEMENT_PP = {"fmpy": ("jacobi", 0.1), "libcosim": ("initialized-jacobi", 0.1)}
 
 
 @functools.lru_cache(maxsize=None)
@@ -76,9 +78,10 @@ def check_against_paper_and_rust(tool: str, name: str, peaks: dict[str, float]):
     table, bounds = PAPER_TABLE[name]
     master, agreement = AGREEMENT_PP[tool]
     rust = rust_peaks(name, master)
+    gs = rust_peaks(name, "gauss-seidel")
     for c in CHANNELS:
         print(f"{name} {c:>5}: {tool} {peaks[c]:.4f} %, Rust {master} {rust[c]:.4f} %, "
-              f"paper's {table} overshoot {bounds[c]} %")
+              f"Rust gauss-seidel {gs[c]:.4f} %, paper's {table} overshoot {bounds[c]} %")
     for c in CHANNELS:
         assert peaks[c] <= bounds[c], (tool, name, c, peaks[c], f"paper's {table}", bounds[c])
         assert abs(peaks[c] - rust[c]) <= agreement, (tool, name, c, peaks[c], master, rust[c])
@@ -115,11 +118,6 @@ def libcosim_run(unpacked: Path) -> dict[str, np.ndarray]:
     return {f"{component}.{variable}": v for (component, variable), v in samples.items()}
 
 
-# Known gap, strict: `ssp-write` binds the parameter set at system level only, which libcosim
-# does not apply, so it runs every FMU at its defaults (the references stay at 0). The marker
-# goes when the writer adds the component-level bindings (the run then passes, and a strict
-# xfail that passes fails the suite).
-@pytest.mark.xfail(strict=True, reason="the archive's parameter set is bound at system level only")
 @pytest.mark.parametrize("name", ARCHIVES)
 def test_libcosim_runs_the_archive_as_written(name, tmp_path):
     unpacked = tmp_path / Path(name).stem

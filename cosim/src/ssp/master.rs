@@ -1,4 +1,5 @@
-//! The two masters that run an archive (Jacobi as fmpy, Gauss–Seidel as the built-in run).
+//! The masters that run an archive (Jacobi as fmpy, initialized Jacobi as libcosim,
+//! Gauss–Seidel as the built-in run).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -408,8 +409,34 @@ pub fn run_with_limits(
                 .map_err(fmu_err(&c.name))?;
         }
         inst.enter_initialization_mode().map_err(fmu_err(&c.name))?;
-        inst.exit_initialization_mode().map_err(fmu_err(&c.name))?;
+        if options.master != Master::InitializedJacobi {
+            inst.exit_initialization_mode().map_err(fmu_err(&c.name))?;
+        }
         instances.push(inst);
+    }
+    if options.master == Master::InitializedJacobi {
+        // libcosim: in initialization mode, as many rounds as there are components of every
+        // component taking its inputs and giving its outputs, values moving after each round
+        // (so an output computed from another component's output reaches every input); then
+        // every component leaves initialization mode and its outputs move once more.
+        for _ in 0..instances.len() {
+            for (k, inst) in instances.iter_mut().enumerate() {
+                let name = &structure.components[k].name;
+                plans[k]
+                    .set_inputs(inst, &mut values, false)
+                    .map_err(fmu_err(name))?;
+                plans[k]
+                    .get_outputs(inst, &mut values)
+                    .map_err(fmu_err(name))?;
+            }
+            for &(to, from) in &moves {
+                values[to] = values[from];
+            }
+        }
+        for (k, inst) in instances.iter_mut().enumerate() {
+            let name = &structure.components[k].name;
+            inst.exit_initialization_mode().map_err(fmu_err(name))?;
+        }
     }
 
     // Every row is recorded into one buffer reserved up front (no allocation per step for runs
@@ -439,6 +466,34 @@ pub fn run_with_limits(
                 time.push(t);
                 rows.extend_from_slice(&values);
                 t += step;
+            }
+        }
+        Master::InitializedJacobi => {
+            // The inputs hold the values moved in initialization; the outputs after it move.
+            for (k, inst) in instances.iter_mut().enumerate() {
+                plans[k]
+                    .get_outputs(inst, &mut values)
+                    .map_err(fmu_err(&structure.components[k].name))?;
+            }
+            for &(to, from) in &moves {
+                values[to] = values[from];
+            }
+            let n = ((stop - start) / step).round() as usize;
+            for i in 0..n {
+                let t = start + i as f64 * step;
+                for (k, inst) in instances.iter_mut().enumerate() {
+                    let name = &structure.components[k].name;
+                    let plan = &mut plans[k];
+                    plan.set_inputs(inst, &mut values, false)
+                        .map_err(fmu_err(name))?;
+                    inst.do_step(t, step).map_err(fmu_err(name))?;
+                    plan.get_outputs(inst, &mut values).map_err(fmu_err(name))?;
+                }
+                for &(to, from) in &moves {
+                    values[to] = values[from];
+                }
+                time.push(t);
+                rows.extend_from_slice(&values);
             }
         }
         Master::GaussSeidel => {

@@ -13,6 +13,11 @@
 //!   moves at initialization; per step every component gets its inputs, steps from t, and gives
 //!   its outputs, then values move along the connections; t is a running sum of h while
 //!   t < stop. A command thus acts one step later than in the built-in run.
+//! - [`Master::InitializedJacobi`], libcosim's fixed-step algorithm: in initialization mode, one
+//!   round per component of every component taking its inputs and giving its outputs, values
+//!   moving after each round; after initialization every output moves once more; then per step t_i = start + i·h every component
+//!   steps with the inputs as they are, and only then do values move. Its first step equals the
+//!   Gauss–Seidel one; later ones see the plant's state one step late, as in fmpy's.
 //! - [`Master::GaussSeidel`]: after initialization every connector holds its component's output;
 //!   per step t_i = start + i·h the components step in the order of the SSD, each taking its
 //!   inputs from the outputs as they are at that moment — with the order controller, plant,
@@ -144,6 +149,8 @@ pub struct SystemStructure {
 pub enum Master {
     /// fmpy's: all step, then values move (see the module docs).
     Jacobi,
+    /// libcosim's: Jacobi after one exchange of the initialized outputs (see the module docs).
+    InitializedJacobi,
     /// Components step in SSD order, each with the latest outputs.
     GaussSeidel,
 }
@@ -187,9 +194,10 @@ impl std::str::FromStr for Master {
     fn from_str(s: &str) -> Result<Self, String> {
         match s.trim().to_ascii_lowercase().as_str() {
             "jacobi" => Ok(Master::Jacobi),
+            "initialized-jacobi" | "initialized_jacobi" => Ok(Master::InitializedJacobi),
             "gauss-seidel" | "gauss_seidel" | "gs" => Ok(Master::GaussSeidel),
             _ => Err(format!(
-                "unknown master `{s}`: allowed jacobi, gauss-seidel"
+                "unknown master `{s}`: allowed jacobi, initialized-jacobi, gauss-seidel"
             )),
         }
     }
