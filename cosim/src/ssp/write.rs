@@ -326,8 +326,12 @@ pub fn write_archive(
             .unwrap_or_default();
         entries.push((format!("resources/{file}"), bytes));
     }
+    // An FMU is a zip already: stored as it is (deflating it again gains nothing and costs
+    // a quarter of a second per archive).
+    let stored = options.compression_method(zip::CompressionMethod::Stored);
     for (n, bytes) in entries {
-        zip.start_file(n.as_str(), options).map_err(zerr)?;
+        let o = if n.ends_with(".fmu") { stored } else { options };
+        zip.start_file(n.as_str(), o).map_err(zerr)?;
         zip.write_all(&bytes).map_err(io(out))?;
     }
     zip.finish().map_err(zerr)?;
