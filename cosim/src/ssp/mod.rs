@@ -4,11 +4,18 @@
 //!
 //! An archive holds `SystemStructure.ssd` (one system with the three components, every input
 //! connector connected from another component's output — no system-level connectors, which some
-//! tools reject), the FMUs under `resources/`, and the scenario's parameter set as
-//! `resources/<Name>.ssv`, bound to the system (parameter names `component.variable`; only the
-//! values that differ from the FMUs' start values are listed).
+//! tools reject), the FMUs under `resources/`, and the scenario's parameter set twice: as
+//! `resources/<Name>.ssv` bound to the system (names `component.variable`; what fmpy is handed)
+//! and split per component, inline in each component's `ssd:ParameterBindings` (names relative
+//! to the component; what libcosim applies). The reader takes both kinds, inline or from an
+//! `.ssv`, and refuses a parameter bound at both levels to different values.
 //!
-//! Two masters, both at a fixed communication step h:
+//! Every archive entry is read under the unpack limits of FMU import
+//! ([`fmi_import::UnpackLimits`]): streamed through a cap, never read whole first; symbolic
+//! links are not read. A run whose step does not advance the clock or whose step count or
+//! record is absurd ([`MAX_RUN_STEPS`], [`MAX_RECORDED_VALUES`]) is refused before it starts.
+//!
+//! Three masters, all at a fixed communication step h:
 //! - [`Master::Jacobi`], exactly fmpy's `simulate_ssp`: every connector starts at 0.0 and no value
 //!   moves at initialization; per step every component gets its inputs, steps from t, and gives
 //!   its outputs, then values move along the connections; t is a running sum of h while
