@@ -12,6 +12,8 @@
 //! - Jacobi: the same archive lags by one step (the command of step i acts at step i + 1) and
 //!   its first controller step sees zeros; it still flies the scenario (peak errors within a few
 //!   percent of the built-in run's) and reaches no NaN.
+//! - Initialized Jacobi (libcosim's algorithm): its first step equals Gauss–Seidel's to the bit,
+//!   then the plant holds the command of the step before.
 //! - The archive's wiring: every controller input is fed.
 
 use std::path::PathBuf;
@@ -193,4 +195,30 @@ fn archive_feeds_every_controller_input() {
         .parameters
         .iter()
         .any(|p| p.name == "controller.allocation"));
+}
+
+#[test]
+fn initialized_jacobi_steps_first_as_gauss_seidel_then_one_step_behind() {
+    let opts = |master| RunOptions {
+        master,
+        stop_time: Some(0.005),
+        step: Some(1e-3),
+    };
+    let ij = ssp::run(&paper_fault_ssp(), &opts(Master::InitializedJacobi)).unwrap();
+    let gs = ssp::run(&paper_fault_ssp(), &opts(Master::GaussSeidel)).unwrap();
+    assert_eq!(ij.time, gs.time);
+    // The exchange in initialization mode gives the plant's first step the command for the
+    // initial state, as Gauss–Seidel does: the same outputs to the bit after step 0.
+    for c in ["plant.z", "plant.phi", "plant.omega_meas[4]", "controller.omega_cmd[1]"] {
+        let (a, b) = (ij.column(c).unwrap(), gs.column(c).unwrap());
+        assert_eq!(a[0], b[0], "{c}");
+    }
+    // From step 1 on the plant holds the command of the step before (lag): its rotor speeds
+    // lag Gauss–Seidel's (rotor 4 spins up under the fault; ideal motors follow the command).
+    let (a, b) = (
+        ij.column("plant.omega_meas[4]").unwrap(),
+        gs.column("plant.omega_meas[4]").unwrap(),
+    );
+    assert_eq!(a[1], a[0], "{a:?}");
+    assert_eq!(a[2], b[1], "{a:?} {b:?}");
 }
