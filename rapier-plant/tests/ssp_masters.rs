@@ -209,7 +209,12 @@ fn initialized_jacobi_steps_first_as_gauss_seidel_then_one_step_behind() {
     assert_eq!(ij.time, gs.time);
     // The exchange in initialization mode gives the plant's first step the command for the
     // initial state, as Gauss–Seidel does: the same outputs to the bit after step 0.
-    for c in ["plant.z", "plant.phi", "plant.omega_meas[4]", "controller.omega_cmd[1]"] {
+    for c in [
+        "plant.z",
+        "plant.phi",
+        "plant.omega_meas[4]",
+        "controller.omega_cmd[1]",
+    ] {
         let (a, b) = (ij.column(c).unwrap(), gs.column(c).unwrap());
         assert_eq!(a[0], b[0], "{c}");
     }
