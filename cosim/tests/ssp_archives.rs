@@ -413,3 +413,60 @@ fn a_symbolic_link_is_neither_read_nor_listed_as_found() {
         "{e}"
     );
 }
+
+/// Rewrites the uncompressed size that the local and central headers of `entry` declare.
+fn declare_size(archive: &Path, entry: &str, size: u32) {
+    let mut b = std::fs::read(archive).unwrap();
+    let name = entry.as_bytes();
+    let mut patched = 0;
+    for i in 0..b.len().saturating_sub(46) {
+        // Local file header: signature, name length at 26, name at 30, size at 22.
+        if b[i..i + 4] == [0x50, 0x4b, 0x03, 0x04]
+            && u16::from_le_bytes([b[i + 26], b[i + 27]]) as usize == name.len()
+            && b.get(i + 30..i + 30 + name.len()) == Some(name)
+        {
+            b[i + 22..i + 26].copy_from_slice(&size.to_le_bytes());
+            patched += 1;
+        }
+        // Central directory header: signature, name length at 28, name at 46, size at 24.
+        if b[i..i + 4] == [0x50, 0x4b, 0x01, 0x02]
+            && u16::from_le_bytes([b[i + 28], b[i + 29]]) as usize == name.len()
+            && b.get(i + 46..i + 46 + name.len()) == Some(name)
+        {
+            b[i + 24..i + 28].copy_from_slice(&size.to_le_bytes());
+            patched += 1;
+        }
+    }
+    assert_eq!(patched, 2, "{entry}");
+    std::fs::write(archive, b).unwrap();
+}
+
+#[test]
+fn an_entry_whose_header_understates_its_size_is_refused() {
+    // A stored SSD of 4 MiB whose headers declare 100 bytes: the declared size passes the
+    // check; the bytes as they come do not. The zip reader stops at the declared size itself
+    // (its error is passed on); the cap one byte past the limit is the guard behind it.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("liar.ssp");
+    let mut ssd = ssd_with_binding("", "");
+    ssd.push_str(&" ".repeat(4 << 20));
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    let stored =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    zip.start_file("SystemStructure.ssd", stored).unwrap();
+    std::io::Write::write_all(&mut zip, ssd.as_bytes()).unwrap();
+    zip.finish().unwrap();
+    declare_size(&path, "SystemStructure.ssd", 100);
+    let limits = UnpackLimits {
+        max_entry_bytes: 1 << 20,
+        max_total_bytes: 2 << 20,
+    };
+    let e = SystemStructure::read_with_limits(&path, limits)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`SystemStructure.ssd`")
+            && (e.contains("larger than its declared") || e.contains("more than 1048576")),
+        "{e}"
+    );
+}
