@@ -5,7 +5,8 @@
 //! - parameter bindings on a component (names relative to it), inline or from an `.ssv`, are
 //!   applied; a parameter bound at both levels to different values is refused;
 //! - hostile archives: an SSD or a component entry inflating beyond the unpack limits is refused
-//!   before it is read (peak memory stays far below the entry's size), a start and step where
+//!   before it is read (peak memory stays far below the entry's size), an entry whose header
+//!   understates its size is refused, a start and step where
 //!   start + step == start and an absurd step count are refused before the loop, a symbolic
 //!   link is neither read nor listed as found.
 
