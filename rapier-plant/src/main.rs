@@ -114,12 +114,13 @@ enum Command {
         #[command(subcommand)]
         command: rapier_plant::slurm::SlurmCommand,
     },
-    /// Runs an SSP archive (controller, plant and reference FMUs) with a Jacobi (fmpy's) or a
-    /// Gauss–Seidel master; prints steps, real-time factor and peak tracking errors.
+    /// Runs an SSP archive (controller, plant and reference FMUs) with a Jacobi (fmpy's or
+    /// libcosim's) or a Gauss–Seidel master; prints steps, real-time factor and peak tracking errors.
     Ssp {
         /// The .ssp archive.
         ssp: PathBuf,
-        /// jacobi (fmpy's algorithm) or gauss-seidel (the built-in run's sequence).
+        /// jacobi (fmpy's algorithm), initialized-jacobi (libcosim's) or gauss-seidel (the
+        /// built-in run's sequence).
         #[arg(long, default_value = "gauss-seidel")]
         master: cosim::ssp::Master,
         /// Stop time, s [default: the SSD's DefaultExperiment stopTime].
@@ -136,7 +137,9 @@ enum Command {
         #[arg(long = "set")]
         set: Vec<cosim::ssp::Parameter>,
     },
-    /// Writes the SSP archive of a scenario from the FMUs in a folder (used by `cargo xtask fmu`).
+    /// Writes the SSP archive of a scenario from the FMUs in a folder (used by `cargo xtask fmu`);
+    /// refuses, naming the field, what the three FMUs cannot carry (a disturbance, a delayed
+    /// k_ext, the quaternion attitude input, a step other than the FMUs').
     SspWrite {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -566,7 +569,8 @@ fn main_inner() -> Result<(), String> {
                     .join("ssp")
                     .join(format!("{}.ssp", ssp::archive_name(&sc)))
             });
-            ssp::write_scenario_archive(&sc, &fmu_dir, &out).map_err(|e| e.to_string())?;
+            ssp::write_scenario_archive(&sc, &fmu_dir, &out)
+                .map_err(|e| format!("{}: not written as an SSP: {e}", scenario.display()))?;
             println!("wrote {}", out.display());
             Ok(())
         }
