@@ -527,7 +527,6 @@ mod tests {
         "fmi2-export/src/instance.rs",
         "fmi2-export/src/state.rs",
         "fmu-controller/src/model.rs",
-        "fmi-fuzz/src/oracle.rs",
         "ftsta-control/src/controller.rs",
     ];
 }
