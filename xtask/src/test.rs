@@ -98,7 +98,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         crate::cross::ensure_toolchains(&crate::cross::CROSS_PLATFORMS)?;
         // The Slurm stage's packages too, while the build runs (the stage itself says why when
         // the cluster cannot run here).
-        let _ = crate::slurm_cluster::available();
+        test_slurm::install();
         Ok((virtualenv(&root)?, build))
     }) {
         Ok(r) => r,

@@ -39,6 +39,13 @@ pub(super) fn stage(results: &mut Vec<SuiteResult>, fmu_built: bool, fmu: &Path)
     suite(results, "slurm", || run(fmu));
 }
 
+/// Installs the cluster's Debian packages when they are missing and can be installed (the
+/// stage itself says why when the cluster cannot run here); the setup calls it while the
+/// test build compiles.
+pub(super) fn install() {
+    let _ = slurm_cluster::available();
+}
+
 /// The stage alone (`cargo xtask slurm-cluster test`), on the binaries and FMU of an earlier
 /// test build (`cargo xtask test`, or its build step).
 pub(crate) fn run_alone() -> Result<(), String> {
