@@ -223,3 +223,70 @@ fn table_references_are_read_relative_to_the_scenario_file() {
         "{e}"
     );
 }
+
+/// GOOD with a `vehicle` key (top level, before the first table) and `extra` appended; parsed as
+/// a file in the repository's `scenarios/` folder, so `vehicles/…` resolves from its parent.
+fn with_vehicle(vehicle: &str, extra: &str) -> Result<Scenario, String> {
+    let text = format!("vehicle = \"{vehicle}\"\n{GOOD}{extra}");
+    let path = host_common::root().join("scenarios").join("test.toml");
+    Scenario::parse(&text, &path).map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_vehicle_file_sets_the_model_and_the_true_vehicle_from_factors() {
+    use cosim::contract::StartValue;
+    use quadrotor_plant::MotorModel;
+    let s = with_vehicle(
+        "vehicles/f450.toml",
+        "\n[true_vehicle]\nmass = 1.1\ninertia = 1.1\n",
+    )
+    .unwrap();
+    let real = |name: &str| match s.file.parameters.get(name) {
+        Some(StartValue::Real(x)) => *x,
+        other => panic!("{name}: {other:?}"),
+    };
+    // The controller's model: the file's figures as typed in vehicles/f450.toml.
+    assert_eq!(real("mass"), 1.2);
+    assert_eq!(real("inertia_z"), 0.0224);
+    assert_eq!(real("omega_max"), 1200.0);
+    assert_eq!(real("estimator.motor_time_constant"), 0.04);
+    // The plant: 1.1 × 1.2 = 1.32 and 1.1 × 0.0122 = 0.01342 by hand, compared bit for bit with
+    // the typed decimals (a mismatch written as a factor flies as the typed figure);
+    // every figure without a factor as the file's.
+    let p = &s.file.plant.params;
+    assert_eq!(p.mass.to_bits(), 1.32f64.to_bits());
+    assert_eq!(p.inertia_x.to_bits(), 0.01342f64.to_bits());
+    assert_eq!(p.inertia_z.to_bits(), 0.02464f64.to_bits());
+    assert_eq!(p.thrust_coefficient, 8.2e-6);
+    assert_eq!(p.arm_length, 0.225);
+    assert_eq!(s.file.plant.motor, MotorModel::first_order(0.04));
+    // Explicit parameters win; an explicit [plant.motor] keeps the plant's motors and leaves the
+    // controller's motor model to the parameters.
+    let s = with_vehicle("vehicles/f450.toml", "\n[plant.motor]\nkind = \"ideal\"\n").unwrap();
+    assert_eq!(s.file.plant.motor, MotorModel::Ideal);
+    assert!(!s
+        .file
+        .parameters
+        .contains_key("estimator.motor_time_constant"));
+    assert_eq!(s.file.plant.params.mass, 1.2);
+}
+
+#[test]
+fn vehicle_errors_name_the_field() {
+    let e = with_vehicle("vehicles/no-such.toml", "").unwrap_err();
+    assert!(
+        e.contains("field `vehicle`") && e.contains("no-such.toml"),
+        "{e}"
+    );
+    let e = with_vehicle("vehicles/f450.toml", "\n[plant.params]\nmass = 1.3\n").unwrap_err();
+    assert!(e.contains("field `plant.params`"), "{e}");
+    let e = with_vehicle("vehicles/f450.toml", "\n[true_vehicle]\nmass = -1.0\n").unwrap_err();
+    assert!(
+        e.contains("true_vehicle.mass") && e.contains("allowed"),
+        "{e}"
+    );
+    let e = with_vehicle("vehicles/f450.toml", "\n[true_vehicle]\nmas = 1.1\n").unwrap_err();
+    assert!(e.contains("mas"), "{e}");
+    let e = parse(&format!("{GOOD}\n[true_vehicle]\nmass = 1.1\n")).unwrap_err();
+    assert!(e.contains("field `true_vehicle`"), "{e}");
+}

@@ -15,6 +15,12 @@
 //! offset = 2.0
 //! [parameters]             # FMU parameters by name, set before initialisation
 //! allocation = 1
+//! # Optional: the controller's model and the plant's true vehicle from one vehicle file
+//! # (see [`vehicle`]); `[true_vehicle]` multiplies its figures for the plant.
+//! # vehicle = "vehicles/f450.toml"   (a top-level key, before the first table)
+//! # [true_vehicle]
+//! # mass = 1.1
+//! # inertia = 1.1
 //! [plant]                  # quadrotor_plant::PlantConfig: true vehicle, motor, noise, …
 //! ground = true
 //! substeps = 1             # plant integration substeps per communication step
@@ -34,6 +40,8 @@ use serde::{Deserialize, Serialize};
 use crate::contract::StartValue;
 
 mod reference;
+pub mod vehicle;
+use quadrotor_model::Mismatch;
 use quadrotor_plant::{FaultKind, InitialState, PlantConfig, PlantError};
 pub use reference::*;
 
@@ -125,6 +133,13 @@ pub struct ScenarioFile {
     /// the true rotor effectiveness, s, in [0, 10] — a fault detector's delay.
     #[serde(default)]
     pub k_ext_delay: f64,
+    /// Vehicle file (`vehicles/x.toml`) the controller's model parameters and the plant's true
+    /// vehicle come from; resolved into `parameters` and `plant` on loading ([`vehicle`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle: Option<String>,
+    /// The true vehicle's figures as factors on the vehicle file's (only with `vehicle`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub true_vehicle: Option<Mismatch>,
 }
 
 /// A validated scenario, references loaded.
@@ -132,7 +147,7 @@ pub struct ScenarioFile {
 pub struct Scenario {
     /// Name (file stem if not given).
     pub name: String,
-    /// As written.
+    /// As written, with a `vehicle` file resolved into `parameters` and `plant`.
     pub file: ScenarioFile,
     /// References z, φ, θ, ψ.
     pub references: [Reference; 4],
@@ -241,6 +256,50 @@ fn span_of(text: &str, path: &str) -> Option<Range<usize>> {
     best
 }
 
+/// Writes the scenario's `vehicle` file (if any) with its `[true_vehicle]` factors into
+/// `parameters` and `plant` (see [`vehicle`]). Errors: (field, message).
+fn apply_vehicle(file: &mut ScenarioFile, text: &str, base: &Path) -> Result<(), (String, String)> {
+    let Some(name) = file.vehicle.clone() else {
+        if file.true_vehicle.is_some() {
+            return Err((
+                "true_vehicle".into(),
+                "factors need a vehicle file to multiply: add `vehicle = \"vehicles/….toml\"`"
+                    .into(),
+            ));
+        }
+        return Ok(());
+    };
+    let plant_table = text
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|t| t.get("plant").and_then(|p| p.as_table()).cloned());
+    let written = |key: &str| plant_table.as_ref().is_some_and(|t| t.contains_key(key));
+    if written("params") {
+        return Err((
+            "plant.params".into(),
+            "the true vehicle comes from `vehicle` and the factors of `[true_vehicle]`: remove \
+             `[plant.params]` and give e.g. `[true_vehicle] mass = 1.1`"
+                .into(),
+        ));
+    }
+    let path = vehicle::locate(&name, base).map_err(|tried| {
+        let tried: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
+        (
+            "vehicle".to_string(),
+            format!("no vehicle file `{name}` (tried {})", tried.join(", ")),
+        )
+    })?;
+    let v = quadrotor_model::VehicleFile::load(&path)
+        .map_err(|e| ("vehicle".to_string(), format!("{}: {e}", path.display())))?;
+    let mismatch = file.true_vehicle.unwrap_or_default();
+    let resolved = vehicle::resolve(&v, &mismatch, written("motor"), &mut file.parameters)?;
+    file.plant.params = resolved.plant_params;
+    if let Some(m) = resolved.plant_motor {
+        file.plant.motor = m;
+    }
+    Ok(())
+}
+
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
@@ -268,7 +327,7 @@ impl Scenario {
             field: None,
             message: format!("not valid TOML: {}", e.message()),
         })?;
-        let file: ScenarioFile = serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut file: ScenarioFile = serde_path_to_error::deserialize(de).map_err(|e| {
             let field = e.path().to_string();
             let inner = e.into_inner();
             let span = inner.span().or_else(|| span_of(text, &field));
@@ -285,6 +344,8 @@ impl Scenario {
         };
 
         let steps = step_count(file.duration, file.step).map_err(|(f, m)| fail(f, m))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        apply_vehicle(&mut file, text, base).map_err(|(f, m)| fail(&f, m))?;
         let plant_error = |e: PlantError| {
             let (field, msg) = match &e {
                 PlantError::Invalid { field, .. } | PlantError::Missing { field, .. } => {
@@ -325,7 +386,6 @@ impl Scenario {
             }
         }
 
-        let base = path.parent().unwrap_or(Path::new("."));
         let initial = [
             file.initial_state.position[2],
             file.initial_state.euler[0],
