@@ -334,29 +334,72 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("—".into(), |x| format!("{x:.digits$}"))
 }
 
-/// The paper summary: one row per run and channel.
+/// The paper summary: one row per run and channel, with the fraction of steps in which the FMU
+/// reported saturation (a run that saturates most of the time must not look fine). The stepinfo
+/// overshoot column is left out when no channel of any run has a step reference (on a sine it
+/// measures where the sinusoid ends, not the tracking) or when it is the same number on every
+/// row; each run's metrics.md keeps it.
 fn summary(runs: &[RunMetrics]) -> String {
+    let overshoot = |c: &metrics::ChannelMetrics| {
+        c.stepinfo
+            .map_or("—".into(), |s| format!("{:.2}", s.overshoot))
+    };
+    let rows = || runs.iter().flat_map(|r| r.channels.iter());
+    let first_overshoot = rows().map(overshoot).next();
+    let uniform = first_overshoot
+        .as_ref()
+        .is_some_and(|first| rows().all(|c| overshoot(c) == *first));
+    let any_step = rows().any(|c| c.step_reference);
+    let drop_overshoot = uniform || !any_step;
     let mut md = String::from(
         "# Paper scenarios: summary\n\n\
          Tracking measures of this implementation (peak |error| as % of the reference amplitude, \
-         RMS error, last time |error| > 2 % of the amplitude) next to the overshoot the paper \
-         reports in Tables 2–3 (labelled as the paper's). See each run's metrics.md for the \
-         paper's step-response definitions applied to these sinusoids.\n\n",
+         RMS error, last time |error| > 2 % of the amplitude) and the fraction of steps in which \
+         the controller reported saturation (a rotor limit or an axis given up), next to the \
+         overshoot the paper reports in Tables 2–3 (labelled as the paper's). See each run's \
+         metrics.md for the paper's step-response definitions applied to these sinusoids.",
     );
-    md.push_str("| run | plant | allocation | outcome | channel | peak \\|e\\| (% of ampl.) | RMS error | last \\|e\\| > 2 % (s) | stepinfo overshoot (%) | paper: overshoot (%) |\n");
-    md.push_str("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    if drop_overshoot {
+        md.push_str(if any_step {
+            " The stepinfo overshoot of the responses is the same on every row and is left to \
+             metrics.md."
+        } else {
+            " The stepinfo overshoot of the responses is left to metrics.md: every reference \
+             here is a sine, on which it measures where the sinusoid ends, not the tracking \
+             (about the same number on every channel)."
+        });
+    }
+    md.push_str("\n\n");
+    let overshoot_head = if drop_overshoot {
+        ""
+    } else {
+        " stepinfo overshoot (%) |"
+    };
+    md.push_str(&format!(
+        "| run | plant | allocation | outcome | steps saturated (%) | channel | peak \\|e\\| (% of ampl.) | RMS error | last \\|e\\| > 2 % (s) |{overshoot_head} paper: overshoot (%) |\n"
+    ));
+    md.push_str(&format!(
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |{} --- |\n",
+        if drop_overshoot { "" } else { " --- |" }
+    ));
     for r in runs {
         let outcome = match &r.outcome {
             Outcome::Completed => "completed".to_string(),
             Outcome::Crashed { time, .. } => format!("crashed at {time:.2} s"),
         };
         for c in &r.channels {
+            let overshoot_cell = if drop_overshoot {
+                String::new()
+            } else {
+                format!(" {} |", overshoot(c))
+            };
             md.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {} | {:.3e} {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} | {:.1} | {} | {} | {:.3e} {} | {} |{} {} |\n",
                 r.scenario,
                 r.plant,
                 r.allocation.map_or("default".into(), |a| a.to_string()),
                 outcome,
+                100.0 * r.saturated_fraction,
                 c.channel,
                 fmt_opt(c.tracking.peak_error_pct, 2),
                 c.tracking.rms_error,
@@ -366,8 +409,7 @@ fn summary(runs: &[RunMetrics]) -> String {
                     (Some(_), None) => "never".into(),
                     (Some(_), Some(t)) => format!("{t:.3}"),
                 },
-                c.stepinfo
-                    .map_or("—".into(), |s| format!("{:.2}", s.overshoot)),
+                overshoot_cell,
                 c.paper.map_or("—".into(), |p| format!("{}", p.1)),
             ));
         }

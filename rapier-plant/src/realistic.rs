@@ -5,7 +5,8 @@
 //! Targets, on `realistic-fault` (allocation 1):
 //! - peak |error| over the whole run below the paper's Table 3 figure on every channel, and
 //!   below 1 % of the amplitude on every channel after 2 s;
-//! - no rotor command at 0 or Ω_max after the first 0.5 s; the rotor commands' total variation
+//! - no rotor command at 0 or Ω_max after the first 0.5 s, and saturation (a rotor limit or an
+//!   axis given up) reported in under 1 % of the steps after it; the rotor commands' total variation
 //!   (Σ|Δω_cmd| per second) at most 3× that of the same run without measurement noise;
 //! - with 50 ms motors (plant and controller): no crash, every channel below 2 % after 2 s.
 
@@ -23,6 +24,8 @@ pub const CLIP_FREE_AFTER: f64 = 0.5;
 pub const SETTLED_TARGET_PCT: f64 = 1.0;
 /// Settled peak error allowed with 50 ms motors, % of the amplitude.
 pub const SLOW_MOTOR_TARGET_PCT: f64 = 2.0;
+/// Steps with saturation reported after [`CLIP_FREE_AFTER`] allowed, %.
+pub const SATURATED_TARGET_PCT: f64 = 1.0;
 /// Largest ratio of the commands' total variation with and without noise.
 pub const VARIATION_RATIO_TARGET: f64 = 3.0;
 /// Motor time constant of the slow-motor variant, s.
@@ -40,6 +43,11 @@ pub struct RealisticFigures {
     pub command_variation: f64,
     /// Samples from [`CLIP_FREE_AFTER`] on with a rotor command at 0 or Ω_max.
     pub clipped_samples: usize,
+    /// Steps in which the controller reported saturation (a rotor limit or an axis given up),
+    /// % of all steps.
+    pub saturated_pct: f64,
+    /// The same from [`CLIP_FREE_AFTER`] on, % of those steps.
+    pub saturated_after_pct: f64,
     /// Whether the run completed.
     pub completed: bool,
 }
@@ -53,6 +61,7 @@ impl RealisticFigures {
             std::array::from_fn(|i| scenario.references[i].scale().unwrap_or(1.0));
         let mut variation = 0.0;
         let mut clipped = 0;
+        let (mut saturated, mut saturated_after, mut after) = (0usize, 0usize, 0usize);
         let mut last: Option<[f64; 4]> = None;
         for s in &record.samples {
             for i in 0..4 {
@@ -75,6 +84,11 @@ impl RealisticFigures {
                     .sum::<f64>();
             }
             last = Some(cmd);
+            saturated += usize::from(s.outputs.saturated);
+            if s.t >= CLIP_FREE_AFTER - 1e-9 {
+                after += 1;
+                saturated_after += usize::from(s.outputs.saturated);
+            }
             // A command within 1e-9 rad/s of a limit is at it (the allocator clamps exactly).
             if s.t >= CLIP_FREE_AFTER - 1e-9
                 && cmd.iter().any(|&w| w <= 1e-9 || w >= omega_max - 1e-9)
@@ -92,8 +106,19 @@ impl RealisticFigures {
                 0.0
             },
             clipped_samples: clipped,
+            saturated_pct: percent(saturated, record.samples.len()),
+            saturated_after_pct: percent(saturated_after, after),
             completed: record.outcome == Outcome::Completed,
         }
+    }
+}
+
+/// `part` of `whole` in %, 0 of nothing.
+fn percent(part: usize, whole: usize) -> f64 {
+    if whole == 0 {
+        0.0
+    } else {
+        100.0 * part as f64 / whole as f64
     }
 }
 
@@ -179,6 +204,11 @@ impl RealisticReport {
             0.5,
         );
         push(
+            format!("steps with saturation reported after {CLIP_FREE_AFTER} s, %"),
+            self.fault.saturated_after_pct,
+            SATURATED_TARGET_PCT,
+        );
+        push(
             "rotor-command total variation, noisy / noise-free".into(),
             self.fault.command_variation / self.noise_free.command_variation.max(1e-12),
             VARIATION_RATIO_TARGET,
@@ -224,6 +254,14 @@ impl RealisticReport {
         md.push_str(&format!(
             "\nTotal variation of the rotor commands: {:.0} rad/s per s with noise, {:.0} without.\n",
             self.fault.command_variation, self.noise_free.command_variation
+        ));
+        md.push_str(&format!(
+            "\nSteps with saturation reported over the whole run: {:.1} % (realistic-fault), \
+             {:.1} % without noise, {:.1} % with {} ms motors.\n",
+            self.fault.saturated_pct,
+            self.noise_free.saturated_pct,
+            self.slow_motors.saturated_pct,
+            SLOW_MOTOR_TIME_CONSTANT * 1e3
         ));
         md
     }
