@@ -301,6 +301,16 @@ fn config_with_parameters(sc: &Scenario) -> Result<ControllerConfig, String> {
             continue;
         }
         let mut node = &mut tree;
+        // The FMU names the vehicle's figures at the top level; the configuration holds them
+        // under `params`.
+        let vehicle_figure = cosim::scenario::vehicle::model_parameters(&Default::default())
+            .iter()
+            .any(|(n, _)| n == name);
+        if vehicle_figure {
+            node = node
+                .get_mut("params")
+                .ok_or("no `params` in the configuration")?;
+        }
         for key in name.split('.') {
             node = node.get_mut(key).ok_or_else(|| {
                 format!(
@@ -882,10 +892,24 @@ mod tests {
         let p = &raw["parameters"];
         let real = |name: &str| p[name].as_float().unwrap();
         let int = |name: &str| p[name].as_integer().unwrap();
+        // The vehicle's figures and motor time constant come from its file, read raw as well.
+        let vehicle: toml::Table =
+            std::fs::read_to_string(dir.join("..").join(raw["vehicle"].as_str().unwrap()))
+                .unwrap()
+                .parse()
+                .unwrap();
+        let motor = |d: &str| vehicle["motor"][d].as_float().unwrap();
         assert_eq!(
             config.estimator.motor_time_constant,
-            real("estimator.motor_time_constant")
+            0.5 * (motor("up") + motor("down"))
         );
+        for name in ["mass", "inertia_z", "drag_coefficient", "omega_max"] {
+            let figure = vehicle["params"][name].as_float().unwrap();
+            let got = toml::Value::try_from(config.params).unwrap()[name]
+                .as_float()
+                .unwrap();
+            assert_eq!(got, figure, "{name}");
+        }
         assert_eq!(
             config.estimator.activation_hysteresis,
             real("estimator.activation_hysteresis")
