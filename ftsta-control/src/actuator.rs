@@ -102,7 +102,139 @@ fn first_order(w0: f64, target: f64, tau: f64, h: f64) -> (f64, f64) {
     (end, mean)
 }
 
-/// Shapes the allocator's commands for lagging motors.
+/// One step's shaping, between the measurement update and the command: the speeds at which
+/// the new command starts to act and the gains of (L1)–(L3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shaping {
+    /// Speed per unit command ρ̂_i, bounded below (see `MIN_SPEED_RATIO`).
+    pub speed_ratio: [f64; 4],
+    /// Speeds when the new command starts to act, (A4), rad/s.
+    pub start: [f64; 4],
+    /// Command gain G of the thrust, roll and pitch modes, (L1) (1 when the shaping is off).
+    pub gain: f64,
+    /// Command gain of the yaw mode, G_z of (L2) with the spin-up compensation, else G.
+    pub yaw_gain: f64,
+    /// Whether the shaping changes the commands (response time set, τ > 0).
+    pub active: bool,
+    /// Spin direction c_i per rotor (+1 counter-clockwise).
+    spin: [f64; 4],
+}
+
+impl Shaping {
+    /// (L3) unclipped: the commands, rad/s, that drive the allocator's commands `allocated`
+    /// with the response times of (L1)–(L2); outside [0, Ω_max] when the overdrive does not fit.
+    pub fn lag_compensate(&self, allocated: &[f64; 4]) -> [f64; 4] {
+        let r = &self.speed_ratio;
+        let dev: [f64; 4] = std::array::from_fn(|i| r[i] * allocated[i] - self.start[i]);
+        // Yaw mode of the deviation (projection on the spin pattern, which is orthogonal to the
+        // thrust, roll and pitch patterns of a "+" or "x" quadrotor).
+        let yaw = (0..4).map(|i| self.spin[i] * dev[i]).sum::<f64>() / 4.0;
+        std::array::from_fn(|i| {
+            let target = self.start[i]
+                + self.gain * (dev[i] - self.spin[i] * yaw)
+                + self.yaw_gain * self.spin[i] * yaw;
+            target / r[i]
+        })
+    }
+}
+
+/// The measurement update (A5) of the model speeds and the start speeds (A4) of this step, with
+/// the gains of (L1)–(L2). `allocated` initialises the command in flight on the first step.
+#[allow(clippy::too_many_arguments)]
+pub fn prepare(
+    config: &ActuatorConfig,
+    params: &VehicleParams,
+    geometry: &RotorGeometry,
+    state: &mut ActuatorState,
+    allocated: &[f64; 4],
+    speed_ratio: &[f64; 4],
+    measured: &[f64; 4],
+    motor_time_constant: f64,
+    h: f64,
+) -> Shaping {
+    let tau = motor_time_constant;
+    let r = speed_ratio.map(|k| k.clamp(MIN_SPEED_RATIO, 1.0));
+    if !state.initialised {
+        state.initialised = true;
+        state.speed = measured.map(|w| w.max(0.0));
+        state.in_flight = *allocated;
+    } else if config.speed_observer_time_constant > 0.0 {
+        let gain = 1.0 - (-h / config.speed_observer_time_constant).exp();
+        for (w, &m) in state.speed.iter_mut().zip(measured) {
+            *w += gain * (m.max(0.0) - *w);
+        }
+    } else {
+        state.speed = measured.map(|w| w.max(0.0));
+    }
+    // Speeds when the new command starts to act: after the command in flight, with a delay.
+    let start: [f64; 4] = if config.delay_steps >= 1 {
+        std::array::from_fn(|i| first_order(state.speed[i], r[i] * state.in_flight[i], tau, h).0)
+    } else {
+        state.speed
+    };
+    let active = config.is_active(tau);
+    let gain = if active {
+        (tau / config.response_time).max(1.0)
+    } else {
+        1.0
+    };
+    let mean = start.iter().sum::<f64>() / 4.0;
+    let t_z = params.rotor_inertia / (2.0 * params.drag_coefficient * mean.max(1.0));
+    // Without rotor inertia there is no spin-up lead to shape the yaw mode with.
+    let yaw_gain = if active && config.spin_up_compensation && t_z > 0.0 {
+        tau / t_z
+    } else {
+        gain
+    };
+    Shaping {
+        speed_ratio: r,
+        start,
+        gain,
+        yaw_gain,
+        active,
+        spin: std::array::from_fn(|i| geometry.rotors[i].spin.sign()),
+    }
+}
+
+/// Issues `command` (rad/s, within [0, Ω_max]): the motors' predicted behaviour over
+/// [t, t + h) — under the command in flight when delayed — and the model speeds advanced to
+/// t + h. `limited`: whether the shaping had to cut the command back into [0, Ω_max].
+pub fn advance(
+    config: &ActuatorConfig,
+    state: &mut ActuatorState,
+    shaping: &Shaping,
+    command: &[f64; 4],
+    limited: bool,
+    motor_time_constant: f64,
+    h: f64,
+) -> RotorPrediction {
+    let tau = motor_time_constant;
+    let r = &shaping.speed_ratio;
+    // The interval [t, t + h) is driven by the command in flight (delay) or the new one.
+    let acting = if config.delay_steps >= 1 {
+        state.in_flight
+    } else {
+        *command
+    };
+    let mut prediction = RotorPrediction {
+        limited,
+        ..RotorPrediction::default()
+    };
+    for i in 0..4 {
+        let (end, mean) = first_order(state.speed[i], r[i] * acting[i], tau, h);
+        prediction.mean_speed[i] = mean;
+        // Ideal motors jump to the command and, as in the plant, exert no spin-up torque.
+        prediction.speed_change[i] = if tau > 0.0 { end - state.speed[i] } else { 0.0 };
+        state.speed[i] = end;
+    }
+    state.in_flight = *command;
+    prediction
+}
+
+/// Shapes the allocator's commands for lagging motors, (L3) clipped rotor by rotor to
+/// [0, Ω_max] ([`prepare`], [`Shaping::lag_compensate`], [`advance`] in one; the controller
+/// itself cuts an overdrive that does not fit with the allocator's priorities instead, see
+/// `method.md`, (S1)–(S4)).
 ///
 /// `allocated`: the allocator's commands (the speeds ideal motors would be told); `speed_ratio`:
 /// √k per rotor, the speed a rotor reaches per unit command (1 healthy; a speed fault lowers
@@ -120,46 +252,20 @@ pub fn shape_commands(
     motor_time_constant: f64,
     h: f64,
 ) -> ([f64; 4], RotorPrediction) {
-    let tau = motor_time_constant;
-    let r = speed_ratio.map(|k| k.clamp(MIN_SPEED_RATIO, 1.0));
-    if !state.initialised {
-        state.initialised = true;
-        state.speed = measured.map(|w| w.max(0.0));
-        state.in_flight = *allocated;
-    } else if config.speed_observer_time_constant > 0.0 {
-        let gain = 1.0 - (-h / config.speed_observer_time_constant).exp();
-        for (w, &m) in state.speed.iter_mut().zip(measured) {
-            *w += gain * (m.max(0.0) - *w);
-        }
-    } else {
-        state.speed = measured.map(|w| w.max(0.0));
-    }
-    let delayed = config.delay_steps >= 1;
-    // Speeds when the new command starts to act: after the command in flight, with a delay.
-    let start: [f64; 4] = if delayed {
-        std::array::from_fn(|i| first_order(state.speed[i], r[i] * state.in_flight[i], tau, h).0)
-    } else {
-        state.speed
-    };
-    let active = config.is_active(tau);
+    let shaping = prepare(
+        config,
+        params,
+        geometry,
+        state,
+        allocated,
+        speed_ratio,
+        measured,
+        motor_time_constant,
+        h,
+    );
     let mut limited = false;
-    let command = if active {
-        let gain = (tau / config.response_time).max(1.0);
-        let spin: [f64; 4] = std::array::from_fn(|i| geometry.rotors[i].spin.sign());
-        let dev: [f64; 4] = std::array::from_fn(|i| r[i] * allocated[i] - start[i]);
-        // Yaw mode of the deviation (projection on the spin pattern, which is orthogonal to the
-        // thrust, roll and pitch patterns of a "+" or "x" quadrotor).
-        let yaw = (0..4).map(|i| spin[i] * dev[i]).sum::<f64>() / 4.0;
-        let yaw_gain = if config.spin_up_compensation {
-            let mean = start.iter().sum::<f64>() / 4.0;
-            let t_z = params.rotor_inertia / (2.0 * params.drag_coefficient * mean.max(1.0));
-            tau / t_z
-        } else {
-            gain
-        };
-        std::array::from_fn(|i| {
-            let target = start[i] + gain * (dev[i] - spin[i] * yaw) + yaw_gain * spin[i] * yaw;
-            let u = target / r[i];
+    let command = if shaping.active {
+        shaping.lag_compensate(allocated).map(|u| {
             if !(0.0..=params.omega_max).contains(&u) {
                 limited = true;
             }
@@ -168,19 +274,14 @@ pub fn shape_commands(
     } else {
         *allocated
     };
-    // The interval [t, t + h) is driven by the command in flight (delay) or the new one.
-    let acting = if delayed { state.in_flight } else { command };
-    let mut prediction = RotorPrediction {
+    let prediction = advance(
+        config,
+        state,
+        &shaping,
+        &command,
         limited,
-        ..RotorPrediction::default()
-    };
-    for i in 0..4 {
-        let (end, mean) = first_order(state.speed[i], r[i] * acting[i], tau, h);
-        prediction.mean_speed[i] = mean;
-        // Ideal motors jump to the command and, as in the plant, exert no spin-up torque.
-        prediction.speed_change[i] = if tau > 0.0 { end - state.speed[i] } else { 0.0 };
-        state.speed[i] = end;
-    }
-    state.in_flight = command;
+        motor_time_constant,
+        h,
+    );
     (command, prediction)
 }

@@ -595,6 +595,29 @@ impl FlightController {
     }
 }
 
+/// The lag compensation carried into the allocation (S1)–(S4): where the new command starts to
+/// act and the command gain per virtual control.
+struct Compensation {
+    /// Speeds at which the new command starts to act, (A4), rad/s.
+    start: [f64; 4],
+    /// Speed per unit command ρ̂_i.
+    speed_ratio: [f64; 4],
+    /// Command gains of U1..U4: G, G, G and the yaw mode's G_z.
+    gain: [f64; 4],
+}
+
+impl Compensation {
+    /// (S1) The virtual controls of the start speeds as the allocator models them:
+    /// `B·diag(k)·(ω_start/ρ̂)²`.
+    fn start_controls(&self, b: &nalgebra::Matrix4<f64>, k: &[f64; 4]) -> [f64; 4] {
+        let a: [f64; 4] = std::array::from_fn(|i| {
+            let u = self.start[i] / self.speed_ratio[i];
+            k[i].clamp(0.0, 1.0) * u * u
+        });
+        std::array::from_fn(|j| (0..4).map(|i| b[(j, i)] * a[i]).sum())
+    }
+}
+
 impl Law<'_> {
     /// The control law with the realistic-vehicle parts around it (each a no-op while off):
     /// the measurements through the filters (`interval`: time since the previous sample), the
@@ -611,7 +634,7 @@ impl Law<'_> {
         let cfg = &self.config;
         if !cfg.filter.is_active() && !cfg.actuator.is_active(cfg.estimator.motor_time_constant) {
             // The paper's controller, bit for bit.
-            return self.compute(inputs, state);
+            return self.compute(inputs, state, None);
         }
         let mut filtered = *inputs;
         filtered.measurements = crate::observer::filter_measurements(
@@ -620,14 +643,15 @@ impl Law<'_> {
             &inputs.measurements,
             interval,
         );
-        let mut eval = self.compute(&filtered, state);
+        let mut eval = self.compute(&filtered, state, None);
         // Speed per unit command: what the estimator measures (a fault-unaware controller
         // assumes healthy rotors).
         let speed_ratio = match cfg.allocation {
             AllocationMode::Nominal => [1.0; 4],
             _ => state.estimator.speed_ratio(&cfg.estimator),
         };
-        let (command, prediction) = crate::actuator::shape_commands(
+        let tau = cfg.estimator.motor_time_constant;
+        let shaping = crate::actuator::prepare(
             &cfg.actuator,
             &cfg.params,
             self.geometry,
@@ -635,7 +659,37 @@ impl Law<'_> {
             &eval.outputs.omega_cmd,
             &speed_ratio,
             &inputs.measurements.rotor_speeds,
-            cfg.estimator.motor_time_constant,
+            tau,
+            dt,
+        );
+        let command = if shaping.active {
+            let shaped = shaping.lag_compensate(&eval.outputs.omega_cmd);
+            let fits = shaped
+                .iter()
+                .all(|u| (0.0..=cfg.params.omega_max).contains(u));
+            if fits && !eval.outputs.saturated {
+                shaped
+            } else {
+                // A limit in the way: the compensation goes through the allocator, so its box
+                // and priorities act on the command sent (S1)–(S4).
+                let compensation = Compensation {
+                    start: shaping.start,
+                    speed_ratio: shaping.speed_ratio,
+                    gain: [shaping.gain, shaping.gain, shaping.gain, shaping.yaw_gain],
+                };
+                eval = self.compute(&filtered, state, Some(&compensation));
+                eval.outputs.omega_cmd
+            }
+        } else {
+            eval.outputs.omega_cmd
+        };
+        let prediction = crate::actuator::advance(
+            &cfg.actuator,
+            &mut state.actuator,
+            &shaping,
+            &command,
+            false,
+            tau,
             dt,
         );
         crate::observer::predict_accelerations(
@@ -646,8 +700,6 @@ impl Law<'_> {
             dt,
         );
         eval.outputs.omega_cmd = command;
-        // A rotor limit that shortened the lag compensation is a limit hit too.
-        eval.outputs.saturated |= prediction.limited;
         eval
     }
 
@@ -665,7 +717,32 @@ impl Law<'_> {
         }
     }
 
-    fn compute(&self, inputs: &ControllerInputs, state: &ControllerState) -> Evaluation {
+    /// The allocation of `request` with effectiveness `k`; with a `compensation`, of the
+    /// lag-compensated request (S2), its achieved controls mapped back (S4).
+    fn allocate(
+        &self,
+        request: &[f64; 4],
+        k: &[f64; 4],
+        compensation: Option<&Compensation>,
+    ) -> crate::allocation::Allocation {
+        let Some(c) = compensation else {
+            return self.allocator.allocate(request, k);
+        };
+        let u_start = c.start_controls(self.allocator.matrix(), k);
+        let compensated: [f64; 4] =
+            std::array::from_fn(|j| u_start[j] + c.gain[j] * (request[j] - u_start[j]));
+        let mut alloc = self.allocator.allocate(&compensated, k);
+        alloc.achieved =
+            std::array::from_fn(|j| u_start[j] + (alloc.achieved[j] - u_start[j]) / c.gain[j]);
+        alloc
+    }
+
+    fn compute(
+        &self,
+        inputs: &ControllerInputs,
+        state: &ControllerState,
+        compensation: Option<&Compensation>,
+    ) -> Evaluation {
         let p = &self.config.params;
         let m = &inputs.measurements;
         let r = &inputs.reference;
@@ -726,7 +803,7 @@ impl Law<'_> {
 
         let mut request = [u1, tau_x, tau_y, tau_z];
         let k = self.effectiveness(inputs, state);
-        let mut alloc = self.allocator.allocate(&request, &k);
+        let mut alloc = self.allocate(&request, &k, compensation);
         // Yaw given up: ψ̈ will not be the one requested, and ṗ, q̇ carry ψ̈ through
         // −sθ·ψ̈ and sφ·cθ·ψ̈. Recompute the roll and pitch torques for the ψ̈ the allocated yaw
         // torque gives (from the r-row of Euler's equations and of ω̇ = E·η̈ + Ė·η̇), then
@@ -745,7 +822,7 @@ impl Law<'_> {
                 let dy = sphi * cth * (sdd_achieved - sdd);
                 request[1] = tau_x + ix * dx;
                 request[2] = tau_y + iy * dy;
-                alloc = self.allocator.allocate(&request, &k);
+                alloc = self.allocate(&request, &k, compensation);
             }
         }
         let scale = [
@@ -773,5 +850,99 @@ impl Law<'_> {
             shortfall,
             uncontrolled: alloc.uncontrolled,
         }
+    }
+}
+
+#[cfg(test)]
+mod compensation_tests {
+    use super::*;
+
+    /// The 450-class frame of `vehicles/f450.toml` with 40 ms motors and the lag compensation
+    /// at T_c = 6 ms, yaw mode shaped.
+    fn f450() -> FlightController {
+        let mut c = ControllerConfig {
+            params: VehicleParams {
+                mass: 1.2,
+                arm_length: 0.225,
+                rotor_inertia: 6e-5,
+                inertia_x: 0.0122,
+                inertia_y: 0.0122,
+                inertia_z: 0.0224,
+                thrust_coefficient: 8.2e-6,
+                drag_coefficient: 1.34e-7,
+                omega_max: 1200.0,
+                gravity: 9.81,
+            },
+            ..ControllerConfig::default()
+        };
+        c.estimator.motor_time_constant = 0.04;
+        c.actuator.response_time = 0.006;
+        c.actuator.spin_up_compensation = true;
+        FlightController::new(c).unwrap()
+    }
+
+    /// U = B·diag(k)·ω², B written out by hand for this layout (rotor 1 at −x, 2 at −y, 3 at
+    /// +x, 4 at +y: torque r × K_f·ω²·e_z; 2 and 4 yaw positive), independently of the
+    /// geometry module.
+    fn controls(p: &VehicleParams, k: &[f64; 4], w: &[f64; 4]) -> [f64; 4] {
+        let f: [f64; 4] = std::array::from_fn(|i| k[i] * w[i] * w[i]);
+        let (kf, km, l) = (p.thrust_coefficient, p.drag_coefficient, p.arm_length);
+        [
+            kf * (f[0] + f[1] + f[2] + f[3]),
+            kf * l * (f[3] - f[1]),
+            kf * l * (f[0] - f[2]),
+            km * (-f[0] + f[1] - f[2] + f[3]),
+        ]
+    }
+
+    #[test]
+    fn the_compensated_request_is_what_the_command_delivers_and_yaw_yields_first() {
+        let ctl = f450();
+        let p = ctl.config().params;
+        let k = [1.0, 1.0, 1.0, 0.4];
+        let rho = k.map(f64::sqrt);
+        let start = [600.0, 640.0, 600.0, 620.0];
+        let gain = [0.04 / 0.006, 0.04 / 0.006, 0.04 / 0.006, 0.11];
+        let comp = Compensation {
+            start,
+            speed_ratio: rho,
+            gain,
+        };
+        let u_start = controls(&p, &k, &std::array::from_fn(|i| start[i] / rho[i]));
+        let law = ctl.law();
+        // A small step in roll: the overdrive fits, and the command delivers U_start + Γ·(U* −
+        // U_start) exactly (relative 1e-9: the rounding of a 4×4 solve), and reports U* back.
+        let mut request = u_start;
+        request[1] += 0.002;
+        let a = law.allocate(&request, &k, Some(&comp));
+        assert!(!a.saturated, "{a:?}");
+        let got = controls(&p, &k, &a.omega);
+        for j in 0..4 {
+            let want = u_start[j] + gain[j] * (request[j] - u_start[j]);
+            assert!((got[j] - want).abs() <= 1e-9 * u_start[0], "{j}: {got:?}");
+            assert!(
+                (a.achieved[j] - request[j]).abs() <= 1e-8 * u_start[0],
+                "{j}"
+            );
+        }
+        // A roll step that needs rotor 4 beyond Ω_max once overdriven by G = 6.7: the command
+        // stays in [0, Ω_max], thrust, roll and pitch are delivered as compensated, and only
+        // yaw falls short.
+        let mut request = u_start;
+        request[1] += 0.12;
+        request[3] -= 0.01;
+        let a = law.allocate(&request, &k, Some(&comp));
+        assert!(a.saturated && a.yaw_given_up, "{a:?}");
+        assert!(
+            a.omega.iter().all(|w| (0.0..=p.omega_max).contains(w)),
+            "{a:?}"
+        );
+        let got = controls(&p, &k, &a.omega);
+        for j in 0..3 {
+            let want = u_start[j] + gain[j] * (request[j] - u_start[j]);
+            assert!((got[j] - want).abs() <= 1e-9 * u_start[0], "{j}: {got:?}");
+        }
+        let want_yaw = u_start[3] + gain[3] * (request[3] - u_start[3]);
+        assert!((got[3] - want_yaw).abs() > 1e-6, "{got:?}");
     }
 }
