@@ -234,7 +234,7 @@ pub fn advance(
 /// Shapes the allocator's commands for lagging motors, (L3) clipped rotor by rotor to
 /// [0, Ω_max] ([`prepare`], [`Shaping::lag_compensate`], [`advance`] in one; the controller
 /// itself cuts an overdrive that does not fit with the allocator's priorities instead, see
-/// `method.md`, (S1)–(S4)).
+/// `method.md`, (S1)–(S5)).
 ///
 /// `allocated`: the allocator's commands (the speeds ideal motors would be told); `speed_ratio`:
 /// √k per rotor, the speed a rotor reaches per unit command (1 healthy; a speed fault lowers

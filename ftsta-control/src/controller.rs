@@ -595,6 +595,10 @@ impl FlightController {
     }
 }
 
+/// Bisection steps on the overdrive factor λ of (S5): 2⁻¹² of the overdrive, finer than the
+/// noise it is made of.
+const OVERDRIVE_BISECTION_STEPS: usize = 12;
+
 /// The lag compensation carried into the allocation (S1)–(S4): where the new command starts to
 /// act and the command gain per virtual control.
 struct Compensation {
@@ -671,13 +675,42 @@ impl Law<'_> {
                 shaped
             } else {
                 // A limit in the way: the compensation goes through the allocator, so its box
-                // and priorities act on the command sent (S1)–(S4).
-                let compensation = Compensation {
-                    start: shaping.start,
-                    speed_ratio: shaping.speed_ratio,
-                    gain: [shaping.gain, shaping.gain, shaping.gain, shaping.yaw_gain],
+                // and priorities act on the command sent (S1)–(S5).
+                // The overdrive of thrust, roll and pitch (gain 1 + λ·(G − 1) on them) is cut
+                // before yaw is given up (S5): the largest λ in [0, 1] at which nothing is.
+                let with_overdrive = |lambda: f64| {
+                    let g = 1.0 + lambda * (shaping.gain - 1.0);
+                    let compensation = Compensation {
+                        start: shaping.start,
+                        speed_ratio: shaping.speed_ratio,
+                        gain: [g, g, g, shaping.yaw_gain],
+                    };
+                    self.compute(&filtered, state, Some(&compensation))
                 };
-                eval = self.compute(&filtered, state, Some(&compensation));
+                let full = with_overdrive(1.0);
+                eval = if !full.outputs.saturated || shaping.gain <= 1.0 {
+                    full
+                } else {
+                    let none = with_overdrive(0.0);
+                    if none.outputs.saturated {
+                        // A limit even without overdrive: thrust, roll and pitch first.
+                        full
+                    } else {
+                        let (mut lo, mut hi) = (0.0, 1.0);
+                        let mut best = none;
+                        for _ in 0..OVERDRIVE_BISECTION_STEPS {
+                            let mid = 0.5 * (lo + hi);
+                            let e = with_overdrive(mid);
+                            if e.outputs.saturated {
+                                hi = mid;
+                            } else {
+                                lo = mid;
+                                best = e;
+                            }
+                        }
+                        best
+                    }
+                };
                 eval.outputs.omega_cmd
             }
         } else {
