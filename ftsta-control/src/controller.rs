@@ -978,4 +978,70 @@ mod compensation_tests {
         let want_yaw = u_start[3] + gain[3] * (request[3] - u_start[3]);
         assert!((got[3] - want_yaw).abs() > 1e-6, "{got:?}");
     }
+
+    #[test]
+    fn the_overdrive_yields_before_yaw_is_given_up() {
+        let ctl = f450();
+        let law = ctl.law();
+        let cfg = *ctl.config();
+        let p = cfg.params;
+        let mut state = ControllerState::default();
+        // Rotor 4 at k = 0.4, known to the allocator; every rotor at the hover speed.
+        state.estimator.k_hat = [1.0, 1.0, 1.0, 0.4];
+        let hover = (p.mass * p.gravity / (4.0 * p.thrust_coefficient)).sqrt();
+        let mut inputs = ControllerInputs::default();
+        inputs.measurements.position = [0.0, 0.0, 2.0];
+        inputs.measurements.rotor_speeds = [hover; 4];
+        inputs.reference.value[0] = 2.0;
+        let mut found = 0;
+        // Roll steps of growing size: find those where the full overdrive makes the allocator
+        // give up yaw while the uncompensated request does not (the case (S5) decides).
+        for step in [0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2] {
+            inputs.reference.value[1] = -step;
+            let mut s0 = state;
+            let k = law.effectiveness(&inputs, &s0);
+            let primary = law.compute(&inputs, &s0, None);
+            let shaping = crate::actuator::prepare(
+                &cfg.actuator,
+                &p,
+                law.geometry,
+                &mut s0.actuator,
+                &primary.outputs.omega_cmd,
+                &k.map(f64::sqrt),
+                &inputs.measurements.rotor_speeds,
+                cfg.estimator.motor_time_constant,
+                1e-3,
+            );
+            let at = |g: f64| Compensation {
+                start: shaping.start,
+                speed_ratio: shaping.speed_ratio,
+                gain: [g, g, g, shaping.yaw_gain],
+            };
+            let full = law.compute(&inputs, &state, Some(&at(shaping.gain)));
+            let none = law.compute(&inputs, &state, Some(&at(1.0)));
+            if !full.outputs.saturated || none.outputs.saturated {
+                continue;
+            }
+            found += 1;
+            let mut s1 = state;
+            let got = law.compute_realistic(&inputs, &mut s1, 0.0, 1e-3);
+            assert!(!got.outputs.saturated, "{step}: {:?}", got.outputs);
+            assert!(
+                got.outputs
+                    .omega_cmd
+                    .iter()
+                    .all(|w| (0.0..=p.omega_max).contains(w)),
+                "{step}: {:?}",
+                got.outputs
+            );
+            // Part of the overdrive kept: the command is neither the uncompensated one nor the
+            // full one (which gives up yaw).
+            assert_ne!(got.outputs.omega_cmd, none.outputs.omega_cmd, "{step}");
+            assert_ne!(got.outputs.omega_cmd, full.outputs.omega_cmd, "{step}");
+        }
+        assert!(
+            found > 0,
+            "no roll step put the overdrive against the yaw limit"
+        );
+    }
 }
