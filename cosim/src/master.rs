@@ -80,8 +80,9 @@ pub enum CosimError {
 pub type Progress<'a> = &'a dyn Fn(usize);
 
 fn state_is_finite(s: &PlantState) -> bool {
-    // Once per step, so without a branch per value: `v·0` is ±0 for a finite `v` and NaN for
-    // ±inf or NaN, so the sum is zero exactly when every value is finite.
+    // Once per step, so without a branch per value and without a chain of dependent float
+    // operations: each value's exponent bits tested on their own (all ones is ±inf or NaN),
+    // combined with integer ANDs the compiler can vectorise.
     [
         &s.position[..],
         &s.velocity,
@@ -91,8 +92,7 @@ fn state_is_finite(s: &PlantState) -> bool {
     ]
     .iter()
     .flat_map(|a| a.iter())
-    .fold(0.0, |acc, v| acc + v * 0.0)
-        == 0.0
+    .fold(true, |ok, v| ok & v.is_finite())
 }
 
 fn inputs_from(

@@ -8,8 +8,9 @@ use crate::variables::{Causality, RealRange, Value, Variability, Variable};
 use crate::Model;
 
 /// When a Real variable may be set, from its causality and variability (FMI 2.0.4 §4.2.4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 enum RealRule {
+    #[default]
     /// Not a Real variable, or an output: the full check names the problem.
     Refused,
     /// Input or tunable parameter: in every state `mask::SET` admits.
@@ -46,6 +47,10 @@ pub(crate) struct BlockEntry<M> {
     values: fn(&M) -> &[f64],
     values_mut: Option<fn(&mut M) -> &mut [f64]>,
     changed: fn(&mut M),
+    /// Every row of the block allows any finite value (the closed bounds are ±`f64::MAX`), so
+    /// the range check of a run is the finiteness of its values: one test per value without
+    /// loading two bounds.
+    finite_only: bool,
 }
 
 impl<M> Clone for BlockEntry<M> {
@@ -77,6 +82,56 @@ pub(crate) struct RealDispatch<M> {
     lo: Box<[f64]>,
     hi: Box<[f64]>,
     blocks: Box<[BlockEntry<M>]>,
+    /// The runs of the last call [`RealDispatch::set_whole_block`] planned: a host sets the
+    /// same value references on every step, so the next call compares its `vr[]` with these
+    /// (one `memcmp`) instead of finding the runs again.
+    plan: SetPlan,
+}
+
+/// Value references a [`SetPlan`] remembers: a host's per-step call (the controller's 38).
+const PLAN_MAX_VRS: usize = 64;
+
+/// One run of a [`SetPlan`]: a contiguous, ascending stretch of `vr[]` inside one settable block.
+#[derive(Clone, Copy, Default)]
+struct PlannedRun {
+    /// Start in the call's `vr[]` / `value[]`.
+    at: usize,
+    len: usize,
+    /// Index into [`RealDispatch::blocks`].
+    block: usize,
+    /// Start in the block's slice.
+    start: usize,
+    /// The first value reference (for the bounds).
+    vr: usize,
+    /// The setting rule of the block's rows.
+    rule: RealRule,
+}
+
+/// The runs of one `vr[]` array that [`RealDispatch::set_whole_block`] takes; only the value
+/// references and the table decide them, so a plan stays right for the instance's life.
+struct SetPlan {
+    vrs: [fmi2ValueReference; PLAN_MAX_VRS],
+    /// Number of value references; `usize::MAX` before the first plan (matches no call).
+    len: usize,
+    runs: [PlannedRun; MAX_RUNS],
+    count: usize,
+}
+
+impl SetPlan {
+    fn empty() -> Self {
+        SetPlan {
+            vrs: [0; PLAN_MAX_VRS],
+            len: usize::MAX,
+            runs: [PlannedRun::default(); MAX_RUNS],
+            count: 0,
+        }
+    }
+
+    /// Whether this plan is that of `vrs`.
+    #[inline(always)]
+    fn is_for(&self, vrs: &[fmi2ValueReference]) -> bool {
+        self.len == vrs.len() && self.vrs.get(..vrs.len()) == Some(vrs)
+    }
 }
 
 /// `lo`, `hi` of [`RealDispatch`] for `range`.
@@ -159,15 +214,18 @@ impl<M: Model> RealDispatch<M> {
                 continue;
             }
             let index = blocks.len() as u32;
-            for e in &mut entries[rows] {
+            for e in &mut entries[rows.clone()] {
                 e.block = index;
             }
+            let finite_only = lo[rows.clone()].iter().all(|&l| l == -f64::MAX)
+                && hi[rows].iter().all(|&h| h == f64::MAX);
             blocks.push(BlockEntry {
                 first: b.first,
                 len: b.len,
                 values: b.values,
                 values_mut: b.values_mut,
                 changed: b.changed,
+                finite_only,
             });
         }
         RealDispatch {
@@ -175,6 +233,7 @@ impl<M: Model> RealDispatch<M> {
             lo: lo.into(),
             hi: hi.into(),
             blocks: blocks.into(),
+            plan: SetPlan::empty(),
         }
     }
 
@@ -339,68 +398,103 @@ impl<M: Model> RealDispatch<M> {
         contiguous.then_some((b, start))
     }
 
+    /// The runs of `vrs` for [`RealDispatch::set_whole_block`]: at most [`MAX_RUNS`], each
+    /// ascending and contiguous inside one settable block; `None` for any other call (or more
+    /// than [`PLAN_MAX_VRS`] references).
+    fn plan_for(&self, vrs: &[fmi2ValueReference]) -> Option<SetPlan> {
+        let n = vrs.len();
+        if n > PLAN_MAX_VRS {
+            return None;
+        }
+        let mut plan = SetPlan::empty();
+        plan.vrs[..n].copy_from_slice(vrs);
+        plan.len = n;
+        let mut i = 0;
+        while i < n {
+            let slot = plan.runs.get_mut(plan.count)?;
+            let r = vrs[i];
+            let e = self.entries.get(r as usize)?;
+            let b = self.blocks.get(e.block as usize)?;
+            b.values_mut?;
+            let k = self.run_len(&vrs[i..]);
+            *slot = PlannedRun {
+                at: i,
+                len: k,
+                block: e.block as usize,
+                start: (r - b.first) as usize,
+                vr: r as usize,
+                // One rule for a whole block, so the run's first entry speaks for the run.
+                rule: e.rule,
+            };
+            plan.count += 1;
+            i += k;
+        }
+        Some(plan)
+    }
+
     /// The fused fast path of `fmi2SetReal` for a call made of at most [`MAX_RUNS`] runs, each
     /// ascending and contiguous inside one settable block (a host's per-step call, which may
     /// span several blocks): per run the setting rule once and the range of every value
     /// against the precomputed bounds; only when every run passes, one copy per run into the
     /// model's slice and that block's `changed`. `false` (nothing applied) for any other call
     /// or any refused value: then the general path runs and refuses with its own message.
+    /// The runs are planned once per `vr[]` array and reused while the calls repeat it.
     #[inline(always)]
     pub(crate) fn set_whole_block(
-        &self,
+        &mut self,
         model: &mut M,
         vrs: &[fmi2ValueReference],
         values: &[f64],
         before_stepping: bool,
     ) -> bool {
-        let n = vrs.len();
-        if n != values.len() {
+        if vrs.len() != values.len() {
             return false;
         }
-        // (start in the call, length, block, start in the block) of each run.
-        let mut runs = [(0usize, 0usize, 0usize, 0usize); MAX_RUNS];
-        let mut count = 0;
-        let mut i = 0;
-        while i < n {
-            let Some(slot) = runs.get_mut(count) else {
-                return false;
-            };
-            let r = vrs[i];
-            let Some(e) = self.entries.get(r as usize) else {
-                return false;
-            };
-            let Some(b) = self.blocks.get(e.block as usize) else {
-                return false;
-            };
-            if b.values_mut.is_none() {
-                return false;
+        if !self.plan.is_for(vrs) {
+            match self.plan_for(vrs) {
+                Some(plan) => self.plan = plan,
+                None => return false,
             }
-            let state_ok = match e.rule {
+        }
+        let plan = &self.plan;
+        let runs = &plan.runs[..plan.count.min(MAX_RUNS)];
+        for run in runs {
+            let Some(b) = self.blocks.get(run.block) else {
+                return false;
+            };
+            let state_ok = match run.rule {
                 RealRule::AnySetState => true,
                 RealRule::BeforeStepping => before_stepping,
                 RealRule::Refused => false,
             };
-            // One rule for a whole block, so the run's first entry speaks for the run.
-            let k = self.run_len(&vrs[i..]);
-            let start = (r - b.first) as usize;
-            let ru = r as usize;
-            let in_range = values[i..i + k]
-                .iter()
-                .zip(&self.lo[ru..ru + k])
-                .zip(&self.hi[ru..ru + k])
-                .fold(true, |ok, ((&v, &lo), &hi)| ok & (v >= lo) & (v <= hi));
+            let Some(vals) = values.get(run.at..run.at + run.len) else {
+                return false;
+            };
+            let in_range = if b.finite_only {
+                // Bounds ±f64::MAX: `lo ≤ v ≤ hi` is exactly `v` finite.
+                vals.iter().fold(true, |ok, v| ok & v.is_finite())
+            } else {
+                let (Some(lo), Some(hi)) = (
+                    self.lo.get(run.vr..run.vr + run.len),
+                    self.hi.get(run.vr..run.vr + run.len),
+                ) else {
+                    return false;
+                };
+                vals.iter()
+                    .zip(lo)
+                    .zip(hi)
+                    .fold(true, |ok, ((&v, &lo), &hi)| ok & (v >= lo) & (v <= hi))
+            };
             // The slice must hold the run, checked before anything is stored.
-            if !(state_ok && in_range && (b.values)(model).len() >= start + k) {
+            if !(state_ok && in_range && (b.values)(model).len() >= run.start + run.len) {
                 return false;
             }
-            *slot = (i, k, e.block as usize, start);
-            count += 1;
-            i += k;
         }
-        for &(i, k, block, start) in &runs[..count] {
-            let b = &self.blocks[block];
+        for run in runs {
+            let b = &self.blocks[run.block];
             if let Some(values_mut) = b.values_mut {
-                values_mut(model)[start..start + k].copy_from_slice(&values[i..i + k]);
+                values_mut(model)[run.start..run.start + run.len]
+                    .copy_from_slice(&values[run.at..run.at + run.len]);
                 (b.changed)(model);
             }
         }

@@ -329,7 +329,7 @@ fn every_block_is_accepted_and_is_its_rows_storage() {
 
 #[test]
 fn bulk_set_and_get_agree_with_the_rows_one_value_at_a_time() {
-    let dispatch = RealDispatch::<Toy>::build();
+    let mut dispatch = RealDispatch::<Toy>::build();
     let mut rng = Lcg(20_261_216);
     let n_rows = TABLE.len() as u64;
     let mut accepted = 0;

@@ -449,10 +449,13 @@ pub(crate) unsafe fn set_real_as<M: Model>(
                     inst.machine,
                     MachineState::Instantiated | MachineState::InitializationMode
                 );
-                let dispatch = &inst.reals;
-                if dispatch.set_whole_block(&mut inst.model, vrs, values, before_stepping) {
+                if inst
+                    .reals
+                    .set_whole_block(&mut inst.model, vrs, values, before_stepping)
+                {
                     return Ok(fmi2OK);
                 }
+                let dispatch = &inst.reals;
                 let Some(runs) = dispatch.check(vrs, values, before_stepping) else {
                     for (&r, &v) in vrs.iter().zip(values) {
                         check_set::<M>((inst.version, inst.machine), r, VarType::Real, |val| {

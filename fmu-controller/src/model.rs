@@ -392,28 +392,29 @@ impl FtStaController {
 /// ZYX Euler angles of a unit quaternion: the one conversion the plant uses too.
 pub use ftsta_control::euler_from_quaternion;
 
-/// Whether every value is finite, without a branch per value (this runs on every step): `v·0`
-/// is ±0 for a finite `v` and NaN for ±inf or NaN, so the sum is zero exactly when all are.
+/// Whether every value is finite, without a branch per value (this runs on every step) and
+/// without a chain of dependent float operations: each value's test stands alone, combined
+/// with integer ANDs.
 fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |acc, v| acc + v * 0.0) == 0.0
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
-/// ±0 when every value is finite, NaN otherwise (fixed size, so the loop unrolls).
-fn zero_if_finite<const N: usize>(values: &[f64; N]) -> f64 {
-    values.iter().fold(0.0, |acc, v| acc + v * 0.0)
+/// [`all_finite`] for a fixed size, so the loop unrolls.
+fn finite<const N: usize>(values: &[f64; N]) -> bool {
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 /// Err naming the first output group (or the state) that is not finite.
 fn non_finite_refusal(o: &ControllerOutputs, s: &ControllerState) -> Result<(), String> {
     // Every step passes here: one unrolled pass, the search by group only to name one.
-    let zero = zero_if_finite(&o.omega_cmd)
-        + zero_if_finite(&o.u)
-        + zero_if_finite(&o.s)
-        + zero_if_finite(&o.k_est)
-        + zero_if_finite(&s.sta_integral)
-        + zero_if_finite(&s.estimator.k_hat)
-        + zero_if_finite(&s.last_omega_cmd);
-    if zero == 0.0 {
+    let ok = finite(&o.omega_cmd)
+        & finite(&o.u)
+        & finite(&o.s)
+        & finite(&o.k_est)
+        & finite(&s.sta_integral)
+        & finite(&s.estimator.k_hat)
+        & finite(&s.last_omega_cmd);
+    if ok {
         return Ok(());
     }
     let groups: [(&str, &[f64]); 7] = [
