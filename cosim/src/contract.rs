@@ -269,13 +269,24 @@ impl OptionalPorts {
 
     /// (mode, lost rotor) if the FMU has them, (0, 0) otherwise.
     pub fn get_mode(&self, instance: &mut Instance<'_>) -> Result<[i32; 2], FmuError> {
+        let mut v = [0; 2];
+        self.read_mode(instance, &mut v)?;
+        Ok(v)
+    }
+
+    /// [`OptionalPorts::get_mode`] into `out` (the master's per-step call: nothing moved
+    /// through a `Result`).
+    pub fn read_mode(
+        &self,
+        instance: &mut Instance<'_>,
+        out: &mut [i32; 2],
+    ) -> Result<(), FmuError> {
         match &self.mode {
-            Some(vrs) => {
-                let mut v = [0; 2];
-                instance.get_integer(vrs, &mut v)?;
-                Ok(v)
+            Some(vrs) => instance.get_integer(vrs, out),
+            None => {
+                *out = [0; 2];
+                Ok(())
             }
-            None => Ok([0; 2]),
         }
     }
 }
@@ -411,18 +422,29 @@ impl ControllerPorts {
         &self,
         instance: &mut Instance<'_>,
     ) -> Result<ControllerOutputValues, FmuError> {
+        let mut out = ControllerOutputValues::default();
+        self.read_outputs(instance, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`ControllerPorts::get_outputs`] into `out` (the master's per-step call: the Real
+    /// outputs read straight into their fields, nothing moved through a `Result`).
+    pub fn read_outputs(
+        &self,
+        instance: &mut Instance<'_>,
+        out: &mut ControllerOutputValues,
+    ) -> Result<(), FmuError> {
         let mut r = [0.0; 16];
         instance.get_real(&self.real_outputs, &mut r)?;
         let mut sat = [false];
         instance.get_boolean(&[self.saturated], &mut sat)?;
         let four = |k: usize| [r[k], r[k + 1], r[k + 2], r[k + 3]];
-        Ok(ControllerOutputValues {
-            omega_cmd: four(0),
-            u: four(4),
-            s: four(8),
-            k_est: four(12),
-            saturated: sat[0],
-        })
+        out.omega_cmd = four(0);
+        out.u = four(4);
+        out.s = four(8);
+        out.k_est = four(12);
+        out.saturated = sat[0];
+        Ok(())
     }
 }
 

@@ -259,15 +259,15 @@ pub fn run_streaming(
                 inputs.k_ext = k;
             }
         }
+        let mut outputs = ControllerOutputValues::default();
+        let mut mode = [0; 2];
         let step = step_inputs
             .set(&mut instance, &inputs, &reference_xy, &measured.quaternion)
             .and_then(|_| instance.do_step(t, h))
-            .and_then(|_| {
-                let outputs = ports.get_outputs(&mut instance)?;
-                Ok((outputs, optional.get_mode(&mut instance)?))
-            });
-        let (outputs, [mode, lost_rotor]) = match step {
-            Ok(o) => o,
+            .and_then(|_| ports.read_outputs(&mut instance, &mut outputs))
+            .and_then(|_| optional.read_mode(&mut instance, &mut mode));
+        let [mode, lost_rotor] = match step {
+            Ok(()) => mode,
             Err(e) => {
                 outcome = Outcome::Crashed {
                     time: t,
