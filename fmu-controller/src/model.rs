@@ -373,6 +373,28 @@ impl FtStaController {
         }
     }
 
+    /// The outputs of the current inputs with the state at rest (before the first step), for
+    /// [`Model::update_outputs`].
+    fn evaluate_outputs(&mut self) -> Result<(), String> {
+        if self.config_changed {
+            self.rebuild()?;
+        }
+        let (outputs, extra) = self
+            .supervisor
+            .evaluate(
+                &self.controller,
+                &self.controller_inputs()?,
+                &self.horizontal,
+                &self.supervisor_state,
+            )
+            .map_err(|e| e.to_string())?;
+        non_finite_refusal(&outputs, self.controller.state())?;
+        self.set_outputs(outputs);
+        self.extra = extra;
+        self.outputs_stale = false;
+        Ok(())
+    }
+
     /// The parameters as set.
     pub fn config(&self) -> &FmuConfig {
         &self.config
@@ -405,6 +427,7 @@ fn finite<const N: usize>(values: &[f64; N]) -> bool {
 }
 
 /// Err naming the first output group (or the state) that is not finite.
+#[inline]
 fn non_finite_refusal(o: &ControllerOutputs, s: &ControllerState) -> Result<(), String> {
     // Every step passes here: one unrolled pass, the search by group only to name one.
     let ok = finite(&o.omega_cmd)
@@ -415,8 +438,16 @@ fn non_finite_refusal(o: &ControllerOutputs, s: &ControllerState) -> Result<(), 
         & finite(&s.estimator.k_hat)
         & finite(&s.last_omega_cmd);
     if ok {
-        return Ok(());
+        Ok(())
+    } else {
+        name_non_finite(o, s)
     }
+}
+
+/// The refusal of [`non_finite_refusal`], out of the step's way.
+#[cold]
+#[inline(never)]
+fn name_non_finite(o: &ControllerOutputs, s: &ControllerState) -> Result<(), String> {
     let groups: [(&str, &[f64]); 7] = [
         ("omega_cmd", &o.omega_cmd),
         ("u", &o.u),
@@ -492,27 +523,13 @@ impl Model for FtStaController {
         model
     }
 
+    #[inline]
     fn update_outputs(&mut self) -> Result<(), String> {
+        // After the first step (every getter call of a running host) nothing to do.
         if self.stepped || !self.outputs_stale {
             return Ok(());
         }
-        if self.config_changed {
-            self.rebuild()?;
-        }
-        let (outputs, extra) = self
-            .supervisor
-            .evaluate(
-                &self.controller,
-                &self.controller_inputs()?,
-                &self.horizontal,
-                &self.supervisor_state,
-            )
-            .map_err(|e| e.to_string())?;
-        non_finite_refusal(&outputs, self.controller.state())?;
-        self.set_outputs(outputs);
-        self.extra = extra;
-        self.outputs_stale = false;
-        Ok(())
+        self.evaluate_outputs()
     }
 
     fn exit_initialization(&mut self) -> Result<(), String> {
