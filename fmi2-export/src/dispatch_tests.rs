@@ -478,3 +478,58 @@ fn closed_bounds_are_exactly_the_ranges() {
         }
     }
 }
+
+/// A host's per-step call: the same `vr[]` (two blocks) again and again, its values now and then
+/// refused, the state moving from initialization to stepping, and now and then another array in
+/// between. The planned runs must give what the rows give on every call, and a refused call must
+/// store nothing, whatever plan the previous calls left.
+#[test]
+fn a_repeated_reference_list_is_checked_and_stored_as_the_rows_do_on_every_call() {
+    let mut dispatch = RealDispatch::<Toy>::build();
+    let mut rng = Lcg(7_042_031);
+    let per_step: [u32; 6] = [0, 1, 2, 3, 5, 6];
+    let other: [u32; 3] = [9, 10, 0];
+    let (mut stored, mut refused) = (0, 0);
+    for step in 0..3_000 {
+        let state = if step < 100 {
+            MachineState::InitializationMode
+        } else {
+            MachineState::StepComplete
+        };
+        let before = state == MachineState::InitializationMode;
+        let vrs: &[u32] = if rng.below(10) == 0 {
+            &other
+        } else {
+            &per_step
+        };
+        let values: Vec<f64> = vrs
+            .iter()
+            .map(|_| {
+                if rng.below(16) == 0 {
+                    PROBES[rng.below(PROBES.len() as u64) as usize]
+                } else {
+                    0.25 + rng.below(100) as f64 / 200.0
+                }
+            })
+            .collect();
+        let expected = rows_accept(vrs, &values, state);
+        let mut fast = Toy::new();
+        if dispatch.set_whole_block(&mut fast, vrs, &values, before) {
+            stored += 1;
+            assert!(expected, "step {step}: {vrs:?} = {values:?} in {state:?}");
+            let mut rows = Toy::new();
+            rows_apply(&mut rows, vrs, &values);
+            assert_eq!(fast, rows, "step {step}: {vrs:?} = {values:?}");
+        } else {
+            refused += 1;
+            assert_eq!(fast, Toy::new(), "step {step}: {vrs:?} refused, yet stored");
+            // The plan only ever refuses what the rows refuse, for the per-step list (all in
+            // blocks); the other list is one the fast path may leave to the general one.
+            if vrs == per_step {
+                assert!(!expected, "step {step}: {vrs:?} = {values:?} refused");
+            }
+        }
+    }
+    // Both outcomes occurred, so the test could fail either way.
+    assert!(stored > 2_000 && refused > 100, "{stored} stored, {refused} refused");
+}
