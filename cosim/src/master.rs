@@ -82,17 +82,15 @@ pub type Progress<'a> = &'a dyn Fn(usize);
 fn state_is_finite(s: &PlantState) -> bool {
     // Once per step, so without a branch per value and without a chain of dependent float
     // operations: each value's exponent bits tested on their own (all ones is ±inf or NaN),
-    // combined with integer ANDs the compiler can vectorise.
-    [
-        &s.position[..],
-        &s.velocity,
-        &s.euler,
-        &s.body_rates,
-        &s.rotor_speeds,
-    ]
-    .iter()
-    .flat_map(|a| a.iter())
-    .fold(true, |ok, v| ok & v.is_finite())
+    // combined with integer ANDs the compiler vectorises (fixed sizes, so the loops unroll).
+    fn finite<const N: usize>(values: &[f64; N]) -> bool {
+        values.iter().fold(true, |ok, v| ok & v.is_finite())
+    }
+    finite(&s.position)
+        & finite(&s.velocity)
+        & finite(&s.euler)
+        & finite(&s.body_rates)
+        & finite(&s.rotor_speeds)
 }
 
 fn inputs_from(
