@@ -9,6 +9,7 @@
 #![doc = include_str!("../../docs/workspace.md")]
 
 pub mod codes;
+mod finite;
 pub mod model;
 
 pub use model::FtStaController;
