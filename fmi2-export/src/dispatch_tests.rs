@@ -531,5 +531,8 @@ fn a_repeated_reference_list_is_checked_and_stored_as_the_rows_do_on_every_call(
         }
     }
     // Both outcomes occurred, so the test could fail either way.
-    assert!(stored > 2_000 && refused > 100, "{stored} stored, {refused} refused");
+    assert!(
+        stored > 2_000 && refused > 100,
+        "{stored} stored, {refused} refused"
+    );
 }
