@@ -80,19 +80,17 @@ pub enum CosimError {
 pub type Progress<'a> = &'a dyn Fn(usize);
 
 fn state_is_finite(s: &PlantState) -> bool {
-    // Once per step, so without a branch per value: `v·0` is ±0 for a finite `v` and NaN for
-    // ±inf or NaN, so the sum is zero exactly when every value is finite.
-    [
-        &s.position[..],
-        &s.velocity,
-        &s.euler,
-        &s.body_rates,
-        &s.rotor_speeds,
-    ]
-    .iter()
-    .flat_map(|a| a.iter())
-    .fold(0.0, |acc, v| acc + v * 0.0)
-        == 0.0
+    // Once per step, so without a branch per value and without a chain of dependent float
+    // operations: each value's exponent bits tested on their own (all ones is ±inf or NaN),
+    // combined with integer ANDs the compiler vectorises (fixed sizes, so the loops unroll).
+    fn finite<const N: usize>(values: &[f64; N]) -> bool {
+        values.iter().fold(true, |ok, v| ok & v.is_finite())
+    }
+    finite(&s.position)
+        & finite(&s.velocity)
+        & finite(&s.euler)
+        & finite(&s.body_rates)
+        & finite(&s.rotor_speeds)
 }
 
 fn inputs_from(
@@ -259,15 +257,15 @@ pub fn run_streaming(
                 inputs.k_ext = k;
             }
         }
+        let mut outputs = ControllerOutputValues::default();
+        let mut mode = [0; 2];
         let step = step_inputs
             .set(&mut instance, &inputs, &reference_xy, &measured.quaternion)
             .and_then(|_| instance.do_step(t, h))
-            .and_then(|_| {
-                let outputs = ports.get_outputs(&mut instance)?;
-                Ok((outputs, optional.get_mode(&mut instance)?))
-            });
-        let (outputs, [mode, lost_rotor]) = match step {
-            Ok(o) => o,
+            .and_then(|_| ports.read_outputs(&mut instance, &mut outputs))
+            .and_then(|_| optional.read_mode(&mut instance, &mut mode));
+        let [mode, lost_rotor] = match step {
+            Ok(()) => mode,
             Err(e) => {
                 outcome = Outcome::Crashed {
                     time: t,
