@@ -10,6 +10,7 @@ use crate::estimator::{EstimatorConfig, EstimatorState};
 use crate::geometry::RotorGeometry;
 use crate::observer::{FilterConfig, FilterState};
 use crate::params::{ParamError, VehicleParams};
+pub use crate::signals::{Measurements, Reference};
 use crate::sliding::{ChannelGains, SwitchingLaw};
 
 /// Channel order used by every `[f64; 4]` indexed by channel: z, φ, θ, ψ.
@@ -51,38 +52,6 @@ pub struct ControllerConfig {
     /// Thrust-fault detection from the attitude dynamics (allocation 1); off by default.
     #[serde(default)]
     pub detector: DetectorConfig,
-}
-
-/// What a flight computer measures, SI units.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Measurements {
-    /// Position x, y, z, world frame (z up), m.
-    pub position: [f64; 3],
-    /// Velocity, world frame, m/s.
-    pub velocity: [f64; 3],
-    /// ZYX Euler angles φ (roll), θ (pitch), ψ (yaw), rad, the rotation of eq. (1).
-    pub euler: [f64; 3],
-    /// Angular velocity p, q, r in the body frame (what a gyro measures), rad/s.
-    pub body_rates: [f64; 3],
-    /// Measured rotor speeds ω1..ω4, rad/s.
-    pub rotor_speeds: [f64; 4],
-    /// Attitude as a unit quaternion `[w, x, y, z]` (body → world), when the flight computer
-    /// gives one: the loss mode then takes its rotation from it rather than from `euler` (which
-    /// must still hold the ZYX angles of the same rotation, for the four-rotor law). Normalised
-    /// where used; `None`: the rotation of `euler`.
-    #[serde(default)]
-    pub quaternion: Option<[f64; 4]>,
-}
-
-/// References and their first two time derivatives, channel order z, φ, θ, ψ (m or rad, …/s, …/s²).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Reference {
-    /// z_d (m), φ_d, θ_d, ψ_d (rad).
-    pub value: [f64; 4],
-    /// First derivatives.
-    pub rate: [f64; 4],
-    /// Second derivatives.
-    pub accel: [f64; 4],
 }
 
 /// One sample of the controller's inputs.

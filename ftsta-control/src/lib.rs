@@ -17,6 +17,7 @@ pub mod estimator;
 pub mod observer;
 pub mod position;
 pub mod relaxed_hover;
+pub mod signals;
 pub mod sliding;
 pub mod supervisor;
 pub mod tuning;

@@ -7,9 +7,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::actuator::RotorPrediction;
-use crate::controller::Measurements;
 use crate::geometry::RotorGeometry;
 use crate::params::{check_closed, ParamError, VehicleParams};
+use crate::signals::Measurements;
 
 /// Damping ratio of the second-order velocity/rate observer (error dynamics s² + 2ζω_n s + ω_n²).
 const OBSERVER_DAMPING: f64 = 0.8;

@@ -16,8 +16,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{Measurements, Reference};
 use crate::params::{check_closed, check_open, ParamError, VehicleParams};
+use crate::signals::{Measurements, Reference};
 
 /// Which outer loop produces the roll and pitch references.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -25,9 +25,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::allocation::{Allocation, Allocator};
-use crate::controller::Measurements;
 use crate::geometry::RotorGeometry;
 use crate::params::{check_closed, check_open, ParamError, VehicleParams};
+use crate::signals::Measurements;
 
 /// A steady spin with one rotor off (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -513,20 +513,6 @@ mod tests {
             .into_iter()
             .filter(|v| !PENDING.contains(&v.rule))
             .collect();
-        // Files other crates split are named here until they are: the check itself is the
-        // target, the test keeps it from rotting.
-        let known: Vec<_> = broken
-            .iter()
-            .filter(|v| !KNOWN_UNTIL_SPLIT.iter().any(|k| v.what.starts_with(k)))
-            .collect();
-        assert!(known.is_empty(), "{known:#?}");
+        assert!(broken.is_empty(), "{broken:#?}");
     }
-
-    /// Files over the limit or in a circle that their owners are splitting.
-    const KNOWN_UNTIL_SPLIT: &[&str] = &[
-        "fmi2-export/src/instance.rs",
-        "fmi2-export/src/state.rs",
-        "fmu-controller/src/model.rs",
-        "ftsta-control/src/controller.rs",
-    ];
 }
