@@ -91,15 +91,7 @@ impl Default for ChannelConfig {
 }
 
 /// Value, first and second time derivative of one channel.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Sample {
-    /// Value (m or rad).
-    pub value: f64,
-    /// First derivative.
-    pub rate: f64,
-    /// Second derivative.
-    pub accel: f64,
-}
+pub use reference_signal::Sample;
 
 impl ChannelConfig {
     /// Checks the fields the kind uses; `channel` names the channel in the message.
@@ -142,46 +134,19 @@ impl ChannelConfig {
     /// Value and derivatives at time `t` (s). `self` is assumed validated.
     pub fn at(&self, t: f64) -> Sample {
         match self.kind {
-            kind::STEP => Sample {
-                value: if t >= self.time { self.to } else { self.from },
-                ..Default::default()
-            },
-            kind::SINE => {
-                let (s, c) = (self.angular_frequency * t + self.phase).sin_cos();
-                let (a, w) = (self.amplitude, self.angular_frequency);
-                Sample {
-                    value: self.offset + a * s,
-                    rate: a * w * c,
-                    accel: -a * w * w * s,
-                }
-            }
+            kind::STEP => reference_signal::step(self.from, self.to, self.time, t),
+            kind::SINE => reference_signal::sine(
+                self.amplitude,
+                self.angular_frequency,
+                self.phase,
+                self.offset,
+                t,
+            ),
             kind::TABLE => {
                 let n = self.table_points as usize;
-                let (ts, v) = (&self.table_t[..n], &self.table_v[..n]);
-                if t <= ts[0] {
-                    return Sample {
-                        value: v[0],
-                        ..Default::default()
-                    };
-                }
-                if t >= ts[n - 1] {
-                    return Sample {
-                        value: v[n - 1],
-                        ..Default::default()
-                    };
-                }
-                let k = ts.partition_point(|&x| x <= t);
-                let slope = (v[k] - v[k - 1]) / (ts[k] - ts[k - 1]);
-                Sample {
-                    value: v[k - 1] + slope * (t - ts[k - 1]),
-                    rate: slope,
-                    accel: 0.0,
-                }
+                reference_signal::table(&self.table_t[..n], &self.table_v[..n], t)
             }
-            _ => Sample {
-                value: self.value,
-                ..Default::default()
-            },
+            _ => reference_signal::constant(self.value),
         }
     }
 }

@@ -12,6 +12,4 @@ pub mod realistic;
 // Speed and scale: benchmarks, fault campaigns and their envelope report.
 pub mod bench;
 pub mod campaign;
-pub mod detection;
 pub mod slurm;
-pub mod total_loss;

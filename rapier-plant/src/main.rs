@@ -18,6 +18,7 @@ use cosim::scenario::Scenario;
 use cosim::Outcome;
 use fmi_import::{ffi, Fmu};
 use quadrotor_plant::{build_plant, PlantKind};
+use rapier_plant::campaign::Campaign;
 use rapier_plant::metrics::{self, RunMetrics};
 use rapier_plant::output;
 use rapier_plant::realistic;
@@ -49,7 +50,8 @@ struct Common {
 #[derive(Subcommand)]
 enum Command {
     /// Runs a total-loss campaign (one rotor lost completely: rotor × fault time × detection ×
-    /// motor lag × yaw damping × outer loop × plant) and writes runs.csv and envelope.md.
+    /// motor lag × yaw damping × outer loop × plant) and writes runs.csv and envelope.md: `sweep`
+    /// for a file of kind total-loss (the kind this command assumes when the file names none).
     TotalLoss {
         /// Campaign file (TOML), e.g. campaigns/total-loss.toml.
         campaign: PathBuf,
@@ -61,16 +63,17 @@ enum Command {
         fmu: Option<PathBuf>,
     },
     /// Runs a thrust-fault detection campaign (rotor × loss level × motor lag × mass/inertia
-    /// mismatch, plus long fault-free runs) and writes runs.csv and detection.md.
+    /// mismatch, plus long fault-free runs) and writes runs.csv and detection.md: `sweep` for a
+    /// file of kind detection (the kind this command assumes when the file names none).
     Detection {
         /// Campaign file (TOML), e.g. campaigns/thrust-detection.toml.
         campaign: PathBuf,
         /// Output folder [default: results/thrust-detection].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Plant integrator: ode (RK4, default) or rapier.
-        #[arg(long, default_value = "ode", value_parser = parse_plant)]
-        plant: PlantKind,
+        /// Plant integrator, overriding the campaign's: ode (RK4, the default) or rapier.
+        #[arg(long, value_parser = parse_plant)]
+        plant: Option<PlantKind>,
         /// The controller FMU [default: $FTSTA_FMU, else target/fmu/FtStaController.fmu].
         #[arg(long)]
         fmu: Option<PathBuf>,
@@ -104,7 +107,8 @@ enum Command {
     /// Measures per-step costs and closed-loop throughput (host with each plant, fmpy) and
     /// prints them with their ratios (rapier_plant::bench).
     Bench(BenchArgs),
-    /// Runs a fault campaign (or one shard of it) in parallel (rapier_plant::campaign).
+    /// Runs a campaign of any kind (sweep, total-loss, detection), or one shard of it, in
+    /// parallel (rapier_plant::campaign).
     Sweep(SweepArgs),
     /// Joins shard folders of one campaign into the files a single sweep writes.
     Merge(MergeArgs),
@@ -449,20 +453,16 @@ fn main_inner() -> Result<(), String> {
             Ok(())
         }
         Command::TotalLoss { campaign, out, fmu } => {
-            let fmu = load_fmu(fmu.as_deref())?;
-            let t0 = std::time::Instant::now();
-            let (file, rows) = rapier_plant::total_loss::run_campaign(&campaign, &fmu)?;
+            use rapier_plant::campaign::KindName;
+            let c = Campaign::load_as(
+                &campaign,
+                KindName::TotalLoss,
+                Some(KindName::TotalLoss),
+                None,
+            )
+            .map_err(|e| e.to_string())?;
             let out = out.unwrap_or_else(|| PathBuf::from("results").join("total-loss"));
-            rapier_plant::total_loss::write_report(&out, &file, &rows)?;
-            println!(
-                "{} runs in {:.1} s: {} without a crash, {} meeting every target; results written to {}",
-                rows.len(),
-                t0.elapsed().as_secs_f64(),
-                rows.iter().filter(|r| r.outcome == "completed").count(),
-                rows.iter().filter(|r| r.pass).count(),
-                out.display()
-            );
-            Ok(())
+            run_campaign(&c, fmu.as_deref(), &out, None, None)
         }
         Command::Detection {
             campaign,
@@ -470,55 +470,26 @@ fn main_inner() -> Result<(), String> {
             plant,
             fmu,
         } => {
-            let fmu = load_fmu(fmu.as_deref())?;
-            let t0 = std::time::Instant::now();
-            let (file, rows) = rapier_plant::detection::run_campaign(&campaign, &fmu, plant)?;
+            use rapier_plant::campaign::KindName;
+            let c = Campaign::load_as(
+                &campaign,
+                KindName::Detection,
+                Some(KindName::Detection),
+                plant,
+            )
+            .map_err(|e| e.to_string())?;
             let out = out.unwrap_or_else(|| PathBuf::from("results").join("thrust-detection"));
-            rapier_plant::detection::write_report(&out, &file, &rows)?;
-            println!(
-                "{} runs in {:.1} s, {} crashed, {} with a false alarm; results written to {}",
-                rows.len(),
-                t0.elapsed().as_secs_f64(),
-                rows.iter().filter(|r| r.outcome != "completed").count(),
-                rows.iter().filter(|r| r.false_alarm_samples > 0).count(),
-                out.display()
-            );
-            Ok(())
+            run_campaign(&c, fmu.as_deref(), &out, None, None)
         }
         Command::Sweep(a) => {
-            use rapier_plant::campaign::{sweep, Campaign};
-            use std::io::IsTerminal;
             let c = Campaign::load(&a.campaign, a.plant).map_err(|e| e.to_string())?;
-            let fmu = load_fmu(a.fmu.as_deref())?;
             let out = a.out.unwrap_or_else(|| {
                 let shard = a.shard.map_or(String::new(), |s| {
                     format!("-shard-{}-of-{}", s.index, s.count)
                 });
                 PathBuf::from("results").join(format!("campaign-{}{shard}", c.name))
             });
-            let t0 = std::time::Instant::now();
-            let progress = std::io::stderr().is_terminal();
-            let s =
-                sweep(&c, &fmu, &out, a.threads, a.shard, progress).map_err(|e| e.to_string())?;
-            println!(
-                "{}: {} runs on the {} plant in {:.1} s ({} threads): {} survived, {} kept tracking; peak resident memory {}",
-                c.name,
-                s.runs,
-                c.plant,
-                t0.elapsed().as_secs_f64(),
-                a.threads.unwrap_or_else(rayon::current_num_threads),
-                s.survived,
-                s.tracking_kept,
-                rapier_plant::campaign::peak_resident_kib()
-                    .map_or("unknown".to_string(), |k| format!("{:.1} MiB", k as f64 / 1024.0))
-            );
-            if !s.complete {
-                println!(
-                    "shard written; join the shards with `rapier-plant merge DIR... --out OUT`"
-                );
-            }
-            println!("results written to {}", out.display());
-            Ok(())
+            run_campaign(&c, a.fmu.as_deref(), &out, a.threads, a.shard)
         }
         Command::Ssp {
             ssp,
@@ -581,6 +552,42 @@ fn main_inner() -> Result<(), String> {
             Ok(())
         }
     }
+}
+
+/// `sweep` (and its aliases `total-loss`, `detection`): the campaign, or one shard of it, into
+/// `out`, with a summary line.
+fn run_campaign(
+    c: &Campaign,
+    fmu: Option<&Path>,
+    out: &Path,
+    threads: Option<usize>,
+    shard: Option<rapier_plant::campaign::Shard>,
+) -> Result<(), String> {
+    use std::io::IsTerminal;
+    let fmu = load_fmu(fmu)?;
+    let t0 = std::time::Instant::now();
+    let progress = std::io::stderr().is_terminal();
+    let s = rapier_plant::campaign::sweep(c, &fmu, out, threads, shard, progress)
+        .map_err(|e| e.to_string())?;
+    println!(
+        "{} ({} campaign): {} runs on the {} plant in {:.1} s ({} threads): {} survived, {} {}; peak resident memory {}",
+        c.name,
+        c.kind_name(),
+        s.runs,
+        c.plants(),
+        t0.elapsed().as_secs_f64(),
+        threads.unwrap_or_else(rayon::current_num_threads),
+        s.survived,
+        s.passed,
+        c.passed_means(),
+        rapier_plant::campaign::peak_resident_kib()
+            .map_or("unknown".to_string(), |k| format!("{:.1} MiB", k as f64 / 1024.0))
+    );
+    if !s.complete {
+        println!("shard written; join the shards with `rapier-plant merge DIR... --out OUT`");
+    }
+    println!("results written to {}", out.display());
+    Ok(())
 }
 
 fn main() -> ExitCode {

@@ -632,7 +632,7 @@ pub fn submit(a: &SubmitArgs, program: &Path) -> Result<Option<Submitted>, Slurm
     let fresh = Record {
         campaign: campaign_path,
         name: campaign.name.clone(),
-        definition_hash: campaign.hash.clone(),
+        definition_hash: campaign.hash().to_string(),
         total_runs: campaign.len(),
         shards: a.shards,
         plant: a.plant.map(|p| p.name().to_string()),

@@ -135,11 +135,12 @@ fn bad_monte_carlo_settings_name_the_field() {
 fn the_motor_time_constant_axis_sets_the_plant_and_tells_the_controller() {
     use cosim::contract::StartValue;
     use quadrotor_plant::MotorModel;
-    let c = Campaign::load(
+    let whole = Campaign::load(
         &cosim::paths::workspace_root().join("campaigns/realistic.toml"),
         None,
     )
     .expect("valid campaign");
+    let c = whole.as_sweep().expect("a sweep");
     let mut seen = Vec::new();
     for i in 0..c.len() {
         let p = c.params(i);

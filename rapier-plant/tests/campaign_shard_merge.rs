@@ -9,7 +9,7 @@ use cosim::contract::Allocation;
 use fmi_import::Fmu;
 use quadrotor_plant::{build_plant, FaultKind, PlantKind};
 use rapier_plant::campaign::RunOutcome;
-use rapier_plant::campaign::{merge, read_rows, run_one, sweep, Campaign, Shard};
+use rapier_plant::campaign::{merge, read_rows, run_one, sweep, Campaign, Kind, Shard};
 use rapier_plant::metrics;
 
 fn repo() -> PathBuf {
@@ -170,7 +170,10 @@ fn threads_and_shards_give_the_same_bytes() {
     );
     std::fs::write(b.join("runs.csv"), &csv).unwrap();
     let mut other = tiny(tmp.path());
-    other.hash = "0000000000000000".into();
+    let Kind::Sweep(sweep_kind) = &mut other.kind else {
+        panic!("a sweep")
+    };
+    sweep_kind.hash = "0000000000000000".into();
     let o = tmp.path().join("other");
     sweep(
         &other,
@@ -191,9 +194,10 @@ fn threads_and_shards_give_the_same_bytes() {
 fn a_crash_is_recorded_and_measures_match_the_hosts_metrics() {
     let tmp = tempfile::tempdir().unwrap();
     let fmu = fmu();
-    let c = tiny(tmp.path());
+    let whole = tiny(tmp.path());
+    let c = whole.as_sweep().expect("a sweep");
     let rows: Vec<_> = (0..c.len())
-        .map(|i| run_one(&c, &fmu, &c.params(i)))
+        .map(|i| run_one(c, &fmu, &c.params(i)))
         .collect();
 
     // Rotor 2 stopped (speed fault, 100 % loss) under the fault-unaware allocation brings the
@@ -226,7 +230,7 @@ fn a_crash_is_recorded_and_measures_match_the_hosts_metrics() {
             })
             .unwrap(),
     );
-    let row = run_one(&c, &fmu, &p);
+    let row = run_one(c, &fmu, &p);
     let sc = c.scenario(&p);
     let mut plant = build_plant(PlantKind::Ode, &sc.file.plant, &sc.file.initial_state).unwrap();
     let rec = cosim::run(&fmu, plant.as_mut(), &sc, None, None).unwrap();

@@ -9,6 +9,7 @@
 //!   controller crate; FMU import knows no model; the simulation library meets the controller
 //!   only through FMU variables; no crate but an FMU crate links an FMU (whose `fmi2*` exports
 //!   are global symbols); the control method and the export layer know nothing of each other;
+//!   the reference signals the host and the Reference FMU share depend on no workspace crate;
 //! - no tracked file refers to anything a clone does not have (a `shared/` folder beside the
 //!   repository, a machine's paths, "this round" of a journal).
 //!
@@ -180,6 +181,16 @@ pub fn dependency_rules(g: &Graph) -> Vec<Violation> {
                 "FMU import knows no model",
             );
         }
+    }
+    // The one reference-signal implementation serves the host and Reference.fmu alike only
+    // while it stands on neither.
+    for m in g.members.iter().filter(|m| *m != "reference-signal") {
+        must_not(
+            "signals-stand-alone",
+            "reference-signal",
+            m,
+            "the reference signals the host and the Reference FMU share depend on no workspace crate",
+        );
     }
     must_not(
         "method-apart-from-fmi",

@@ -1,6 +1,6 @@
-//! Reference signals: the kinds a scenario may name (constant, step, sine, table), their value
-//! and two derivatives at a time, and the per-run plan that shares one `sin_cos` among sines of
-//! the same frequency and phase.
+//! Reference signals: the kinds a scenario may name (constant, step, sine, table), evaluated by
+//! [`reference_signal`] (the implementation `Reference.fmu` shares), and the per-run plan that
+//! shares one `sin_cos` among sines of the same frequency and phase.
 
 use std::path::{Path, PathBuf};
 
@@ -99,15 +99,7 @@ pub enum Reference {
 }
 
 /// Value, first and second derivative of a reference at one time.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ReferenceSample {
-    /// Value.
-    pub value: f64,
-    /// First time derivative.
-    pub rate: f64,
-    /// Second time derivative.
-    pub accel: f64,
-}
+pub type ReferenceSample = reference_signal::Sample;
 
 /// offset + A·sin(ωt + φ) and its derivatives, from s = sin(ωt + φ) and c = cos(ωt + φ).
 pub(crate) fn sine_sample(
@@ -117,58 +109,22 @@ pub(crate) fn sine_sample(
     s: f64,
     c: f64,
 ) -> ReferenceSample {
-    ReferenceSample {
-        value: offset + amplitude * s,
-        rate: amplitude * omega * c,
-        accel: -amplitude * omega * omega * s,
-    }
+    reference_signal::sine_from(amplitude, omega, offset, s, c)
 }
 
 impl Reference {
     /// Value and derivatives at time `t` (s).
     pub fn at(&self, t: f64) -> ReferenceSample {
         match self {
-            Reference::Constant(v) => ReferenceSample {
-                value: *v,
-                ..Default::default()
-            },
-            Reference::Step { from, to, time } => ReferenceSample {
-                value: if t >= *time { *to } else { *from },
-                ..Default::default()
-            },
+            Reference::Constant(v) => reference_signal::constant(*v),
+            Reference::Step { from, to, time } => reference_signal::step(*from, *to, *time, t),
             Reference::Sine {
                 amplitude,
                 omega,
                 phase,
                 offset,
-            } => {
-                let (s, c) = (omega * t + phase).sin_cos();
-                sine_sample(*amplitude, *omega, *offset, s, c)
-            }
-            Reference::Table { t: ts, v } => {
-                let n = ts.len();
-                if t <= ts[0] {
-                    return ReferenceSample {
-                        value: v[0],
-                        ..Default::default()
-                    };
-                }
-                if t >= ts[n - 1] {
-                    return ReferenceSample {
-                        value: v[n - 1],
-                        ..Default::default()
-                    };
-                }
-                // First sample strictly after t: t lies in [ts[k-1], ts[k]).
-                let k = ts.partition_point(|&x| x <= t);
-                let slope = (v[k] - v[k - 1]) / (ts[k] - ts[k - 1]);
-                ReferenceSample {
-                    value: v[k - 1] + slope * (t - ts[k - 1]),
-                    rate: slope,
-                    // Piecewise linear: the second derivative is zero between samples.
-                    accel: 0.0,
-                }
-            }
+            } => reference_signal::sine(*amplitude, *omega, *phase, *offset, t),
+            Reference::Table { t: ts, v } => reference_signal::table(ts, v, t),
         }
     }
 

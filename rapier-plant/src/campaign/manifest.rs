@@ -1,13 +1,14 @@
 //! `campaign.json`: what a folder of rows holds.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{CampaignError, Tolerance};
+use super::detection::DetectionFile;
+use super::spec::SweepDetails;
+use super::total_loss::TotalLossFile;
+use super::CampaignError;
 use cosim::files::write_atomic;
-use quadrotor_plant::envelope::Limits;
 
 /// `campaign.json`: what a folder of rows holds, for merging and for the report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -22,27 +23,9 @@ pub struct Manifest {
     pub total_runs: usize,
     /// `K/N` for a shard, `None` for a whole campaign.
     pub shard: Option<String>,
-    /// Plant used.
-    pub plant: String,
-    /// Simulated time per run, s.
-    pub duration: f64,
-    /// Communication step, s.
-    pub step: f64,
-    /// Transient after the fault excluded from the errors, s.
-    pub transient: f64,
-    /// "Tracking kept" tolerances.
-    pub tolerance: Tolerance,
-    /// The references z, φ, θ, ψ, in words.
-    pub references: Vec<String>,
-    /// Number of sensor-noise variants.
-    pub noise_variants: usize,
-    /// Parameter-override variants.
-    pub gains_variants: Vec<BTreeMap<String, f64>>,
-    /// The Monte Carlo settings, for a Monte Carlo campaign.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub monte_carlo: Option<super::spec::MonteCarlo>,
-    /// The physical limits of the scenario (see [`envelope::limits`]).
-    pub limits: Limits,
+    /// What the kind's report needs.
+    #[serde(flatten)]
+    pub details: Details,
     /// Rows in this folder's runs.csv, written for a shard so an interrupted or truncated
     /// shard is recognised (`None` for a whole campaign).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -51,6 +34,41 @@ pub struct Manifest {
     /// shard.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rows_checksum: Option<String>,
+}
+
+/// The part of `campaign.json` that depends on the campaign's kind.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Details {
+    /// A sweep: the settings its envelope report states.
+    Sweep(SweepDetails),
+    /// A total-loss campaign: its file as written.
+    TotalLoss {
+        /// The campaign file.
+        total_loss: TotalLossFile,
+    },
+    /// A detection campaign: its file as written.
+    Detection {
+        /// The campaign file.
+        detection: DetectionFile,
+    },
+}
+
+impl Details {
+    /// Whether the rows of runs.csv start with their run index (only a sweep's do; the other
+    /// kinds' rows are identified by their position in the shard).
+    pub fn rows_carry_index(&self) -> bool {
+        matches!(self, Details::Sweep(_))
+    }
+
+    /// The header line of the kind's runs.csv.
+    pub fn csv_header(&self) -> &'static str {
+        match self {
+            Details::Sweep(_) => super::CSV_HEADER,
+            Details::TotalLoss { .. } => super::total_loss::TOTAL_LOSS_HEADER,
+            Details::Detection { .. } => super::detection::DETECTION_HEADER,
+        }
+    }
 }
 
 /// FNV-1a (64 bit) over the bytes of a runs.csv, fed as it is written: it tells a shard whose
@@ -112,8 +130,7 @@ pub fn verify_folder(dir: &Path) -> Result<Manifest, CampaignError> {
     let bytes = std::fs::read(&path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
     let mut sum = RowsChecksum::default();
     sum.update(&bytes);
-    let text = String::from_utf8_lossy(&bytes);
-    let rows: Vec<&str> = text.lines().skip(1).collect();
+    let rows = record_spans(&bytes).map_err(|e| bad(format!("{}: {e}", path.display())))?;
     let expected = m
         .total_runs
         .saturating_sub(shard.index - 1)
@@ -136,19 +153,48 @@ pub fn verify_folder(dir: &Path) -> Result<Manifest, CampaignError> {
             m.total_runs
         )));
     }
-    for (n, line) in rows.iter().enumerate() {
-        let run: Option<usize> = line.split(',').next().and_then(|s| s.parse().ok());
-        match run {
-            Some(i) if i < m.total_runs && i % shard.count == shard.index - 1 => {}
-            _ => {
-                return Err(bad(format!(
-                    "runs.csv line {}: not a run of shard {label}",
-                    n + 2
-                )))
+    if m.details.rows_carry_index() {
+        for (n, span) in rows.iter().enumerate() {
+            match leading_index(&bytes[span.clone()]) {
+                Some(i) if i < m.total_runs && i % shard.count == shard.index - 1 => {}
+                _ => {
+                    return Err(bad(format!(
+                        "runs.csv line {}: not a run of shard {label}",
+                        n + 2
+                    )))
+                }
             }
         }
     }
     Ok(m)
+}
+
+/// The byte ranges of the records of a runs.csv after its header, each with its line end (a
+/// quoted field may hold a line break, so records are found by a CSV reader, not by lines).
+pub(crate) fn record_spans(bytes: &[u8]) -> Result<Vec<std::ops::Range<usize>>, String> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(bytes);
+    let mut record = csv::ByteRecord::new();
+    let mut spans = Vec::new();
+    let mut header = true;
+    loop {
+        let start = r.position().byte() as usize;
+        if !r.read_byte_record(&mut record).map_err(|e| e.to_string())? {
+            break;
+        }
+        let end = r.position().byte() as usize;
+        if !std::mem::take(&mut header) {
+            spans.push(start..end);
+        }
+    }
+    Ok(spans)
+}
+
+/// The run index a sweep row starts with.
+pub(crate) fn leading_index(record: &[u8]) -> Option<usize> {
+    let field = record.split(|&b| b == b',').next()?;
+    std::str::from_utf8(field).ok()?.trim_end().parse().ok()
 }
 
 pub(crate) fn write_manifest(out: &Path, m: &Manifest) -> Result<(), CampaignError> {
@@ -169,4 +215,20 @@ pub(crate) fn read_manifest(dir: &Path) -> Result<Manifest, CampaignError> {
         ))
     })?;
     serde_json::from_str(&text).map_err(|e| CampaignError(format!("{}: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_are_found_by_csv_rules_not_by_lines() {
+        // A quoted reason with a line break and a comma is one record; the last record has no
+        // line end. Expected spans counted by hand.
+        let text = b"a,b\n1,\"x\ny, z\"\n2,w";
+        let spans = record_spans(text).unwrap();
+        assert_eq!(spans, vec![4..15, 15..18]);
+        assert_eq!(&text[spans[0].clone()], b"1,\"x\ny, z\"\n");
+        assert_eq!(leading_index(&text[spans[1].clone()]), Some(2));
+    }
 }

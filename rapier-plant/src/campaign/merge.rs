@@ -3,13 +3,13 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::manifest::{shard_of, verify_folder, write_manifest};
+use super::manifest::{leading_index, record_spans, shard_of, verify_folder, write_manifest};
 use super::report::write_report;
-use super::{err, CampaignError, Manifest, CSV_HEADER};
+use super::{err, CampaignError, Manifest};
 use cosim::files::write_atomic;
 
-/// Joins shard folders (outputs of `sweep --shard K/N`, or whole campaigns) into `out`: the
-/// same runs.csv, campaign.json, envelope.md and heat maps a single run writes. Refuses
+/// Joins shard folders (outputs of `sweep --shard K/N`, or whole campaigns, of any kind) into
+/// `out`: the same runs.csv, campaign.json and report a single run writes. Refuses
 /// folders of different campaigns, incomplete shards (rows that do not match the count and
 /// checksum their campaign.json records), a shard given twice, duplicate runs and missing runs,
 /// naming the folder and shard.
@@ -18,7 +18,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, CampaignError> {
         return err("merge: give at least one folder");
     }
     let mut manifest: Option<Manifest> = None;
-    let mut lines: BTreeMap<usize, (String, PathBuf)> = BTreeMap::new();
+    let mut lines: BTreeMap<usize, (Vec<u8>, PathBuf)> = BTreeMap::new();
     let mut shards: BTreeMap<(usize, usize), &PathBuf> = BTreeMap::new();
     for dir in dirs {
         let m = verify_folder(dir)?;
@@ -44,24 +44,31 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, CampaignError> {
                 ));
             }
         } else {
-            manifest = Some(m);
+            manifest = Some(m.clone());
         }
         let path = dir.join("runs.csv");
         // Rows are copied as written (not re-formatted), so the merge is exact.
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| CampaignError(format!("{}: {e}", path.display())))?;
-        let mut it = text.lines();
-        if it.next() != Some(CSV_HEADER) {
+        let bytes =
+            std::fs::read(&path).map_err(|e| CampaignError(format!("{}: {e}", path.display())))?;
+        let header = m.details.csv_header();
+        if !bytes.starts_with(header.as_bytes())
+            || !matches!(bytes.get(header.len()), Some(b'\n') | Some(b'\r'))
+        {
             return err(format!("{}: not a campaign runs.csv", path.display()));
         }
-        for (n, line) in it.enumerate() {
-            let run: usize = line
-                .split(',')
-                .next()
-                .and_then(|s| s.parse().ok())
-                .ok_or_else(|| {
+        let spans =
+            record_spans(&bytes).map_err(|e| CampaignError(format!("{}: {e}", path.display())))?;
+        // A row's run: the index it starts with (sweep) or its place in the shard.
+        let (first, stride) = shard_of(&m).map_or((0, 1), |s| (s.index - 1, s.count));
+        for (n, span) in spans.into_iter().enumerate() {
+            let record = &bytes[span];
+            let run = if m.details.rows_carry_index() {
+                leading_index(record).ok_or_else(|| {
                     CampaignError(format!("{} line {}: no run index", path.display(), n + 2))
-                })?;
+                })?
+            } else {
+                first + n * stride
+            };
             if let Some((_, other)) = lines.get(&run) {
                 return err(format!(
                     "run {run} is in both `{}` and `{}`",
@@ -69,7 +76,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, CampaignError> {
                     path.display()
                 ));
             }
-            lines.insert(run, (format!("{line}\n"), path.clone()));
+            lines.insert(run, (record.to_vec(), path.clone()));
         }
     }
     let mut manifest = manifest.expect("at least one folder");
@@ -107,14 +114,18 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, CampaignError> {
     }
     std::fs::create_dir_all(out)
         .map_err(|e| CampaignError(format!("cannot create `{}`: {e}", out.display())))?;
-    let mut csv_text = String::with_capacity(lines.len() * 300);
-    csv_text.push_str(CSV_HEADER);
-    csv_text.push('\n');
-    for (line, _) in lines.values() {
-        csv_text.push_str(line);
+    let mut csv_bytes = Vec::with_capacity(lines.len() * 300);
+    csv_bytes.extend_from_slice(manifest.details.csv_header().as_bytes());
+    csv_bytes.push(b'\n');
+    for (record, _) in lines.values() {
+        csv_bytes.extend_from_slice(record);
+        // The last row of a folder may lack its line end.
+        if !record.ends_with(b"\n") {
+            csv_bytes.push(b'\n');
+        }
     }
     let csv_path = out.join("runs.csv");
-    write_atomic(&csv_path, csv_text.as_bytes()).map_err(|e| CampaignError(e.to_string()))?;
+    write_atomic(&csv_path, &csv_bytes).map_err(|e| CampaignError(e.to_string()))?;
     manifest.shard = None;
     manifest.shard_runs = None;
     manifest.rows_checksum = None;

@@ -1,7 +1,7 @@
 //! One run of the campaign, measured while it streams.
 
 use super::rows::{RunOutcome, RunRow};
-use super::spec::{Campaign, RunParams};
+use super::spec::{FaultSweep, RunParams};
 use crate::metrics::response;
 use cosim::{Outcome, Sample};
 use fmi_import::Fmu;
@@ -123,7 +123,7 @@ fn one_line(s: &str) -> String {
 /// Runs one member of the campaign and measures it. Never fails: whatever goes wrong
 /// (a plant that cannot be built, an FMU error, a non-finite state, a panic) ends up as the
 /// row's reason.
-pub fn run_one(campaign: &Campaign, fmu: &Fmu, p: &RunParams) -> RunRow {
+pub fn run_one(campaign: &FaultSweep, fmu: &Fmu, p: &RunParams) -> RunRow {
     let mut row = params_row(p);
     let sc = campaign.scenario(p);
     let h = sc.file.step;
@@ -133,26 +133,15 @@ pub fn run_one(campaign: &Campaign, fmu: &Fmu, p: &RunParams) -> RunRow {
         campaign.file.transient,
         h,
     );
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    let end = guarded(|| {
         sc.file.plant.validate().map_err(|e| e.to_string())?;
         let mut plant =
             quadrotor_plant::build_plant(campaign.plant, &sc.file.plant, &sc.file.initial_state)
                 .map_err(|e| e.to_string())?;
         cosim::run_streaming(fmu, plant.as_mut(), &sc, None, None, &mut |s| meter.add(s))
+            .map(|end| end.outcome)
             .map_err(|e| format!("FMU error: {e}"))
-    }));
-    let end = match result {
-        Ok(Ok(end)) => Ok(end.outcome),
-        Ok(Err(e)) => Err(e),
-        Err(panic) => Err(format!(
-            "panic: {}",
-            panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("(no message)")
-        )),
-    };
+    });
     let simulated = if meter.last_t >= 0.0 {
         meter.last_t + h
     } else {
@@ -196,4 +185,20 @@ pub fn run_one(campaign: &Campaign, fmu: &Fmu, p: &RunParams) -> RunRow {
         }
     }
     row
+}
+
+/// Runs `f`, turning a panic into an error carrying its message, so one run that panics
+/// becomes that run's row and the campaign goes on.
+pub(crate) fn guarded<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(panic) => Err(format!(
+            "panic: {}",
+            panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("(no message)")
+        )),
+    }
 }

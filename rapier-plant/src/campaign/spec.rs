@@ -6,12 +6,13 @@ use std::path::{Path, PathBuf};
 use fmi_schema::fmi2::Causality;
 use serde::{Deserialize, Serialize};
 
-use super::{err, CampaignError, Manifest, Shard};
+use super::{err, CampaignError};
 use cosim::contract::{Allocation, StartValue};
 use cosim::scenario::{step_count, Scenario, CHANNELS};
 use fmi_import::Fmu;
 use quadrotor_plant::envelope;
 use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind, SensorNoise};
+use serde::de::DeserializeOwned;
 
 /// Loss levels, % of thrust effectiveness lost: a list, or `{ from, to, step }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -213,9 +214,9 @@ pub struct RunParams {
     pub seed: u64,
 }
 
-/// A loaded, validated campaign.
+/// A loaded, validated sweep campaign (the default kind).
 #[derive(Debug, Clone)]
-pub struct Campaign {
+pub struct FaultSweep {
     /// Name.
     pub name: String,
     /// As written.
@@ -233,7 +234,7 @@ pub struct Campaign {
 }
 
 /// FNV-1a, 64 bit: a stable fingerprint (not a security measure).
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= b as u64;
@@ -250,30 +251,14 @@ fn run_seed(seed: u64, index: usize) -> u64 {
     z ^ (z >> 31)
 }
 
-impl Campaign {
-    /// Reads and validates a campaign file (and its base scenario).
-    pub fn load(path: &Path, plant_override: Option<PlantKind>) -> Result<Campaign, CampaignError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CampaignError(format!("{}: cannot read: {e}", path.display())))?;
-        Campaign::parse(&text, path, plant_override)
-    }
-
-    /// Parses and validates campaign text; `path` resolves `base` and names errors.
-    pub fn parse(
-        text: &str,
+impl FaultSweep {
+    /// Validates a sweep campaign's fields (`path` resolves `base` and names errors).
+    pub(crate) fn new(
+        file: CampaignFile,
         path: &Path,
         plant_override: Option<PlantKind>,
-    ) -> Result<Campaign, CampaignError> {
+    ) -> Result<FaultSweep, CampaignError> {
         let where_ = path.display().to_string();
-        let de = toml::Deserializer::parse(text)
-            .map_err(|e| CampaignError(format!("{where_}: not valid TOML: {}", e.message())))?;
-        let file: CampaignFile = serde_path_to_error::deserialize(de).map_err(|e| {
-            CampaignError(format!(
-                "{where_}: field `{}`: {}",
-                e.path(),
-                e.inner().message().trim()
-            ))
-        })?;
         let bad =
             |field: &str, msg: String| CampaignError(format!("{where_}: field `{field}`: {msg}"));
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
@@ -450,7 +435,7 @@ impl Campaign {
             "levels": &levels,
         });
         let hash = format!("{:016x}", fnv1a(definition.to_string().as_bytes()));
-        Ok(Campaign {
+        Ok(FaultSweep {
             name,
             file,
             base,
@@ -600,14 +585,10 @@ impl Campaign {
         Ok(())
     }
 
-    pub(crate) fn manifest(&self, shard: Option<Shard>) -> Manifest {
+    /// What the sweep's report states besides its rows.
+    pub(crate) fn details(&self) -> SweepDetails {
         let b = &self.base;
-        Manifest {
-            name: self.name.clone(),
-            description: self.file.description.clone(),
-            definition_hash: self.hash.clone(),
-            total_runs: self.len(),
-            shard: shard.filter(|s| s.count > 1).map(|s| s.to_string()),
+        SweepDetails {
             plant: self.plant.name().to_string(),
             duration: b.file.duration,
             step: b.file.step,
@@ -616,12 +597,50 @@ impl Campaign {
             references: b.references.iter().map(|r| r.describe()).collect(),
             noise_variants: self.noise.len(),
             gains_variants: self.gains.clone(),
-            limits: envelope::limits(&b.file.plant.params, b.reference_trajectory()),
             monte_carlo: self.file.sweep.monte_carlo,
-            shard_runs: None,
-            rows_checksum: None,
+            limits: envelope::limits(&b.file.plant.params, b.reference_trajectory()),
         }
     }
+}
+
+/// What a sweep's report states besides its rows (part of its `campaign.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepDetails {
+    /// Plant used.
+    pub plant: String,
+    /// Simulated time per run, s.
+    pub duration: f64,
+    /// Communication step, s.
+    pub step: f64,
+    /// Transient after the fault excluded from the errors, s.
+    pub transient: f64,
+    /// "Tracking kept" tolerances.
+    pub tolerance: Tolerance,
+    /// The references z, φ, θ, ψ, in words.
+    pub references: Vec<String>,
+    /// Number of sensor-noise variants.
+    pub noise_variants: usize,
+    /// Parameter-override variants.
+    pub gains_variants: Vec<BTreeMap<String, f64>>,
+    /// The Monte Carlo settings, for a Monte Carlo campaign.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub monte_carlo: Option<MonteCarlo>,
+    /// The physical limits of the scenario (see [`envelope::limits`]).
+    pub limits: envelope::Limits,
+}
+
+/// Deserialises a campaign file's table into its kind's struct; the error names the field.
+pub(crate) fn from_table<T: DeserializeOwned>(
+    table: toml::Table,
+    where_: &str,
+) -> Result<T, CampaignError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        CampaignError(format!(
+            "{where_}: field `{}`: {}",
+            e.path(),
+            e.inner().message().trim()
+        ))
+    })
 }
 
 #[cfg(test)]

@@ -1,4 +1,5 @@
-//! All runs of a campaign (or a shard of it) in parallel, rows written in index order.
+//! The one loop of every campaign kind: all runs (or a shard's) in parallel, rows written in
+//! index order.
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -7,9 +8,10 @@ use std::sync::mpsc;
 
 use rayon::iter::{ParallelBridge, ParallelIterator};
 
+use super::kind::Record;
 use super::manifest::{read_manifest, write_manifest, RowsChecksum};
 use super::report::write_report;
-use super::{csv_line, err, run_one, Campaign, CampaignError, RunRow, CSV_HEADER};
+use super::{err, Campaign, CampaignError};
 use fmi_import::Fmu;
 
 /// `--shard K/N`: run indices i with i mod N = K − 1.
@@ -50,8 +52,8 @@ pub struct SweepSummary {
     pub runs: usize,
     /// Of which survived.
     pub survived: usize,
-    /// Of which kept tracking.
-    pub tracking_kept: usize,
+    /// Of which met the kind's target ([`Campaign::passed_means`]).
+    pub passed: usize,
     /// Whether the folder holds a whole campaign (envelope and heat maps written).
     pub complete: bool,
 }
@@ -110,11 +112,11 @@ pub fn sweep(
     let mut writer = std::io::BufWriter::new(file);
     let io = |e: std::io::Error| CampaignError(format!("cannot write `{}`: {e}", tmp.display()));
     let mut checksum = RowsChecksum::default();
-    let header = format!("{CSV_HEADER}\n");
+    let header = format!("{}\n", campaign.csv_header());
     checksum.update(header.as_bytes());
     writer.write_all(header.as_bytes()).map_err(io)?;
 
-    let (tx, rx) = mpsc::channel::<RunRow>();
+    let (tx, rx) = mpsc::channel::<(usize, Record)>();
     let (mut survived, mut kept) = (0, 0);
     std::thread::scope(|scope| -> Result<(), CampaignError> {
         scope.spawn(move || {
@@ -125,25 +127,24 @@ pub fn sweep(
                     .map(run_index)
                     .par_bridge()
                     .for_each_with(tx, |tx, i| {
-                        let row = run_one(campaign, fmu, &campaign.params(i));
+                        let record = campaign.run(fmu, i);
                         // The receiver only goes away on a write error, which is reported there.
-                        let _ = tx.send(row);
+                        let _ = tx.send((i, record));
                     });
             });
         });
-        let mut pending: BTreeMap<usize, RunRow> = BTreeMap::new();
+        let mut pending: BTreeMap<usize, Record> = BTreeMap::new();
         let mut next = 0; // position in the shard of the next row to write
-        for row in rx {
-            pending.insert(row.run, row);
+        for (i, record) in rx {
+            pending.insert(i, record);
             while next < n {
-                let Some(row) = pending.remove(&run_index(next)) else {
+                let Some(record) = pending.remove(&run_index(next)) else {
                     break;
                 };
-                survived += row.survived() as usize;
-                kept += row.tracking_kept as usize;
-                let line = csv_line(&row);
-                checksum.update(line.as_bytes());
-                writer.write_all(line.as_bytes()).map_err(io)?;
+                survived += record.survived as usize;
+                kept += record.passed as usize;
+                checksum.update(record.line.as_bytes());
+                writer.write_all(record.line.as_bytes()).map_err(io)?;
                 next += 1;
                 bar.inc(1);
             }
@@ -172,7 +173,7 @@ pub fn sweep(
     Ok(SweepSummary {
         runs: n,
         survived,
-        tracking_kept: kept,
+        passed: kept,
         complete,
     })
 }

@@ -1,0 +1,461 @@
+//! The total-loss kind of campaign (`kind = "total-loss"`, or `rapier-plant total-loss FILE`):
+//! one rotor lost completely at a given time, swept over rotor × fault time × detection (from the measured rotor speeds, or a
+//! detector handing `k_ext` over with a delay) × motor lag × yaw damping × outer loop × plant,
+//! each run measured against the flight-after-loss targets.
+//!
+//! ```toml
+//! kind = "total-loss"
+//! name = "total-loss"
+//! base = "../scenarios/total-loss-hover.toml"  # references, parameters, plant options
+//! duration = 12.0                               # s
+//! [sweep]
+//! rotors = [1, 2, 3, 4]
+//! fault_times = [2.0]
+//! detection_delay = [0.0, 0.05, 0.1, 0.2]      # s, allocation 2 (k_ext delayed)
+//! speed_detection = true                        # also allocation 1 (no delay given)
+//! motor_time_constant = [0.0, 0.025]            # s, 0 = ideal motors
+//! yaw_damping = [0.0, 2.75e-3, 5e-3]            # N·m·s
+//! outer_loop = [0, 1]                           # 0 = hover on attitude refs, 1 = position hold
+//! plants = ["ode", "rapier"]
+//! ```
+//!
+//! Targets per run (after the fault at t_f): no crash; |z − z_d| ≤ 0.3 m from t_f + 3 s; the
+//! horizontal distance from the hold point never beyond 2 m and within 0.5 m from t_f + 8 s; the
+//! rotor commands inside [0, Ω_max] once the FMU reports relaxed hover (mode 2).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::spec::fnv1a;
+use super::CampaignError;
+use cosim::contract::StartValue;
+use cosim::scenario::{step_count, Scenario};
+use cosim::{Outcome, Sample};
+use fmi_import::Fmu;
+use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind};
+
+/// The sweep, as written.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TotalLossSweep {
+    /// Lost rotor, 1..=4; 13 or 24 = that opposing pair lost at once.
+    pub rotors: Vec<usize>,
+    /// Fault times, s.
+    pub fault_times: Vec<f64>,
+    /// Delays of the `k_ext` detector (allocation 2), s.
+    #[serde(default)]
+    pub detection_delay: Vec<f64>,
+    /// Whether to add runs with detection from the measured rotor speeds (allocation 1).
+    #[serde(default)]
+    pub speed_detection: bool,
+    /// Motor time constants, s (0 = ideal).
+    pub motor_time_constant: Vec<f64>,
+    /// Yaw damping of the true vehicle, N·m·s.
+    pub yaw_damping: Vec<f64>,
+    /// The FMU's `outer_loop`.
+    pub outer_loop: Vec<i64>,
+    /// Plants: `ode`, `rapier`.
+    pub plants: Vec<PlantKind>,
+}
+
+/// A total-loss campaign file.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TotalLossFile {
+    /// Name.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// What it studies.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Base scenario, relative to this file.
+    pub base: PathBuf,
+    /// Simulated time per run, s [default: the base's].
+    #[serde(default)]
+    pub duration: Option<f64>,
+    /// The sweep.
+    pub sweep: TotalLossSweep,
+}
+
+/// How the loss is detected in one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum LossDetection {
+    /// From the measured rotor speeds (allocation 1).
+    Speeds,
+    /// `k_ext` handed over this many seconds late (allocation 2).
+    Delayed(f64),
+}
+
+/// One run's settings and measures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TotalLossRow {
+    /// Lost rotor 1..4.
+    pub rotor: usize,
+    /// Fault time, s.
+    pub fault_time: f64,
+    /// `speeds` or the k_ext delay in s.
+    pub detection: String,
+    /// Motor time constant, s.
+    pub motor_time_constant: f64,
+    /// True yaw damping, N·m·s.
+    pub yaw_damping: f64,
+    /// FMU `outer_loop`.
+    pub outer_loop: i64,
+    /// Plant.
+    pub plant: String,
+    /// Completed or crashed (with time).
+    pub outcome: String,
+    /// Time from the fault to the FMU leaving its normal mode, s (NaN if it never did).
+    pub detection_time: f64,
+    /// Largest |z − z_d| from t_f + 3 s, m.
+    pub altitude_error: f64,
+    /// Largest horizontal distance from the hold point after the fault, m.
+    pub max_excursion: f64,
+    /// Largest horizontal distance from the hold point from t_f + 8 s, m.
+    pub late_excursion: f64,
+    /// Largest |r| over the run, rad/s.
+    pub max_spin: f64,
+    /// Mean r over the last second, rad/s.
+    pub final_spin: f64,
+    /// Rotor commands stayed in [0, Ω_max] once in relaxed hover.
+    pub commands_in_range: bool,
+    /// All targets met.
+    pub pass: bool,
+}
+
+struct Meter {
+    fault_time: f64,
+    end: f64,
+    omega_max: f64,
+    hold: Option<[f64; 2]>,
+    detected: Option<f64>,
+    altitude_error: f64,
+    max_excursion: f64,
+    late_excursion: f64,
+    max_spin: f64,
+    spin_sum: f64,
+    spin_count: usize,
+    in_range: bool,
+}
+
+impl Meter {
+    fn add(&mut self, s: &Sample) {
+        let p = s.state.position;
+        if s.t + 1e-9 >= self.fault_time {
+            let hold = *self
+                .hold
+                .get_or_insert([s.reference_xy[0], s.reference_xy[1]]);
+            let d = (p[0] - hold[0]).hypot(p[1] - hold[1]);
+            self.max_excursion = self.max_excursion.max(d);
+            if s.t >= self.fault_time + 8.0 {
+                self.late_excursion = self.late_excursion.max(d);
+            }
+            if s.t >= self.fault_time + 3.0 {
+                self.altitude_error = self.altitude_error.max((p[2] - s.reference[0]).abs());
+            }
+            if s.mode != 0 && self.detected.is_none() {
+                self.detected = Some(s.t - self.fault_time);
+            }
+        }
+        let r = s.state.body_rates[2];
+        self.max_spin = self.max_spin.max(r.abs());
+        if s.t >= self.end - 1.0 {
+            self.spin_sum += r;
+            self.spin_count += 1;
+        }
+        if s.mode == 2
+            && s.outputs
+                .omega_cmd
+                .iter()
+                .any(|&w| !(0.0..=self.omega_max).contains(&w))
+        {
+            self.in_range = false;
+        }
+    }
+}
+
+/// The header of a total-loss `runs.csv` (the field names of [`TotalLossRow`]).
+pub const TOTAL_LOSS_HEADER: &str = "rotor,fault_time,detection,motor_time_constant,yaw_damping,outer_loop,plant,outcome,detection_time,altitude_error,max_excursion,late_excursion,max_spin,final_spin,commands_in_range,pass";
+
+/// The settings of one run, in sweep order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Combo {
+    rotor: usize,
+    fault_time: f64,
+    detection: LossDetection,
+    motor_time_constant: f64,
+    yaw_damping: f64,
+    outer_loop: i64,
+    plant: PlantKind,
+}
+
+/// A loaded, validated total-loss campaign.
+#[derive(Debug, Clone)]
+pub struct TotalLoss {
+    /// As written (with `--plant` applied to `sweep.plants`).
+    pub file: TotalLossFile,
+    /// The base scenario, duration already the campaign's.
+    pub base: Scenario,
+    detections: Vec<LossDetection>,
+    /// Fingerprint of the definition (file and base scenario).
+    pub hash: String,
+}
+
+impl TotalLoss {
+    /// Validates `file` (read from `path`, which resolves `base` and names errors); a plant
+    /// override replaces `sweep.plants`.
+    pub(crate) fn new(
+        mut file: TotalLossFile,
+        path: &Path,
+        plant_override: Option<PlantKind>,
+    ) -> Result<TotalLoss, CampaignError> {
+        let where_ = path.display();
+        let bad =
+            |field: &str, msg: String| CampaignError(format!("{where_}: field `{field}`: {msg}"));
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
+        let mut base = Scenario::load(&base_path).map_err(|e| bad("base", e.to_string()))?;
+        if let Some(d) = file.duration {
+            base.steps = step_count(d, base.file.step).map_err(|(_, m)| bad("duration", m))?;
+            base.file.duration = d;
+        }
+        if let Some(p) = plant_override {
+            file.sweep.plants = vec![p];
+        }
+        let s = &file.sweep;
+        for (name, len) in [
+            ("rotors", s.rotors.len()),
+            ("fault_times", s.fault_times.len()),
+            ("motor_time_constant", s.motor_time_constant.len()),
+            ("yaw_damping", s.yaw_damping.len()),
+            ("outer_loop", s.outer_loop.len()),
+            ("plants", s.plants.len()),
+            (
+                "detection_delay",
+                s.detection_delay.len() + s.speed_detection as usize,
+            ),
+        ] {
+            if len == 0 {
+                return Err(bad(
+                    &format!("sweep.{name}"),
+                    if name == "detection_delay" {
+                        "is empty and speed_detection is false: give a delay or set speed_detection = true".into()
+                    } else {
+                        "is empty: give at least one value".into()
+                    },
+                ));
+            }
+        }
+        for &r in &s.rotors {
+            if !(1..=4).contains(&r) && r != 13 && r != 24 {
+                return Err(bad(
+                    "sweep.rotors",
+                    format!("{r}: allowed 1..=4, or 13 / 24 (an opposing pair)"),
+                ));
+            }
+        }
+        let duration = base.file.duration;
+        for &t in &s.fault_times {
+            if !(t.is_finite() && (0.0..=duration).contains(&t)) {
+                return Err(bad(
+                    "sweep.fault_times",
+                    format!("{t} s: allowed [0, duration = {duration}] s"),
+                ));
+            }
+        }
+        for &d in &s.detection_delay {
+            if !(d.is_finite() && (0.0..=duration).contains(&d)) {
+                return Err(bad(
+                    "sweep.detection_delay",
+                    format!("{d} s: allowed [0, duration = {duration}] s"),
+                ));
+            }
+        }
+        for &t in &s.motor_time_constant {
+            if !(t.is_finite() && (0.0..=10.0).contains(&t)) {
+                return Err(bad(
+                    "sweep.motor_time_constant",
+                    format!("{t} s: allowed [0, 10] s (0 = ideal motors)"),
+                ));
+            }
+        }
+        for &g in &s.yaw_damping {
+            if !(g.is_finite() && (0.0..=1.0).contains(&g)) {
+                return Err(bad(
+                    "sweep.yaw_damping",
+                    format!("{g} N·m·s: allowed [0, 1] N·m·s"),
+                ));
+            }
+        }
+        for &o in &s.outer_loop {
+            if !(0..=1).contains(&o) {
+                return Err(bad("sweep.outer_loop", format!("{o}: allowed 0, 1")));
+            }
+        }
+        let mut detections: Vec<LossDetection> = s
+            .detection_delay
+            .iter()
+            .map(|&d| LossDetection::Delayed(d))
+            .collect();
+        if s.speed_detection {
+            detections.insert(0, LossDetection::Speeds);
+        }
+        let definition = serde_json::json!({ "campaign": &file, "base": &base.file });
+        let hash = format!("{:016x}", fnv1a(definition.to_string().as_bytes()));
+        Ok(TotalLoss {
+            file,
+            base,
+            detections,
+            hash,
+        })
+    }
+
+    /// Number of runs (the product of the dimension sizes).
+    pub fn len(&self) -> usize {
+        let s = &self.file.sweep;
+        s.rotors.len()
+            * s.fault_times.len()
+            * self.detections.len()
+            * s.motor_time_constant.len()
+            * s.yaw_damping.len()
+            * s.outer_loop.len()
+            * s.plants.len()
+    }
+
+    /// Whether the campaign has no run (never, once validated).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Run `index` in sweep order: the plant varies fastest, then outer loop, yaw damping,
+    /// motor lag, detection, fault time, rotor.
+    fn combo(&self, index: usize) -> Combo {
+        let s = &self.file.sweep;
+        let mut rest = index;
+        let mut take = |n: usize| {
+            let i = rest % n;
+            rest /= n;
+            i
+        };
+        let plant = s.plants[take(s.plants.len())];
+        let outer_loop = s.outer_loop[take(s.outer_loop.len())];
+        let yaw_damping = s.yaw_damping[take(s.yaw_damping.len())];
+        let motor_time_constant = s.motor_time_constant[take(s.motor_time_constant.len())];
+        let detection = self.detections[take(self.detections.len())];
+        let fault_time = s.fault_times[take(s.fault_times.len())];
+        let rotor = s.rotors[take(s.rotors.len())];
+        Combo {
+            rotor,
+            fault_time,
+            detection,
+            motor_time_constant,
+            yaw_damping,
+            outer_loop,
+            plant,
+        }
+    }
+
+    /// The scenario of one run: the base with the run's loss, motors, yaw damping, outer loop
+    /// and detection.
+    fn scenario(&self, c: &Combo) -> Scenario {
+        let mut sc = self.base.clone();
+        let lost: Vec<usize> = if c.rotor > 4 {
+            vec![c.rotor / 10, c.rotor % 10]
+        } else {
+            vec![c.rotor]
+        };
+        sc.file.plant.faults = lost
+            .iter()
+            .map(|&r| FaultEvent {
+                time: c.fault_time,
+                rotor: r,
+                kind: FaultKind::Loss,
+                level: None,
+            })
+            .collect();
+        sc.file.plant.yaw_damping = c.yaw_damping;
+        sc.file.plant.motor = if c.motor_time_constant > 0.0 {
+            MotorModel::FirstOrder {
+                time_constant: c.motor_time_constant,
+                time_constant_down: None,
+                slew_limit: None,
+            }
+        } else {
+            MotorModel::Ideal
+        };
+        let params = &mut sc.file.parameters;
+        params.insert("outer_loop".into(), StartValue::Integer(c.outer_loop));
+        params.insert(
+            "estimator.motor_time_constant".into(),
+            StartValue::Real(c.motor_time_constant),
+        );
+        let (allocation, delay) = match c.detection {
+            LossDetection::Speeds => (1, 0.0),
+            LossDetection::Delayed(d) => (2, d),
+        };
+        params.insert("allocation".into(), StartValue::Integer(allocation));
+        sc.file.k_ext_delay = delay;
+        sc
+    }
+
+    /// Runs member `index` and measures it against the targets. Never fails: an error or a
+    /// panic ends up in the row's outcome.
+    pub fn run(&self, fmu: &Fmu, index: usize) -> TotalLossRow {
+        let c = self.combo(index);
+        let sc = self.scenario(&c);
+        let mut meter = Meter {
+            fault_time: c.fault_time,
+            end: sc.file.duration,
+            omega_max: sc.file.plant.params.omega_max,
+            hold: None,
+            detected: None,
+            altitude_error: 0.0,
+            max_excursion: 0.0,
+            late_excursion: 0.0,
+            max_spin: 0.0,
+            spin_sum: 0.0,
+            spin_count: 0,
+            in_range: true,
+        };
+        let outcome = super::run::guarded(|| {
+            let mut p =
+                quadrotor_plant::build_plant(c.plant, &sc.file.plant, &sc.file.initial_state)
+                    .map_err(|e| e.to_string())?;
+            cosim::run_streaming(fmu, p.as_mut(), &sc, None, None, &mut |x| meter.add(x))
+                .map_err(|e| e.to_string())
+        });
+        let outcome = match outcome {
+            Ok(end) => match end.outcome {
+                Outcome::Completed => "completed".to_string(),
+                Outcome::Crashed { time, reason } => format!("crashed at {time:.3} s: {reason}"),
+            },
+            Err(e) => format!("error: {e}"),
+        };
+        let pass = outcome == "completed"
+            && meter.altitude_error <= 0.3
+            && meter.max_excursion <= 2.0
+            && meter.late_excursion <= 0.5
+            && meter.in_range;
+        TotalLossRow {
+            rotor: c.rotor,
+            fault_time: c.fault_time,
+            detection: match c.detection {
+                LossDetection::Speeds => "speeds".into(),
+                LossDetection::Delayed(d) => format!("{d}"),
+            },
+            motor_time_constant: c.motor_time_constant,
+            yaw_damping: c.yaw_damping,
+            outer_loop: c.outer_loop,
+            plant: c.plant.name().into(),
+            outcome,
+            detection_time: meter.detected.unwrap_or(f64::NAN),
+            altitude_error: meter.altitude_error,
+            max_excursion: meter.max_excursion,
+            late_excursion: meter.late_excursion,
+            max_spin: meter.max_spin,
+            final_spin: meter.spin_sum / meter.spin_count.max(1) as f64,
+            commands_in_range: meter.in_range,
+            pass,
+        }
+    }
+}
