@@ -4,22 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use fmi_import::Fmu;
 use rapier_plant::campaign::{merge, sweep, Campaign, KindName, Shard};
 
-fn repo() -> PathBuf {
-    cosim::paths::workspace_root()
-}
-
-fn fmu() -> Fmu {
-    let path = cosim::paths::controller_fmu(None);
-    assert!(
-        path.is_file(),
-        "no FMU at `{}`: run `cargo xtask fmu` first (or set FTSTA_FMU)",
-        path.display()
-    );
-    Fmu::load(&path).expect("the FMU loads")
-}
+mod host_common;
+use host_common::{load_fmu as fmu, root as repo};
 
 fn read(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -111,7 +99,19 @@ fn shards_and_merge_equal_the_plain_run(c: &Campaign, report: &str, tmp: &Path) 
     }
     // One row per run and a header: the CSV reader (a second parser) agrees.
     let mut r = csv::Reader::from_path(plain.join("runs.csv")).unwrap();
-    assert_eq!(r.records().count(), c.len());
+    let header = r.headers().unwrap().clone();
+    let col = header
+        .iter()
+        .position(|h| h == "saturated_fraction")
+        .expect("a saturated_fraction column");
+    let records: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    assert_eq!(records.len(), c.len());
+    for rec in &records {
+        let f: f64 = rec[col].parse().unwrap();
+        assert!((0.0..=1.0).contains(&f), "{f}");
+    }
+    let md = String::from_utf8(read(&plain.join(report))).unwrap();
+    assert!(md.contains("saturated, % of steps (mean / max)"), "{md}");
 
     let e = merge(&dirs[..2], &tmp.join("two")).unwrap_err().to_string();
     assert!(e.contains("shard 3/3 is missing"), "{e}");

@@ -4,18 +4,10 @@
 
 use std::path::Path;
 
-use fmi_import::Fmu;
 use rapier_plant::campaign::{for_each_row, merge, sweep, Campaign, Shard};
 
-fn fmu() -> Fmu {
-    let path = cosim::paths::controller_fmu(None);
-    assert!(
-        path.is_file(),
-        "no FMU at `{}`: run `cargo xtask fmu` first (or set FTSTA_FMU)",
-        path.display()
-    );
-    Fmu::load(&path).expect("the FMU loads")
-}
+mod host_common;
+use host_common::load_fmu as fmu;
 
 fn campaign(dir: &Path, draws: usize) -> Campaign {
     let base = cosim::paths::workspace_root().join("scenarios/paper-fault.toml");

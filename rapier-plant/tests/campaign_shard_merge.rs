@@ -3,28 +3,16 @@
 //! its row while the campaign goes on, and the streamed per-run measures against the host's
 //! own metrics on the kept time series (a second implementation).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use cosim::contract::Allocation;
-use fmi_import::Fmu;
 use quadrotor_plant::{build_plant, FaultKind, PlantKind};
 use rapier_plant::campaign::RunOutcome;
 use rapier_plant::campaign::{merge, read_rows, run_one, sweep, Campaign, Kind, Shard};
 use rapier_plant::metrics;
 
-fn repo() -> PathBuf {
-    cosim::paths::workspace_root()
-}
-
-fn fmu() -> Fmu {
-    let path = cosim::paths::controller_fmu(None);
-    assert!(
-        path.is_file(),
-        "no FMU at `{}`: run `cargo xtask fmu` first (or set FTSTA_FMU)",
-        path.display()
-    );
-    Fmu::load(&path).expect("the FMU loads")
-}
+mod host_common;
+use host_common::{load_fmu as fmu, root as repo};
 
 /// A tiny campaign: rotor 2, losses 0 / 60 / 100 %, speed and thrust faults, allocation 0 and
 /// 1, two sensor-noise settings (so per-run seeds matter), 6 s on the RK4 plant: 24 runs.
@@ -74,6 +62,11 @@ fn threads_and_shards_give_the_same_bytes() {
             "{f} differs with 1 and 2 threads"
         );
     }
+    let md = String::from_utf8(read(&one.join("envelope.md"))).unwrap();
+    assert!(
+        md.contains("| saturated, % of steps (mean / max) |"),
+        "{md}"
+    );
 
     let a = tmp.path().join("shard1");
     let b = tmp.path().join("shard2");
@@ -265,6 +258,27 @@ fn a_crash_is_recorded_and_measures_match_the_hosts_metrics() {
         "{}",
         row.max_rotor_speed
     );
+
+    // The streamed saturated fraction against the recorded samples' `saturated` flags of the
+    // same runs (every 100 % loss: rotor 2 stopped or without thrust). Count over count, against
+    // time over time: 1e-12 is rounding. A 100 % loss saturates most steps, so the check cannot
+    // pass on all zeros.
+    let mut most = 0.0f64;
+    for (i, r) in rows.iter().enumerate().filter(|(_, r)| r.loss_pct == 100.0) {
+        let sc = c.scenario(&c.params(i));
+        let mut plant =
+            build_plant(PlantKind::Ode, &sc.file.plant, &sc.file.initial_state).unwrap();
+        let rec = cosim::run(&fmu, plant.as_mut(), &sc, None, None).unwrap();
+        let flagged = rec.samples.iter().filter(|s| s.outputs.saturated).count();
+        let theirs = flagged as f64 / rec.samples.len() as f64;
+        assert!(
+            (r.saturated_fraction() - theirs).abs() <= 1e-12,
+            "run {i}: {} vs {theirs}",
+            r.saturated_fraction()
+        );
+        most = most.max(theirs);
+    }
+    assert!(most > 0.5, "{most}");
 }
 
 #[test]

@@ -105,6 +105,9 @@ pub struct DetectionRow {
     pub first_false_alarm: f64,
     /// Smallest effectiveness used for a healthy rotor.
     pub min_healthy_k: f64,
+    /// Fraction of the steps with the FMU's `saturated` output true (a rotor speed limit hit
+    /// or an axis given up).
+    pub saturated_fraction: f64,
 }
 
 struct Meter {
@@ -116,10 +119,14 @@ struct Meter {
     false_alarms: usize,
     first_false: Option<f64>,
     min_healthy_k: f64,
+    steps: usize,
+    saturated_steps: usize,
 }
 
 impl Meter {
     fn add(&mut self, s: &Sample) {
+        self.steps += 1;
+        self.saturated_steps += s.outputs.saturated as usize;
         let faulty = self.rotor > 0 && s.t + 1e-9 >= self.fault_time;
         let mut false_alarm = false;
         for (i, &k) in s.outputs.k_est.iter().enumerate() {
@@ -147,7 +154,7 @@ impl Meter {
 }
 
 /// The header of a detection `runs.csv` (the field names of [`DetectionRow`]).
-pub const DETECTION_HEADER: &str = "rotor,loss_pct,motor_time_constant,mismatch,seed,outcome,detection_time,mode_time,false_alarm_samples,first_false_alarm,min_healthy_k";
+pub const DETECTION_HEADER: &str = "rotor,loss_pct,motor_time_constant,mismatch,seed,outcome,detection_time,mode_time,false_alarm_samples,first_false_alarm,min_healthy_k,saturated_fraction";
 
 /// A loaded, validated detection campaign.
 #[derive(Debug, Clone)]
@@ -367,6 +374,8 @@ impl Detection {
             false_alarms: 0,
             first_false: None,
             min_healthy_k: 1.0,
+            steps: 0,
+            saturated_steps: 0,
         };
         let outcome = super::run::guarded(|| {
             let mut pl =
@@ -394,6 +403,7 @@ impl Detection {
             false_alarm_samples: meter.false_alarms,
             first_false_alarm: meter.first_false.unwrap_or(f64::NAN),
             min_healthy_k: meter.min_healthy_k,
+            saturated_fraction: meter.saturated_steps as f64 / meter.steps.max(1) as f64,
         }
     }
 }

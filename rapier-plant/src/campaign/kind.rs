@@ -49,15 +49,15 @@ impl std::fmt::Display for KindName {
     }
 }
 
-/// A loaded campaign of one of the kinds.
+/// A loaded campaign of one of the kinds (boxed: each holds its base scenario).
 #[derive(Debug, Clone)]
 pub enum Kind {
     /// `kind = "sweep"`.
-    Sweep(FaultSweep),
+    Sweep(Box<FaultSweep>),
     /// `kind = "total-loss"`.
-    TotalLoss(TotalLoss),
+    TotalLoss(Box<TotalLoss>),
     /// `kind = "detection"`.
-    Detection(Detection),
+    Detection(Box<Detection>),
 }
 
 /// A loaded, validated campaign.
@@ -138,9 +138,11 @@ impl Campaign {
                     "{where_}: field `kind`: `{s}`: allowed sweep, total-loss, detection"
                 ))
             })?,
-            Some(other) => return err(format!(
+            Some(other) => {
+                return err(format!(
                 "{where_}: field `kind`: {other}: allowed \"sweep\", \"total-loss\", \"detection\""
-            )),
+            ))
+            }
         };
         if let Some(only) = only.filter(|&o| o != kind) {
             return err(format!(
@@ -153,15 +155,21 @@ impl Campaign {
         let (name, kind) = match kind {
             KindName::Sweep => {
                 let c = FaultSweep::new(from_table(table, &where_)?, path, plant_override)?;
-                (c.name.clone(), Kind::Sweep(c))
+                (c.name.clone(), Kind::Sweep(Box::new(c)))
             }
             KindName::TotalLoss => {
                 let c = TotalLoss::new(from_table(table, &where_)?, path, plant_override)?;
-                (c.file.name.clone().unwrap_or(stem), Kind::TotalLoss(c))
+                (
+                    c.file.name.clone().unwrap_or(stem),
+                    Kind::TotalLoss(Box::new(c)),
+                )
             }
             KindName::Detection => {
                 let c = Detection::new(from_table(table, &where_)?, path, plant_override)?;
-                (c.file.name.clone().unwrap_or(stem), Kind::Detection(c))
+                (
+                    c.file.name.clone().unwrap_or(stem),
+                    Kind::Detection(Box::new(c)),
+                )
             }
         };
         Ok(Campaign { name, kind })
@@ -179,7 +187,7 @@ impl Campaign {
     /// The sweep, for a campaign of that kind.
     pub fn as_sweep(&self) -> Option<&FaultSweep> {
         match &self.kind {
-            Kind::Sweep(c) => Some(c),
+            Kind::Sweep(c) => Some(c.as_ref()),
             _ => None,
         }
     }
@@ -338,6 +346,7 @@ mod tests {
             final_spin: 0.0,
             commands_in_range: true,
             pass: true,
+            saturated_fraction: 0.0,
         };
         assert_eq!(header_of(&tl), super::super::total_loss::TOTAL_LOSS_HEADER);
         let det = DetectionRow {
@@ -352,6 +361,7 @@ mod tests {
             false_alarm_samples: 0,
             first_false_alarm: f64::NAN,
             min_healthy_k: 1.0,
+            saturated_fraction: 0.0,
         };
         assert_eq!(header_of(&det), super::super::detection::DETECTION_HEADER);
     }

@@ -95,6 +95,15 @@ impl RunRow {
     pub fn survived(&self) -> bool {
         self.outcome == RunOutcome::Survived
     }
+    /// Fraction of the run's steps with the FMU's `saturated` output true (0 for a run that
+    /// covered no time).
+    pub fn saturated_fraction(&self) -> f64 {
+        if self.simulated_time > 0.0 {
+            self.saturated_time / self.simulated_time
+        } else {
+            0.0
+        }
+    }
 }
 
 /// The CSV header of `runs.csv`.

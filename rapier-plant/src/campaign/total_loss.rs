@@ -122,6 +122,9 @@ pub struct TotalLossRow {
     pub commands_in_range: bool,
     /// All targets met.
     pub pass: bool,
+    /// Fraction of the steps with the FMU's `saturated` output true (a rotor speed limit hit
+    /// or an axis given up).
+    pub saturated_fraction: f64,
 }
 
 struct Meter {
@@ -137,10 +140,14 @@ struct Meter {
     spin_sum: f64,
     spin_count: usize,
     in_range: bool,
+    steps: usize,
+    saturated_steps: usize,
 }
 
 impl Meter {
     fn add(&mut self, s: &Sample) {
+        self.steps += 1;
+        self.saturated_steps += s.outputs.saturated as usize;
         let p = s.state.position;
         if s.t + 1e-9 >= self.fault_time {
             let hold = *self
@@ -176,7 +183,7 @@ impl Meter {
 }
 
 /// The header of a total-loss `runs.csv` (the field names of [`TotalLossRow`]).
-pub const TOTAL_LOSS_HEADER: &str = "rotor,fault_time,detection,motor_time_constant,yaw_damping,outer_loop,plant,outcome,detection_time,altitude_error,max_excursion,late_excursion,max_spin,final_spin,commands_in_range,pass";
+pub const TOTAL_LOSS_HEADER: &str = "rotor,fault_time,detection,motor_time_constant,yaw_damping,outer_loop,plant,outcome,detection_time,altitude_error,max_excursion,late_excursion,max_spin,final_spin,commands_in_range,pass,saturated_fraction";
 
 /// The settings of one run, in sweep order.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -416,6 +423,8 @@ impl TotalLoss {
             spin_sum: 0.0,
             spin_count: 0,
             in_range: true,
+            steps: 0,
+            saturated_steps: 0,
         };
         let outcome = super::run::guarded(|| {
             let mut p =
@@ -456,6 +465,7 @@ impl TotalLoss {
             final_spin: meter.spin_sum / meter.spin_count.max(1) as f64,
             commands_in_range: meter.in_range,
             pass,
+            saturated_fraction: meter.saturated_steps as f64 / meter.steps.max(1) as f64,
         }
     }
 }

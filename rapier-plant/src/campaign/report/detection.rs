@@ -32,11 +32,11 @@ pub(super) fn report(file: &DetectionFile, rows: &[DetectionRow]) -> String {
     for r in &rotors {
         md.push_str(&format!(" rotor {r} |"));
     }
-    md.push_str(" crashes |\n|---|");
+    md.push_str(" crashes | saturated, % of steps (mean / max) |\n|---|");
     for _ in &rotors {
         md.push_str("---|");
     }
-    md.push_str("---|\n");
+    md.push_str("---|---|\n");
     let mut levels: Vec<f64> = fault_rows.iter().map(|r| r.loss_pct).collect();
     levels.sort_by(f64::total_cmp);
     levels.dedup();
@@ -62,7 +62,11 @@ pub(super) fn report(file: &DetectionFile, rows: &[DetectionRow]) -> String {
             }
         }
         let crashes = at_level.iter().filter(|x| x.outcome != "completed").count();
-        md.push_str(&format!(" {crashes}/{} |\n", at_level.len()));
+        md.push_str(&format!(
+            " {crashes}/{} | {} |\n",
+            at_level.len(),
+            super::saturation(at_level.iter().map(|x| x.saturated_fraction))
+        ));
     }
     let nominal: Vec<&DetectionRow> = rows.iter().filter(|r| r.rotor == 0).collect();
     let fa_nominal = nominal.iter().filter(|r| r.false_alarm_samples > 0).count();
@@ -77,10 +81,11 @@ pub(super) fn report(file: &DetectionFile, rows: &[DetectionRow]) -> String {
     let crashed = nominal.iter().filter(|r| r.outcome != "completed").count();
     md.push_str(&format!(
         "\nFault-free runs of {} s: {} runs, {fa_nominal} with a false alarm, {crashed} crashed; \
-         smallest effectiveness used for any rotor {min_k:.3}. Fault runs with a false alarm on a \
-         healthy rotor: {fa_fault} of {}.\n",
+         smallest effectiveness used for any rotor {min_k:.3}; saturated in {} % of the steps \
+         (mean / max). Fault runs with a false alarm on a healthy rotor: {fa_fault} of {}.\n",
         file.nominal_duration,
         nominal.len(),
+        super::saturation(nominal.iter().map(|r| r.saturated_fraction)),
         fault_rows.len()
     ));
     md

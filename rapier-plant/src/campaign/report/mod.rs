@@ -96,8 +96,8 @@ fn motor_summary(md: &mut String, rows: &[RunRow]) {
         "## Per motor time constant, over every rotor and variant\n\n\
          Largest loss (%) that every run of that level and of every lower level survived (no \
          crash) and kept tracking.\n\n\
-         | motor τ (ms) | fault kind | allocation | runs | survived by all up to | tracking kept by all up to |\n\
-         | --- | --- | --- | --- | --- | --- |\n",
+         | motor τ (ms) | fault kind | allocation | runs | survived by all up to | tracking kept by all up to | saturated, % of steps (mean / max) |\n\
+         | --- | --- | --- | --- | --- | --- | --- |\n",
     );
     for tau in taus {
         let at: Vec<&RunRow> = rows.iter().filter(|r| r.motor_tau == Some(tau)).collect();
@@ -108,16 +108,31 @@ fn motor_summary(md: &mut String, rows: &[RunRow]) {
                 .filter(|r| r.kind == kind && r.allocation == alloc)
                 .collect();
             md.push_str(&format!(
-                "| {} | {kind} | {} | {} | {} | {} |\n",
+                "| {} | {kind} | {} | {} | {} | {} | {} |\n",
                 tau * 1e3,
                 mode_name(alloc),
                 cell.len(),
                 pct(all_pass_up_to(&cell, |r| r.survived())),
                 pct(all_pass_up_to(&cell, |r| r.tracking_kept)),
+                saturation(cell.iter().map(|r| r.saturated_fraction())),
             ));
         }
     }
     md.push('\n');
+}
+
+/// Mean and largest of per-run fractions, in % of steps: `12.3 / 98.0` (`—` without runs).
+pub(super) fn saturation(fractions: impl Iterator<Item = f64>) -> String {
+    let (mut n, mut sum, mut max) = (0usize, 0.0, 0.0f64);
+    for f in fractions {
+        n += 1;
+        sum += f;
+        max = max.max(f);
+    }
+    if n == 0 {
+        return "—".into();
+    }
+    format!("{:.1} / {:.1}", 100.0 * sum / n as f64, 100.0 * max)
 }
 
 fn pct(v: Option<f64>) -> String {
@@ -135,13 +150,16 @@ pub fn report(m: &Manifest, d: &SweepDetails, rows: &[RunRow]) -> String {
     let survived = rows.iter().filter(|r| r.survived()).count();
     let kept = rows.iter().filter(|r| r.tracking_kept).count();
     md.push_str(&format!(
-        "- {} runs on the `{}` plant, {} s each at a {} s step; {} survived, {} kept tracking.\n",
+        "- {} runs on the `{}` plant, {} s each at a {} s step; {} survived, {} kept tracking; \
+         saturated (a rotor speed limit hit or an axis given up) in {} % of the steps (mean / max \
+         over the runs).\n",
         rows.len(),
         d.plant,
         d.duration,
         d.step,
         survived,
-        kept
+        kept,
+        saturation(rows.iter().map(|r| r.saturated_fraction()))
     ));
     md.push_str(&format!(
         "- References: z {}; φ {}; θ {}; ψ {}.\n",
@@ -205,11 +223,13 @@ pub fn report(m: &Manifest, d: &SweepDetails, rows: &[RunRow]) -> String {
         for r in &rotors {
             md.push_str(&format!(" rotor {r} |"));
         }
-        md.push_str(" limit along the trajectory (%) |\n| --- | --- |");
+        md.push_str(
+            " limit along the trajectory (%) | saturated, % of steps (mean / max) |\n| --- | --- |",
+        );
         for _ in &rotors {
             md.push_str(" --- |");
         }
-        md.push_str(" --- |\n");
+        md.push_str(" --- | --- |\n");
         for (kind, alloc) in distinct(vrows.iter().map(|r| (r.kind, r.allocation))) {
             md.push_str(&format!("| {kind} | {} |", mode_name(alloc)));
             let mut limit_cells = Vec::new();
@@ -224,7 +244,14 @@ pub fn report(m: &Manifest, d: &SweepDetails, rows: &[RunRow]) -> String {
                 md.push_str(&format!(" {} ({}) |", pct(k), pct(s)));
                 limit_cells.push(format!("{:.1}", l.trajectory_max_loss_pct[rotor - 1]));
             }
-            md.push_str(&format!(" {} |\n", limit_cells.join(" / ")));
+            let row_runs = vrows
+                .iter()
+                .filter(|r| r.kind == kind && r.allocation == alloc);
+            md.push_str(&format!(
+                " {} | {} |\n",
+                limit_cells.join(" / "),
+                saturation(row_runs.map(|r| r.saturated_fraction()))
+            ));
         }
         md.push('\n');
     }
@@ -301,6 +328,9 @@ struct Stats {
     peak_max: [f64; 4],
     mass: (f64, f64),
     inertia: (f64, f64),
+    /// Fraction of steps saturated: sum over the runs, and the max.
+    saturated_sum: f64,
+    saturated_max: f64,
 }
 
 /// envelope.md of a Monte Carlo campaign: survival, tracking kept and the spread of the worst
@@ -321,6 +351,9 @@ fn monte_carlo_report(m: &Manifest, d: &SweepDetails, csv: &Path) -> Result<Stri
             ..Stats::default()
         });
         g.runs += 1;
+        let sat = r.saturated_fraction();
+        g.saturated_sum += sat;
+        g.saturated_max = g.saturated_max.max(sat);
         g.mass = (g.mass.0.min(r.mass_scale), g.mass.1.max(r.mass_scale));
         g.inertia = (
             g.inertia.0.min(r.inertia_scale),
@@ -358,8 +391,8 @@ fn monte_carlo_report(m: &Manifest, d: &SweepDetails, csv: &Path) -> Result<Stri
         "- Tracking kept: survived and |error| within {} m / {} / {} / {} rad (z / φ / θ / ψ) from {} s after the fault on. Ratio: the worst channel's peak |error| over its tolerance (survived runs).\n\n",
         d.tolerance.z, d.tolerance.phi, d.tolerance.theta, d.tolerance.psi, d.transient
     ));
-    md.push_str("| kind | allocation | rotor | loss % | runs | survived | kept | mean ratio | max ratio | max peak z (m) | φ (rad) | θ (rad) | ψ (rad) | mass drawn | inertia drawn |\n");
-    md.push_str("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    md.push_str("| kind | allocation | rotor | loss % | runs | survived | kept | mean ratio | max ratio | max peak z (m) | φ (rad) | θ (rad) | ψ (rad) | mass drawn | inertia drawn | saturated, % of steps (mean / max) |\n");
+    md.push_str("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for ((kind, alloc, rotor, loss), g) in &groups {
         let mean = if g.survived > 0 {
             g.ratio_sum / g.survived as f64
@@ -367,7 +400,7 @@ fn monte_carlo_report(m: &Manifest, d: &SweepDetails, csv: &Path) -> Result<Stri
             f64::NAN
         };
         md.push_str(&format!(
-            "| {kind} | {alloc} | {rotor} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | [{:.3}, {:.3}] | [{:.3}, {:.3}] |\n",
+            "| {kind} | {alloc} | {rotor} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3e} | {:.3e} | {:.3e} | {:.3e} | [{:.3}, {:.3}] | [{:.3}, {:.3}] | {:.1} / {:.1} |\n",
             f64::from_bits(*loss),
             g.runs,
             g.survived,
@@ -382,6 +415,8 @@ fn monte_carlo_report(m: &Manifest, d: &SweepDetails, csv: &Path) -> Result<Stri
             g.mass.1,
             g.inertia.0,
             g.inertia.1,
+            100.0 * g.saturated_sum / g.runs as f64,
+            100.0 * g.saturated_max,
         ));
     }
     Ok(md)

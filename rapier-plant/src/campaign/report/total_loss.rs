@@ -21,7 +21,7 @@ pub(super) fn report(file: &TotalLossFile, rows: &[TotalLossRow]) -> String {
          commands in [0, Ω_max] in relaxed hover).\n\n",
         rows.len()
     ));
-    md.push_str("| rotor | detection | runs | no crash | all targets | worst altitude error (m) | worst excursion (m) | worst late excursion (m) | largest spin (rad/s) |\n|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| rotor | detection | runs | no crash | all targets | worst altitude error (m) | worst excursion (m) | worst late excursion (m) | largest spin (rad/s) | saturated, % of steps (mean / max) |\n|---|---|---|---|---|---|---|---|---|---|\n");
     let mut keys: Vec<(usize, String)> = rows
         .iter()
         .map(|r| (r.rotor, r.detection.clone()))
@@ -39,7 +39,7 @@ pub(super) fn report(file: &TotalLossFile, rows: &[TotalLossRow]) -> String {
             .collect();
         let worst = |f: fn(&TotalLossRow) -> f64| g.iter().map(|r| f(r)).fold(0.0, f64::max);
         md.push_str(&format!(
-            "| {rotor} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1} |\n",
+            "| {rotor} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1} | {} |\n",
             if det == "speeds" {
                 "rotor speeds (allocation 1)".to_string()
             } else {
@@ -52,6 +52,7 @@ pub(super) fn report(file: &TotalLossFile, rows: &[TotalLossRow]) -> String {
             worst(|r| r.max_excursion),
             worst(|r| r.late_excursion),
             worst(|r| r.max_spin),
+            super::saturation(g.iter().map(|r| r.saturated_fraction)),
         ));
     }
     md.push_str("\n## Largest tolerated detection delay per rotor\n\nThe largest k_ext delay at which every run of that rotor (all motor lags, yaw dampings, outer loops and plants) meets every target, with all smaller delays also passing.\n\n| rotor | largest tolerated delay (s) |\n|---|---|\n");
