@@ -244,6 +244,35 @@ impl<M> Value<M> {
     }
 }
 
+impl<M> Value<M> {
+    /// The value as a number (a boolean as 0 or 1).
+    pub fn get_number(&self, m: &M) -> f64 {
+        match self {
+            Value::Real { get, .. } => get(m),
+            Value::Integer { get, .. } => get(m) as f64,
+            Value::Boolean { get, .. } => f64::from(u8::from(get(m))),
+        }
+    }
+
+    /// Writes a number (an integer truncated toward zero, a boolean true when nonzero);
+    /// `false` for a value that has no setter (an output).
+    pub fn set_number(&self, m: &mut M, v: f64) -> bool {
+        match self {
+            Value::Real { set: Some(s), .. } => s(m, v),
+            Value::Integer { set: Some(s), .. } => s(m, v as i32),
+            Value::Boolean { set: Some(s), .. } => s(m, v != 0.0),
+            _ => return false,
+        }
+        true
+    }
+}
+
+/// The row named `name` of a table (for tools and tests that drive a model by name, as an
+/// importer does); `None` if there is none.
+pub fn find<M>(table: &'static [Variable<M>], name: &str) -> Option<&'static Variable<M>> {
+    table.iter().find(|v| v.name == name)
+}
+
 /// One row of the variable table.
 pub struct Variable<M> {
     /// Structured name, e.g. `omega_meas[1]` or `gains.z.k`.

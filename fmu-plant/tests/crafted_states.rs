@@ -17,57 +17,10 @@ use std::time::Duration;
 
 use ciborium::Value as Cbor;
 use fmi2_export::{Model, Value};
-use fmu_plant::QuadrotorPlantModel;
 use quadrotor_plant::{InitialState, PlantConfig, RapierPlant, SensorModel, SensorNoise};
 
-type M = QuadrotorPlantModel;
-
-fn row(name: &str) -> &'static fmi2_export::Variable<M> {
-    M::variables()
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-}
-
-fn set(m: &mut M, name: &str, v: f64) {
-    match &row(name).value {
-        Value::Real { set: Some(s), .. } => s(m, v),
-        Value::Integer { set: Some(s), .. } => s(m, v as i32),
-        Value::Boolean { set: Some(s), .. } => s(m, v != 0.0),
-        _ => panic!("{name} is not settable"),
-    }
-}
-
-fn get(m: &M, name: &str) -> f64 {
-    match &row(name).value {
-        Value::Real { get, .. } => get(m),
-        Value::Integer { get, .. } => get(m) as f64,
-        Value::Boolean { get, .. } => f64::from(u8::from(get(m))),
-    }
-}
-
-const OUTPUTS: [&str; 20] = [
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "phi",
-    "theta",
-    "psi",
-    "p",
-    "q",
-    "r",
-    "omega_meas[1]",
-    "omega_meas[2]",
-    "omega_meas[3]",
-    "omega_meas[4]",
-    "k_true[1]",
-    "k_true[2]",
-    "k_true[3]",
-    "k_true[4]",
-];
+mod common;
+use common::{get, row, set, M, OUTPUTS};
 
 /// A plant 1.5 m up with a thrust fault on rotor 4 at 0.05 s, stepped 100 times at 1 ms with
 /// the rotors at hover speed, so the fault has happened and every part of the state is in use.

@@ -11,61 +11,14 @@
 //! - Refusals: an invalid configuration is refused at fmi2ExitInitializationMode with the name
 //!   of the field and the allowed range.
 
-use fmi2_export::{Model, Value};
-use fmu_plant::QuadrotorPlantModel;
+use fmi2_export::Model;
 use quadrotor_plant::{
     FaultEvent, FaultKind, InitialState, OdePlant, Plant, PlantConfig, PlantState, RapierPlant,
     SensorModel, SensorNoise,
 };
 
-type M = QuadrotorPlantModel;
-
-fn row(name: &str) -> &'static fmi2_export::Variable<M> {
-    M::variables()
-        .iter()
-        .find(|v| v.name == name)
-        .unwrap_or_else(|| panic!("no variable {name}"))
-}
-
-fn set(m: &mut M, name: &str, v: f64) {
-    match &row(name).value {
-        Value::Real { set: Some(s), .. } => s(m, v),
-        Value::Integer { set: Some(s), .. } => s(m, v as i32),
-        Value::Boolean { set: Some(s), .. } => s(m, v != 0.0),
-        _ => panic!("{name} is not settable"),
-    }
-}
-
-fn get(m: &M, name: &str) -> f64 {
-    match &row(name).value {
-        Value::Real { get, .. } => get(m),
-        Value::Integer { get, .. } => get(m) as f64,
-        Value::Boolean { get, .. } => f64::from(u8::from(get(m))),
-    }
-}
-
-const OUTPUTS: [&str; 20] = [
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "phi",
-    "theta",
-    "psi",
-    "p",
-    "q",
-    "r",
-    "omega_meas[1]",
-    "omega_meas[2]",
-    "omega_meas[3]",
-    "omega_meas[4]",
-    "k_true[1]",
-    "k_true[2]",
-    "k_true[3]",
-    "k_true[4]",
-];
+mod common;
+use common::{get, set, M, OUTPUTS};
 
 fn library_outputs(s: &PlantState) -> [f64; 20] {
     let mut o = [0.0; 20];

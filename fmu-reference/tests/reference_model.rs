@@ -16,25 +16,19 @@ use fmu_reference::ReferenceGenerator;
 type M = ReferenceGenerator;
 
 fn row(name: &str) -> &'static fmi2_export::Variable<M> {
-    M::variables()
-        .iter()
-        .find(|v| v.name == name)
+    fmi2_export::variables::find(M::variables(), name)
         .unwrap_or_else(|| panic!("no variable {name}"))
 }
 
 fn set(m: &mut M, name: &str, v: f64) {
-    match &row(name).value {
-        Value::Real { set: Some(s), .. } => s(m, v),
-        Value::Integer { set: Some(s), .. } => s(m, v as i32),
-        _ => panic!("{name} is not settable"),
-    }
+    assert!(row(name).value.set_number(m, v), "{name} is not settable");
 }
 
 fn get(m: &M, name: &str) -> f64 {
-    match &row(name).value {
-        Value::Real { get, .. } => get(m),
-        _ => panic!("{name} is not Real"),
-    }
+    let Value::Real { get, .. } = &row(name).value else {
+        panic!("{name} is not Real")
+    };
+    get(m)
 }
 
 /// The outputs of a fresh copy of `m` stepped once from `t - h` to `t`.
