@@ -6,10 +6,24 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::abi::*;
-use crate::call::{call_as, Refusal, Version};
+use crate::call::{call_as, CallResult, Instance, Refusal, Version};
 use crate::machine::mask;
 use crate::state::Snapshot;
 use crate::Model;
+
+/// The frame of every FMU-state function: [`call_as`], allowed in every state but `fatal`.
+///
+/// # Safety
+/// `c` as for [`call_as`].
+unsafe fn state_call<M: Model>(
+    version: Version,
+    function: &'static str,
+    c: fmi2Component,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance<M>) -> CallResult,
+) -> fmi2Status {
+    unsafe { call_as::<M>(version, c, function, mask::ANY_BUT_FATAL, args, body) }
+}
 
 /// `fmi2GetFMUstate`: a new state, or the given one overwritten.
 ///
@@ -21,25 +35,18 @@ pub(crate) unsafe fn get_fmu_state_as<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        call_as::<M>(
-            version,
-            c,
-            function,
-            mask::ANY_BUT_FATAL,
-            String::new,
-            |inst| {
-                if state.is_null() {
-                    return Err(Refusal::error("FMUstate pointer is NULL"));
-                }
-                let snap = inst.snapshot();
-                if (*state).is_null() {
-                    *state = inst.states.insert(snap);
-                } else {
-                    *inst.states.get_mut(*state).map_err(Refusal::error)? = snap;
-                }
-                Ok(fmi2OK)
-            },
-        )
+        state_call::<M>(version, function, c, String::new, |inst| {
+            if state.is_null() {
+                return Err(Refusal::error("FMUstate pointer is NULL"));
+            }
+            let snap = inst.snapshot();
+            if (*state).is_null() {
+                *state = inst.states.insert(snap);
+            } else {
+                *inst.states.get_mut(*state).map_err(Refusal::error)? = snap;
+            }
+            Ok(fmi2OK)
+        })
     }
 }
 
@@ -53,18 +60,11 @@ pub(crate) unsafe fn set_fmu_state_as<M: Model>(
     state: fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        call_as::<M>(
-            version,
-            c,
-            function,
-            mask::ANY_BUT_FATAL,
-            String::new,
-            |inst| {
-                let s = inst.states.get_mut(state).map_err(Refusal::error)?.clone();
-                inst.restore(&s);
-                Ok(fmi2OK)
-            },
-        )
+        state_call::<M>(version, function, c, String::new, |inst| {
+            let s = inst.states.get_mut(state).map_err(Refusal::error)?.clone();
+            inst.restore(&s);
+            Ok(fmi2OK)
+        })
     }
 }
 
@@ -78,22 +78,15 @@ pub(crate) unsafe fn free_fmu_state_as<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        call_as::<M>(
-            version,
-            c,
-            function,
-            mask::ANY_BUT_FATAL,
-            String::new,
-            |inst| {
-                if state.is_null() || (*state).is_null() {
-                    return Ok(fmi2OK);
-                }
-                let boxed = inst.states.remove(*state).map_err(Refusal::error)?;
-                *state = std::ptr::null_mut();
-                let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
-                Ok(fmi2OK)
-            },
-        )
+        state_call::<M>(version, function, c, String::new, |inst| {
+            if state.is_null() || (*state).is_null() {
+                return Ok(fmi2OK);
+            }
+            let boxed = inst.states.remove(*state).map_err(Refusal::error)?;
+            *state = std::ptr::null_mut();
+            let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+            Ok(fmi2OK)
+        })
     }
 }
 
@@ -108,25 +101,18 @@ pub(crate) unsafe fn serialized_fmu_state_size_as<M: Model>(
     size: *mut usize,
 ) -> fmi2Status {
     unsafe {
-        call_as::<M>(
-            version,
-            c,
-            function,
-            mask::ANY_BUT_FATAL,
-            String::new,
-            |inst| {
-                if size.is_null() {
-                    return Err(Refusal::error("size is NULL"));
-                }
-                *size = inst
-                    .states
-                    .get_mut(state)
-                    .map_err(Refusal::error)?
-                    .serialize()
-                    .len();
-                Ok(fmi2OK)
-            },
-        )
+        state_call::<M>(version, function, c, String::new, |inst| {
+            if size.is_null() {
+                return Err(Refusal::error("size is NULL"));
+            }
+            *size = inst
+                .states
+                .get_mut(state)
+                .map_err(Refusal::error)?
+                .serialize()
+                .len();
+            Ok(fmi2OK)
+        })
     }
 }
 
@@ -142,11 +128,10 @@ pub(crate) unsafe fn serialize_fmu_state_as<M: Model>(
     size: usize,
 ) -> fmi2Status {
     unsafe {
-        call_as::<M>(
+        state_call::<M>(
             version,
-            c,
             function,
-            mask::ANY_BUT_FATAL,
+            c,
             || format!("size={size}"),
             |inst| {
                 let bytes = inst
@@ -183,11 +168,10 @@ pub(crate) unsafe fn deserialize_fmu_state_as<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        call_as::<M>(
+        state_call::<M>(
             version,
-            c,
             function,
-            mask::ANY_BUT_FATAL,
+            c,
             || format!("size={size}"),
             |inst| {
                 if buffer.is_null() {
