@@ -233,6 +233,18 @@ pub struct FaultSweep {
     pub hash: String,
 }
 
+/// A run index read as digits in the mixed radix of a campaign's dimensions, fastest first.
+pub(crate) struct IndexDigits(pub usize);
+
+impl IndexDigits {
+    /// The next digit, of a dimension of `n` values.
+    pub(crate) fn take(&mut self, n: usize) -> usize {
+        let i = self.0 % n;
+        self.0 /= n;
+        i
+    }
+}
+
 /// FNV-1a, 64 bit: a stable fingerprint (not a security measure).
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -473,12 +485,8 @@ impl FaultSweep {
     /// fault time, inertia, mass, noise, gains).
     pub fn params(&self, index: usize) -> RunParams {
         let s = &self.file.sweep;
-        let mut rest = index;
-        let mut take = |n: usize| {
-            let i = rest % n;
-            rest /= n;
-            i
-        };
+        let mut digits = IndexDigits(index);
+        let mut take = |n: usize| digits.take(n);
         let loss = take(self.levels.len());
         let rotor = take(s.rotors.len());
         let allocation = take(s.allocation.len());

@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::spec::fnv1a;
+use super::spec::{fnv1a, IndexDigits};
 use super::CampaignError;
 use cosim::contract::StartValue;
 use cosim::scenario::{step_count, Scenario};
@@ -338,12 +338,8 @@ impl TotalLoss {
     /// motor lag, detection, fault time, rotor.
     fn combo(&self, index: usize) -> Combo {
         let s = &self.file.sweep;
-        let mut rest = index;
-        let mut take = |n: usize| {
-            let i = rest % n;
-            rest /= n;
-            i
-        };
+        let mut digits = IndexDigits(index);
+        let mut take = |n: usize| digits.take(n);
         let plant = s.plants[take(s.plants.len())];
         let outer_loop = s.outer_loop[take(s.outer_loop.len())];
         let yaw_damping = s.yaw_damping[take(s.yaw_damping.len())];
