@@ -4,18 +4,10 @@
 
 use std::path::Path;
 
-use fmi_import::Fmu;
 use rapier_plant::campaign::{for_each_row, merge, sweep, Campaign, Shard};
 
-fn fmu() -> Fmu {
-    let path = cosim::paths::controller_fmu(None);
-    assert!(
-        path.is_file(),
-        "no FMU at `{}`: run `cargo xtask fmu` first (or set FTSTA_FMU)",
-        path.display()
-    );
-    Fmu::load(&path).expect("the FMU loads")
-}
+mod host_common;
+use host_common::load_fmu as fmu;
 
 fn campaign(dir: &Path, draws: usize) -> Campaign {
     let base = cosim::paths::workspace_root().join("scenarios/paper-fault.toml");
@@ -135,11 +127,12 @@ fn bad_monte_carlo_settings_name_the_field() {
 fn the_motor_time_constant_axis_sets_the_plant_and_tells_the_controller() {
     use cosim::contract::StartValue;
     use quadrotor_plant::MotorModel;
-    let c = Campaign::load(
+    let whole = Campaign::load(
         &cosim::paths::workspace_root().join("campaigns/realistic.toml"),
         None,
     )
     .expect("valid campaign");
+    let c = whole.as_sweep().expect("a sweep");
     let mut seen = Vec::new();
     for i in 0..c.len() {
         let p = c.params(i);
