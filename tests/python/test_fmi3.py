@@ -40,7 +40,68 @@ def test_fmpy_validates_the_fmi3_archive(model):
     assert md.coSimulation is not None and md.modelExchange is None
     assert md.coSimulation.modelIdentifier == model
     with zipfile.ZipFile(path) as z:
-        assert f"binaries/x86_64-linux/{model}.so" in z.namelist(), z.namelist()
+        binaries = sorted(n for n in z.namelist() if n.startswith("binaries/"))
+        assert binaries == sorted(f"binaries/{folder}/{model}.{ext}"
+                                  for folder, (ext, _) in PLATFORMS.items()), binaries
+        for folder, (ext, machine) in PLATFORMS.items():
+            head = z.read(f"binaries/{folder}/{model}.{ext}")[:4096]
+            assert binary_machine(head) == machine, (folder, binary_machine(head))
+
+
+# FMI 3.0 §2.5.1.1 platform tuples the archives carry: the file extension and the machine the
+# binary's header must name (ELF e_machine / PE COFF Machine).
+PLATFORMS = {
+    "x86_64-linux": ("so", "ELF x86-64"),
+    "x86_64-windows": ("dll", "PE x86-64"),
+    "aarch64-linux": ("so", "ELF aarch64"),
+}
+
+
+def binary_machine(head: bytes) -> str:
+    """The object format and machine a shared library's first bytes declare, read from the
+    headers themselves (ELF: e_ident, e_type, e_machine; PE: the DOS stub's e_lfanew, the
+    "PE\\0\\0" signature, the COFF Machine and the DLL characteristic), so a binary built for
+    the wrong target or copied into the wrong folder is named as what it is."""
+    if head[:4] == b"\x7fELF":
+        # 64-bit little-endian shared object (ET_DYN = 3).
+        if head[4] != 2 or head[5] != 1 or int.from_bytes(head[16:18], "little") != 3:
+            return "ELF, not a 64-bit little-endian shared object"
+        machine = int.from_bytes(head[18:20], "little")
+        return {0x3E: "ELF x86-64", 0xB7: "ELF aarch64"}.get(machine, f"ELF machine {machine:#x}")
+    if head[:2] == b"MZ":
+        pe = int.from_bytes(head[0x3C:0x40], "little")
+        if head[pe:pe + 4] != b"PE\0\0":
+            return "MZ without a PE header"
+        machine = int.from_bytes(head[pe + 4:pe + 6], "little")
+        characteristics = int.from_bytes(head[pe + 22:pe + 24], "little")
+        if not characteristics & 0x2000:  # IMAGE_FILE_DLL
+            return "PE image that is not a DLL"
+        return {0x8664: "PE x86-64", 0xAA64: "PE arm64"}.get(machine, f"PE machine {machine:#x}")
+    return "neither ELF nor PE"
+
+
+def test_the_binary_format_reader_tells_the_platforms_apart():
+    # Synthetic headers with only the fields the reader looks at, so the reader itself is
+    # checked against the ELF and PE specifications and not only against the archives.
+    elf = bytearray(64)
+    elf[:6] = b"\x7fELF\x02\x01"
+    elf[16:18] = (3).to_bytes(2, "little")
+    elf[18:20] = (0xB7).to_bytes(2, "little")
+    assert binary_machine(bytes(elf)) == "ELF aarch64"
+    elf[18:20] = (0x3E).to_bytes(2, "little")
+    assert binary_machine(bytes(elf)) == "ELF x86-64"
+    elf[16:18] = (2).to_bytes(2, "little")  # ET_EXEC
+    assert binary_machine(bytes(elf)).startswith("ELF, not")
+    pe = bytearray(0x200)
+    pe[:2] = b"MZ"
+    pe[0x3C:0x40] = (0x80).to_bytes(4, "little")
+    pe[0x80:0x84] = b"PE\0\0"
+    pe[0x84:0x86] = (0x8664).to_bytes(2, "little")
+    pe[0x96:0x98] = (0x2022).to_bytes(2, "little")
+    assert binary_machine(bytes(pe)) == "PE x86-64"
+    pe[0x96:0x98] = (0x0022).to_bytes(2, "little")
+    assert binary_machine(bytes(pe)) == "PE image that is not a DLL"
+    assert binary_machine(b"\0" * 64) == "neither ELF nor PE"
 
 
 @pytest.mark.parametrize("model", MODELS)

@@ -318,7 +318,8 @@ pub fn library_for(
 /// `cargo xtask fmu [--test-build] [--host-only]`: builds each FMU's release cdylib and the host
 /// ([`build_release`]) and the FMUs' cdylibs for the other platforms of [`cross::PLATFORMS`]
 /// ([`build_cross`]) and writes `target/fmu/<id>.fmu` (with `binaries/linux64` and
-/// `binaries/win64`), then the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`. With
+/// `binaries/win64`) and `target/fmu/<id>-fmi3.fmu` (`binaries/x86_64-linux`,
+/// `binaries/x86_64-windows`, `binaries/aarch64-linux`), then the SSPs of [`SSP_SCENARIOS`] into `target/ssp/`. With
 /// `--test-build` it packages the test build's libraries instead ([`Build::Test`]) and builds
 /// only the other platforms' (profile [`CROSS_TEST_PROFILE`]). With `--host-only` the
 /// archives carry the build machine's binary alone and nothing is cross-compiled (for a quick
@@ -352,8 +353,9 @@ pub fn run_fmu(args: &[String]) -> Result<(), String> {
     package_all(build, &cross)
 }
 
-/// Writes every FMU of [`FMUS`] from `build`'s libraries, with the binaries of the other
-/// platforms among `cross` (none: the build machine's alone), and the SSPs of
+/// Writes every FMU of [`FMUS`] from `build`'s libraries, FMI 2.0 `<id>.fmu` and FMI 3.0
+/// `<id>-fmi3.fmu`, with the binaries of the other platforms among `cross` (none: the build
+/// machine's alone), and the SSPs of
 /// [`SSP_SCENARIOS`] (with `build`'s host); builds nothing.
 pub fn package_all(build: Build, cross: &[BuiltLibrary]) -> Result<(), String> {
     let platforms: Vec<&Platform> = cross::PLATFORMS
@@ -365,6 +367,13 @@ pub fn package_all(build: Build, cross: &[BuiltLibrary]) -> Result<(), String> {
         .collect();
     for fmu in FMUS {
         package(fmu, build, &platforms, cross)?;
+        // The FMI 3.0 archive carries every platform: the same libraries export both
+        // versions' functions, and FMI 3.0 names a folder for each (aarch64-linux too).
+        let binaries = platforms
+            .iter()
+            .map(|p| Ok((p.fmi3_folder, library_for(fmu, p, build, cross)?)))
+            .collect::<Result<Vec<_>, String>>()?;
+        crate::fmu3::package(fmu, build, &binaries)?;
     }
     let fmu_dir = target_dir().join("fmu");
     let ssp_dir = target_dir().join("ssp");

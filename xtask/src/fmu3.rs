@@ -79,20 +79,9 @@ pub fn write_committed(fmu: &FmuCrate, build: Build) -> Result<(), String> {
     write(&committed_interface(fmu), &files[2])
 }
 
-/// The FMI 3.0 platform tuple of this host's binary (FMI 3.0 §2.5.1.1).
-pub fn host_platform() -> Result<&'static str, String> {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => Ok("x86_64-linux"),
-        ("linux", "aarch64") => Ok("aarch64-linux"),
-        (os, arch) => Err(format!(
-            "FMI 3 packaging for {os}/{arch} is not supported: allowed linux on x86_64 or aarch64"
-        )),
-    }
-}
-
 /// Writes `target/fmu/<id>-fmi3.fmu` with the committed FMI 3 description and, for each
 /// `(platform tuple, library file)` of `binaries`, `binaries/<tuple>/<id>.<ext>` (the
-/// extension from the file). Refuses a committed description that drifted from the table.
+/// extension from the file); called by [`crate::fmu::package_all`] beside the FMI 2 archive. Refuses a committed description that drifted from the table.
 pub fn package(fmu: &FmuCrate, build: Build, binaries: &[(&str, PathBuf)]) -> Result<(), String> {
     let Some([xml, html, _]) = current(fmu, build)? else {
         return Err(format!(
@@ -139,17 +128,6 @@ pub fn package(fmu: &FmuCrate, build: Build, binaries: &[(&str, PathBuf)]) -> Re
         .map_err(|e| format!("cannot finish {}: {e}", partial.display()))?;
     fs::rename(&partial, &path).map_err(|e| format!("cannot move the FMU into place: {e}"))?;
     println!("wrote {}", path.display());
-    Ok(())
-}
-
-/// `cargo xtask fmu [--test-build]`, FMI 3 part (after the FMI 2 archives, whose build it
-/// reuses): `target/fmu/<id>-fmi3.fmu` for every FMU.
-pub fn run_fmu(args: &[String]) -> Result<(), String> {
-    let build = build_of(args);
-    let host = host_platform()?;
-    for fmu in FMUS {
-        package(fmu, build, &[(host, build.library(fmu))])?;
-    }
     Ok(())
 }
 

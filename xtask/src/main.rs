@@ -74,7 +74,7 @@ fn main() -> ExitCode {
     };
     let result: Result<(), String> = match task.as_str() {
         "test" => test::run(&args[1..]),
-        "fmu" => fmu::run_fmu(&args[1..]).and_then(|()| fmu3::run_fmu(&args[1..])),
+        "fmu" => fmu::run_fmu(&args[1..]),
         "model-description" => fmu::run_model_description(&args[1..])
             .and_then(|()| fmu3::run_model_description(&args[1..])),
         "paper" => paper::run_paper(&args[1..]),
