@@ -64,16 +64,19 @@ pub enum FmuError {
         /// What the model description declares.
         found: String,
     },
-    /// `fmi2Instantiate` returned NULL.
-    #[error("fmi2Instantiate failed for `{instance}`{}", messages_suffix(.messages))]
+    /// `fmi2Instantiate` or `fmi3InstantiateCoSimulation` returned NULL.
+    #[error("{function} failed for `{instance}`{}", messages_suffix(.messages))]
     Instantiate {
+        /// The FMI function.
+        function: &'static str,
         /// Instance name.
         instance: String,
         /// FMU log messages at warning or worse.
         messages: String,
     },
-    /// An FMI call returned fmi2Discard, fmi2Error, fmi2Fatal or fmi2Pending.
-    #[error("{function} returned {}{}", ffi::status::name(*.status), messages_suffix(.messages))]
+    /// An FMI call returned fmi2Discard, fmi2Error, fmi2Fatal or fmi2Pending (or FMI 3.0's
+    /// counterparts, which have the same values).
+    #[error("{function} returned {}{}", status_name(function, *.status), messages_suffix(.messages))]
     Call {
         /// The FMI function.
         function: &'static str,
@@ -95,7 +98,7 @@ pub enum FmuError {
         name: &'static str,
     },
     /// A call was not made because an earlier one returned fmi2Fatal.
-    #[error("{function} not called: an earlier call returned fmi2Fatal, after which FMI 2.0 allows no call to the instance")]
+    #[error("{function} not called: an earlier call returned fmi2Fatal (fmi3Fatal), after which the standard allows no call to the instance")]
     AfterFatal {
         /// The FMI function that was not called.
         function: &'static str,
@@ -108,6 +111,15 @@ pub enum FmuError {
         /// What is wrong.
         reason: String,
     },
+}
+
+/// The status's name in the version of the function that returned it.
+fn status_name(function: &str, status: Fmi2Status) -> String {
+    let name = ffi::status::name(status);
+    match function.strip_prefix("fmi3") {
+        Some(_) => name.replacen("fmi2", "fmi3", 1),
+        None => name.to_string(),
+    }
 }
 
 pub(crate) fn messages_suffix(messages: &str) -> String {

@@ -1,4 +1,5 @@
-//! The parts of an FMI 2.0 `modelDescription.xml` the host uses, read with `fmi-schema`.
+//! The parts of an FMI 2.0 `modelDescription.xml` the host uses, read with `fmi-schema`, and the
+//! version-neutral [`ModelInfo`] they go into.
 
 use std::collections::BTreeMap;
 
@@ -41,12 +42,15 @@ pub struct VariableInfo {
     pub start_integer: Option<i32>,
 }
 
-/// The parts of `modelDescription.xml` the host uses.
+/// The parts of `modelDescription.xml` the host uses, for FMI 2.0 and FMI 3.0 alike (an FMI 3.0
+/// description is read into the same fields by `crate::fmi3::description`).
 #[derive(Debug, Clone)]
 pub struct ModelInfo {
+    /// `fmiVersion` (`2.0`, `3.0`).
+    pub fmi_version: String,
     /// `modelName`.
     pub model_name: String,
-    /// `guid`, passed to `fmi2Instantiate`.
+    /// `guid` (FMI 2.0) or `instantiationToken` (FMI 3.0), passed to the instantiation.
     pub guid: String,
     /// Co-Simulation `modelIdentifier` (the binary's file stem).
     pub model_identifier: String,
@@ -107,6 +111,7 @@ impl ModelInfo {
             }
         }
         Ok(ModelInfo {
+            fmi_version: md.fmi_version.clone(),
             model_name: md.model_name.clone(),
             guid: md.guid.clone(),
             model_identifier: cs.model_identifier.clone(),

@@ -102,25 +102,27 @@ pub struct Fmi2CallbackFunctions {
     pub component_environment: Fmi2ComponentEnvironment,
 }
 
-macro_rules! fmi2_functions {
-    ($( $field:ident : $cname:literal => fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
-        /// The 34 FMI 2.0 functions of a Co-Simulation FMU, resolved from its shared library.
+/// A table of C functions resolved from a shared library by name: the struct `$table` with one
+/// field per function, its `COUNT` and `resolve` (FMI 2.0 here, FMI 3.0 in `crate::fmi3::ffi`).
+macro_rules! fmi_functions {
+    ($table:ident, $what:literal; $( $field:ident : $cname:literal => fn($($arg:ty),*) $(-> $ret:ty)? ;)*) => {
+        #[doc = concat!("The ", $what, " functions of a Co-Simulation FMU, resolved from its shared library.")]
         #[derive(Clone, Copy)]
-        pub struct Fmi2Functions {
+        pub struct $table {
             $(
                 #[doc = concat!("`", $cname, "`.")]
                 pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,
             )*
         }
 
-        impl Fmi2Functions {
+        impl $table {
             /// Number of functions in the table.
             pub const COUNT: usize = [$($cname),*].len();
 
             /// Resolves every function by its standard name; the error lists all missing names.
             ///
             /// # Safety
-            /// `lib` must be an FMI 2.0 binary whose exported symbols have the standard
+            /// `lib` must be an FMU binary whose exported symbols have the standard
             /// signatures; the returned pointers are valid only while `lib` stays loaded.
             pub unsafe fn resolve(lib: &Library) -> Result<Self, Vec<&'static str>> {
                 let mut missing = Vec::new();
@@ -139,13 +141,16 @@ macro_rules! fmi2_functions {
                 if !missing.is_empty() {
                     return Err(missing);
                 }
-                Ok(Fmi2Functions { $( $field: $field.expect("checked above"), )* })
+                Ok($table { $( $field: $field.expect("checked above"), )* })
             }
         }
     };
 }
 
-fmi2_functions! {
+pub(crate) use fmi_functions;
+
+fmi_functions! {
+    Fmi2Functions, "34 FMI 2.0";
     get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
     get_version: "fmi2GetVersion" => fn() -> *const c_char;
     set_debug_logging: "fmi2SetDebugLogging" => fn(Fmi2Component, Fmi2Boolean, usize, *const Fmi2String) -> Fmi2Status;
