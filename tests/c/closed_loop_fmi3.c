@@ -2,9 +2,10 @@
  * The three FMUs in closed loop through their FMI 3.0 C API, and the same loop through their
  * FMI 2.0 C API, in C.
  *
- * Loads Reference, FtStaController and QuadrotorPlant twice with dlopen: from the unpacked FMI
- * 2.0 archives (binaries/linux64) and from the unpacked FMI 3.0 archives
- * (binaries/x86_64-linux). Each run wires every Real input of a component to the output of
+ * Loads Reference, FtStaController and QuadrotorPlant twice (dlopen, or LoadLibrary on
+ * Windows): from the unpacked FMI 2.0 archives (binaries/linux64, win64; aarch64-linux where
+ * FMI 2.0 names no folder, see fmi_host.h) and from the unpacked FMI 3.0 archives
+ * (binaries/x86_64-linux, x86_64-windows, aarch64-linux). Each run wires every Real input of a component to the output of
  * the same name of another (the FMUs' variable contract: the plant's outputs are the
  * controller's measurement inputs, the reference's outputs its reference inputs, the
  * controller's omega_cmd[i] the plant's inputs), sets the reference to a constant altitude
@@ -14,12 +15,17 @@
  *
  *   gcc -std=c11 -O2 -g -Wall -Wextra -Werror -I <fmi-sys>/fmi-standard2/headers \
  *       -I <fmi-sys>/fmi-standard3/headers tests/c/closed_loop_fmi3.c -o closed_loop_fmi3 -ldl -lm
- *   ./closed_loop_fmi3 <dir of unpacked FMI 2 FMUs> <dir of unpacked FMI 3 FMUs> <step, s> <stop, s>
+ *   ./closed_loop_fmi3 <dir of unpacked FMI 2 FMUs> <dir of unpacked FMI 3 FMUs> <step, s> <stop, s> [trace.csv]
+ *
+ * With trace.csv, the FMI 3 run's connectors after every step are written there (time first,
+ * then `<component>.<name>`, %.17g so the doubles read back exactly), for a comparison with
+ * the same loop on another platform (xtask's cross stage). The mingw build runs on Windows
+ * x86-64 (under wine), the aarch64 gcc build on Linux aarch64 (under qemu-user).
  *
  * Checks: every call returns OK and nothing is logged at error level, every input of the
  * controller and the plant is wired, the FMI 3 run equals the FMI 2 run bit for bit on every
  * connector at every step (one library, two APIs over one model), and the quadrotor holds the
- * commanded altitude. Prints "PASS name: ..." / "FAIL name: ..." lines; exits 0 only if all pass.
+ * commanded altitude (checked only when the run is longer than the settling time). Prints "PASS name: ..." / "FAIL name: ..." lines; exits 0 only if all pass.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -28,6 +34,15 @@
 
 #include "fmi_host.h" /* checks, the FMI 2 API through dlopen, attribute reading, logger */
 #include "fmi3FunctionTypes.h"
+
+/* The FMI 3.0 folder of binaries/ for this platform (FMI 3.0 §2.5.1.1). */
+#if defined(_WIN32)
+#define FMI3_BINARIES "x86_64-windows"
+#elif defined(__aarch64__)
+#define FMI3_BINARIES "aarch64-linux"
+#else
+#define FMI3_BINARIES "x86_64-linux"
+#endif
 
 enum { N_COMPONENTS = 3, MAX_PORTS = 512, NAME_SIZE = 128 };
 
@@ -55,9 +70,9 @@ typedef struct {
 } Api3;
 
 static int load_api3(Api3 *api, const char *so_path) {
-    api->library = dlopen(so_path, RTLD_NOW | RTLD_LOCAL);
+    api->library = library_open(so_path);
     if (!api->library) {
-        fprintf(stderr, "host: dlopen %s: %s\n", so_path, dlerror());
+        fprintf(stderr, "host: loading %s: %s\n", so_path, library_error());
         return 0;
     }
     LOAD(api, instantiate, "fmi3InstantiateCoSimulation");
@@ -188,8 +203,8 @@ static int run_loop(Run *run, int version, const char *dir, double h, int steps,
         if (!root ||
             !tag_attribute(root, version == 3 ? "instantiationToken" : "guid", guid, sizeof guid))
             return 0;
-        snprintf(path, sizeof path, "%s/%s/binaries/%s/%s.so", dir, COMPONENTS[k],
-                 version == 3 ? "x86_64-linux" : "linux64", COMPONENTS[k]);
+        snprintf(path, sizeof path, "%s/%s/binaries/%s/%s" FMI_LIBRARY_SUFFIX, dir,
+                 COMPONENTS[k], version == 3 ? FMI3_BINARIES : FMI_BINARIES, COMPONENTS[k]);
         if (version == 2) {
             if (!load_api(&c->api2, path)) return 0;
             fmi2CallbackFunctions callbacks = {logger, NULL, NULL, NULL, &c->log};
@@ -262,11 +277,11 @@ static int run_loop(Run *run, int version, const char *dir, double h, int steps,
         if (version == 2) {
             note(run, c->api2.terminate(c->instance) == fmi2OK);
             c->api2.freeInstance(c->instance);
-            dlclose(c->api2.library);
+            library_close(c->api2.library);
         } else {
             note(run, c->api3.terminate(c->instance) == fmi3OK);
             c->api3.freeInstance(c->instance);
-            dlclose(c->api3.library);
+            library_close(c->api3.library);
         }
     }
     return done;
@@ -279,8 +294,9 @@ static int port_index(const Run *run, int k, const char *name) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 5) {
-        fprintf(stderr, "usage: %s <FMI 2 FMUs dir> <FMI 3 FMUs dir> <step, s> <stop, s>\n",
+    if (argc != 5 && argc != 6) {
+        fprintf(stderr,
+                "usage: %s <FMI 2 FMUs dir> <FMI 3 FMUs dir> <step, s> <stop, s> [trace.csv]\n",
                 argv[0]);
         return 2;
     }
@@ -338,15 +354,37 @@ int main(int argc, char **argv) {
           "%d connectors x %d steps, same names and value references: %s, first differing step %ld",
           r->n_ports, steps, same_layout ? "yes" : "no", first_difference);
     int z = port_index(r, 2, "z");
-    double worst = INFINITY;
-    if (z >= 0 && done[1] == steps) {
-        worst = 0;
-        for (int step = (int)lround(SETTLED_AFTER / h); step < steps; step++)
-            worst = fmax(worst, fabs(trace[1][(size_t)step * r->n_ports + z] - Z_COMMAND));
+    int settled = (int)lround(SETTLED_AFTER / h);
+    if (steps > settled) {
+        double worst = INFINITY;
+        if (z >= 0 && done[1] == steps) {
+            worst = 0;
+            for (int step = settled; step < steps; step++)
+                worst = fmax(worst, fabs(trace[1][(size_t)step * r->n_ports + z] - Z_COMMAND));
+        }
+        check(worst < Z_TOLERANCE, "fmi3 closed loop: altitude held",
+              "max |z - %.2f m| = %.3e m for t >= %.0f s (allowed %.0e m)", Z_COMMAND, worst,
+              SETTLED_AFTER, Z_TOLERANCE);
+    } else {
+        printf("note: altitude hold not checked, the run ends before t = %.0f s\n", SETTLED_AFTER);
     }
-    check(worst < Z_TOLERANCE, "fmi3 closed loop: altitude held",
-          "max |z - %.2f m| = %.3e m for t >= %.0f s (allowed %.0e m)", Z_COMMAND, worst,
-          SETTLED_AFTER, Z_TOLERANCE);
+    if (argc == 6 && done[1] > 0) {
+        FILE *out = fopen(argv[5], "w");
+        int written = out != NULL;
+        if (out) {
+            fprintf(out, "time");
+            for (int i = 0; i < r->n_ports; i++)
+                fprintf(out, ",%s.%s", COMPONENTS[component_of(r, i)], r->ports[i].name);
+            for (int step = 0; step < done[1]; step++) {
+                fprintf(out, "\n%.17g", (step + 1) * h);
+                for (int i = 0; i < r->n_ports; i++)
+                    fprintf(out, ",%.17g", trace[1][(size_t)step * r->n_ports + i]);
+            }
+            fprintf(out, "\n");
+            written = fclose(out) == 0;
+        }
+        check(written, "fmi3 closed loop: trace written", "%s", argv[5]);
+    }
     free(trace[0]);
     free(trace[1]);
     for (int v = 0; v < 2; v++)

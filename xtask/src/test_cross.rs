@@ -2,8 +2,10 @@
 //! not only built. The C hosts of `tests/c`, cross-compiled with Debian's mingw-w64 and aarch64
 //! gcc, load them: `host.c` flies its 10 s hover with the controller FMU, `closed_loop.c` runs
 //! the three FMUs of PaperFault.ssp (controller, plant, references) against the Rust host's
-//! Gauss–Seidel master. Windows binaries run under Debian's wine64, aarch64 ones under
-//! qemu-user with the aarch64 sysroot. Each run's outputs are compared with the native run's.
+//! Gauss–Seidel master, and `closed_loop_fmi3.c` runs them through FMI 3.0 and FMI 2.0 (the
+//! `-fmi3.fmu` archives' own `x86_64-windows` / `aarch64-linux` binaries). Windows binaries run
+//! under Debian's wine64, aarch64 ones under qemu-user with the aarch64 sysroot. Each run's
+//! outputs are compared with the native run's.
 //!
 //! The Windows binaries are the ones in the archives (`binaries/win64`); the aarch64 ones, which
 //! FMI 2.0 has no folder for, are the `cross-test` build of `cargo xtask fmu --test-build`, placed
@@ -63,6 +65,14 @@ const HOVER_REL_TOL: f64 = 1e-9;
 /// one: the same measure and the same reasoning as [`HOVER_REL_TOL`], over a loop that holds
 /// the rapier plant's contact-free rigid body and the references' sines as well.
 const CLOSED_LOOP_REL_TOL: &str = "1e-9";
+
+/// The FMI 3.0 loop of `closed_loop_fmi3.c` on another platform, against the same host and
+/// archives on this one: the same measure and reasoning as [`HOVER_REL_TOL`] (one library per
+/// platform, the same Rust and C code, only the math library differs); the host itself checks
+/// that the FMI 3.0 run equals the FMI 2.0 run on that platform to the bit.
+const FMI3_LOOP_REL_TOL: f64 = 1e-9;
+/// Its length, s (half a second of the hover's climb: unoptimised binaries, twice per run).
+const FMI3_LOOP_STOP: &str = "0.5";
 
 /// The closed loop every platform runs: PaperFault.ssp with the RK4 plant and with the rapier
 /// plant, each for a short time (the cross-test build is unoptimised, and qemu interprets).
@@ -150,22 +160,18 @@ fn stop_wine() {
 /// Compiles `source` of tests/c for the runner's platform into `out`.
 fn compile(
     root: &Path,
-    headers: &Path,
+    headers: &[&Path],
     r: &Runner,
     source: &str,
     out: &Path,
 ) -> Result<(), String> {
-    run_plain(
-        Command::new(r.cc)
-            .args(["-std=c11", "-O2", "-Wall", "-Wextra", "-Werror"])
-            .args(r.cflags)
-            .arg("-I")
-            .arg(headers)
-            .arg(root.join(source))
-            .arg("-o")
-            .arg(out)
-            .args(r.libs),
-    )
+    let mut cmd = Command::new(r.cc);
+    cmd.args(["-std=c11", "-O2", "-Wall", "-Wextra", "-Werror"])
+        .args(r.cflags);
+    for h in headers {
+        cmd.arg("-I").arg(h);
+    }
+    run_plain(cmd.arg(root.join(source)).arg("-o").arg(out).args(r.libs))
 }
 
 /// The aarch64 cdylib of `package` that `cargo xtask fmu --test-build` built.
@@ -333,6 +339,38 @@ pub fn run(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
         &mut tally,
     )?;
     let native = read_csv(&native_trace)?;
+
+    // The FMI 3.0 loop: FMI 2.0 and 3.0 archives unpacked side by side (the FMI 2.0 ones given
+    // the aarch64 binary, which the FMI 3.0 ones carry), and the native run's trace.
+    let headers3 = crate::test_fmi3::fmi3_headers(&headers)?;
+    let loop_dir = work.join("fmi3-loop");
+    crate::test_fmi3::unpack_loop(&loop_dir, unpack)?;
+    for model in crate::test_fmi3::models() {
+        add_aarch64_binary(&loop_dir.join("fmi2").join(model), model)?;
+    }
+    let native_loop3 = work.join("closed_loop_fmi3-native");
+    run_plain(
+        Command::new("gcc")
+            .args(["-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", "-I"])
+            .arg(&headers)
+            .arg("-I")
+            .arg(&headers3)
+            .arg(root.join("tests/c/closed_loop_fmi3.c"))
+            .arg("-o")
+            .arg(&native_loop3)
+            .args(["-ldl", "-lm"]),
+    )?;
+    let native3_trace = work.join("fmi3-loop-native.csv");
+    println!("-- native closed_loop_fmi3.c (reference trace)");
+    run_host(
+        Command::new(&native_loop3)
+            .arg(loop_dir.join("fmi2"))
+            .arg(loop_dir.join("fmi3"))
+            .args([STEP, FMI3_LOOP_STOP])
+            .arg(&native3_trace),
+        &mut tally,
+    )?;
+    let native3 = read_csv(&native3_trace)?;
     let mut references = Vec::new();
     for case in &CASES {
         let csv = work.join(format!("closed-loop-{}.csv", case.name));
@@ -357,8 +395,16 @@ pub fn run(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
         println!("-- {triple}");
         let host = work.join(format!("host-{triple}{}", r.exe));
         let closed_loop = work.join(format!("closed_loop-{triple}{}", r.exe));
-        compile(root, &headers, r, "tests/c/host.c", &host)?;
-        compile(root, &headers, r, "tests/c/closed_loop.c", &closed_loop)?;
+        compile(root, &[&headers], r, "tests/c/host.c", &host)?;
+        compile(root, &[&headers], r, "tests/c/closed_loop.c", &closed_loop)?;
+        let loop3 = work.join(format!("closed_loop_fmi3-{triple}{}", r.exe));
+        compile(
+            root,
+            &[&headers, &headers3],
+            r,
+            "tests/c/closed_loop_fmi3.c",
+            &loop3,
+        )?;
         if r.platform.triple == WINDOWS_X86_64.triple {
             // Found first beside the executable by the DLL search order.
             run_plain(
@@ -414,6 +460,32 @@ pub fn run(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
                 .arg(STEP)
                 .args(case.overrides);
             run_host(&mut cmd, &mut tally)?;
+        }
+        println!("-- {triple}: closed_loop_fmi3.c, FMI 3.0 and FMI 2.0, {FMI3_LOOP_STOP} s");
+        let trace = work.join(format!("fmi3-loop-{triple}.csv"));
+        let _ = fs::remove_file(&trace);
+        let mut cmd = emulated(r.platform, &loop3);
+        cmd.arg(loop_dir.join("fmi2"))
+            .arg(loop_dir.join("fmi3"))
+            .args([STEP, FMI3_LOOP_STOP])
+            .arg(&trace);
+        run_host(&mut cmd, &mut tally)?;
+        let name = format!("{triple}: the FMI 3.0 closed loop equals the native run");
+        match read_csv(&trace).and_then(|t| max_difference(&native3, &t)) {
+            Ok((d, column, t)) => {
+                check(
+                    &mut tally,
+                    d <= FMI3_LOOP_REL_TOL,
+                    &name,
+                    &format!(
+                        "max |a - n| / max(1, |n|) = {d:.3e} (tolerance {FMI3_LOOP_REL_TOL:.0e}), \
+                         at {column}, t = {t:.3} s, over {} steps",
+                        native3.1.len()
+                    ),
+                );
+                notes.push(format!("{triple} fmi3 loop {d:.1e}"));
+            }
+            Err(e) => check(&mut tally, false, &name, &e),
         }
         if r.platform.triple == WINDOWS_X86_64.triple {
             stop_wine();

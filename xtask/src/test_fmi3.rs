@@ -9,15 +9,23 @@ use std::process::Command;
 /// The FMUs of the loop, in the master's order.
 const MODELS: [&str; 3] = ["Reference", "FtStaController", "QuadrotorPlant"];
 
-/// Builds and runs the FMI 3 closed loop with the FMI 2 headers at `headers2` (FMI 3's are
-/// beside them in fmi-sys) and `unpack` (archive, folder); returns (passed, failed) checks,
-/// one per line the host prints.
-pub fn c_host(
-    root: &Path,
-    headers2: &Path,
+/// The FMI 3.0 headers beside the FMI 2.0 ones at `headers2` (fmi-sys ships both standards'
+/// headers side by side).
+pub fn fmi3_headers(headers2: &Path) -> Result<std::path::PathBuf, String> {
+    headers2
+        .parent()
+        .and_then(|p| p.parent())
+        .map(|p| p.join("fmi-standard3").join("headers"))
+        .filter(|p| p.join("fmi3FunctionTypes.h").is_file())
+        .ok_or_else(|| format!("no FMI 3.0 headers beside {}", headers2.display()))
+}
+
+/// Unpacks the FMI 2.0 and FMI 3.0 archive of every FMU of the loop into `work/fmi2/<model>`
+/// and `work/fmi3/<model>` (the folders `closed_loop_fmi3.c` takes).
+pub fn unpack_loop(
+    work: &Path,
     unpack: impl Fn(&Path, &Path) -> Result<(), String>,
-) -> Result<(u64, u64), String> {
-    let work = crate::target_dir().join("c-host-fmi3");
+) -> Result<(), String> {
     let fmus = crate::target_dir().join("fmu");
     for model in MODELS {
         unpack(
@@ -29,13 +37,25 @@ pub fn c_host(
             &work.join("fmi3").join(model),
         )?;
     }
-    // fmi-sys ships both standards' headers side by side.
-    let headers3 = headers2
-        .parent()
-        .and_then(|p| p.parent())
-        .map(|p| p.join("fmi-standard3").join("headers"))
-        .filter(|p| p.join("fmi3FunctionTypes.h").is_file())
-        .ok_or_else(|| format!("no FMI 3.0 headers beside {}", headers2.display()))?;
+    Ok(())
+}
+
+/// The FMUs of the loop.
+pub fn models() -> [&'static str; 3] {
+    MODELS
+}
+
+/// Builds and runs the FMI 3 closed loop with the FMI 2 headers at `headers2` (FMI 3's are
+/// beside them in fmi-sys) and `unpack` (archive, folder); returns (passed, failed) checks,
+/// one per line the host prints.
+pub fn c_host(
+    root: &Path,
+    headers2: &Path,
+    unpack: impl Fn(&Path, &Path) -> Result<(), String>,
+) -> Result<(u64, u64), String> {
+    let work = crate::target_dir().join("c-host-fmi3");
+    unpack_loop(&work, unpack)?;
+    let headers3 = fmi3_headers(headers2)?;
     let host = work.join("closed_loop_fmi3");
     let built = Command::new("gcc")
         .args(["-std=c11", "-O2", "-g", "-Wall", "-Wextra", "-Werror", "-I"])
