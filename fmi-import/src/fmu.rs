@@ -46,7 +46,7 @@ fn fmi_version(xml: &str) -> Result<Version, FmuError> {
 /// The functions of the standard the FMU implements.
 enum Api {
     Fmi2(Fmi2Functions),
-    Fmi3(Box<Fmi3Functions>),
+    Fmi3(Fmi3Functions),
 }
 
 /// An unpacked, loaded FMU. Instances borrow it, so the library outlives them.
@@ -222,9 +222,9 @@ impl Fmu {
             Version::Fmi2 => Api::Fmi2(
                 unsafe { Fmi2Functions::resolve(&library) }.map_err(FmuError::MissingFunctions)?,
             ),
-            Version::Fmi3 => Api::Fmi3(Box::new(
+            Version::Fmi3 => Api::Fmi3(
                 unsafe { Fmi3Functions::resolve(&library) }.map_err(FmuError::MissingFunctions)?,
-            )),
+            ),
         };
         Ok(Fmu {
             info,

@@ -81,7 +81,7 @@ pub fn write_committed(fmu: &FmuCrate, build: Build) -> Result<(), String> {
 
 /// Writes `target/fmu/<id>-fmi3.fmu` with the committed FMI 3 description and, for each
 /// `(platform tuple, library file)` of `binaries`, `binaries/<tuple>/<id>.<ext>` (the
-/// extension from the file); called by [`crate::fmu::package_all`] beside the FMI 2 archive. Refuses a committed description that drifted from the table.
+/// extension from the file); called by [`crate::package::package_all`] beside the FMI 2 archive. Refuses a committed description that drifted from the table.
 pub fn package(fmu: &FmuCrate, build: Build, binaries: &[(&str, PathBuf)]) -> Result<(), String> {
     let Some([xml, html, _]) = current(fmu, build)? else {
         return Err(format!(

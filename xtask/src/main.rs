@@ -8,6 +8,7 @@ mod cross;
 mod fmu;
 mod fmu3;
 mod layout;
+mod package;
 mod paper;
 mod slurm_cluster;
 mod stage;
@@ -74,7 +75,7 @@ fn main() -> ExitCode {
     };
     let result: Result<(), String> = match task.as_str() {
         "test" => test::run(&args[1..]),
-        "fmu" => fmu::run_fmu(&args[1..]),
+        "fmu" => package::run_fmu(&args[1..]),
         "model-description" => fmu::run_model_description(&args[1..])
             .and_then(|()| fmu3::run_model_description(&args[1..])),
         "paper" => paper::run_paper(&args[1..]),

@@ -23,7 +23,7 @@ pub fn run_paper(args: &[String]) -> Result<(), String> {
     // This machine's binaries only: the paper run loads nothing else, and the distribution
     // build of the other platforms (`cargo xtask fmu`) compiles rapier and nalgebra once per
     // target.
-    fmu::package_all(Build::Release, &[])?;
+    crate::package::package_all(Build::Release, &[])?;
     // Where the packaging writes it: the cargo target dir, which CARGO_TARGET_DIR moves.
     let fmu = crate::target_dir().join("fmu/FtStaController.fmu");
     if !fmu.is_file() {

@@ -477,11 +477,15 @@ pub fn run(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
                     &mut tally,
                     d <= FMI3_LOOP_REL_TOL,
                     &name,
-                    &format!(
-                        "max |a - n| / max(1, |n|) = {d:.3e} (tolerance {FMI3_LOOP_REL_TOL:.0e}), \
-                         at {column}, t = {t:.3} s, over {} steps",
-                        native3.1.len()
-                    ),
+                    &if d == 0.0 {
+                        format!("identical to the bit over {} steps", native3.1.len())
+                    } else {
+                        format!(
+                            "max |a - n| / max(1, |n|) = {d:.3e} (tolerance \
+                             {FMI3_LOOP_REL_TOL:.0e}), at {column}, t = {t:.3} s, over {} steps",
+                            native3.1.len()
+                        )
+                    },
                 );
                 notes.push(format!("{triple} fmi3 loop {d:.1e}"));
             }
