@@ -186,8 +186,9 @@ fn run(fmu: &Path) -> Result<(Tally, String), String> {
     let Some(task) = task else {
         return Err(format!("array task {CANCELLED} never ran within 120 s"));
     };
-    // Long enough for the task to have started its runs, far shorter than a shard.
-    std::thread::sleep(Duration::from_millis(500));
+    // Long enough for the task to have started its runs, far shorter than a shard (about
+    // 1.5 s on an idle machine, tests/slurm/campaign.toml; longer under load).
+    std::thread::sleep(Duration::from_millis(200));
     let o = output(cluster.command("scancel").arg(&task))?;
     show(&format!("scancel {task}"), &o);
     let o = waiting
