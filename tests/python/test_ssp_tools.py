@@ -93,7 +93,11 @@ def libcosim_run(unpacked: Path) -> dict[str, np.ndarray]:
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy._internal import get_last_error_message
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
+    # libcosim prints what the FMUs log at trace level: every FMI call of every step (a quarter
+    # of a million lines per run). Warnings and errors still show.
+    log_output_level(CosimLogLevel.WARNING)
     nanoseconds = int(round(STEP * 1e9))
     try:
         execution = CosimExecution.from_ssp_file(str(unpacked), step_size=nanoseconds)
