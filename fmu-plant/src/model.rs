@@ -554,6 +554,41 @@ impl QuadrotorPlantModel {
                 }
             }
         }
+        // The rest of the measurement is no output but is kept in the state: the sensor model
+        // copies the effectiveness and derives the quaternion (from the noisy angles when they
+        // carry noise), so both are determined by what was checked above.
+        for (i, (a, b)) in m
+            .rotor_effectiveness
+            .iter()
+            .zip(&truth.rotor_effectiveness)
+            .enumerate()
+        {
+            if a.to_bits() != b.to_bits() {
+                return Err(format!(
+                    "serialized model data holds measured rotor_effectiveness[{i}] = {a}, the \
+                     plant's is {b}: the sensors pass it on unchanged"
+                ));
+            }
+        }
+        let quaternion = if noise.euler > 0.0 {
+            quadrotor_plant::quaternion_from_euler(m.euler)
+        } else {
+            truth.quaternion
+        };
+        // 1e-12 on components of magnitude <= 1: room for the rounding of recomputing the
+        // quaternion, far below any change a crafted value would make; NaN fails the test.
+        let off = m
+            .quaternion
+            .iter()
+            .zip(&quaternion)
+            .any(|(a, b)| (a - b).abs().is_nan() || (a - b).abs() > 1e-12);
+        if off {
+            return Err(format!(
+                "serialized model data holds measured quaternion {:?}, the sensor model \
+                 gives {quaternion:?}: allowed within 1e-12",
+                m.quaternion
+            ));
+        }
         Ok(())
     }
 

@@ -285,7 +285,7 @@ fn dynamic_state_out_of_range_is_refused_naming_the_field() {
     // Rows "rotor speeds beyond omega_max" (omega_meas 5000 with omega_max 1047.2), "fault
     // progress beyond the schedule" (the old index-out-of-bounds panic), "non-unit quaternion",
     // "NaN kinematics", "times inconsistent".
-    let cases: [(i32, &str, Cbor, &str); 16] = [
+    let cases: [(i32, &str, Cbor, &str); 20] = [
         (
             0,
             "sim.plant.Rapier.rotors.speed.1",
@@ -376,6 +376,32 @@ fn dynamic_state_out_of_range_is_refused_naming_the_field() {
             "outputs.measured.rotor_speeds.1",
             Cbor::Float(5000.0),
             "rotor_speeds[1]",
+        ),
+        // Parts of the saved measurement that are no output were admitted unchecked (found by
+        // the CBOR-aware state fuzzing of fmi-fuzz): NaN or any value in them loaded.
+        (
+            0,
+            "outputs.measured.quaternion.0",
+            Cbor::Float(f64::NAN),
+            "measured quaternion",
+        ),
+        (
+            1,
+            "outputs.measured.quaternion.3",
+            Cbor::Float(-1.0),
+            "measured quaternion",
+        ),
+        (
+            0,
+            "outputs.measured.rotor_effectiveness.2",
+            Cbor::Float(f64::INFINITY),
+            "measured rotor_effectiveness[2]",
+        ),
+        (
+            1,
+            "outputs.measured.rotor_effectiveness.0",
+            Cbor::Float(0.0),
+            "measured rotor_effectiveness[0]",
         ),
     ];
     for (kind, path, value, field) in cases {
@@ -560,4 +586,27 @@ fn huge_noise_is_out_of_range_and_a_non_finite_output_is_an_error_naming_it() {
             assert!(e.contains("output `") && e.contains("not finite"), "{e}");
         })
         .unwrap_or_else(|e| assert!(e.contains("output `x`") || e.contains("output `"), "{e}"));
+}
+
+#[test]
+fn a_state_with_noisy_angles_round_trips() {
+    // The measured quaternion is checked against the one the noisy Euler angles give: the check
+    // must admit what the plant itself saved, both integrators.
+    for kind in [0, 1] {
+        let mut m = M::new();
+        for (n, v) in [
+            ("initial.z", 1.5),
+            ("sensor_noise.euler", 0.01),
+            ("plant", kind as f64),
+        ] {
+            set(&mut m, n, v);
+        }
+        m.exit_initialization().unwrap();
+        for i in 0..10 {
+            m.do_step(i as f64 * 1e-3, 1e-3).unwrap();
+        }
+        let mut bytes = Vec::new();
+        m.save(&mut bytes);
+        load_and_step(bytes).unwrap_or_else(|e| panic!("plant {kind}: {e}"));
+    }
 }
