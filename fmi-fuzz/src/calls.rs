@@ -118,8 +118,39 @@ pub enum Time {
     At(Real),
 }
 
+/// A value a CBOR-aware mutation writes into the model data ([`Mutation::ModelValue`],
+/// [`Mutation::ModelPath`]). The named ones take the type of the value they replace where both
+/// exist (`MinusOne` is the float -1.0 in place of a float, the integer -1 in place of an
+/// integer), so that they reach the loader's range checks rather than only its type checks.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Extreme {
+    /// Float NaN.
+    Nan,
+    /// Float +inf.
+    Inf,
+    /// Float -inf.
+    NegInf,
+    /// 1e308: finite, but any product with it overflows.
+    Huge,
+    /// -1 (a negative count, speed or limit).
+    MinusOne,
+    /// 0 (a zero count, divisor or limit).
+    Zero,
+    /// 2^63: beyond i64, a count no loop finishes.
+    TwoPow63,
+    /// A text of 64 KiB.
+    LongString,
+    /// 300 maps nested one in the other (deeper than any loader's recursion limit should be).
+    DeepMap,
+    /// This float.
+    Float(Real),
+    /// This integer.
+    Int(i64),
+}
+
 /// What happens to a blob before `fmi2DeSerializeFMUstate`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mutation {
     /// The blob as serialized.
@@ -150,8 +181,8 @@ pub enum Mutation {
     MachineCode(u8),
     /// Structure-aware: the time field (payload bytes 9..17) set to NaN, CRC recomputed.
     NanTime,
-    /// Structure-aware: one byte of the model's own data (payload past the 17 bytes of machine
-    /// state and time) XORed with a non-zero mask, at `at` modulo its length, CRC recomputed, so
+    /// Structure-aware: one byte of the model's own data (payload past the 26 bytes of machine
+    /// state, start time, time and stop time) XORed with a non-zero mask, at `at` modulo its length, CRC recomputed, so
     /// the model's loader (e.g. the plant's rapier world) reads damaged bytes behind a valid
     /// frame. The result may still be a valid state (a changed mantissa bit).
     ModelByte {
@@ -159,6 +190,28 @@ pub enum Mutation {
         at: usize,
         /// Non-zero XOR mask.
         xor: u8,
+    },
+    /// Structure-aware, CBOR-aware: the model data decoded as one CBOR item, its `at`-th leaf
+    /// (modulo the leaf count; an empty array or map is a leaf too) replaced by `value`,
+    /// re-encoded, payload length and CRC fixed. Model data that is not exactly one CBOR item
+    /// (the controller's and the reference's) gets [`Mutation::ModelByte`] at `at` instead.
+    ModelValue {
+        /// Leaf number, depth first (modulo the leaf count).
+        at: usize,
+        /// What replaces it.
+        value: Extreme,
+    },
+    /// Structure-aware, CBOR-aware: the value at the dotted `path` of the model data (map keys,
+    /// array indices; an externally tagged enum is a map of one key) set to `value`; a last
+    /// key that its map lacks is inserted (an unknown field). For hand-written corpus entries:
+    /// a path that does not resolve, or model data that is not CBOR, stops the runner with a
+    /// message naming the path, so a stale entry cannot pass as a no-op.
+    ModelPath {
+        /// Dotted path, e.g. `sim.plant.Rapier.rotors.speed.1`; one key names an entry of the
+        /// top-level map.
+        path: String,
+        /// What is written there.
+        value: Extreme,
     },
     /// `len` pseudo-random bytes from `seed` instead of the blob.
     Random {

@@ -142,6 +142,29 @@ impl<'a> Instance<'a> {
         })
     }
 
+    /// The current state, serialized (get, size, serialize, free).
+    pub fn serialized_state(&mut self) -> Result<Vec<u8>, String> {
+        let api = &self.fmu.api;
+        let c = self.component;
+        let mut state: fmi2FMUstate = null_mut();
+        // SAFETY: live component, a state of this instance, buffer of the reported size.
+        unsafe {
+            check("fmi2GetFMUstate", api.fmi2GetFMUstate(c, &mut state))?;
+            let mut size = 0usize;
+            check(
+                "fmi2SerializedFMUstateSize",
+                api.fmi2SerializedFMUstateSize(c, state, &mut size),
+            )?;
+            let mut bytes = vec![0u8; size];
+            check(
+                "fmi2SerializeFMUstate",
+                api.fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr() as *mut fmi2Byte, size),
+            )?;
+            check("fmi2FreeFMUstate", api.fmi2FreeFMUstate(c, &mut state))?;
+            Ok(bytes)
+        }
+    }
+
     /// Get state → size → serialize → deserialize → set → free both: the state round trip of
     /// the soak test. Returns the serialized size, bytes.
     pub fn state_round_trip(&mut self) -> Result<usize, String> {

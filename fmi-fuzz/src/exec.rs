@@ -14,6 +14,7 @@ use fmi_sys::fmi2::*;
 
 use crate::calls::{Call, Callbacks, Guid, Mutation, Real, Record, Sequence, Time, Var, SLOTS};
 use crate::fmu::{messages_logged, Fmu};
+use crate::model_data::{self, StateLayout};
 
 /// Status of a call (the C enum).
 pub type Status = fmi2Status;
@@ -68,8 +69,8 @@ fn random_bytes(seed: u64, len: usize) -> Vec<u8> {
 }
 
 /// The bytes handed to `fmi2DeSerializeFMUstate` for `blob` after `mutation`.
-pub fn mutate(blob: &[u8], mutation: Mutation) -> Vec<u8> {
-    match mutation {
+pub fn mutate(blob: &[u8], mutation: &Mutation) -> Vec<u8> {
+    match *mutation {
         Mutation::None => blob.to_vec(),
         Mutation::Truncate(n) => blob[..n.min(blob.len().saturating_sub(1))].to_vec(),
         Mutation::Flip { at, xor } => {
@@ -112,32 +113,38 @@ pub fn mutate(blob: &[u8], mutation: Mutation) -> Vec<u8> {
                 payload[9..17].copy_from_slice(&f64::NAN.to_le_bytes());
             }
         }),
-        Mutation::ModelByte { at, xor } => craft(blob, |payload| {
-            if payload.len() > 17 {
-                let i = 17 + at % (payload.len() - 17);
-                payload[i] ^= if xor == 0 { 0xff } else { xor };
+        Mutation::ModelByte { at, xor } => craft(blob, |payload| model_byte(payload, at, xor)),
+        Mutation::ModelValue { at, value } => craft(blob, |payload| {
+            match model_data::decode(payload) {
+                Some(mut v) => {
+                    let mut k = at % model_data::leaf_count(&v);
+                    model_data::replace_leaf(&mut v, &mut k, value);
+                    model_data::encode_into(payload, &v);
+                }
+                // Not CBOR: the byte-level damage is what is left to try. The mask depends on
+                // `at` so that the fallback does not flip the same bits every time.
+                None => model_byte(payload, at, (at as u8).rotate_left(3) | 1),
             }
+        }),
+        Mutation::ModelPath { ref path, value } => craft(blob, |payload| {
+            // A stale hand-written entry must not pass as a no-op: the runner stops, naming it.
+            let Some(mut v) = model_data::decode(payload) else {
+                panic!("mutation model_path `{path}`: the model data is not one CBOR item");
+            };
+            if let Err(e) = model_data::set_path(&mut v, path, value) {
+                panic!("mutation model_path: {e}");
+            }
+            model_data::encode_into(payload, &v);
         }),
     }
 }
 
-/// Where the parts of a serialized state are, from the layout the FMU documents (magic 8,
-/// version 4, GUID length 2 + GUID, payload length 8, payload, CRC-32 4), read here on its own
-/// so the mutations do not reuse the FMU's parser.
-struct StateLayout<'a> {
-    length_at: usize,
-    payload: &'a [u8],
-}
-
-impl<'a> StateLayout<'a> {
-    fn of(blob: &'a [u8]) -> Option<Self> {
-        let guid_len = u16::from_le_bytes(blob.get(12..14)?.try_into().ok()?) as usize;
-        let length_at = 14 + guid_len;
-        let payload_len =
-            u64::from_le_bytes(blob.get(length_at..length_at + 8)?.try_into().ok()?) as usize;
-        let start = length_at + 8;
-        let payload = blob.get(start..start.checked_add(payload_len)?)?;
-        (start + payload_len + 4 == blob.len()).then_some(StateLayout { length_at, payload })
+/// XORs one byte of the model data (past the fixed fields) with `xor` (0 = 0xff).
+fn model_byte(payload: &mut [u8], at: usize, xor: u8) {
+    let fixed = model_data::FIXED_PAYLOAD_BYTES;
+    if payload.len() > fixed {
+        let i = fixed + at % (payload.len() - fixed);
+        payload[i] ^= if xor == 0 { 0xff } else { xor };
     }
 }
 
@@ -677,7 +684,7 @@ impl<'a> Executor<'a> {
                 } => {
                     let bytes = self.blobs[*b]
                         .as_ref()
-                        .map_or_else(Vec::new, |blob| mutate(&blob.bytes, *mutation));
+                        .map_or_else(Vec::new, |blob| mutate(&blob.bytes, mutation));
                     let mut buffer = bytes.clone();
                     buffer.push(0);
                     let mut state = self.states[*s].map_or(null_mut(), |x| x.state);

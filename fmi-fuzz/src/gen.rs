@@ -7,7 +7,7 @@
 use proptest::collection::vec;
 use proptest::prelude::*;
 
-use crate::calls::{Call, Callbacks, Guid, Mutation, Real, Sequence, Time, Var, SLOTS};
+use crate::calls::{Call, Callbacks, Extreme, Guid, Mutation, Real, Sequence, Time, Var, SLOTS};
 use crate::md::ModelDescription;
 
 /// Variable names by role, taken from the model description.
@@ -23,6 +23,11 @@ pub struct Names {
 }
 
 impl Names {
+    /// The Real outputs (a placeholder name if there are none).
+    pub fn outputs(&self) -> &[String] {
+        &self.outputs
+    }
+
     /// Sorts the variables of `md` by role.
     pub fn of(md: &ModelDescription) -> Self {
         use crate::md::VarType;
@@ -135,6 +140,37 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         1 => any::<u8>().prop_map(Mutation::MachineCode),
         1 => Just(Mutation::NanTime),
         1 => (any::<usize>(), 1u8..=255).prop_map(|(at, xor)| Mutation::ModelByte { at, xor }),
+        2 => (any::<usize>(), extreme()).prop_map(|(at, value)| Mutation::ModelValue { at, value }),
+    ]
+}
+
+/// The extreme values [`Mutation::ModelValue`] writes (the named set of [`Extreme`]).
+pub fn extreme() -> impl Strategy<Value = Extreme> {
+    prop_oneof![
+        Just(Extreme::Nan),
+        Just(Extreme::Inf),
+        Just(Extreme::NegInf),
+        Just(Extreme::Huge),
+        Just(Extreme::MinusOne),
+        Just(Extreme::Zero),
+        Just(Extreme::TwoPow63),
+        Just(Extreme::LongString),
+        Just(Extreme::DeepMap),
+    ]
+}
+
+/// Mutations for the state campaign: mostly the structure-aware ones (a valid frame, so the
+/// model's loader is what has to refuse), the CBOR-aware one the most, a few byte-level ones.
+pub fn state_mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        12 => (any::<usize>(), extreme()).prop_map(|(at, value)| Mutation::ModelValue { at, value }),
+        3 => (any::<usize>(), 1u8..=255).prop_map(|(at, xor)| Mutation::ModelByte { at, xor }),
+        1 => (0usize..400).prop_map(Mutation::ShortPayload),
+        1 => prop_oneof![0u64..64, Just(u64::MAX)].prop_map(Mutation::PayloadLength),
+        1 => any::<u8>().prop_map(Mutation::MachineCode),
+        1 => Just(Mutation::NanTime),
+        1 => (any::<usize>(), 1u8..=255).prop_map(|(at, xor)| Mutation::Flip { at, xor }),
+        1 => Just(Mutation::None),
     ]
 }
 
@@ -364,4 +400,67 @@ pub fn sequence(n: &Names) -> impl Strategy<Value = Sequence> {
                 calls,
             }
         })
+}
+
+/// A state-campaign sequence on slot 0: a legal start and a few steps, the state saved and
+/// serialized once, then `rounds` times: the blob mutated ([`state_mutation`]) and
+/// deserialized, set, stepped once, every Real output read, and the clean state set back (which
+/// also leaves the error state a refused step may have caused).
+pub fn state_sequence(
+    n: &Names,
+    rounds: std::ops::RangeInclusive<usize>,
+) -> impl Strategy<Value = Sequence> {
+    let outputs: Vec<Var> = n.outputs.iter().cloned().map(Var::Name).collect();
+    let dummy = Var::Name("(none)".into());
+    (steps(n, 0), vec(state_mutation(), rounds)).prop_map(move |(warm_up, mutations)| {
+        let mut calls = prologue(0, 0.0);
+        // An FMU without inputs (the reference) has only the placeholder name: setting it
+        // would put the instance in the error state before the first state is taken.
+        calls.extend(
+            warm_up
+                .into_iter()
+                .filter(|c| !matches!(c, Call::SetReal { vars, .. } if vars.contains(&dummy))),
+        );
+        calls.push(Call::GetFMUstate {
+            c: 0,
+            s: 0,
+            null_pointer: false,
+        });
+        calls.push(Call::SerializeFMUstate {
+            c: 0,
+            s: 0,
+            b: 0,
+            shrink: 0,
+            null_buffer: false,
+        });
+        for mutation in mutations {
+            calls.extend([
+                Call::DeSerializeFMUstate {
+                    c: 0,
+                    b: 0,
+                    s: 1,
+                    mutation,
+                    null_buffer: false,
+                },
+                Call::SetFMUstate { c: 0, s: 1 },
+                Call::DoStep {
+                    c: 0,
+                    t: Time::Next,
+                    h: Real(1e-3),
+                    no_set_prior: false,
+                },
+                Call::GetReal {
+                    c: 0,
+                    vars: outputs.clone(),
+                    null_arrays: false,
+                },
+                Call::SetFMUstate { c: 0, s: 0 },
+            ]);
+        }
+        Sequence {
+            name: "state-campaign".into(),
+            description: String::new(),
+            calls,
+        }
+    })
 }

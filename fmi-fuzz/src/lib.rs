@@ -9,6 +9,7 @@
 //! - [`oracle`]: an independent model of the FMI 2.0.4 Co-Simulation state machine (§4.2.4)
 //!   that says which statuses each call may return in each state.
 //! - [`gen`]: proptest strategies for call sequences.
+//! - [`model_data`]: the CBOR-aware mutations of a state's model data.
 //! - [`direct`]: plain in-process use of the C ABI (concurrency and soak tests).
 //!
 //! The runner, the executor and the tests need the feature `official-headers` (fmi-sys, whose
@@ -40,4 +41,5 @@ pub mod exec;
 pub mod fmu;
 pub mod gen;
 pub mod md;
+pub mod model_data;
 pub mod oracle;

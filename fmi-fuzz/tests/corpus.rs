@@ -50,6 +50,7 @@ const REQUIRED_KINDS: &[&str] = &[
     "step-end-overflow",
     "bad-tolerance",
     "crafted-blob",
+    "crafted-model-value",
 ];
 
 fn corpus_dir() -> std::path::PathBuf {
@@ -156,6 +157,7 @@ const REQUIRED_KINDS_OTHERS: &[&str] = &[
     "random-blob",
     "crafted-blob",
     "damaged-model-data",
+    "crafted-model-value",
     "short-buffer",
     "cross-instance-state",
     "wrong-guid",

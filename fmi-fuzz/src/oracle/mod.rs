@@ -746,6 +746,14 @@ impl<'a> Oracle<'a> {
                             self.kind("damaged-model-data");
                             (A | R, "one byte of the model data changed, CRC recomputed")
                         }
+                        Mutation::ModelValue { .. } | Mutation::ModelPath { .. } => {
+                            self.kind("crafted-model-value");
+                            (
+                                A | R,
+                                "one value of the model data replaced by an extreme one, CRC \
+                                 recomputed (it may be one the loader admits)",
+                            )
+                        }
                     }
                 };
                 let (e, why) = if e != R && foreign {
@@ -759,7 +767,12 @@ impl<'a> Oracle<'a> {
                     let Some(mut restored) = blob else {
                         return Err("accepted an empty buffer".into());
                     };
-                    if matches!(mutation, Mutation::ModelByte { .. }) {
+                    if matches!(
+                        mutation,
+                        Mutation::ModelByte { .. }
+                            | Mutation::ModelValue { .. }
+                            | Mutation::ModelPath { .. }
+                    ) {
                         // An accepted damaged state may hold any value the model's loader
                         // admits: what follows may refuse, and no value is known any more.
                         restored.wild = true;
