@@ -31,6 +31,10 @@
 //! seconds (default 20). A failure is shrunk and printed as a corpus file; save it under
 //! `corpus/` to keep it as a regression case. `PROPTEST_RNG_SEED` is not used: set
 //! `FMI_FUZZ_SEED` (u64) to vary or reproduce the stream of cases.
+//!
+//! The state campaign (`tests/state_campaign.rs`) mutates serialized states with the frame
+//! kept valid, mostly one CBOR value of the model data replaced by an extreme one
+//! ([`model_data`]); `FMI_FUZZ_STATE_MUTATIONS=10000` is the documented long run (README).
 
 pub mod calls;
 #[cfg(feature = "official-headers")]
