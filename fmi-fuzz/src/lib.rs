@@ -9,6 +9,7 @@
 //! - [`oracle`]: an independent model of the FMI 2.0.4 Co-Simulation state machine (§4.2.4)
 //!   that says which statuses each call may return in each state.
 //! - [`gen`]: proptest strategies for call sequences.
+//! - [`model_data`]: the CBOR-aware mutations of a state's model data.
 //! - [`direct`]: plain in-process use of the C ABI (concurrency and soak tests).
 //!
 //! The runner, the executor and the tests need the feature `official-headers` (fmi-sys, whose
@@ -30,6 +31,10 @@
 //! seconds (default 20). A failure is shrunk and printed as a corpus file; save it under
 //! `corpus/` to keep it as a regression case. `PROPTEST_RNG_SEED` is not used: set
 //! `FMI_FUZZ_SEED` (u64) to vary or reproduce the stream of cases.
+//!
+//! The state campaign (`tests/state_campaign.rs`) mutates serialized states with the frame
+//! kept valid, mostly one CBOR value of the model data replaced by an extreme one
+//! ([`model_data`]); `FMI_FUZZ_STATE_MUTATIONS=10000` is the documented long run (README).
 
 pub mod calls;
 #[cfg(feature = "official-headers")]
@@ -40,4 +45,5 @@ pub mod exec;
 pub mod fmu;
 pub mod gen;
 pub mod md;
+pub mod model_data;
 pub mod oracle;
