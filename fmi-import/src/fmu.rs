@@ -696,14 +696,26 @@ impl<'a> Instance<'a> {
     ) -> Result<(), FmuError> {
         same_length("set_boolean", vrs.len(), values.len())?;
         let (n, v) = (vrs.len(), vrs.as_ptr());
-        let raw: Vec<ffi::Fmi2Boolean> = match self.fmu.api {
-            Api::Fmi2(_) => values.iter().map(|&b| b as ffi::Fmi2Boolean).collect(),
-            Api::Fmi3(_) => Vec::new(),
+        // FMI 2.0's Booleans are ints: converted in a stack buffer for short lists (a host sets
+        // a few per step), as `get_boolean` reads them, so the step does not allocate.
+        let mut small = [ffi::FMI2_FALSE; 8];
+        let mut large = Vec::new();
+        let raw: &mut [_] = match self.fmu.api {
+            Api::Fmi3(_) => &mut small[..0],
+            Api::Fmi2(_) if n <= small.len() => &mut small[..n],
+            Api::Fmi2(_) => {
+                large.resize(n, ffi::FMI2_FALSE);
+                &mut large
+            }
         };
+        for (r, &b) in raw.iter_mut().zip(values) {
+            *r = b as ffi::Fmi2Boolean;
+        }
+        let raw = raw.as_ptr();
         // SAFETY: the slices have `n` elements (`fmi3Boolean` is C's bool, as Rust's).
         self.call(
             ["fmi2SetBoolean", "fmi3SetBoolean"],
-            |f, c| unsafe { (f.set_boolean)(c, v, n, raw.as_ptr()) },
+            |f, c| unsafe { (f.set_boolean)(c, v, n, raw) },
             |f, c| unsafe { (f.set_boolean)(c, v, n, values.as_ptr(), n) },
         )
     }

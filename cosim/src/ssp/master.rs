@@ -114,6 +114,52 @@ fn fmu_err(component: &str) -> impl Fn(FmuError) -> SspError + '_ {
     }
 }
 
+/// Every component's outputs into `values`: what the masters' first step reads.
+fn read_outputs(
+    instances: &mut [Instance<'_>],
+    plans: &mut [Plan],
+    components: &[Component],
+    values: &mut [f64],
+) -> Result<(), SspError> {
+    for (k, inst) in instances.iter_mut().enumerate() {
+        plans[k]
+            .get_outputs(inst, values)
+            .map_err(fmu_err(&components[k].name))?;
+    }
+    Ok(())
+}
+
+/// Copies each connected input's source value into it.
+fn move_values(moves: &[(usize, usize)], values: &mut [f64]) {
+    for &(to, from) in moves {
+        values[to] = values[from];
+    }
+}
+
+/// One Jacobi step from `t`: every component takes the inputs of the previous step, steps and
+/// gives its outputs; then the values move along the connections.
+#[allow(clippy::too_many_arguments)]
+fn jacobi_step(
+    instances: &mut [Instance<'_>],
+    plans: &mut [Plan],
+    components: &[Component],
+    values: &mut [f64],
+    moves: &[(usize, usize)],
+    t: f64,
+    step: f64,
+) -> Result<(), SspError> {
+    for (k, inst) in instances.iter_mut().enumerate() {
+        let name = &components[k].name;
+        let plan = &mut plans[k];
+        plan.set_inputs(inst, values, false)
+            .map_err(fmu_err(name))?;
+        inst.do_step(t, step).map_err(fmu_err(name))?;
+        plan.get_outputs(inst, values).map_err(fmu_err(name))?;
+    }
+    move_values(moves, values);
+    Ok(())
+}
+
 /// The connectors of one component of one FMI type in one direction, ascending by value
 /// reference (the FMU then walks contiguous runs in one piece), with their value buffer: one
 /// `fmi2Set*` / `fmi2Get*` call moves them all.
@@ -429,9 +475,7 @@ pub fn run_with_limits(
                     .get_outputs(inst, &mut values)
                     .map_err(fmu_err(name))?;
             }
-            for &(to, from) in &moves {
-                values[to] = values[from];
-            }
+            move_values(&moves, &mut values);
         }
         for (k, inst) in instances.iter_mut().enumerate() {
             let name = &structure.components[k].name;
@@ -446,23 +490,22 @@ pub fn run_with_limits(
     let capacity = ((stop - start) / step).ceil().clamp(0.0, MAX_RESERVED_ROWS) as usize + 1;
     let mut time = Vec::with_capacity(capacity);
     let mut rows: Vec<f64> = Vec::with_capacity(capacity.saturating_mul(ports.len()));
+    let components = &structure.components[..];
     let wall = std::time::Instant::now();
     match options.master {
         Master::Jacobi => {
             // fmpy: connectors at 0.0, a running-sum clock, `while time < stop`.
             let mut t = start;
             while t < stop {
-                for (k, inst) in instances.iter_mut().enumerate() {
-                    let name = &structure.components[k].name;
-                    let plan = &mut plans[k];
-                    plan.set_inputs(inst, &mut values, false)
-                        .map_err(fmu_err(name))?;
-                    inst.do_step(t, step).map_err(fmu_err(name))?;
-                    plan.get_outputs(inst, &mut values).map_err(fmu_err(name))?;
-                }
-                for &(to, from) in &moves {
-                    values[to] = values[from];
-                }
+                jacobi_step(
+                    &mut instances,
+                    &mut plans,
+                    components,
+                    &mut values,
+                    &moves,
+                    t,
+                    step,
+                )?;
                 time.push(t);
                 rows.extend_from_slice(&values);
                 t += step;
@@ -470,38 +513,26 @@ pub fn run_with_limits(
         }
         Master::InitializedJacobi => {
             // The inputs hold the values moved in initialization; the outputs after it move.
-            for (k, inst) in instances.iter_mut().enumerate() {
-                plans[k]
-                    .get_outputs(inst, &mut values)
-                    .map_err(fmu_err(&structure.components[k].name))?;
-            }
-            for &(to, from) in &moves {
-                values[to] = values[from];
-            }
+            read_outputs(&mut instances, &mut plans, components, &mut values)?;
+            move_values(&moves, &mut values);
             let n = ((stop - start) / step).round() as usize;
             for i in 0..n {
                 let t = start + i as f64 * step;
-                for (k, inst) in instances.iter_mut().enumerate() {
-                    let name = &structure.components[k].name;
-                    let plan = &mut plans[k];
-                    plan.set_inputs(inst, &mut values, false)
-                        .map_err(fmu_err(name))?;
-                    inst.do_step(t, step).map_err(fmu_err(name))?;
-                    plan.get_outputs(inst, &mut values).map_err(fmu_err(name))?;
-                }
-                for &(to, from) in &moves {
-                    values[to] = values[from];
-                }
+                jacobi_step(
+                    &mut instances,
+                    &mut plans,
+                    components,
+                    &mut values,
+                    &moves,
+                    t,
+                    step,
+                )?;
                 time.push(t);
                 rows.extend_from_slice(&values);
             }
         }
         Master::GaussSeidel => {
-            for (k, inst) in instances.iter_mut().enumerate() {
-                plans[k]
-                    .get_outputs(inst, &mut values)
-                    .map_err(fmu_err(&structure.components[k].name))?;
-            }
+            read_outputs(&mut instances, &mut plans, components, &mut values)?;
             let n = ((stop - start) / step).round() as usize;
             for i in 0..n {
                 let t = start + i as f64 * step;

@@ -79,12 +79,7 @@ impl ModelInfo {
                 "no <CoSimulation> element: this host imports Co-Simulation FMUs".into(),
             )
         })?;
-        if !is_c_identifier(&cs.model_identifier) {
-            return Err(FmuError::BadModelDescription(format!(
-                "modelIdentifier \"{}\" is not a C identifier (ASCII letters, digits and `_`, not starting with a digit): it names the binary binaries/<platform>/<modelIdentifier>.<ext>, and nothing else may be loaded",
-                cs.model_identifier.escape_default()
-            )));
-        }
+        check_model_identifier(&cs.model_identifier)?;
         let mut variables = BTreeMap::new();
         for v in &md.model_variables.variables {
             let (var_type, start_real, start_integer) = match &v.elem {
@@ -103,12 +98,7 @@ impl ModelInfo {
                 start_real,
                 start_integer,
             };
-            if variables.insert(v.name.clone(), info).is_some() {
-                return Err(FmuError::BadModelDescription(format!(
-                    "variable name `{}` appears twice",
-                    v.name
-                )));
-            }
+            insert_variable(&mut variables, info)?;
         }
         Ok(ModelInfo {
             fmi_version: md.fmi_version.clone(),
@@ -129,6 +119,31 @@ impl ModelInfo {
     pub fn variable(&self, name: &str) -> Option<&VariableInfo> {
         self.variables.get(name)
     }
+}
+
+/// Refuses a `modelIdentifier` that is not a C identifier: it names the binary that is loaded.
+pub(crate) fn check_model_identifier(id: &str) -> Result<(), FmuError> {
+    if is_c_identifier(id) {
+        return Ok(());
+    }
+    Err(FmuError::BadModelDescription(format!(
+        "modelIdentifier \"{}\" is not a C identifier (ASCII letters, digits and `_`, not starting with a digit): it names the binary binaries/<platform>/<modelIdentifier>.<ext>, and nothing else may be loaded",
+        id.escape_default()
+    )))
+}
+
+/// Adds `info` under its name; a name that appears twice is refused.
+pub(crate) fn insert_variable(
+    variables: &mut BTreeMap<String, VariableInfo>,
+    info: VariableInfo,
+) -> Result<(), FmuError> {
+    let name = info.name.clone();
+    if variables.insert(name.clone(), info).is_some() {
+        return Err(FmuError::BadModelDescription(format!(
+            "variable name `{name}` appears twice"
+        )));
+    }
+    Ok(())
 }
 
 /// Whether `s` is a C identifier, as FMI 2.0.4 §2.2.1 requires of `modelIdentifier`.

@@ -9,7 +9,9 @@ use fmi_schema::fmi3::{
     self as md3, AbstractVariableTrait, Fmi3ModelDescription, InitializableVariableTrait,
 };
 
-use crate::fmi2::description::{is_c_identifier, ModelInfo, VarType, VariableInfo};
+use crate::fmi2::description::{
+    check_model_identifier, insert_variable, ModelInfo, VarType, VariableInfo,
+};
 use crate::FmuError;
 
 /// FMI 3.0 causality in FMI 2.0's terms: a structural parameter is a parameter to a host that
@@ -66,12 +68,7 @@ pub fn parse(xml: &str) -> Result<ModelInfo, FmuError> {
             "no <CoSimulation> element: this host imports Co-Simulation FMUs".into(),
         )
     })?;
-    if !is_c_identifier(&cs.model_identifier) {
-        return Err(FmuError::BadModelDescription(format!(
-            "modelIdentifier \"{}\" is not a C identifier (ASCII letters, digits and `_`, not starting with a digit): it names the binary binaries/<platform>/<modelIdentifier>.<ext>, and nothing else may be loaded",
-            cs.model_identifier.escape_default()
-        )));
-    }
+    check_model_identifier(&cs.model_identifier)?;
     let mut variables = BTreeMap::new();
     for v in &md.model_variables.variables {
         let (var_type, start_real, start_integer) = match v {
@@ -100,11 +97,7 @@ pub fn parse(xml: &str) -> Result<ModelInfo, FmuError> {
             start_real,
             start_integer,
         };
-        if variables.insert(name.clone(), info).is_some() {
-            return Err(FmuError::BadModelDescription(format!(
-                "variable name `{name}` appears twice"
-            )));
-        }
+        insert_variable(&mut variables, info)?;
     }
     Ok(ModelInfo {
         fmi_version: md.fmi_version.clone(),
