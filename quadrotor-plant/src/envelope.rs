@@ -163,4 +163,105 @@ mod tests {
             }
         }
     }
+
+    /// A 450-class frame (vehicles/f450.toml's figures): every parameter differs from Table 1's.
+    fn f450() -> VehicleParams {
+        VehicleParams {
+            mass: 1.2,
+            arm_length: 0.225,
+            rotor_inertia: 6.0e-5,
+            inertia_x: 0.0122,
+            inertia_y: 0.0122,
+            inertia_z: 0.0224,
+            thrust_coefficient: 8.2e-6,
+            drag_coefficient: 1.34e-7,
+            omega_max: 1200.0,
+            gravity: 9.81,
+        }
+    }
+
+    /// B⁻¹·U of eq. (6) solved by hand: the four rows' sums and differences give
+    /// f1 = U1/(4K_f) + U3/(2lK_f) − U4/(4K_m), f2 = U1/(4K_f) − U2/(2lK_f) + U4/(4K_m),
+    /// f3 = U1/(4K_f) − U3/(2lK_f) − U4/(4K_m), f4 = U1/(4K_f) + U2/(2lK_f) + U4/(4K_m).
+    fn by_hand(p: &VehicleParams, u: [f64; 4]) -> [f64; 4] {
+        let (kf, km, l) = (p.thrust_coefficient, p.drag_coefficient, p.arm_length);
+        let t = u[0] / (4.0 * kf);
+        let (x, y, z) = (
+            u[1] / (2.0 * l * kf),
+            u[2] / (2.0 * l * kf),
+            u[3] / (4.0 * km),
+        );
+        [t + y - z, t - x + z, t - y - z, t + x + z]
+    }
+
+    #[test]
+    fn limits_of_a_second_vehicle_match_a_hand_computation() {
+        // Samples at rest in attitude (no body rates, so no gyroscopic or Coriolis term) with
+        // angular and vertical accelerations: the wrench is m(g + z̈)/(cos φ cos θ) and
+        // I·(φ̈, θ̈, ψ̈) at φ = θ = 0, so every vehicle figure (m, l, I, K_f, K_m, Ω_max) enters.
+        let p = f450();
+        let samples: Vec<(f64, TrajectorySample)> = vec![
+            (0.0, [[2.0, 0.0, 0.0]; 4]),
+            (
+                1.0,
+                [
+                    [2.0, 0.0, 1.5],
+                    [0.0, 0.0, 4.0],
+                    [0.0, 0.0, -3.0],
+                    [0.0, 0.0, 2.0],
+                ],
+            ),
+            (
+                2.0,
+                [
+                    [2.0, 0.0, -0.5],
+                    [0.0, 0.0, -3.0],
+                    [0.0, 0.0, 2.5],
+                    [0.0, 0.0, -4.0],
+                ],
+            ),
+        ];
+        let w2max = p.omega_max * p.omega_max;
+        let mut worst = [f64::NEG_INFINITY; 4];
+        let mut when = [0.0; 4];
+        for (t, s) in &samples {
+            let u = [
+                p.mass * (p.gravity + s[0][2]),
+                p.inertia_x * s[1][2],
+                p.inertia_y * s[2][2],
+                p.inertia_z * s[3][2],
+            ];
+            let f = by_hand(&p, u);
+            let ours = required_effective_thrusts(&p, s);
+            for r in 0..4 {
+                // Same equations through an LU inverse: 1e-9 relative is far above its
+                // rounding (condition number of B ~1e2) and far below any modelling slip.
+                assert!(
+                    (ours[r] - f[r]).abs() <= 1e-9 * f[r].abs(),
+                    "t {t} rotor {r}"
+                );
+                if f[r] > worst[r] {
+                    worst[r] = f[r];
+                    when[r] = *t;
+                }
+            }
+        }
+        let l = limits(&p, samples.clone());
+        // Hover: a rotor carries m·g/4 at K_f·Ω_max²·k (T/W 4.01 for this frame).
+        let tw = 4.0 * p.thrust_coefficient * w2max / (p.mass * p.gravity);
+        assert!((l.thrust_to_weight - tw).abs() <= 1e-12 * tw);
+        assert!((l.hover_max_loss_pct - 100.0 * (1.0 - 1.0 / tw)).abs() <= 1e-9);
+        for r in 0..4 {
+            let k = worst[r] / w2max;
+            assert!(
+                (l.trajectory_min_effectiveness[r] - k).abs() <= 1e-9 * k,
+                "rotor {r}"
+            );
+            assert_eq!(l.trajectory_worst_time[r], when[r], "rotor {r}");
+        }
+        // Rotors 1 and 3 need most at t = 2 s, rotors 2 and 4 at t = 1 s (hand figures above:
+        // 5.2e5 / 4.8e5 / 5.0e5 / 5.1e5 (rad/s)²), so a mix-up of rows would show.
+        assert_eq!(l.trajectory_worst_time, [2.0, 1.0, 2.0, 1.0]);
+        assert!(l.healthy_rotors_feasible);
+    }
 }

@@ -10,7 +10,7 @@ use super::detection::Detection;
 use super::manifest::{Details, Manifest};
 use super::spec::{from_table, FaultSweep};
 use super::total_loss::TotalLoss;
-use super::{csv_line, err, run_one, CampaignError, Shard, CSV_HEADER};
+use super::{csv_line, err, run_one, CampaignError, Shard};
 use fmi_import::Fmu;
 use quadrotor_plant::PlantKind;
 
@@ -246,8 +246,8 @@ impl Campaign {
 
     /// The header line of runs.csv.
     pub(crate) fn csv_header(&self) -> &'static str {
-        match self.kind {
-            Kind::Sweep(_) => CSV_HEADER,
+        match &self.kind {
+            Kind::Sweep(c) => c.csv_header(),
             Kind::TotalLoss(_) => super::total_loss::TOTAL_LOSS_HEADER,
             Kind::Detection(_) => super::detection::DETECTION_HEADER,
         }

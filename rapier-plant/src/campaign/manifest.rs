@@ -64,6 +64,7 @@ impl Details {
     /// The header line of the kind's runs.csv.
     pub fn csv_header(&self) -> &'static str {
         match self {
+            Details::Sweep(d) if d.vehicles.is_some() => super::CSV_HEADER_VEHICLES,
             Details::Sweep(_) => super::CSV_HEADER,
             Details::TotalLoss { .. } => super::total_loss::TOTAL_LOSS_HEADER,
             Details::Detection { .. } => super::detection::DETECTION_HEADER,

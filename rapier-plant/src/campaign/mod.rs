@@ -1,6 +1,7 @@
 //! Fault campaigns, one engine for every kind: a campaign file's `kind` ([`kind`]) is `sweep`
 //! (the default: rotor × loss level × fault kind × fault time × allocation mode, optionally ×
-//! model mismatch × sensor noise × gains × motor lag, on a base scenario; [`spec`], [`run`],
+//! model mismatch × sensor noise × gains × motor lag × vehicle file × motor factor × profile, on a
+//! base scenario; [`spec`], [`run`],
 //! [`rows`]), `total-loss` (a rotor lost completely; [`total_loss`]) or `detection` (the thrust-
 //! fault detector's detection times and false alarms; [`detection`]). Every kind is run in
 //! parallel by one loop (`rapier-plant sweep`, or the aliases `total-loss` and `detection`),
@@ -24,7 +25,7 @@
 //! Modules: [`kind`] (the file of any kind), [`spec`] (a sweep's file and runs), [`rows`] (a
 //! sweep's CSV row), [`run`] (one sweep run, measured while it streams), [`total_loss`] and
 //! [`detection`] (those kinds' files, runs and rows), [`sweep`] (all runs in parallel, shards),
-//! [`manifest`] (`campaign.json`), [`merge`] (shards joined), [`report`] (the reports).
+//! [`vehicles`] (a sweep's vehicle axes), [`manifest`] (`campaign.json`), [`merge`] (shards joined), [`report`] (the reports).
 
 pub mod detection;
 pub mod kind;
@@ -36,11 +37,14 @@ pub mod run;
 pub mod spec;
 pub mod sweep;
 pub mod total_loss;
+pub mod vehicles;
 
 pub use kind::{Campaign, Kind, KindName};
 pub use manifest::Manifest;
 pub use merge::merge;
-pub use rows::{csv_line, for_each_row, read_rows, RunOutcome, RunRow, CSV_HEADER};
+pub use rows::{
+    csv_line, for_each_row, read_rows, RunOutcome, RunRow, CSV_HEADER, CSV_HEADER_VEHICLES,
+};
 pub use run::run_one;
 pub use spec::{CampaignFile, FaultSweep, Levels, MonteCarlo, RunParams, SweepSpec, Tolerance};
 pub use sweep::{peak_resident_kib, sweep, Shard, SweepSummary};

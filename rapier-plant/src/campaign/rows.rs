@@ -4,6 +4,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::vehicles::{VehicleColumns, VEHICLE_COLUMNS};
 use super::{err, CampaignError};
 use cosim::contract::Allocation;
 use quadrotor_plant::FaultKind;
@@ -84,6 +85,9 @@ pub struct RunRow {
     pub max_rotor_speed: f64,
     /// Simulated time covered, s.
     pub simulated_time: f64,
+    /// The vehicle columns, in a campaign that sweeps vehicles (written after the others).
+    #[serde(skip)]
+    pub vehicle: Option<VehicleColumns>,
 }
 
 impl RunRow {
@@ -109,15 +113,28 @@ impl RunRow {
 /// The CSV header of `runs.csv`.
 pub const CSV_HEADER: &str = "run,rotor,loss_pct,kind,fault_time,allocation,mass_scale,inertia_scale,noise,gains,motor_tau,seed,outcome,crash_time,reason,tracking_kept,peak_z,peak_phi,peak_theta,peak_psi,rms_z,rms_phi,rms_theta,rms_psi,settling_z,settling_phi,settling_theta,settling_psi,saturated_time,max_rotor_speed,simulated_time";
 
-/// One CSV line (with its newline). Numbers in Rust's shortest round-trip form, so reading the
-/// file back gives the same values (merge and report depend on that).
-pub fn csv_line(row: &RunRow) -> String {
+/// The CSV header of a vehicle sweep's `runs.csv`: [`CSV_HEADER`] and [`VEHICLE_COLUMNS`].
+pub const CSV_HEADER_VEHICLES: &str = "run,rotor,loss_pct,kind,fault_time,allocation,mass_scale,inertia_scale,noise,gains,motor_tau,seed,outcome,crash_time,reason,tracking_kept,peak_z,peak_phi,peak_theta,peak_psi,rms_z,rms_phi,rms_theta,rms_psi,settling_z,settling_phi,settling_theta,settling_psi,saturated_time,max_rotor_speed,simulated_time,vehicle,motor_tau_scale,profile,peak_all_z,peak_all_phi,peak_all_theta,peak_all_psi";
+
+fn record<R: Serialize>(row: &R) -> String {
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
     // Serialising plain numbers, strings and options cannot fail.
     w.serialize(row).expect("a run row serialises");
     String::from_utf8(w.into_inner().expect("in-memory writer")).expect("UTF-8 CSV")
+}
+
+/// One CSV line (with its newline). Numbers in Rust's shortest round-trip form, so reading the
+/// file back gives the same values (merge and report depend on that).
+pub fn csv_line(row: &RunRow) -> String {
+    let mut line = record(row);
+    if let Some(v) = &row.vehicle {
+        line.pop();
+        line.push(',');
+        line.push_str(&record(v));
+    }
+    line
 }
 
 /// Reads `runs.csv` rows.
@@ -138,16 +155,46 @@ pub fn for_each_row(path: &Path, mut f: impl FnMut(RunRow)) -> Result<usize, Cam
         .iter()
         .collect::<Vec<_>>()
         .join(",");
-    if header != CSV_HEADER {
-        return err(format!(
-            "{}: not a campaign runs.csv (header differs from this version's)",
-            path.display()
-        ));
-    }
+    let with_vehicles = match header.as_str() {
+        CSV_HEADER => false,
+        CSV_HEADER_VEHICLES => true,
+        _ => {
+            return err(format!(
+                "{}: not a campaign runs.csv (header differs from this version's)",
+                path.display()
+            ))
+        }
+    };
+    let common: csv::StringRecord = CSV_HEADER.split(',').collect();
+    let extra: csv::StringRecord = VEHICLE_COLUMNS.split(',').collect();
     let mut n = 0;
-    for (i, row) in r.deserialize().enumerate() {
-        f(row.map_err(|e| CampaignError(format!("{} row {}: {e}", path.display(), i + 2)))?);
+    for (i, rec) in r.records().enumerate() {
+        let at = |e: csv::Error| CampaignError(format!("{} row {}: {e}", path.display(), i + 2));
+        let rec = rec.map_err(at)?;
+        let row: RunRow = if with_vehicles {
+            let head: csv::StringRecord = rec.iter().take(common.len()).collect();
+            let tail: csv::StringRecord = rec.iter().skip(common.len()).collect();
+            let mut row: RunRow = head.deserialize(Some(&common)).map_err(at)?;
+            row.vehicle = Some(tail.deserialize(Some(&extra)).map_err(at)?);
+            row
+        } else {
+            rec.deserialize(Some(&common)).map_err(at)?
+        };
+        f(row);
         n += 1;
     }
     Ok(n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_vehicle_header_is_the_common_one_and_the_extra_columns() {
+        assert_eq!(
+            CSV_HEADER_VEHICLES,
+            format!("{CSV_HEADER},{VEHICLE_COLUMNS}")
+        );
+    }
 }

@@ -2,6 +2,7 @@
 
 use super::rows::{RunOutcome, RunRow};
 use super::spec::{FaultSweep, RunParams};
+use super::vehicles::VehicleColumns;
 use crate::metrics::response;
 use cosim::{Outcome, Sample};
 use fmi_import::Fmu;
@@ -15,6 +16,7 @@ struct Meter {
     count: usize,
     sum_sq: [f64; 4],
     peak: [f64; 4],
+    peak_all: [f64; 4],
     last_outside: [Option<f64>; 4],
     outside_now: [bool; 4],
     saturated_steps: usize,
@@ -32,6 +34,7 @@ impl Meter {
             count: 0,
             sum_sq: [0.0; 4],
             peak: [0.0; 4],
+            peak_all: [0.0; 4],
             last_outside: [None; 4],
             outside_now: [false; 4],
             saturated_steps: 0,
@@ -50,6 +53,7 @@ impl Meter {
                 e = ftsta_control::wrap_to_pi(e);
             }
             let a = e.abs();
+            self.peak_all[i] = self.peak_all[i].max(a);
             if in_window {
                 self.sum_sq[i] += e * e;
                 self.peak[i] = self.peak[i].max(a);
@@ -107,6 +111,7 @@ fn params_row(p: &RunParams) -> RunRow {
         saturated_time: 0.0,
         max_rotor_speed: 0.0,
         simulated_time: 0.0,
+        vehicle: None,
     }
 }
 
@@ -150,6 +155,19 @@ pub fn run_one(campaign: &FaultSweep, fmu: &Fmu, p: &RunParams) -> RunRow {
     row.simulated_time = simulated;
     row.saturated_time = meter.saturated_steps as f64 * h;
     row.max_rotor_speed = meter.max_speed;
+    if let Some(v) = p.vehicle.and_then(|i| campaign.vehicle_variant(i)) {
+        let ran = meter.last_t >= 0.0;
+        let peak = |i: usize| ran.then_some(meter.peak_all[i]);
+        row.vehicle = Some(VehicleColumns {
+            vehicle: v.stem.clone(),
+            motor_tau_scale: v.motor_tau_scale,
+            profile: v.profile,
+            peak_all_z: peak(0),
+            peak_all_phi: peak(1),
+            peak_all_theta: peak(2),
+            peak_all_psi: peak(3),
+        });
+    }
     if meter.count > 0 {
         let n = meter.count as f64;
         let rms = meter.sum_sq.map(|s| (s / n).sqrt());

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use fmi_schema::fmi2::Causality;
 use serde::{Deserialize, Serialize};
 
+use super::vehicles::{Profile, VehicleAxes, VehicleDetails, VehicleFields, VehicleVariant};
 use super::{err, CampaignError};
 use cosim::contract::{Allocation, StartValue};
 use cosim::scenario::{step_count, Scenario, CHANNELS};
@@ -86,6 +87,25 @@ pub struct SweepSpec {
     /// Monte Carlo: repeat every grid point with fresh random draws [default: none].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub monte_carlo: Option<MonteCarlo>,
+    /// Vehicle files, relative to the campaign file: each run's controller model and plant
+    /// from one of them, as a scenario's `vehicle =` gives them [default: the base's vehicle].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub vehicles: Vec<PathBuf>,
+    /// Factors in (0, 10) on each vehicle's motor time constants, the plant's motors and the
+    /// controller's `estimator.motor_time_constant` alike [default: 1] (needs `vehicles`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub motor_time_constant_scale: Vec<f64>,
+    /// `ideal` and/or `realistic` ([`Profile`]) [default: ideal] (needs `vehicles`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub profiles: Vec<Profile>,
+    /// The scenario the realistic profile takes its sensor noise, computation delay and true
+    /// vehicle factors from, relative to the campaign file (needed with `realistic`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub realistic_profile: Option<PathBuf>,
+    /// Sets the total-loss mode's entry threshold to each vehicle's hover limit, 1/(T/W) of
+    /// the model, so that beyond it the total-loss mode takes over [default: false].
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub total_loss_at_hover_limit: bool,
 }
 
 /// Monte Carlo draws: every point of the grid is run `draws` times, each run with its own
@@ -210,6 +230,8 @@ pub struct RunParams {
     pub gains: usize,
     /// The plant's motor time constant, s (`None`: the base scenario's motors).
     pub motor_time_constant: Option<f64>,
+    /// Index of the run's (vehicle, motor factor, profile) variant (`None`: no vehicle axes).
+    pub vehicle: Option<usize>,
     /// Sensor-noise seed of this run.
     pub seed: u64,
 }
@@ -229,6 +251,7 @@ pub struct FaultSweep {
     noise: Vec<SensorNoise>,
     gains: Vec<BTreeMap<String, f64>>,
     motors: Vec<Option<f64>>,
+    vehicles: Option<VehicleAxes>,
     /// Hash of the definition (campaign and base scenario), to check shards belong together.
     pub hash: String,
 }
@@ -400,6 +423,35 @@ impl FaultSweep {
         } else {
             s.motor_time_constant.iter().map(|&t| Some(t)).collect()
         };
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let vehicles = VehicleAxes::new(
+            &VehicleFields {
+                vehicles: &s.vehicles,
+                tau_scales: &s.motor_time_constant_scale,
+                profiles: &s.profiles,
+                realistic_profile: s.realistic_profile.as_deref(),
+                total_loss_at_hover_limit: s.total_loss_at_hover_limit,
+            },
+            &base,
+            dir,
+        )
+        .map_err(|(f, m)| bad(&f, m))?;
+        if vehicles.is_some() {
+            // Both would overwrite what a vehicle's profile sets.
+            for (name, used) in [
+                ("sensor_noise", !s.sensor_noise.is_empty()),
+                ("motor_time_constant", !s.motor_time_constant.is_empty()),
+            ] {
+                if used {
+                    return Err(bad(
+                        &format!("sweep.{name}"),
+                        "not with `sweep.vehicles`: the profile sets the noise and \
+                         `motor_time_constant_scale` the vehicle's motors"
+                            .into(),
+                    ));
+                }
+            }
+        }
         let noise = if s.sensor_noise.is_empty() {
             vec![base.file.plant.sensor_noise]
         } else {
@@ -440,12 +492,18 @@ impl FaultSweep {
                 .map_or("campaign".into(), |s| s.to_string_lossy().into_owned())
         });
         // The definition as resolved: the campaign, the base scenario as loaded and the plant.
-        let definition = serde_json::json!({
+        let mut definition = serde_json::json!({
             "campaign": &file,
             "base": &base.file,
             "plant": plant.name(),
             "levels": &levels,
         });
+        if let Some(v) = &vehicles {
+            // What the vehicle files resolved to belongs to the definition too.
+            let files: Vec<&cosim::scenario::ScenarioFile> =
+                v.scenarios.iter().map(|s| &s.file).collect();
+            definition["vehicles"] = serde_json::json!(files);
+        }
         let hash = format!("{:016x}", fnv1a(definition.to_string().as_bytes()));
         Ok(FaultSweep {
             name,
@@ -456,6 +514,7 @@ impl FaultSweep {
             noise,
             gains,
             motors,
+            vehicles,
             hash,
         })
     }
@@ -473,6 +532,7 @@ impl FaultSweep {
             * s.rotors.len()
             * self.levels.len()
             * self.motors.len()
+            * self.vehicles.as_ref().map_or(1, VehicleAxes::len)
             * s.monte_carlo.map_or(1, |m| m.draws)
     }
 
@@ -482,7 +542,8 @@ impl FaultSweep {
     }
 
     /// The parameters of run `index` (loss level varies fastest, then rotor, allocation, kind,
-    /// fault time, inertia, mass, noise, gains).
+    /// fault time, inertia, mass, noise, gains, motor time constant, profile, motor factor,
+    /// vehicle).
     pub fn params(&self, index: usize) -> RunParams {
         let s = &self.file.sweep;
         let mut digits = IndexDigits(index);
@@ -497,6 +558,12 @@ impl FaultSweep {
         let noise = take(self.noise.len());
         let gains = take(self.gains.len());
         let motor = take(self.motors.len());
+        let vehicle = self.vehicles.as_ref().map(|v| {
+            let profile = take(v.profiles.len());
+            let scale = take(v.tau_scales.len());
+            let which = take(v.count);
+            (which * v.tau_scales.len() + scale) * v.profiles.len() + profile
+        });
         let seed = run_seed(self.file.seed, index);
         let (mut mass_scale, mut inertia_scale) = (s.mass_scale[mass], s.inertia_scale[inertia]);
         if let Some(mc) = &s.monte_carlo {
@@ -524,6 +591,7 @@ impl FaultSweep {
             noise,
             gains,
             motor_time_constant: self.motors[motor],
+            vehicle,
             seed,
         }
     }
@@ -531,7 +599,10 @@ impl FaultSweep {
     /// The scenario of one run: the base with the run's fault, allocation, mismatch, noise,
     /// seed and parameter overrides.
     pub fn scenario(&self, p: &RunParams) -> Scenario {
-        let mut sc = self.base.clone();
+        let mut sc = match (p.vehicle, &self.vehicles) {
+            (Some(i), Some(v)) => v.scenarios[i].clone(),
+            _ => self.base.clone(),
+        };
         sc.name = format!("{}-{}", self.name, p.index);
         let f = &mut sc.file;
         f.plant.faults = vec![FaultEvent {
@@ -552,7 +623,9 @@ impl FaultSweep {
         v.inertia_x *= p.inertia_scale;
         v.inertia_y *= p.inertia_scale;
         v.inertia_z *= p.inertia_scale;
-        f.plant.sensor_noise = self.noise[p.noise];
+        if p.vehicle.is_none() {
+            f.plant.sensor_noise = self.noise[p.noise];
+        }
         if let Some(t) = p.motor_time_constant {
             f.plant.motor = if t == 0.0 {
                 MotorModel::Ideal
@@ -607,7 +680,22 @@ impl FaultSweep {
             gains_variants: self.gains.clone(),
             monte_carlo: self.file.sweep.monte_carlo,
             limits: envelope::limits(&b.file.plant.params, b.reference_trajectory()),
+            vehicles: self.vehicles.as_ref().map(|v| v.details.clone()),
         }
+    }
+
+    /// The header line of its runs.csv (with the vehicle columns when it sweeps vehicles).
+    pub(crate) fn csv_header(&self) -> &'static str {
+        if self.vehicles.is_some() {
+            super::rows::CSV_HEADER_VEHICLES
+        } else {
+            super::rows::CSV_HEADER
+        }
+    }
+
+    /// The vehicle variant `i`'s description.
+    pub(crate) fn vehicle_variant(&self, i: usize) -> Option<&VehicleVariant> {
+        self.vehicles.as_ref()?.details.variants.get(i)
     }
 }
 
@@ -635,6 +723,9 @@ pub struct SweepDetails {
     pub monte_carlo: Option<MonteCarlo>,
     /// The physical limits of the scenario (see [`envelope::limits`]).
     pub limits: envelope::Limits,
+    /// Per vehicle variant, with `sweep.vehicles`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicles: Option<VehicleDetails>,
 }
 
 /// Deserialises a campaign file's table into its kind's struct; the error names the field.

@@ -16,6 +16,7 @@ use cosim::scenario::CHANNELS;
 mod detection;
 mod heatmap;
 mod total_loss;
+mod vehicles;
 
 pub use heatmap::heat_maps;
 
@@ -54,7 +55,7 @@ fn mode_name(a: Allocation) -> &'static str {
 
 /// Largest loss L of the grid such that `ok` holds at every level ≤ L (None if not at the
 /// lowest level); rows must be one rotor's, any order.
-fn contiguous_max(rows: &[&RunRow], ok: impl Fn(&RunRow) -> bool) -> Option<f64> {
+pub(super) fn contiguous_max(rows: &[&RunRow], ok: impl Fn(&RunRow) -> bool) -> Option<f64> {
     let mut sorted: Vec<&&RunRow> = rows.iter().collect();
     sorted.sort_by(|a, b| a.loss_pct.total_cmp(&b.loss_pct));
     let mut best = None;
@@ -70,7 +71,7 @@ fn contiguous_max(rows: &[&RunRow], ok: impl Fn(&RunRow) -> bool) -> Option<f64>
 
 /// The largest grid level at which every row of that level and of every lower level passes
 /// `ok` (`None`: not even the lowest).
-fn all_pass_up_to(rows: &[&RunRow], ok: impl Fn(&RunRow) -> bool) -> Option<f64> {
+pub(super) fn all_pass_up_to(rows: &[&RunRow], ok: impl Fn(&RunRow) -> bool) -> Option<f64> {
     let mut levels: Vec<f64> = distinct(rows.iter().map(|r| r.loss_pct));
     levels.sort_by(f64::total_cmp);
     let mut best = None;
@@ -135,7 +136,7 @@ pub(super) fn saturation(fractions: impl Iterator<Item = f64>) -> String {
     format!("{:.1} / {:.1}", 100.0 * sum / n as f64, 100.0 * max)
 }
 
-fn pct(v: Option<f64>) -> String {
+pub(super) fn pct(v: Option<f64>) -> String {
     v.map_or("—".into(), |x| format!("{x}"))
 }
 
@@ -286,6 +287,10 @@ pub(crate) fn write_report(out: &Path, m: &Manifest, csv: &Path) -> Result<(), C
     let (name, md) = match &m.details {
         Details::Sweep(d) if d.monte_carlo.is_some() => {
             ("envelope.md", monte_carlo_report(m, d, csv)?)
+        }
+        Details::Sweep(d) if d.vehicles.is_some() => {
+            // The heat maps' rotor × loss grid holds one vehicle; the tables say it per vehicle.
+            ("envelope.md", vehicles::report(m, d, &read_rows(csv)?))
         }
         Details::Sweep(d) => {
             let rows = read_rows(csv)?;
