@@ -201,7 +201,15 @@ mod tests {
         // I·(φ̈, θ̈, ψ̈) at φ = θ = 0, so every vehicle figure (m, l, I, K_f, K_m, Ω_max) enters.
         let p = f450();
         let samples: Vec<(f64, TrajectorySample)> = vec![
-            (0.0, [[2.0, 0.0, 0.0]; 4]),
+            (
+                0.0,
+                [
+                    [2.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.0],
+                ],
+            ),
             (
                 1.0,
                 [

@@ -1,13 +1,16 @@
 //! A sweep over vehicle files: a tiny campaign (2 vehicles × 1 rotor × 2 loss levels × both
 //! profiles, 1.5 s) parses, runs, writes the vehicle columns, and its report's limits are
-//! `envelope::limits` computed here directly from the vehicle figures; bad vehicle axes are
+//! `envelope::limits` computed here directly from the vehicle figures, and two shards merged
+//! give the same files; bad vehicle axes are
 //! refused by field name and allowed range.
 
 use std::path::{Path, PathBuf};
 
 use rapier_plant::campaign::manifest::Details;
 use rapier_plant::campaign::vehicles::Profile;
-use rapier_plant::campaign::{read_rows, sweep, Campaign, Manifest, CSV_HEADER_VEHICLES};
+use rapier_plant::campaign::{
+    merge, read_rows, sweep, Campaign, Manifest, Shard, CSV_HEADER_VEHICLES,
+};
 
 use cosim::scenario::Scenario;
 use quadrotor_plant::envelope;
@@ -24,6 +27,7 @@ fn campaign_text(extra: &str) -> String {
 name = "tiny-vehicles"
 base = "{}"
 duration = {DURATION}
+transient = 0.5   # s: the 2 s default does not fit a 1.5 s run
 seed = 7
 [sweep]
 rotors = [4]
@@ -110,6 +114,32 @@ fn a_tiny_vehicle_campaign_runs_and_reports_the_limits_of_each_vehicle() {
     let variants = &d.vehicles.as_ref().expect("vehicle details").variants;
     assert_eq!(variants.len(), 4);
     let report = std::fs::read_to_string(out.join("envelope.md")).unwrap();
+
+    // Two shards merged give the same bytes (the vehicle columns' header included).
+    let fmu = load_fmu();
+    let dirs: Vec<PathBuf> = (1..=2)
+        .map(|k| {
+            let d = tmp.path().join(format!("shard{k}"));
+            sweep(
+                &c,
+                &fmu,
+                &d,
+                Some(1),
+                Some(Shard { index: k, count: 2 }),
+                false,
+            )
+            .unwrap();
+            d
+        })
+        .collect();
+    let merged = tmp.path().join("merged");
+    assert_eq!(merge(&dirs, &merged).unwrap(), 8);
+    for f in ["runs.csv", "envelope.md", "campaign.json"] {
+        assert!(
+            std::fs::read(out.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
+            "{f} differs between the plain run and 2 shards merged"
+        );
+    }
     for (i, v) in variants.iter().enumerate() {
         let file = ["ar-drone-2.toml", "f450.toml"][i / 2];
         let f = if v.profile == Profile::Realistic {

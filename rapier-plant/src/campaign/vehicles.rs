@@ -61,7 +61,7 @@ impl RealisticSettings {
         RealisticSettings {
             sensor_noise: sc.file.plant.sensor_noise,
             computation_delay_steps: sc.file.plant.computation_delay_steps,
-            delay_steps: sc.file.parameters.get("actuator.delay_steps").cloned(),
+            delay_steps: sc.file.parameters.get("actuator.delay_steps").copied(),
             mismatch: sc.file.true_vehicle.unwrap_or_default(),
         }
     }
@@ -115,7 +115,7 @@ pub(crate) struct VehicleAxes {
     pub tau_scales: Vec<f64>,
     /// Profiles.
     pub profiles: Vec<Profile>,
-    /// Vehicles, as loaded.
+    /// Number of vehicle files.
     pub count: usize,
     /// One scenario per variant, index `(vehicle · factors + factor) · profiles + profile`.
     pub scenarios: Vec<Scenario>,
@@ -300,10 +300,8 @@ fn variant(
             for (name, v) in noise_parameters(&r.sensor_noise) {
                 f.parameters.insert(name.into(), StartValue::Real(v));
             }
-            match &r.delay_steps {
-                Some(v) => f
-                    .parameters
-                    .insert("actuator.delay_steps".into(), v.clone()),
+            match r.delay_steps {
+                Some(v) => f.parameters.insert("actuator.delay_steps".into(), v),
                 None => f.parameters.remove("actuator.delay_steps"),
             };
             f.plant.sensor_noise = r.sensor_noise;
