@@ -521,6 +521,33 @@ impl RelaxedHoverController {
         out
     }
 
+    /// Torques along a and b (N·m) that rotor speeds `speeds` make with effectiveness
+    /// `k_live` (the lost rotor makes none): τ_a = l·(f₊ − f₋) of the side pair, τ_b = l·f_o.
+    fn torque_from_speeds(&self, speeds: &[f64; 4], k_live: &[f64; 4]) -> (f64, f64) {
+        let p = &self.params;
+        let (a, b) = (self.arm, [-self.arm[1], self.arm[0]]);
+        let (mut ta, mut tb) = (0.0, 0.0);
+        for (i, rotor) in self.geometry.rotors.iter().enumerate() {
+            let k = if i == self.lost_rotor || !k_live[i].is_finite() {
+                0.0
+            } else {
+                k_live[i].clamp(0.0, 1.0)
+            };
+            let w = if speeds[i].is_finite() {
+                speeds[i]
+            } else {
+                0.0
+            };
+            let f = k * p.thrust_coefficient * w * w;
+            // Moment of a thrust f along body z at (x, y): (y·f, −x·f, 0).
+            let [x, y, _] = rotor.position;
+            let (mx, my) = (y * f, -x * f);
+            ta += a[0] * mx + a[1] * my;
+            tb += b[0] * mx + b[1] * my;
+        }
+        (ta, tb)
+    }
+
     /// Two-rotor mode: the rotor speed commands `omega_cmd` passed through a first-order lag
     /// with time constant max(0, T − τ), T = [`PAIR_COMMAND_LAG`], τ = `motor_time_constant`
     /// (the controller's motor model), so that command lag plus motor lag is at least T;
@@ -554,10 +581,8 @@ impl RelaxedHoverController {
         out
     }
 
-    /// One step: rotor commands from the measurements and the target; `k_live` is the
-    /// effectiveness of the rotors (the lost one is taken as 0 whatever it says; 0 on the
-    /// opposite rotor too flies on the side pair alone, two opposing rotors lost); advances
-    /// `state` by `dt`.
+    /// One step with ideal motors: [`RelaxedHoverController::step_with_motor_lag`] with a
+    /// motor time constant of 0.
     pub fn step(
         &self,
         m: &Measurements,
@@ -565,6 +590,24 @@ impl RelaxedHoverController {
         k_live: &[f64; 4],
         state: &mut RelaxedHoverState,
         dt: f64,
+    ) -> RelaxedHoverCommand {
+        self.step_with_motor_lag(m, target, k_live, state, dt, 0.0)
+    }
+
+    /// One step: rotor commands from the measurements and the target; `k_live` is the
+    /// effectiveness of the rotors (the lost one is taken as 0 whatever it says; 0 on the
+    /// opposite rotor too flies on the side pair alone, two opposing rotors lost);
+    /// `motor_time_constant` τ (s, ≥ 0; the controller's first-order motor model) sets the
+    /// horizon over which the rate loop predicts the body rates (see the crate docs, "Late
+    /// entry with motor lag"); advances `state` by `dt`.
+    pub fn step_with_motor_lag(
+        &self,
+        m: &Measurements,
+        target: &HoverTarget,
+        k_live: &[f64; 4],
+        state: &mut RelaxedHoverState,
+        dt: f64,
+        motor_time_constant: f64,
     ) -> RelaxedHoverCommand {
         let p = &self.params;
         let c = &self.config;
@@ -645,26 +688,63 @@ impl RelaxedHoverController {
         // written along a (towards the lost rotor) and b = e_z × a. The live rotors give τ_a of
         // either sign (the two side rotors) but τ_b = l·f_o ≥ 0 only (the opposite rotor):
         // Euler's equation along b, I_b ω̇_b = τ_b − ω_a·G with G = (I_a − I_z)·r − h, can
-        // only be driven the other way through the gyroscopic term, by the rate ω_a. So when
-        // the b-rate loop asks for a τ_b below zero — typically on entry from a state the
-        // four-rotor law left rolling towards the lost rotor — the a-rate target becomes the
-        // ω_a that makes that torque with τ_b = 0 (bounded, as G passes through zero during
-        // spin-up), and the axis target waits until the b-rate is under control.
+        // only be driven the other way through the gyroscopic term, by the rate ω_a.
         let h = p.rotor_inertia * self.geometry.net_rotor_speed(&m.rotor_speeds);
         let (a, b) = (self.arm, [-self.arm[1], self.arm[0]]);
         let (ia, ib) = (self.inertia_a, self.inertia_b);
         let iz = p.inertia_z;
         let w_a = a[0] * w[0] + a[1] * w[1];
         let w_b = b[0] * w[0] + b[1] * w[1];
-        let mut wa_des = a[0] * p_des + a[1] * q_des;
-        let wb_des = b[0] * p_des + b[1] * q_des;
         let g_b = (ia - iz) * r - h;
         let g_a = (iz - ib) * r + h;
+        // Motor lag (crate docs, eqs. (L1)–(L3)): the torque the rotors make now, from their
+        // measured speeds, keeps acting while the motors follow a new command, so the rates fed
+        // back are those one motor time constant ahead, ω̂ = ω + τ·ω̇(measured speeds). With
+        // τ = 0 this is ω itself.
+        // The two-rotor mode keeps the measured rates and the switching rule below: it has no
+        // τ_b at all, and its own command lag (see `pair_command_lag`).
+        let tau_m = if pair_lost {
+            0.0
+        } else {
+            motor_time_constant.max(0.0)
+        };
+        let (w_a, w_b) = if tau_m > 0.0 {
+            let (ta, tb) = self.torque_from_speeds(&m.rotor_speeds, k_live);
+            (
+                w_a + tau_m * (ta - w_b * g_a) / ia,
+                w_b + tau_m * (tb - w_a * g_b) / ib,
+            )
+        } else {
+            (w_a, w_b)
+        };
+        let wa_axis = a[0] * p_des + a[1] * q_des;
+        let wb_des = b[0] * p_des + b[1] * q_des;
         let wbdot = c.rate_gain * (wb_des - w_b);
-        if ib * wbdot + w_a * g_b < 0.0 && g_b.abs() > 1e-9 {
+        // The a-rate target is the axis loop's, limited to the half-line of ω_a on which the
+        // b-rate loop needs no negative τ_b (eq. (L4)): I_b·ω̇_b,des + ω_a·G ≥ 0. Where the
+        // limit cuts, the gyroscopic moment of the limited ω_a brakes the b-rate instead —
+        // typically on entry from a state the four-rotor law left rolling towards the lost
+        // rotor. The limit moves with the state, not with a switch, so the target has no jumps
+        // the motors would have to follow; it is bounded by MAX_RECOVERY_RATE (G passes
+        // through zero during spin-up, where the ω_a needed grows without bound).
+        let wa_des = if pair_lost {
+            // Two rotors lost: the target becomes the braking rate while the b-rate needs
+            // braking now (the rule the mode was measured with).
+            if ib * wbdot + w_a * g_b < 0.0 && g_b.abs() > 1e-9 {
+                (-ib * wbdot / g_b).clamp(-MAX_RECOVERY_RATE, MAX_RECOVERY_RATE)
+            } else {
+                wa_axis
+            }
+        } else if g_b.abs() > 1e-9 {
             let needed = -ib * wbdot / g_b;
-            wa_des = needed.clamp(-MAX_RECOVERY_RATE, MAX_RECOVERY_RATE);
-        }
+            if g_b < 0.0 {
+                wa_axis.min(needed.max(-MAX_RECOVERY_RATE))
+            } else {
+                wa_axis.max(needed.min(MAX_RECOVERY_RATE))
+            }
+        } else {
+            wa_axis
+        };
         let tau_a = ia * c.rate_gain * (wa_des - w_a) + w_b * g_a;
         // The opposite rotor cannot pull: τ_b below 0 is cut here, so that the allocator does
         // not scale τ_a down with it (its roll/pitch factor is common to both).

@@ -393,7 +393,14 @@ impl Supervisor {
         if state.lost_pair {
             k[(j + 2) % 4] = 0.0;
         }
-        let mut cmd = rh.step(&inputs.measurements, &target, &k, &mut state.relaxed, dt);
+        let mut cmd = rh.step_with_motor_lag(
+            &inputs.measurements,
+            &target,
+            &k,
+            &mut state.relaxed,
+            dt,
+            motor_time_constant,
+        );
         if state.lost_pair {
             cmd.omega_cmd = rh.pair_command_lag(
                 &cmd.omega_cmd,
