@@ -697,7 +697,7 @@ impl RelaxedHoverController {
         let w_b = b[0] * w[0] + b[1] * w[1];
         let g_b = (ia - iz) * r - h;
         let g_a = (iz - ib) * r + h;
-        // Motor lag (crate docs, eqs. (L1)–(L3)): the torque the rotors make now, from their
+        // Motor lag (crate docs, eqs. (R1)–(R3)): the torque the rotors make now, from their
         // measured speeds, keeps acting while the motors follow a new command, so the rates fed
         // back are those one motor time constant ahead, ω̂ = ω + τ·ω̇(measured speeds). With
         // τ = 0 this is ω itself.
@@ -721,7 +721,7 @@ impl RelaxedHoverController {
         let wb_des = b[0] * p_des + b[1] * q_des;
         let wbdot = c.rate_gain * (wb_des - w_b);
         // The a-rate target is the axis loop's, limited to the half-line of ω_a on which the
-        // b-rate loop needs no negative τ_b (eq. (L4)): I_b·ω̇_b,des + ω_a·G ≥ 0. Where the
+        // b-rate loop needs no negative τ_b (eq. (R4)): I_b·ω̇_b,des + ω_a·G ≥ 0. Where the
         // limit cuts, the gyroscopic moment of the limited ω_a brakes the b-rate instead —
         // typically on entry from a state the four-rotor law left rolling towards the lost
         // rotor. The limit moves with the state, not with a switch, so the target has no jumps
@@ -800,7 +800,9 @@ const PAIR_COMMAND_LAG: f64 = 0.025;
 /// Largest a-rate the recovery of the b-rate may ask for, rad/s: near the spin rate where the
 /// gyroscopic coefficient G passes through zero the ω_a that would be needed grows without bound.
 /// 3 rad/s measured best of 3, 6, 10, 15 on the delayed-detection runs (campaign
-/// `total-loss.toml`, k_ext 50–200 ms late); larger values tilt the axis further during recovery.
+/// `total-loss.toml`, k_ext 50–200 ms late) with the earlier switching rule, and of 3, 6, 10
+/// with the limit of eq. (R4) (344, 336, 304 of 480 runs meeting every target); larger values
+/// tilt the axis further during recovery.
 const MAX_RECOVERY_RATE: f64 = 3.0;
 
 /// Bound on the altitude integral, m·s: with k_i = 2/s³ it can supply 1 m/s² (a 10 % mass error).

@@ -5,7 +5,7 @@
 
 use ftsta_control::allocation::AllocationMode;
 use ftsta_control::position::{HorizontalReference, OuterLoop};
-use ftsta_control::relaxed_hover::equilibrium;
+use ftsta_control::relaxed_hover::{equilibrium, RelaxedHoverConfig};
 use ftsta_control::supervisor::{FlightMode, Supervisor, SupervisorConfig, SupervisorState};
 use ftsta_control::{ControllerConfig, ControllerInputs, FlightController, VehicleParams};
 
@@ -120,11 +120,14 @@ struct Trace {
 /// Flies `duration` s at 1 kHz holding (x, y, z) = (0, 0, 2) m with the position loop;
 /// `lost` (index) loses all thrust from `fault_time` on; ideal motors; constant world force.
 fn fly(lost: Option<usize>, fault_time: f64, gamma: f64, force: [f64; 3], duration: f64) -> Trace {
-    fly_detected(lost, fault_time, gamma, force, duration, None, false)
+    fly_detected(lost, fault_time, gamma, force, duration, None, false, 0.0)
 }
 
 /// As [`fly`]; with `k_ext_delay` = Some(d) the loss is not read from the rotor speeds but
-/// handed over as k_ext = 0 (allocation 2) d seconds after the fault.
+/// handed over as k_ext = 0 (allocation 2) d seconds after the fault; `with_opposite` loses the
+/// opposite rotor too; `assumed_yaw_damping` is the γ the loss mode assumes
+/// (`total_loss.yaw_damping`, default 0).
+#[allow(clippy::too_many_arguments)]
 fn fly_detected(
     lost: Option<usize>,
     fault_time: f64,
@@ -133,6 +136,7 @@ fn fly_detected(
     duration: f64,
     k_ext_delay: Option<f64>,
     with_opposite: bool,
+    assumed_yaw_damping: f64,
 ) -> Trace {
     let p = VehicleParams::default();
     let mut config = ControllerConfig::default();
@@ -143,6 +147,10 @@ fn fly_detected(
     let sup = Supervisor::new(
         SupervisorConfig {
             outer_loop: OuterLoop::Position,
+            relaxed: RelaxedHoverConfig {
+                yaw_damping: assumed_yaw_damping,
+                ..RelaxedHoverConfig::default()
+            },
             ..SupervisorConfig::default()
         },
         &p,
@@ -266,7 +274,7 @@ fn rotor_4_lost_and_reported_50_ms_late_is_recovered() {
     // brake that through the gyroscopic term. Targets of the total-loss campaign: altitude
     // within 0.3 m from 3 s after the loss, excursion ≤ 2 m, ≤ 0.5 m from 8 s after.
     let (tf, gamma) = (1.0, 2.75e-3);
-    let tr = fly_detected(Some(3), tf, gamma, [0.0; 3], 10.0, Some(0.05), false);
+    let tr = fly_detected(Some(3), tf, gamma, [0.0; 3], 10.0, Some(0.05), false, 0.0);
     let entered = tr.t[tr
         .mode
         .iter()
@@ -289,6 +297,40 @@ fn rotor_4_lost_and_reported_50_ms_late_is_recovered() {
 }
 
 #[test]
+fn rotor_1_lost_and_reported_200_ms_late_is_recovered() {
+    // 200 ms of the unaware four-rotor law leave the vehicle rolling fast towards rotor 1, far
+    // beyond what the gyroscopic braking stops at once; the a-rate target, limited continuously
+    // to what the one-sided b-torque can hold (crate docs (R4)), must not chatter between the
+    // axis loop and the braking rate. Targets of the total-loss campaign: airborne, altitude
+    // within 0.3 m from 3 s after the loss, excursion ≤ 2 m, ≤ 0.5 m from 8 s after. (With the
+    // switching target of the earlier law the excursion reached 5.9 m.)
+    let (tf, gamma) = (0.5, 2.75e-3);
+    let tr = fly_detected(Some(0), tf, gamma, [0.0; 3], 10.0, Some(0.2), false, gamma);
+    let entered = tr.t[tr
+        .mode
+        .iter()
+        .position(|&m| m != FlightMode::Normal)
+        .expect("mode entered")];
+    assert!(
+        (entered - (tf + 0.2)).abs() < 1.5e-3,
+        "entered at {entered}"
+    );
+    let mut worst: f64 = 0.0;
+    for (t, b) in tr.t.iter().zip(&tr.body) {
+        assert!(b.p[2] > 0.0, "t {t}: on the ground, z {}", b.p[2]);
+        let d = b.p[0].hypot(b.p[1]);
+        worst = worst.max(d);
+        if *t > tf + 3.0 {
+            assert!((b.p[2] - 2.0).abs() < 0.3, "t {t}: z {}", b.p[2]);
+        }
+        if *t > tf + 8.0 {
+            assert!(d < 0.5, "t {t}: excursion {d}");
+        }
+    }
+    assert!(worst < 2.0, "excursion {worst} m");
+}
+
+#[test]
 fn two_opposing_rotors_lost_enter_the_two_rotor_mode_and_hold_altitude_and_position() {
     // Rotors 1 and 3 stop at 1 s; detected from the rotor speeds; ideal motors (this rigid body),
     // so the mode's command lag is on. Checked against the targets of this case: entry within
@@ -297,7 +339,7 @@ fn two_opposing_rotors_lost_enter_the_two_rotor_mode_and_hold_altitude_and_posit
     // the order of the equilibrium κ m g/γ (the tilt schedule leans the axis, which changes
     // the balance: within 25 %).
     let (tf, gamma) = (1.0, 2.75e-3);
-    let tr = fly_detected(Some(0), tf, gamma, [0.0; 3], 10.0, None, true);
+    let tr = fly_detected(Some(0), tf, gamma, [0.0; 3], 10.0, None, true, 0.0);
     let i = tr
         .mode
         .iter()

@@ -129,6 +129,51 @@ fn a_total_loss_campaign_sharded_in_3_and_merged_equals_the_plain_run() {
     assert!(md.contains("6 runs:"), "{md}");
 }
 
+/// Rotor 2 lost at 0.5 s in position hold, k_ext handed over 50 ms late, 25 ms motors, no yaw
+/// damping, RK4 plant, 4 s: a cell of the total-loss campaign. Before the relaxed-hover rate loop
+/// accounted for the motor lag (crate docs of ftsta-control, (R1)–(R4)) this run reached the
+/// ground 1.2 s after the loss.
+#[test]
+fn rotor_2_lost_and_reported_50_ms_late_with_25_ms_motors_is_survived() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("late-loss.toml");
+    let text = format!(
+        r#"
+kind = "total-loss"
+name = "late-loss"
+base = "{}"
+duration = 4.0
+[sweep]
+rotors = [2]
+fault_times = [0.5]
+speed_detection = false
+detection_delay = [0.05]
+motor_time_constant = [0.025]
+yaw_damping = [0.0]
+outer_loop = [1]
+plants = ["ode"]
+"#,
+        repo().join("scenarios/total-loss-hover.toml").display()
+    );
+    std::fs::write(&path, text).unwrap();
+    let c = Campaign::load(&path, None).expect("valid campaign");
+    assert_eq!(c.len(), 1);
+    let out = tmp.path().join("out");
+    sweep(&c, &fmu(), &out, Some(1), None, false).unwrap();
+    let mut r = csv::Reader::from_path(out.join("runs.csv")).unwrap();
+    let header = r.headers().unwrap().clone();
+    let rec = r.records().next().unwrap().unwrap();
+    let get = |name: &str| &rec[header.iter().position(|h| h == name).unwrap()];
+    // The campaign's own targets within this run: no crash; altitude within 0.3 m from 3 s
+    // after the loss; horizontal excursion ≤ 2 m; commands within [0, Ω_max].
+    assert_eq!(get("outcome"), "completed", "{rec:?}");
+    let altitude: f64 = get("altitude_error").parse().unwrap();
+    let excursion: f64 = get("max_excursion").parse().unwrap();
+    assert!(altitude <= 0.3, "altitude error {altitude} m");
+    assert!(excursion <= 2.0, "excursion {excursion} m");
+    assert_eq!(get("commands_in_range"), "true");
+}
+
 #[test]
 fn a_detection_campaign_sharded_in_3_and_merged_equals_the_plain_run() {
     let tmp = tempfile::tempdir().unwrap();
