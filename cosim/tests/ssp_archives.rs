@@ -10,7 +10,7 @@
 //!   start + step == start and an absurd step count are refused before the loop, a symbolic
 //!   link is neither read nor listed as found.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -24,37 +24,80 @@ fn ssd_with_binding(binding: &str, experiment: &str) -> String {
     ssd_of_reference(binding, experiment, "")
 }
 
-fn run_gs(path: &Path, stop: f64) -> Result<ssp::SspRun, SspError> {
-    ssp::run(
-        path,
-        &RunOptions {
-            master: Master::GaussSeidel,
-            stop_time: Some(stop),
-            step: Some(1e-3),
-        },
+/// An SSD `ParameterBindings` of one inline parameter set `set` holding `parameters`.
+fn inline_binding(set: &str, parameters: &str) -> String {
+    format!(
+        r#"<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+        <ssv:ParameterSet version="1.0" name="{set}"><ssv:Parameters>{parameters}</ssv:Parameters>
+        </ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>"#
     )
+}
+
+/// One SSV parameter `name` of `type_` (`Real`, `Integer`) and `value`.
+fn parameter(name: &str, type_: &str, value: &str) -> String {
+    format!(r#"<ssv:Parameter name="{name}"><ssv:{type_} value="{value}"/></ssv:Parameter>"#)
+}
+
+/// Writes an archive at `path`: `ssd` as SystemStructure.ssd, the `extra` entries, and `fmu`
+/// as its one component, resources/Reference.fmu.
+fn reference_ssp(path: &Path, ssd: Content, extra: Vec<(&str, Content)>, fmu: Content) {
+    let mut entries = vec![("SystemStructure.ssd", ssd)];
+    entries.extend(extra);
+    entries.push(("resources/Reference.fmu", fmu));
+    write_zip(path, entries);
+}
+
+/// [`reference_ssp`] of the SSD text `ssd` alone with the built Reference.fmu.
+fn plain_ssp(path: &Path, ssd: String) {
+    let fmu = Content::File(reference_fmu());
+    reference_ssp(path, Content::Text(ssd), Vec::new(), fmu);
+}
+
+/// A [`plain_ssp`] in `dir` whose DefaultExperiment runs from `start` to `stop` s.
+fn experiment_ssp(dir: &Path, start: &str, stop: &str) -> PathBuf {
+    let path = dir.join("experiment.ssp");
+    let experiment = format!(r#"<ssd:DefaultExperiment startTime="{start}" stopTime="{stop}"/>"#);
+    plain_ssp(&path, ssd_with_binding("", &experiment));
+    path
+}
+
+/// The error of running `path` with `master` and `step` to the SSD's stop time, which must
+/// come within 60 s: a refusal takes milliseconds (the FMU load included).
+fn refused_quickly(path: &Path, master: Master, step: Option<f64>) -> String {
+    let p = path.to_path_buf();
+    let options = RunOptions {
+        master,
+        stop_time: None,
+        step,
+    };
+    within(60, move || ssp::run(&p, &options))
+        .unwrap_err()
+        .to_string()
+}
+
+/// Gauss–Seidel to `stop` s in steps of 1 ms.
+fn gauss_seidel(stop: f64) -> RunOptions {
+    RunOptions {
+        master: Master::GaussSeidel,
+        stop_time: Some(stop),
+        step: Some(1e-3),
+    }
+}
+
+fn run_gs(path: &Path, stop: f64) -> Result<ssp::SspRun, SspError> {
+    ssp::run(path, &gauss_seidel(stop))
 }
 
 #[test]
 fn a_component_binding_inline_is_applied_with_names_relative_to_the_component() {
     let dir = tempfile::tempdir().unwrap();
-    let binding = r#"<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
-        <ssv:ParameterSet version="1.0" name="set"><ssv:Parameters>
-          <ssv:Parameter name="z.kind"><ssv:Integer value="0"/></ssv:Parameter>
-          <ssv:Parameter name="z.value"><ssv:Real value="1.5"/></ssv:Parameter>
-        </ssv:Parameters></ssv:ParameterSet>
-        </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>"#;
+    let parameters = [
+        parameter("z.kind", "Integer", "0"),
+        parameter("z.value", "Real", "1.5"),
+    ];
+    let binding = inline_binding("set", &parameters.concat());
     let path = dir.path().join("a.ssp");
-    write_zip(
-        &path,
-        vec![
-            (
-                "SystemStructure.ssd",
-                Content::Text(ssd_with_binding(binding, "")),
-            ),
-            ("resources/Reference.fmu", Content::File(reference_fmu())),
-        ],
-    );
+    plain_ssp(&path, ssd_with_binding(&binding, ""));
     let s = SystemStructure::read(&path).unwrap();
     assert!(
         s.parameters.iter().any(|p| p.name == "reference.z.value"),
@@ -78,16 +121,11 @@ fn a_component_binding_from_an_ssv_is_applied() {
     );
     let binding = r#"<ssd:ParameterBindings><ssd:ParameterBinding source="resources/r.ssv"/></ssd:ParameterBindings>"#;
     let path = dir.path().join("a.ssp");
-    write_zip(
+    reference_ssp(
         &path,
-        vec![
-            (
-                "SystemStructure.ssd",
-                Content::Text(ssd_with_binding(binding, "")),
-            ),
-            ("resources/r.ssv", Content::Text(ssv)),
-            ("resources/Reference.fmu", Content::File(reference_fmu())),
-        ],
+        Content::Text(ssd_with_binding(binding, "")),
+        vec![("resources/r.ssv", Content::Text(ssv))],
+        Content::File(reference_fmu()),
     );
     let run = run_gs(&path, 0.002).unwrap();
     assert_eq!(run.column("reference.ref.z").unwrap(), vec![-2.25; 2]);
@@ -96,27 +134,15 @@ fn a_component_binding_from_an_ssv_is_applied() {
 #[test]
 fn bindings_that_disagree_between_system_and_component_are_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let component = r#"<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
-        <ssv:ParameterSet version="1.0" name="c"><ssv:Parameters>
-        <ssv:Parameter name="z.value"><ssv:Real value="1.5"/></ssv:Parameter>
-        </ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>
-        </ssd:ParameterBindings>"#;
-    let system = |v: &str| {
-        format!(
-            r#"<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
-        <ssv:ParameterSet version="1.0" name="s"><ssv:Parameters>
-        <ssv:Parameter name="reference.z.value"><ssv:Real value="{v}"/></ssv:Parameter>
-        </ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>
-        </ssd:ParameterBindings>"#
-        )
-    };
+    let component = inline_binding("c", &parameter("z.value", "Real", "1.5"));
+    let system = |v: &str| inline_binding("s", &parameter("reference.z.value", "Real", v));
     let path = dir.path().join("a.ssp");
     let write = |v: &str| {
         write_zip(
             &path,
             vec![(
                 "SystemStructure.ssd",
-                Content::Text(ssd_of_reference(component, "", &system(v))),
+                Content::Text(ssd_of_reference(&component, "", &system(v))),
             )],
         )
     };
@@ -167,23 +193,18 @@ fn entries_inflating_beyond_the_limits_are_refused_in_bounded_memory() {
     let margin = 64 << 20;
 
     let ssd_bomb = dir.path().join("ssd-bomb.ssp");
-    write_zip(
+    reference_ssp(
         &ssd_bomb,
-        vec![
-            ("SystemStructure.ssd", Content::Zeros(bomb_bytes())),
-            ("resources/Reference.fmu", Content::File(reference_fmu())),
-        ],
+        Content::Zeros(bomb_bytes()),
+        Vec::new(),
+        Content::File(reference_fmu()),
     );
     let fmu_bomb = dir.path().join("fmu-bomb.ssp");
-    write_zip(
+    reference_ssp(
         &fmu_bomb,
-        vec![
-            (
-                "SystemStructure.ssd",
-                Content::Text(ssd_with_binding("", "")),
-            ),
-            ("resources/Reference.fmu", Content::Zeros(bomb_bytes())),
-        ],
+        Content::Text(ssd_with_binding("", "")),
+        Vec::new(),
+        Content::Zeros(bomb_bytes()),
     );
     for (path, entry) in [
         (&ssd_bomb, "SystemStructure.ssd"),
@@ -217,53 +238,30 @@ fn an_entry_past_the_limits_given_is_refused_while_streaming() {
     // declared size says).
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("a.ssp");
-    write_zip(
-        &path,
-        vec![
-            (
-                "SystemStructure.ssd",
-                Content::Text(ssd_with_binding("", "")),
-            ),
-            ("resources/Reference.fmu", Content::File(reference_fmu())),
-        ],
-    );
-    let limits = UnpackLimits {
+    plain_ssp(&path, ssd_with_binding("", ""));
+    let entry = UnpackLimits {
         max_entry_bytes: 1024,
         max_total_bytes: 1 << 30,
     };
-    let e = ssp::run_with_limits(
-        &path,
-        &RunOptions {
-            master: Master::GaussSeidel,
-            stop_time: Some(0.002),
-            step: Some(1e-3),
-        },
-        &[],
-        limits,
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("resources/Reference.fmu") && e.contains("max_entry_bytes = 1024"),
-        "{e}"
-    );
     let total = UnpackLimits {
         max_entry_bytes: 1 << 30,
         max_total_bytes: 2048,
     };
-    let e = ssp::run_with_limits(
-        &path,
-        &RunOptions {
-            master: Master::GaussSeidel,
-            stop_time: Some(0.002),
-            step: Some(1e-3),
-        },
-        &[],
-        total,
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(e.contains("max_total_bytes = 2048"), "{e}");
+    let cases: [(UnpackLimits, &[&str]); 2] = [
+        (
+            entry,
+            &["resources/Reference.fmu", "max_entry_bytes = 1024"],
+        ),
+        (total, &["max_total_bytes = 2048"]),
+    ];
+    for (limits, words) in cases {
+        let e = ssp::run_with_limits(&path, &gauss_seidel(0.002), &[], limits)
+            .unwrap_err()
+            .to_string();
+        for w in words {
+            assert!(e.contains(w), "{w}: {e}");
+        }
+    }
 }
 
 /// Runs `f` on a thread and waits at most `seconds` for it.
@@ -279,36 +277,10 @@ fn within<T: Send + 'static>(seconds: u64, f: impl FnOnce() -> T + Send + 'stati
 #[test]
 fn a_step_that_does_not_advance_time_is_refused_before_the_loop() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("far.ssp");
-    write_zip(
-        &path,
-        vec![
-            (
-                "SystemStructure.ssd",
-                Content::Text(ssd_with_binding(
-                    "",
-                    r#"<ssd:DefaultExperiment startTime="1e20" stopTime="2e20"/>"#,
-                )),
-            ),
-            ("resources/Reference.fmu", Content::File(reference_fmu())),
-        ],
-    );
+    let path = experiment_ssp(dir.path(), "1e20", "2e20");
     for master in [Master::Jacobi, Master::GaussSeidel] {
-        let p = path.clone();
-        // 60 s: a refusal takes milliseconds (the FMU load included); before the check both
-        // masters looped forever (t + h == t at 1e20 s).
-        let e = within(60, move || {
-            ssp::run(
-                &p,
-                &RunOptions {
-                    master,
-                    stop_time: None,
-                    step: None,
-                },
-            )
-        })
-        .unwrap_err()
-        .to_string();
+        // Before the check both masters looped forever (t + h == t at 1e20 s).
+        let e = refused_quickly(&path, master, None);
         assert!(
             e.contains("1e20") && e.contains("1e-3") && e.contains("t + step == t"),
             "{e}"
@@ -319,34 +291,9 @@ fn a_step_that_does_not_advance_time_is_refused_before_the_loop() {
 #[test]
 fn an_absurd_step_count_is_refused_before_the_loop() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("long.ssp");
-    write_zip(
-        &path,
-        vec![
-            (
-                "SystemStructure.ssd",
-                Content::Text(ssd_with_binding(
-                    "",
-                    r#"<ssd:DefaultExperiment startTime="0" stopTime="1e5"/>"#,
-                )),
-            ),
-            ("resources/Reference.fmu", Content::File(reference_fmu())),
-        ],
-    );
-    let p = path.clone();
+    let path = experiment_ssp(dir.path(), "0", "1e5");
     // 1e14 steps: before the check this ran for days, recording 3 values per step.
-    let e = within(60, move || {
-        ssp::run(
-            &p,
-            &RunOptions {
-                master: Master::GaussSeidel,
-                stop_time: None,
-                step: Some(1e-9),
-            },
-        )
-    })
-    .unwrap_err()
-    .to_string();
+    let e = refused_quickly(&path, Master::GaussSeidel, Some(1e-9));
     assert!(e.contains("1e14 steps") && e.contains("1e-9"), "{e}");
 }
 
@@ -378,15 +325,11 @@ fn a_symbolic_link_is_neither_read_nor_listed_as_found() {
         out.finish().unwrap();
     }
     let path = dir.path().join("link.ssp");
-    write_zip(
+    reference_ssp(
         &path,
-        vec![
-            (
-                "SystemStructure.ssd",
-                Content::Text(ssd_with_binding("", "")),
-            ),
-            ("resources/Reference.fmu", Content::File(fmu)),
-        ],
+        Content::Text(ssd_with_binding("", "")),
+        Vec::new(),
+        Content::File(fmu),
     );
     let e = run_gs(&path, 0.002).unwrap_err().to_string();
     assert!(e.contains("symbolic link"), "{e}");
@@ -398,15 +341,11 @@ fn a_symbolic_link_is_neither_read_nor_listed_as_found() {
 
     // The SSD itself as a link.
     let path = dir.path().join("ssd-link.ssp");
-    write_zip(
+    reference_ssp(
         &path,
-        vec![
-            (
-                "SystemStructure.ssd",
-                Content::Symlink("/etc/passwd".into()),
-            ),
-            ("resources/Reference.fmu", Content::File(reference_fmu())),
-        ],
+        Content::Symlink("/etc/passwd".into()),
+        Vec::new(),
+        Content::File(reference_fmu()),
     );
     let e = SystemStructure::read(&path).unwrap_err().to_string();
     assert!(
