@@ -153,7 +153,7 @@ fn target_list() -> String {
 }
 
 /// Whether `program` can be started (`--version` succeeds).
-fn runs(program: &str) -> bool {
+pub(crate) fn runs(program: &str) -> bool {
     Command::new(program)
         .arg("--version")
         .stdout(Stdio::null())
@@ -241,17 +241,8 @@ pub fn build_cdylibs(
     ensure_toolchains(platforms)?;
     let (host, cross): (Vec<&'static Platform>, Vec<&'static Platform>) =
         platforms.iter().partition(|p| p.is_host());
-    let build = |targets: &[&Platform]| -> Result<(), String> {
-        let mut cmd = cdylib_command(packages, targets, profile, dir);
-        let shown = format!("{cmd:?}");
-        let status = cmd
-            .status()
-            .map_err(|e| format!("cannot start {shown}: {e}"))?;
-        if status.success() {
-            Ok(())
-        } else {
-            Err(format!("{shown} failed ({status})"))
-        }
+    let build = |targets: &[&Platform]| {
+        crate::stage::run_checked(&mut cdylib_command(packages, targets, profile, dir))
     };
     if !host.is_empty() {
         build(&[])?;

@@ -373,22 +373,27 @@ pub(crate) fn package(
         binaries.push((name, bytes));
     }
 
+    let mut entries: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), xml.as_bytes())];
+    entries.extend(binaries.iter().map(|(n, b)| (n.clone(), b.as_slice())));
+    entries.push(("documentation/index.html".into(), html.as_bytes()));
+    entries.push(("documentation/build.txt".into(), build.note().as_bytes()));
+    write_archive(&format!("{id}.fmu"), &entries)
+}
+
+/// Writes `target/fmu/<file_name>`, a zip of `entries` (deflated, mode 0644) in their order;
+/// written beside and renamed, so a reader never sees half an archive.
+pub(crate) fn write_archive(file_name: &str, entries: &[(String, &[u8])]) -> Result<(), String> {
     let out_dir = target_dir().join("fmu");
     fs::create_dir_all(&out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-    let path = out_dir.join(format!("{id}.fmu"));
-    // Written beside and renamed, so a reader never sees half an archive.
-    let partial = out_dir.join(format!("{id}.fmu.partial"));
+    let path = out_dir.join(file_name);
+    let partial = out_dir.join(format!("{file_name}.partial"));
     let file = fs::File::create(&partial)
         .map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
-    let mut entries: Vec<(String, &[u8])> = vec![("modelDescription.xml".into(), xml.as_bytes())];
-    entries.extend(binaries.iter().map(|(n, b)| (n.clone(), b.as_slice())));
-    entries.push(("documentation/index.html".into(), html.as_bytes()));
-    entries.push(("documentation/build.txt".into(), build.note().as_bytes()));
     for (name, bytes) in entries {
         zip.start_file(name.as_str(), options)
             .map_err(|e| format!("cannot add {name} to the FMU: {e}"))?;

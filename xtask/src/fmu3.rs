@@ -4,7 +4,6 @@
 //! contracts live in `modelDescription/fmi3/<id>/` and `docs/fmu-interface-fmi3-<id>.md`.
 
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::fmu::{describe, Build, FmuCrate, FMUS};
@@ -89,19 +88,7 @@ pub fn package(fmu: &FmuCrate, build: Build, binaries: &[(&str, PathBuf)]) -> Re
             committed_description(fmu).display()
         ));
     };
-    let out_dir = target_dir().join("fmu");
-    fs::create_dir_all(&out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let id = fmu.model_identifier;
-    let path = out_dir.join(format!("{id}-fmi3.fmu"));
-    // Written beside and renamed, so a reader never sees half an archive.
-    let partial = out_dir.join(format!("{id}-fmi3.fmu.partial"));
-    let file = fs::File::create(&partial)
-        .map_err(|e| format!("cannot create {}: {e}", partial.display()))?;
-    let mut zip = zip::ZipWriter::new(file);
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
     let mut entries: Vec<(String, Vec<u8>)> = vec![
         ("modelDescription.xml".into(), xml.into_bytes()),
         ("documentation/index.html".into(), html.into_bytes()),
@@ -118,17 +105,8 @@ pub fn package(fmu: &FmuCrate, build: Build, binaries: &[(&str, PathBuf)]) -> Re
         let bytes = fs::read(lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
         entries.push((format!("binaries/{tuple}/{id}.{ext}"), bytes));
     }
-    for (name, bytes) in entries {
-        zip.start_file(name.as_str(), options)
-            .map_err(|e| format!("cannot add {name} to the FMU: {e}"))?;
-        zip.write_all(&bytes)
-            .map_err(|e| format!("cannot write {name} into the FMU: {e}"))?;
-    }
-    zip.finish()
-        .map_err(|e| format!("cannot finish {}: {e}", partial.display()))?;
-    fs::rename(&partial, &path).map_err(|e| format!("cannot move the FMU into place: {e}"))?;
-    println!("wrote {}", path.display());
-    Ok(())
+    let entries: Vec<(String, &[u8])> = entries.iter().map(|(n, b)| (n.clone(), &b[..])).collect();
+    crate::fmu::write_archive(&format!("{id}-fmi3.fmu"), &entries)
 }
 
 /// `cargo xtask model-description [--test-build]`, FMI 3 part (after the FMI 2 part, whose

@@ -58,9 +58,14 @@ pub(crate) fn run_tee(
 
 /// Runs `cmd` with its output passed through; Err names the command on failure.
 pub(crate) fn run_plain(cmd: &mut Command) -> Result<(), String> {
+    run_checked(cmd.stdin(Stdio::null()))
+}
+
+/// Runs `cmd` to its end with the caller's standard streams; an error names the command and
+/// its exit status.
+pub(crate) fn run_checked(cmd: &mut Command) -> Result<(), String> {
     let shown = format!("{cmd:?}");
     let status = cmd
-        .stdin(Stdio::null())
         .status()
         .map_err(|e| format!("cannot start {shown}: {e}"))?;
     if status.success() {

@@ -393,16 +393,7 @@ fn base_python() -> String {
     if let Ok(p) = std::env::var("FTSTA_PYTHON") {
         return p;
     }
-    let works = |p: &str| {
-        Command::new(p)
-            .arg("--version")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .map(|s| s.success())
-            .unwrap_or(false)
-    };
-    if works("python3.11") {
+    if crate::cross::runs("python3.11") {
         "python3.11".into()
     } else {
         "python3".into()
