@@ -74,24 +74,21 @@ fn healthy_rotor_stays_at_one_under_noise_and_low_commands_hold_the_estimate() {
 
 #[test]
 fn bad_settings_name_the_field() {
-    let cfg = EstimatorConfig {
+    let zero_tau = EstimatorConfig {
         time_constant: 0.0,
         ..EstimatorConfig::default()
     };
-    assert!(cfg
-        .validate()
-        .unwrap_err()
-        .to_string()
-        .contains("estimator.time_constant"));
-    let cfg = EstimatorConfig {
+    let threshold_above_1 = EstimatorConfig {
         activation_threshold: 1.5,
         ..EstimatorConfig::default()
     };
-    assert!(cfg
-        .validate()
-        .unwrap_err()
-        .to_string()
-        .contains("estimator.activation_threshold"));
+    for (cfg, field) in [
+        (zero_tau, "estimator.time_constant"),
+        (threshold_above_1, "estimator.activation_threshold"),
+    ] {
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
 }
 
 #[test]

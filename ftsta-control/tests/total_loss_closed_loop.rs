@@ -18,25 +18,13 @@ struct Body {
     w: [f64; 3],
 }
 
+/// Body → world rotation of the quaternion `[w, x, y, z]`, from nalgebra (a third-party
+/// implementation, not the crate's).
 fn rot(q: [f64; 4]) -> [[f64; 3]; 3] {
     let [w, x, y, z] = q;
-    [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - w * z),
-            2.0 * (x * z + w * y),
-        ],
-        [
-            2.0 * (x * y + w * z),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - w * x),
-        ],
-        [
-            2.0 * (x * z - w * y),
-            2.0 * (y * z + w * x),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ]
+    let r = nalgebra::UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(w, x, y, z))
+        .to_rotation_matrix();
+    std::array::from_fn(|i| std::array::from_fn(|j| r[(i, j)]))
 }
 
 fn euler(q: [f64; 4]) -> [f64; 3] {

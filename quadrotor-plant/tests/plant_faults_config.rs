@@ -17,6 +17,29 @@ fn with_fault(kind: FaultKind, level: Option<f64>, time: f64) -> PlantConfig {
     }
 }
 
+/// Rotor 1's speed on the RK4 plant with `motor` after `steps` steps commanding `target`
+/// rad/s to every rotor from hover; first the hover speed it starts at.
+fn motor_response(motor: MotorModel, target: f64, steps: usize) -> (f64, f64) {
+    let config = PlantConfig {
+        motor,
+        ..PlantConfig::default()
+    };
+    let w0 = config.params.hover_speed_squared().sqrt();
+    let mut plant = build_plant(PlantKind::Ode, &config, &InitialState::default()).unwrap();
+    run(&mut plant, [target; 4], steps);
+    (w0, plant.state().rotor_speeds[0])
+}
+
+/// The RK4 plant of the default configuration at the default initial state.
+fn default_ode() -> Box<dyn Plant + Send> {
+    build_plant(
+        PlantKind::Ode,
+        &PlantConfig::default(),
+        &InitialState::default(),
+    )
+    .unwrap()
+}
+
 fn run(plant: &mut Box<dyn Plant + Send>, cmd: [f64; 4], steps: usize) {
     for _ in 0..steps {
         plant.set_rotor_commands(&cmd);
@@ -123,23 +146,12 @@ fn stuck_rotor_keeps_its_speed_at_the_fault_time() {
 #[test]
 fn first_order_motor_follows_the_exponential() {
     let tau = 0.03;
-    let config = PlantConfig {
-        motor: MotorModel::first_order(tau),
-        ..PlantConfig::default()
-    };
-    let w0 = config.params.hover_speed_squared().sqrt();
-    let mut plant = build_plant(PlantKind::Ode, &config, &InitialState::default()).unwrap();
-    run(&mut plant, [600.0; 4], 40);
+    let (w0, w) = motor_response(MotorModel::first_order(tau), 600.0, 40);
     let expected = 600.0 + (w0 - 600.0) * (-0.04 / tau).exp();
     // Exact discretisation of the lag: only rounding over 40 products (1e-9 rad/s).
-    assert!((plant.state().rotor_speeds[0] - expected).abs() < 1e-9);
+    assert!((w - expected).abs() < 1e-9);
     // Commands are limited to [0, Ω_max], NaN is motor off.
-    let mut ideal = build_plant(
-        PlantKind::Ode,
-        &PlantConfig::default(),
-        &InitialState::default(),
-    )
-    .unwrap();
+    let mut ideal = default_ode();
     run(&mut ideal, [1e6, -5.0, f64::NAN, 300.0], 1);
     assert_eq!(
         ideal.state().rotor_speeds,
@@ -186,31 +198,20 @@ fn slew_limited_motor_with_up_and_down_constants_matches_a_fine_integration() {
         );
     }
     // Through the plant: the down constant applies when slowing down.
-    let config = PlantConfig {
-        motor: MotorModel::FirstOrder {
-            time_constant: up,
-            time_constant_down: Some(down),
-            slew_limit: None,
-        },
-        ..PlantConfig::default()
+    let motor = MotorModel::FirstOrder {
+        time_constant: up,
+        time_constant_down: Some(down),
+        slew_limit: None,
     };
-    let w0 = config.params.hover_speed_squared().sqrt();
-    let mut plant = build_plant(PlantKind::Ode, &config, &InitialState::default()).unwrap();
-    run(&mut plant, [100.0; 4], 10);
+    let (w0, w) = motor_response(motor, 100.0, 10);
     let expected = 100.0 + (w0 - 100.0) * (-0.01 / down).exp();
     // Exact discretisation: rounding only.
-    assert!((plant.state().rotor_speeds[0] - expected).abs() < 1e-9);
+    assert!((w - expected).abs() < 1e-9);
 }
 
 #[test]
 fn sensor_noise_is_seeded_and_has_the_configured_spread() {
-    let truth = build_plant(
-        PlantKind::Ode,
-        &PlantConfig::default(),
-        &InitialState::default(),
-    )
-    .unwrap()
-    .state();
+    let truth = default_ode().state();
     let mut exact = SensorModel::new(&SensorNoise::default(), 1);
     assert_eq!(exact.measure(&truth), truth);
     let noise = SensorNoise {

@@ -5,7 +5,7 @@
 //! 20⁴ = 160 000× below an RK4 at the plant step).
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use quadrotor_plant::{InitialState, Plant, PlantConfig, RapierPlant};
+use quadrotor_plant::{InitialState, Plant, PlantConfig, PlantState, RapierPlant};
 
 /// Torque-free rigid body: I·ω̇ = −ω × Iω, q̇ = ½ q ⊗ (0, ω). State (q, ω), RK4.
 fn reference_spin(
@@ -35,6 +35,14 @@ fn reference_spin(
     (UnitQuaternion::new_normalize(q), w)
 }
 
+/// The plant's attitude quaternion (w, x, y, z), body to world.
+fn attitude(s: &PlantState) -> UnitQuaternion<f64> {
+    let [w, x, y, z] = s.quaternion;
+    UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z))
+}
+
+/// Worst relative or angular errors (all 0 before the first step).
+#[derive(Default)]
 struct SpinError {
     energy_rel: f64,
     momentum_rel: f64,
@@ -59,32 +67,17 @@ fn rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> SpinError 
     let p = config.params;
     let inertia = Vector3::new(p.inertia_x, p.inertia_y, p.inertia_z);
     let s0 = plant.state();
-    let q0 = UnitQuaternion::new_normalize(Quaternion::new(
-        s0.quaternion[0],
-        s0.quaternion[1],
-        s0.quaternion[2],
-        s0.quaternion[3],
-    ));
+    let q0 = attitude(&s0);
     let w0 = Vector3::from(s0.body_rates);
     let energy = |w: &Vector3<f64>| 0.5 * w.dot(&inertia.component_mul(w));
     let momentum = |q: &UnitQuaternion<f64>, w: &Vector3<f64>| q * inertia.component_mul(w);
     let (e0, l0) = (energy(&w0), momentum(&q0, &w0));
     let n = (t_end / dt).round() as usize;
-    let mut worst = SpinError {
-        energy_rel: 0.0,
-        momentum_rel: 0.0,
-        attitude_rad: 0.0,
-        rates_rel: 0.0,
-    };
+    let mut worst = SpinError::default();
     for _ in 0..n {
         plant.step(dt);
         let s = plant.state();
-        let q = UnitQuaternion::new_normalize(Quaternion::new(
-            s.quaternion[0],
-            s.quaternion[1],
-            s.quaternion[2],
-            s.quaternion[3],
-        ));
+        let q = attitude(&s);
         let w = Vector3::from(s.body_rates);
         worst.energy_rel = worst.energy_rel.max((energy(&w) - e0).abs() / e0);
         worst.momentum_rel = worst
@@ -92,12 +85,7 @@ fn rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> SpinError 
             .max((momentum(&q, &w) - l0).norm() / l0.norm());
     }
     let s = plant.state();
-    let q = UnitQuaternion::new_normalize(Quaternion::new(
-        s.quaternion[0],
-        s.quaternion[1],
-        s.quaternion[2],
-        s.quaternion[3],
-    ));
+    let q = attitude(&s);
     let (q_ref, w_ref) =
         reference_spin(inertia, w0, q0, n as f64 * dt, dt / substeps as f64 / 20.0);
     worst.attitude_rad = q.angle_to(&q_ref);
@@ -197,12 +185,7 @@ fn native_rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> Spi
     let energy = |w: &Vector3<f64>| 0.5 * w.dot(&inertia.component_mul(w));
     let (e0, l0) = (energy(&w0), q0 * inertia.component_mul(&w0));
     let n = (t_end / dt).round() as usize;
-    let mut worst = SpinError {
-        energy_rel: 0.0,
-        momentum_rel: 0.0,
-        attitude_rad: 0.0,
-        rates_rel: 0.0,
-    };
+    let mut worst = SpinError::default();
     let read = |world: &PhysicsWorld| {
         let rb = &world.bodies[h];
         let r = rb.rotation();

@@ -47,6 +47,18 @@ fn line_of(text: &str, needle: &str) -> usize {
     text.lines().position(|l| l.contains(needle)).unwrap() + 1
 }
 
+/// Parses GOOD with `old` replaced by `new` and asserts that the error holds each of `words`
+/// and names the line of test.toml that holds `at`.
+fn refused_at_line(old: &str, new: &str, words: &[&str], at: &str) {
+    let text = with(old, new);
+    let e = parse(&text).unwrap_err();
+    for w in words {
+        assert!(e.contains(w), "{w}: {e}");
+    }
+    let line = format!("test.toml:{}", line_of(&text, at));
+    assert!(e.contains(&line), "{line}: {e}");
+}
+
 #[test]
 fn the_good_scenario_parses_with_missing_channels_holding_the_initial_state() {
     let s = parse(GOOD).unwrap();
@@ -99,63 +111,38 @@ fn the_paper_scenarios_are_as_issue_4_states() {
 
 #[test]
 fn unknown_field_is_named_with_its_line() {
-    let text = with("ground = true", "ground = true\ngrund = false");
-    let e = parse(&text).unwrap_err();
-    assert!(e.contains("grund"), "{e}");
-    assert!(
-        e.contains(&format!("test.toml:{}", line_of(&text, "grund"))),
-        "{e}"
+    refused_at_line(
+        "ground = true",
+        "ground = true\ngrund = false",
+        &["grund"],
+        "grund",
     );
 }
 
 #[test]
 fn wrong_type_names_the_field_path_and_line() {
-    let text = with("amplitude = 1.0", "amplitude = \"big\"");
-    let e = parse(&text).unwrap_err();
-    assert!(e.contains("reference.z.amplitude"), "{e}");
-    assert!(
-        e.contains(&format!("test.toml:{}", line_of(&text, "\"big\""))),
-        "{e}"
-    );
+    let words = ["reference.z.amplitude"];
+    refused_at_line("amplitude = 1.0", "amplitude = \"big\"", &words, "\"big\"");
 }
 
 #[test]
 fn negative_duration_is_refused_with_the_allowed_range() {
-    let text = with("duration = 2.0", "duration = -1.0");
-    let e = parse(&text).unwrap_err();
-    assert!(
-        e.contains("`duration`") && e.contains("allowed (0, 1e5]"),
-        "{e}"
-    );
-    assert!(e.contains("test.toml:2"), "{e}");
+    let words = ["`duration`", "allowed (0, 1e5]"];
+    // GOOD opens with an empty line: `duration` stands on line 2.
+    assert_eq!(line_of(GOOD, "duration = 2.0"), 2);
+    refused_at_line("duration = 2.0", "duration = -1.0", &words, "duration");
 }
 
 #[test]
 fn rotor_5_is_refused() {
-    let text = with("rotor = 4", "rotor = 5");
-    let e = parse(&text).unwrap_err();
-    assert!(
-        e.contains("plant.faults[0].rotor") && e.contains("1, 2, 3 or 4"),
-        "{e}"
-    );
-    assert!(
-        e.contains(&format!("test.toml:{}", line_of(&text, "rotor = 5"))),
-        "{e}"
-    );
+    let words = ["plant.faults[0].rotor", "1, 2, 3 or 4"];
+    refused_at_line("rotor = 4", "rotor = 5", &words, "rotor = 5");
 }
 
 #[test]
 fn level_1_5_is_refused() {
-    let text = with("level = 0.4", "level = 1.5");
-    let e = parse(&text).unwrap_err();
-    assert!(
-        e.contains("plant.faults[0].level") && e.contains("[0, 1]"),
-        "{e}"
-    );
-    assert!(
-        e.contains(&format!("test.toml:{}", line_of(&text, "level = 1.5"))),
-        "{e}"
-    );
+    let words = ["plant.faults[0].level", "[0, 1]"];
+    refused_at_line("level = 0.4", "level = 1.5", &words, "level = 1.5");
 }
 
 #[test]
@@ -273,20 +260,39 @@ fn a_vehicle_file_sets_the_model_and_the_true_vehicle_from_factors() {
 
 #[test]
 fn vehicle_errors_name_the_field() {
-    let e = with_vehicle("vehicles/no-such.toml", "").unwrap_err();
-    assert!(
-        e.contains("field `vehicle`") && e.contains("no-such.toml"),
-        "{e}"
-    );
-    let e = with_vehicle("vehicles/f450.toml", "\n[plant.params]\nmass = 1.3\n").unwrap_err();
-    assert!(e.contains("field `plant.params`"), "{e}");
-    let e = with_vehicle("vehicles/f450.toml", "\n[true_vehicle]\nmass = -1.0\n").unwrap_err();
-    assert!(
-        e.contains("true_vehicle.mass") && e.contains("allowed"),
-        "{e}"
-    );
-    let e = with_vehicle("vehicles/f450.toml", "\n[true_vehicle]\nmas = 1.1\n").unwrap_err();
-    assert!(e.contains("mas"), "{e}");
-    let e = parse(&format!("{GOOD}\n[true_vehicle]\nmass = 1.1\n")).unwrap_err();
-    assert!(e.contains("field `true_vehicle`"), "{e}");
+    // (vehicle file, text appended to GOOD, what the error names); no vehicle: a true vehicle
+    // without one.
+    let cases: [(Option<&str>, &str, &[&str]); 5] = [
+        (
+            Some("no-such.toml"),
+            "",
+            &["field `vehicle`", "no-such.toml"],
+        ),
+        (
+            Some("f450.toml"),
+            "\n[plant.params]\nmass = 1.3\n",
+            &["field `plant.params`"],
+        ),
+        (
+            Some("f450.toml"),
+            "\n[true_vehicle]\nmass = -1.0\n",
+            &["true_vehicle.mass", "allowed"],
+        ),
+        (Some("f450.toml"), "\n[true_vehicle]\nmas = 1.1\n", &["mas"]),
+        (
+            None,
+            "\n[true_vehicle]\nmass = 1.1\n",
+            &["field `true_vehicle`"],
+        ),
+    ];
+    for (vehicle, extra, words) in cases {
+        let e = match vehicle {
+            Some(v) => with_vehicle(&format!("vehicles/{v}"), extra),
+            None => parse(&format!("{GOOD}{extra}")),
+        }
+        .unwrap_err();
+        for w in words {
+            assert!(e.contains(w), "{vehicle:?} {extra:?}: {w}: {e}");
+        }
+    }
 }

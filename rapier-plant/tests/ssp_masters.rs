@@ -18,27 +18,14 @@
 
 use std::path::PathBuf;
 
-use quadrotor_plant::{build_plant, PlantKind, PlantState};
+use quadrotor_plant::{build_plant, PlantKind};
 
 use cosim::scenario::Scenario;
-use cosim::ssp::{self, Master, RunOptions, SystemStructure};
+use cosim::ssp::{self, Master, SystemStructure};
 use fmi_import::Fmu;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
-
-fn need(p: PathBuf) -> PathBuf {
-    assert!(
-        p.is_file(),
-        "no {}: run `cargo xtask fmu` first",
-        p.display()
-    );
-    p
-}
+pub mod ssp_common;
+use ssp_common::{need, options, root, state_columns};
 
 fn paper_fault_ssp() -> PathBuf {
     need(root().join("target/ssp/PaperFault.ssp"))
@@ -57,32 +44,19 @@ fn gauss_seidel_ssp_equals_the_built_in_run() {
     let record = cosim::run(&fmu, plant.as_mut(), &scenario, None, None).unwrap();
     assert_eq!(record.outcome, cosim::Outcome::Completed);
 
+    let (stop, step) = (scenario.file.duration, scenario.file.step);
     let run = ssp::run(
         &paper_fault_ssp(),
-        &RunOptions {
-            master: Master::GaussSeidel,
-            stop_time: Some(scenario.file.duration),
-            step: Some(scenario.file.step),
-        },
+        &options(Master::GaussSeidel, stop, step),
     )
     .unwrap();
     assert_eq!(run.time.len(), record.samples.len());
 
     let col = |n: &str| run.column(n).unwrap_or_else(|| panic!("no column {n}"));
-    type Field = fn(&PlantState) -> f64;
-    let state_columns: [(&str, Field); 8] = [
-        ("plant.z", |s| s.position[2]),
-        ("plant.vz", |s| s.velocity[2]),
-        ("plant.phi", |s| s.euler[0]),
-        ("plant.theta", |s| s.euler[1]),
-        ("plant.psi", |s| s.euler[2]),
-        ("plant.p", |s| s.body_rates[0]),
-        ("plant.q", |s| s.body_rates[1]),
-        ("plant.r", |s| s.body_rates[2]),
-    ];
+    let state_columns = state_columns("z vz phi theta psi p q r");
     let mut worst = (0.0_f64, String::new());
     for (name, of) in state_columns {
-        let c = col(name);
+        let c = col(&name);
         // Row i holds the plant's outputs after step i: the state at t_{i+1} = sample i + 1.
         for (i, (v, next)) in c.iter().zip(&record.samples[1..]).enumerate() {
             let d = (v - of(&next.state)).abs();
@@ -111,11 +85,7 @@ fn gauss_seidel_ssp_equals_the_built_in_run() {
 
 #[test]
 fn jacobi_ssp_flies_paper_fault_one_step_behind() {
-    let opts = |master| RunOptions {
-        master,
-        stop_time: Some(10.0),
-        step: Some(1e-3),
-    };
+    let opts = |master| options(master, 10.0, 1e-3);
     let jacobi = ssp::run(&paper_fault_ssp(), &opts(Master::Jacobi)).unwrap();
     let gs = ssp::run(&paper_fault_ssp(), &opts(Master::GaussSeidel)).unwrap();
     for row in &jacobi.values {
@@ -199,11 +169,7 @@ fn archive_feeds_every_controller_input() {
 
 #[test]
 fn initialized_jacobi_steps_first_as_gauss_seidel_then_one_step_behind() {
-    let opts = |master| RunOptions {
-        master,
-        stop_time: Some(0.005),
-        step: Some(1e-3),
-    };
+    let opts = |master| options(master, 0.005, 1e-3);
     let ij = ssp::run(&paper_fault_ssp(), &opts(Master::InitializedJacobi)).unwrap();
     let gs = ssp::run(&paper_fault_ssp(), &opts(Master::GaussSeidel)).unwrap();
     assert_eq!(ij.time, gs.time);

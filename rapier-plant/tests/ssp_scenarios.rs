@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use quadrotor_plant::{build_plant, PlantKind};
 
 use cosim::scenario::{Reference, Scenario};
-use cosim::ssp::{self, Master, RunOptions};
+use cosim::ssp::{self, Master};
 use fmi_import::Fmu;
 
 /// Seconds compared after the scenario's last event.
@@ -33,18 +33,8 @@ const HORIZON: f64 = 0.3;
 /// Largest allowed difference (see the module documentation).
 const TOLERANCE: f64 = 1e-12;
 
-fn root() -> PathBuf {
-    cosim::paths::workspace_root()
-}
-
-fn need(p: PathBuf) -> PathBuf {
-    assert!(
-        p.is_file(),
-        "no {}: run `cargo xtask fmu` first",
-        p.display()
-    );
-    p
-}
+pub mod ssp_common;
+use ssp_common::{need, options, root, state_columns};
 
 /// The first back-quoted token of `message` that is a dotted path, looked up in `file`.
 fn names_a_field_of(message: &str, file: &toml::Value) -> Option<String> {
@@ -105,11 +95,11 @@ fn compare(
     );
     let run = ssp::run_with(
         archive,
-        &RunOptions {
-            master: Master::GaussSeidel,
-            stop_time: Some(steps as f64 * scenario.file.step),
-            step: Some(scenario.file.step),
-        },
+        &options(
+            Master::GaussSeidel,
+            steps as f64 * scenario.file.step,
+            scenario.file.step,
+        ),
         overrides,
     )
     .unwrap_or_else(|e| panic!("{}: {e}", scenario.name));
@@ -151,20 +141,9 @@ fn compare(
     .iter()
     .all(|s| *s == 0.0);
     if noiseless {
-        type Field = fn(&quadrotor_plant::PlantState) -> f64;
-        let fields: [(&str, Field); 9] = [
-            ("plant.x", |s| s.position[0]),
-            ("plant.y", |s| s.position[1]),
-            ("plant.z", |s| s.position[2]),
-            ("plant.vz", |s| s.velocity[2]),
-            ("plant.phi", |s| s.euler[0]),
-            ("plant.theta", |s| s.euler[1]),
-            ("plant.psi", |s| s.euler[2]),
-            ("plant.p", |s| s.body_rates[0]),
-            ("plant.r", |s| s.body_rates[2]),
-        ];
+        let fields = state_columns("x y z vz phi theta psi p r");
         for (name, of) in fields {
-            for (i, (v, s)) in col(name).iter().zip(&record.samples[1..]).enumerate() {
+            for (i, (v, s)) in col(&name).iter().zip(&record.samples[1..]).enumerate() {
                 note((v - of(&s.state)).abs(), format!("{name} at step {i}"));
             }
         }
