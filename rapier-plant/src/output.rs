@@ -7,55 +7,25 @@ use std::path::Path;
 use cosim::files::{write_atomic, OutputError};
 
 use crate::metrics::RunMetrics;
+use cosim::contract::{INPUT_NAMES, REAL_OUTPUT_NAMES, SATURATED};
 use cosim::scenario::Scenario;
 use cosim::RunRecord;
 
-/// Column names of `timeseries.csv` (the project's convention).
+/// Column names of `timeseries.csv` (the project's convention): the controller's own names
+/// ([`cosim::contract`]) for the state it is given, its references and outputs, with the
+/// measured rotor speeds `omega[i]` after the commanded ones.
 pub fn csv_header() -> Vec<String> {
-    let mut h: Vec<String> = [
-        "t",
-        "x",
-        "y",
-        "z",
-        "vx",
-        "vy",
-        "vz",
-        "phi",
-        "theta",
-        "psi",
-        "p",
-        "q",
-        "r",
-        "ref.z",
-        "ref.phi",
-        "ref.theta",
-        "ref.psi",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for i in 1..=4 {
-        h.push(format!("omega_cmd[{i}]"));
-    }
-    for i in 1..=4 {
-        h.push(format!("omega[{i}]"));
-    }
-    for s in [
-        "u.thrust",
-        "u.tau_phi",
-        "u.tau_theta",
-        "u.tau_psi",
-        "s.z",
-        "s.phi",
-        "s.theta",
-        "s.psi",
-    ] {
-        h.push(s.into());
-    }
-    for i in 1..=4 {
-        h.push(format!("k_est[{i}]"));
-    }
-    h.push("saturated".into());
+    let owned = |names: &[&str]| names.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    // Inputs 0..12: x … r; 16..20: ref.z … ref.psi. Outputs 0..4: omega_cmd; then u, s, k_est.
+    let (state, references) = (&INPUT_NAMES[..12], &INPUT_NAMES[16..20]);
+    let (commands, rest) = REAL_OUTPUT_NAMES.split_at(4);
+    let mut h = vec!["t".to_string()];
+    h.extend(owned(state));
+    h.extend(owned(references));
+    h.extend(owned(commands));
+    h.extend((1..=4).map(|i| format!("omega[{i}]")));
+    h.extend(owned(rest));
+    h.push(SATURATED.into());
     h
 }
 

@@ -26,22 +26,22 @@
 //! it is healthy (any rotor before the fault, the other rotors after it) or a loss mode entered
 //! in a fault-free run.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::spec::fnv1a;
+use super::common::{campaign_file, field_errors, fingerprint, schema, SweepCheck};
+use super::common::{load_base, require_values, resolve_plant, streamed_outcome, Saturation};
 use super::CampaignError;
 use cosim::contract::StartValue;
 use cosim::scenario::Scenario;
-use cosim::{Outcome, Sample};
+use cosim::Sample;
 use fmi_import::Fmu;
 use ftsta_control::VehicleParams;
 use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind};
 
+schema! {
 /// The sweep, as written.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
 pub struct DetectionSweep {
     /// Faulty rotor, 1..=4.
     pub rotors: Vec<usize>,
@@ -54,19 +54,11 @@ pub struct DetectionSweep {
     /// Sensor-noise seeds of the fault-free runs.
     pub nominal_seeds: Vec<u64>,
 }
+}
 
+campaign_file! {
 /// A detection campaign file.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
 pub struct DetectionFile {
-    /// Name.
-    #[serde(default)]
-    pub name: Option<String>,
-    /// What it studies.
-    #[serde(default)]
-    pub description: Option<String>,
-    /// Base scenario, relative to this file.
-    pub base: PathBuf,
     /// Plant: `ode` or `rapier` [default: ode]; `--plant` overrides.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plant: Option<String>,
@@ -78,6 +70,7 @@ pub struct DetectionFile {
     pub nominal_duration: f64,
     /// The sweep.
     pub sweep: DetectionSweep,
+}
 }
 
 /// One run's settings and measures.
@@ -119,14 +112,12 @@ struct Meter {
     false_alarms: usize,
     first_false: Option<f64>,
     min_healthy_k: f64,
-    steps: usize,
-    saturated_steps: usize,
+    saturation: Saturation,
 }
 
 impl Meter {
     fn add(&mut self, s: &Sample) {
-        self.steps += 1;
-        self.saturated_steps += s.outputs.saturated as usize;
+        self.saturation.add(s);
         let faulty = self.rotor > 0 && s.t + 1e-9 >= self.fault_time;
         let mut false_alarm = false;
         for (i, &k) in s.outputs.k_est.iter().enumerate() {
@@ -190,55 +181,33 @@ impl Detection {
         path: &Path,
         plant_override: Option<PlantKind>,
     ) -> Result<Detection, CampaignError> {
-        let where_ = path.display();
-        let bad =
-            |field: &str, msg: String| CampaignError(format!("{where_}: field `{field}`: {msg}"));
-        let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
-        let base = Scenario::load(&base_path).map_err(|e| bad("base", e.to_string()))?;
-        let plant = match (plant_override, &file.plant) {
-            (Some(k), _) => k,
-            (None, Some(name)) => name
-                .parse::<PlantKind>()
-                .map_err(|e| bad("plant", e.to_string()))?,
-            (None, None) => PlantKind::Ode,
-        };
+        let bad = field_errors(path);
+        let base = load_base(path, &file.base, &bad)?;
+        let plant = resolve_plant(plant_override, file.plant.as_deref(), &bad)?;
         let s = &file.sweep;
-        for (name, len) in [
-            ("rotors", s.rotors.len()),
-            ("loss_percent", s.loss_percent.len()),
-            ("motor_time_constant", s.motor_time_constant.len()),
-            ("mismatch", s.mismatch.len()),
-        ] {
-            if len == 0 {
-                return Err(bad(
-                    &format!("sweep.{name}"),
-                    "is empty: give at least one value".into(),
-                ));
-            }
-        }
-        for &r in &s.rotors {
-            if !(1..=4).contains(&r) {
-                return Err(bad("sweep.rotors", format!("{r}: allowed 1..=4")));
-            }
-        }
-        for &l in &s.loss_percent {
-            if !(l > 0.0 && l <= 100.0) {
-                return Err(bad("sweep.loss_percent", format!("{l}: allowed (0, 100]")));
-            }
-        }
-        for &m in &s.mismatch {
-            if !(0.5..=2.0).contains(&m) {
-                return Err(bad("sweep.mismatch", format!("{m}: allowed [0.5, 2]")));
-            }
-        }
-        for &t in &s.motor_time_constant {
-            if !(0.0..=1.0).contains(&t) {
-                return Err(bad(
-                    "sweep.motor_time_constant",
-                    format!("{t}: allowed [0, 1] s"),
-                ));
-            }
-        }
+        require_values(
+            &[
+                ("rotors", s.rotors.len()),
+                ("loss_percent", s.loss_percent.len()),
+                ("motor_time_constant", s.motor_time_constant.len()),
+                ("mismatch", s.mismatch.len()),
+            ],
+            &bad,
+        )?;
+        let check = SweepCheck { bad: &bad };
+        let rotor_ok = |r: usize| (1..=4).contains(&r);
+        check.each("rotors", &s.rotors, rotor_ok, ": allowed 1..=4")?;
+        let loss_ok = |l: f64| l > 0.0 && l <= 100.0;
+        check.each(
+            "loss_percent",
+            &s.loss_percent,
+            loss_ok,
+            ": allowed (0, 100]",
+        )?;
+        let mismatch_ok = |m: f64| (0.5..=2.0).contains(&m);
+        check.each("mismatch", &s.mismatch, mismatch_ok, ": allowed [0.5, 2]")?;
+        let (taus, tau_ok) = (&s.motor_time_constant, |t: f64| (0.0..=1.0).contains(&t));
+        check.each("motor_time_constant", taus, tau_ok, ": allowed [0, 1] s")?;
         for (name, v, lo) in [
             ("fault_time", file.fault_time, 0.0),
             ("duration", file.duration, file.fault_time),
@@ -259,13 +228,12 @@ impl Detection {
             "base": &base.file,
             "plant": plant.name(),
         });
-        let hash = format!("{:016x}", fnv1a(definition.to_string().as_bytes()));
         Ok(Detection {
+            hash: fingerprint(&definition),
             file,
             base,
             plant,
             level: 1.0 - 0.5 * threshold,
-            hash,
         })
     }
 
@@ -374,23 +342,9 @@ impl Detection {
             false_alarms: 0,
             first_false: None,
             min_healthy_k: 1.0,
-            steps: 0,
-            saturated_steps: 0,
+            saturation: Saturation::default(),
         };
-        let outcome = super::run::guarded(|| {
-            let mut pl =
-                quadrotor_plant::build_plant(self.plant, &sc.file.plant, &sc.file.initial_state)
-                    .map_err(|e| e.to_string())?;
-            cosim::run_streaming(fmu, pl.as_mut(), &sc, None, None, &mut |x| meter.add(x))
-                .map_err(|e| e.to_string())
-        });
-        let outcome = match outcome {
-            Ok(end) => match end.outcome {
-                Outcome::Completed => "completed".to_string(),
-                Outcome::Crashed { time, reason } => format!("crashed at {time:.3} s: {reason}"),
-            },
-            Err(e) => format!("error: {e}"),
-        };
+        let outcome = streamed_outcome(fmu, self.plant, &sc, &mut |x| meter.add(x));
         DetectionRow {
             rotor: c.rotor,
             loss_pct: c.loss,
@@ -403,7 +357,7 @@ impl Detection {
             false_alarm_samples: meter.false_alarms,
             first_false_alarm: meter.first_false.unwrap_or(f64::NAN),
             min_healthy_k: meter.min_healthy_k,
-            saturated_fraction: meter.saturated_steps as f64 / meter.steps.max(1) as f64,
+            saturated_fraction: meter.saturation.fraction(),
         }
     }
 }

@@ -26,6 +26,7 @@
 //! [`detection`] (those kinds' files, runs and rows), [`sweep`] (all runs in parallel, shards),
 //! [`manifest`] (`campaign.json`), [`merge`] (shards joined), [`report`] (the reports).
 
+mod common;
 pub mod detection;
 pub mod kind;
 pub mod manifest;

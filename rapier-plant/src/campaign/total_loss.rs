@@ -23,21 +23,22 @@
 //! horizontal distance from the hold point never beyond 2 m and within 0.5 m from t_f + 8 s; the
 //! rotor commands inside [0, Ω_max] once the FMU reports relaxed hover (mode 2).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::spec::{fnv1a, IndexDigits};
+use super::common::{campaign_file, field_errors, fingerprint, schema, SweepCheck};
+use super::common::{load_base, require_values, streamed_outcome, Saturation};
+use super::spec::IndexDigits;
 use super::CampaignError;
 use cosim::contract::StartValue;
 use cosim::scenario::{step_count, Scenario};
-use cosim::{Outcome, Sample};
+use cosim::Sample;
 use fmi_import::Fmu;
 use quadrotor_plant::{FaultEvent, FaultKind, MotorModel, PlantKind};
 
+schema! {
 /// The sweep, as written.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
 pub struct TotalLossSweep {
     /// Lost rotor, 1..=4; 13 or 24 = that opposing pair lost at once.
     pub rotors: Vec<usize>,
@@ -58,24 +59,17 @@ pub struct TotalLossSweep {
     /// Plants: `ode`, `rapier`.
     pub plants: Vec<PlantKind>,
 }
+}
 
+campaign_file! {
 /// A total-loss campaign file.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
 pub struct TotalLossFile {
-    /// Name.
-    #[serde(default)]
-    pub name: Option<String>,
-    /// What it studies.
-    #[serde(default)]
-    pub description: Option<String>,
-    /// Base scenario, relative to this file.
-    pub base: PathBuf,
     /// Simulated time per run, s [default: the base's].
     #[serde(default)]
     pub duration: Option<f64>,
     /// The sweep.
     pub sweep: TotalLossSweep,
+}
 }
 
 /// How the loss is detected in one run.
@@ -140,14 +134,12 @@ struct Meter {
     spin_sum: f64,
     spin_count: usize,
     in_range: bool,
-    steps: usize,
-    saturated_steps: usize,
+    saturation: Saturation,
 }
 
 impl Meter {
     fn add(&mut self, s: &Sample) {
-        self.steps += 1;
-        self.saturated_steps += s.outputs.saturated as usize;
+        self.saturation.add(s);
         let p = s.state.position;
         if s.t + 1e-9 >= self.fault_time {
             let hold = *self
@@ -217,11 +209,8 @@ impl TotalLoss {
         path: &Path,
         plant_override: Option<PlantKind>,
     ) -> Result<TotalLoss, CampaignError> {
-        let where_ = path.display();
-        let bad =
-            |field: &str, msg: String| CampaignError(format!("{where_}: field `{field}`: {msg}"));
-        let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
-        let mut base = Scenario::load(&base_path).map_err(|e| bad("base", e.to_string()))?;
+        let bad = field_errors(path);
+        let mut base = load_base(path, &file.base, &bad)?;
         if let Some(d) = file.duration {
             base.steps = step_count(d, base.file.step).map_err(|(_, m)| bad("duration", m))?;
             base.file.duration = d;
@@ -230,75 +219,55 @@ impl TotalLoss {
             file.sweep.plants = vec![p];
         }
         let s = &file.sweep;
-        for (name, len) in [
-            ("rotors", s.rotors.len()),
-            ("fault_times", s.fault_times.len()),
-            ("motor_time_constant", s.motor_time_constant.len()),
-            ("yaw_damping", s.yaw_damping.len()),
-            ("outer_loop", s.outer_loop.len()),
-            ("plants", s.plants.len()),
-            (
-                "detection_delay",
-                s.detection_delay.len() + s.speed_detection as usize,
-            ),
-        ] {
-            if len == 0 {
-                return Err(bad(
-                    &format!("sweep.{name}"),
-                    if name == "detection_delay" {
-                        "is empty and speed_detection is false: give a delay or set speed_detection = true".into()
-                    } else {
-                        "is empty: give at least one value".into()
-                    },
-                ));
-            }
+        require_values(
+            &[
+                ("rotors", s.rotors.len()),
+                ("fault_times", s.fault_times.len()),
+                ("motor_time_constant", s.motor_time_constant.len()),
+                ("yaw_damping", s.yaw_damping.len()),
+                ("outer_loop", s.outer_loop.len()),
+                ("plants", s.plants.len()),
+            ],
+            &bad,
+        )?;
+        if s.detection_delay.is_empty() && !s.speed_detection {
+            return Err(bad(
+                "sweep.detection_delay",
+                "is empty and speed_detection is false: give a delay or set speed_detection = true"
+                    .into(),
+            ));
         }
-        for &r in &s.rotors {
-            if !(1..=4).contains(&r) && r != 13 && r != 24 {
-                return Err(bad(
-                    "sweep.rotors",
-                    format!("{r}: allowed 1..=4, or 13 / 24 (an opposing pair)"),
-                ));
-            }
-        }
+        let check = SweepCheck { bad: &bad };
+        let rotor_ok = |r: usize| (1..=4).contains(&r) || r == 13 || r == 24;
+        let rotor_allowed = ": allowed 1..=4, or 13 / 24 (an opposing pair)";
+        check.each("rotors", &s.rotors, rotor_ok, rotor_allowed)?;
         let duration = base.file.duration;
-        for &t in &s.fault_times {
-            if !(t.is_finite() && (0.0..=duration).contains(&t)) {
-                return Err(bad(
-                    "sweep.fault_times",
-                    format!("{t} s: allowed [0, duration = {duration}] s"),
-                ));
-            }
-        }
-        for &d in &s.detection_delay {
-            if !(d.is_finite() && (0.0..=duration).contains(&d)) {
-                return Err(bad(
-                    "sweep.detection_delay",
-                    format!("{d} s: allowed [0, duration = {duration}] s"),
-                ));
-            }
-        }
-        for &t in &s.motor_time_constant {
-            if !(t.is_finite() && (0.0..=10.0).contains(&t)) {
-                return Err(bad(
-                    "sweep.motor_time_constant",
-                    format!("{t} s: allowed [0, 10] s (0 = ideal motors)"),
-                ));
-            }
-        }
-        for &g in &s.yaw_damping {
-            if !(g.is_finite() && (0.0..=1.0).contains(&g)) {
-                return Err(bad(
-                    "sweep.yaw_damping",
-                    format!("{g} N·m·s: allowed [0, 1] N·m·s"),
-                ));
-            }
-        }
-        for &o in &s.outer_loop {
-            if !(0..=1).contains(&o) {
-                return Err(bad("sweep.outer_loop", format!("{o}: allowed 0, 1")));
-            }
-        }
+        let in_run = |t: f64| t.is_finite() && (0.0..=duration).contains(&t);
+        let in_run_allowed = format!(" s: allowed [0, duration = {duration}] s");
+        check.each("fault_times", &s.fault_times, in_run, &in_run_allowed)?;
+        check.each(
+            "detection_delay",
+            &s.detection_delay,
+            in_run,
+            &in_run_allowed,
+        )?;
+        let taus = &s.motor_time_constant;
+        let tau_ok = |t: f64| t.is_finite() && (0.0..=10.0).contains(&t);
+        check.each(
+            "motor_time_constant",
+            taus,
+            tau_ok,
+            " s: allowed [0, 10] s (0 = ideal motors)",
+        )?;
+        let damping_ok = |g: f64| g.is_finite() && (0.0..=1.0).contains(&g);
+        check.each(
+            "yaw_damping",
+            &s.yaw_damping,
+            damping_ok,
+            " N·m·s: allowed [0, 1] N·m·s",
+        )?;
+        let outer_ok = |o: i64| (0..=1).contains(&o);
+        check.each("outer_loop", &s.outer_loop, outer_ok, ": allowed 0, 1")?;
         let mut detections: Vec<LossDetection> = s
             .detection_delay
             .iter()
@@ -308,12 +277,11 @@ impl TotalLoss {
             detections.insert(0, LossDetection::Speeds);
         }
         let definition = serde_json::json!({ "campaign": &file, "base": &base.file });
-        let hash = format!("{:016x}", fnv1a(definition.to_string().as_bytes()));
         Ok(TotalLoss {
+            hash: fingerprint(&definition),
             file,
             base,
             detections,
-            hash,
         })
     }
 
@@ -419,23 +387,9 @@ impl TotalLoss {
             spin_sum: 0.0,
             spin_count: 0,
             in_range: true,
-            steps: 0,
-            saturated_steps: 0,
+            saturation: Saturation::default(),
         };
-        let outcome = super::run::guarded(|| {
-            let mut p =
-                quadrotor_plant::build_plant(c.plant, &sc.file.plant, &sc.file.initial_state)
-                    .map_err(|e| e.to_string())?;
-            cosim::run_streaming(fmu, p.as_mut(), &sc, None, None, &mut |x| meter.add(x))
-                .map_err(|e| e.to_string())
-        });
-        let outcome = match outcome {
-            Ok(end) => match end.outcome {
-                Outcome::Completed => "completed".to_string(),
-                Outcome::Crashed { time, reason } => format!("crashed at {time:.3} s: {reason}"),
-            },
-            Err(e) => format!("error: {e}"),
-        };
+        let outcome = streamed_outcome(fmu, c.plant, &sc, &mut |x| meter.add(x));
         let pass = outcome == "completed"
             && meter.altitude_error <= 0.3
             && meter.max_excursion <= 2.0
@@ -461,7 +415,7 @@ impl TotalLoss {
             final_spin: meter.spin_sum / meter.spin_count.max(1) as f64,
             commands_in_range: meter.in_range,
             pass,
-            saturated_fraction: meter.saturated_steps as f64 / meter.steps.max(1) as f64,
+            saturated_fraction: meter.saturation.fraction(),
         }
     }
 }
