@@ -3,7 +3,7 @@
 //! its row while the campaign goes on, and the streamed per-run measures against the host's
 //! own metrics on the kept time series (a second implementation).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use cosim::contract::Allocation;
 use quadrotor_plant::{build_plant, FaultKind, PlantKind};
@@ -131,21 +131,20 @@ fn threads_and_shards_give_the_same_bytes() {
 
     // Refusals: a shard missing, a shard given twice, another campaign's folder, a shard whose
     // rows were cut short or changed after it finished.
-    let e = merge(std::slice::from_ref(&a), &tmp.path().join("x"))
-        .unwrap_err()
-        .to_string();
+    let refusal = |shards: &[PathBuf], out: &str| {
+        merge(shards, &tmp.path().join(out))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = refusal(std::slice::from_ref(&a), "x");
     assert!(e.contains("shard 2/2 is missing"), "{e}");
-    let e = merge(&[a.clone(), a.clone()], &tmp.path().join("y"))
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&[a.clone(), a.clone()], "y");
     assert!(e.contains("shard 1/2 is given twice"), "{e}");
     let csv = read(&b.join("runs.csv"));
     let text = String::from_utf8(csv.clone()).unwrap();
     let cut = text.trim_end().rsplit_once('\n').unwrap().0.to_string() + "\n";
     std::fs::write(b.join("runs.csv"), &cut).unwrap();
-    let e = merge(&[a.clone(), b.clone()], &tmp.path().join("w"))
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&[a.clone(), b.clone()], "w");
     assert!(
         e.contains("(shard 2/2) is incomplete: runs.csv holds 11 rows, campaign.json records 12"),
         "{e}"
@@ -154,9 +153,7 @@ fn threads_and_shards_give_the_same_bytes() {
     let changed = text.replacen(",0,", ",9,", 1);
     assert_ne!(changed, text);
     std::fs::write(b.join("runs.csv"), &changed).unwrap();
-    let e = merge(&[a.clone(), b.clone()], &tmp.path().join("v"))
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&[a.clone(), b.clone()], "v");
     assert!(
         e.contains("(shard 2/2) is incomplete: runs.csv has checksum"),
         "{e}"
@@ -177,9 +174,7 @@ fn threads_and_shards_give_the_same_bytes() {
         false,
     )
     .unwrap();
-    let e = merge(&[a, o], &tmp.path().join("z"))
-        .unwrap_err()
-        .to_string();
+    let e = refusal(&[a, o], "z");
     assert!(e.contains("another campaign"), "{e}");
 }
 

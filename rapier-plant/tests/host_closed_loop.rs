@@ -100,10 +100,7 @@ fn the_nominal_run_tracks_within_two_percent_of_amplitude() {
 fn a_nan_input_fails_the_step_with_the_fmus_message_routed_by_the_host() {
     let fmu = host_common::load_fmu();
     let router = Arc::new(LogRouter::new(None));
-    let mut inst = fmu.instantiate("nan-probe", router.clone(), true).unwrap();
-    inst.setup_experiment(0.0, None).unwrap();
-    inst.enter_initialization_mode().unwrap();
-    inst.exit_initialization_mode().unwrap();
+    let mut inst = host_common::initialized(&fmu, "nan-probe", &router, true);
     let phi = fmu.info().variable("phi").unwrap().value_reference;
     // Setting NaN may itself be refused; either way the step must not succeed silently.
     let set = inst.set_real(&[phi], &[f64::NAN]);
@@ -124,30 +121,13 @@ fn a_nan_input_fails_the_step_with_the_fmus_message_routed_by_the_host() {
 
 #[test]
 fn losing_every_rotor_ends_the_run_as_a_crash_at_the_free_fall_time() {
-    let text = r#"
-        duration = 3.0
-        [initial_state]
-        position = [0.0, 0.0, 2.0]
-        [plant]
-        ground = true
-        [[plant.faults]]
-        time = 0.5
-        rotor = 1
-        kind = "loss"
-        [[plant.faults]]
-        time = 0.5
-        rotor = 2
-        kind = "loss"
-        [[plant.faults]]
-        time = 0.5
-        rotor = 3
-        kind = "loss"
-        [[plant.faults]]
-        time = 0.5
-        rotor = 4
-        kind = "loss"
-    "#;
-    let s = cosim::scenario::Scenario::parse(text, std::path::Path::new("drop.toml")).unwrap();
+    let losses: String = (1..=4)
+        .map(|r| format!("[[plant.faults]]\ntime = 0.5\nrotor = {r}\nkind = \"loss\"\n"))
+        .collect();
+    let text = format!(
+        "duration = 3.0\n[initial_state]\nposition = [0.0, 0.0, 2.0]\n[plant]\nground = true\n{losses}"
+    );
+    let s = cosim::scenario::Scenario::parse(&text, std::path::Path::new("drop.toml")).unwrap();
     let fmu = host_common::load_fmu();
     // Hovering at 2 m until 0.5 s, then free fall until the airframe's lowest point (1 cm
     // below the centre when level) touches z = 0: t = 0.5 + √(2·1.99/9.81) = 1.1370 s.

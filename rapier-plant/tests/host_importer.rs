@@ -81,19 +81,18 @@ fn an_archive_without_model_description_is_refused() {
     assert!(e.to_string().contains("no modelDescription.xml"), "{e}");
 }
 
+/// The error of loading an archive `name` of the contract's model description and `binary`.
+fn load_error_with_binary(name: &str, binary: (&str, &[u8])) -> FmuError {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join(name);
+    let xml = contract_xml(&[], true);
+    zip_with(&p, &[("modelDescription.xml", xml.as_bytes()), binary]);
+    Fmu::load(&p).unwrap_err()
+}
+
 #[test]
 fn an_archive_without_a_binary_for_this_platform_says_what_it_expected_and_found() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("nobin.fmu");
-    let xml = contract_xml(&[], true);
-    zip_with(
-        &p,
-        &[
-            ("modelDescription.xml", xml.as_bytes()),
-            ("binaries/win64/Fake.dll", b"MZ"),
-        ],
-    );
-    let e = Fmu::load(&p).unwrap_err();
+    let e = load_error_with_binary("nobin.fmu", ("binaries/win64/Fake.dll", b"MZ"));
     assert!(matches!(e, FmuError::NoBinary { .. }), "{e:?}");
     let msg = e.to_string();
     assert!(msg.contains("binaries/linux64/Fake.so"), "{msg}");
@@ -102,17 +101,8 @@ fn an_archive_without_a_binary_for_this_platform_says_what_it_expected_and_found
 
 #[test]
 fn a_binary_that_is_not_a_library_is_refused_with_the_loader_message() {
-    let dir = tempfile::tempdir().unwrap();
-    let p = dir.path().join("junkbin.fmu");
-    let xml = contract_xml(&[], true);
-    zip_with(
-        &p,
-        &[
-            ("modelDescription.xml", xml.as_bytes()),
-            ("binaries/linux64/Fake.so", b"not an ELF file"),
-        ],
-    );
-    let e = Fmu::load(&p).unwrap_err();
+    let junk: &[u8] = b"not an ELF file";
+    let e = load_error_with_binary("junkbin.fmu", ("binaries/linux64/Fake.so", junk));
     assert!(matches!(e, FmuError::Load { .. }), "{e:?}");
 }
 

@@ -12,15 +12,9 @@ fn samples(t_end: f64, dt: f64, f: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>) 
     (t, y)
 }
 
-#[test]
-fn first_order_step_response() {
-    let tau = 0.3;
-    let dt = 1e-4;
-    let (t, y) = samples(20.0 * tau, dt, |t| 1.0 - (-t / tau).exp());
-    // yfinal = 1 exactly (as stepinfo(sys) would use the steady state), yinit = 0.
-    let s = stepinfo(&t, &y, 0.0, 1.0, 0.02).unwrap();
-    // Linear interpolation between samples 1e-4 s apart on a curve with |y''| ≤ 1/τ² ≈ 11:
-    // the crossing-time error is below dt²·|y''|/|y'| ≈ 1e-6 s; 1e-5 s is a safe bound.
+/// A first-order step response's measures: rise τ·ln 9, 2 % settling τ·ln 50 (to 1e-5 s, the
+/// bound of linear interpolation between samples 1e-4 s apart), no overshoot.
+fn assert_first_order(s: &rapier_plant::metrics::StepInfo, tau: f64) {
     assert!(
         (s.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5,
         "{s:?}"
@@ -30,6 +24,18 @@ fn first_order_step_response() {
         "{s:?}"
     );
     assert_eq!(s.overshoot, 0.0);
+}
+
+#[test]
+fn first_order_step_response() {
+    let tau = 0.3;
+    let dt = 1e-4;
+    let (t, y) = samples(20.0 * tau, dt, |t| 1.0 - (-t / tau).exp());
+    // yfinal = 1 exactly (as stepinfo(sys) would use the steady state), yinit = 0.
+    let s = stepinfo(&t, &y, 0.0, 1.0, 0.02).unwrap();
+    // Linear interpolation between samples 1e-4 s apart on a curve with |y''| ≤ 1/τ² ≈ 11:
+    // the crossing-time error is below dt²·|y''|/|y'| ≈ 1e-6 s; 1e-5 s is a safe bound.
+    assert_first_order(&s, tau);
     // The brief's rounded figures: 2.197τ and 3.912τ (to the 4 digits quoted, 1e-3τ).
     assert!((s.rise_time.unwrap() / tau - 2.197).abs() < 1e-3);
     assert!((s.settling_time.unwrap() / tau - 3.912).abs() < 1e-3);
@@ -42,15 +48,7 @@ fn first_order_with_offset_and_downward_step() {
     let (t, y) = samples(20.0 * tau, 1e-4, |t| 3.0 + 2.0 * (-t / tau).exp());
     let s = stepinfo(&t, &y, 5.0, 3.0, 0.02).unwrap();
     // Same interpolation bound as above (curvature is smaller here).
-    assert!(
-        (s.rise_time.unwrap() - tau * 9f64.ln()).abs() < 1e-5,
-        "{s:?}"
-    );
-    assert!(
-        (s.settling_time.unwrap() - tau * 50f64.ln()).abs() < 1e-5,
-        "{s:?}"
-    );
-    assert_eq!(s.overshoot, 0.0);
+    assert_first_order(&s, tau);
 }
 
 #[test]

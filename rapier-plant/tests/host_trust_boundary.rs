@@ -151,10 +151,7 @@ fn entries_and_totals_beyond_the_limits_are_refused_naming_the_limit() {
 fn reset_clears_the_recorded_error_and_drop_never_terminates_in_initialization_mode() {
     let fmu = host_common::load_fmu();
     let router = Arc::new(LogRouter::new(None));
-    let mut inst = fmu.instantiate("reset", router.clone(), false).unwrap();
-    inst.setup_experiment(0.0, None).unwrap();
-    inst.enter_initialization_mode().unwrap();
-    inst.exit_initialization_mode().unwrap();
+    let mut inst = host_common::initialized(&fmu, "reset", &router, false);
     // A communication point that is not the end of the previous step: fmi2Error.
     assert!(inst.do_step(5.0, 0.001).is_err());
     assert!(!inst.is_usable());

@@ -2,10 +2,11 @@
 #![allow(dead_code)]
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use cosim::scenario::Scenario;
 use cosim::RunRecord;
-use fmi_import::Fmu;
+use fmi_import::{Fmu, Instance, LogRouter};
 use quadrotor_plant::{build_plant, PlantKind};
 use rapier_plant::metrics::{self, RunMetrics};
 
@@ -28,6 +29,21 @@ pub fn fmu_path() -> PathBuf {
 /// The real FMU, loaded.
 pub fn load_fmu() -> Fmu {
     Fmu::load(&fmu_path()).unwrap_or_else(|e| panic!("loading the FMU: {e}"))
+}
+
+/// An instance `name` of `fmu` logging to `router` (`logging`: fmi2 debug logging on), set up
+/// at t = 0 and taken through initialization mode: ready for its first step.
+pub fn initialized<'a>(
+    fmu: &'a Fmu,
+    name: &str,
+    router: &Arc<LogRouter>,
+    logging: bool,
+) -> Instance<'a> {
+    let mut inst = fmu.instantiate(name, router.clone(), logging).unwrap();
+    inst.setup_experiment(0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    inst
 }
 
 /// A shipped scenario by name.
