@@ -493,31 +493,22 @@ pub fn run_with_limits(
     let components = &structure.components[..];
     let wall = std::time::Instant::now();
     match options.master {
-        Master::Jacobi => {
-            // fmpy: connectors at 0.0, a running-sum clock, `while time < stop`.
-            let mut t = start;
-            while t < stop {
-                jacobi_step(
-                    &mut instances,
-                    &mut plans,
-                    components,
-                    &mut values,
-                    &moves,
-                    t,
-                    step,
-                )?;
-                time.push(t);
-                rows.extend_from_slice(&values);
-                t += step;
-            }
-        }
-        Master::InitializedJacobi => {
-            // The inputs hold the values moved in initialization; the outputs after it move.
-            read_outputs(&mut instances, &mut plans, components, &mut values)?;
-            move_values(&moves, &mut values);
-            let n = ((stop - start) / step).round() as usize;
-            for i in 0..n {
-                let t = start + i as f64 * step;
+        Master::Jacobi | Master::InitializedJacobi => {
+            // fmpy (Jacobi): connectors at 0.0, a running-sum clock, `while time < stop`.
+            // libcosim (initialized Jacobi): the inputs hold the values moved in
+            // initialization, the outputs after it move; t = start + i·step for n steps.
+            let times: Box<dyn Iterator<Item = f64>> = if options.master == Master::Jacobi {
+                Box::new(
+                    std::iter::successors(Some(start), move |t| Some(t + step))
+                        .take_while(move |&t| t < stop),
+                )
+            } else {
+                read_outputs(&mut instances, &mut plans, components, &mut values)?;
+                move_values(&moves, &mut values);
+                let n = ((stop - start) / step).round() as usize;
+                Box::new((0..n).map(move |i| start + i as f64 * step))
+            };
+            for t in times {
                 jacobi_step(
                     &mut instances,
                     &mut plans,

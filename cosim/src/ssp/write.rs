@@ -339,8 +339,9 @@ pub fn write_archive(
     Ok(())
 }
 
-/// Reads the variables and units an FMU declares (its `modelDescription.xml`).
-pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>), SspError> {
+/// The text of an FMU's `modelDescription.xml`, with the name errors in it go by
+/// (`<archive>!modelDescription.xml`).
+fn model_description_text(fmu: &Path) -> Result<(String, String), SspError> {
     let archive = fmu.display().to_string();
     let file = std::fs::File::open(fmu).map_err(|source| SspError::Io {
         path: archive.clone(),
@@ -349,7 +350,12 @@ pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>
     let mut zip = zip::ZipArchive::new(file)
         .map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
     let text = read_entry(&mut zip, &archive, "modelDescription.xml")?;
-    let path = format!("{archive}!modelDescription.xml");
+    Ok((format!("{archive}!modelDescription.xml"), text))
+}
+
+/// Reads the variables and units an FMU declares (its `modelDescription.xml`).
+pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>), SspError> {
+    let (path, text) = model_description_text(fmu)?;
     let doc = roxmltree::Document::parse(&text).map_err(|e| format_err(&path, e.to_string()))?;
     let root = doc.root_element();
     fn element<'a, 'i>(n: roxmltree::Node<'a, 'i>, name: &str) -> Vec<roxmltree::Node<'a, 'i>> {
@@ -413,15 +419,7 @@ pub fn describe_fmu(fmu: &Path) -> Result<(Vec<VariableSpec>, Vec<UnitExponents>
 
 /// The `DefaultExperiment` stepSize an FMU's model description declares, s, if any.
 pub fn default_step(fmu: &Path) -> Result<Option<f64>, SspError> {
-    let archive = fmu.display().to_string();
-    let file = std::fs::File::open(fmu).map_err(|source| SspError::Io {
-        path: archive.clone(),
-        source,
-    })?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| format_err(&archive, format!("not a zip archive: {e}")))?;
-    let text = read_entry(&mut zip, &archive, "modelDescription.xml")?;
-    let path = format!("{archive}!modelDescription.xml");
+    let (path, text) = model_description_text(fmu)?;
     let doc = roxmltree::Document::parse(&text).map_err(|e| format_err(&path, e.to_string()))?;
     let Some(de) = doc
         .root_element()
