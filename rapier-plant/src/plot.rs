@@ -16,7 +16,7 @@ use plotters::style::FontStyle;
 use crate::metrics::response;
 use cosim::files::{temp_sibling, OutputError};
 use cosim::scenario::Scenario;
-use cosim::RunRecord;
+use cosim::{RunRecord, Sample};
 
 const FONT: &str = "sans-serif";
 /// The zoom window of Figs. 8–15, s.
@@ -65,6 +65,22 @@ fn series(name: &str, color: RGBColor, width: u32, points: Vec<(f64, f64)>) -> S
     }
 }
 
+/// One series per rotor r: `names[r]`, `color(r)`, `width`, the points (t, `value(sample, r)`).
+fn per_rotor<'a>(
+    names: [&'a str; 4],
+    color: impl Fn(usize) -> RGBColor,
+    width: u32,
+    samples: &[Sample],
+    value: impl Fn(&Sample, usize) -> f64,
+) -> Vec<Series<'a>> {
+    (0..4)
+        .map(|r| {
+            let points = samples.iter().map(|x| (x.t, value(x, r))).collect();
+            series(names[r], color(r), width, points)
+        })
+        .collect()
+}
+
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 /// Draws named series on one chart.
@@ -77,16 +93,50 @@ fn chart(
     legend: bool,
 ) -> Result<(), String> {
     let y_range = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
+    let axes = ("time (s)", y_label);
+    axes_chart(area, caption, axes, (x_range, y_range), series, legend)
+}
+
+/// An x–y chart (both axes in metres, the same scale on both so the path keeps its shape).
+fn path_chart(area: &Area<'_>, caption: &str, series: &[Series<'_>]) -> Result<(), String> {
+    projection_chart(area, caption, ("x (m, world)", "y (m, world)"), series)
+}
+
+/// A chart of one projection of the path, both axes in metres on the same scale.
+fn projection_chart(
+    area: &Area<'_>,
+    caption: &str,
+    axes: (&str, &str),
+    series: &[Series<'_>],
+) -> Result<(), String> {
+    let x = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.0)));
+    let y = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
+    let half = 0.5 * (x.end - x.start).max(y.end - y.start).max(0.2);
+    let (cx, cy) = (0.5 * (x.start + x.end), 0.5 * (y.start + y.end));
+    let ranges = ((cx - half)..(cx + half), (cy - half)..(cy + half));
+    axes_chart(area, caption, axes, ranges, series, true)
+}
+
+/// Draws named series on one chart with axes `(x, y)` labelled `axes` over `ranges`, with a
+/// legend if asked.
+fn axes_chart(
+    area: &Area<'_>,
+    caption: &str,
+    axes: (&str, &str),
+    ranges: (Range<f64>, Range<f64>),
+    series: &[Series<'_>],
+    legend: bool,
+) -> Result<(), String> {
     let mut c = ChartBuilder::on(area)
         .caption(caption, (FONT, 20))
         .margin(8)
         .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d(x_range, y_range)
+        .build_cartesian_2d(ranges.0, ranges.1)
         .map_err(|e| e.to_string())?;
     c.configure_mesh()
-        .x_desc("time (s)")
-        .y_desc(y_label)
+        .x_desc(axes.0)
+        .y_desc(axes.1)
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 15))
         .light_line_style(RGBColor(235, 235, 235))
@@ -112,54 +162,6 @@ fn chart(
             .draw()
             .map_err(|e| e.to_string())?;
     }
-    Ok(())
-}
-
-/// An x–y chart (both axes in metres, the same scale on both so the path keeps its shape).
-fn path_chart(area: &Area<'_>, caption: &str, series: &[Series<'_>]) -> Result<(), String> {
-    projection_chart(area, caption, ("x (m, world)", "y (m, world)"), series)
-}
-
-/// A chart of one projection of the path, both axes in metres on the same scale.
-fn projection_chart(
-    area: &Area<'_>,
-    caption: &str,
-    axes: (&str, &str),
-    series: &[Series<'_>],
-) -> Result<(), String> {
-    let x = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.0)));
-    let y = bounds(series.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
-    let half = 0.5 * (x.end - x.start).max(y.end - y.start).max(0.2);
-    let (cx, cy) = (0.5 * (x.start + x.end), 0.5 * (y.start + y.end));
-    let mut c = ChartBuilder::on(area)
-        .caption(caption, (FONT, 20))
-        .margin(8)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d((cx - half)..(cx + half), (cy - half)..(cy + half))
-        .map_err(|e| e.to_string())?;
-    c.configure_mesh()
-        .x_desc(axes.0)
-        .y_desc(axes.1)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 15))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    for line in series {
-        let style = line.color.stroke_width(line.width);
-        c.draw_series(LineSeries::new(line.points.iter().copied(), style))
-            .map_err(|e| e.to_string())?
-            .label(line.name)
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], style));
-    }
-    c.configure_series_labels()
-        .label_font((FONT, 13))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| e.to_string())?;
     Ok(())
 }
 
@@ -449,26 +451,10 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, record: &RunRecord) -> Resul
 
     render(&dir.join("rotor_speeds.png"), (1200, 800), |root| {
         let (top, bottom) = root.split_vertically(400);
-        let actual: Vec<Series<'_>> = (0..4)
-            .map(|r| {
-                series(
-                    ["ω1", "ω2", "ω3", "ω4"][r],
-                    ROTOR[r],
-                    2,
-                    s.iter().map(|x| (x.t, x.state.rotor_speeds[r])).collect(),
-                )
-            })
-            .collect();
-        let commanded: Vec<Series<'_>> = (0..4)
-            .map(|r| {
-                series(
-                    ["ω1 cmd", "ω2 cmd", "ω3 cmd", "ω4 cmd"][r],
-                    ROTOR[r],
-                    2,
-                    s.iter().map(|x| (x.t, x.outputs.omega_cmd[r])).collect(),
-                )
-            })
-            .collect();
+        let names = ["ω1", "ω2", "ω3", "ω4"];
+        let actual = per_rotor(names, |r| ROTOR[r], 2, s, |x, r| x.state.rotor_speeds[r]);
+        let names = ["ω1 cmd", "ω2 cmd", "ω3 cmd", "ω4 cmd"];
+        let commanded = per_rotor(names, |r| ROTOR[r], 2, s, |x, r| x.outputs.omega_cmd[r]);
         chart(
             &top,
             &format!("Rotor speeds (actual) — {}", scenario.name),
@@ -488,25 +474,12 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, record: &RunRecord) -> Resul
     })?;
 
     render(&dir.join("k_est.png"), (1200, 560), |root| {
-        let mut lines = Vec::new();
-        for r in 0..4 {
-            lines.push(series(
-                ["k1 in use", "k2 in use", "k3 in use", "k4 in use"][r],
-                ROTOR[r].mix(0.45).to_rgba().into_rgb(),
-                5,
-                s.iter().map(|x| (x.t, x.outputs.k_est[r])).collect(),
-            ));
-        }
-        for r in 0..4 {
-            lines.push(series(
-                ["k1 true", "k2 true", "k3 true", "k4 true"][r],
-                ROTOR[r],
-                1,
-                s.iter()
-                    .map(|x| (x.t, x.state.rotor_effectiveness[r]))
-                    .collect(),
-            ));
-        }
+        let names = ["k1 in use", "k2 in use", "k3 in use", "k4 in use"];
+        let faded = |r: usize| ROTOR[r].mix(0.45).to_rgba().into_rgb();
+        let mut lines = per_rotor(names, faded, 5, s, |x, r| x.outputs.k_est[r]);
+        let names = ["k1 true", "k2 true", "k3 true", "k4 true"];
+        let truth = |x: &Sample, r: usize| x.state.rotor_effectiveness[r];
+        lines.extend(per_rotor(names, |r| ROTOR[r], 1, s, truth));
         chart(
             root,
             &format!(
