@@ -108,7 +108,7 @@ impl Allocator {
         });
         let m = scale_columns(&self.b, &self.b_zeros, &k);
         if u.iter().any(|x| !x.is_finite()) {
-            return self.finish_with(&m, u, [0.0; 4], true, true, 0.0, 0.0, [true; 4]);
+            return self.finish(&m, u, [0.0; 4], true, true, 0.0, 0.0, [true; 4]);
         }
         let thrust = u[0].max(0.0);
         // A fixed buffer, not a Vec: this runs every step and must not allocate.
@@ -170,20 +170,21 @@ impl Allocator {
             let yaw = u[3].clamp(lo, hi);
             let a = base(1.0, 1.0) + yaw_dir * yaw;
             let given_up = yaw != u[3];
-            return self.finish(m, u, a.into(), given_up, given_up, 1.0, 1.0);
+            let none = [false; 4];
+            return self.finish(m, u, a.into(), given_up, given_up, 1.0, 1.0, none);
         }
         // Stage 3: the largest roll/pitch factor with some feasible yaw.
         if yaw_interval(1.0, 0.0).is_some() {
             let c = largest_feasible(|c| yaw_interval(1.0, c).is_some());
             let (lo, hi) = yaw_interval(1.0, c).unwrap_or((0.0, 0.0));
             let a = base(1.0, c) + yaw_dir * u[3].clamp(lo, hi);
-            return self.finish(m, u, a.into(), true, true, c, 1.0);
+            return self.finish(m, u, a.into(), true, true, c, 1.0, [false; 4]);
         }
         // Stage 4: thrust itself out of reach.
         let t = largest_feasible(|t| yaw_interval(t, 0.0).is_some());
         let (lo, hi) = yaw_interval(t, 0.0).unwrap_or((0.0, 0.0));
         let a = base(t, 0.0) + yaw_dir * u[3].clamp(lo, hi);
-        self.finish(m, u, a.into(), true, true, 0.0, t)
+        self.finish(m, u, a.into(), true, true, 0.0, t, [false; 4])
     }
 
     fn allocate_three(
@@ -236,7 +237,7 @@ impl Allocator {
         for (j, &i) in live.iter().enumerate() {
             a[i] = a_live[j];
         }
-        self.finish_with(m, u, a, true, true, c, t, [false, false, false, true])
+        self.finish(m, u, a, true, true, c, t, [false, false, false, true])
     }
 
     fn allocate_thrust_only(
@@ -260,34 +261,11 @@ impl Allocator {
                 1.0
             };
         }
-        self.finish_with(m, u, a, true, true, 0.0, t_scale, [false, true, true, true])
+        self.finish(m, u, a, true, true, 0.0, t_scale, [false, true, true, true])
     }
 
     #[allow(clippy::too_many_arguments)]
     fn finish(
-        &self,
-        m: &Matrix4<f64>,
-        u: &[f64; 4],
-        a: [f64; 4],
-        saturated: bool,
-        yaw_given_up: bool,
-        roll_pitch_scale: f64,
-        thrust_scale: f64,
-    ) -> Allocation {
-        self.finish_with(
-            m,
-            u,
-            a,
-            saturated,
-            yaw_given_up,
-            roll_pitch_scale,
-            thrust_scale,
-            [false; 4],
-        )
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn finish_with(
         &self,
         m: &Matrix4<f64>,
         u: &[f64; 4],

@@ -254,33 +254,36 @@ fn attitude_gain_caps(
 pub fn derive(config: &ControllerConfig, noise: &NoiseFigures, h: f64) -> ControllerConfig {
     let r = rule(config, noise, h);
     let mut c = *config;
-    let fill = |v: &mut f64, derived: f64| {
+    // A figure left at 0 takes the derived value; any other value is explicit.
+    let derived = [
+        (&mut c.actuator.response_time, r.response_time),
+        (
+            &mut c.actuator.speed_observer_time_constant,
+            r.speed_observer_time_constant,
+        ),
+        (
+            &mut c.filter.attitude_time_constant,
+            r.attitude_time_constant,
+        ),
+        (
+            &mut c.filter.position_time_constant,
+            r.position_time_constant,
+        ),
+        (
+            &mut c.filter.velocity_time_constant,
+            r.velocity_time_constant,
+        ),
+        (
+            &mut c.estimator.activation_hysteresis,
+            r.activation_hysteresis,
+        ),
+    ];
+    for (v, value) in derived {
         if *v == 0.0 {
-            *v = derived;
+            *v = value;
         }
-    };
-    fill(&mut c.actuator.response_time, r.response_time);
-    fill(
-        &mut c.actuator.speed_observer_time_constant,
-        r.speed_observer_time_constant,
-    );
+    }
     c.actuator.spin_up_compensation |= r.spin_up_compensation;
-    fill(
-        &mut c.filter.attitude_time_constant,
-        r.attitude_time_constant,
-    );
-    fill(
-        &mut c.filter.position_time_constant,
-        r.position_time_constant,
-    );
-    fill(
-        &mut c.filter.velocity_time_constant,
-        r.velocity_time_constant,
-    );
-    fill(
-        &mut c.estimator.activation_hysteresis,
-        r.activation_hysteresis,
-    );
     // (D8) caps a gain left at the paper's value; a gain set to anything else is explicit.
     let paper = crate::controller::Gains::default();
     let cap = |k: &mut f64, paper_k: f64, limit: f64| {
