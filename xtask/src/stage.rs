@@ -7,6 +7,53 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 
+/// One closed-loop case of `tests/c/closed_loop.c`: the C master against the Rust host's
+/// Gauss–Seidel master over `stop` seconds with `overrides` (`component.variable=value`).
+pub(crate) struct ClosedLoopCase {
+    /// Short name, in file names and messages.
+    pub name: &'static str,
+    /// Stop time, s, as the C master's argument.
+    pub stop: &'static str,
+    /// Parameter overrides given to both masters.
+    pub overrides: &'static [&'static str],
+}
+
+impl ClosedLoopCase {
+    /// The case `name` to `stop` s with `overrides`.
+    pub(crate) const fn new(
+        name: &'static str,
+        stop: &'static str,
+        overrides: &'static [&'static str],
+    ) -> Self {
+        ClosedLoopCase {
+            name,
+            stop,
+            overrides,
+        }
+    }
+
+    /// `host` (the Rust host's command) set to run `ssp` with its Gauss–Seidel master in
+    /// steps of `step` s to this case's stop time, with its overrides, writing `csv`.
+    pub(crate) fn host_run<'c>(
+        &self,
+        host: &'c mut Command,
+        ssp: &Path,
+        step: &str,
+        csv: &Path,
+    ) -> &'c mut Command {
+        host.arg("ssp")
+            .arg(ssp)
+            .args(["--master", "gauss-seidel", "--step", step, "--stop-time"])
+            .arg(self.stop)
+            .arg("--out")
+            .arg(csv);
+        for o in self.overrides {
+            host.args(["--set", o]);
+        }
+        host
+    }
+}
+
 /// The features that build the tests against the official FMI 2.0 headers (bindgen, libclang).
 pub(crate) const OFFICIAL_HEADERS: &str =
     "fmu-controller/official-headers,fmi-fuzz/official-headers";

@@ -23,7 +23,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::stage::{
-    bin_dir, fmi2_headers, run_plain, run_tee, unpack, Background, Tally, OFFICIAL_HEADERS,
+    bin_dir, fmi2_headers, run_plain, run_tee, unpack, Background, ClosedLoopCase, Tally,
+    OFFICIAL_HEADERS,
 };
 
 #[path = "test_slurm.rs"]
@@ -610,14 +611,6 @@ const CLOSED_LOOP_SSP: &str = "PaperFault.ssp";
 /// Communication step of the closed loop, s (the scenario's).
 const CLOSED_LOOP_STEP: &str = "0.001";
 
-/// One closed-loop case of `tests/c/closed_loop.c`: the C master against the Rust host's
-/// Gauss–Seidel master over `stop` seconds with `overrides`.
-struct ClosedLoopCase {
-    name: &'static str,
-    stop: &'static str,
-    overrides: &'static [&'static str],
-}
-
 /// Natively: 3 s with the rapier plant (the archive as generated), then 0.5 s with the RK4 plant.
 /// Under memcheck only the RK4 case: the rapier plant costs ~10 ms of CPU more per step than the
 /// RK4 one under memcheck (measured over 50 steps), so its 3 s would add ~30 s, half the test
@@ -625,16 +618,8 @@ struct ClosedLoopCase {
 /// binding and the same master; 0.5 s (500 steps of three FMUs) covers the fault and the
 /// transient of the references in ~3.3 s of CPU.
 const CLOSED_LOOP_CASES: [ClosedLoopCase; 2] = [
-    ClosedLoopCase {
-        name: "rapier",
-        stop: "3.0",
-        overrides: &[],
-    },
-    ClosedLoopCase {
-        name: "rk4",
-        stop: "0.5",
-        overrides: &["plant.plant=1"],
-    },
+    ClosedLoopCase::new("rapier", "3.0", &[]),
+    ClosedLoopCase::new("rk4", "0.5", &["plant.plant=1"]),
 ];
 
 /// Unpacks an SSP into `dir` and each FMU `resources/X.fmu` in it into `resources/X/`.
@@ -684,23 +669,7 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
     for case in &CLOSED_LOOP_CASES {
         let csv = work.join(format!("closed-loop-{}.csv", case.name));
         let mut cmd = test_build_host();
-        cmd.current_dir(root)
-            .arg("ssp")
-            .arg(&ssp)
-            .args([
-                "--master",
-                "gauss-seidel",
-                "--step",
-                CLOSED_LOOP_STEP,
-                "--stop-time",
-                case.stop,
-            ])
-            .arg("--out")
-            .arg(&csv);
-        for o in case.overrides {
-            cmd.args(["--set", o]);
-        }
-        run_plain(&mut cmd)?;
+        run_plain(case.host_run(cmd.current_dir(root), &ssp, CLOSED_LOOP_STEP, &csv))?;
         csvs.push(csv);
     }
     // The closed-loop host's command line for a case: program, archive, CSV, step, overrides.

@@ -21,7 +21,7 @@ use std::process::Command;
 
 use crate::cross::{Platform, LINUX_AARCH64, WINDOWS_X86_64};
 use crate::fmu::{CROSS_TEST_PROFILE, FMUS};
-use crate::stage::{bin_dir, fmi2_headers, run_plain, run_tee, unpack, Tally};
+use crate::stage::{bin_dir, fmi2_headers, run_plain, run_tee, unpack, ClosedLoopCase, Tally};
 
 /// Debian packages the stage needs, with why (installed by the test command's setup).
 pub const DEBIAN_PACKAGES: [(&str, &str); 5] = [
@@ -76,22 +76,9 @@ const FMI3_LOOP_STOP: &str = "0.5";
 
 /// The closed loop every platform runs: PaperFault.ssp with the RK4 plant and with the rapier
 /// plant, each for a short time (the cross-test build is unoptimised, and qemu interprets).
-struct Case {
-    name: &'static str,
-    stop: &'static str,
-    overrides: &'static [&'static str],
-}
-const CASES: [Case; 2] = [
-    Case {
-        name: "rk4",
-        stop: "0.5",
-        overrides: &["plant.plant=1"],
-    },
-    Case {
-        name: "rapier",
-        stop: "0.2",
-        overrides: &[],
-    },
+const CASES: [ClosedLoopCase; 2] = [
+    ClosedLoopCase::new("rk4", "0.5", &["plant.plant=1"]),
+    ClosedLoopCase::new("rapier", "0.2", &[]),
 ];
 const STEP: &str = "0.001";
 
@@ -376,17 +363,7 @@ pub fn run(root: &Path, cargo: &str) -> Result<(Tally, String), String> {
     for case in &CASES {
         let csv = work.join(format!("closed-loop-{}.csv", case.name));
         let mut cmd = Command::new(bin_dir().join("rapier-plant"));
-        cmd.current_dir(root)
-            .arg("ssp")
-            .arg(&ssp)
-            .args(["--master", "gauss-seidel", "--step", STEP, "--stop-time"])
-            .arg(case.stop)
-            .arg("--out")
-            .arg(&csv);
-        for o in case.overrides {
-            cmd.args(["--set", o]);
-        }
-        run_plain(&mut cmd)?;
+        run_plain(case.host_run(cmd.current_dir(root), &ssp, STEP, &csv))?;
         references.push(csv);
     }
 
