@@ -30,6 +30,15 @@ fn motor_response(motor: MotorModel, target: f64, steps: usize) -> (f64, f64) {
     (w0, plant.state().rotor_speeds[0])
 }
 
+/// The default configuration with the ground plane at `height` m (world z).
+fn ground_at(height: f64) -> PlantConfig {
+    PlantConfig {
+        ground: true,
+        ground_height: height,
+        ..PlantConfig::default()
+    }
+}
+
 /// The RK4 plant of the default configuration at the default initial state.
 fn default_ode() -> Box<dyn Plant + Send> {
     build_plant(
@@ -334,11 +343,7 @@ fn bad_configurations_name_the_field() {
     .unwrap_err();
     assert!(e.to_string().contains("initial_state.euler[1]"), "{e}");
     // Ground above the start point.
-    let grounded = PlantConfig {
-        ground: true,
-        ground_height: 0.0,
-        ..PlantConfig::default()
-    };
+    let grounded = ground_at(0.0);
     for kind in PlantKind::ALL {
         let e = build_plant(kind, &grounded, &InitialState::default())
             .err()
@@ -372,11 +377,7 @@ fn toml_refuses_unknown_fields_and_reads_faults() {
 /// 4 cm per step.
 #[test]
 fn fast_dive_onto_the_ground_is_a_crash_with_its_time() {
-    let config = PlantConfig {
-        ground: true,
-        ground_height: -10.0,
-        ..PlantConfig::default()
-    };
+    let config = ground_at(-10.0);
     let v0 = -40.0;
     let start = InitialState {
         velocity: [0.0, 0.0, v0],
@@ -400,11 +401,7 @@ fn fast_dive_onto_the_ground_is_a_crash_with_its_time() {
 
 #[test]
 fn ground_touch_is_a_crash_with_its_time() {
-    let config = PlantConfig {
-        ground: true,
-        ground_height: -1.0,
-        ..PlantConfig::default()
-    };
+    let config = ground_at(-1.0);
     let start = InitialState::default();
     for kind in PlantKind::ALL {
         let mut plant = build_plant(kind, &config, &start).unwrap();

@@ -18,7 +18,7 @@ use cosim::scenario::Scenario;
 use cosim::Outcome;
 use fmi_import::{ffi, Fmu};
 use quadrotor_plant::{build_plant, PlantKind};
-use rapier_plant::campaign::Campaign;
+use rapier_plant::campaign::{Campaign, KindName};
 use rapier_plant::metrics::{self, RunMetrics};
 use rapier_plant::output;
 use rapier_plant::realistic;
@@ -498,16 +498,8 @@ fn main_inner() -> Result<(), String> {
             Ok(())
         }
         Command::TotalLoss { campaign, out, fmu } => {
-            use rapier_plant::campaign::KindName;
-            let c = Campaign::load_as(
-                &campaign,
-                KindName::TotalLoss,
-                Some(KindName::TotalLoss),
-                None,
-            )
-            .map_err(|e| e.to_string())?;
-            let out = out.unwrap_or_else(|| PathBuf::from("results").join("total-loss"));
-            run_campaign(&c, fmu.as_deref(), &out, None, None)
+            let kind = KindName::TotalLoss;
+            run_kind(&campaign, kind, None, out, "total-loss", fmu.as_deref())
         }
         Command::Detection {
             campaign,
@@ -515,16 +507,15 @@ fn main_inner() -> Result<(), String> {
             plant,
             fmu,
         } => {
-            use rapier_plant::campaign::KindName;
-            let c = Campaign::load_as(
+            let kind = KindName::Detection;
+            run_kind(
                 &campaign,
-                KindName::Detection,
-                Some(KindName::Detection),
+                kind,
                 plant,
+                out,
+                "thrust-detection",
+                fmu.as_deref(),
             )
-            .map_err(|e| e.to_string())?;
-            let out = out.unwrap_or_else(|| PathBuf::from("results").join("thrust-detection"));
-            run_campaign(&c, fmu.as_deref(), &out, None, None)
         }
         Command::Sweep(a) => {
             let c = Campaign::load(&a.campaign, a.plant).map_err(|e| e.to_string())?;
@@ -602,6 +593,21 @@ fn main_inner() -> Result<(), String> {
 
 /// `sweep` (and its aliases `total-loss`, `detection`): the campaign, or one shard of it, into
 /// `out`, with a summary line.
+/// `total-loss` and `detection`: a campaign file of `kind` (of that kind when it names none;
+/// another kind refused) run into `out` [default: results/<default_out>].
+fn run_kind(
+    campaign: &Path,
+    kind: KindName,
+    plant: Option<PlantKind>,
+    out: Option<PathBuf>,
+    default_out: &str,
+    fmu: Option<&Path>,
+) -> Result<(), String> {
+    let c = Campaign::load_as(campaign, kind, Some(kind), plant).map_err(|e| e.to_string())?;
+    let out = out.unwrap_or_else(|| PathBuf::from("results").join(default_out));
+    run_campaign(&c, fmu, &out, None, None)
+}
+
 fn run_campaign(
     c: &Campaign,
     fmu: Option<&Path>,

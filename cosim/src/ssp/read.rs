@@ -236,17 +236,8 @@ fn read_bindings(
             if let Some(source) = pb.attribute("source") {
                 let ssv_path = format!("{archive}!{source}");
                 let text = entries.read_text(source)?;
-                let ssv = roxmltree::Document::parse(&text)
-                    .map_err(|e| format_err(&ssv_path, e.to_string()))?;
+                let ssv = parse_rooted(&text, &ssv_path, (NS_SSV, "ssv", "ParameterSet"))?;
                 let root = ssv.root_element();
-                if root.tag_name().name() != "ParameterSet"
-                    || root.tag_name().namespace() != Some(NS_SSV)
-                {
-                    return Err(format_err(
-                        &ssv_path,
-                        "the root element is not ssv:ParameterSet",
-                    ));
-                }
                 sets.extend(parse_parameter_set(root, &ssv_path)?);
             }
             for pv in children(pb, NS_SSD, "ParameterValues") {
@@ -280,17 +271,9 @@ impl SystemStructure {
         let archive = entries.archive.clone();
         let ssd_text = entries.read_text("SystemStructure.ssd")?;
         let path = format!("{archive}!SystemStructure.ssd");
-        let doc =
-            roxmltree::Document::parse(&ssd_text).map_err(|e| format_err(&path, e.to_string()))?;
+        let root_name = (NS_SSD, "ssd", "SystemStructureDescription");
+        let doc = parse_rooted(&ssd_text, &path, root_name)?;
         let root = doc.root_element();
-        if root.tag_name().name() != "SystemStructureDescription"
-            || root.tag_name().namespace() != Some(NS_SSD)
-        {
-            return Err(format_err(
-                &path,
-                "the root element is not ssd:SystemStructureDescription",
-            ));
-        }
         let name = ssp_attr(root, "name", &path)?.to_string();
         let system = children(root, NS_SSD, "System")
             .next()
@@ -485,4 +468,22 @@ fn merge_bindings(
         }
     }
     Ok(())
+}
+
+/// `text` (the file `path`, which errors name) parsed as XML whose root element is `name` in
+/// namespace `ns`, written `prefix:name` in the error otherwise.
+fn parse_rooted<'t>(
+    text: &'t str,
+    path: &str,
+    (ns, prefix, name): (&str, &str, &str),
+) -> Result<roxmltree::Document<'t>, SspError> {
+    let doc = roxmltree::Document::parse(text).map_err(|e| format_err(path, e.to_string()))?;
+    let tag = doc.root_element().tag_name();
+    if tag.name() != name || tag.namespace() != Some(ns) {
+        return Err(format_err(
+            path,
+            format!("the root element is not {prefix}:{name}"),
+        ));
+    }
+    Ok(doc)
 }

@@ -80,6 +80,17 @@ pub(crate) struct Record {
     pub passed: bool,
 }
 
+impl Record {
+    /// The record of a serialisable row whose run ended with `outcome` and `passed`.
+    fn of_row<R: Serialize>(row: &R, outcome: &str, passed: bool) -> Record {
+        Record {
+            line: record_of(row),
+            survived: outcome == "completed",
+            passed,
+        }
+    }
+}
+
 /// A record of a serialisable row (shortest round-trip numbers, quoting as needed).
 fn record_of<R: Serialize>(row: &R) -> String {
     let mut w = csv::WriterBuilder::new()
@@ -267,39 +278,30 @@ impl Campaign {
             }
             Kind::TotalLoss(c) => {
                 let row = c.run(fmu, index);
-                Record {
-                    line: record_of(&row),
-                    survived: row.outcome == "completed",
-                    passed: row.pass,
-                }
+                Record::of_row(&row, &row.outcome, row.pass)
             }
             Kind::Detection(c) => {
                 let row = c.run(fmu, index);
-                Record {
-                    line: record_of(&row),
-                    survived: row.outcome == "completed",
-                    passed: row.false_alarm_samples == 0,
-                }
+                Record::of_row(&row, &row.outcome, row.false_alarm_samples == 0)
             }
         }
     }
 
     /// `campaign.json` of a folder holding `shard` (`None`: the whole campaign).
     pub(crate) fn manifest(&self, shard: Option<Shard>) -> Manifest {
-        let (description, details) = match &self.kind {
-            Kind::Sweep(c) => (c.file.description.clone(), Details::Sweep(c.details())),
-            Kind::TotalLoss(c) => (
-                c.file.description.clone(),
-                Details::TotalLoss {
-                    total_loss: c.file.clone(),
-                },
-            ),
-            Kind::Detection(c) => (
-                c.file.description.clone(),
-                Details::Detection {
-                    detection: c.file.clone(),
-                },
-            ),
+        let description = match &self.kind {
+            Kind::Sweep(c) => c.file.description.clone(),
+            Kind::TotalLoss(c) => c.file.description.clone(),
+            Kind::Detection(c) => c.file.description.clone(),
+        };
+        let details = match &self.kind {
+            Kind::Sweep(c) => Details::Sweep(c.details()),
+            Kind::TotalLoss(c) => Details::TotalLoss {
+                total_loss: c.file.clone(),
+            },
+            Kind::Detection(c) => Details::Detection {
+                detection: c.file.clone(),
+            },
         };
         Manifest {
             name: self.name.clone(),
