@@ -50,6 +50,17 @@ struct SpinError {
     rates_rel: f64,
 }
 
+impl SpinError {
+    /// Prints the errors of the run `what` describes.
+    fn report(&self, what: &str) {
+        println!(
+            "{what}: max energy drift {:.2e}, max |dL|/|L| {:.2e}, final attitude error {:.2e} \
+             rad, final rate error {:.2e}",
+            self.energy_rel, self.momentum_rel, self.attitude_rad, self.rates_rel
+        );
+    }
+}
+
 /// Runs the rapier plant with the rotors off (no torque at all: zero rotor speed gives zero thrust,
 /// drag and rotor momentum) from body rates `w0` for `t_end` at step `dt`.
 fn rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> SpinError {
@@ -98,11 +109,9 @@ fn torque_free_asymmetric_spin() {
     let e1 = rapier_spin([3.0, 1.0, 5.0], 5.0, 1e-3, 1);
     let e4 = rapier_spin([3.0, 1.0, 5.0], 5.0, 1e-3, 4);
     for (n, e) in [(1, &e1), (4, &e4)] {
-        println!(
-            "torque-free spin |w| = 5.9 rad/s, 5 s, dt 1 ms, substeps {n}: max energy drift {:.2e}, \
-             max |dL|/|L| {:.2e}, final attitude error {:.2e} rad, final rate error {:.2e}",
-            e.energy_rel, e.momentum_rel, e.attitude_rad, e.rates_rel
-        );
+        e.report(&format!(
+            "torque-free spin |w| = 5.9 rad/s, 5 s, dt 1 ms, substeps {n}"
+        ));
     }
     // Body rates come from one RK4 step of Euler's equations per substep: local error
     // ~(|w|·h)^5 ≈ 7e-12 at h = 1 ms, so < 1e-7 after 5000 steps even if every error added up
@@ -129,11 +138,7 @@ fn fast_yaw_spin() {
     let e1 = rapier_spin([0.05, 0.0, 50.0], 2.0, 1e-3, 1);
     let e4 = rapier_spin([0.05, 0.0, 50.0], 2.0, 1e-3, 4);
     for (n, e) in [(1, &e1), (4, &e4)] {
-        println!(
-            "yaw spin 50 rad/s, 2 s, dt 1 ms, substeps {n}: max energy drift {:.2e}, \
-             max |dL|/|L| {:.2e}, final attitude error {:.2e} rad, final rate error {:.2e}",
-            e.energy_rel, e.momentum_rel, e.attitude_rad, e.rates_rel
-        );
+        e.report(&format!("yaw spin 50 rad/s, 2 s, dt 1 ms, substeps {n}"));
     }
     // Rates: as above, RK4 (measured ~1e-9).
     assert!(
@@ -214,11 +219,7 @@ fn native_rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> Spi
 fn correction_beats_rapiers_own_gyroscopic_step() {
     let native = native_rapier_spin([3.0, 1.0, 5.0], 5.0, 1e-3, 1);
     let ours = rapier_spin([3.0, 1.0, 5.0], 5.0, 1e-3, 1);
-    println!(
-        "rapier's own gyroscopic step, same spin, substeps 1: max energy drift {:.2e}, max |dL|/|L| \
-         {:.2e}, final attitude error {:.2e} rad, final rate error {:.2e}",
-        native.energy_rel, native.momentum_rel, native.attitude_rad, native.rates_rel
-    );
+    native.report("rapier's own gyroscopic step, same spin, substeps 1");
     // The reason for the correction: rapier's explicit step is first order in the rates. Any
     // factor above 10 is a real difference, not noise (measured ~1e11 on energy, ~1e4 on attitude).
     assert!(native.energy_rel > 1e3 * ours.energy_rel);

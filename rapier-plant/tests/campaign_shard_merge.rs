@@ -70,24 +70,13 @@ fn threads_and_shards_give_the_same_bytes() {
 
     let a = tmp.path().join("shard1");
     let b = tmp.path().join("shard2");
-    let sa = sweep(
-        &c,
-        &fmu,
-        &a,
-        Some(2),
-        Some(Shard { index: 1, count: 2 }),
-        false,
-    )
-    .unwrap();
-    let sb = sweep(
-        &c,
-        &fmu,
-        &b,
-        Some(1),
-        Some(Shard { index: 2, count: 2 }),
-        false,
-    )
-    .unwrap();
+    // Shard `index` of 2 into `dir` on `threads` threads.
+    let half = |dir: &Path, threads: usize, index: usize| {
+        let shard = Shard { index, count: 2 };
+        sweep(&c, &fmu, dir, Some(threads), Some(shard), false).unwrap()
+    };
+    let sa = half(&a, 2, 1);
+    let sb = half(&b, 1, 2);
     assert_eq!(sa.runs + sb.runs, 24);
     assert!(!sa.complete && !a.join("envelope.md").exists());
     let merged = tmp.path().join("merged");
