@@ -847,21 +847,24 @@ mod tests {
 
     #[test]
     fn pytest_summary_is_counted() {
+        // (summary line, passed, failed, skipped): errors count as failures.
+        let cases = [
+            (
+                "==== 2 failed, 40 passed, 3 skipped, 1 error in 12.34s ====",
+                (40, 3, 3),
+            ),
+            (
+                "======================= 156 passed in 689.07s (0:11:29) ========================",
+                (156, 0, 0),
+            ),
+            ("45 passed in 1.2s", (45, 0, 0)),
+        ];
+        for (line, counts) in cases {
+            let mut t = Tally::default();
+            assert!(parse_pytest_summary(line, &mut t), "{line}");
+            assert_eq!((t.passed, t.failed, t.skipped), counts, "{line}");
+        }
         let mut t = Tally::default();
-        assert!(parse_pytest_summary(
-            "==== 2 failed, 40 passed, 3 skipped, 1 error in 12.34s ====",
-            &mut t
-        ));
-        assert_eq!((t.passed, t.failed, t.skipped), (40, 3, 3));
-        let mut t = Tally::default();
-        assert!(parse_pytest_summary(
-            "======================= 156 passed in 689.07s (0:11:29) ========================",
-            &mut t
-        ));
-        assert_eq!((t.passed, t.failed), (156, 0));
-        let mut t = Tally::default();
-        assert!(parse_pytest_summary("45 passed in 1.2s", &mut t));
-        assert_eq!((t.passed, t.failed), (45, 0));
         assert!(!parse_pytest_summary("test_state.py ....  [ 40%]", &mut t));
     }
 }
