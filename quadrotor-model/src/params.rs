@@ -22,55 +22,94 @@ pub enum ParamError {
 
 /// Checks `lo < value < hi` (open interval; `hi` may be infinite) and names the field otherwise.
 pub fn check_open(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
-    if value.is_finite() && value > lo && value < hi {
-        Ok(())
-    } else {
-        Err(ParamError::OutOfRange {
-            field: field.to_string(),
-            value,
-            allowed: format!("({lo}, {hi})"),
-        })
-    }
+    within(field, value, value > lo && value < hi, || {
+        format!("({lo}, {hi})")
+    })
 }
 
 /// Checks `lo <= value <= hi` (closed interval) and names the field otherwise.
 pub fn check_closed(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
-    if value.is_finite() && value >= lo && value <= hi {
+    within(field, value, value >= lo && value <= hi, || {
+        format!("[{lo}, {hi}]")
+    })
+}
+
+/// `Ok` for a finite `value` `inside` its range, else the error naming `field` and the
+/// `allowed` range.
+fn within(
+    field: &str,
+    value: f64,
+    inside: bool,
+    allowed: impl FnOnce() -> String,
+) -> Result<(), ParamError> {
+    if value.is_finite() && inside {
         Ok(())
     } else {
         Err(ParamError::OutOfRange {
             field: field.to_string(),
             value,
-            allowed: format!("[{lo}, {hi}]"),
+            allowed: allowed(),
         })
     }
 }
 
-/// Physical parameters of the quadrotor, SI units. Defaults are Table 1 (Parrot AR.Drone 2.0,
-/// indoor hull) with standard gravity.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct VehicleParams {
+/// Declares [`VehicleParams`] (every field defaulting to Table 1) and
+/// [`VehicleParamsStrict`] (every field required) from one list of fields, all `f64`.
+macro_rules! vehicle_params {
+    ($($(#[$doc:meta])* $field:ident,)*) => {
+        /// Physical parameters of the quadrotor, SI units. Defaults are Table 1 (Parrot
+        /// AR.Drone 2.0, indoor hull) with standard gravity.
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        pub struct VehicleParams {
+            $($(#[$doc])* pub $field: f64,)*
+        }
+
+        /// [`VehicleParams`] with every field required (a vehicle file must state all of
+        /// them).
+        #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct VehicleParamsStrict {
+            $($(#[$doc])* pub $field: f64,)*
+        }
+
+        impl VehicleParams {
+            /// Every figure with its field's name, in declaration order (the controller FMU's
+            /// parameters of the vehicle go by these names).
+            pub fn named_values(&self) -> [(&'static str, f64); { [$(stringify!($field)),*].len() }] {
+                [$((stringify!($field), self.$field)),*]
+            }
+        }
+
+        impl From<VehicleParamsStrict> for VehicleParams {
+            fn from(p: VehicleParamsStrict) -> Self {
+                VehicleParams { $($field: p.$field,)* }
+            }
+        }
+    };
+}
+
+vehicle_params! {
     /// Total mass m, kg.
-    pub mass: f64,
+    mass,
     /// Distance l from the centre of mass to each rotor axis, m.
-    pub arm_length: f64,
+    arm_length,
     /// Moment of inertia J_R of one rotor (motor + propeller) about its spin axis, kg·m².
-    pub rotor_inertia: f64,
+    rotor_inertia,
     /// Principal moment of inertia I_x about body x, kg·m².
-    pub inertia_x: f64,
+    inertia_x,
     /// Principal moment of inertia I_y about body y, kg·m².
-    pub inertia_y: f64,
+    inertia_y,
     /// Principal moment of inertia I_z about body z, kg·m².
-    pub inertia_z: f64,
+    inertia_z,
     /// Thrust coefficient K_f of eq. (4): thrust = K_f·ω², N/(rad/s)².
-    pub thrust_coefficient: f64,
+    thrust_coefficient,
     /// Drag-torque coefficient K_m of eq. (5): reaction torque = K_m·ω², N·m/(rad/s)².
-    pub drag_coefficient: f64,
+    drag_coefficient,
     /// Maximum rotor speed Ω_max, rad/s.
-    pub omega_max: f64,
+    omega_max,
     /// Gravitational acceleration g, m/s² (world z up, gravity along −z).
-    pub gravity: f64,
+    gravity,
 }
 
 impl Default for VehicleParams {

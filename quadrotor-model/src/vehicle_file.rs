@@ -52,48 +52,7 @@ pub struct VehicleFile {
     pub motor: MotorTimeConstants,
 }
 
-/// [`VehicleParams`] with every field required (a vehicle file must state all of them).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VehicleParamsStrict {
-    /// Total mass m, kg.
-    pub mass: f64,
-    /// Distance l from the centre of mass to each rotor axis, m.
-    pub arm_length: f64,
-    /// Moment of inertia J_R of one rotor about its spin axis, kg·m².
-    pub rotor_inertia: f64,
-    /// Principal moment of inertia I_x, kg·m².
-    pub inertia_x: f64,
-    /// Principal moment of inertia I_y, kg·m².
-    pub inertia_y: f64,
-    /// Principal moment of inertia I_z, kg·m².
-    pub inertia_z: f64,
-    /// Thrust coefficient K_f, N/(rad/s)².
-    pub thrust_coefficient: f64,
-    /// Drag-torque coefficient K_m, N·m/(rad/s)².
-    pub drag_coefficient: f64,
-    /// Maximum rotor speed Ω_max, rad/s.
-    pub omega_max: f64,
-    /// Gravitational acceleration g, m/s².
-    pub gravity: f64,
-}
-
-impl From<VehicleParamsStrict> for VehicleParams {
-    fn from(p: VehicleParamsStrict) -> Self {
-        VehicleParams {
-            mass: p.mass,
-            arm_length: p.arm_length,
-            rotor_inertia: p.rotor_inertia,
-            inertia_x: p.inertia_x,
-            inertia_y: p.inertia_y,
-            inertia_z: p.inertia_z,
-            thrust_coefficient: p.thrust_coefficient,
-            drag_coefficient: p.drag_coefficient,
-            omega_max: p.omega_max,
-            gravity: p.gravity,
-        }
-    }
-}
+pub use crate::params::VehicleParamsStrict;
 
 impl VehicleFile {
     /// Parses and validates a vehicle file's text; errors name the field (`params.mass`,

@@ -90,20 +90,10 @@ pub fn locate(name: &str, scenario_dir: &Path) -> Result<PathBuf, Vec<PathBuf>> 
     Err(tried)
 }
 
-/// The controller's FMU parameters a vehicle sets, by name, as the vehicle file states them.
+/// The controller's FMU parameters a vehicle sets, by name, as the vehicle file states them
+/// (the FMU names them as [`VehicleParams`] names its fields).
 pub fn model_parameters(p: &VehicleParams) -> [(&'static str, f64); 10] {
-    [
-        ("mass", p.mass),
-        ("arm_length", p.arm_length),
-        ("rotor_inertia", p.rotor_inertia),
-        ("inertia_x", p.inertia_x),
-        ("inertia_y", p.inertia_y),
-        ("inertia_z", p.inertia_z),
-        ("thrust_coefficient", p.thrust_coefficient),
-        ("drag_coefficient", p.drag_coefficient),
-        ("omega_max", p.omega_max),
-        ("gravity", p.gravity),
-    ]
+    p.named_values()
 }
 
 /// What a resolution changes, written into the scenario by the caller.
