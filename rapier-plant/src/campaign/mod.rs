@@ -23,8 +23,9 @@
 //!
 //! Modules: [`kind`] (the file of any kind), [`spec`] (a sweep's file and runs), [`rows`] (a
 //! sweep's CSV row), [`run`] (one sweep run, measured while it streams), [`total_loss`] and
-//! [`detection`] (those kinds' files, runs and rows), [`sweep`] (all runs in parallel, shards),
-//! [`manifest`] (`campaign.json`), [`merge`] (shards joined), [`report`] (the reports).
+//! [`detection`] (those kinds' files, runs and rows; what the two share in `common`),
+//! [`sweep`] (all runs in parallel, shards), [`manifest`] (`campaign.json`), [`merge`] (shards
+//! joined), [`report`] (the reports).
 
 mod common;
 pub mod detection;
