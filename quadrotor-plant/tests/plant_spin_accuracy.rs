@@ -5,7 +5,7 @@
 //! 20⁴ = 160 000× below an RK4 at the plant step).
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use quadrotor_plant::{InitialState, Plant, PlantConfig, RapierPlant};
+use quadrotor_plant::{InitialState, Plant, PlantConfig, PlantState, RapierPlant};
 
 /// Torque-free rigid body: I·ω̇ = −ω × Iω, q̇ = ½ q ⊗ (0, ω). State (q, ω), RK4.
 fn reference_spin(
@@ -35,11 +35,30 @@ fn reference_spin(
     (UnitQuaternion::new_normalize(q), w)
 }
 
+/// The plant's attitude quaternion (w, x, y, z), body to world.
+fn attitude(s: &PlantState) -> UnitQuaternion<f64> {
+    let [w, x, y, z] = s.quaternion;
+    UnitQuaternion::new_normalize(Quaternion::new(w, x, y, z))
+}
+
+/// Worst relative or angular errors (all 0 before the first step).
+#[derive(Default)]
 struct SpinError {
     energy_rel: f64,
     momentum_rel: f64,
     attitude_rad: f64,
     rates_rel: f64,
+}
+
+impl SpinError {
+    /// Prints the errors of the run `what` describes.
+    fn report(&self, what: &str) {
+        println!(
+            "{what}: max energy drift {:.2e}, max |dL|/|L| {:.2e}, final attitude error {:.2e} \
+             rad, final rate error {:.2e}",
+            self.energy_rel, self.momentum_rel, self.attitude_rad, self.rates_rel
+        );
+    }
 }
 
 /// Runs the rapier plant with the rotors off (no torque at all: zero rotor speed gives zero thrust,
@@ -59,32 +78,17 @@ fn rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> SpinError 
     let p = config.params;
     let inertia = Vector3::new(p.inertia_x, p.inertia_y, p.inertia_z);
     let s0 = plant.state();
-    let q0 = UnitQuaternion::new_normalize(Quaternion::new(
-        s0.quaternion[0],
-        s0.quaternion[1],
-        s0.quaternion[2],
-        s0.quaternion[3],
-    ));
+    let q0 = attitude(&s0);
     let w0 = Vector3::from(s0.body_rates);
     let energy = |w: &Vector3<f64>| 0.5 * w.dot(&inertia.component_mul(w));
     let momentum = |q: &UnitQuaternion<f64>, w: &Vector3<f64>| q * inertia.component_mul(w);
     let (e0, l0) = (energy(&w0), momentum(&q0, &w0));
     let n = (t_end / dt).round() as usize;
-    let mut worst = SpinError {
-        energy_rel: 0.0,
-        momentum_rel: 0.0,
-        attitude_rad: 0.0,
-        rates_rel: 0.0,
-    };
+    let mut worst = SpinError::default();
     for _ in 0..n {
         plant.step(dt);
         let s = plant.state();
-        let q = UnitQuaternion::new_normalize(Quaternion::new(
-            s.quaternion[0],
-            s.quaternion[1],
-            s.quaternion[2],
-            s.quaternion[3],
-        ));
+        let q = attitude(&s);
         let w = Vector3::from(s.body_rates);
         worst.energy_rel = worst.energy_rel.max((energy(&w) - e0).abs() / e0);
         worst.momentum_rel = worst
@@ -92,12 +96,7 @@ fn rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> SpinError 
             .max((momentum(&q, &w) - l0).norm() / l0.norm());
     }
     let s = plant.state();
-    let q = UnitQuaternion::new_normalize(Quaternion::new(
-        s.quaternion[0],
-        s.quaternion[1],
-        s.quaternion[2],
-        s.quaternion[3],
-    ));
+    let q = attitude(&s);
     let (q_ref, w_ref) =
         reference_spin(inertia, w0, q0, n as f64 * dt, dt / substeps as f64 / 20.0);
     worst.attitude_rad = q.angle_to(&q_ref);
@@ -110,11 +109,9 @@ fn torque_free_asymmetric_spin() {
     let e1 = rapier_spin([3.0, 1.0, 5.0], 5.0, 1e-3, 1);
     let e4 = rapier_spin([3.0, 1.0, 5.0], 5.0, 1e-3, 4);
     for (n, e) in [(1, &e1), (4, &e4)] {
-        println!(
-            "torque-free spin |w| = 5.9 rad/s, 5 s, dt 1 ms, substeps {n}: max energy drift {:.2e}, \
-             max |dL|/|L| {:.2e}, final attitude error {:.2e} rad, final rate error {:.2e}",
-            e.energy_rel, e.momentum_rel, e.attitude_rad, e.rates_rel
-        );
+        e.report(&format!(
+            "torque-free spin |w| = 5.9 rad/s, 5 s, dt 1 ms, substeps {n}"
+        ));
     }
     // Body rates come from one RK4 step of Euler's equations per substep: local error
     // ~(|w|·h)^5 ≈ 7e-12 at h = 1 ms, so < 1e-7 after 5000 steps even if every error added up
@@ -141,11 +138,7 @@ fn fast_yaw_spin() {
     let e1 = rapier_spin([0.05, 0.0, 50.0], 2.0, 1e-3, 1);
     let e4 = rapier_spin([0.05, 0.0, 50.0], 2.0, 1e-3, 4);
     for (n, e) in [(1, &e1), (4, &e4)] {
-        println!(
-            "yaw spin 50 rad/s, 2 s, dt 1 ms, substeps {n}: max energy drift {:.2e}, \
-             max |dL|/|L| {:.2e}, final attitude error {:.2e} rad, final rate error {:.2e}",
-            e.energy_rel, e.momentum_rel, e.attitude_rad, e.rates_rel
-        );
+        e.report(&format!("yaw spin 50 rad/s, 2 s, dt 1 ms, substeps {n}"));
     }
     // Rates: as above, RK4 (measured ~1e-9).
     assert!(
@@ -197,12 +190,7 @@ fn native_rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> Spi
     let energy = |w: &Vector3<f64>| 0.5 * w.dot(&inertia.component_mul(w));
     let (e0, l0) = (energy(&w0), q0 * inertia.component_mul(&w0));
     let n = (t_end / dt).round() as usize;
-    let mut worst = SpinError {
-        energy_rel: 0.0,
-        momentum_rel: 0.0,
-        attitude_rad: 0.0,
-        rates_rel: 0.0,
-    };
+    let mut worst = SpinError::default();
     let read = |world: &PhysicsWorld| {
         let rb = &world.bodies[h];
         let r = rb.rotation();
@@ -231,11 +219,7 @@ fn native_rapier_spin(w0: [f64; 3], t_end: f64, dt: f64, substeps: usize) -> Spi
 fn correction_beats_rapiers_own_gyroscopic_step() {
     let native = native_rapier_spin([3.0, 1.0, 5.0], 5.0, 1e-3, 1);
     let ours = rapier_spin([3.0, 1.0, 5.0], 5.0, 1e-3, 1);
-    println!(
-        "rapier's own gyroscopic step, same spin, substeps 1: max energy drift {:.2e}, max |dL|/|L| \
-         {:.2e}, final attitude error {:.2e} rad, final rate error {:.2e}",
-        native.energy_rel, native.momentum_rel, native.attitude_rad, native.rates_rel
-    );
+    native.report("rapier's own gyroscopic step, same spin, substeps 1");
     // The reason for the correction: rapier's explicit step is first order in the rates. Any
     // factor above 10 is a real difference, not noise (measured ~1e11 on energy, ~1e4 on attitude).
     assert!(native.energy_rel > 1e3 * ours.energy_rel);

@@ -23,7 +23,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::stage::{
-    bin_dir, fmi2_headers, run_plain, run_tee, unpack, Background, Tally, OFFICIAL_HEADERS,
+    bin_dir, fmi2_headers, run_plain, run_tee, unpack, Background, ClosedLoopCase, Tally,
+    OFFICIAL_HEADERS,
 };
 
 #[path = "test_slurm.rs"]
@@ -393,16 +394,7 @@ fn base_python() -> String {
     if let Ok(p) = std::env::var("FTSTA_PYTHON") {
         return p;
     }
-    let works = |p: &str| {
-        Command::new(p)
-            .arg("--version")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .map(|s| s.success())
-            .unwrap_or(false)
-    };
-    if works("python3.11") {
+    if crate::cross::runs("python3.11") {
         "python3.11".into()
     } else {
         "python3".into()
@@ -619,14 +611,6 @@ const CLOSED_LOOP_SSP: &str = "PaperFault.ssp";
 /// Communication step of the closed loop, s (the scenario's).
 const CLOSED_LOOP_STEP: &str = "0.001";
 
-/// One closed-loop case of `tests/c/closed_loop.c`: the C master against the Rust host's
-/// Gauss–Seidel master over `stop` seconds with `overrides`.
-struct ClosedLoopCase {
-    name: &'static str,
-    stop: &'static str,
-    overrides: &'static [&'static str],
-}
-
 /// Natively: 3 s with the rapier plant (the archive as generated), then 0.5 s with the RK4 plant.
 /// Under memcheck only the RK4 case: the rapier plant costs ~10 ms of CPU more per step than the
 /// RK4 one under memcheck (measured over 50 steps), so its 3 s would add ~30 s, half the test
@@ -634,16 +618,8 @@ struct ClosedLoopCase {
 /// binding and the same master; 0.5 s (500 steps of three FMUs) covers the fault and the
 /// transient of the references in ~3.3 s of CPU.
 const CLOSED_LOOP_CASES: [ClosedLoopCase; 2] = [
-    ClosedLoopCase {
-        name: "rapier",
-        stop: "3.0",
-        overrides: &[],
-    },
-    ClosedLoopCase {
-        name: "rk4",
-        stop: "0.5",
-        overrides: &["plant.plant=1"],
-    },
+    ClosedLoopCase::new("rapier", "3.0", &[]),
+    ClosedLoopCase::new("rk4", "0.5", &["plant.plant=1"]),
 ];
 
 /// Unpacks an SSP into `dir` and each FMU `resources/X.fmu` in it into `resources/X/`.
@@ -693,23 +669,7 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
     for case in &CLOSED_LOOP_CASES {
         let csv = work.join(format!("closed-loop-{}.csv", case.name));
         let mut cmd = test_build_host();
-        cmd.current_dir(root)
-            .arg("ssp")
-            .arg(&ssp)
-            .args([
-                "--master",
-                "gauss-seidel",
-                "--step",
-                CLOSED_LOOP_STEP,
-                "--stop-time",
-                case.stop,
-            ])
-            .arg("--out")
-            .arg(&csv);
-        for o in case.overrides {
-            cmd.args(["--set", o]);
-        }
-        run_plain(&mut cmd)?;
+        run_plain(case.host_run(cmd.current_dir(root), &ssp, CLOSED_LOOP_STEP, &csv))?;
         csvs.push(csv);
     }
     // The closed-loop host's command line for a case: program, archive, CSV, step, overrides.
@@ -887,21 +847,24 @@ mod tests {
 
     #[test]
     fn pytest_summary_is_counted() {
+        // (summary line, passed, failed, skipped): errors count as failures.
+        let cases = [
+            (
+                "==== 2 failed, 40 passed, 3 skipped, 1 error in 12.34s ====",
+                (40, 3, 3),
+            ),
+            (
+                "======================= 156 passed in 689.07s (0:11:29) ========================",
+                (156, 0, 0),
+            ),
+            ("45 passed in 1.2s", (45, 0, 0)),
+        ];
+        for (line, counts) in cases {
+            let mut t = Tally::default();
+            assert!(parse_pytest_summary(line, &mut t), "{line}");
+            assert_eq!((t.passed, t.failed, t.skipped), counts, "{line}");
+        }
         let mut t = Tally::default();
-        assert!(parse_pytest_summary(
-            "==== 2 failed, 40 passed, 3 skipped, 1 error in 12.34s ====",
-            &mut t
-        ));
-        assert_eq!((t.passed, t.failed, t.skipped), (40, 3, 3));
-        let mut t = Tally::default();
-        assert!(parse_pytest_summary(
-            "======================= 156 passed in 689.07s (0:11:29) ========================",
-            &mut t
-        ));
-        assert_eq!((t.passed, t.failed), (156, 0));
-        let mut t = Tally::default();
-        assert!(parse_pytest_summary("45 passed in 1.2s", &mut t));
-        assert_eq!((t.passed, t.failed), (45, 0));
         assert!(!parse_pytest_summary("test_state.py ....  [ 40%]", &mut t));
     }
 }
