@@ -64,17 +64,53 @@ pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
 /// Whether the slave asks to end the simulation.
 pub const fmi2Terminated: fmi2StatusKind = 3;
 
-/// The importer's logger: `printf`-like, variadic.
-pub type fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-        ...
-    ),
->;
+/// The importer's logger function: `printf`-like, variadic.
+pub type fmi2LoggerFunction = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
+/// The importer's logger (NULL: none).
+pub type fmi2CallbackLogger = Option<fmi2LoggerFunction>;
+
+/// A logger a Rust host can define (stable Rust defines no C-variadic function): the one call
+/// shape this layer uses, `logger(env, instance, status, category, "%s", message)`, with the
+/// message as a sixth fixed argument.
+pub type fmi2FixedLogger = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    *const c_char,
+);
+
+/// A logger that drops every message, for hosts that read statuses only (FMI 2.0 requires a
+/// logger even with logging off).
+pub extern "C" fn fmi2SilentLogger(
+    _: fmi2ComponentEnvironment,
+    _: fmi2String,
+    _: fmi2Status,
+    _: fmi2String,
+    _: fmi2String,
+    _: *const c_char,
+) {
+}
+
+/// `logger` as the FMI callback, for the Rust hosts of the tests and benches.
+///
+/// # Safety
+/// Sound only on ABIs where a variadic callee reads its first variadic argument from the
+/// register or slot of the next fixed one (SysV x86-64 and AAPCS64, as on Linux), and only for
+/// an FMU that calls the logger with exactly one `char*` after the format, as this layer does.
+pub unsafe fn fixed_logger_as_callback(logger: fmi2FixedLogger) -> fmi2CallbackLogger {
+    // SAFETY: the caller's (see above): both types take the same arguments in the same places.
+    Some(unsafe { std::mem::transmute::<fmi2FixedLogger, fmi2LoggerFunction>(logger) })
+}
+
 /// The importer's `calloc`.
 pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>;
 /// The importer's `free`.

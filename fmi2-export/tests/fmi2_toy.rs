@@ -29,30 +29,9 @@ unsafe extern "C" fn capture(
         .push((status, text(category), text(message)));
 }
 
-type Fixed = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    *const c_char,
-);
-
 fn instantiate(log: &Log) -> fmi2Component {
     // SAFETY: see `capture`.
-    let logger: fmi2CallbackLogger = Some(unsafe {
-        std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(capture)
-    });
+    let logger = unsafe { fixed_logger_as_callback(capture) };
     let callbacks = fmi2CallbackFunctions {
         logger,
         allocateMemory: None,

@@ -188,38 +188,9 @@ fn the_lag_follows_its_closed_form_and_do_step_reports_a_complete_step() {
 /// Drives an FMI 2 and an FMI 3 instance with the same inputs and compares every output bit.
 #[test]
 fn fmi2_and_fmi3_instances_of_one_model_agree_bit_for_bit() {
-    unsafe extern "C" fn quiet(
-        _: fmi2ComponentEnvironment,
-        _: fmi2String,
-        _: fmi2Status,
-        _: fmi2String,
-        _: fmi2String,
-        _: *const c_char,
-    ) {
-    }
-    type Fixed = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-        *const c_char,
-    );
     // SAFETY: the FMU calls the logger with exactly one `char*` after the format; on the Linux
     // x86-64 and aarch64 ABIs that arrives as a sixth fixed argument.
-    let logger: fmi2CallbackLogger = Some(unsafe {
-        std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(quiet)
-    });
+    let logger = unsafe { fixed_logger_as_callback(fmi2SilentLogger) };
     let callbacks = fmi2CallbackFunctions {
         logger,
         allocateMemory: None,

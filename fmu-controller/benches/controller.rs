@@ -97,16 +97,6 @@ type GetReal = unsafe extern "C" fn(
 type DoStep = unsafe extern "C" fn(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean) -> fmi2Status;
 type Free = unsafe extern "C" fn(fmi2Component);
 
-/// Logging is off and the workload is valid, so the FMU never calls this; it only has to exist.
-unsafe extern "C" fn silent(
-    _: fmi2ComponentEnvironment,
-    _: fmi2String,
-    _: fmi2Status,
-    _: fmi2String,
-    _: fmi2String,
-) {
-}
-
 /// The FMU binary: `binaries/linux64/FtStaController.so` unpacked from the FMU into `dir`.
 fn fmu_binary(dir: &Path) -> Result<PathBuf, String> {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -152,18 +142,8 @@ fn fmi_step(c: &mut Criterion) {
         let free = *lib.get::<Free>(b"fmi2FreeInstance").unwrap();
 
         let callbacks = fmi2CallbackFunctions {
-            // SAFETY: never called (see `silent`).
-            logger: Some(std::mem::transmute::<
-                unsafe extern "C" fn(_, _, _, _, _),
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                    ...
-                ),
-            >(silent)),
+            // SAFETY: logging is off and the workload is valid, so the FMU never calls the logger.
+            logger: fixed_logger_as_callback(fmi2SilentLogger),
             allocateMemory: Some(libc::calloc),
             freeMemory: Some(libc::free),
             stepFinished: None,

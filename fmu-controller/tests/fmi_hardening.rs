@@ -5,7 +5,7 @@
 
 mod fmi_common;
 
-use std::ffi::{c_char, c_void, CString};
+use std::ffi::{c_char, c_void};
 use std::sync::Mutex;
 
 use fmi2_export::abi::*;
@@ -331,19 +331,7 @@ fn null_memory_callbacks_are_accepted() {
     let mut callbacks = fmi_common::callbacks(&log);
     callbacks.allocateMemory = None;
     callbacks.freeMemory = None;
-    let name = CString::new("no-memory").unwrap();
-    let guid = CString::new(GUID).unwrap();
-    let c = unsafe {
-        fmi2Instantiate(
-            name.as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            c"file:///tmp/resources".as_ptr(),
-            &callbacks,
-            fmi2False,
-            fmi2False,
-        )
-    };
+    let c = instantiate_cs("no-memory", &callbacks, false);
     assert!(!c.is_null(), "{:?}", log.records.lock().unwrap());
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
@@ -405,19 +393,7 @@ fn a_logger_calling_back_into_its_instance_is_refused_without_aliasing() {
         stepFinished: None,
         componentEnvironment: &*reentry as *const Reentry as *mut c_void,
     };
-    let name = CString::new("reentrant").unwrap();
-    let guid = CString::new(GUID).unwrap();
-    let c = unsafe {
-        fmi2Instantiate(
-            name.as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            c"file:///tmp/resources".as_ptr(),
-            &callbacks,
-            fmi2False,
-            fmi2True,
-        )
-    };
+    let c = instantiate_cs("reentrant", &callbacks, true);
     assert!(!c.is_null());
     *reentry.own.lock().unwrap() = c as usize;
     unsafe {

@@ -6,14 +6,13 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::ffi::{c_void, CString};
+use std::ffi::c_void;
 
 use fmi2_export::abi::*;
-use fmi2_export::Model;
 use fmu_controller::exports::*;
-use fmu_controller::model::FtStaController;
 use ftsta_control::{ControllerConfig, FlightController};
 
+mod fmi_common;
 #[path = "../benches/workload.rs"]
 mod workload;
 
@@ -99,40 +98,16 @@ fn library_step_does_not_allocate() {
     }
 }
 
-/// Logging is off and every call is valid, so the FMU never calls it.
-unsafe extern "C" fn silent(
-    _: fmi2ComponentEnvironment,
-    _: fmi2String,
-    _: fmi2Status,
-    _: fmi2String,
-    _: fmi2String,
-) {
-}
-
 #[test]
 fn fmi_set_step_get_does_not_allocate() {
     let callbacks = fmi2CallbackFunctions {
-        // SAFETY: never called (see `silent`); the one-shape logger trick of tests/fmi_common.
-        logger: Some(unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(_, _, _, _, _),
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                    ...
-                ),
-            >(silent)
-        }),
+        // SAFETY: logging is off and every call is valid, so the FMU never calls the logger.
+        logger: unsafe { fixed_logger_as_callback(fmi2SilentLogger) },
         allocateMemory: Some(libc::calloc),
         freeMemory: Some(libc::free),
         stepFinished: None,
         componentEnvironment: std::ptr::null_mut::<c_void>(),
     };
-    let name = CString::new("no-alloc").unwrap();
-    let guid = CString::new(FtStaController::GUID).unwrap();
     let table: Vec<[f64; 32]> = workload::inputs()
         .iter()
         .map(workload::as_fmu_inputs)
@@ -142,15 +117,7 @@ fn fmi_set_step_get_does_not_allocate() {
     let mut out = [0.0; 16];
     // SAFETY: valid pointers for every call; the instance is freed at the end.
     unsafe {
-        let c = fmi2Instantiate(
-            name.as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            c"file:///tmp/resources".as_ptr(),
-            &callbacks,
-            fmi2False,
-            fmi2False,
-        );
+        let c = fmi_common::instantiate_cs("no-alloc", &callbacks, false);
         assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
         assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);

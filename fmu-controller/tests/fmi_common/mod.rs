@@ -72,32 +72,13 @@ compile_error!("the capturing test logger relies on the Linux x86-64/aarch64 var
 
 /// The signature every test logger here has: the one call shape the FMU uses (a single `char*`
 /// after the message, never more variadic arguments).
-pub type FixedLogger = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    *const c_char,
-);
+pub type FixedLogger = fmi2FixedLogger;
 
 /// `logger` as the FMI callback type.
 pub fn as_callback_logger(logger: FixedLogger) -> fmi2CallbackLogger {
-    // SAFETY: on the targets allowed above a variadic callee reads its first variadic argument
-    // from the same register or slot as a fixed one, and the FMU only calls with one `char*`.
-    Some(unsafe {
-        std::mem::transmute::<
-            FixedLogger,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(logger)
-    })
+    // SAFETY: the targets are limited to the ones `fixed_logger_as_callback` allows (above), and
+    // the FMU only calls with one `char*`.
+    unsafe { fixed_logger_as_callback(logger) }
 }
 
 /// The capturing logger as the FMI callback type.
@@ -185,6 +166,30 @@ pub struct Fmu {
     pub c: fmi2Component,
     pub log: Box<Log>,
     pub callbacks: Box<fmi2CallbackFunctions>,
+}
+
+/// `fmi2Instantiate` of a Co-Simulation instance called `name` with `callbacks`, resources in
+/// `file:///tmp/resources`, not visible, logging `logging_on`; NULL when the FMU refuses. (The
+/// FMU copies the name and the callbacks, so neither needs to outlive the call.)
+pub fn instantiate_cs(
+    name: &str,
+    callbacks: &fmi2CallbackFunctions,
+    logging_on: bool,
+) -> fmi2Component {
+    let name = CString::new(name).unwrap();
+    let guid = CString::new(GUID).unwrap();
+    // SAFETY: NUL-terminated strings and a valid callback struct, all read during the call.
+    unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            c"file:///tmp/resources".as_ptr(),
+            callbacks,
+            fmi2False,
+            logging_on as fmi2Boolean,
+        )
+    }
 }
 
 impl Fmu {
@@ -475,4 +480,18 @@ pub fn sample_inputs(rng: &mut impl rand::Rng, k_ext: bool) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The bytes of the entry `name` of the FMU archive at `archive`; panics naming what is missing.
+pub fn archive_entry(archive: &std::path::Path, name: &str) -> Vec<u8> {
+    use std::io::Read;
+    let file = std::fs::File::open(archive)
+        .unwrap_or_else(|e| panic!("cannot open {}: {e}", archive.display()));
+    let mut zip = zip::ZipArchive::new(file).expect("the FMU is a zip archive");
+    let mut e = zip
+        .by_name(name)
+        .unwrap_or_else(|_| panic!("{name} missing from {}", archive.display()));
+    let mut bytes = Vec::new();
+    e.read_to_end(&mut bytes).unwrap();
+    bytes
 }
