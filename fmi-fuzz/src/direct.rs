@@ -7,6 +7,7 @@ use std::ptr::null_mut;
 use fmi_sys::fmi2::*;
 
 use crate::fmu::Fmu;
+use crate::md::ModelDescription;
 
 /// A live instance; freed on drop.
 pub struct Instance<'a> {
@@ -61,6 +62,11 @@ impl<'a> Instance<'a> {
             _callbacks: callbacks,
             _name: name,
         })
+    }
+
+    /// The model description of the FMU this is an instance of.
+    pub fn description(&self) -> &ModelDescription {
+        &self.fmu.md
     }
 
     /// The value reference of `name`.
@@ -165,40 +171,28 @@ impl<'a> Instance<'a> {
         }
     }
 
-    /// Get state → size → serialize → deserialize → set → free both: the state round trip of
-    /// the soak test. Returns the serialized size, bytes.
+    /// [`Instance::serialized_state`] → deserialize → set → free: the state round trip of the
+    /// soak test. Returns the serialized size, bytes.
     pub fn state_round_trip(&mut self) -> Result<usize, String> {
+        let bytes = self.serialized_state()?;
         let api = &self.fmu.api;
         let c = self.component;
-        let mut state: fmi2FMUstate = null_mut();
         let mut restored: fmi2FMUstate = null_mut();
-        // SAFETY: live component, states from this instance, buffer of the reported size.
+        // SAFETY: live component, a buffer of the serialized length, a state of this instance.
         unsafe {
-            check("fmi2GetFMUstate", api.fmi2GetFMUstate(c, &mut state))?;
-            let mut size = 0usize;
-            check(
-                "fmi2SerializedFMUstateSize",
-                api.fmi2SerializedFMUstateSize(c, state, &mut size),
-            )?;
-            let mut bytes = vec![0u8; size];
-            check(
-                "fmi2SerializeFMUstate",
-                api.fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr() as *mut fmi2Byte, size),
-            )?;
             check(
                 "fmi2DeSerializeFMUstate",
                 api.fmi2DeSerializeFMUstate(
                     c,
                     bytes.as_ptr() as *const fmi2Byte,
-                    size,
+                    bytes.len(),
                     &mut restored,
                 ),
             )?;
             check("fmi2SetFMUstate", api.fmi2SetFMUstate(c, restored))?;
-            check("fmi2FreeFMUstate", api.fmi2FreeFMUstate(c, &mut state))?;
             check("fmi2FreeFMUstate", api.fmi2FreeFMUstate(c, &mut restored))?;
-            Ok(size)
         }
+        Ok(bytes.len())
     }
 }
 

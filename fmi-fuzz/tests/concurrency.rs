@@ -78,7 +78,7 @@ fn sixteen_instances_on_eight_threads_match_sequential_runs_bit_for_bit() {
         if let Some(k) = (0..bits.len()).find(|&k| bits[k] != sequential[i][k]) {
             panic!(
                 "instance {i}: output {} at step {} differs: {} concurrently vs {} alone",
-                common::drive::OUTPUTS[k % 16],
+                common::drive::outputs(&fmu.md)[k % 16],
                 k / 16,
                 f64::from_bits(bits[k]),
                 f64::from_bits(sequential[i][k])

@@ -273,6 +273,20 @@ pub fn find<M>(table: &'static [Variable<M>], name: &str) -> Option<&'static Var
     table.iter().find(|v| v.name == name)
 }
 
+/// The names of the rows of `causality` whose type is one of `types`, in table order (what an
+/// importer lists from the model description).
+pub fn names<M>(
+    table: &'static [Variable<M>],
+    causality: Causality,
+    types: &[VarType],
+) -> Vec<&'static str> {
+    table
+        .iter()
+        .filter(|v| v.causality == causality && types.contains(&v.value.var_type()))
+        .map(|v| v.name)
+        .collect()
+}
+
 /// One row of the variable table.
 pub struct Variable<M> {
     /// Structured name, e.g. `omega_meas[1]` or `gains.z.k`.

@@ -18,28 +18,18 @@
 
 use std::process::ExitCode;
 
+use fmi2_export::{variables, Causality, Model, VarType};
+use fmu_controller::model::FtStaController;
 use ftsta_control::{ControllerConfig, ControllerInputs, ControllerOutputs, FlightController};
 
-/// Output columns, in the order printed.
-const OUTPUT_NAMES: [&str; 17] = [
-    "omega_cmd[1]",
-    "omega_cmd[2]",
-    "omega_cmd[3]",
-    "omega_cmd[4]",
-    "u.thrust",
-    "u.tau_phi",
-    "u.tau_theta",
-    "u.tau_psi",
-    "s.z",
-    "s.phi",
-    "s.theta",
-    "s.psi",
-    "k_est[1]",
-    "k_est[2]",
-    "k_est[3]",
-    "k_est[4]",
-    "saturated",
-];
+/// Output columns, in the order printed: the FMU's Real and Boolean outputs, in table order.
+fn output_names() -> Vec<&'static str> {
+    variables::names(
+        FtStaController::variables(),
+        Causality::Output,
+        &[VarType::Real, VarType::Boolean],
+    )
+}
 
 /// A mutable reference to the field of `inputs` that the FMU input `name` sets.
 fn input_slot<'a>(inputs: &'a mut ControllerInputs, name: &str) -> Option<&'a mut f64> {
@@ -249,7 +239,7 @@ fn run(args: &[String]) -> Result<(), String> {
     let mut controller = FlightController::new(config).map_err(|e| e.to_string())?;
 
     let mut out = String::from("time,");
-    out.push_str(&OUTPUT_NAMES.join(","));
+    out.push_str(&output_names().join(","));
     out.push('\n');
     let initial = controller
         .evaluate(&table.rows[0])

@@ -5,14 +5,15 @@
 
 mod fmi_common;
 
-use std::io::Read;
 use std::path::PathBuf;
 
 use fmi::fmi3::import::Fmi3Import;
 use fmi::fmi3::{CoSimulation, Common, Fmi3Model, GetSet};
 use fmi::traits::{FmiImport, FmiInstance};
 use fmi2_export::Model;
-use fmi_common::{input_names, library_inputs, library_outputs, output_names, sample_inputs};
+use fmi_common::{
+    archive_entry, input_names, library_inputs, library_outputs, output_names, sample_inputs,
+};
 use fmu_controller::FtStaController;
 use ftsta_control::{ControllerConfig, FlightController};
 use rand::SeedableRng;
@@ -28,14 +29,7 @@ fn archive(name: &str) -> PathBuf {
 }
 
 fn entry(fmu: &str, name: &str) -> Vec<u8> {
-    let file = std::fs::File::open(archive(fmu)).unwrap();
-    let mut zip = zip::ZipArchive::new(file).expect("the FMU is a zip archive");
-    let mut e = zip
-        .by_name(name)
-        .unwrap_or_else(|_| panic!("{name} missing from {fmu}"));
-    let mut bytes = Vec::new();
-    e.read_to_end(&mut bytes).unwrap();
-    bytes
+    archive_entry(&archive(fmu), name)
 }
 
 #[test]

@@ -5,53 +5,20 @@
 
 mod fmi_common;
 
-use std::io::Read;
 use std::path::PathBuf;
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::traits::{FmiImport, FmiInstance};
-use fmi_common::{input_names, library_inputs, library_outputs, output_names, sample_inputs};
+use fmi_common::{
+    archive_entry, input_names, library_inputs, library_outputs, output_names, sample_inputs,
+};
 use ftsta_control::{ControllerConfig, FlightController};
 use rand::SeedableRng;
 
-/// The 34 functions of an FMI 2.0 Co-Simulation FMU (fmi2Functions.h, common and CS parts).
-const FMI2_CS_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
+// The 34 functions of an FMI 2.0 Co-Simulation FMU (fmi2Functions.h, common and CS parts), as
+// the abuse tests' call model lists them from the standard.
+use fmi_fuzz::calls::FUNCTIONS as FMI2_CS_FUNCTIONS;
 
 /// Every function of the official `fmi3Functions.h` (the library serves the FMI 3.0 archive
 /// too; the functions of the interfaces and features it lacks return fmi3Error).
@@ -151,14 +118,7 @@ fn fmu_path() -> PathBuf {
 }
 
 fn entry(name: &str) -> Vec<u8> {
-    let file = std::fs::File::open(fmu_path()).unwrap();
-    let mut zip = zip::ZipArchive::new(file).expect("the FMU is a zip archive");
-    let mut e = zip
-        .by_name(name)
-        .unwrap_or_else(|_| panic!("{name} missing from the FMU"));
-    let mut bytes = Vec::new();
-    e.read_to_end(&mut bytes).unwrap();
-    bytes
+    archive_entry(&fmu_path(), name)
 }
 
 #[test]

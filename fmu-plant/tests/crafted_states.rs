@@ -20,7 +20,7 @@ use fmi2_export::{Model, Value};
 use quadrotor_plant::{PlantConfig, SensorModel, SensorNoise};
 
 mod common;
-use common::{get, row, set, M, OUTPUTS};
+use common::{get, outputs, row, set, M};
 
 /// A plant 1.5 m up with a thrust fault on rotor 4 at 0.05 s, stepped 100 times at 1 ms with
 /// the rotors at hover speed, so the fault has happened and every part of the state is in use.
@@ -85,7 +85,7 @@ fn load_and_step(bytes: Vec<u8>) -> Result<Vec<[f64; 20]>, String> {
                 set(&mut m, &format!("omega_cmd[{r}]"), 0.0);
             }
             m.do_step(0.1 + i as f64 * 1e-3, 1e-3)?;
-            let out = OUTPUTS.map(|n| get(&m, n));
+            let out = outputs().map(|n| get(&m, n));
             assert!(
                 out.iter().all(|v| v.is_finite()),
                 "a step returned OK with non-finite outputs {out:?}"
@@ -480,7 +480,7 @@ fn a_restored_plant_continues_to_the_bit_and_falls_with_its_rotors_off() {
                 set(&mut m, &format!("omega_cmd[{r}]"), 0.0);
             }
             m.do_step(0.1 + i as f64 * 1e-3, 1e-3).unwrap();
-            continued.push(OUTPUTS.map(|n| get(&m, n)));
+            continued.push(outputs().map(|n| get(&m, n)));
         }
         assert_eq!(restored, continued, "plant {kind}");
         // Noise-free truth of the fall: the measured z carries 1 mm noise, so read vz.

@@ -18,7 +18,7 @@ use quadrotor_plant::{
 };
 
 mod common;
-use common::{get, set, M, OUTPUTS};
+use common::{get, outputs, set, M};
 
 fn library_outputs(s: &PlantState) -> [f64; 20] {
     let mut o = [0.0; 20];
@@ -32,7 +32,7 @@ fn library_outputs(s: &PlantState) -> [f64; 20] {
 }
 
 fn fmu_outputs(m: &M) -> [f64; 20] {
-    OUTPUTS.map(|n| get(m, n))
+    outputs().map(|n| get(m, n))
 }
 
 /// The FMI layer's bulk path reads and writes the model's Real blocks instead of the rows: every

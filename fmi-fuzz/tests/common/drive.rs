@@ -3,6 +3,7 @@
 //! per-instance loss on rotor 4), so every output feeds back into the next step.
 
 use fmi_fuzz::direct::Instance;
+use fmi_fuzz::md::{ModelDescription, VarType};
 
 pub const INPUTS: [&str; 17] = [
     "z",
@@ -23,24 +24,14 @@ pub const INPUTS: [&str; 17] = [
     "ref.psi",
     "k_ext[4]",
 ];
-pub const OUTPUTS: [&str; 16] = [
-    "omega_cmd[1]",
-    "omega_cmd[2]",
-    "omega_cmd[3]",
-    "omega_cmd[4]",
-    "u.thrust",
-    "u.tau_phi",
-    "u.tau_theta",
-    "u.tau_psi",
-    "s.z",
-    "s.phi",
-    "s.theta",
-    "s.psi",
-    "k_est[1]",
-    "k_est[2]",
-    "k_est[3]",
-    "k_est[4]",
-];
+/// The FMU's Real outputs, in description order: the controller's 16, rotor commands first
+/// (which the loop feeds back as the measured rotor speeds).
+pub fn outputs(md: &ModelDescription) -> Vec<&str> {
+    md.with_causality("output")
+        .filter(|v| v.ty == VarType::Real)
+        .map(|v| v.name.as_str())
+        .collect()
+}
 
 /// The loop of instance `i`: value references resolved once, state of the feedback.
 pub struct Loop {
@@ -59,10 +50,13 @@ impl Loop {
             .iter()
             .map(|n| inst.vr(n))
             .collect::<Result<Vec<_>, _>>()?;
-        let vout = OUTPUTS
+        let vout = outputs(inst.description())
             .iter()
             .map(|n| inst.vr(n))
             .collect::<Result<Vec<_>, _>>()?;
+        if vout.len() != 16 {
+            return Err(format!("{} Real outputs, the loop reads 16", vout.len()));
+        }
         let allocation = inst.vr("allocation")?;
         inst.initialize(0.0, |x| x.set_integer(&[allocation], &[(i % 3) as i32]))?;
         let mut out = [0.0; 16];

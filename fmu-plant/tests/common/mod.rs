@@ -1,7 +1,7 @@
 //! Helpers shared by the plant FMU's tests: its variables by name, as an importer sees them.
 #![allow(dead_code)]
 
-use fmi2_export::{variables, Model};
+use fmi2_export::{variables, Causality, Model, VarType};
 use fmu_plant::QuadrotorPlantModel;
 
 /// The model under test.
@@ -22,26 +22,9 @@ pub fn get(m: &M, name: &str) -> f64 {
     row(name).value.get_number(m)
 }
 
-/// The measured outputs and the true effectiveness, in table order.
-pub const OUTPUTS: [&str; 20] = [
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "phi",
-    "theta",
-    "psi",
-    "p",
-    "q",
-    "r",
-    "omega_meas[1]",
-    "omega_meas[2]",
-    "omega_meas[3]",
-    "omega_meas[4]",
-    "k_true[1]",
-    "k_true[2]",
-    "k_true[3]",
-    "k_true[4]",
-];
+/// The Real outputs (the measured states and the true effectiveness), in table order.
+pub fn outputs() -> [&'static str; 20] {
+    variables::names(M::variables(), Causality::Output, &[VarType::Real])
+        .try_into()
+        .unwrap_or_else(|n: Vec<_>| panic!("{} Real outputs, the tests expect 20", n.len()))
+}
