@@ -8,7 +8,7 @@
 //! <describe-bin> --date RFC3339 --out DIR
 //! ```
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use crate::description::{documentation_html, interface_markdown, model_description_xml};
@@ -74,4 +74,25 @@ fn run<M: Model>(method_text: &str, args: Vec<String>) -> Result<(), String> {
     }
     println!("{}", M::MODEL_IDENTIFIER);
     Ok(())
+}
+
+/// Checks the committed FMI 2.0 description at `root/fmi2_description`, and the FMI 3.0
+/// description and interface contract ([`check_committed_fmi3`]), against what `M`'s table
+/// generates, `root` being the repository's; the error says what to run.
+pub fn check_committed<M: Model>(root: &Path, fmi2_description: &str) -> Result<(), String> {
+    crate::description::check_committed::<M>(&root.join(fmi2_description))?;
+    check_committed_fmi3::<M>(root)
+}
+
+/// Checks the committed FMI 3.0 description (`modelDescription/fmi3/<id>/modelDescription.xml`)
+/// and interface contract (`docs/fmu-interface-fmi3-<id>.md`) below the repository root `root`
+/// against what `M`'s table generates; the error says what to run.
+pub fn check_committed_fmi3<M: Model>(root: &Path) -> Result<(), String> {
+    let id = M::MODEL_IDENTIFIER;
+    description3::check_committed::<M>(
+        &root.join(format!("modelDescription/fmi3/{id}/modelDescription.xml")),
+    )?;
+    description3::check_committed_interface::<M>(
+        &root.join(format!("docs/fmu-interface-fmi3-{id}.md")),
+    )
 }

@@ -5,7 +5,7 @@ use std::fmt::Write;
 
 use super::instance::COMMUNICATION_POINT_TOLERANCE;
 use super::logging::CATEGORIES;
-use super::variables::{Causality, Value, Variable};
+use super::variables::{Causality, Value, VarType, Variable};
 use super::Model;
 
 /// Capability flags of `<CoSimulation>`, each backed by a test.
@@ -56,28 +56,36 @@ pub fn start_text<M: Model>(var: &Variable<M>, model: &M) -> Option<String> {
     })
 }
 
-/// One-based indices (in `<ModelVariables>`) of the named variables, sorted.
-fn indices<M: Model>(names: &[&str]) -> Result<String, String> {
+/// Positions in the table of the named variables, sorted, each checked to be a known (an input
+/// or a parameter): the dependencies of an output, which each FMI version numbers its own way.
+pub(crate) fn known_positions<M: Model>(names: &[&str]) -> Result<Vec<usize>, String> {
     let table = M::variables();
-    let mut idx = Vec::with_capacity(names.len());
+    let mut positions = Vec::with_capacity(names.len());
     for name in names {
         let i = table
             .iter()
             .position(|v| v.name == *name)
             .ok_or_else(|| format!("dependency `{name}` is not a variable of the table"))?;
-        let known = table[i].causality != Causality::Output;
-        if !known {
+        if table[i].causality == Causality::Output {
             return Err(format!("dependency `{name}` is an output, not a known"));
         }
-        idx.push(i + 1);
+        positions.push(i);
     }
-    idx.sort_unstable();
-    idx.dedup();
-    Ok(idx
-        .iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(" "))
+    positions.sort_unstable();
+    positions.dedup();
+    Ok(positions)
+}
+
+/// Numbers separated by spaces, as a `dependencies` attribute lists them.
+pub(crate) fn space_separated(numbers: impl Iterator<Item = usize>) -> String {
+    numbers.map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
+}
+
+/// One-based indices (in `<ModelVariables>`) of the named variables, sorted.
+fn indices<M: Model>(names: &[&str]) -> Result<String, String> {
+    Ok(space_separated(
+        known_positions::<M>(names)?.into_iter().map(|i| i + 1),
+    ))
 }
 
 /// The `generationDateAndTime` attribute of a model description, if it has one.
@@ -91,15 +99,26 @@ pub fn generation_date(xml: &str) -> Option<&str> {
 /// Checks that the committed description at `path` is exactly what `M`'s table generates with
 /// the committed file's own date; the error says what to run.
 pub fn check_committed<M: Model>(path: &std::path::Path) -> Result<(), String> {
+    check_generated(path, |committed| {
+        let date = generation_date(committed)
+            .ok_or_else(|| format!("{}: no generationDateAndTime", path.display()))?;
+        model_description_xml::<M>(date)
+    })
+}
+
+/// Checks that the committed file at `path` is exactly what `generate` makes of it (given the
+/// committed text, for its date); the error says what to run.
+pub(crate) fn check_generated(
+    path: &std::path::Path,
+    generate: impl FnOnce(&str) -> Result<String, String>,
+) -> Result<(), String> {
     let committed = std::fs::read_to_string(path).map_err(|e| {
         format!(
             "{}: {e} (run `cargo xtask model-description`)",
             path.display()
         )
     })?;
-    let date = generation_date(&committed)
-        .ok_or_else(|| format!("{}: no generationDateAndTime", path.display()))?;
-    if model_description_xml::<M>(date)? != committed {
+    if generate(&committed)? != committed {
         return Err(format!(
             "{} differs from the variable table: run `cargo xtask model-description` and commit it",
             path.display()
@@ -108,18 +127,20 @@ pub fn check_committed<M: Model>(path: &std::path::Path) -> Result<(), String> {
     Ok(())
 }
 
-/// The whole `modelDescription.xml` for `M`, stamped with `generation_date_and_time`
-/// (`YYYY-MM-DDThh:mm:ssZ`).
-pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result<String, String> {
-    let table = M::variables();
-    let model = M::new();
-    let mut x = String::with_capacity(64 * 1024);
-    let (start, stop, step) = M::DEFAULT_EXPERIMENT;
-    // `write!` into a String cannot fail.
+/// Opens `<fmiModelDescription>` with the model's identity: `fmi_version`, the GUID under the
+/// attribute name `token` (FMI 3 calls it the instantiation token) and the attributes `tail`
+/// after the naming convention.
+pub(crate) fn write_description_start<M: Model>(
+    x: &mut String,
+    fmi_version: &str,
+    token: &str,
+    generation_date_and_time: &str,
+    tail: &str,
+) {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" author="{}" version="{}" license="{}" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="{}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="{fmi_version}" modelName="{}" {token}="{}" description="{}" author="{}" version="{}" license="{}" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="{}" variableNamingConvention="structured"{tail}>"#,
         escape(M::MODEL_NAME),
         escape(M::GUID),
         escape(M::DESCRIPTION),
@@ -133,12 +154,21 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
         r#"  <CoSimulation modelIdentifier="{}""#,
         escape(M::MODEL_IDENTIFIER)
     );
-    for (name, value) in CAPABILITIES {
+}
+
+/// The capability flags of `<CoSimulation>`, closing it.
+pub(crate) fn write_capabilities(x: &mut String, capabilities: &[(&str, &str)]) {
+    for (name, value) in capabilities {
         let _ = write!(x, "\n    {name}=\"{value}\"");
     }
     let _ = writeln!(x, "/>");
+}
 
-    let _ = writeln!(x, "  <UnitDefinitions>");
+/// Each declared unit with its base-unit attributes (` kg="1" m="2"`), refusing one that no
+/// variable uses.
+pub(crate) fn base_units<M: Model>() -> Result<Vec<(String, String)>, String> {
+    let table = M::variables();
+    let mut units = Vec::new();
     for u in M::units() {
         if !table
             .iter()
@@ -155,24 +185,28 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
                 let _ = write!(base, r#" {attr}="{e}""#);
             }
         }
-        let _ = writeln!(
-            x,
-            r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
-            escape(u.name)
-        );
+        units.push((u.name.to_string(), base));
     }
-    let _ = writeln!(x, "  </UnitDefinitions>");
+    Ok(units)
+}
 
+/// `<LogCategories>` with each category's description as `text` gives it, and
+/// `<DefaultExperiment>`.
+pub(crate) fn write_categories_and_experiment<M: Model>(
+    x: &mut String,
+    text: impl Fn(&str) -> String,
+) {
     let _ = writeln!(x, "  <LogCategories>");
     for c in CATEGORIES {
         let _ = writeln!(
             x,
             r#"    <Category name="{}" description="{}"/>"#,
             c.name.to_string_lossy(),
-            escape(c.description)
+            escape(&text(c.description))
         );
     }
     let _ = writeln!(x, "  </LogCategories>");
+    let (start, stop, step) = M::DEFAULT_EXPERIMENT;
     let _ = writeln!(
         x,
         r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
@@ -180,62 +214,104 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
         real(stop),
         real(step)
     );
+}
+
+/// The attributes every version's variable element starts with (name to `initial`), for row
+/// `i`; refuses a row without a description.
+pub(crate) fn variable_attributes<M>(i: usize, v: &Variable<M>) -> Result<String, String> {
+    if v.description.is_empty() {
+        return Err(format!("variable `{}` has no description", v.name));
+    }
+    let initial = if v.causality == Causality::Parameter {
+        r#" initial="exact""#
+    } else {
+        ""
+    };
+    Ok(format!(
+        r#" name="{}" valueReference="{i}" description="{}" causality="{}" variability="{}"{initial}"#,
+        escape(v.name),
+        escape(v.description),
+        v.causality.as_str(),
+        v.variability.as_str()
+    ))
+}
+
+/// The attributes of a variable's value: its unit under the attribute name `unit_attribute`
+/// (FMI 2 `unit`, FMI 3 `declaredType`), its start value and the finite bounds of its range;
+/// refuses a unit that `M` does not declare.
+pub(crate) fn value_attributes<M: Model>(
+    v: &Variable<M>,
+    model: &M,
+    unit_attribute: &str,
+) -> Result<String, String> {
+    let mut a = String::new();
+    let start = start_text(v, model)
+        .map(|s| format!(r#" start="{s}""#))
+        .unwrap_or_default();
+    match &v.value {
+        Value::Real { unit, range, .. } => {
+            if !unit.is_empty() {
+                if !M::units().iter().any(|u| u.name == *unit) {
+                    return Err(format!("unit `{unit}` of `{}` is not declared", v.name));
+                }
+                let _ = write!(a, r#" {unit_attribute}="{}""#, escape(unit));
+            }
+            let _ = write!(a, "{start}");
+            if range.min.is_finite() {
+                let _ = write!(a, r#" min="{}""#, real(range.min));
+            }
+            if range.max.is_finite() {
+                let _ = write!(a, r#" max="{}""#, real(range.max));
+            }
+        }
+        Value::Integer { range, .. } => {
+            let _ = write!(a, r#"{start} min="{}" max="{}""#, range.min, range.max);
+        }
+        Value::Boolean { .. } => {
+            let _ = write!(a, "{start}");
+        }
+    }
+    Ok(a)
+}
+
+/// The whole `modelDescription.xml` for `M`, stamped with `generation_date_and_time`
+/// (`YYYY-MM-DDThh:mm:ssZ`).
+pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result<String, String> {
+    let table = M::variables();
+    let model = M::new();
+    let mut x = String::with_capacity(64 * 1024);
+    // `write!` into a String cannot fail.
+    write_description_start::<M>(
+        &mut x,
+        "2.0",
+        "guid",
+        generation_date_and_time,
+        r#" numberOfEventIndicators="0""#,
+    );
+    write_capabilities(&mut x, &CAPABILITIES);
+
+    let _ = writeln!(x, "  <UnitDefinitions>");
+    for (name, base) in base_units::<M>()? {
+        let _ = writeln!(
+            x,
+            r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
+            escape(&name)
+        );
+    }
+    let _ = writeln!(x, "  </UnitDefinitions>");
+    write_categories_and_experiment::<M>(&mut x, str::to_string);
 
     let _ = writeln!(x, "  <ModelVariables>");
     for (i, v) in table.iter().enumerate() {
-        if v.description.is_empty() {
-            return Err(format!("variable `{}` has no description", v.name));
-        }
+        let attributes = variable_attributes(i, v)?;
         let _ = writeln!(x, "    <!-- index {} -->", i + 1);
-        let initial = if v.causality == Causality::Parameter {
-            r#" initial="exact""#
-        } else {
-            ""
-        };
+        let _ = write!(x, "    <ScalarVariable{attributes}>");
         let _ = write!(
             x,
-            r#"    <ScalarVariable name="{}" valueReference="{i}" description="{}" causality="{}" variability="{}"{initial}>"#,
-            escape(v.name),
-            escape(v.description),
-            v.causality.as_str(),
-            v.variability.as_str()
+            "<{}{}/>",
+            v.value.var_type().as_str(),
+            value_attributes(v, &model, "unit")?
         );
-        let start = start_text(v, &model)
-            .map(|s| format!(r#" start="{s}""#))
-            .unwrap_or_default();
-        match &v.value {
-            Value::Real { unit, range, .. } => {
-                if !unit.is_empty() && !M::units().iter().any(|u| u.name == *unit) {
-                    return Err(format!("unit `{unit}` of `{}` is not declared", v.name));
-                }
-                let unit = if unit.is_empty() {
-                    String::new()
-                } else {
-                    format!(r#" unit="{}""#, escape(unit))
-                };
-                let min = if range.min.is_finite() {
-                    format!(r#" min="{}""#, real(range.min))
-                } else {
-                    String::new()
-                };
-                let max = if range.max.is_finite() {
-                    format!(r#" max="{}""#, real(range.max))
-                } else {
-                    String::new()
-                };
-                let _ = write!(x, "<Real{unit}{start}{min}{max}/>");
-            }
-            Value::Integer { range, .. } => {
-                let _ = write!(
-                    x,
-                    r#"<Integer{start} min="{}" max="{}"/>"#,
-                    range.min, range.max
-                );
-            }
-            Value::Boolean { .. } => {
-                let _ = write!(x, "<Boolean{start}/>");
-            }
-        }
         let _ = writeln!(x, "</ScalarVariable>");
     }
     let _ = writeln!(x, "  </ModelVariables>");
@@ -352,21 +428,13 @@ pub fn documentation_html<M: Model>(method_text: &str) -> String {
          <th>type</th><th>unit</th><th>start</th><th>allowed</th><th>description</th></tr>"
     );
     for (i, v) in table.iter().enumerate() {
-        let unit = match &v.value {
-            Value::Real { unit, .. } => *unit,
-            _ => "",
-        };
+        let [name, rest @ ..] = variable_cells(i, v, &model, VarType::as_str);
+        let rest: Vec<String> = rest.iter().map(|c| escape(c)).collect();
         let _ = writeln!(
             h,
-            "<tr><td><code>{}</code></td><td>{i}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            escape(v.name),
-            v.causality.as_str(),
-            v.variability.as_str(),
-            v.value.var_type().as_str(),
-            escape(unit),
-            start_text(v, &model).unwrap_or_else(|| "(calculated)".into()),
-            escape(&v.value.allowed()),
-            escape(v.description)
+            "<tr><td><code>{}</code></td><td>{}</td></tr>",
+            escape(&name),
+            rest.join("</td><td>")
         );
     }
     let _ = writeln!(h, "</table>");
@@ -380,8 +448,93 @@ pub fn documentation_html<M: Model>(method_text: &str) -> String {
 }
 
 /// Escapes text for a cell of a Markdown table (`|` and line breaks would end the cell).
-fn md_cell(s: &str) -> String {
+pub(crate) fn md_cell(s: &str) -> String {
     s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// The interface contract's title (`# model: title`), the note that it is generated, the
+/// model's description, then `identity` (version and identifiers), the default experiment and
+/// `tail`.
+pub(crate) fn write_markdown_heading<M: Model>(
+    m: &mut String,
+    title: &str,
+    identity: &str,
+    tail: &str,
+) {
+    let (start, stop, step) = M::DEFAULT_EXPERIMENT;
+    let tail = if tail.is_empty() {
+        String::new()
+    } else {
+        format!(" {tail}")
+    };
+    let _ = writeln!(
+        m,
+        "# {}: {title}\n\n\
+         <!-- Generated from the variable table by `cargo xtask model-description`; do not edit. -->\n\n\
+         {}\n\n{identity} Default experiment: start {start} s, stop {stop} s, step {step} s.{tail}\n",
+        M::MODEL_NAME,
+        M::DESCRIPTION
+    );
+}
+
+/// The interface contract's capability table.
+pub(crate) fn write_markdown_capabilities(m: &mut String, capabilities: &[(&str, &str)]) {
+    let _ = writeln!(m, "## Capabilities\n\n| flag | value |\n| --- | --- |");
+    for (name, value) in capabilities {
+        let _ = writeln!(m, "| `{name}` | {value} |");
+    }
+}
+
+/// The interface contract's log categories, each description as `text` gives it.
+pub(crate) fn write_markdown_categories(m: &mut String, text: impl Fn(&str) -> String) {
+    let _ = writeln!(m, "## Log categories\n\n| name | meaning |\n| --- | --- |");
+    for c in CATEGORIES {
+        let _ = writeln!(
+            m,
+            "| `{}` | {} |",
+            c.name.to_string_lossy(),
+            md_cell(&text(c.description))
+        );
+    }
+}
+
+/// The cells of a documentation table's row for variable `i` (name, value reference,
+/// causality, variability, type as `type_name` of the version names it, unit, start, allowed
+/// values, description), not yet escaped.
+pub(crate) fn variable_cells<M: Model>(
+    i: usize,
+    v: &Variable<M>,
+    model: &M,
+    type_name: impl Fn(VarType) -> &'static str,
+) -> [String; 9] {
+    let unit = match &v.value {
+        Value::Real { unit, .. } => *unit,
+        _ => "",
+    };
+    [
+        v.name.to_string(),
+        i.to_string(),
+        v.causality.as_str().to_string(),
+        v.variability.as_str().to_string(),
+        type_name(v.value.var_type()).to_string(),
+        unit.to_string(),
+        start_text(v, model).unwrap_or_else(|| "(calculated)".into()),
+        v.value.allowed(),
+        v.description.to_string(),
+    ]
+}
+
+/// One row of the interface contract's variable table per variable (see [`variable_cells`]).
+pub(crate) fn write_markdown_variables<M: Model>(
+    m: &mut String,
+    type_name: impl Fn(VarType) -> &'static str,
+) {
+    let model = M::new();
+    for (i, v) in M::variables().iter().enumerate() {
+        let [name, rest @ ..] = variable_cells(i, v, &model, &type_name);
+        let rest: Vec<String> = rest.iter().map(|c| md_cell(c)).collect();
+        let _ = writeln!(m, "| `{name}` | {} |", rest.join(" | "));
+    }
 }
 
 /// `docs/fmu-interface.md`: the interface contract of the FMU as an importer needs it (identity,
@@ -389,27 +542,19 @@ fn md_cell(s: &str) -> String {
 /// and the variable table with value references, units, start values and allowed ranges),
 /// generated from the same table as `modelDescription.xml`, so the two cannot disagree.
 pub fn interface_markdown<M: Model>() -> String {
-    let table = M::variables();
-    let model = M::new();
     let mut m = String::with_capacity(64 * 1024);
-    let (start, stop, step) = M::DEFAULT_EXPERIMENT;
-    let _ = writeln!(
-        m,
-        "# {name}: FMU interface\n\n\
-         <!-- Generated from the variable table by `cargo xtask model-description`; do not edit. -->\n\n\
-         {desc}\n\n\
-         FMI 2.0 Co-Simulation. `modelIdentifier` `{id}`, GUID `{guid}`, version {version}. \
-         Default experiment: start {start} s, stop {stop} s, step {step} s.\n",
-        name = M::MODEL_NAME,
-        desc = M::DESCRIPTION,
-        id = M::MODEL_IDENTIFIER,
-        guid = M::GUID,
-        version = M::VERSION,
+    write_markdown_heading::<M>(
+        &mut m,
+        "FMU interface",
+        &format!(
+            "FMI 2.0 Co-Simulation. `modelIdentifier` `{}`, GUID `{}`, version {}.",
+            M::MODEL_IDENTIFIER,
+            M::GUID,
+            M::VERSION
+        ),
+        "",
     );
-    let _ = writeln!(m, "## Capabilities\n\n| flag | value |\n| --- | --- |");
-    for (name, value) in CAPABILITIES {
-        let _ = writeln!(m, "| `{name}` | {value} |");
-    }
+    write_markdown_capabilities(&mut m, &CAPABILITIES);
     let _ = writeln!(
         m,
         "\n## Calls and their statuses\n\n\
@@ -462,15 +607,7 @@ pub fn interface_markdown<M: Model>() -> String {
          - The C component pointer itself must be one `fmi2Instantiate` returned and not yet freed (FMI 2.0.4); \
          the FMU recognises NULL and, as a diagnostic only, most stale pointers.\n"
     );
-    let _ = writeln!(m, "## Log categories\n\n| name | meaning |\n| --- | --- |");
-    for c in CATEGORIES {
-        let _ = writeln!(
-            m,
-            "| `{}` | {} |",
-            c.name.to_string_lossy(),
-            md_cell(c.description)
-        );
-    }
+    write_markdown_categories(&mut m, str::to_string);
     let _ = writeln!(
         m,
         "\n## Variables\n\nThe value reference is the row's index. Ranges: `(`/`)` exclude the bound, \
@@ -478,23 +615,6 @@ pub fn interface_markdown<M: Model>() -> String {
          | name | vr | causality | variability | type | unit | start | allowed | description |\n\
          | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     );
-    for (i, v) in table.iter().enumerate() {
-        let unit = match &v.value {
-            Value::Real { unit, .. } => *unit,
-            _ => "",
-        };
-        let _ = writeln!(
-            m,
-            "| `{}` | {i} | {} | {} | {} | {} | {} | {} | {} |",
-            v.name,
-            v.causality.as_str(),
-            v.variability.as_str(),
-            v.value.var_type().as_str(),
-            md_cell(unit),
-            start_text(v, &model).unwrap_or_else(|| "(calculated)".into()),
-            md_cell(&v.value.allowed()),
-            md_cell(v.description)
-        );
-    }
+    write_markdown_variables::<M>(&mut m, VarType::as_str);
     m
 }

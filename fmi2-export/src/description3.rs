@@ -7,11 +7,15 @@
 
 use std::fmt::Write;
 
-use crate::description::{escape, generation_date, start_text};
+use crate::description::{
+    base_units, check_generated, escape, generation_date, known_positions, space_separated,
+    value_attributes, variable_attributes, write_capabilities, write_categories_and_experiment,
+    write_description_start, write_markdown_capabilities, write_markdown_categories,
+    write_markdown_heading, write_markdown_variables,
+};
 use crate::fmi3::{fmi3_type_name, TIME_VALUE_REFERENCE};
 use crate::instance::COMMUNICATION_POINT_TOLERANCE;
-use crate::logging::CATEGORIES;
-use crate::variables::{Causality, Value};
+use crate::variables::Causality;
 use crate::Model;
 
 /// Capability flags of `<CoSimulation>` in FMI 3, each backed by the layer's behaviour.
@@ -34,11 +38,6 @@ pub const CAPABILITIES: [(&str, &str); 13] = [
 /// The unit of `time`.
 const TIME_UNIT: &str = "s";
 
-/// A Real as written in the description: the shortest text that reads back to the same f64.
-fn real(v: f64) -> String {
-    format!("{v:?}")
-}
-
 /// A log category's description with FMI 3's status names.
 fn category_text(description: &str) -> String {
     description.replace("fmi2", "fmi3")
@@ -46,25 +45,7 @@ fn category_text(description: &str) -> String {
 
 /// Value references of the named variables, sorted (FMI 3 dependencies name value references).
 fn value_references<M: Model>(names: &[&str]) -> Result<String, String> {
-    let table = M::variables();
-    let mut vrs = Vec::with_capacity(names.len());
-    for name in names {
-        let i = table
-            .iter()
-            .position(|v| v.name == *name)
-            .ok_or_else(|| format!("dependency `{name}` is not a variable of the table"))?;
-        if table[i].causality == Causality::Output {
-            return Err(format!("dependency `{name}` is an output, not a known"));
-        }
-        vrs.push(i);
-    }
-    vrs.sort_unstable();
-    vrs.dedup();
-    Ok(vrs
-        .iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(" "))
+    Ok(space_separated(known_positions::<M>(names)?.into_iter()))
 }
 
 /// The whole FMI 3.0 `modelDescription.xml` for `M`, stamped with `generation_date_and_time`.
@@ -78,50 +59,18 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
     }
     let model = M::new();
     let mut x = String::with_capacity(64 * 1024);
-    let (start, stop, step) = M::DEFAULT_EXPERIMENT;
     // `write!` into a String cannot fail.
-    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
-    let _ = writeln!(
-        x,
-        r#"<fmiModelDescription fmiVersion="3.0" modelName="{}" instantiationToken="{}" description="{}" author="{}" version="{}" license="{}" generationTool="fmi2-export (cargo xtask model-description)" generationDateAndTime="{}" variableNamingConvention="structured">"#,
-        escape(M::MODEL_NAME),
-        escape(M::GUID),
-        escape(M::DESCRIPTION),
-        escape(M::AUTHOR),
-        escape(M::VERSION),
-        escape(M::LICENSE),
-        escape(generation_date_and_time)
+    write_description_start::<M>(
+        &mut x,
+        "3.0",
+        "instantiationToken",
+        generation_date_and_time,
+        "",
     );
-    let _ = write!(
-        x,
-        r#"  <CoSimulation modelIdentifier="{}""#,
-        escape(M::MODEL_IDENTIFIER)
-    );
-    for (name, value) in CAPABILITIES {
-        let _ = write!(x, "\n    {name}=\"{value}\"");
-    }
-    let _ = writeln!(x, "/>");
+    write_capabilities(&mut x, &CAPABILITIES);
 
     let _ = writeln!(x, "  <UnitDefinitions>");
-    let mut units: Vec<(String, String)> = Vec::new();
-    for u in M::units() {
-        if !table
-            .iter()
-            .any(|v| matches!(v.value, Value::Real { unit, .. } if unit == u.name))
-        {
-            return Err(format!(
-                "unit `{}` is declared but no variable uses it",
-                u.name
-            ));
-        }
-        let mut base = String::new();
-        for (attr, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
-            if e != 0 {
-                let _ = write!(base, r#" {attr}="{e}""#);
-            }
-        }
-        units.push((u.name.to_string(), base));
-    }
+    let mut units = base_units::<M>()?;
     if !units.iter().any(|(name, _)| name == TIME_UNIT) {
         units.push((TIME_UNIT.to_string(), r#" s="1""#.to_string()));
     }
@@ -146,24 +95,7 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
         );
     }
     let _ = writeln!(x, "  </TypeDefinitions>");
-
-    let _ = writeln!(x, "  <LogCategories>");
-    for c in CATEGORIES {
-        let _ = writeln!(
-            x,
-            r#"    <Category name="{}" description="{}"/>"#,
-            c.name.to_string_lossy(),
-            escape(&category_text(c.description))
-        );
-    }
-    let _ = writeln!(x, "  </LogCategories>");
-    let _ = writeln!(
-        x,
-        r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
-        real(start),
-        real(stop),
-        real(step)
-    );
+    write_categories_and_experiment::<M>(&mut x, category_text);
 
     let _ = writeln!(x, "  <ModelVariables>");
     let _ = writeln!(
@@ -171,49 +103,10 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
         r#"    <Float64 name="time" valueReference="{TIME_VALUE_REFERENCE}" description="Simulation time: the end of the last step (the start time before the first)" causality="independent" variability="continuous" declaredType="{TIME_UNIT}"/>"#
     );
     for (i, v) in table.iter().enumerate() {
-        if v.description.is_empty() {
-            return Err(format!("variable `{}` has no description", v.name));
-        }
-        let initial = if v.causality == Causality::Parameter {
-            r#" initial="exact""#
-        } else {
-            ""
-        };
+        let attributes = variable_attributes(i, v)?;
         let element = fmi3_type_name(v.value.var_type());
-        let _ = write!(
-            x,
-            r#"    <{element} name="{}" valueReference="{i}" description="{}" causality="{}" variability="{}"{initial}"#,
-            escape(v.name),
-            escape(v.description),
-            v.causality.as_str(),
-            v.variability.as_str()
-        );
-        let start = start_text(v, &model)
-            .map(|s| format!(r#" start="{s}""#))
-            .unwrap_or_default();
-        match &v.value {
-            Value::Real { unit, range, .. } => {
-                if !unit.is_empty() && !M::units().iter().any(|u| u.name == *unit) {
-                    return Err(format!("unit `{unit}` of `{}` is not declared", v.name));
-                }
-                if !unit.is_empty() {
-                    let _ = write!(x, r#" declaredType="{}""#, escape(unit));
-                }
-                let _ = write!(x, "{start}");
-                if range.min.is_finite() {
-                    let _ = write!(x, r#" min="{}""#, real(range.min));
-                }
-                if range.max.is_finite() {
-                    let _ = write!(x, r#" max="{}""#, real(range.max));
-                }
-            }
-            Value::Integer { range, .. } => {
-                let _ = write!(x, r#"{start} min="{}" max="{}""#, range.min, range.max);
-            }
-            Value::Boolean { .. } => {
-                let _ = write!(x, "{start}");
-            }
-        }
+        let _ = write!(x, "    <{element}{attributes}");
+        let _ = write!(x, "{}", value_attributes(v, &model, "declaredType")?);
         let _ = writeln!(x, "/>");
     }
     let _ = writeln!(x, "  </ModelVariables>");
@@ -243,54 +136,33 @@ pub fn model_description_xml<M: Model>(generation_date_and_time: &str) -> Result
 /// Checks that the committed FMI 3 description at `path` is exactly what `M`'s table generates
 /// with the committed file's own date; the error says what to run.
 pub fn check_committed<M: Model>(path: &std::path::Path) -> Result<(), String> {
-    let committed = std::fs::read_to_string(path).map_err(|e| {
-        format!(
-            "{}: {e} (run `cargo xtask model-description`)",
-            path.display()
-        )
-    })?;
-    let date = generation_date(&committed)
-        .ok_or_else(|| format!("{}: no generationDateAndTime", path.display()))?;
-    if model_description_xml::<M>(date)? != committed {
-        return Err(format!(
-            "{} differs from the variable table: run `cargo xtask model-description` and commit it",
-            path.display()
-        ));
-    }
-    Ok(())
-}
-
-/// Escapes text for a cell of a Markdown table.
-fn md_cell(s: &str) -> String {
-    s.replace('|', "\\|").replace('\n', " ")
+    check_generated(path, |committed| {
+        let date = generation_date(committed)
+            .ok_or_else(|| format!("{}: no generationDateAndTime", path.display()))?;
+        model_description_xml::<M>(date)
+    })
 }
 
 /// The FMI 3 interface contract in Markdown: identity, capabilities, what the calls return, FMU
 /// states, log categories and the variable table with FMI 3 types.
 pub fn interface_markdown<M: Model>() -> String {
-    let table = M::variables();
-    let model = M::new();
     let mut m = String::with_capacity(64 * 1024);
-    let (start, stop, step) = M::DEFAULT_EXPERIMENT;
-    let _ = writeln!(
-        m,
-        "# {name}: FMI 3.0 interface\n\n\
-         <!-- Generated from the variable table by `cargo xtask model-description`; do not edit. -->\n\n\
-         {desc}\n\n\
-         FMI 3.0 Co-Simulation, archive `{id}-fmi3.fmu`. `modelIdentifier` `{id}`, instantiationToken \
-         `{guid}`, version {version}. Default experiment: start {start} s, stop {stop} s, step {step} s. \
-         The same variables (names, value references, units, causalities, ranges) as the FMI 2.0 archive \
-         `{id}.fmu`, whose binary is the same library.\n",
-        name = M::MODEL_NAME,
-        desc = M::DESCRIPTION,
-        id = M::MODEL_IDENTIFIER,
-        guid = M::GUID,
-        version = M::VERSION,
+    write_markdown_heading::<M>(
+        &mut m,
+        "FMI 3.0 interface",
+        &format!(
+            "FMI 3.0 Co-Simulation, archive `{0}-fmi3.fmu`. `modelIdentifier` `{0}`, instantiationToken `{1}`, version {2}.",
+            M::MODEL_IDENTIFIER,
+            M::GUID,
+            M::VERSION
+        ),
+        &format!(
+            "The same variables (names, value references, units, causalities, ranges) as the FMI 2.0 \
+             archive `{}.fmu`, whose binary is the same library.",
+            M::MODEL_IDENTIFIER
+        ),
     );
-    let _ = writeln!(m, "## Capabilities\n\n| flag | value |\n| --- | --- |");
-    for (name, value) in CAPABILITIES {
-        let _ = writeln!(m, "| `{name}` | {value} |");
-    }
+    write_markdown_capabilities(&mut m, &CAPABILITIES);
     let _ = writeln!(
         m,
         "\n## Calls and their statuses\n\n\
@@ -326,15 +198,7 @@ pub fn interface_markdown<M: Model>() -> String {
          every restored value checked against the ranges below.\n",
         tol = COMMUNICATION_POINT_TOLERANCE
     );
-    let _ = writeln!(m, "## Log categories\n\n| name | meaning |\n| --- | --- |");
-    for c in CATEGORIES {
-        let _ = writeln!(
-            m,
-            "| `{}` | {} |",
-            c.name.to_string_lossy(),
-            md_cell(&category_text(c.description))
-        );
-    }
+    write_markdown_categories(&mut m, category_text);
     let _ = writeln!(
         m,
         "\n## Variables\n\nThe value reference is the row's index, `time` has {TIME_VALUE_REFERENCE}. \
@@ -343,24 +207,7 @@ pub fn interface_markdown<M: Model>() -> String {
          | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n\
          | `time` | {TIME_VALUE_REFERENCE} | independent | continuous | Float64 | s | | | Simulation time |"
     );
-    for (i, v) in table.iter().enumerate() {
-        let unit = match &v.value {
-            Value::Real { unit, .. } => *unit,
-            _ => "",
-        };
-        let _ = writeln!(
-            m,
-            "| `{}` | {i} | {} | {} | {} | {} | {} | {} | {} |",
-            v.name,
-            v.causality.as_str(),
-            v.variability.as_str(),
-            fmi3_type_name(v.value.var_type()),
-            md_cell(unit),
-            start_text(v, &model).unwrap_or_else(|| "(calculated)".into()),
-            md_cell(&v.value.allowed()),
-            md_cell(v.description)
-        );
-    }
+    write_markdown_variables::<M>(&mut m, fmi3_type_name);
     m
 }
 
@@ -386,17 +233,5 @@ pub fn documentation_html<M: Model>(method_text: &str) -> String {
 /// Checks that the committed FMI 3 interface contract at `path` is exactly what `M`'s table
 /// generates; the error says what to run.
 pub fn check_committed_interface<M: Model>(path: &std::path::Path) -> Result<(), String> {
-    let committed = std::fs::read_to_string(path).map_err(|e| {
-        format!(
-            "{}: {e} (run `cargo xtask model-description`)",
-            path.display()
-        )
-    })?;
-    if committed != interface_markdown::<M>() {
-        return Err(format!(
-            "{} differs from the variable table: run `cargo xtask model-description` and commit it",
-            path.display()
-        ));
-    }
-    Ok(())
+    check_generated(path, |_| Ok(interface_markdown::<M>()))
 }

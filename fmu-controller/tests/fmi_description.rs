@@ -339,16 +339,7 @@ fn the_interface_contract_is_met() {
 #[test]
 fn committed_fmi3_description_and_interface_match_the_table() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let xml = root.join("modelDescription/fmi3/FtStaController/modelDescription.xml");
-    let md = root.join("docs/fmu-interface-fmi3-FtStaController.md");
-    for check in [
-        fmi2_export::description3::check_committed::<fmu_controller::FtStaController>(&xml),
-        fmi2_export::description3::check_committed_interface::<fmu_controller::FtStaController>(
-            &md,
-        ),
-    ] {
-        if let Err(e) = check {
-            panic!("{e}");
-        }
+    if let Err(e) = fmi2_export::describe::check_committed_fmi3::<FtStaController>(&root) {
+        panic!("{e}");
     }
 }
