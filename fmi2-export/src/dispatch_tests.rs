@@ -6,8 +6,8 @@
 use super::*;
 use crate::call::{check_set, Version};
 use crate::machine::MachineState;
+use crate::variables::RealBlock;
 use crate::variables::VarType;
-use crate::variables::{RealBlock, Unit};
 
 #[derive(Clone, Debug, PartialEq)]
 struct Toy {
@@ -22,7 +22,35 @@ struct Toy {
 }
 
 macro_rules! row {
+    // A Real row whose setter marks the model stale (and, for the input block, keeps the mirror
+    // too, as `changed` does).
     ($name:literal, $c:ident, $v:ident, $range:expr, $($f:tt)+) => {
+        real_row!($name, $c, $v, $range, |m| m.$($f)+, Some(|m, v| {
+            m.$($f)+ = v;
+            m.stale = true;
+        }))
+    };
+}
+
+macro_rules! input {
+    ($name:literal, $range:expr, $i:literal) => {
+        real_row!(
+            $name,
+            Input,
+            Continuous,
+            $range,
+            |m| m.inputs[$i],
+            Some(|m, v| {
+                m.inputs[$i] = v;
+                m.mirror[$i] = v;
+                m.stale = true;
+            })
+        )
+    };
+}
+
+macro_rules! real_row {
+    ($name:literal, $c:ident, $v:ident, $range:expr, $get:expr, $set:expr) => {
         Variable::<Toy> {
             name: $name,
             description: "",
@@ -31,11 +59,8 @@ macro_rules! row {
             value: Value::Real {
                 unit: "",
                 range: $range,
-                get: |m| m.$($f)+,
-                set: Some(|m, v| {
-                    m.$($f)+ = v;
-                    m.stale = true;
-                }),
+                get: $get,
+                set: $set,
             },
             initial_dependencies: &[],
         }
@@ -43,75 +68,11 @@ macro_rules! row {
 }
 
 static TABLE: &[Variable<Toy>] = &[
-    // 0..3: input block; the setters keep the mirror too, as `changed` does.
-    Variable {
-        name: "in[1]",
-        description: "",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::FINITE,
-            get: |m| m.inputs[0],
-            set: Some(|m, v| {
-                m.inputs[0] = v;
-                m.mirror[0] = v;
-                m.stale = true;
-            }),
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "in[2]",
-        description: "",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::NON_NEGATIVE,
-            get: |m| m.inputs[1],
-            set: Some(|m, v| {
-                m.inputs[1] = v;
-                m.mirror[1] = v;
-                m.stale = true;
-            }),
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "in[3]",
-        description: "",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::open(-1.0, 1.0),
-            get: |m| m.inputs[2],
-            set: Some(|m, v| {
-                m.inputs[2] = v;
-                m.mirror[2] = v;
-                m.stale = true;
-            }),
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "in[4]",
-        description: "",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::closed(-2.0, 2.0),
-            get: |m| m.inputs[3],
-            set: Some(|m, v| {
-                m.inputs[3] = v;
-                m.mirror[3] = v;
-                m.stale = true;
-            }),
-        },
-        initial_dependencies: &[],
-    },
+    // 0..3: input block.
+    input!("in[1]", RealRange::FINITE, 0),
+    input!("in[2]", RealRange::NON_NEGATIVE, 1),
+    input!("in[3]", RealRange::open(-1.0, 1.0), 2),
+    input!("in[4]", RealRange::closed(-2.0, 2.0), 3),
     // 4: an input in no block.
     row!("loose", Input, Continuous, RealRange::POSITIVE, loose),
     // 5..7: tunable parameters, a block.
@@ -151,45 +112,30 @@ static TABLE: &[Variable<Toy>] = &[
     row!("f[1]", Parameter, Fixed, RealRange::POSITIVE, fixed[0]),
     row!("f[2]", Parameter, Fixed, RealRange::FINITE, fixed[1]),
     // 11..13: outputs, a block.
-    Variable {
-        name: "o[1]",
-        description: "",
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::FINITE,
-            get: |m| m.out[0],
-            set: None,
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "o[2]",
-        description: "",
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::FINITE,
-            get: |m| m.out[1],
-            set: None,
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "o[3]",
-        description: "",
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::FINITE,
-            get: |m| m.out[2],
-            set: None,
-        },
-        initial_dependencies: &[],
-    },
+    real_row!(
+        "o[1]",
+        Output,
+        Discrete,
+        RealRange::FINITE,
+        |m| m.out[0],
+        None
+    ),
+    real_row!(
+        "o[2]",
+        Output,
+        Discrete,
+        RealRange::FINITE,
+        |m| m.out[1],
+        None
+    ),
+    real_row!(
+        "o[3]",
+        Output,
+        Discrete,
+        RealRange::FINITE,
+        |m| m.out[2],
+        None
+    ),
 ];
 
 static BLOCKS: &[RealBlock<Toy>] = &[
@@ -222,18 +168,11 @@ static BLOCKS: &[RealBlock<Toy>] = &[
 
 impl Model for Toy {
     const MODEL_IDENTIFIER: &'static str = "Toy";
-    const MODEL_NAME: &'static str = "Toy";
     const GUID: &'static str = "{00000000-0000-0000-0000-000000000000}";
-    const DESCRIPTION: &'static str = "";
     const VERSION: &'static str = "0";
-    const AUTHOR: &'static str = "";
-    const LICENSE: &'static str = "";
     const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 1.0, 0.1);
     fn variables() -> &'static [Variable<Self>] {
         TABLE
-    }
-    fn units() -> &'static [Unit] {
-        &[]
     }
     fn new() -> Self {
         Toy {
@@ -246,21 +185,12 @@ impl Model for Toy {
             stale: false,
         }
     }
-    fn update_outputs(&mut self) -> Result<(), String> {
-        Ok(())
-    }
-    fn exit_initialization(&mut self) -> Result<(), String> {
-        Ok(())
-    }
     fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
         Ok(())
     }
     fn save(&self, _out: &mut Vec<u8>) {}
     fn load(_bytes: &[u8]) -> Result<Self, String> {
         Err("not saved".into())
-    }
-    fn documentation_html() -> String {
-        String::new()
     }
     fn real_blocks() -> &'static [RealBlock<Self>] {
         BLOCKS

@@ -14,7 +14,7 @@
 // The FMI constants keep the standard's spelling, also in patterns.
 #![allow(non_upper_case_globals)]
 
-use std::ffi::{c_char, CStr, CString};
+use std::ffi::{CStr, CString};
 use std::panic::catch_unwind;
 
 use crate::abi::fmi2OK;
@@ -551,87 +551,8 @@ pub unsafe fn do_step<M: Model>(
     }
 }
 
-/// `fmi3GetFMUState`: a new state, or the given one overwritten.
-///
-/// # Safety
-/// `state` NULL or valid; `*state` NULL or from this instance.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
-    unsafe { crate::fmu_state::get_fmu_state_as::<M>((V3, "fmi3GetFMUState"), c, state) }
-}
-
-/// `fmi3SetFMUState`: the instance continues exactly from the saved state.
-///
-/// # Safety
-/// `state` NULL or from this instance.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
-    unsafe { crate::fmu_state::set_fmu_state_as::<M>((V3, "fmi3SetFMUState"), c, state) }
-}
-
-/// `fmi3FreeFMUState`: frees the state and sets `*state` to NULL.
-///
-/// # Safety
-/// `state` NULL or valid; `*state` NULL or from this instance, not used afterwards.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
-    unsafe { crate::fmu_state::free_fmu_state_as::<M>((V3, "fmi3FreeFMUState"), c, state) }
-}
-
-/// `fmi3SerializedFMUStateSize`.
-///
-/// # Safety
-/// `size` NULL or valid; `state` NULL or from this instance.
-pub unsafe fn serialized_fmu_state_size<M: Model>(
-    c: fmi3Instance,
-    state: fmi3FMUState,
-    size: *mut usize,
-) -> fmi3Status {
-    unsafe {
-        crate::fmu_state::serialized_fmu_state_size_as::<M>(
-            (V3, "fmi3SerializedFMUStateSize"),
-            c,
-            state,
-            size,
-        )
-    }
-}
-
-/// `fmi3SerializeFMUState`: `size` at least `fmi3SerializedFMUStateSize`.
-///
-/// # Safety
-/// `buffer` NULL or `size` writable bytes; `state` NULL or from this instance.
-pub unsafe fn serialize_fmu_state<M: Model>(
-    c: fmi3Instance,
-    state: fmi3FMUState,
-    buffer: *mut fmi3Byte,
-    size: usize,
-) -> fmi3Status {
-    unsafe {
-        crate::fmu_state::serialize_fmu_state_as::<M>(
-            (V3, "fmi3SerializeFMUState"),
-            c,
-            state,
-            buffer as *mut c_char,
-            size,
-        )
-    }
-}
-
-/// `fmi3DeserializeFMUState`: a new state (or `*state` overwritten) from serialized bytes.
-///
-/// # Safety
-/// `buffer` NULL or `size` readable bytes; `state` NULL or valid, `*state` NULL or from here.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    c: fmi3Instance,
-    buffer: *const fmi3Byte,
-    size: usize,
-    state: *mut fmi3FMUState,
-) -> fmi3Status {
-    unsafe {
-        crate::fmu_state::deserialize_fmu_state_as::<M>(
-            (V3, "fmi3DeserializeFMUState"),
-            c,
-            buffer as *const c_char,
-            size,
-            state,
-        )
-    }
-}
+crate::fmu_state::fmu_state_functions!(
+    V3, fmi3Instance, fmi3Status, fmi3FMUState, fmi3Byte;
+    "fmi3GetFMUState", "fmi3SetFMUState", "fmi3FreeFMUState", "fmi3SerializedFMUStateSize",
+    "fmi3SerializeFMUState", "fmi3DeserializeFMUState"
+);

@@ -16,8 +16,7 @@ use crate::Model;
 /// # Safety
 /// `c` as for [`call_as`].
 unsafe fn state_call<M: Model>(
-    version: Version,
-    function: &'static str,
+    (version, function): (Version, &'static str),
     c: fmi2Component,
     args: impl FnOnce() -> String,
     body: impl FnOnce(&mut Instance<M>) -> CallResult,
@@ -35,7 +34,7 @@ pub(crate) unsafe fn get_fmu_state_as<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        state_call::<M>(version, function, c, String::new, |inst| {
+        state_call::<M>((version, function), c, String::new, |inst| {
             if state.is_null() {
                 return Err(Refusal::error("FMUstate pointer is NULL"));
             }
@@ -60,7 +59,7 @@ pub(crate) unsafe fn set_fmu_state_as<M: Model>(
     state: fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        state_call::<M>(version, function, c, String::new, |inst| {
+        state_call::<M>((version, function), c, String::new, |inst| {
             let s = inst.states.get_mut(state).map_err(Refusal::error)?.clone();
             inst.restore(&s);
             Ok(fmi2OK)
@@ -78,7 +77,7 @@ pub(crate) unsafe fn free_fmu_state_as<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        state_call::<M>(version, function, c, String::new, |inst| {
+        state_call::<M>((version, function), c, String::new, |inst| {
             if state.is_null() || (*state).is_null() {
                 return Ok(fmi2OK);
             }
@@ -101,7 +100,7 @@ pub(crate) unsafe fn serialized_fmu_state_size_as<M: Model>(
     size: *mut usize,
 ) -> fmi2Status {
     unsafe {
-        state_call::<M>(version, function, c, String::new, |inst| {
+        state_call::<M>((version, function), c, String::new, |inst| {
             if size.is_null() {
                 return Err(Refusal::error("size is NULL"));
             }
@@ -129,8 +128,7 @@ pub(crate) unsafe fn serialize_fmu_state_as<M: Model>(
 ) -> fmi2Status {
     unsafe {
         state_call::<M>(
-            version,
-            function,
+            (version, function),
             c,
             || format!("size={size}"),
             |inst| {
@@ -169,8 +167,7 @@ pub(crate) unsafe fn deserialize_fmu_state_as<M: Model>(
 ) -> fmi2Status {
     unsafe {
         state_call::<M>(
-            version,
-            function,
+            (version, function),
             c,
             || format!("size={size}"),
             |inst| {
@@ -193,87 +190,97 @@ pub(crate) unsafe fn deserialize_fmu_state_as<M: Model>(
     }
 }
 
-/// `fmi2GetFMUstate`: a new state, or the given one overwritten.
-///
-/// # Safety
-/// `state` NULL or valid; `*state` NULL or from this module.
-pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe { get_fmu_state_as::<M>((Version::Fmi2, "fmi2GetFMUstate"), c, state) }
-}
+/// The six FMU-state functions of one FMI version `$v` under its C types (instance, status,
+/// state, byte) and names: the bodies above, with the version and the name for the messages.
+macro_rules! fmu_state_functions {
+    ($v:expr, $instance:ty, $status:ty, $state:ty, $byte:ty;
+     $get:literal, $set:literal, $free:literal, $size:literal, $serialize:literal,
+     $deserialize:literal) => {
+        #[doc = concat!("`", $get, "`: a new state, or the given one overwritten.")]
+        #[doc = ""]
+        #[doc = "# Safety"]
+        #[doc = "`state` NULL or valid; `*state` NULL or from this instance."]
+        pub unsafe fn get_fmu_state<M: Model>(c: $instance, state: *mut $state) -> $status {
+            unsafe { $crate::fmu_state::get_fmu_state_as::<M>(($v, $get), c, state) }
+        }
 
-/// `fmi2SetFMUstate`: the instance continues exactly from the saved state.
-///
-/// # Safety
-/// `state` NULL or from this module.
-pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    unsafe { set_fmu_state_as::<M>((Version::Fmi2, "fmi2SetFMUstate"), c, state) }
-}
+        #[doc = concat!("`", $set, "`: the instance continues exactly from the saved state.")]
+        #[doc = ""]
+        #[doc = "# Safety"]
+        #[doc = "`state` NULL or from this instance."]
+        pub unsafe fn set_fmu_state<M: Model>(c: $instance, state: $state) -> $status {
+            unsafe { $crate::fmu_state::set_fmu_state_as::<M>(($v, $set), c, state) }
+        }
 
-/// `fmi2FreeFMUstate`: frees the state and sets `*state` to NULL (a NULL `*state` is a no-op).
-///
-/// # Safety
-/// `state` NULL or valid; `*state` NULL or from this module, not used afterwards.
-pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    unsafe { free_fmu_state_as::<M>((Version::Fmi2, "fmi2FreeFMUstate"), c, state) }
-}
+        #[doc = concat!("`", $free, "`: frees the state and sets `*state` to NULL (a NULL `*state` is a no-op).")]
+        #[doc = ""]
+        #[doc = "# Safety"]
+        #[doc = "`state` NULL or valid; `*state` NULL or from this instance, not used afterwards."]
+        pub unsafe fn free_fmu_state<M: Model>(c: $instance, state: *mut $state) -> $status {
+            unsafe { $crate::fmu_state::free_fmu_state_as::<M>(($v, $free), c, state) }
+        }
 
-/// `fmi2SerializedFMUstateSize`.
-///
-/// # Safety
-/// `size` NULL or valid; `state` NULL or from this module.
-pub unsafe fn serialized_fmu_state_size<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    size: *mut usize,
-) -> fmi2Status {
-    unsafe {
-        serialized_fmu_state_size_as::<M>(
-            (Version::Fmi2, "fmi2SerializedFMUstateSize"),
-            c,
-            state,
-            size,
-        )
-    }
-}
+        #[doc = concat!("`", $size, "`.")]
+        #[doc = ""]
+        #[doc = "# Safety"]
+        #[doc = "`size` NULL or valid; `state` NULL or from this instance."]
+        pub unsafe fn serialized_fmu_state_size<M: Model>(
+            c: $instance,
+            state: $state,
+            size: *mut usize,
+        ) -> $status {
+            unsafe {
+                $crate::fmu_state::serialized_fmu_state_size_as::<M>(($v, $size), c, state, size)
+            }
+        }
 
-/// `fmi2SerializeFMUstate`: `size` must be at least `fmi2SerializedFMUstateSize`.
-///
-/// # Safety
-/// `buffer` NULL or `size` writable bytes; `state` NULL or from this module.
-pub unsafe fn serialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    buffer: *mut fmi2Byte,
-    size: usize,
-) -> fmi2Status {
-    unsafe {
-        serialize_fmu_state_as::<M>(
-            (Version::Fmi2, "fmi2SerializeFMUstate"),
-            c,
-            state,
-            buffer,
-            size,
-        )
-    }
-}
+        #[doc = concat!("`", $serialize, "`: `size` must be at least `", $size, "`.")]
+        #[doc = ""]
+        #[doc = "# Safety"]
+        #[doc = "`buffer` NULL or `size` writable bytes; `state` NULL or from this instance."]
+        pub unsafe fn serialize_fmu_state<M: Model>(
+            c: $instance,
+            state: $state,
+            buffer: *mut $byte,
+            size: usize,
+        ) -> $status {
+            unsafe {
+                $crate::fmu_state::serialize_fmu_state_as::<M>(
+                    ($v, $serialize),
+                    c,
+                    state,
+                    buffer.cast(),
+                    size,
+                )
+            }
+        }
 
-/// `fmi2DeSerializeFMUstate`: a new state (or `*state` overwritten) from serialized bytes.
-///
-/// # Safety
-/// `buffer` NULL or `size` readable bytes; `state` NULL or valid, `*state` NULL or from here.
-pub unsafe fn deserialize_fmu_state<M: Model>(
-    c: fmi2Component,
-    buffer: *const fmi2Byte,
-    size: usize,
-    state: *mut fmi2FMUstate,
-) -> fmi2Status {
-    unsafe {
-        deserialize_fmu_state_as::<M>(
-            (Version::Fmi2, "fmi2DeSerializeFMUstate"),
-            c,
-            buffer,
-            size,
-            state,
-        )
-    }
+        #[doc = concat!("`", $deserialize, "`: a new state (or `*state` overwritten) from serialized bytes.")]
+        #[doc = ""]
+        #[doc = "# Safety"]
+        #[doc = "`buffer` NULL or `size` readable bytes; `state` NULL or valid, `*state` NULL or from this instance."]
+        pub unsafe fn deserialize_fmu_state<M: Model>(
+            c: $instance,
+            buffer: *const $byte,
+            size: usize,
+            state: *mut $state,
+        ) -> $status {
+            unsafe {
+                $crate::fmu_state::deserialize_fmu_state_as::<M>(
+                    ($v, $deserialize),
+                    c,
+                    buffer.cast(),
+                    size,
+                    state,
+                )
+            }
+        }
+    };
 }
+pub(crate) use fmu_state_functions;
+
+fmu_state_functions!(
+    Version::Fmi2, fmi2Component, fmi2Status, fmi2FMUstate, fmi2Byte;
+    "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate"
+);

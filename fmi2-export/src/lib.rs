@@ -42,33 +42,40 @@ pub use variables::{
 pub trait Model: Clone + Send + Sized + 'static {
     /// `modelIdentifier`: the binary's name and the prefix of nothing (no function prefixes).
     const MODEL_IDENTIFIER: &'static str;
-    /// `modelName`.
-    const MODEL_NAME: &'static str;
+    /// `modelName`. Default: the model identifier.
+    const MODEL_NAME: &'static str = Self::MODEL_IDENTIFIER;
     /// `guid` (FMI 2) and `instantiationToken` (FMI 3), in braces; instantiation refuses any
     /// other.
     const GUID: &'static str;
-    /// `description` of the model.
-    const DESCRIPTION: &'static str;
-    /// `version` of the model.
-    const VERSION: &'static str;
-    /// `author`.
-    const AUTHOR: &'static str;
-    /// `license`.
-    const LICENSE: &'static str;
+    /// `description` of the model. Default: none (empty).
+    const DESCRIPTION: &'static str = "";
+    /// `version` of the model. Default: none (empty).
+    const VERSION: &'static str = "";
+    /// `author`. Default: none (empty).
+    const AUTHOR: &'static str = "";
+    /// `license`. Default: none (empty).
+    const LICENSE: &'static str = "";
     /// `<DefaultExperiment>` start time, stop time and step size, s.
     const DEFAULT_EXPERIMENT: (f64, f64, f64);
 
     /// The variable table; value reference = index.
     fn variables() -> &'static [Variable<Self>];
-    /// Units used by the table, with their SI base-unit exponents.
-    fn units() -> &'static [Unit];
+    /// Units used by the table, with their SI base-unit exponents. Default: none.
+    fn units() -> &'static [Unit] {
+        &[]
+    }
     /// The model with every variable at its start value and internal state at rest.
     fn new() -> Self;
     /// Called before values are read, so outputs that follow inputs before the first step can be
-    /// brought up to date. An error is reported as `fmi2Error`.
-    fn update_outputs(&mut self) -> Result<(), String>;
+    /// brought up to date. An error is reported as `fmi2Error`. Default: nothing to update.
+    fn update_outputs(&mut self) -> Result<(), String> {
+        Ok(())
+    }
     /// Checks the whole configuration and prepares the first step (`fmi2ExitInitializationMode`).
-    fn exit_initialization(&mut self) -> Result<(), String>;
+    /// Default: nothing to check or prepare.
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        Ok(())
+    }
     /// Advances from `t` to `t + h`.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
     /// Appends a pointer-free serialization of the whole model (values and internal state).
@@ -76,8 +83,10 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// Rebuilds a model from [`Model::save`]'s bytes, refusing anything inconsistent.
     fn load(bytes: &[u8]) -> Result<Self, String>;
     /// HTML fragment for `documentation/index.html`: how the model samples its inputs and
-    /// advances its state per step, and where the method is documented.
-    fn documentation_html() -> String;
+    /// advances its state per step, and where the method is documented. Default: none.
+    fn documentation_html() -> String {
+        String::new()
+    }
     /// Checks a model just read by [`Model::load`] against the instance clock of the same
     /// serialized state (`fmi2SetupExperiment`'s start time and the current time, s): a model
     /// with a clock of its own refuses one that disagrees. Default: nothing to check.

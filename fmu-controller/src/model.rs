@@ -417,7 +417,6 @@ pub use ftsta_control::euler_from_quaternion;
 
 impl Model for FtStaController {
     const MODEL_IDENTIFIER: &'static str = "FtStaController";
-    const MODEL_NAME: &'static str = "FtStaController";
     const GUID: &'static str = "{befdcc47-cbae-4974-8bae-e17875dc71e4}";
     const DESCRIPTION: &'static str = "Fault-tolerant super-twisting sliding-mode flight controller with control allocation for a quadrotor (altitude and attitude channels, rotor speed commands)";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");

@@ -7,9 +7,7 @@ mod fmi_common;
 use std::ffi::CString;
 
 use fmi2_export::abi::*;
-use fmi2_export::{
-    instance, Causality, IntRange, Model, RealRange, Unit, Value, Variability, Variable,
-};
+use fmi2_export::{instance, Causality, IntRange, Model, RealRange, Value, Variability, Variable};
 use fmi_common::*;
 use fmu_controller::model::FtStaController;
 use ftsta_control::{AllocationMode, ControllerConfig, FlightController, SwitchingLaw};
@@ -380,27 +378,15 @@ static PANIC_TABLE: &[Variable<PanickingModel>] = &[Variable {
 
 impl Model for PanickingModel {
     const MODEL_IDENTIFIER: &'static str = "Panics";
-    const MODEL_NAME: &'static str = "Panics";
     const GUID: &'static str = "{00000000-0000-0000-0000-00000000beef}";
     const DESCRIPTION: &'static str = "test";
     const VERSION: &'static str = "0";
-    const AUTHOR: &'static str = "";
-    const LICENSE: &'static str = "";
     const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 1.0, 0.1);
     fn variables() -> &'static [Variable<Self>] {
         PANIC_TABLE
     }
-    fn units() -> &'static [Unit] {
-        &[]
-    }
     fn new() -> Self {
         PanickingModel { x: 0.0 }
-    }
-    fn update_outputs(&mut self) -> Result<(), String> {
-        Ok(())
-    }
-    fn exit_initialization(&mut self) -> Result<(), String> {
-        Ok(())
     }
     fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
         panic!("deliberate panic with a % sign")
@@ -412,9 +398,6 @@ impl Model for PanickingModel {
         Ok(PanickingModel {
             x: f64::from_le_bytes(bytes.try_into().map_err(|_| "len")?),
         })
-    }
-    fn documentation_html() -> String {
-        String::new()
     }
 }
 

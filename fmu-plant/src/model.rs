@@ -625,7 +625,6 @@ impl QuadrotorPlantModel {
 
 impl Model for QuadrotorPlantModel {
     const MODEL_IDENTIFIER: &'static str = "QuadrotorPlant";
-    const MODEL_NAME: &'static str = "QuadrotorPlant";
     const GUID: &'static str = "{0e6b7c1f-2a4d-4f0e-8d53-7b9a1c2e4f60}";
     const DESCRIPTION: &'static str = "Quadrotor rigid-body plant (rapier3d or RK4 Newton-Euler) with rotor speed limits, motor model, scheduled rotor faults, seeded sensor noise, yaw damping and ground contact: rotor speed commands in, measured state out";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");

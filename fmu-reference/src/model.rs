@@ -561,7 +561,6 @@ pub static UNITS: &[Unit] = &[
 
 impl Model for ReferenceGenerator {
     const MODEL_IDENTIFIER: &'static str = "Reference";
-    const MODEL_NAME: &'static str = "Reference";
     const GUID: &'static str = "{5d0c7a52-8f4e-4d1b-9a57-3c2e61f0b9a4}";
     const DESCRIPTION: &'static str = "Reference signals (constant, step, sine, table) with their first two time derivatives for the altitude, attitude and horizontal position channels of a quadrotor flight controller";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");

@@ -149,7 +149,6 @@ static BLOCKS: &[RealBlock<Lag>] = &[RealBlock {
 
 impl Model for Lag {
     const MODEL_IDENTIFIER: &'static str = "Lag";
-    const MODEL_NAME: &'static str = "Lag";
     const GUID: &'static str = "{6c61670a-0000-4000-8000-000000000001}";
     const DESCRIPTION: &'static str = "First-order lag (export-layer test model)";
     const VERSION: &'static str = "1";
@@ -173,9 +172,6 @@ impl Model for Lag {
             x: 0.0,
             steps: 0,
         }
-    }
-    fn update_outputs(&mut self) -> Result<(), String> {
-        Ok(())
     }
     fn exit_initialization(&mut self) -> Result<(), String> {
         if self.tau > 1e6 {
