@@ -434,14 +434,13 @@ impl<'a> Executor<'a> {
                     vars,
                     null_arrays,
                 } => {
-                    let vr = self.vrs(vars);
-                    let mut out = vec![f64::from_bits(0x7ff8_dead_beef_0001); vr.len()];
-                    let s = if *null_arrays {
-                        api.fmi2GetReal(c_of(c), null(), vr.len(), null_mut())
-                    } else {
-                        api.fmi2GetReal(c_of(c), vr.as_ptr(), vr.len(), out.as_mut_ptr())
-                    };
-                    if ok(s) && !*null_arrays {
+                    let (s, out) = get_into(
+                        &self.vrs(vars),
+                        f64::from_bits(0x7ff8_dead_beef_0001),
+                        *null_arrays,
+                        |vr, n, out| api.fmi2GetReal(c_of(c), vr, n, out),
+                    );
+                    if let Some(out) = out {
                         rec.reals = out.into_iter().map(Real).collect();
                     }
                     Some(s)
@@ -451,14 +450,11 @@ impl<'a> Executor<'a> {
                     vars,
                     null_arrays,
                 } => {
-                    let vr = self.vrs(vars);
-                    let mut out = vec![i32::MIN; vr.len()];
-                    let s = if *null_arrays {
-                        api.fmi2GetInteger(c_of(c), null(), vr.len(), null_mut())
-                    } else {
-                        api.fmi2GetInteger(c_of(c), vr.as_ptr(), vr.len(), out.as_mut_ptr())
-                    };
-                    if ok(s) && !*null_arrays {
+                    let (s, out) =
+                        get_into(&self.vrs(vars), i32::MIN, *null_arrays, |vr, n, out| {
+                            api.fmi2GetInteger(c_of(c), vr, n, out)
+                        });
+                    if let Some(out) = out {
                         rec.ints = out.into_iter().map(i64::from).collect();
                     }
                     Some(s)
@@ -468,14 +464,10 @@ impl<'a> Executor<'a> {
                     vars,
                     null_arrays,
                 } => {
-                    let vr = self.vrs(vars);
-                    let mut out = vec![-7; vr.len()];
-                    let s = if *null_arrays {
-                        api.fmi2GetBoolean(c_of(c), null(), vr.len(), null_mut())
-                    } else {
-                        api.fmi2GetBoolean(c_of(c), vr.as_ptr(), vr.len(), out.as_mut_ptr())
-                    };
-                    if ok(s) && !*null_arrays {
+                    let (s, out) = get_into(&self.vrs(vars), -7, *null_arrays, |vr, n, out| {
+                        api.fmi2GetBoolean(c_of(c), vr, n, out)
+                    });
+                    if let Some(out) = out {
                         rec.ints = out.into_iter().map(i64::from).collect();
                     }
                     Some(s)
@@ -485,13 +477,10 @@ impl<'a> Executor<'a> {
                     vars,
                     null_arrays,
                 } => {
-                    let vr = self.vrs(vars);
-                    let mut out: Vec<fmi2String> = vec![null(); vr.len()];
-                    Some(if *null_arrays {
-                        api.fmi2GetString(c_of(c), null(), vr.len(), null_mut())
-                    } else {
-                        api.fmi2GetString(c_of(c), vr.as_ptr(), vr.len(), out.as_mut_ptr())
-                    })
+                    let (s, _) = get_into(&self.vrs(vars), null(), *null_arrays, |vr, n, out| {
+                        api.fmi2GetString(c_of(c), vr, n, out)
+                    });
+                    Some(s)
                 }
                 Call::SetReal {
                     c,
@@ -499,13 +488,14 @@ impl<'a> Executor<'a> {
                     values,
                     null_arrays,
                 } => {
-                    let vr = self.vrs(vars);
-                    let v = cycle(values.iter().map(|r| r.0), vr.len(), 0.0);
-                    Some(if *null_arrays {
-                        api.fmi2SetReal(c_of(c), null(), vr.len(), null())
-                    } else {
-                        api.fmi2SetReal(c_of(c), vr.as_ptr(), vr.len(), v.as_ptr())
-                    })
+                    let v = values.iter().map(|r| r.0);
+                    Some(set_cycled(
+                        &self.vrs(vars),
+                        v,
+                        0.0,
+                        *null_arrays,
+                        |vr, n, v| api.fmi2SetReal(c_of(c), vr, n, v),
+                    ))
                 }
                 Call::SetInteger {
                     c,
@@ -513,13 +503,14 @@ impl<'a> Executor<'a> {
                     values,
                     null_arrays,
                 } => {
-                    let vr = self.vrs(vars);
-                    let v = cycle(values.iter().copied(), vr.len(), 0);
-                    Some(if *null_arrays {
-                        api.fmi2SetInteger(c_of(c), null(), vr.len(), null())
-                    } else {
-                        api.fmi2SetInteger(c_of(c), vr.as_ptr(), vr.len(), v.as_ptr())
-                    })
+                    let v = values.iter().copied();
+                    Some(set_cycled(
+                        &self.vrs(vars),
+                        v,
+                        0,
+                        *null_arrays,
+                        |vr, n, v| api.fmi2SetInteger(c_of(c), vr, n, v),
+                    ))
                 }
                 Call::SetBoolean {
                     c,
@@ -527,13 +518,14 @@ impl<'a> Executor<'a> {
                     values,
                     null_arrays,
                 } => {
-                    let vr = self.vrs(vars);
-                    let v = cycle(values.iter().copied(), vr.len(), 0);
-                    Some(if *null_arrays {
-                        api.fmi2SetBoolean(c_of(c), null(), vr.len(), null())
-                    } else {
-                        api.fmi2SetBoolean(c_of(c), vr.as_ptr(), vr.len(), v.as_ptr())
-                    })
+                    let v = values.iter().copied();
+                    Some(set_cycled(
+                        &self.vrs(vars),
+                        v,
+                        0,
+                        *null_arrays,
+                        |vr, n, v| api.fmi2SetBoolean(c_of(c), vr, n, v),
+                    ))
                 }
                 Call::SetString {
                     c,
@@ -541,7 +533,6 @@ impl<'a> Executor<'a> {
                     values,
                     null_arrays,
                 } => {
-                    let vr = self.vrs(vars);
                     let owned: Vec<Option<CString>> = values
                         .iter()
                         .map(|s| {
@@ -549,18 +540,16 @@ impl<'a> Executor<'a> {
                                 .map(|s| CString::new(s.clone()).unwrap_or_default())
                         })
                         .collect();
-                    let ptrs = cycle(
-                        owned
-                            .iter()
-                            .map(|s| s.as_ref().map_or(null(), |s| s.as_ptr())),
-                        vr.len(),
+                    let v = owned
+                        .iter()
+                        .map(|s| s.as_ref().map_or(null(), |s| s.as_ptr()));
+                    Some(set_cycled(
+                        &self.vrs(vars),
+                        v,
                         null(),
-                    );
-                    Some(if *null_arrays {
-                        api.fmi2SetString(c_of(c), null(), vr.len(), null())
-                    } else {
-                        api.fmi2SetString(c_of(c), vr.as_ptr(), vr.len(), ptrs.as_ptr())
-                    })
+                        *null_arrays,
+                        |vr, n, v| api.fmi2SetString(c_of(c), vr, n, v),
+                    ))
                 }
                 Call::GetFMUstate { c, s, null_pointer } => {
                     let mut state = self.states[*s].map_or(null_mut(), |x| x.state);
@@ -875,6 +864,39 @@ impl<'a> Executor<'a> {
 }
 
 /// `n` values from `values` repeated, or `fill` if there are none.
+/// A typed setter's call with `values` cycled to the count of `vr`, or with both arrays NULL.
+fn set_cycled<T: Copy>(
+    vr: &[fmi2ValueReference],
+    values: impl Iterator<Item = T> + Clone,
+    fill: T,
+    null_arrays: bool,
+    set: impl FnOnce(*const fmi2ValueReference, usize, *const T) -> Status,
+) -> Status {
+    let v = cycle(values, vr.len(), fill);
+    if null_arrays {
+        set(null(), vr.len(), null())
+    } else {
+        set(vr.as_ptr(), vr.len(), v.as_ptr())
+    }
+}
+
+/// A typed getter's call into an array prefilled with `fill`, or with both arrays NULL; the
+/// values read when the call returned OK into real arrays.
+fn get_into<T: Copy>(
+    vr: &[fmi2ValueReference],
+    fill: T,
+    null_arrays: bool,
+    get: impl FnOnce(*const fmi2ValueReference, usize, *mut T) -> Status,
+) -> (Status, Option<Vec<T>>) {
+    let mut out = vec![fill; vr.len()];
+    let status = if null_arrays {
+        get(null(), vr.len(), null_mut())
+    } else {
+        get(vr.as_ptr(), vr.len(), out.as_mut_ptr())
+    };
+    (status, (ok(status) && !null_arrays).then_some(out))
+}
+
 fn cycle<T: Copy>(values: impl Iterator<Item = T> + Clone, n: usize, fill: T) -> Vec<T> {
     let v: Vec<T> = values.collect();
     if v.is_empty() {

@@ -101,25 +101,38 @@ fn corpus_replays_cleanly_and_covers_the_api_and_the_bad_inputs() {
     let seqs = corpus();
     // A few dozen sequences: fewer means files went missing.
     assert!(seqs.len() >= 30, "only {} corpus files", seqs.len());
-    let summary = common::run_and_check(&seqs).unwrap_or_else(|(k, e)| {
+    replay_and_check_coverage("FtStaController", &seqs, REQUIRED_KINDS);
+}
+
+/// Replays `seqs` on the FMU `model_identifier` against the oracle, checks that they call all
+/// 34 functions and contain every kind of `required_kinds`, and prints what they covered.
+fn replay_and_check_coverage(model_identifier: &str, seqs: &[Sequence], required_kinds: &[&str]) {
+    let fmu = common::fmu_of(model_identifier);
+    let summary = common::run_and_check_on(fmu, seqs).unwrap_or_else(|(k, e)| {
         let name = seqs.get(k).map_or("(batch)", |s| s.name.as_str());
-        panic!("corpus `{name}`: {e}")
+        panic!("{model_identifier} corpus `{name}`: {e}")
     });
     let missing_fns: Vec<&str> = FUNCTIONS
         .iter()
         .copied()
         .filter(|f| !summary.functions.contains(*f))
         .collect();
-    assert!(missing_fns.is_empty(), "corpus never calls {missing_fns:?}");
-    let missing_kinds: Vec<&str> = REQUIRED_KINDS
+    assert!(
+        missing_fns.is_empty(),
+        "{model_identifier} corpus never calls {missing_fns:?}"
+    );
+    let missing_kinds: Vec<&str> = required_kinds
         .iter()
         .copied()
         .filter(|k| !summary.kinds.contains(k))
         .collect();
-    assert!(missing_kinds.is_empty(), "corpus lacks {missing_kinds:?}");
+    assert!(
+        missing_kinds.is_empty(),
+        "{model_identifier} corpus lacks {missing_kinds:?}"
+    );
     println!(
-        "corpus: {} sequences, {} calls; statuses OK {} / Warning {} / Discard {} / Error {} / \
-         Fatal {}; 34 of 34 functions; {} bad-input kinds: {}",
+        "corpus {model_identifier}: {} sequences, {} calls; statuses OK {} / Warning {} / \
+         Discard {} / Error {} / Fatal {}; {} of 34 functions; {} bad-input kinds: {}",
         seqs.len(),
         summary.calls,
         summary.statuses[0],
@@ -127,6 +140,7 @@ fn corpus_replays_cleanly_and_covers_the_api_and_the_bad_inputs() {
         summary.statuses[2],
         summary.statuses[3],
         summary.statuses[4],
+        FUNCTIONS.len() - missing_fns.len(),
         summary.kinds.len(),
         summary.kinds.iter().copied().collect::<Vec<_>>().join(", ")
     );
@@ -168,43 +182,8 @@ const REQUIRED_KINDS_OTHERS: &[&str] = &[
 ];
 
 fn replay_other(model_identifier: &str) {
-    let fmu = common::fmu_of(model_identifier);
     let seqs = corpus_for(model_identifier);
-    let summary = common::run_and_check_on(fmu, &seqs).unwrap_or_else(|(k, e)| {
-        let name = seqs.get(k).map_or("(batch)", |s| s.name.as_str());
-        panic!("{model_identifier} corpus `{name}`: {e}")
-    });
-    let missing_fns: Vec<&str> = FUNCTIONS
-        .iter()
-        .copied()
-        .filter(|f| !summary.functions.contains(*f))
-        .collect();
-    assert!(
-        missing_fns.is_empty(),
-        "{model_identifier} corpus never calls {missing_fns:?}"
-    );
-    let missing_kinds: Vec<&str> = REQUIRED_KINDS_OTHERS
-        .iter()
-        .copied()
-        .filter(|k| !summary.kinds.contains(k))
-        .collect();
-    assert!(
-        missing_kinds.is_empty(),
-        "{model_identifier} corpus lacks {missing_kinds:?}"
-    );
-    println!(
-        "corpus {model_identifier}: {} sequences, {} calls; statuses OK {} / Warning {} / \
-         Discard {} / Error {} / Fatal {}; {} bad-input kinds: {}",
-        seqs.len(),
-        summary.calls,
-        summary.statuses[0],
-        summary.statuses[1],
-        summary.statuses[2],
-        summary.statuses[3],
-        summary.statuses[4],
-        summary.kinds.len(),
-        summary.kinds.iter().copied().collect::<Vec<_>>().join(", ")
-    );
+    replay_and_check_coverage(model_identifier, &seqs, REQUIRED_KINDS_OTHERS);
 }
 
 #[test]

@@ -17,16 +17,6 @@ use fmi_fuzz::oracle::Summary;
 use proptest::collection::vec;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 
-fn env_number(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .map(|v| {
-            v.parse()
-                .unwrap_or_else(|_| panic!("{name} = `{v}` is not a whole number"))
-        })
-        .unwrap_or(default)
-}
-
 #[test]
 fn random_call_sequences_obey_the_fmi2_state_machine() {
     fuzz("FtStaController", 64);
@@ -48,9 +38,9 @@ fn random_call_sequences_obey_the_fmi2_state_machine_reference() {
 /// `default_cases` proptest cases (`FMI_FUZZ_CASES` overrides) against the FMU `model_identifier`.
 fn fuzz(model_identifier: &str, default_cases: u64) {
     let fmu = common::fmu_of(model_identifier);
-    let cases = env_number("FMI_FUZZ_CASES", default_cases) as u32;
-    let batch = env_number("FMI_FUZZ_BATCH", 6).max(1) as usize;
-    let seed = env_number("FMI_FUZZ_SEED", 0x6d69_2066_757a_7a31);
+    let cases = common::env_number("FMI_FUZZ_CASES", default_cases) as u32;
+    let batch = common::env_number("FMI_FUZZ_BATCH", 6).max(1) as usize;
+    let seed = common::env_number("FMI_FUZZ_SEED", 0x6d69_2066_757a_7a31);
     let config = Config {
         cases,
         failure_persistence: None,

@@ -21,16 +21,6 @@ use proptest::collection::vec;
 use proptest::strategy::{Strategy, ValueTree};
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
-fn env_number(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .map(|v| {
-            v.parse()
-                .unwrap_or_else(|_| panic!("{name} = `{v}` is not a whole number"))
-        })
-        .unwrap_or(default)
-}
-
 #[test]
 fn mutated_states_of_the_controller_are_refused_or_run_finite() {
     campaign("FtStaController");
@@ -64,8 +54,8 @@ fn show(t: &Tally) -> String {
 
 fn campaign(model_identifier: &str) {
     let fmu = common::fmu_of(model_identifier);
-    let target = env_number("FMI_FUZZ_STATE_MUTATIONS", 60) as usize;
-    let seed = env_number("FMI_FUZZ_SEED", 0x7374_6174_6573_3031);
+    let target = common::env_number("FMI_FUZZ_STATE_MUTATIONS", 60) as usize;
+    let seed = common::env_number("FMI_FUZZ_SEED", 0x7374_6174_6573_3031);
     let mut seed_bytes = [0u8; 32];
     seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
     let mut runner = TestRunner::new_with_rng(

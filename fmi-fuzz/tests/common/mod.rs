@@ -106,12 +106,21 @@ pub fn run_child_on(fmu: &Fmu, sequences: &[Sequence]) -> Result<Vec<Record>, St
         .collect()
 }
 
-/// Runs `sequences` in a child and checks each against the oracle; merges the summaries.
-pub fn run_and_check(sequences: &[Sequence]) -> Result<Summary, (usize, String)> {
-    run_and_check_on(fmu(), sequences)
+/// The whole number in the environment variable `name`, `default` when it is unset; panics
+/// naming the variable when it is not one.
+pub fn env_number(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .map(|v| {
+            v.parse()
+                .unwrap_or_else(|_| panic!("{name} = `{v}` is not a whole number"))
+        })
+        .unwrap_or(default)
 }
 
-/// [`run_and_check`] against `fmu` (its model description drives the oracle).
+/// Runs `sequences` in a child process against `fmu` and checks each against the oracle (the
+/// FMU's model description drives it) and merges their summaries; the error names the
+/// sequence that failed.
 pub fn run_and_check_on(fmu: &Fmu, sequences: &[Sequence]) -> Result<Summary, (usize, String)> {
     let records = run_child_on(fmu, sequences).map_err(|e| (usize::MAX, e))?;
     let mut total = Summary::default();
