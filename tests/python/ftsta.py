@@ -7,9 +7,11 @@ looked up in modelDescription.xml, never assumed.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import subprocess
+import sys
 from ctypes import byref, c_void_p
 from dataclasses import dataclass
 from pathlib import Path
@@ -319,3 +321,25 @@ def run_reference(csv_path: Path, *args: str) -> tuple[list[str], np.ndarray]:
     header = lines[0].split(",")
     rows = np.array([[float(c) for c in line.split(",")] for line in lines[1:]])
     return header, rows
+
+
+def hover_inputs() -> dict:
+    """Every input at zero but the effectiveness (1) and the measured rotor speeds (360 rad/s):
+    a level vehicle near hover, the inputs the bad-input tests start from."""
+    inputs = {name: 0.0 for name in INPUT_NAMES}
+    inputs.update({f"k_ext[{i}]": 1.0 for i in range(1, 5)})
+    inputs.update({f"omega_meas[{i}]": 360.0 for i in range(1, 5)})
+    return inputs
+
+
+WORKER = Path(__file__).with_name("worker.py")
+
+
+def run_worker(*args) -> dict:
+    """Runs `worker.py ARGS` in a process of its own (a crash there must not take the test
+    down) and returns the JSON object of its last output line; the process must exit 0."""
+    done = subprocess.run([sys.executable, str(WORKER), *map(str, args)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, (
+        f"the process did not survive `{args[0]}` (exit {done.returncode}):\n{done.stderr}")
+    return json.loads(done.stdout.strip().splitlines()[-1])

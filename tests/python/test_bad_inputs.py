@@ -7,13 +7,9 @@ Instances here are created with loggingOn = False on purpose: errors must be log
 
 from __future__ import annotations
 
-import json
 import math
 import re
-import subprocess
-import sys
 from ctypes import byref, c_char_p
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,16 +27,9 @@ import ftsta
 H = 1e-3
 
 
-def hover_inputs():
-    inputs = {name: 0.0 for name in ftsta.INPUT_NAMES}
-    inputs.update({f"k_ext[{i}]": 1.0 for i in range(1, 5)})
-    inputs.update({f"omega_meas[{i}]": 360.0 for i in range(1, 5)})
-    return inputs
-
-
 def in_step_mode(new_instance):
     inst = new_instance()
-    inst.initialize(first_inputs=hover_inputs())
+    inst.initialize(first_inputs=ftsta.hover_inputs())
     return inst
 
 
@@ -61,7 +50,7 @@ def assert_recovers(inst):
     fresh instance exactly (a reset restores everything, so no tolerance)."""
     status = ftsta.status_of(inst.slave.fmi2Reset, inst.slave.component)
     assert status == ftsta.OK, f"fmi2Reset after the refusal: {ftsta.STATUS_NAMES[status]}"
-    inputs = hover_inputs()
+    inputs = ftsta.hover_inputs()
     inst.initialize(first_inputs=inputs)
     rows = [inst.step(inputs, i * H, H) for i in range(20)]
     assert np.all(np.isfinite(rows))
@@ -161,13 +150,11 @@ def mentions_value(message: str, value: float) -> bool:
     return False
 
 
-@pytest.mark.parametrize("name,value", BAD_PARAMETERS, ids=lambda v: str(v))
-def test_out_of_range_parameter(new_instance, name, value):
-    """Refused either when set or, at the latest, when initialization ends (whichever the FMU
-    validates at), with a message naming the parameter, the value and the allowed range."""
-    inst = new_instance()
-    inst.slave.setupExperiment(startTime=0.0)
-    statuses = [inst.set_real_status([inst.vr(name)], [value])]
+def refused_by_initialization(inst, set_status, name, value):
+    """The parameter `name` = `value` was set with `set_status`: unless that refused it, entering
+    or leaving initialization mode must (whichever the FMU validates at), with a message naming
+    the parameter and the value. Returns the messages that do."""
+    statuses = [set_status]
     if statuses[-1] != ftsta.ERROR:
         statuses.append(ftsta.status_of(inst.slave.fmi2EnterInitializationMode,
                                         inst.slave.component))
@@ -178,6 +165,17 @@ def test_out_of_range_parameter(new_instance, name, value):
     matching = [m.message for m in errors(inst)
                 if m.message and name in m.message and mentions_value(m.message, value)]
     assert matching, f"no error naming {name} = {value}:\n{inst.text()}"
+    return matching
+
+
+@pytest.mark.parametrize("name,value", BAD_PARAMETERS, ids=lambda v: str(v))
+def test_out_of_range_parameter(new_instance, name, value):
+    """Refused either when set or, at the latest, when initialization ends (whichever the FMU
+    validates at), with a message naming the parameter, the value and the allowed range."""
+    inst = new_instance()
+    inst.slave.setupExperiment(startTime=0.0)
+    matching = refused_by_initialization(inst, inst.set_real_status([inst.vr(name)], [value]),
+                                         name, value)
     # An allowed range is stated: an interval with 0 as its lower end.
     assert any(re.search(r"[(\[]\s*0(\.0*)?\s*,|>\s*0", m) for m in matching), matching
     assert_recovers(inst)
@@ -190,18 +188,9 @@ def test_out_of_range_integer_parameter(new_instance, name, value):
     inst = new_instance()
     inst.slave.setupExperiment(startTime=0.0)
     vr = (fmi2ValueReference * 1)(inst.vr(name))
-    statuses = [ftsta.status_of(inst.slave.fmi2SetInteger, inst.slave.component, vr, 1,
-                                (fmi2Integer * 1)(value))]
-    if statuses[-1] != ftsta.ERROR:
-        statuses.append(ftsta.status_of(inst.slave.fmi2EnterInitializationMode,
-                                        inst.slave.component))
-    if statuses[-1] != ftsta.ERROR:
-        statuses.append(ftsta.status_of(inst.slave.fmi2ExitInitializationMode,
-                                        inst.slave.component))
-    assert statuses[-1] == ftsta.ERROR, [ftsta.STATUS_NAMES[s] for s in statuses]
-    matching = [m.message for m in errors(inst)
-                if m.message and name in m.message and mentions_value(m.message, value)]
-    assert matching, f"no error naming {name} = {value}:\n{inst.text()}"
+    status = ftsta.status_of(inst.slave.fmi2SetInteger, inst.slave.component, vr, 1,
+                             (fmi2Integer * 1)(value))
+    refused_by_initialization(inst, status, name, value)
     assert_recovers(inst)
 
 
@@ -267,7 +256,7 @@ def test_do_step_refuses_a_non_positive_step(new_instance, h):
 
 def test_do_step_refuses_a_wrong_communication_point(new_instance):
     inst = in_step_mode(new_instance)
-    inputs = hover_inputs()
+    inputs = ftsta.hover_inputs()
     inst.step(inputs, 0.0, H)
     status = ftsta.status_of(inst.slave.fmi2DoStep, inst.slave.component, 5 * H, H, 1)
     assert status in (ftsta.ERROR, ftsta.DISCARD), ftsta.STATUS_NAMES[status]
@@ -279,7 +268,7 @@ def test_do_step_accepts_rounding_noise(new_instance):
     """Masters that add h repeatedly produce communication points like 0.010000000000000009:
     they are the end of the previous step up to rounding and must be accepted."""
     inst = in_step_mode(new_instance)
-    inputs = hover_inputs()
+    inputs = ftsta.hover_inputs()
     t = 0.0
     for _ in range(1000):
         inst.step(inputs, t, 0.001)
@@ -318,19 +307,8 @@ def test_instantiate_accepts_a_percent_encoded_resource_location(new_instance, m
     inst.slave.component = c  # freed by the fixture
 
 
-WORKER = Path(__file__).with_name("worker.py")
-
-
-def run_worker(*args) -> dict:
-    done = subprocess.run([sys.executable, str(WORKER), *map(str, args)],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, (
-        f"the process did not survive `{args[0]}` (exit {done.returncode}):\n{done.stderr}")
-    return json.loads(done.stdout.strip().splitlines()[-1])
-
-
 def test_null_array_pointers_are_refused_and_the_process_survives(unzipdir):
-    found = run_worker("null-pointers", unzipdir)
+    found = ftsta.run_worker("null-pointers", unzipdir)
     for call, result in found["refused"].items():
         assert result["status"] == ftsta.ERROR, f"{call}: {ftsta.STATUS_NAMES[result['status']]}"
         assert result["messages"], f"{call}: refused without a log message"

@@ -68,29 +68,40 @@ def airframe_from_start_values(md) -> Airframe:
                     gravity=v["gravity"])
 
 
+def initial_plant(md, scenario):
+    """The Python plant at the scenario's initial position, at rest in hover, and the
+    scenario's rotor faults in time order."""
+    quad = Quadrotor(airframe_from_start_values(md))
+    quad.position = list(scenario.get("initial_state", {}).get("position", [0.0, 0.0, 0.0]))
+    quad.omega = [quad.hover_speed()] * 4
+    faults = sorted(scenario.get("plant", {}).get("faults", []), key=lambda f: f["time"])
+    return quad, faults
+
+
+def controller_inputs(quad, refs, t):
+    """The controller's inputs at `t`: the plant's state measured exactly, the sine references
+    `refs` with their derivatives, and effectiveness 1 (k_ext, which allocation 2 would use)."""
+    d = dict(zip(["x", "y", "z"], quad.position))
+    d.update(zip(["vx", "vy", "vz"], quad.velocity))
+    d.update(zip(["phi", "theta", "psi"], quad.euler))
+    d.update(zip(["p", "q", "r"], quad.rates))
+    d.update({f"omega_meas[{i + 1}]": quad.omega[i] for i in range(4)})
+    for c in ftsta.CHANNELS:
+        d[f"ref.{c}"], d[f"ref.{c}_dot"], d[f"ref.{c}_ddot"] = sine(refs[c], t)
+    d.update({f"k_ext[{i}]": 1.0 for i in range(1, 5)})
+    return d
+
+
 def python_master(md, unzipdir, scenario):
     """Runs the scenario with fmpy as master; rows like the host's CSV: the state at t_i, the
     command computed from it, and the effectiveness the allocator used."""
     h, duration = scenario["step"], scenario["duration"]
     n = round(duration / h)
-    quad = Quadrotor(airframe_from_start_values(md))
-    quad.position = list(scenario.get("initial_state", {}).get("position", [0.0, 0.0, 0.0]))
-    quad.omega = [quad.hover_speed()] * 4  # at rest in hover
-    faults = sorted(scenario.get("plant", {}).get("faults", []), key=lambda f: f["time"])
+    quad, faults = initial_plant(md, scenario)
     inst = ftsta.Instance(md, unzipdir, name="cross-tool")
-    refs = scenario["reference"]
 
     def inputs_at(t):
-        d = dict(zip(["x", "y", "z"], quad.position))
-        d.update(zip(["vx", "vy", "vz"], quad.velocity))
-        d.update(zip(["phi", "theta", "psi"], quad.euler))
-        d.update(zip(["p", "q", "r"], quad.rates))
-        d.update({f"omega_meas[{i + 1}]": quad.omega[i] for i in range(4)})
-        for c in ftsta.CHANNELS:
-            value, rate, accel = sine(refs[c], t)
-            d[f"ref.{c}"], d[f"ref.{c}_dot"], d[f"ref.{c}_ddot"] = value, rate, accel
-        d.update({f"k_ext[{i}]": 1.0 for i in range(1, 5)})
-        return d
+        return controller_inputs(quad, scenario["reference"], t)
 
     inst.initialize(start_values=scenario.get("parameters", {}), first_inputs=inputs_at(0.0))
     rows = []

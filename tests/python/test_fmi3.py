@@ -15,8 +15,7 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 import ftsta
-from quadrotor import Quadrotor
-from test_cross_tool_paper_fault import airframe_from_start_values, load_scenario, sine
+from test_cross_tool_paper_fault import controller_inputs, initial_plant, load_scenario
 
 MODELS = ["FtStaController", "QuadrotorPlant", "Reference"]
 FMU_DIR = ftsta.DEFAULT_FMU.parent
@@ -197,22 +196,10 @@ def test_paper_fault_fmi3_controller_equals_the_fmi2_one_bit_for_bit(md, unzipdi
     path3 = archive("FtStaController", 3)
     fmu3 = Instance3(path3, fmpy.extract(path3, unzipdir=str(tmp_path / "fmi3")), "fmi3")
     fmu2 = ftsta.Instance(md, unzipdir, name="fmi2")
-    quad = Quadrotor(airframe_from_start_values(md))
-    quad.position = list(scenario.get("initial_state", {}).get("position", [0.0, 0.0, 0.0]))
-    quad.omega = [quad.hover_speed()] * 4
-    faults = sorted(scenario.get("plant", {}).get("faults", []), key=lambda f: f["time"])
-    refs = scenario["reference"]
+    quad, faults = initial_plant(md, scenario)
 
     def inputs_at(t):
-        d = dict(zip(["x", "y", "z"], quad.position))
-        d.update(zip(["vx", "vy", "vz"], quad.velocity))
-        d.update(zip(["phi", "theta", "psi"], quad.euler))
-        d.update(zip(["p", "q", "r"], quad.rates))
-        d.update({f"omega_meas[{i + 1}]": quad.omega[i] for i in range(4)})
-        for c in ftsta.CHANNELS:
-            d[f"ref.{c}"], d[f"ref.{c}_dot"], d[f"ref.{c}_ddot"] = sine(refs[c], t)
-        d.update({f"k_ext[{i}]": 1.0 for i in range(1, 5)})
-        return d
+        return controller_inputs(quad, scenario["reference"], t)
 
     params = scenario.get("parameters", {})
     fmu2.initialize(start_values=params, first_inputs=inputs_at(0.0))

@@ -19,13 +19,6 @@ import ftsta
 H = 1e-3
 
 
-def hover_inputs():
-    inputs = {name: 0.0 for name in ftsta.INPUT_NAMES}
-    inputs.update({f"k_ext[{i}]": 1.0 for i in range(1, 5)})
-    inputs.update({f"omega_meas[{i}]": 360.0 for i in range(1, 5)})
-    return inputs
-
-
 def messages_with(inst, *needles, status=ftsta.ERROR):
     return [m for m in inst.messages if m.status == status and m.message
             and all(n in m.message for n in needles)]
@@ -35,10 +28,10 @@ def test_a_step_past_stop_time_is_refused(new_instance):
     inst = new_instance()
     inst.slave.setupExperiment(startTime=0.0, stopTime=0.002)
     inst.slave.enterInitializationMode()
-    inst.set(hover_inputs())
+    inst.set(ftsta.hover_inputs())
     inst.slave.exitInitializationMode()
-    inst.step(hover_inputs(), 0.0, H)
-    inst.step(hover_inputs(), H, H)
+    inst.step(ftsta.hover_inputs(), 0.0, H)
+    inst.step(ftsta.hover_inputs(), H, H)
     status = ftsta.status_of(inst.slave.fmi2DoStep, inst.slave.component, 2 * H, H, 1)
     assert status == ftsta.ERROR, ftsta.STATUS_NAMES[status]
     assert messages_with(inst, "0.003", "stopTime = 0.002"), inst.text()
@@ -55,7 +48,7 @@ def test_a_defined_tolerance_that_is_not_positive_is_refused(new_instance, toler
 
 def test_a_step_whose_end_overflows_is_refused(new_instance):
     inst = new_instance()
-    inst.initialize(first_inputs=hover_inputs(), start_time=1.5e308)
+    inst.initialize(first_inputs=ftsta.hover_inputs(), start_time=1.5e308)
     before = inst.outputs()
     status = ftsta.status_of(inst.slave.fmi2DoStep, inst.slave.component, 1.5e308, 1e308, 1)
     assert status == ftsta.ERROR, ftsta.STATUS_NAMES[status]
@@ -65,9 +58,9 @@ def test_a_step_whose_end_overflows_is_refused(new_instance):
 
 def stepped(new_instance):
     inst = new_instance()
-    inst.initialize(first_inputs=hover_inputs())
+    inst.initialize(first_inputs=ftsta.hover_inputs())
     for i in range(5):
-        inst.step(hover_inputs(), i * H, H)
+        inst.step(ftsta.hover_inputs(), i * H, H)
     return inst
 
 
@@ -122,5 +115,5 @@ def test_null_memory_callbacks_are_accepted(new_instance, md):
                                    b"file:///nowhere/resources", byref(inst.callbacks), 0, 0)
     assert c is not None, inst.text()
     inst.slave.component = c  # freed by the fixture
-    inst.initialize(first_inputs=hover_inputs())
-    inst.step(hover_inputs(), 0.0, H)
+    inst.initialize(first_inputs=ftsta.hover_inputs())
+    inst.step(ftsta.hover_inputs(), 0.0, H)

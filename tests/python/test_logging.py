@@ -4,14 +4,7 @@ declared ones; fmi2SetDebugLogging is honoured."""
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
 import ftsta
-
-WORKER = Path(__file__).with_name("worker.py")
 
 # printf directives that would read missing varargs (%s, %x) or write through one (%n) if the
 # FMU used the text as the format: a crash or garbage instead of this exact text.
@@ -19,16 +12,8 @@ NAME = "quad%s%n%x-100%"
 CATEGORY = "no-such-category-%s%n%d-50%"
 
 
-def run_worker(*args) -> dict:
-    done = subprocess.run([sys.executable, str(WORKER), *map(str, args)],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, (
-        f"the process did not survive `{args[0]}` (exit {done.returncode}):\n{done.stderr}")
-    return json.loads(done.stdout.strip().splitlines()[-1])
-
-
 def test_percent_in_a_message_arrives_intact(unzipdir):
-    found = run_worker("percent-log", unzipdir, NAME, CATEGORY)
+    found = ftsta.run_worker("percent-log", unzipdir, NAME, CATEGORY)
     records = found["records"]
     # An unknown category is refused, and the message quotes it: a text with '%' to log.
     assert found["status"] == ftsta.ERROR, ftsta.STATUS_NAMES[found["status"]]

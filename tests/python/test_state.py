@@ -8,11 +8,6 @@ estimator, last command, time) was not saved or restored.
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -162,22 +157,12 @@ def test_two_instances_with_different_inputs_stay_apart(new_instance):
     np.testing.assert_array_equal(np.array(rows_b), alone_b)
 
 
-WORKER = Path(__file__).with_name("worker.py")
-
-
-def run_worker(*args) -> dict:
-    done = subprocess.run([sys.executable, str(WORKER), *map(str, args)],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, f"worker {args[0]} exited {done.returncode}:\n{done.stderr}"
-    return json.loads(done.stdout.strip().splitlines()[-1])
-
-
 def test_serialized_state_continues_in_another_process(tmp_path, unzipdir):
     """Process A runs to SPLIT, serializes, and runs on to N; process B (a fresh interpreter, a
     fresh load of the library, a fresh instance) deserializes A's blob and runs SPLIT..N: the
     outputs are the same, to the bit."""
     blob = tmp_path / "state.bin"
-    a = run_worker("state-save", unzipdir, blob, N, SPLIT)
-    b = run_worker("state-load", unzipdir, blob, N, SPLIT)
+    a = ftsta.run_worker("state-save", unzipdir, blob, N, SPLIT)
+    b = ftsta.run_worker("state-load", unzipdir, blob, N, SPLIT)
     assert len(a["after"]) == N - SPLIT
     np.testing.assert_array_equal(np.array(b["after"]), np.array(a["after"]))
