@@ -51,19 +51,16 @@ macro_rules! input {
 
 macro_rules! real_row {
     ($name:literal, $c:ident, $v:ident, $range:expr, $get:expr, $set:expr) => {
-        Variable::<Toy> {
-            name: $name,
-            description: "",
-            causality: Causality::$c,
-            variability: Variability::$v,
-            value: Value::Real {
-                unit: "",
-                range: $range,
-                get: $get,
-                set: $set,
-            },
-            initial_dependencies: &[],
-        }
+        Variable::<Toy>::real(
+            $name,
+            "",
+            Causality::$c,
+            Variability::$v,
+            "",
+            $range,
+            $get,
+            $set,
+        )
     };
 }
 
@@ -92,22 +89,19 @@ static TABLE: &[Variable<Toy>] = &[
     ),
     row!("p[3]", Parameter, Tunable, RealRange::FINITE, params[2]),
     // 8: an Integer between the blocks.
-    Variable {
-        name: "n",
-        description: "",
-        causality: Causality::Parameter,
-        variability: Variability::Tunable,
-        value: Value::Integer {
-            range: crate::variables::IntRange {
-                min: 0,
-                max: 3,
-                even: false,
-            },
-            get: |_| 0,
-            set: Some(|_, _| {}),
+    Variable::integer(
+        "n",
+        "",
+        Causality::Parameter,
+        Variability::Tunable,
+        crate::variables::IntRange {
+            min: 0,
+            max: 3,
+            even: false,
         },
-        initial_dependencies: &[],
-    },
+        |_| 0,
+        Some(|_, _| {}),
+    ),
     // 9..10: fixed parameters, a block.
     row!("f[1]", Parameter, Fixed, RealRange::POSITIVE, fixed[0]),
     row!("f[2]", Parameter, Fixed, RealRange::FINITE, fixed[1]),

@@ -152,6 +152,15 @@ pub struct IntRange {
 }
 
 impl IntRange {
+    /// `min..=max`, every value in it allowed.
+    pub const fn between(min: i32, max: i32) -> Self {
+        IntRange {
+            min,
+            max,
+            even: false,
+        }
+    }
+
     /// Whether `v` is allowed.
     pub fn contains(&self, v: i32) -> bool {
         v >= self.min && v <= self.max && (!self.even || v % 2 == 0)
@@ -303,6 +312,153 @@ pub struct Variable<M> {
     /// step (`<InitialUnknowns>`). After a step outputs depend on no input at that communication
     /// point (sampled data), so `<Outputs>` lists none.
     pub initial_dependencies: &'static [&'static str],
+}
+
+impl<M> Variable<M> {
+    /// A Real row, with no initial dependencies (see [`Variable::depending_on`]).
+    #[allow(clippy::too_many_arguments)]
+    pub const fn real(
+        name: &'static str,
+        description: &'static str,
+        causality: Causality,
+        variability: Variability,
+        unit: &'static str,
+        range: RealRange,
+        get: fn(&M) -> f64,
+        set: Option<fn(&mut M, f64)>,
+    ) -> Self {
+        let value = Value::Real {
+            unit,
+            range,
+            get,
+            set,
+        };
+        Variable::new(name, description, causality, variability, value)
+    }
+
+    /// An Integer row, with no initial dependencies.
+    pub const fn integer(
+        name: &'static str,
+        description: &'static str,
+        causality: Causality,
+        variability: Variability,
+        range: IntRange,
+        get: fn(&M) -> i32,
+        set: Option<fn(&mut M, i32)>,
+    ) -> Self {
+        let value = Value::Integer { range, get, set };
+        Variable::new(name, description, causality, variability, value)
+    }
+
+    const fn new(
+        name: &'static str,
+        description: &'static str,
+        causality: Causality,
+        variability: Variability,
+        value: Value<M>,
+    ) -> Self {
+        Variable {
+            name,
+            description,
+            causality,
+            variability,
+            value,
+            initial_dependencies: &[],
+        }
+    }
+
+    /// The row with the `<InitialUnknowns>` dependencies `names`.
+    pub const fn depending_on(mut self, names: &'static [&'static str]) -> Self {
+        self.initial_dependencies = names;
+        self
+    }
+}
+
+/// Whether two names are the same (`==` on `str` is not available in a `const fn`).
+const fn same_name(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// Whether `row` is a parameter (or, `with_inputs`, an input) not named in `except`.
+const fn is_dependency<M>(row: &Variable<M>, with_inputs: bool, except: &[&str]) -> bool {
+    let known = match row.causality {
+        Causality::Parameter => true,
+        Causality::Input => with_inputs,
+        Causality::Output => false,
+    };
+    let mut k = 0;
+    while k < except.len() {
+        if same_name(row.name, except[k]) {
+            return false;
+        }
+        k += 1;
+    }
+    known
+}
+
+/// How many names [`dependency_names`] picks from `rows` (the length of its array).
+pub const fn dependency_count<M>(
+    rows: &[Variable<M>],
+    with_inputs: bool,
+    except: &[&str],
+) -> usize {
+    let (mut n, mut i) = (0, 0);
+    while i < rows.len() {
+        if is_dependency(&rows[i], with_inputs, except) {
+            n += 1;
+        }
+        i += 1;
+    }
+    n
+}
+
+/// The names of the parameters (and, `with_inputs`, the inputs) of `rows` but those in `except`,
+/// in table order: the initial dependencies of outputs that depend on all of them, built at
+/// compile time (`N` from [`dependency_count`]).
+pub const fn dependency_names<M, const N: usize>(
+    rows: &[Variable<M>],
+    with_inputs: bool,
+    except: &[&str],
+) -> [&'static str; N] {
+    let mut names = [""; N];
+    let (mut k, mut i) = (0, 0);
+    while i < rows.len() {
+        if is_dependency(&rows[i], with_inputs, except) {
+            names[k] = rows[i].name;
+            k += 1;
+        }
+        i += 1;
+    }
+    assert!(k == N);
+    names
+}
+
+/// `rows` with `deps` as the initial dependencies of every output row that names none (at
+/// compile time, so the table stays static data).
+pub const fn with_output_dependencies<M, const N: usize>(
+    mut rows: [Variable<M>; N],
+    deps: &'static [&'static str],
+) -> [Variable<M>; N] {
+    let mut i = 0;
+    while i < N {
+        if matches!(rows[i].causality, Causality::Output) && rows[i].initial_dependencies.is_empty()
+        {
+            rows[i].initial_dependencies = deps;
+        }
+        i += 1;
+    }
+    rows
 }
 
 /// A unit of `<UnitDefinitions>` with its SI base-unit exponents.

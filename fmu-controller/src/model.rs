@@ -425,7 +425,7 @@ impl Model for FtStaController {
     const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.001);
 
     fn variables() -> &'static [Variable<Self>] {
-        VARIABLES
+        &VARIABLES
     }
 
     fn units() -> &'static [Unit] {

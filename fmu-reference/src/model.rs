@@ -16,9 +16,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use fmi2_export::{
-    Causality, IntRange, Model, RealBlock, RealRange, Unit, Value, Variability, Variable,
-};
+use fmi2_export::{Causality, IntRange, Model, RealBlock, RealRange, Unit, Variability, Variable};
 
 /// Largest number of samples of a table reference.
 pub const TABLE_POINTS: usize = 16;
@@ -321,19 +319,16 @@ fn set_table_v<const C: usize, const K: usize>(m: &mut M, v: f64) {
 /// An output row (its initial dependencies are filled in by [`VARIABLES`]).
 macro_rules! output {
     ($name:expr, $unit:expr, $desc:expr, $get:expr) => {
-        Variable {
-            name: $name,
-            description: $desc,
-            causality: Causality::Output,
-            variability: Variability::Continuous,
-            value: Value::Real {
-                unit: $unit,
-                range: RealRange::FINITE,
-                get: $get,
-                set: None,
-            },
-            initial_dependencies: &[],
-        }
+        Variable::real(
+            $name,
+            $desc,
+            Causality::Output,
+            Variability::Continuous,
+            $unit,
+            RealRange::FINITE,
+            $get,
+            None,
+        )
     };
 }
 
@@ -360,19 +355,31 @@ const fn parameter_range(unit: &str) -> RealRange {
 
 macro_rules! real_parameter {
     ($name:expr, $unit:expr, $desc:expr, $get:expr, $set:expr) => {
-        Variable {
-            name: $name,
-            description: $desc,
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Real {
-                unit: $unit,
-                range: parameter_range($unit),
-                get: $get,
-                set: Some($set),
-            },
-            initial_dependencies: &[],
-        }
+        Variable::real(
+            $name,
+            $desc,
+            Causality::Parameter,
+            Variability::Fixed,
+            $unit,
+            parameter_range($unit),
+            $get,
+            Some($set),
+        )
+    };
+}
+
+/// A fixed Integer parameter in `[min, max]`.
+macro_rules! int_parameter {
+    ($name:expr, $min:expr, $max:expr, $desc:expr, $get:expr, $set:expr) => {
+        Variable::integer(
+            $name,
+            $desc,
+            Causality::Parameter,
+            Variability::Fixed,
+            IntRange::between($min, $max),
+            $get,
+            Some($set),
+        )
     };
 }
 
@@ -386,18 +393,7 @@ macro_rules! table {
                 output!(concat!("ref.", $name), $unit, $what, value_of::<$c>),
                 output!(concat!("ref.", $name, "_dot"), $rate, concat!("First time derivative of ref.", $name), rate_of::<$c>),
                 output!(concat!("ref.", $name, "_ddot"), $accel, concat!("Second time derivative of ref.", $name), accel_of::<$c>),
-                Variable {
-                    name: concat!($name, ".kind"),
-                    description: concat!("Shape of ref.", $name, ": 0 constant (", $name, ".value), 1 step (", $name, ".from before ", $name, ".time, ", $name, ".to from then on), 2 sine (", $name, ".offset + ", $name, ".amplitude sin(", $name, ".angular_frequency t + ", $name, ".phase)), 3 table (linear between the ", $name, ".table_points samples ", $name, ".table.t/v[k], held outside)"),
-                    causality: Causality::Parameter,
-                    variability: Variability::Fixed,
-                    value: Value::Integer {
-                        range: IntRange { min: 0, max: 3, even: false },
-                        get: get_kind::<$c>,
-                        set: Some(set_kind::<$c>),
-                    },
-                    initial_dependencies: &[],
-                },
+                int_parameter!(concat!($name, ".kind"), 0, 3, concat!("Shape of ref.", $name, ": 0 constant (", $name, ".value), 1 step (", $name, ".from before ", $name, ".time, ", $name, ".to from then on), 2 sine (", $name, ".offset + ", $name, ".amplitude sin(", $name, ".angular_frequency t + ", $name, ".phase)), 3 table (linear between the ", $name, ".table_points samples ", $name, ".table.t/v[k], held outside)"), get_kind::<$c>, set_kind::<$c>),
                 real_parameter!(concat!($name, ".value"), $unit, concat!("Constant reference value (kind 0) of ref.", $name), get_value::<$c>, set_value::<$c>),
                 real_parameter!(concat!($name, ".from"), $unit, concat!("Step: value before the switch time (kind 1) of ref.", $name), get_from::<$c>, set_from::<$c>),
                 real_parameter!(concat!($name, ".to"), $unit, concat!("Step: value from the switch time on (kind 1) of ref.", $name), get_to::<$c>, set_to::<$c>),
@@ -406,18 +402,7 @@ macro_rules! table {
                 real_parameter!(concat!($name, ".angular_frequency"), "rad/s", concat!("Sine: angular frequency omega (kind 2) of ref.", $name), get_angular_frequency::<$c>, set_angular_frequency::<$c>),
                 real_parameter!(concat!($name, ".phase"), "rad", concat!("Sine: phase at t = 0 (kind 2) of ref.", $name), get_phase::<$c>, set_phase::<$c>),
                 real_parameter!(concat!($name, ".offset"), $unit, concat!("Sine: offset added to the sine (kind 2) of ref.", $name), get_offset::<$c>, set_offset::<$c>),
-                Variable {
-                    name: concat!($name, ".table_points"),
-                    description: concat!("Table: number of samples of ref.", $name, " used (kind 3), the first ", $name, ".table.t/v[1..n]"),
-                    causality: Causality::Parameter,
-                    variability: Variability::Fixed,
-                    value: Value::Integer {
-                        range: IntRange { min: 2, max: TABLE_POINTS as i32, even: false },
-                        get: get_points::<$c>,
-                        set: Some(set_points::<$c>),
-                    },
-                    initial_dependencies: &[],
-                },
+                int_parameter!(concat!($name, ".table_points"), 2, TABLE_POINTS as i32, concat!("Table: number of samples of ref.", $name, " used (kind 3), the first ", $name, ".table.t/v[1..n]"), get_points::<$c>, set_points::<$c>),
                 real_parameter!(concat!($name, ".table.t[1]"), "s", concat!("Table: time of sample 1 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 0>, set_table_t::<$c, 0>),
                 real_parameter!(concat!($name, ".table.v[1]"), $unit, concat!("Table: value of sample 1 of ref.", $name, " (kind 3)"), get_table_v::<$c, 0>, set_table_v::<$c, 0>),
                 real_parameter!(concat!($name, ".table.t[2]"), "s", concat!("Table: time of sample 2 of ref.", $name, " (kind 3), strictly increasing"), get_table_t::<$c, 1>, set_table_t::<$c, 1>),

@@ -2,6 +2,7 @@
 //! references and interface documentation, and the blocks of the FMI layer's bulk path.
 
 use super::*;
+use fmi2_export::variables;
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[
@@ -35,261 +36,128 @@ type M = FtStaController;
 macro_rules! input {
     // A row of the input block: stored in `input_block[$index]` too (see `REAL_BLOCKS`).
     ($name:literal, $unit:literal, $desc:literal, $index:literal => $($path:tt)+) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Input,
-            variability: Variability::Continuous,
-            value: Value::Real {
-                unit: $unit,
-                range: RealRange::FINITE,
-                get: |m| m.inputs.$($path)+,
-                set: Some(|m, v| {
-                    m.inputs.$($path)+ = v;
-                    m.input_block[$index] = v;
-                    m.input_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
-    };
-    ($name:literal, $unit:literal, $desc:literal, $($path:tt)+) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Input,
-            variability: Variability::Continuous,
-            value: Value::Real {
-                unit: $unit,
-                range: RealRange::FINITE,
-                get: |m| m.inputs.$($path)+,
-                set: Some(|m, v| {
-                    m.inputs.$($path)+ = v;
-                    m.input_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        Variable::<M>::real($name, $desc, Causality::Input, Variability::Continuous, $unit,
+            RealRange::FINITE, |m| m.inputs.$($path)+,
+            Some(|m, v| { m.inputs.$($path)+ = v; m.input_block[$index] = v; m.input_changed(); }))
     };
 }
 
 macro_rules! real_parameter {
     ($name:literal, $unit:literal, $var:ident, $range:expr, $desc:literal, $($path:tt)+) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Parameter,
-            variability: Variability::$var,
-            value: Value::Real {
-                unit: $unit,
-                range: $range,
-                get: |m| m.config.$($path)+,
-                set: Some(|m, v| {
-                    m.config.$($path)+ = v;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        Variable::<M>::real($name, $desc, Causality::Parameter, Variability::$var, $unit, $range,
+            |m| m.config.$($path)+, Some(|m, v| { m.config.$($path)+ = v; m.parameter_changed(); }))
     };
 }
 
 macro_rules! int_parameter {
     ($name:literal, $var:ident, $min:expr, $max:expr, $even:expr, $desc:literal, $field:ident) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Parameter,
-            variability: Variability::$var,
-            value: Value::Integer {
-                range: IntRange {
-                    min: $min,
-                    max: $max,
-                    even: $even,
-                },
-                get: |m| m.config.$field,
-                set: Some(|m, v| {
-                    m.config.$field = v;
-                    m.parameter_changed();
-                }),
+        Variable::<M>::integer(
+            $name,
+            $desc,
+            Causality::Parameter,
+            Variability::$var,
+            IntRange {
+                min: $min,
+                max: $max,
+                even: $even,
             },
-            initial_dependencies: &[],
-        }
+            |m| m.config.$field,
+            Some(|m, v| {
+                m.config.$field = v;
+                m.parameter_changed();
+            }),
+        )
     };
 }
 
 macro_rules! output {
     ($name:literal, $unit:literal, $desc:literal, $deps:expr, $($path:tt)+) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Output,
-            variability: Variability::Discrete,
-            value: Value::Real {
-                unit: $unit,
-                range: RealRange::FINITE,
-                get: |m| m.outputs.$($path)+,
-                set: None,
-            },
-            initial_dependencies: $deps,
-        }
+        Variable::<M>::real($name, $desc, Causality::Output, Variability::Discrete, $unit,
+            RealRange::FINITE, |m| m.outputs.$($path)+, None).depending_on($deps)
     };
 }
 
 macro_rules! horizontal_input {
     ($name:literal, $unit:literal, $desc:literal, $index:literal => $($path:tt)+) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Input,
-            variability: Variability::Continuous,
-            value: Value::Real {
-                unit: $unit,
-                range: RealRange::FINITE,
-                get: |m| m.horizontal.$($path)+,
-                set: Some(|m, v| {
-                    m.horizontal.$($path)+ = v;
-                    m.horizontal_block[$index] = v;
-                    m.input_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        Variable::<M>::real($name, $desc, Causality::Input, Variability::Continuous, $unit,
+            RealRange::FINITE, |m| m.horizontal.$($path)+, Some(|m, v| {
+                m.horizontal.$($path)+ = v; m.horizontal_block[$index] = v; m.input_changed();
+            }))
     };
 }
 
 macro_rules! quaternion_input {
     ($name:literal, $desc:literal, $index:literal) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Input,
-            variability: Variability::Continuous,
-            value: Value::Real {
-                unit: "1",
-                range: RealRange::FINITE,
-                get: |m| m.quaternion[$index],
-                set: Some(|m, v| {
-                    m.quaternion[$index] = v;
-                    m.input_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        Variable::<M>::real(
+            $name,
+            $desc,
+            Causality::Input,
+            Variability::Continuous,
+            "1",
+            RealRange::FINITE,
+            |m| m.quaternion[$index],
+            Some(|m, v| {
+                m.quaternion[$index] = v;
+                m.input_changed();
+            }),
+        )
     };
 }
 
 macro_rules! int_output {
     ($name:literal, $min:expr, $max:expr, $desc:literal, $get:expr) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Output,
-            variability: Variability::Discrete,
-            value: Value::Integer {
-                range: IntRange {
-                    min: $min,
-                    max: $max,
-                    even: false,
-                },
-                get: $get,
-                set: None,
-            },
-            initial_dependencies: COMMAND_DEPENDENCIES,
-        }
+        Variable::<M>::integer(
+            $name,
+            $desc,
+            Causality::Output,
+            Variability::Discrete,
+            IntRange::between($min, $max),
+            $get,
+            None,
+        )
+        .depending_on(COMMAND)
     };
 }
 
-/// Knowns that the rotor command (and U, saturation) depends on before the first step: the
-/// altitude and attitude measurements (Euler angles or, with `attitude_input` = 1, the
-/// quaternion), rotor speeds (gyroscopic term), all references, the
-/// external effectiveness (allocation 2), and every parameter but the estimator's (whose state
-/// is at rest: k = 1 whatever its settings).
-const COMMAND_DEPENDENCIES: &[&str] = &[
-    "z",
-    "vz",
-    "phi",
-    "theta",
-    "psi",
-    "p",
-    "q",
-    "r",
-    "omega_meas[1]",
-    "omega_meas[2]",
-    "omega_meas[3]",
-    "omega_meas[4]",
-    "ref.z",
-    "ref.phi",
-    "ref.theta",
-    "ref.psi",
-    "ref.z_dot",
-    "ref.phi_dot",
-    "ref.theta_dot",
-    "ref.psi_dot",
-    "ref.z_ddot",
-    "ref.phi_ddot",
-    "ref.theta_ddot",
-    "ref.psi_ddot",
-    "k_ext[1]",
-    "k_ext[2]",
-    "k_ext[3]",
-    "k_ext[4]",
-    "mass",
-    "arm_length",
-    "rotor_inertia",
-    "inertia_x",
-    "inertia_y",
-    "inertia_z",
-    "thrust_coefficient",
-    "drag_coefficient",
-    "omega_max",
-    "gravity",
-    "switching",
-    "allocation",
-    "continuous_exponent",
-    "boundary_layer",
-    "gains.z.lambda",
-    "gains.z.k",
-    "gains.phi.lambda",
-    "gains.phi.k",
-    "gains.theta.lambda",
-    "gains.theta.k",
-    "gains.psi.lambda",
-    "gains.psi.k",
-    "x",
-    "y",
-    "vx",
-    "vy",
-    "ref.x",
-    "ref.y",
-    "ref.x_dot",
-    "ref.y_dot",
-    "ref.x_ddot",
-    "ref.y_ddot",
-    "outer_loop",
-    "position.kp",
-    "position.kd",
-    "position.ki",
-    "position.max_tilt",
-    "total_loss.rotor",
-    "total_loss.threshold",
-    "total_loss.tilt",
-    "total_loss.yaw_damping",
-    "total_loss.spin_fraction",
-    "total_loss.max_tilt_factor",
-    "total_loss.axis_gain",
-    "total_loss.rate_gain",
-    "total_loss.kp_xy",
-    "total_loss.kd_xy",
-    "total_loss.kp_z",
-    "total_loss.kd_z",
-    "total_loss.max_horizontal_accel",
-    "attitude_input",
-    "q.w",
-    "q.x",
-    "q.y",
-    "q.z",
+/// Knowns the rotor command (and U, saturation, mode and lost rotor) does not depend on before
+/// the first step, as the model's tests observe: the estimator's settings (its state is at rest:
+/// k = 1 whatever they are), those of the lag compensation, the filters and the detector, the
+/// noise levels and `tuning`, and the loss mode's altitude integral gain. Every other input and
+/// parameter is a dependency ([`COMMAND_DEPENDENCIES`]).
+const NOT_COMMAND_DEPENDENCIES: &[&str] = &[
+    "estimator.time_constant",
+    "estimator.min_command_speed",
+    "estimator.activation_threshold",
+    "estimator.motor_time_constant",
+    "actuator.response_time",
+    "actuator.spin_up_compensation",
+    "actuator.delay_steps",
+    "actuator.speed_observer_time_constant",
+    "filter.attitude_time_constant",
+    "filter.position_time_constant",
+    "filter.velocity_time_constant",
+    "estimator.activation_hysteresis",
+    "total_loss.ki_z",
+    "detector.enable",
+    "detector.threshold",
+    "detector.time_constant",
+    "detector.min_rotor_speed",
+    "tuning",
+    "noise.attitude",
+    "noise.body_rates",
+    "noise.position",
+    "noise.velocity",
+    "noise.rotor_speed",
 ];
+
+/// The dependencies of an output row that the rotor command determines: [`VARIABLES`] fills in
+/// [`COMMAND_DEPENDENCIES`] for every output row that names none.
+const COMMAND: &[&str] = &[];
+
+/// Knowns that the rotor command depends on before the first step, in table order.
+static COMMAND_DEPENDENCIES: [&str;
+    variables::dependency_count(&ROWS, true, NOT_COMMAND_DEPENDENCIES)] =
+    variables::dependency_names(&ROWS, true, NOT_COMMAND_DEPENDENCIES);
 
 /// The rows stored as plain arrays too, for the FMI layer's bulk path: the 32 inputs a host sets
 /// every step, the 16 Real outputs it reads, and the 6 position references. (The layer checks
@@ -315,8 +183,11 @@ pub(super) static REAL_BLOCKS: &[RealBlock<M>] = &[
     },
 ];
 
-/// The variable table. Value reference = index.
-pub static VARIABLES: &[Variable<M>] = &[
+/// Rows in the table.
+const TABLE_LEN: usize = 125;
+
+/// The table without the command outputs' initial dependencies (filled in by [`VARIABLES`]).
+const ROWS: [Variable<M>; TABLE_LEN] = [
     input!("x", "m", "Position x, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes", 0 => measurements.position[0]),
     input!("y", "m", "Position y, world frame (z up); used by the position loop (outer_loop = 1) and the loss modes", 1 => measurements.position[1]),
     input!("z", "m", "Position z (altitude), world frame (z up)", 2 => measurements.position[2]),
@@ -349,14 +220,14 @@ pub static VARIABLES: &[Variable<M>] = &[
     input!("k_ext[2]", "1", "Thrust effectiveness of rotor 2 supplied from outside, used when allocation = 2 (clamped to [0, 1])", 29 => k_ext[1]),
     input!("k_ext[3]", "1", "Thrust effectiveness of rotor 3 supplied from outside, used when allocation = 2 (clamped to [0, 1])", 30 => k_ext[2]),
     input!("k_ext[4]", "1", "Thrust effectiveness of rotor 4 supplied from outside, used when allocation = 2 (clamped to [0, 1])", 31 => k_ext[3]),
-    output!("omega_cmd[1]", "rad/s", "Speed command of rotor 1, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[0]),
-    output!("omega_cmd[2]", "rad/s", "Speed command of rotor 2, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[1]),
-    output!("omega_cmd[3]", "rad/s", "Speed command of rotor 3, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[2]),
-    output!("omega_cmd[4]", "rad/s", "Speed command of rotor 4, within [0, omega_max], held over the step", COMMAND_DEPENDENCIES, omega_cmd[3]),
-    output!("u.thrust", "N", "Total thrust U1 (along body z) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[0]),
-    output!("u.tau_phi", "N.m", "Roll torque U2 (about body x) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[1]),
-    output!("u.tau_theta", "N.m", "Pitch torque U3 (about body y) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[2]),
-    output!("u.tau_psi", "N.m", "Yaw torque U4 (about body z) that the commanded rotor speeds produce with the effectiveness in use", COMMAND_DEPENDENCIES, u[3]),
+    output!("omega_cmd[1]", "rad/s", "Speed command of rotor 1, within [0, omega_max], held over the step", COMMAND, omega_cmd[0]),
+    output!("omega_cmd[2]", "rad/s", "Speed command of rotor 2, within [0, omega_max], held over the step", COMMAND, omega_cmd[1]),
+    output!("omega_cmd[3]", "rad/s", "Speed command of rotor 3, within [0, omega_max], held over the step", COMMAND, omega_cmd[2]),
+    output!("omega_cmd[4]", "rad/s", "Speed command of rotor 4, within [0, omega_max], held over the step", COMMAND, omega_cmd[3]),
+    output!("u.thrust", "N", "Total thrust U1 (along body z) that the commanded rotor speeds produce with the effectiveness in use", COMMAND, u[0]),
+    output!("u.tau_phi", "N.m", "Roll torque U2 (about body x) that the commanded rotor speeds produce with the effectiveness in use", COMMAND, u[1]),
+    output!("u.tau_theta", "N.m", "Pitch torque U3 (about body y) that the commanded rotor speeds produce with the effectiveness in use", COMMAND, u[2]),
+    output!("u.tau_psi", "N.m", "Yaw torque U4 (about body z) that the commanded rotor speeds produce with the effectiveness in use", COMMAND, u[3]),
     output!("s.z", "m/s", "Sliding variable of the altitude channel, eq. (13): s = de/dt + lambda e, e = z - z_d", &["z", "vz", "ref.z", "ref.z_dot", "gains.z.lambda", "total_loss.rotor", "total_loss.yaw_damping"], s[0]),
     output!("s.phi", "rad/s", "Sliding variable of the roll channel, eq. (13), with Euler rates from p, q, r", &["attitude_input", "q.w", "q.x", "q.y", "q.z", "phi", "theta", "p", "q", "r", "ref.phi", "ref.phi_dot", "gains.phi.lambda", "gravity", "outer_loop", "position.kd", "position.kp", "psi", "ref.psi_dot", "ref.x", "ref.x_ddot", "ref.x_dot", "ref.y", "ref.y_ddot", "ref.y_dot", "ref.z_ddot", "total_loss.rotor", "total_loss.yaw_damping", "vx", "vy", "x", "y", "position.ki", "position.max_tilt"], s[1]),
     output!("s.theta", "rad/s", "Sliding variable of the pitch channel, eq. (13), with Euler rates from p, q, r", &["attitude_input", "q.w", "q.x", "q.y", "q.z", "phi", "theta", "q", "r", "ref.theta", "ref.theta_dot", "gains.theta.lambda", "gravity", "outer_loop", "position.kd", "position.kp", "psi", "ref.psi_dot", "ref.x", "ref.x_ddot", "ref.x_dot", "ref.z_ddot", "total_loss.rotor", "total_loss.yaw_damping", "vx", "x", "position.ki", "position.max_tilt", "ref.y", "ref.y_ddot", "ref.y_dot", "vy", "y"], s[2]),
@@ -374,7 +245,7 @@ pub static VARIABLES: &[Variable<M>] = &[
             get: |m| m.outputs.saturated,
             set: None,
         },
-        initial_dependencies: COMMAND_DEPENDENCIES,
+        initial_dependencies: COMMAND,
     },
     real_parameter!("mass", "kg", Fixed, RealRange::POSITIVE, "Total mass m (Table 1)", params.mass),
     real_parameter!("arm_length", "m", Fixed, RealRange::POSITIVE, "Distance l from the centre of mass to each rotor axis (Table 1)", params.arm_length),
@@ -459,3 +330,7 @@ pub static VARIABLES: &[Variable<M>] = &[
     real_parameter!("noise.velocity", "m/s", Tunable, RealRange::NON_NEGATIVE, "Standard deviation of the velocity measurement noise, used by the derived settings (tuning = 1)", noise.velocity),
     real_parameter!("noise.rotor_speed", "rad/s", Tunable, RealRange::NON_NEGATIVE, "Standard deviation of the rotor-speed measurement noise, used by the derived settings (tuning = 1)", noise.rotor_speed),
 ];
+
+/// The variable table. Value reference = index.
+pub static VARIABLES: [Variable<M>; TABLE_LEN] =
+    variables::with_output_dependencies(ROWS, &COMMAND_DEPENDENCIES);

@@ -2,6 +2,7 @@
 //! and interface documentation, and the blocks of the FMI layer's bulk path.
 
 use super::*;
+use fmi2_export::variables;
 
 type M = QuadrotorPlantModel;
 
@@ -26,82 +27,63 @@ pub(super) static REAL_BLOCKS: &[RealBlock<M>] = &[
 
 macro_rules! output {
     ($name:literal, $unit:literal, $desc:literal, $($path:tt)+) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Output,
-            variability: Variability::Continuous,
-            value: Value::Real {
-                unit: $unit,
-                range: RealRange::FINITE,
-                get: |m| m.outputs.$($path)+,
-                set: None,
-            },
-            initial_dependencies: &[],
-        }
+        Variable::<M>::real($name, $desc, Causality::Output, Variability::Continuous, $unit,
+            RealRange::FINITE, |m| m.outputs.$($path)+, None)
     };
 }
 
 macro_rules! input {
     ($name:literal, $i:literal) => {
-        Variable::<M> {
-            name: $name,
-            description: concat!(
+        Variable::<M>::real(
+            $name,
+            concat!(
                 "Speed command of rotor ",
                 $i,
                 " (numbering of eq. (6)), held over the step; limited to [0, omega_max]"
             ),
-            causality: Causality::Input,
-            variability: Variability::Continuous,
-            value: Value::Real {
-                unit: "rad/s",
-                range: RealRange::FINITE,
-                get: |m| m.omega_cmd[$i - 1],
-                set: Some(|m, v| m.omega_cmd[$i - 1] = v),
-            },
-            initial_dependencies: &[],
-        }
+            Causality::Input,
+            Variability::Continuous,
+            "rad/s",
+            RealRange::FINITE,
+            |m| m.omega_cmd[$i - 1],
+            Some(|m, v| m.omega_cmd[$i - 1] = v),
+        )
     };
 }
 
+/// A fixed Real parameter at `m.params.$path`.
 macro_rules! real_parameter {
-    ($name:literal, $unit:literal, $range:expr, $desc:literal, $($path:tt)+) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Real {
-                unit: $unit,
-                range: $range,
-                get: |m| m.params.$($path)+,
-                set: Some(|m, v| {
-                    m.params.$($path)+ = v;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+    ($name:expr, $unit:literal, $range:expr, $desc:expr, $($path:tt)+) => {
+        Variable::<M>::real($name, $desc, Causality::Parameter, Variability::Fixed, $unit, $range,
+            |m| m.params.$($path)+, Some(|m, v| { m.params.$($path)+ = v; m.parameter_changed(); }))
     };
 }
 
+/// A fixed Integer parameter in `[min, max]` at `m.params.$path`.
 macro_rules! int_parameter {
-    ($name:literal, $min:expr, $max:expr, $desc:literal, $($path:tt)+) => {
-        Variable::<M> {
-            name: $name,
-            description: $desc,
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Integer {
-                range: IntRange { min: $min, max: $max, even: false },
-                get: |m| m.params.$($path)+,
-                set: Some(|m, v| {
-                    m.params.$($path)+ = v;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+    ($name:expr, $min:expr, $max:expr, $desc:expr, $($path:tt)+) => {
+        Variable::<M>::integer($name, $desc, Causality::Parameter, Variability::Fixed,
+            IntRange::between($min, $max),
+            |m| m.params.$($path)+, Some(|m, v| { m.params.$($path)+ = v; m.parameter_changed(); }))
+    };
+}
+
+/// A fixed count parameter in `[$min, $max]` stored as `usize` at `m.params.config.$field`.
+macro_rules! count_parameter {
+    ($name:literal, $min:expr, $max:expr, $desc:literal, $field:ident) => {
+        Variable::<M>::integer(
+            $name,
+            $desc,
+            Causality::Parameter,
+            Variability::Fixed,
+            IntRange::between($min, $max as i32),
+            |m| m.params.config.$field as i32,
+            Some(|m, v| {
+                // The table's range is checked before this is called: `v` >= $min >= 0.
+                m.params.config.$field = v.max($min) as usize;
+                m.parameter_changed();
+            }),
+        )
     };
 }
 
@@ -109,86 +91,26 @@ macro_rules! int_parameter {
 /// `concat!`ed at compile time), field `$i` = `$n` − 1 of the parameters.
 macro_rules! fault_row {
     (rotor, $n:literal, $i:literal) => {
-        Variable::<M> {
-            name: concat!("fault[", $n, "].rotor"),
-            description: concat!(
-                "Fault event ",
-                $n,
-                ": rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot"
-            ),
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Integer {
-                range: IntRange {
-                    min: 0,
-                    max: 4,
-                    even: false,
-                },
-                get: |m| m.params.faults[$i].rotor,
-                set: Some(|m, v| {
-                    m.params.faults[$i].rotor = v;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        int_parameter!(concat!("fault[", $n, "].rotor"), 0, 4,
+            concat!("Fault event ", $n,
+                ": rotor 1..4 it hits (numbering of eq. (6)); 0 = no event in this slot"),
+            faults[$i].rotor)
     };
     (time, $n:literal, $i:literal) => {
-        Variable::<M> {
-            name: concat!("fault[", $n, "].time"),
-            description: concat!(
-                "Fault event ",
-                $n,
-                ": time at which it starts, counted from the start of the plant"
-            ),
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Real {
-                unit: "s",
-                range: ranges::FAULT_TIME,
-                get: |m| m.params.faults[$i].time,
-                set: Some(|m, v| {
-                    m.params.faults[$i].time = v;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        real_parameter!(concat!("fault[", $n, "].time"), "s", ranges::FAULT_TIME,
+            concat!("Fault event ", $n,
+                ": time at which it starts, counted from the start of the plant"),
+            faults[$i].time)
     };
     (kind, $n:literal, $i:literal) => {
-        Variable::<M> {
-            name: concat!("fault[", $n, "].kind"),
-            description: concat!("Fault event ", $n, ": 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)"),
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Integer {
-                range: IntRange { min: 0, max: 3, even: false },
-                get: |m| m.params.faults[$i].kind,
-                set: Some(|m, v| {
-                    m.params.faults[$i].kind = v;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        int_parameter!(concat!("fault[", $n, "].kind"), 0, 3,
+            concat!("Fault event ", $n, ": 0 thrust (propeller damage: thrust and drag x level, speed as commanded), 1 speed (motor: spins at sqrt(level) x command), 2 stuck (speed frozen), 3 loss (no thrust, speed 0)"),
+            faults[$i].kind)
     };
     (level, $n:literal, $i:literal) => {
-        Variable::<M> {
-            name: concat!("fault[", $n, "].level"),
-            description: concat!("Fault event ", $n, ": thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)"),
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Real {
-                unit: "1",
-                range: RealRange::closed(0.0, 1.0),
-                get: |m| m.params.faults[$i].level,
-                set: Some(|m, v| {
-                    m.params.faults[$i].level = v;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        real_parameter!(concat!("fault[", $n, "].level"), "1", RealRange::closed(0.0, 1.0),
+            concat!("Fault event ", $n, ": thrust effectiveness k left to the rotor (kinds 0 and 1; ignored for stuck and loss)"),
+            faults[$i].level)
     };
 }
 
@@ -282,22 +204,7 @@ const ROWS: [Variable<M>; TABLE_LEN] = [
         },
         real_parameter!("ground_height", "m", ranges::POSITION, "Height of the ground plane, world z", config.ground_height),
         int_parameter!("plant", 0, 1, "Integrator: 0 = rapier3d rigid body; 1 = Newton-Euler equations with fixed-step RK4", plant_kind),
-        Variable::<M> {
-            name: "substeps",
-            description: "Plant integration steps per communication step",
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Integer {
-                range: IntRange { min: 1, max: quadrotor_plant::config::MAX_SUBSTEPS as i32, even: false },
-                get: |m| m.params.config.substeps as i32,
-                set: Some(|m, v| {
-                    // The table's range (1..=MAX_SUBSTEPS) is checked before this is called.
-                    m.params.config.substeps = v.max(1) as usize;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        },
+        count_parameter!("substeps", 1, quadrotor_plant::config::MAX_SUBSTEPS, "Plant integration steps per communication step", substeps),
         real_parameter!("initial.x", "m", ranges::POSITION, "Initial position x, world frame", initial.position[0]),
         real_parameter!("initial.y", "m", ranges::POSITION, "Initial position y, world frame", initial.position[1]),
         real_parameter!("initial.z", "m", ranges::POSITION, "Initial position z (altitude), world frame (z up)", initial.position[2]),
@@ -310,75 +217,21 @@ const ROWS: [Variable<M>; TABLE_LEN] = [
         real_parameter!("initial.p", "rad/s", ranges::BODY_RATE, "Initial angular velocity about body x", initial.body_rates[0]),
         real_parameter!("initial.q", "rad/s", ranges::BODY_RATE, "Initial angular velocity about body y", initial.body_rates[1]),
         real_parameter!("initial.r", "rad/s", ranges::BODY_RATE, "Initial angular velocity about body z", initial.body_rates[2]),
-        Variable::<M> {
-            name: "computation_delay_steps",
-            description: "Computation delay in communication steps: the rotor command set for t_i acts from t_(i+d) on; until then the rotors keep their initial speeds (0 = none, the paper's setting)",
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            value: Value::Integer {
-                range: IntRange { min: 0, max: quadrotor_plant::config::MAX_DELAY_STEPS as i32, even: false },
-                get: |m| m.params.config.computation_delay_steps as i32,
-                set: Some(|m, v| {
-                    // The table's range (0..=MAX_DELAY_STEPS) is checked before this is called.
-                    m.params.config.computation_delay_steps = v.max(0) as usize;
-                    m.parameter_changed();
-                }),
-            },
-            initial_dependencies: &[],
-        },
+        count_parameter!("computation_delay_steps", 0, quadrotor_plant::config::MAX_DELAY_STEPS, "Computation delay in communication steps: the rotor command set for t_i acts from t_(i+d) on; until then the rotors keep their initial speeds (0 = none, the paper's setting)", computation_delay_steps),
 ];
 
 /// Number of rows of the table.
 const TABLE_LEN: usize = 79;
 
-const fn parameter_count(rows: &[Variable<M>]) -> usize {
-    let mut n = 0;
-    let mut i = 0;
-    while i < rows.len() {
-        if matches!(rows[i].causality, Causality::Parameter) {
-            n += 1;
-        }
-        i += 1;
-    }
-    n
-}
-
-/// Names of the table's parameters, in table order.
-const fn parameter_names<const K: usize>(rows: &[Variable<M>]) -> [&'static str; K] {
-    let mut names = [""; K];
-    let (mut i, mut k) = (0, 0);
-    while i < rows.len() {
-        if matches!(rows[i].causality, Causality::Parameter) {
-            names[k] = rows[i].name;
-            k += 1;
-        }
-        i += 1;
-    }
-    assert!(k == K);
-    names
-}
-
 /// Before the first step every output is the initial measurement, which depends on every
 /// parameter (state, vehicle through the hover speed, noise, seed) and on no input.
-static PARAMETER_NAMES: [&str; parameter_count(&ROWS)] = parameter_names(&ROWS);
-
-const fn with_initial_dependencies(
-    mut rows: [Variable<M>; TABLE_LEN],
-    deps: &'static [&'static str],
-) -> [Variable<M>; TABLE_LEN] {
-    let mut i = 0;
-    while i < TABLE_LEN {
-        if matches!(rows[i].causality, Causality::Output) {
-            rows[i].initial_dependencies = deps;
-        }
-        i += 1;
-    }
-    rows
-}
+static PARAMETER_NAMES: [&str; variables::dependency_count(&ROWS, false, &[])] =
+    variables::dependency_names(&ROWS, false, &[]);
 
 /// The variable table (value reference = index): static data, built at compile time, so a
 /// host that loads and unloads the library allocates nothing for it.
-pub static VARIABLES: [Variable<M>; TABLE_LEN] = with_initial_dependencies(ROWS, &PARAMETER_NAMES);
+pub static VARIABLES: [Variable<M>; TABLE_LEN] =
+    variables::with_output_dependencies(ROWS, &PARAMETER_NAMES);
 
 /// Units with their SI base-unit exponents.
 pub static UNITS: &[Unit] = &[
