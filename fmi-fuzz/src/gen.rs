@@ -270,7 +270,13 @@ pub fn call(n: &Names) -> BoxedStrategy<Call> {
 
 /// The legal start of a run on slot `c`: instantiate, optional experiment, initialise.
 fn prologue(c: usize, start: f64) -> Vec<Call> {
-    vec![
+    prologue_with(c, start, Vec::new())
+}
+
+/// [`prologue`] with the calls `in_initialization` (parameters, first inputs) made in
+/// initialization mode.
+pub fn prologue_with(c: usize, start: f64, in_initialization: Vec<Call>) -> Vec<Call> {
+    let mut calls = vec![
         Call::Instantiate {
             c,
             name: None,
@@ -286,8 +292,10 @@ fn prologue(c: usize, start: f64) -> Vec<Call> {
             stop: None,
         },
         Call::EnterInitializationMode { c },
-        Call::ExitInitializationMode { c },
-    ]
+    ];
+    calls.extend(in_initialization);
+    calls.push(Call::ExitInitializationMode { c });
+    calls
 }
 
 /// A few legal steps on slot `c`: set tame inputs, step, read outputs.
@@ -402,6 +410,61 @@ pub fn sequence(n: &Names) -> impl Strategy<Value = Sequence> {
         })
 }
 
+/// Saves the state of instance 0 in slot 0 and serializes it into blob 0: what a state
+/// campaign mutates.
+pub fn save_state_of_instance_0() -> [Call; 2] {
+    [
+        Call::GetFMUstate {
+            c: 0,
+            s: 0,
+            null_pointer: false,
+        },
+        Call::SerializeFMUstate {
+            c: 0,
+            s: 0,
+            b: 0,
+            shrink: 0,
+            null_buffer: false,
+        },
+    ]
+}
+
+/// One round of a state campaign on instance 0: blob 0 with `mutation` deserialized into slot 1
+/// and set, the Real outputs `outputs` read (also before the step, what the restored state
+/// shows, when `read_restored`), one step, the outputs read, and the clean state of slot 0 set
+/// back (which also leaves the error state a refused call may have caused).
+pub fn mutated_round(mutation: Mutation, outputs: &[Var], read_restored: bool) -> Vec<Call> {
+    let read = || Call::GetReal {
+        c: 0,
+        vars: outputs.to_vec(),
+        null_arrays: false,
+    };
+    let mut calls = vec![
+        Call::DeSerializeFMUstate {
+            c: 0,
+            b: 0,
+            s: 1,
+            mutation,
+            null_buffer: false,
+        },
+        Call::SetFMUstate { c: 0, s: 1 },
+    ];
+    if read_restored {
+        calls.push(read());
+    }
+    calls.extend([
+        Call::DoStep {
+            c: 0,
+            t: Time::Next,
+            h: Real(1e-3),
+            no_set_prior: false,
+        },
+        read(),
+        Call::SetFMUstate { c: 0, s: 0 },
+    ]);
+    calls
+}
+
 /// A state-campaign sequence on slot 0: a legal start and a few steps, the state saved and
 /// serialized once, then `rounds` times: the blob mutated ([`state_mutation`]) and
 /// deserialized, set, stepped once, every Real output read, and the clean state set back (which
@@ -421,41 +484,9 @@ pub fn state_sequence(
                 .into_iter()
                 .filter(|c| !matches!(c, Call::SetReal { vars, .. } if vars.contains(&dummy))),
         );
-        calls.push(Call::GetFMUstate {
-            c: 0,
-            s: 0,
-            null_pointer: false,
-        });
-        calls.push(Call::SerializeFMUstate {
-            c: 0,
-            s: 0,
-            b: 0,
-            shrink: 0,
-            null_buffer: false,
-        });
+        calls.extend(save_state_of_instance_0());
         for mutation in mutations {
-            calls.extend([
-                Call::DeSerializeFMUstate {
-                    c: 0,
-                    b: 0,
-                    s: 1,
-                    mutation,
-                    null_buffer: false,
-                },
-                Call::SetFMUstate { c: 0, s: 1 },
-                Call::DoStep {
-                    c: 0,
-                    t: Time::Next,
-                    h: Real(1e-3),
-                    no_set_prior: false,
-                },
-                Call::GetReal {
-                    c: 0,
-                    vars: outputs.clone(),
-                    null_arrays: false,
-                },
-                Call::SetFMUstate { c: 0, s: 0 },
-            ]);
+            calls.extend(mutated_round(mutation, &outputs, false));
         }
         Sequence {
             name: "state-campaign".into(),

@@ -15,7 +15,9 @@ mod common;
 use std::time::Instant;
 
 use fmi_fuzz::calls::{Call, Mutation, Record, Sequence};
-use fmi_fuzz::gen::{state_sequence, Names};
+use fmi_fuzz::gen::{
+    mutated_round, prologue_with, save_state_of_instance_0, state_sequence, Names,
+};
 use fmi_fuzz::oracle::Oracle;
 use proptest::collection::vec;
 use proptest::strategy::{Strategy, ValueTree};
@@ -134,24 +136,9 @@ fn campaign(model_identifier: &str) {
 /// at 5 ms, 1 mm position noise, 10 steps of 1 ms at 400 rad/s, so the fault has happened and
 /// every part of the state is in use.
 fn flown_plant(kind: i32) -> Vec<Call> {
-    use fmi_fuzz::calls::{Callbacks, Guid, Real, Time, Var};
+    use fmi_fuzz::calls::{Real, Time, Var};
     let name = |n: &str| Var::Name(n.into());
-    let mut calls = vec![
-        Call::Instantiate {
-            c: 0,
-            name: None,
-            guid: Guid::Valid,
-            fmu_type: 1,
-            callbacks: Callbacks::Full,
-            logging_on: false,
-        },
-        Call::SetupExperiment {
-            c: 0,
-            tolerance: None,
-            start: Real(0.0),
-            stop: None,
-        },
-        Call::EnterInitializationMode { c: 0 },
+    let parameters = vec![
         Call::SetInteger {
             c: 0,
             vars: ["plant", "fault[1].rotor", "fault[1].kind"]
@@ -173,8 +160,8 @@ fn flown_plant(kind: i32) -> Vec<Call> {
             values: [1.5, 0.005, 0.4, 0.001].map(Real).to_vec(),
             null_arrays: false,
         },
-        Call::ExitInitializationMode { c: 0 },
     ];
+    let mut calls = prologue_with(0, 0.0, parameters);
     for _ in 0..10 {
         calls.push(Call::SetReal {
             c: 0,
@@ -248,7 +235,7 @@ fn every_value_of_a_flown_plant_state_replaced_by_every_extreme() {
     // Not random: every leaf of the plant's model data (both integrators) times every named
     // extreme value, each deserialized, set, stepped and read, checked by the oracle; the
     // admitted ones are listed (each must have run finite or been refused by the step).
-    use fmi_fuzz::calls::{Extreme, Mutation, Real, Time, Var};
+    use fmi_fuzz::calls::{Extreme, Mutation, Var};
     use fmi_fuzz::model_data;
     let fmu = common::fmu_of("QuadrotorPlant");
     let outputs: Vec<Var> = Names::of(&fmu.md)
@@ -281,48 +268,13 @@ fn every_value_of_a_flown_plant_state_replaced_by_every_extreme() {
         let (mut refused, mut admitted) = (0usize, Vec::new());
         for chunk in rounds.chunks(SWEEP_ROUNDS_PER_CHILD) {
             let mut calls = setup.clone();
-            calls.push(Call::GetFMUstate {
-                c: 0,
-                s: 0,
-                null_pointer: false,
-            });
-            let serialize_at = calls.len();
-            calls.push(Call::SerializeFMUstate {
-                c: 0,
-                s: 0,
-                b: 0,
-                shrink: 0,
-                null_buffer: false,
-            });
+            // The serialization is the second of the two calls that save the state.
+            let serialize_at = calls.len() + 1;
+            calls.extend(save_state_of_instance_0());
             for &(at, value) in chunk {
-                calls.extend([
-                    Call::DeSerializeFMUstate {
-                        c: 0,
-                        b: 0,
-                        s: 1,
-                        mutation: Mutation::ModelValue { at, value },
-                        null_buffer: false,
-                    },
-                    Call::SetFMUstate { c: 0, s: 1 },
-                    // What the restored state shows before it steps is the blob's own.
-                    Call::GetReal {
-                        c: 0,
-                        vars: outputs.clone(),
-                        null_arrays: false,
-                    },
-                    Call::DoStep {
-                        c: 0,
-                        t: Time::Next,
-                        h: Real(1e-3),
-                        no_set_prior: false,
-                    },
-                    Call::GetReal {
-                        c: 0,
-                        vars: outputs.clone(),
-                        null_arrays: false,
-                    },
-                    Call::SetFMUstate { c: 0, s: 0 },
-                ]);
+                // What the restored state shows before it steps is the blob's own: read it too.
+                let mutation = Mutation::ModelValue { at, value };
+                calls.extend(mutated_round(mutation, &outputs, true));
             }
             let seq = Sequence {
                 name: format!("plant-{kind}-sweep"),

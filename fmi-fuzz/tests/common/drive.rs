@@ -5,25 +5,19 @@
 use fmi_fuzz::direct::Instance;
 use fmi_fuzz::md::{ModelDescription, VarType};
 
-pub const INPUTS: [&str; 17] = [
-    "z",
-    "vz",
-    "phi",
-    "theta",
-    "psi",
-    "p",
-    "q",
-    "r",
-    "omega_meas[1]",
-    "omega_meas[2]",
-    "omega_meas[3]",
-    "omega_meas[4]",
-    "ref.z",
-    "ref.phi",
-    "ref.theta",
-    "ref.psi",
-    "k_ext[4]",
-];
+/// The inputs the loop drives, in the order of [`Loop::step`]'s values: the altitude and
+/// attitude measurements, the four measured rotor speeds, the four channels' references and
+/// rotor 4's external effectiveness (the other inputs keep their start values).
+fn inputs() -> Vec<String> {
+    let mut names: Vec<String> = ["z", "vz", "phi", "theta", "psi", "p", "q", "r"]
+        .map(String::from)
+        .into();
+    names.extend((1..=4).map(|i| format!("omega_meas[{i}]")));
+    names.extend(["z", "phi", "theta", "psi"].map(|c| format!("ref.{c}")));
+    names.push("k_ext[4]".into());
+    names
+}
+
 /// The FMU's Real outputs, in description order: the controller's 16, rotor commands first
 /// (which the loop feeds back as the measured rotor speeds).
 pub fn outputs(md: &ModelDescription) -> Vec<&str> {
@@ -46,7 +40,7 @@ pub struct Loop {
 impl Loop {
     /// Instantiates and initialises instance `i` (allocation mode i mod 3).
     pub fn start<'a>(inst: &mut Instance<'a>, i: usize, h: f64) -> Result<Loop, String> {
-        let vin = INPUTS
+        let vin = inputs()
             .iter()
             .map(|n| inst.vr(n))
             .collect::<Result<Vec<_>, _>>()?;
