@@ -68,17 +68,8 @@ impl ModelInfo {
         let md: Fmi2ModelDescription = xml
             .parse()
             .map_err(|e| FmuError::BadModelDescription(format!("{e}")))?;
-        if !md.fmi_version.starts_with("2.") {
-            return Err(FmuError::BadModelDescription(format!(
-                "fmiVersion is \"{}\", this host imports FMI 2.0",
-                md.fmi_version
-            )));
-        }
-        let cs = md.co_simulation.as_ref().ok_or_else(|| {
-            FmuError::BadModelDescription(
-                "no <CoSimulation> element: this host imports Co-Simulation FMUs".into(),
-            )
-        })?;
+        check_fmi_version(&md.fmi_version, "2.", "this host imports FMI 2.0")?;
+        let cs = co_simulation(md.co_simulation.as_ref())?;
         check_model_identifier(&cs.model_identifier)?;
         let mut variables = BTreeMap::new();
         for v in &md.model_variables.variables {
@@ -119,6 +110,26 @@ impl ModelInfo {
     pub fn variable(&self, name: &str) -> Option<&VariableInfo> {
         self.variables.get(name)
     }
+}
+
+/// Refuses an `fmiVersion` that does not start with `major`; `expected` says what is imported.
+pub(crate) fn check_fmi_version(found: &str, major: &str, expected: &str) -> Result<(), FmuError> {
+    if found.starts_with(major) {
+        Ok(())
+    } else {
+        Err(FmuError::BadModelDescription(format!(
+            "fmiVersion is \"{found}\", {expected}"
+        )))
+    }
+}
+
+/// The `<CoSimulation>` element, or the error that this host imports Co-Simulation FMUs only.
+pub(crate) fn co_simulation<T>(element: Option<&T>) -> Result<&T, FmuError> {
+    element.ok_or_else(|| {
+        FmuError::BadModelDescription(
+            "no <CoSimulation> element: this host imports Co-Simulation FMUs".into(),
+        )
+    })
 }
 
 /// Refuses a `modelIdentifier` that is not a C identifier: it names the binary that is loaded.

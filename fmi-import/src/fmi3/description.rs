@@ -10,7 +10,8 @@ use fmi_schema::fmi3::{
 };
 
 use crate::fmi2::description::{
-    check_model_identifier, insert_variable, ModelInfo, VarType, VariableInfo,
+    check_fmi_version, check_model_identifier, co_simulation, insert_variable, ModelInfo, VarType,
+    VariableInfo,
 };
 use crate::FmuError;
 
@@ -57,17 +58,8 @@ fn scalar_start<T: Copy>(start: Option<&[T]>) -> Option<T> {
 pub fn parse(xml: &str) -> Result<ModelInfo, FmuError> {
     let md: Fmi3ModelDescription =
         fmi_schema::deserialize(xml).map_err(|e| FmuError::BadModelDescription(format!("{e}")))?;
-    if !md.fmi_version.starts_with("3.") {
-        return Err(FmuError::BadModelDescription(format!(
-            "fmiVersion is \"{}\", expected 3.x here",
-            md.fmi_version
-        )));
-    }
-    let cs = md.co_simulation.as_ref().ok_or_else(|| {
-        FmuError::BadModelDescription(
-            "no <CoSimulation> element: this host imports Co-Simulation FMUs".into(),
-        )
-    })?;
+    check_fmi_version(&md.fmi_version, "3.", "expected 3.x here")?;
+    let cs = co_simulation(md.co_simulation.as_ref())?;
     check_model_identifier(&cs.model_identifier)?;
     let mut variables = BTreeMap::new();
     for v in &md.model_variables.variables {
