@@ -225,6 +225,19 @@ impl Lcg {
     fn below(&mut self, n: u64) -> u64 {
         self.next() % n
     }
+    /// `n` values: one of [`PROBES`] one time in `one_probe_in`, else a good value in
+    /// [0.25, 0.745] (inside every range of the table), so that whole calls get through.
+    fn values(&mut self, n: usize, one_probe_in: u64) -> Vec<f64> {
+        (0..n)
+            .map(|_| {
+                if self.below(one_probe_in) == 0 {
+                    PROBES[self.below(PROBES.len() as u64) as usize]
+                } else {
+                    0.25 + self.below(100) as f64 / 200.0
+                }
+            })
+            .collect()
+    }
 }
 
 /// Values around every bound of the table: inside, on, just outside, huge, ±inf, NaN.
@@ -274,16 +287,7 @@ fn bulk_set_and_get_agree_with_the_rows_one_value_at_a_time() {
                 _ => r + 1,
             };
         }
-        // Good values most of the time, so that whole calls get through.
-        let values: Vec<f64> = (0..n)
-            .map(|_| {
-                if rng.below(4) == 0 {
-                    PROBES[rng.below(PROBES.len() as u64) as usize]
-                } else {
-                    0.25 + rng.below(100) as f64 / 200.0
-                }
-            })
-            .collect();
+        let values = rng.values(n, 4);
         for state in [
             MachineState::Instantiated,
             MachineState::InitializationMode,
@@ -426,16 +430,7 @@ fn a_repeated_reference_list_is_checked_and_stored_as_the_rows_do_on_every_call(
         } else {
             &per_step
         };
-        let values: Vec<f64> = vrs
-            .iter()
-            .map(|_| {
-                if rng.below(16) == 0 {
-                    PROBES[rng.below(PROBES.len() as u64) as usize]
-                } else {
-                    0.25 + rng.below(100) as f64 / 200.0
-                }
-            })
-            .collect();
+        let values = rng.values(vrs.len(), 16);
         let expected = rows_accept(vrs, &values, state);
         let mut fast = Toy::new();
         if dispatch.set_whole_block(&mut fast, vrs, &values, before) {

@@ -161,10 +161,7 @@ fn fmi_step(c: &mut Criterion) {
             fmi2False,
         );
         assert!(!comp.is_null(), "fmi2Instantiate failed");
-        let table: Vec<[f64; 32]> = workload::inputs()
-            .iter()
-            .map(workload::as_fmu_inputs)
-            .collect();
+        let table = workload::fmu_inputs();
         let in_vr = workload::input_value_references();
         let out_vr = workload::output_value_references();
         let start = |first: &[f64; 32]| {

@@ -93,6 +93,11 @@ fn real_value_references<const N: usize>(causality: fmi2_export::Causality) -> [
     })
 }
 
+/// [`inputs`] as the FMU's input vectors ([`as_fmu_inputs`]), one per step.
+pub fn fmu_inputs() -> Vec<[f64; 32]> {
+    inputs().iter().map(as_fmu_inputs).collect()
+}
+
 /// Value references of the 32 inputs, in the order of [`as_fmu_inputs`].
 pub fn input_value_references() -> [u32; 32] {
     real_value_references(fmi2_export::Causality::Input)

@@ -2,13 +2,12 @@
 //! with `vsnprintf`): printf directives inside a message arrive as literal text, because the FMU
 //! always passes the format `"%s"` and the text as its argument.
 
-use std::ffi::CString;
+mod fmi_common;
+
 use std::sync::Mutex;
 
 use fmi2_export::abi::*;
-use fmi2_export::Model;
 use fmu_controller::exports::*;
-use fmu_controller::model::FtStaController;
 
 /// Messages the C logger forwarded to the `log` crate: (instance name, text).
 static RECEIVED: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
@@ -45,18 +44,8 @@ fn printf_directives_in_messages_arrive_as_text() {
         componentEnvironment: std::ptr::null_mut(),
     };
     let name = "quad%s%n%x-100%";
-    let cname = CString::new(name).unwrap();
-    let guid = CString::new(FtStaController::GUID).unwrap();
+    let c = fmi_common::instantiate_cs(name, &callbacks, true);
     unsafe {
-        let c = fmi2Instantiate(
-            cname.as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            0,
-            1,
-        );
         assert!(!c.is_null());
         let category = c"no-such-category-%s%n%d-50%";
         let cats = [category.as_ptr()];

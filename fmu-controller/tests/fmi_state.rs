@@ -246,17 +246,8 @@ fn the_fmu_never_calls_the_importers_memory_functions() {
     let mut cb = callbacks(&log);
     cb.allocateMemory = Some(refuse_alloc);
     cb.freeMemory = Some(refuse_free);
-    let guid = std::ffi::CString::new(GUID).unwrap();
+    let c = instantiate_cs("mem", &cb, true);
     unsafe {
-        let c = fmi2Instantiate(
-            c"mem".as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &cb,
-            0,
-            1,
-        );
         assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
         assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);

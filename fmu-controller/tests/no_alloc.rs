@@ -108,10 +108,7 @@ fn fmi_set_step_get_does_not_allocate() {
         stepFinished: None,
         componentEnvironment: std::ptr::null_mut::<c_void>(),
     };
-    let table: Vec<[f64; 32]> = workload::inputs()
-        .iter()
-        .map(workload::as_fmu_inputs)
-        .collect();
+    let table = workload::fmu_inputs();
     let in_vr = workload::input_value_references();
     let out_vr = workload::output_value_references();
     let mut out = [0.0; 16];
