@@ -18,9 +18,13 @@
 
 use std::process::ExitCode;
 
+#[path = "../tests/fmi_common/input_slot.rs"]
+mod input_slot;
+
 use fmi2_export::{variables, Causality, Model, VarType};
 use fmu_controller::model::FtStaController;
 use ftsta_control::{ControllerConfig, ControllerInputs, ControllerOutputs, FlightController};
+use input_slot::input_slot;
 
 /// Output columns, in the order printed: the FMU's Real and Boolean outputs, in table order.
 fn output_names() -> Vec<&'static str> {
@@ -29,47 +33,6 @@ fn output_names() -> Vec<&'static str> {
         Causality::Output,
         &[VarType::Real, VarType::Boolean],
     )
-}
-
-/// A mutable reference to the field of `inputs` that the FMU input `name` sets.
-fn input_slot<'a>(inputs: &'a mut ControllerInputs, name: &str) -> Option<&'a mut f64> {
-    let m = &mut inputs.measurements;
-    let r = &mut inputs.reference;
-    let channel = |s: &str| ["z", "phi", "theta", "psi"].iter().position(|c| *c == s);
-    let indexed = |s: &str, prefix: &str| -> Option<usize> {
-        let i: usize = s.strip_prefix(prefix)?.strip_suffix(']')?.parse().ok()?;
-        (1..=4).contains(&i).then(|| i - 1)
-    };
-    Some(match name {
-        "x" => &mut m.position[0],
-        "y" => &mut m.position[1],
-        "z" => &mut m.position[2],
-        "vx" => &mut m.velocity[0],
-        "vy" => &mut m.velocity[1],
-        "vz" => &mut m.velocity[2],
-        "phi" => &mut m.euler[0],
-        "theta" => &mut m.euler[1],
-        "psi" => &mut m.euler[2],
-        "p" => &mut m.body_rates[0],
-        "q" => &mut m.body_rates[1],
-        "r" => &mut m.body_rates[2],
-        _ => {
-            if let Some(i) = indexed(name, "omega_meas[") {
-                &mut m.rotor_speeds[i]
-            } else if let Some(i) = indexed(name, "k_ext[") {
-                &mut inputs.k_ext[i]
-            } else {
-                let rest = name.strip_prefix("ref.")?;
-                if let Some(c) = rest.strip_suffix("_ddot").and_then(channel) {
-                    &mut r.accel[c]
-                } else if let Some(c) = rest.strip_suffix("_dot").and_then(channel) {
-                    &mut r.rate[c]
-                } else {
-                    &mut r.value[channel(rest)?]
-                }
-            }
-        }
-    })
 }
 
 /// Every FMU input name, to check that the table leaves none to a start value.

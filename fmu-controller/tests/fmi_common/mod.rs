@@ -10,6 +10,9 @@ use fmi2_export::{Causality, Model, Value};
 pub use fmu_controller::exports::*;
 use fmu_controller::model::FtStaController;
 
+mod input_slot;
+pub use input_slot::input_slot;
+
 /// One logger call.
 #[derive(Debug, Clone)]
 pub struct Record {
@@ -377,49 +380,16 @@ pub fn is_real(name: &str) -> bool {
 pub fn library_inputs(values: &[f64]) -> ftsta_control::ControllerInputs {
     let mut i = ftsta_control::ControllerInputs::default();
     for (name, &v) in input_names().iter().zip(values) {
-        let m = &mut i.measurements;
-        let r = &mut i.reference;
-        let slot: &mut f64 = match *name {
-            "x" => &mut m.position[0],
-            "y" => &mut m.position[1],
-            "z" => &mut m.position[2],
-            "vx" => &mut m.velocity[0],
-            "vy" => &mut m.velocity[1],
-            "vz" => &mut m.velocity[2],
-            "phi" => &mut m.euler[0],
-            "theta" => &mut m.euler[1],
-            "psi" => &mut m.euler[2],
-            "p" => &mut m.body_rates[0],
-            "q" => &mut m.body_rates[1],
-            "r" => &mut m.body_rates[2],
-            "omega_meas[1]" => &mut m.rotor_speeds[0],
-            "omega_meas[2]" => &mut m.rotor_speeds[1],
-            "omega_meas[3]" => &mut m.rotor_speeds[2],
-            "omega_meas[4]" => &mut m.rotor_speeds[3],
-            "ref.z" => &mut r.value[0],
-            "ref.phi" => &mut r.value[1],
-            "ref.theta" => &mut r.value[2],
-            "ref.psi" => &mut r.value[3],
-            "ref.z_dot" => &mut r.rate[0],
-            "ref.phi_dot" => &mut r.rate[1],
-            "ref.theta_dot" => &mut r.rate[2],
-            "ref.psi_dot" => &mut r.rate[3],
-            "ref.z_ddot" => &mut r.accel[0],
-            "ref.phi_ddot" => &mut r.accel[1],
-            "ref.theta_ddot" => &mut r.accel[2],
-            "ref.psi_ddot" => &mut r.accel[3],
-            "k_ext[1]" => &mut i.k_ext[0],
-            "k_ext[2]" => &mut i.k_ext[1],
-            "k_ext[3]" => &mut i.k_ext[2],
-            "k_ext[4]" => &mut i.k_ext[3],
+        match input_slot(&mut i, name) {
+            Some(slot) => *slot = v,
             // Position references: read only by the position loop (outer_loop = 1, not the
-            // default) and the loss modes, which the sliding-mode controller alone does not have.
-            n if n.starts_with("ref.x") || n.starts_with("ref.y") => continue,
-            // The attitude quaternion: read only with attitude_input = 1 (not the default).
-            "q.w" | "q.x" | "q.y" | "q.z" => continue,
-            other => panic!("unmapped input {other}"),
-        };
-        *slot = v;
+            // default) and the loss modes, which the sliding-mode controller alone does not
+            // have. The attitude quaternion: read only with attitude_input = 1 (not the default).
+            None if name.starts_with("ref.x")
+                || name.starts_with("ref.y")
+                || matches!(*name, "q.w" | "q.x" | "q.y" | "q.z") => {}
+            None => panic!("unmapped input {name}"),
+        }
     }
     i
 }
