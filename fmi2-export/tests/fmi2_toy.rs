@@ -8,7 +8,7 @@ use std::ffi::{c_char, CStr};
 use std::ptr::null_mut;
 
 use fmi2_export::abi::*;
-use fmi2_export::{fmu_state, instance as fmi2, Model};
+use fmi2_export::{fmu_state, instance as fmi2};
 use toy::{exact, Lag, Log, K, TAU, U, X};
 
 /// Records (status, category, message). The layer calls the logger as
@@ -30,27 +30,7 @@ unsafe extern "C" fn capture(
 }
 
 fn instantiate(log: &Log) -> fmi2Component {
-    // SAFETY: see `capture`.
-    let logger = unsafe { fixed_logger_as_callback(capture) };
-    let callbacks = fmi2CallbackFunctions {
-        logger,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: log as *const Log as *mut std::ffi::c_void,
-    };
-    let guid = std::ffi::CString::new(Lag::GUID).unwrap();
-    let c = unsafe {
-        fmi2::instantiate::<Lag>(
-            c"lag".as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            0,
-            0,
-        )
-    };
+    let c = toy::instantiate_fmi2(c"lag", capture, log as *const Log as *mut std::ffi::c_void);
     assert!(!c.is_null());
     c
 }

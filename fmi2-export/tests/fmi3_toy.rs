@@ -188,28 +188,7 @@ fn the_lag_follows_its_closed_form_and_do_step_reports_a_complete_step() {
 /// Drives an FMI 2 and an FMI 3 instance with the same inputs and compares every output bit.
 #[test]
 fn fmi2_and_fmi3_instances_of_one_model_agree_bit_for_bit() {
-    // SAFETY: the FMU calls the logger with exactly one `char*` after the format; on the Linux
-    // x86-64 and aarch64 ABIs that arrives as a sixth fixed argument.
-    let logger = unsafe { fixed_logger_as_callback(fmi2SilentLogger) };
-    let callbacks = fmi2CallbackFunctions {
-        logger,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: null_mut(),
-    };
-    let guid = std::ffi::CString::new(Lag::GUID).unwrap();
-    let c2 = unsafe {
-        fmi2::instantiate::<Lag>(
-            c"lag2".as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &callbacks,
-            0,
-            0,
-        )
-    };
+    let c2 = toy::instantiate_fmi2(c"lag2", fmi2SilentLogger, null_mut());
     assert!(!c2.is_null());
     let f3 = Fmu3::new();
     unsafe {

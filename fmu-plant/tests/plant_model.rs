@@ -10,6 +10,10 @@
 //!   steps and restored continues identically to the bit — with ground contact in the world;
 //! - Refusals: an invalid configuration is refused at fmi2ExitInitializationMode with the name
 //!   of the field and the allowed range.
+//! - Descriptions: the committed `modelDescription/QuadrotorPlant/modelDescription.xml`, its FMI 3.0
+//!   counterpart and the FMI 3.0 interface contract are what the variable table generates (with
+//!   the committed files' own dates): a table change without `cargo xtask model-description`
+//!   fails here.
 
 use fmi2_export::Model;
 use quadrotor_plant::{
@@ -349,5 +353,16 @@ fn a_computation_delay_holds_each_command_for_that_many_steps() {
             "restored, step {}",
             200 + k
         );
+    }
+}
+
+#[test]
+fn committed_descriptions_and_interface_match_the_table() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let fmi2 = "modelDescription/QuadrotorPlant/modelDescription.xml";
+    if let Err(e) =
+        fmi2_export::describe::check_committed::<fmu_plant::QuadrotorPlantModel>(&root, fmi2)
+    {
+        panic!("{e}");
     }
 }

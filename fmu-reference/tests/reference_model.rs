@@ -9,6 +9,10 @@
 //! - Table: linear interpolation between samples, held outside, the slope as the rate;
 //! - Refusals: a table whose times do not increase, or a kind out of range, is refused at
 //!   fmi2ExitInitializationMode naming the parameter.
+//! - Descriptions: the committed `modelDescription/Reference/modelDescription.xml`, its FMI 3.0
+//!   counterpart and the FMI 3.0 interface contract are what the variable table generates (with
+//!   the committed files' own dates): a table change without `cargo xtask model-description`
+//!   fails here.
 
 use fmi2_export::{Model, Value};
 use fmu_reference::ReferenceGenerator;
@@ -285,4 +289,15 @@ fn position_channels_follow_the_attitude_channels() {
     assert!((get(&s, "ref.x_ddot") + 0.5 * (0.5 * t).sin()).abs() < 1e-15);
     assert_eq!(get(&s, "ref.y"), 3.0);
     assert_eq!(get(&s, "ref.y_dot"), 0.0);
+}
+
+#[test]
+fn committed_descriptions_and_interface_match_the_table() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let fmi2 = "modelDescription/Reference/modelDescription.xml";
+    if let Err(e) =
+        fmi2_export::describe::check_committed::<fmu_reference::ReferenceGenerator>(&root, fmi2)
+    {
+        panic!("{e}");
+    }
 }

@@ -235,3 +235,36 @@ pub fn exact(x0: f64, ku: f64, tau: f64, t: f64) -> f64 {
 
 /// Messages the importer's logger received: (status, category, message).
 pub type Log = std::sync::Mutex<Vec<(u32, String, String)>>;
+
+/// An FMI 2.0 Co-Simulation instance of [`Lag`] called `name`, through the layer's generic
+/// `instantiate`, its logger `logger` (environment `env`); NULL if refused.
+pub fn instantiate_fmi2(
+    name: &std::ffi::CStr,
+    logger: fmi2_export::abi::fmi2FixedLogger,
+    env: *mut std::ffi::c_void,
+) -> fmi2_export::abi::fmi2Component {
+    use fmi2_export::abi::*;
+    // SAFETY: the layer calls the logger with exactly one `char*` after the format, which the
+    // Linux x86-64 and aarch64 ABIs pass like a sixth fixed argument.
+    let logger = unsafe { fixed_logger_as_callback(logger) };
+    let callbacks = fmi2CallbackFunctions {
+        logger,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: env,
+    };
+    let guid = std::ffi::CString::new(Lag::GUID).unwrap();
+    // SAFETY: NUL-terminated strings and callbacks, which the layer copies.
+    unsafe {
+        fmi2_export::instance::instantiate::<Lag>(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            0,
+            0,
+        )
+    }
+}
