@@ -288,28 +288,38 @@ impl Fmu {
         unsafe { fmi2SetInteger(self.c, vr.as_ptr(), 1, [v].as_ptr()) }
     }
 
-    pub fn get_real(&self, name: &str) -> f64 {
+    /// The value of `name` through the getter `get` (`function` in the failure message), which
+    /// must return fmi2OK; `fill` is what the array holds before the call.
+    fn get_one<T: Copy>(
+        &self,
+        name: &str,
+        function: &str,
+        fill: T,
+        get: unsafe extern "C" fn(
+            fmi2Component,
+            *const fmi2ValueReference,
+            usize,
+            *mut T,
+        ) -> fmi2Status,
+    ) -> T {
         let vr = [vr(name)];
-        let mut v = [f64::NAN];
-        let status = unsafe { fmi2GetReal(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
-        assert_eq!(status, fmi2OK, "fmi2GetReal({name}): {}", self.dump());
+        let mut v = [fill];
+        // SAFETY: one value reference and room for one value.
+        let status = unsafe { get(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
+        assert_eq!(status, fmi2OK, "{function}({name}): {}", self.dump());
         v[0]
+    }
+
+    pub fn get_real(&self, name: &str) -> f64 {
+        self.get_one(name, "fmi2GetReal", f64::NAN, fmi2GetReal)
     }
 
     pub fn get_integer(&self, name: &str) -> i32 {
-        let vr = [vr(name)];
-        let mut v = [i32::MIN];
-        let status = unsafe { fmi2GetInteger(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
-        assert_eq!(status, fmi2OK, "fmi2GetInteger({name}): {}", self.dump());
-        v[0]
+        self.get_one(name, "fmi2GetInteger", i32::MIN, fmi2GetInteger)
     }
 
     pub fn get_boolean(&self, name: &str) -> bool {
-        let vr = [vr(name)];
-        let mut v = [-1];
-        let status = unsafe { fmi2GetBoolean(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
-        assert_eq!(status, fmi2OK, "fmi2GetBoolean({name}): {}", self.dump());
-        v[0] == fmi2True
+        self.get_one(name, "fmi2GetBoolean", -1, fmi2GetBoolean) == fmi2True
     }
 
     /// All outputs in table order (the Boolean as 0/1).
