@@ -28,6 +28,16 @@ fn run(f: &Fmu, inputs: &[Vec<f64>], from: usize, to: usize) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The serialized state of `f` after the first `steps` of `inputs` (the state taken, serialized
+/// and freed).
+fn serialized_after(f: &Fmu, inputs: &[Vec<f64>], steps: usize) -> Vec<u8> {
+    run(f, inputs, 0, steps);
+    let s = get_state(f);
+    let bytes = serialize(f, s);
+    free_state(f, s);
+    bytes
+}
+
 fn started(name: &str) -> Fmu {
     let f = Fmu::new(name, false);
     f.enter_init(0.0);
@@ -63,10 +73,7 @@ fn get_and_set_fmu_state_rewind_exactly() {
 fn serialized_states_continue_in_the_same_and_in_a_fresh_instance() {
     let inputs = samples(300);
     let f = started("serialize");
-    run(&f, &inputs, 0, 100);
-    let s = get_state(&f);
-    let bytes = serialize(&f, s);
-    free_state(&f, s);
+    let bytes = serialized_after(&f, &inputs, 100);
     let reference = run(&f, &inputs, 100, 300);
 
     let (status, s) = deserialize(&f, &bytes);
@@ -115,10 +122,7 @@ fn serialized_states_hold_no_pointers() {
 fn truncated_or_corrupted_blobs_are_refused() {
     let inputs = samples(20);
     let f = started("corrupt-src");
-    run(&f, &inputs, 0, 20);
-    let s = get_state(&f);
-    let bytes = serialize(&f, s);
-    free_state(&f, s);
+    let bytes = serialized_after(&f, &inputs, 20);
     let g = Fmu::new("corrupt", false);
     let reset = |g: &Fmu| assert_eq!(unsafe { fmi2Reset(g.c) }, fmi2OK);
     // Every truncation, and one byte too many.
@@ -202,11 +206,12 @@ fn a_state_continues_in_another_process() {
     }
     let inputs = samples(300);
     let f = started("parent");
-    run(&f, &inputs, 0, 100);
-    let s = get_state(&f);
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("state.bin"), serialize(&f, s)).unwrap();
-    free_state(&f, s);
+    std::fs::write(
+        dir.path().join("state.bin"),
+        serialized_after(&f, &inputs, 100),
+    )
+    .unwrap();
     let reference: Vec<String> = run(&f, &inputs, 100, 300)
         .iter()
         .flatten()
