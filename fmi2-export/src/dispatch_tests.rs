@@ -6,8 +6,8 @@
 use super::*;
 use crate::call::{check_set, Version};
 use crate::machine::MachineState;
+use crate::variables::RealBlock;
 use crate::variables::VarType;
-use crate::variables::{RealBlock, Unit};
 
 #[derive(Clone, Debug, PartialEq)]
 struct Toy {
@@ -22,96 +22,54 @@ struct Toy {
 }
 
 macro_rules! row {
+    // A Real row whose setter marks the model stale (and, for the input block, keeps the mirror
+    // too, as `changed` does).
     ($name:literal, $c:ident, $v:ident, $range:expr, $($f:tt)+) => {
-        Variable::<Toy> {
-            name: $name,
-            description: "",
-            causality: Causality::$c,
-            variability: Variability::$v,
-            value: Value::Real {
-                unit: "",
-                range: $range,
-                get: |m| m.$($f)+,
-                set: Some(|m, v| {
-                    m.$($f)+ = v;
-                    m.stale = true;
-                }),
-            },
-            initial_dependencies: &[],
-        }
+        real_row!($name, $c, $v, $range, |m| m.$($f)+, Some(|m, v| {
+            m.$($f)+ = v;
+            m.stale = true;
+        }))
+    };
+}
+
+macro_rules! input {
+    ($name:literal, $range:expr, $i:literal) => {
+        real_row!(
+            $name,
+            Input,
+            Continuous,
+            $range,
+            |m| m.inputs[$i],
+            Some(|m, v| {
+                m.inputs[$i] = v;
+                m.mirror[$i] = v;
+                m.stale = true;
+            })
+        )
+    };
+}
+
+macro_rules! real_row {
+    ($name:literal, $c:ident, $v:ident, $range:expr, $get:expr, $set:expr) => {
+        Variable::<Toy>::real(
+            $name,
+            "",
+            Causality::$c,
+            Variability::$v,
+            "",
+            $range,
+            $get,
+            $set,
+        )
     };
 }
 
 static TABLE: &[Variable<Toy>] = &[
-    // 0..3: input block; the setters keep the mirror too, as `changed` does.
-    Variable {
-        name: "in[1]",
-        description: "",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::FINITE,
-            get: |m| m.inputs[0],
-            set: Some(|m, v| {
-                m.inputs[0] = v;
-                m.mirror[0] = v;
-                m.stale = true;
-            }),
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "in[2]",
-        description: "",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::NON_NEGATIVE,
-            get: |m| m.inputs[1],
-            set: Some(|m, v| {
-                m.inputs[1] = v;
-                m.mirror[1] = v;
-                m.stale = true;
-            }),
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "in[3]",
-        description: "",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::open(-1.0, 1.0),
-            get: |m| m.inputs[2],
-            set: Some(|m, v| {
-                m.inputs[2] = v;
-                m.mirror[2] = v;
-                m.stale = true;
-            }),
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "in[4]",
-        description: "",
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::closed(-2.0, 2.0),
-            get: |m| m.inputs[3],
-            set: Some(|m, v| {
-                m.inputs[3] = v;
-                m.mirror[3] = v;
-                m.stale = true;
-            }),
-        },
-        initial_dependencies: &[],
-    },
+    // 0..3: input block.
+    input!("in[1]", RealRange::FINITE, 0),
+    input!("in[2]", RealRange::NON_NEGATIVE, 1),
+    input!("in[3]", RealRange::open(-1.0, 1.0), 2),
+    input!("in[4]", RealRange::closed(-2.0, 2.0), 3),
     // 4: an input in no block.
     row!("loose", Input, Continuous, RealRange::POSITIVE, loose),
     // 5..7: tunable parameters, a block.
@@ -131,65 +89,47 @@ static TABLE: &[Variable<Toy>] = &[
     ),
     row!("p[3]", Parameter, Tunable, RealRange::FINITE, params[2]),
     // 8: an Integer between the blocks.
-    Variable {
-        name: "n",
-        description: "",
-        causality: Causality::Parameter,
-        variability: Variability::Tunable,
-        value: Value::Integer {
-            range: crate::variables::IntRange {
-                min: 0,
-                max: 3,
-                even: false,
-            },
-            get: |_| 0,
-            set: Some(|_, _| {}),
+    Variable::integer(
+        "n",
+        "",
+        Causality::Parameter,
+        Variability::Tunable,
+        crate::variables::IntRange {
+            min: 0,
+            max: 3,
+            even: false,
         },
-        initial_dependencies: &[],
-    },
+        |_| 0,
+        Some(|_, _| {}),
+    ),
     // 9..10: fixed parameters, a block.
     row!("f[1]", Parameter, Fixed, RealRange::POSITIVE, fixed[0]),
     row!("f[2]", Parameter, Fixed, RealRange::FINITE, fixed[1]),
     // 11..13: outputs, a block.
-    Variable {
-        name: "o[1]",
-        description: "",
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::FINITE,
-            get: |m| m.out[0],
-            set: None,
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "o[2]",
-        description: "",
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::FINITE,
-            get: |m| m.out[1],
-            set: None,
-        },
-        initial_dependencies: &[],
-    },
-    Variable {
-        name: "o[3]",
-        description: "",
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        value: Value::Real {
-            unit: "",
-            range: RealRange::FINITE,
-            get: |m| m.out[2],
-            set: None,
-        },
-        initial_dependencies: &[],
-    },
+    real_row!(
+        "o[1]",
+        Output,
+        Discrete,
+        RealRange::FINITE,
+        |m| m.out[0],
+        None
+    ),
+    real_row!(
+        "o[2]",
+        Output,
+        Discrete,
+        RealRange::FINITE,
+        |m| m.out[1],
+        None
+    ),
+    real_row!(
+        "o[3]",
+        Output,
+        Discrete,
+        RealRange::FINITE,
+        |m| m.out[2],
+        None
+    ),
 ];
 
 static BLOCKS: &[RealBlock<Toy>] = &[
@@ -222,18 +162,11 @@ static BLOCKS: &[RealBlock<Toy>] = &[
 
 impl Model for Toy {
     const MODEL_IDENTIFIER: &'static str = "Toy";
-    const MODEL_NAME: &'static str = "Toy";
     const GUID: &'static str = "{00000000-0000-0000-0000-000000000000}";
-    const DESCRIPTION: &'static str = "";
     const VERSION: &'static str = "0";
-    const AUTHOR: &'static str = "";
-    const LICENSE: &'static str = "";
     const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 1.0, 0.1);
     fn variables() -> &'static [Variable<Self>] {
         TABLE
-    }
-    fn units() -> &'static [Unit] {
-        &[]
     }
     fn new() -> Self {
         Toy {
@@ -246,21 +179,12 @@ impl Model for Toy {
             stale: false,
         }
     }
-    fn update_outputs(&mut self) -> Result<(), String> {
-        Ok(())
-    }
-    fn exit_initialization(&mut self) -> Result<(), String> {
-        Ok(())
-    }
     fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
         Ok(())
     }
     fn save(&self, _out: &mut Vec<u8>) {}
     fn load(_bytes: &[u8]) -> Result<Self, String> {
         Err("not saved".into())
-    }
-    fn documentation_html() -> String {
-        String::new()
     }
     fn real_blocks() -> &'static [RealBlock<Self>] {
         BLOCKS
@@ -300,6 +224,19 @@ impl Lcg {
     }
     fn below(&mut self, n: u64) -> u64 {
         self.next() % n
+    }
+    /// `n` values: one of [`PROBES`] one time in `one_probe_in`, else a good value in
+    /// [0.25, 0.745] (inside every range of the table), so that whole calls get through.
+    fn values(&mut self, n: usize, one_probe_in: u64) -> Vec<f64> {
+        (0..n)
+            .map(|_| {
+                if self.below(one_probe_in) == 0 {
+                    PROBES[self.below(PROBES.len() as u64) as usize]
+                } else {
+                    0.25 + self.below(100) as f64 / 200.0
+                }
+            })
+            .collect()
     }
 }
 
@@ -350,16 +287,7 @@ fn bulk_set_and_get_agree_with_the_rows_one_value_at_a_time() {
                 _ => r + 1,
             };
         }
-        // Good values most of the time, so that whole calls get through.
-        let values: Vec<f64> = (0..n)
-            .map(|_| {
-                if rng.below(4) == 0 {
-                    PROBES[rng.below(PROBES.len() as u64) as usize]
-                } else {
-                    0.25 + rng.below(100) as f64 / 200.0
-                }
-            })
-            .collect();
+        let values = rng.values(n, 4);
         for state in [
             MachineState::Instantiated,
             MachineState::InitializationMode,
@@ -502,16 +430,7 @@ fn a_repeated_reference_list_is_checked_and_stored_as_the_rows_do_on_every_call(
         } else {
             &per_step
         };
-        let values: Vec<f64> = vrs
-            .iter()
-            .map(|_| {
-                if rng.below(16) == 0 {
-                    PROBES[rng.below(PROBES.len() as u64) as usize]
-                } else {
-                    0.25 + rng.below(100) as f64 / 200.0
-                }
-            })
-            .collect();
+        let values = rng.values(vrs.len(), 16);
         let expected = rows_accept(vrs, &values, state);
         let mut fast = Toy::new();
         if dispatch.set_whole_block(&mut fast, vrs, &values, before) {

@@ -3,44 +3,29 @@
 //! per-instance loss on rotor 4), so every output feeds back into the next step.
 
 use fmi_fuzz::direct::Instance;
+use fmi_fuzz::md::{ModelDescription, VarType};
 
-pub const INPUTS: [&str; 17] = [
-    "z",
-    "vz",
-    "phi",
-    "theta",
-    "psi",
-    "p",
-    "q",
-    "r",
-    "omega_meas[1]",
-    "omega_meas[2]",
-    "omega_meas[3]",
-    "omega_meas[4]",
-    "ref.z",
-    "ref.phi",
-    "ref.theta",
-    "ref.psi",
-    "k_ext[4]",
-];
-pub const OUTPUTS: [&str; 16] = [
-    "omega_cmd[1]",
-    "omega_cmd[2]",
-    "omega_cmd[3]",
-    "omega_cmd[4]",
-    "u.thrust",
-    "u.tau_phi",
-    "u.tau_theta",
-    "u.tau_psi",
-    "s.z",
-    "s.phi",
-    "s.theta",
-    "s.psi",
-    "k_est[1]",
-    "k_est[2]",
-    "k_est[3]",
-    "k_est[4]",
-];
+/// The inputs the loop drives, in the order of [`Loop::step`]'s values: the altitude and
+/// attitude measurements, the four measured rotor speeds, the four channels' references and
+/// rotor 4's external effectiveness (the other inputs keep their start values).
+fn inputs() -> Vec<String> {
+    let mut names: Vec<String> = ["z", "vz", "phi", "theta", "psi", "p", "q", "r"]
+        .map(String::from)
+        .into();
+    names.extend((1..=4).map(|i| format!("omega_meas[{i}]")));
+    names.extend(["z", "phi", "theta", "psi"].map(|c| format!("ref.{c}")));
+    names.push("k_ext[4]".into());
+    names
+}
+
+/// The FMU's Real outputs, in description order: the controller's 16, rotor commands first
+/// (which the loop feeds back as the measured rotor speeds).
+pub fn outputs(md: &ModelDescription) -> Vec<&str> {
+    md.with_causality("output")
+        .filter(|v| v.ty == VarType::Real)
+        .map(|v| v.name.as_str())
+        .collect()
+}
 
 /// The loop of instance `i`: value references resolved once, state of the feedback.
 pub struct Loop {
@@ -55,14 +40,17 @@ pub struct Loop {
 impl Loop {
     /// Instantiates and initialises instance `i` (allocation mode i mod 3).
     pub fn start<'a>(inst: &mut Instance<'a>, i: usize, h: f64) -> Result<Loop, String> {
-        let vin = INPUTS
+        let vin = inputs()
             .iter()
             .map(|n| inst.vr(n))
             .collect::<Result<Vec<_>, _>>()?;
-        let vout = OUTPUTS
+        let vout = outputs(inst.description())
             .iter()
             .map(|n| inst.vr(n))
             .collect::<Result<Vec<_>, _>>()?;
+        if vout.len() != 16 {
+            return Err(format!("{} Real outputs, the loop reads 16", vout.len()));
+        }
         let allocation = inst.vr("allocation")?;
         inst.initialize(0.0, |x| x.set_integer(&[allocation], &[(i % 3) as i32]))?;
         let mut out = [0.0; 16];

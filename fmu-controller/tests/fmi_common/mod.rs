@@ -10,6 +10,9 @@ use fmi2_export::{Causality, Model, Value};
 pub use fmu_controller::exports::*;
 use fmu_controller::model::FtStaController;
 
+mod input_slot;
+pub use input_slot::input_slot;
+
 /// One logger call.
 #[derive(Debug, Clone)]
 pub struct Record {
@@ -72,32 +75,13 @@ compile_error!("the capturing test logger relies on the Linux x86-64/aarch64 var
 
 /// The signature every test logger here has: the one call shape the FMU uses (a single `char*`
 /// after the message, never more variadic arguments).
-pub type FixedLogger = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    *const c_char,
-);
+pub type FixedLogger = fmi2FixedLogger;
 
 /// `logger` as the FMI callback type.
 pub fn as_callback_logger(logger: FixedLogger) -> fmi2CallbackLogger {
-    // SAFETY: on the targets allowed above a variadic callee reads its first variadic argument
-    // from the same register or slot as a fixed one, and the FMU only calls with one `char*`.
-    Some(unsafe {
-        std::mem::transmute::<
-            FixedLogger,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(logger)
-    })
+    // SAFETY: the targets are limited to the ones `fixed_logger_as_callback` allows (above), and
+    // the FMU only calls with one `char*`.
+    unsafe { fixed_logger_as_callback(logger) }
 }
 
 /// The capturing logger as the FMI callback type.
@@ -185,6 +169,30 @@ pub struct Fmu {
     pub c: fmi2Component,
     pub log: Box<Log>,
     pub callbacks: Box<fmi2CallbackFunctions>,
+}
+
+/// `fmi2Instantiate` of a Co-Simulation instance called `name` with `callbacks`, resources in
+/// `file:///tmp/resources`, not visible, logging `logging_on`; NULL when the FMU refuses. (The
+/// FMU copies the name and the callbacks, so neither needs to outlive the call.)
+pub fn instantiate_cs(
+    name: &str,
+    callbacks: &fmi2CallbackFunctions,
+    logging_on: bool,
+) -> fmi2Component {
+    let name = CString::new(name).unwrap();
+    let guid = CString::new(GUID).unwrap();
+    // SAFETY: NUL-terminated strings and a valid callback struct, all read during the call.
+    unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            c"file:///tmp/resources".as_ptr(),
+            callbacks,
+            fmi2False,
+            logging_on as fmi2Boolean,
+        )
+    }
 }
 
 impl Fmu {
@@ -280,28 +288,38 @@ impl Fmu {
         unsafe { fmi2SetInteger(self.c, vr.as_ptr(), 1, [v].as_ptr()) }
     }
 
-    pub fn get_real(&self, name: &str) -> f64 {
+    /// The value of `name` through the getter `get` (`function` in the failure message), which
+    /// must return fmi2OK; `fill` is what the array holds before the call.
+    fn get_one<T: Copy>(
+        &self,
+        name: &str,
+        function: &str,
+        fill: T,
+        get: unsafe extern "C" fn(
+            fmi2Component,
+            *const fmi2ValueReference,
+            usize,
+            *mut T,
+        ) -> fmi2Status,
+    ) -> T {
         let vr = [vr(name)];
-        let mut v = [f64::NAN];
-        let status = unsafe { fmi2GetReal(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
-        assert_eq!(status, fmi2OK, "fmi2GetReal({name}): {}", self.dump());
+        let mut v = [fill];
+        // SAFETY: one value reference and room for one value.
+        let status = unsafe { get(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
+        assert_eq!(status, fmi2OK, "{function}({name}): {}", self.dump());
         v[0]
+    }
+
+    pub fn get_real(&self, name: &str) -> f64 {
+        self.get_one(name, "fmi2GetReal", f64::NAN, fmi2GetReal)
     }
 
     pub fn get_integer(&self, name: &str) -> i32 {
-        let vr = [vr(name)];
-        let mut v = [i32::MIN];
-        let status = unsafe { fmi2GetInteger(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
-        assert_eq!(status, fmi2OK, "fmi2GetInteger({name}): {}", self.dump());
-        v[0]
+        self.get_one(name, "fmi2GetInteger", i32::MIN, fmi2GetInteger)
     }
 
     pub fn get_boolean(&self, name: &str) -> bool {
-        let vr = [vr(name)];
-        let mut v = [-1];
-        let status = unsafe { fmi2GetBoolean(self.c, vr.as_ptr(), 1, v.as_mut_ptr()) };
-        assert_eq!(status, fmi2OK, "fmi2GetBoolean({name}): {}", self.dump());
-        v[0] == fmi2True
+        self.get_one(name, "fmi2GetBoolean", -1, fmi2GetBoolean) == fmi2True
     }
 
     /// All outputs in table order (the Boolean as 0/1).
@@ -372,49 +390,16 @@ pub fn is_real(name: &str) -> bool {
 pub fn library_inputs(values: &[f64]) -> ftsta_control::ControllerInputs {
     let mut i = ftsta_control::ControllerInputs::default();
     for (name, &v) in input_names().iter().zip(values) {
-        let m = &mut i.measurements;
-        let r = &mut i.reference;
-        let slot: &mut f64 = match *name {
-            "x" => &mut m.position[0],
-            "y" => &mut m.position[1],
-            "z" => &mut m.position[2],
-            "vx" => &mut m.velocity[0],
-            "vy" => &mut m.velocity[1],
-            "vz" => &mut m.velocity[2],
-            "phi" => &mut m.euler[0],
-            "theta" => &mut m.euler[1],
-            "psi" => &mut m.euler[2],
-            "p" => &mut m.body_rates[0],
-            "q" => &mut m.body_rates[1],
-            "r" => &mut m.body_rates[2],
-            "omega_meas[1]" => &mut m.rotor_speeds[0],
-            "omega_meas[2]" => &mut m.rotor_speeds[1],
-            "omega_meas[3]" => &mut m.rotor_speeds[2],
-            "omega_meas[4]" => &mut m.rotor_speeds[3],
-            "ref.z" => &mut r.value[0],
-            "ref.phi" => &mut r.value[1],
-            "ref.theta" => &mut r.value[2],
-            "ref.psi" => &mut r.value[3],
-            "ref.z_dot" => &mut r.rate[0],
-            "ref.phi_dot" => &mut r.rate[1],
-            "ref.theta_dot" => &mut r.rate[2],
-            "ref.psi_dot" => &mut r.rate[3],
-            "ref.z_ddot" => &mut r.accel[0],
-            "ref.phi_ddot" => &mut r.accel[1],
-            "ref.theta_ddot" => &mut r.accel[2],
-            "ref.psi_ddot" => &mut r.accel[3],
-            "k_ext[1]" => &mut i.k_ext[0],
-            "k_ext[2]" => &mut i.k_ext[1],
-            "k_ext[3]" => &mut i.k_ext[2],
-            "k_ext[4]" => &mut i.k_ext[3],
+        match input_slot(&mut i, name) {
+            Some(slot) => *slot = v,
             // Position references: read only by the position loop (outer_loop = 1, not the
-            // default) and the loss modes, which the sliding-mode controller alone does not have.
-            n if n.starts_with("ref.x") || n.starts_with("ref.y") => continue,
-            // The attitude quaternion: read only with attitude_input = 1 (not the default).
-            "q.w" | "q.x" | "q.y" | "q.z" => continue,
-            other => panic!("unmapped input {other}"),
-        };
-        *slot = v;
+            // default) and the loss modes, which the sliding-mode controller alone does not
+            // have. The attitude quaternion: read only with attitude_input = 1 (not the default).
+            None if name.starts_with("ref.x")
+                || name.starts_with("ref.y")
+                || matches!(*name, "q.w" | "q.x" | "q.y" | "q.z") => {}
+            None => panic!("unmapped input {name}"),
+        }
     }
     i
 }
@@ -475,4 +460,18 @@ pub fn sample_inputs(rng: &mut impl rand::Rng, k_ext: bool) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The bytes of the entry `name` of the FMU archive at `archive`; panics naming what is missing.
+pub fn archive_entry(archive: &std::path::Path, name: &str) -> Vec<u8> {
+    use std::io::Read;
+    let file = std::fs::File::open(archive)
+        .unwrap_or_else(|e| panic!("cannot open {}: {e}", archive.display()));
+    let mut zip = zip::ZipArchive::new(file).expect("the FMU is a zip archive");
+    let mut e = zip
+        .by_name(name)
+        .unwrap_or_else(|_| panic!("{name} missing from {}", archive.display()));
+    let mut bytes = Vec::new();
+    e.read_to_end(&mut bytes).unwrap();
+    bytes
 }
