@@ -526,7 +526,7 @@ impl FlightController {
             // Raw (unfiltered) gyro and tachometer samples: the detector does its own filtering,
             // and the measurement filters' predictions already assume healthy rotors.
             let gain = lag_gains.for_interval(config, interval).detector;
-            next.detector.update_with_gain(
+            next.detector.update(
                 &config.detector,
                 &config.params,
                 geometry,

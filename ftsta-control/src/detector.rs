@@ -92,36 +92,11 @@ impl DetectorState {
     /// `dt` after the previous sample. `motor_time_constant` (s, 0 = ideal motors) decides
     /// whether the rotors' spin-up torque is part of the model (ideal motors jump and exert
     /// none) and which speeds acted over the interval (ideal: the ones measured now; lagging:
-    /// the mean of the two samples).
+    /// the mean of the two samples). `gain` = [`crate::estimator::lag_gain`]`(dt,
+    /// time_constant)` is the filter's gain (a controller keeps it while the step length does
+    /// not change).
     #[allow(clippy::too_many_arguments)]
     pub fn update(
-        &mut self,
-        config: &DetectorConfig,
-        params: &VehicleParams,
-        geometry: &RotorGeometry,
-        body_rates: &[f64; 3],
-        rotor_speeds: &[f64; 4],
-        motor_time_constant: f64,
-        dt: f64,
-    ) {
-        let gain = crate::estimator::lag_gain(dt, config.time_constant);
-        self.update_with_gain(
-            config,
-            params,
-            geometry,
-            body_rates,
-            rotor_speeds,
-            motor_time_constant,
-            dt,
-            gain,
-        );
-    }
-
-    /// [`DetectorState::update`] with the filter's gain given, `gain` =
-    /// [`crate::estimator::lag_gain`]`(dt, time_constant)` (a controller keeps it while the step
-    /// length does not change).
-    #[allow(clippy::too_many_arguments)]
-    pub fn update_with_gain(
         &mut self,
         config: &DetectorConfig,
         params: &VehicleParams,
@@ -253,7 +228,16 @@ mod tests {
         let speeds = [380.0, 350.0, 360.0, 370.0];
         let mut state = DetectorState::default();
         for _ in 0..steps {
-            state.update(&cfg, &p, &g, &w.into(), &speeds, 0.0, dt);
+            state.update(
+                &cfg,
+                &p,
+                &g,
+                &w.into(),
+                &speeds,
+                0.0,
+                dt,
+                crate::estimator::lag_gain(dt, cfg.time_constant),
+            );
             let mut tau = Vector3::zeros();
             for (i, &s) in speeds.iter().enumerate() {
                 let k = if i == rotor { 1.0 - delta } else { 1.0 };

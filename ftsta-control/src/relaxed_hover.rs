@@ -581,19 +581,6 @@ impl RelaxedHoverController {
         out
     }
 
-    /// One step with ideal motors: [`RelaxedHoverController::step_with_motor_lag`] with a
-    /// motor time constant of 0.
-    pub fn step(
-        &self,
-        m: &Measurements,
-        target: &HoverTarget,
-        k_live: &[f64; 4],
-        state: &mut RelaxedHoverState,
-        dt: f64,
-    ) -> RelaxedHoverCommand {
-        self.step_with_motor_lag(m, target, k_live, state, dt, 0.0)
-    }
-
     /// One step: rotor commands from the measurements and the target; `k_live` is the
     /// effectiveness of the rotors (the lost one is taken as 0 whatever it says; 0 on the
     /// opposite rotor too flies on the side pair alone, two opposing rotors lost);

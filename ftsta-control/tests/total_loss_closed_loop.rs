@@ -111,6 +111,16 @@ fn fly(lost: Option<usize>, fault_time: f64, gamma: f64, force: [f64; 3], durati
     fly_detected(lost, fault_time, gamma, force, duration, None, false, 0.0)
 }
 
+impl Trace {
+    /// The index of the first sample not in normal flight; panics if there is none.
+    fn first_fault_mode(&self) -> usize {
+        self.mode
+            .iter()
+            .position(|&m| m != FlightMode::Normal)
+            .expect("mode entered")
+    }
+}
+
 /// As [`fly`]; with `k_ext_delay` = Some(d) the loss is not read from the rotor speeds but
 /// handed over as k_ext = 0 (allocation 2) d seconds after the fault; `with_opposite` loses the
 /// opposite rotor too; `assumed_yaw_damping` is the γ the loss mode assumes
@@ -220,11 +230,7 @@ fn rotor_4_lost_in_position_hold_spins_up_and_holds_on_the_computed_equilibrium(
     let gamma = 2.75e-3;
     let tr = fly(Some(3), 1.0, gamma, [0.0; 3], 9.0);
     // Detected from the rotor speeds within 50 ms.
-    let entered = tr.t[tr
-        .mode
-        .iter()
-        .position(|&m| m != FlightMode::Normal)
-        .expect("mode entered")];
+    let entered = tr.t[tr.first_fault_mode()];
     assert!((1.0..=1.05).contains(&entered), "entered at {entered}");
     let mut max_excursion: f64 = 0.0;
     for (t, b) in tr.t.iter().zip(&tr.body) {
@@ -263,11 +269,7 @@ fn rotor_4_lost_and_reported_50_ms_late_is_recovered() {
     // within 0.3 m from 3 s after the loss, excursion ≤ 2 m, ≤ 0.5 m from 8 s after.
     let (tf, gamma) = (1.0, 2.75e-3);
     let tr = fly_detected(Some(3), tf, gamma, [0.0; 3], 10.0, Some(0.05), false, 0.0);
-    let entered = tr.t[tr
-        .mode
-        .iter()
-        .position(|&m| m != FlightMode::Normal)
-        .expect("mode entered")];
+    let entered = tr.t[tr.first_fault_mode()];
     assert!(
         (entered - (tf + 0.05)).abs() < 1.5e-3,
         "entered at {entered}"
@@ -294,11 +296,7 @@ fn rotor_1_lost_and_reported_200_ms_late_is_recovered() {
     // switching target of the earlier law the excursion reached 5.9 m.)
     let (tf, gamma) = (0.5, 2.75e-3);
     let tr = fly_detected(Some(0), tf, gamma, [0.0; 3], 10.0, Some(0.2), false, gamma);
-    let entered = tr.t[tr
-        .mode
-        .iter()
-        .position(|&m| m != FlightMode::Normal)
-        .expect("mode entered")];
+    let entered = tr.t[tr.first_fault_mode()];
     assert!(
         (entered - (tf + 0.2)).abs() < 1.5e-3,
         "entered at {entered}"
@@ -328,11 +326,7 @@ fn two_opposing_rotors_lost_enter_the_two_rotor_mode_and_hold_altitude_and_posit
     // the balance: within 25 %).
     let (tf, gamma) = (1.0, 2.75e-3);
     let tr = fly_detected(Some(0), tf, gamma, [0.0; 3], 10.0, None, true, 0.0);
-    let i = tr
-        .mode
-        .iter()
-        .position(|&m| m != FlightMode::Normal)
-        .expect("mode entered");
+    let i = tr.first_fault_mode();
     assert!(tr.t[i] - tf <= 0.05, "entered at {}", tr.t[i]);
     assert!(tr.mode[i..].iter().all(|&m| m == FlightMode::TwoRotorSpin));
     for (t, b) in tr.t.iter().zip(&tr.body) {

@@ -101,6 +101,31 @@ impl RotorGeometry {
     }
 }
 
+/// The matrix B of eq. (6) for the plus layout, typed in from the paper rather than derived
+/// from rotor positions (so it checks [`RotorGeometry::effectiveness_matrix`]):
+/// `[U1, U2, U3, U4]ᵀ = B·[ω1², …, ω4²]ᵀ`.
+pub fn paper_effectiveness_matrix(p: &VehicleParams) -> Matrix4<f64> {
+    let (kf, km, l) = (p.thrust_coefficient, p.drag_coefficient, p.arm_length);
+    Matrix4::new(
+        kf,
+        kf,
+        kf,
+        kf, //
+        0.0,
+        -l * kf,
+        0.0,
+        l * kf, //
+        l * kf,
+        0.0,
+        -l * kf,
+        0.0, //
+        -km,
+        km,
+        -km,
+        km,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,26 +134,7 @@ mod tests {
     fn default_layout_reproduces_eq6_exactly() {
         let p = VehicleParams::default();
         let b = RotorGeometry::from_params(&p).effectiveness_matrix(&p);
-        let (kf, km, l) = (p.thrust_coefficient, p.drag_coefficient, p.arm_length);
-        // Eq. (6) typed in from the paper, independent of the derivation above.
-        let eq6 = Matrix4::new(
-            kf,
-            kf,
-            kf,
-            kf, //
-            0.0,
-            -l * kf,
-            0.0,
-            l * kf, //
-            l * kf,
-            0.0,
-            -l * kf,
-            0.0, //
-            -km,
-            km,
-            -km,
-            km,
-        );
+        let eq6 = paper_effectiveness_matrix(&p);
         // Exact: the derivation multiplies the same two numbers (0·x terms vanish exactly).
         assert_eq!(b, eq6);
     }

@@ -14,9 +14,10 @@
 //! This is written from the equations, not from the controller's code, so the campaign's
 //! envelope is compared with an independent number.
 
-use nalgebra::{Matrix4, Vector4};
+use nalgebra::Vector4;
 use serde::{Deserialize, Serialize};
 
+use quadrotor_model::geometry::paper_effectiveness_matrix;
 use quadrotor_model::VehicleParams;
 
 /// Physical limits of single-rotor loss for one vehicle and scenario.
@@ -37,29 +38,6 @@ pub struct Limits {
     /// Whether the healthy rotors' needs stay within [0, Ω_max²] all along (else no loss at
     /// all can be tracked and the limits above are not reachable).
     pub healthy_rotors_feasible: bool,
-}
-
-/// The matrix B of eq. (6): [U1, U2, U3, U4] = B·[ω1², …, ω4²].
-fn mixer(p: &VehicleParams) -> Matrix4<f64> {
-    let (kf, km, l) = (p.thrust_coefficient, p.drag_coefficient, p.arm_length);
-    Matrix4::new(
-        kf,
-        kf,
-        kf,
-        kf, //
-        0.0,
-        -l * kf,
-        0.0,
-        l * kf, //
-        l * kf,
-        0.0,
-        -l * kf,
-        0.0, //
-        -km,
-        km,
-        -km,
-        km,
-    )
 }
 
 /// Spin of rotors 1..4 about body z (+1 counter-clockwise from above), eq. (6)'s yaw row.
@@ -88,7 +66,7 @@ pub fn required_effective_thrusts(p: &VehicleParams, r: &TrajectorySample) -> [f
         + cf * ct * psidd;
     let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
     let thrust = p.mass * (p.gravity + zdd) / (cf * ct);
-    let inv = mixer(p)
+    let inv = paper_effectiveness_matrix(p)
         .try_inverse()
         .expect("eq. (6) is invertible for l, K_f, K_m > 0");
     let mut f = [p.hover_speed_squared(); 4];
@@ -144,25 +122,6 @@ pub fn limits(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn mixer_matches_the_controllers_geometry() {
-        // Two derivations of eq. (6): typed from the paper here, derived from rotor positions
-        // and spins in quadrotor_model::geometry. Same products of the same numbers: 1e-15
-        // relative is rounding.
-        let p = VehicleParams::default();
-        let ours = mixer(&p);
-        let theirs = quadrotor_model::RotorGeometry::from_params(&p).effectiveness_matrix(&p);
-        for i in 0..4 {
-            for j in 0..4 {
-                let scale = ours[(i, j)].abs().max(1e-12);
-                assert!(
-                    (ours[(i, j)] - theirs[(i, j)]).abs() <= 1e-15 * scale,
-                    "{i},{j}"
-                );
-            }
-        }
-    }
 
     /// A 450-class frame (vehicles/f450.toml's figures): every parameter differs from Table 1's.
     fn f450() -> VehicleParams {

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use rapier_plant::campaign::{merge, sweep, Campaign, KindName, Shard};
 
 mod host_common;
-use host_common::{load_fmu as fmu, root as repo};
+use host_common::{assert_shards_merge_to_plain, load_fmu as fmu, root as repo};
 
 fn read(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
@@ -72,31 +72,8 @@ fn shards_and_merge_equal_the_plain_run(c: &Campaign, report: &str, tmp: &Path) 
     let s = sweep(c, &fmu, &plain, Some(2), None, false).unwrap();
     assert_eq!(s.runs, c.len());
     assert!(s.complete);
-    let dirs: Vec<PathBuf> = (1..=3)
-        .map(|k| {
-            let d = tmp.join(format!("shard{k}"));
-            let s = sweep(
-                c,
-                &fmu,
-                &d,
-                Some(1),
-                Some(Shard { index: k, count: 3 }),
-                false,
-            )
-            .unwrap();
-            assert!(!s.complete);
-            d
-        })
-        .collect();
-    let merged = tmp.join("merged");
-    assert_eq!(merge(&dirs, &merged).unwrap(), c.len());
-    for f in ["runs.csv", report, "campaign.json"] {
-        assert!(
-            read(&plain.join(f)) == read(&merged.join(f)),
-            "{f} of {} differs between the plain run and 3 shards merged",
-            c.name
-        );
-    }
+    let (runs, dirs) = assert_shards_merge_to_plain(c, &fmu, &plain, tmp, 3, report);
+    assert_eq!(runs, c.len());
     // One row per run and a header: the CSV reader (a second parser) agrees.
     let mut r = csv::Reader::from_path(plain.join("runs.csv")).unwrap();
     let header = r.headers().unwrap().clone();

@@ -4,10 +4,10 @@
 
 use std::path::Path;
 
-use rapier_plant::campaign::{for_each_row, merge, sweep, Campaign, Shard};
+use rapier_plant::campaign::{for_each_row, sweep, Campaign};
 
 mod host_common;
-use host_common::load_fmu as fmu;
+use host_common::{assert_shards_merge_to_plain, load_fmu as fmu};
 
 fn campaign(dir: &Path, draws: usize) -> Campaign {
     let base = cosim::paths::workspace_root().join("scenarios/paper-fault.toml");
@@ -72,29 +72,10 @@ fn draws_stay_in_their_ranges_and_shards_merge_exactly() {
         "{md}"
     );
 
-    let parts: Vec<_> = (1..=2)
-        .map(|k| {
-            let d = tmp.path().join(format!("shard{k}"));
-            sweep(
-                &c,
-                &fmu,
-                &d,
-                Some(1),
-                Some(Shard { index: k, count: 2 }),
-                false,
-            )
-            .unwrap();
-            d
-        })
-        .collect();
-    let merged = tmp.path().join("merged");
-    assert_eq!(merge(&parts, &merged).unwrap(), 10);
-    for f in ["runs.csv", "envelope.md", "campaign.json"] {
-        assert!(
-            std::fs::read(whole.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
-            "{f} differs between the whole campaign and its merged shards"
-        );
-    }
+    assert_eq!(
+        assert_shards_merge_to_plain(&c, &fmu, &whole, tmp.path(), 2, "envelope.md").0,
+        10
+    );
 }
 
 #[test]

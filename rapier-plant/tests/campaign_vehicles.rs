@@ -8,15 +8,13 @@ use std::path::{Path, PathBuf};
 
 use rapier_plant::campaign::manifest::Details;
 use rapier_plant::campaign::vehicles::Profile;
-use rapier_plant::campaign::{
-    merge, read_rows, sweep, Campaign, Manifest, Shard, CSV_HEADER_VEHICLES,
-};
+use rapier_plant::campaign::{read_rows, sweep, Campaign, Manifest, CSV_HEADER_VEHICLES};
 
 use cosim::scenario::Scenario;
 use quadrotor_plant::envelope;
 
 mod host_common;
-use host_common::{load_fmu, root as repo};
+use host_common::{assert_shards_merge_to_plain, load_fmu, root as repo};
 
 const DURATION: f64 = 1.5;
 
@@ -117,29 +115,10 @@ fn a_tiny_vehicle_campaign_runs_and_reports_the_limits_of_each_vehicle() {
 
     // Two shards merged give the same bytes (the vehicle columns' header included).
     let fmu = load_fmu();
-    let dirs: Vec<PathBuf> = (1..=2)
-        .map(|k| {
-            let d = tmp.path().join(format!("shard{k}"));
-            sweep(
-                &c,
-                &fmu,
-                &d,
-                Some(1),
-                Some(Shard { index: k, count: 2 }),
-                false,
-            )
-            .unwrap();
-            d
-        })
-        .collect();
-    let merged = tmp.path().join("merged");
-    assert_eq!(merge(&dirs, &merged).unwrap(), 8);
-    for f in ["runs.csv", "envelope.md", "campaign.json"] {
-        assert!(
-            std::fs::read(out.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
-            "{f} differs between the plain run and 2 shards merged"
-        );
-    }
+    assert_eq!(
+        assert_shards_merge_to_plain(&c, &fmu, &out, tmp.path(), 2, "envelope.md").0,
+        8
+    );
     for (i, v) in variants.iter().enumerate() {
         let file = ["ar-drone-2.toml", "f450.toml"][i / 2];
         let f = if v.profile == Profile::Realistic {

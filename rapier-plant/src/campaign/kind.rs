@@ -84,21 +84,11 @@ impl Record {
     /// The record of a serialisable row whose run ended with `outcome` and `passed`.
     fn of_row<R: Serialize>(row: &R, outcome: &str, passed: bool) -> Record {
         Record {
-            line: record_of(row),
+            line: super::rows::record(row),
             survived: outcome == "completed",
             passed,
         }
     }
-}
-
-/// A record of a serialisable row (shortest round-trip numbers, quoting as needed).
-fn record_of<R: Serialize>(row: &R) -> String {
-    let mut w = csv::WriterBuilder::new()
-        .has_headers(false)
-        .from_writer(Vec::new());
-    // Plain numbers, strings and options always serialise into memory.
-    w.serialize(row).expect("a campaign row serialises");
-    String::from_utf8(w.into_inner().expect("in-memory writer")).expect("UTF-8 CSV")
 }
 
 impl Campaign {

@@ -116,12 +116,14 @@ pub const CSV_HEADER: &str = "run,rotor,loss_pct,kind,fault_time,allocation,mass
 /// The CSV header of a vehicle sweep's `runs.csv`: [`CSV_HEADER`] and [`VEHICLE_COLUMNS`].
 pub const CSV_HEADER_VEHICLES: &str = "run,rotor,loss_pct,kind,fault_time,allocation,mass_scale,inertia_scale,noise,gains,motor_tau,seed,outcome,crash_time,reason,tracking_kept,peak_z,peak_phi,peak_theta,peak_psi,rms_z,rms_phi,rms_theta,rms_psi,settling_z,settling_phi,settling_theta,settling_psi,saturated_time,max_rotor_speed,simulated_time,vehicle,motor_tau_scale,profile,peak_all_z,peak_all_phi,peak_all_theta,peak_all_psi";
 
-fn record<R: Serialize>(row: &R) -> String {
+/// A CSV record of a serialisable row (shortest round-trip numbers, quoting as needed), with
+/// its line end.
+pub(super) fn record<R: Serialize>(row: &R) -> String {
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
-    // Serialising plain numbers, strings and options cannot fail.
-    w.serialize(row).expect("a run row serialises");
+    // Plain numbers, strings and options always serialise into memory.
+    w.serialize(row).expect("a campaign row serialises");
     String::from_utf8(w.into_inner().expect("in-memory writer")).expect("UTF-8 CSV")
 }
 

@@ -59,3 +59,44 @@ pub fn run(fmu: &Fmu, scenario: &Scenario, kind: PlantKind) -> (RunRecord, RunMe
     let m = metrics::measure(scenario, kind.name(), &record);
     (record, m)
 }
+
+/// Runs `campaign` as `count` shards below `tmp` (one thread each), merges them, and asserts
+/// that `runs.csv`, `report` and `campaign.json` of the merge equal those of the plain run in
+/// `plain` byte for byte, and that no shard alone was complete. Returns the merged run count and
+/// the shards' folders.
+pub fn assert_shards_merge_to_plain(
+    campaign: &rapier_plant::campaign::Campaign,
+    fmu: &Fmu,
+    plain: &std::path::Path,
+    tmp: &std::path::Path,
+    count: usize,
+    report: &str,
+) -> (usize, Vec<PathBuf>) {
+    use rapier_plant::campaign::{merge, sweep, Shard};
+    let dirs: Vec<PathBuf> = (1..=count)
+        .map(|index| {
+            let d = tmp.join(format!("shard{index}"));
+            let s = sweep(
+                campaign,
+                fmu,
+                &d,
+                Some(1),
+                Some(Shard { index, count }),
+                false,
+            )
+            .unwrap();
+            assert!(!s.complete, "shard {index}/{count} alone complete");
+            d
+        })
+        .collect();
+    let merged = tmp.join("merged");
+    let runs = merge(&dirs, &merged).unwrap();
+    for f in ["runs.csv", report, "campaign.json"] {
+        assert!(
+            std::fs::read(plain.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
+            "{f} of {} differs between the plain run and {count} shards merged",
+            campaign.name
+        );
+    }
+    (runs, dirs)
+}

@@ -85,6 +85,23 @@ pub(super) fn all_pass_up_to(rows: &[&RunRow], ok: impl Fn(&RunRow) -> bool) -> 
     best
 }
 
+/// The table of why runs ended early (first 80 characters of the reason, with its count), so a
+/// crash wave is not mistaken for a tracking problem; nothing when every run survived.
+pub(super) fn early_end_reasons(md: &mut String, rows: &[RunRow]) {
+    let mut reasons: BTreeMap<String, usize> = BTreeMap::new();
+    for r in rows.iter().filter(|r| !r.survived()) {
+        let short: String = r.reason.chars().take(80).collect();
+        *reasons.entry(short).or_default() += 1;
+    }
+    if !reasons.is_empty() {
+        md.push_str("Runs that ended early, by reason:\n\n| reason | runs |\n| --- | --- |\n");
+        for (reason, n) in reasons {
+            md.push_str(&format!("| {} | {n} |\n", reason.replace('|', "\\|")));
+        }
+        md.push('\n');
+    }
+}
+
 /// With the motor time constant swept: per time constant, fault kind and allocation, the
 /// largest loss that every variant (rotor, mismatch, noise, ...) survives and keeps tracking.
 fn motor_summary(md: &mut String, rows: &[RunRow]) {
@@ -257,19 +274,7 @@ pub fn report(m: &Manifest, d: &SweepDetails, rows: &[RunRow]) -> String {
         md.push('\n');
     }
 
-    // Why runs failed, so a crash wave is not mistaken for a tracking problem.
-    let mut reasons: BTreeMap<String, usize> = BTreeMap::new();
-    for r in rows.iter().filter(|r| !r.survived()) {
-        let short: String = r.reason.chars().take(80).collect();
-        *reasons.entry(short).or_default() += 1;
-    }
-    if !reasons.is_empty() {
-        md.push_str("Runs that ended early, by reason:\n\n| reason | runs |\n| --- | --- |\n");
-        for (reason, n) in reasons {
-            md.push_str(&format!("| {} | {n} |\n", reason.replace('|', "\\|")));
-        }
-        md.push('\n');
-    }
+    early_end_reasons(&mut md, rows);
     md.push_str(&format!(
         "Per-run figures (peak and RMS error per channel after the transient, settling, time \
          saturated, largest rotor speed) are in `runs.csv`; heat maps `heatmap-*.png` show, per \

@@ -2,8 +2,6 @@
 //! physical limits (computed by [`quadrotor_plant::envelope`] for the true vehicle) next to the
 //! largest losses at which the runs track and survive.
 
-use std::collections::BTreeMap;
-
 use super::super::spec::SweepDetails;
 use super::super::vehicles::VehicleVariant;
 use super::super::{Manifest, RunRow};
@@ -185,18 +183,7 @@ pub(super) fn report(m: &Manifest, d: &SweepDetails, rows: &[RunRow]) -> String 
     );
     md.push_str(&per_rotor);
     md.push('\n');
-    let mut reasons: BTreeMap<String, usize> = BTreeMap::new();
-    for r in rows.iter().filter(|r| !r.survived()) {
-        let short: String = r.reason.chars().take(80).collect();
-        *reasons.entry(short).or_default() += 1;
-    }
-    if !reasons.is_empty() {
-        md.push_str("Runs that ended early, by reason:\n\n| reason | runs |\n| --- | --- |\n");
-        for (reason, n) in reasons {
-            md.push_str(&format!("| {} | {n} |\n", reason.replace('|', "\\|")));
-        }
-        md.push('\n');
-    }
+    super::early_end_reasons(&mut md, rows);
     md.push_str(&format!(
         "Per-run figures (peak |error| after the transient and over the whole run, RMS, \
          settling, time saturated, largest rotor speed; channels {}) are in `runs.csv`.\n",
