@@ -863,18 +863,11 @@ mod compensation_tests {
     /// at T_c = 6 ms, yaw mode shaped.
     fn f450() -> FlightController {
         let mut c = ControllerConfig {
-            params: VehicleParams {
-                mass: 1.2,
-                arm_length: 0.225,
-                rotor_inertia: 6e-5,
-                inertia_x: 0.0122,
-                inertia_y: 0.0122,
-                inertia_z: 0.0224,
-                thrust_coefficient: 8.2e-6,
-                drag_coefficient: 1.34e-7,
-                omega_max: 1200.0,
-                gravity: 9.81,
-            },
+            params: quadrotor_model::VehicleFile::load(
+                &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../vehicles/f450.toml"),
+            )
+            .unwrap_or_else(|e| panic!("{e}"))
+            .vehicle(),
             ..ControllerConfig::default()
         };
         c.estimator.motor_time_constant = 0.04;

@@ -123,20 +123,13 @@ pub fn limits(
 mod tests {
     use super::*;
 
-    /// A 450-class frame (vehicles/f450.toml's figures): every parameter differs from Table 1's.
+    /// A 450-class frame, read from the shipped `vehicles/f450.toml`: every parameter differs
+    /// from Table 1's.
     fn f450() -> VehicleParams {
-        VehicleParams {
-            mass: 1.2,
-            arm_length: 0.225,
-            rotor_inertia: 6.0e-5,
-            inertia_x: 0.0122,
-            inertia_y: 0.0122,
-            inertia_z: 0.0224,
-            thrust_coefficient: 8.2e-6,
-            drag_coefficient: 1.34e-7,
-            omega_max: 1200.0,
-            gravity: 9.81,
-        }
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../vehicles/f450.toml");
+        quadrotor_model::VehicleFile::load(&file)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .vehicle()
     }
 
     /// B⁻¹·U of eq. (6) solved by hand: the four rows' sums and differences give

@@ -1,11 +1,11 @@
-//! What the total-loss and detection kinds share: the header their files start with, errors
+//! What the campaign kinds share: the header the total-loss and detection files start with, errors
 //! naming the file and the field, the base scenario resolved against the file, the checks of
-//! sweep values, the definition's fingerprint, and one run streamed through a meter.
+//! sweep values, the definition's fingerprint, and one run streamed through a meter (with
+//! panics caught).
 
 use std::fmt::Display;
 use std::path::Path;
 
-use super::spec::fnv1a;
 use super::CampaignError;
 use cosim::scenario::Scenario;
 use cosim::{Outcome, Sample};
@@ -104,7 +104,8 @@ pub(crate) struct SweepCheck<'a, F: Fn(&str, String) -> CampaignError> {
 
 impl<F: Fn(&str, String) -> CampaignError> SweepCheck<'_, F> {
     /// Refuses the first of `values` that `ok` does not allow, as `<value><allowed>`
-    /// (`allowed` holds the unit and range, e.g. `" s: allowed [0, 1] s"`).
+    /// (`allowed` holds the unit and range, e.g. `" s: allowed [0, 1] s"`), naming the field
+    /// `sweep.<name>`.
     pub(crate) fn each<T: Copy + Display>(
         &self,
         name: &str,
@@ -112,14 +113,42 @@ impl<F: Fn(&str, String) -> CampaignError> SweepCheck<'_, F> {
         ok: impl Fn(T) -> bool,
         allowed: &str,
     ) -> Result<(), CampaignError> {
-        match values.iter().find(|&&v| !ok(v)) {
-            Some(v) => Err((self.bad)(
-                &format!("sweep.{name}"),
-                format!("{v}{allowed}"),
-            )),
+        self.first_refused(values, ok, allowed, |_| format!("sweep.{name}"))
+    }
+
+    /// As [`Self::each`], naming the element: `sweep.<name>[<index>]`.
+    pub(crate) fn each_indexed<T: Copy + Display>(
+        &self,
+        name: &str,
+        values: &[T],
+        ok: impl Fn(T) -> bool,
+        allowed: &str,
+    ) -> Result<(), CampaignError> {
+        self.first_refused(values, ok, allowed, |i| format!("sweep.{name}[{i}]"))
+    }
+
+    fn first_refused<T: Copy + Display>(
+        &self,
+        values: &[T],
+        ok: impl Fn(T) -> bool,
+        allowed: &str,
+        field: impl Fn(usize) -> String,
+    ) -> Result<(), CampaignError> {
+        match values.iter().position(|&v| !ok(v)) {
+            Some(i) => Err((self.bad)(&field(i), format!("{}{allowed}", values[i]))),
             None => Ok(()),
         }
     }
+}
+
+/// FNV-1a, 64 bit: a stable fingerprint (not a security measure).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
 }
 
 /// The fingerprint of a campaign's resolved definition, to check shards belong together.
@@ -142,6 +171,11 @@ impl Saturation {
         self.saturated += s.outputs.saturated as usize;
     }
 
+    /// The number of saturated steps.
+    pub(crate) fn saturated_steps(&self) -> usize {
+        self.saturated
+    }
+
     /// Saturated steps over all steps (0 before any step).
     pub(crate) fn fraction(&self) -> f64 {
         self.saturated as f64 / self.steps.max(1) as f64
@@ -157,7 +191,7 @@ pub(crate) fn streamed_outcome(
     sc: &Scenario,
     on_sample: &mut dyn FnMut(&Sample),
 ) -> String {
-    let end = super::run::guarded(|| {
+    let end = guarded(|| {
         let mut plant = quadrotor_plant::build_plant(kind, &sc.file.plant, &sc.file.initial_state)
             .map_err(|e| e.to_string())?;
         cosim::run_streaming(fmu, plant.as_mut(), sc, None, None, on_sample)
@@ -169,5 +203,21 @@ pub(crate) fn streamed_outcome(
             Outcome::Crashed { time, reason } => format!("crashed at {time:.3} s: {reason}"),
         },
         Err(e) => format!("error: {e}"),
+    }
+}
+
+/// Runs `f`, turning a panic into an error carrying its message, so one run that panics
+/// becomes that run's row and the campaign goes on.
+pub(crate) fn guarded<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(panic) => Err(format!(
+            "panic: {}",
+            panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("(no message)")
+        )),
     }
 }

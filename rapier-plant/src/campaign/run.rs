@@ -1,5 +1,6 @@
 //! One run of the campaign, measured while it streams.
 
+use super::common::{guarded, Saturation};
 use super::rows::{RunOutcome, RunRow};
 use super::spec::{FaultSweep, RunParams};
 use super::vehicles::VehicleColumns;
@@ -19,7 +20,7 @@ struct Meter {
     peak_all: [f64; 4],
     last_outside: [Option<f64>; 4],
     outside_now: [bool; 4],
-    saturated_steps: usize,
+    saturation: Saturation,
     max_speed: f64,
     last_t: f64,
 }
@@ -37,7 +38,7 @@ impl Meter {
             peak_all: [0.0; 4],
             last_outside: [None; 4],
             outside_now: [false; 4],
-            saturated_steps: 0,
+            saturation: Saturation::default(),
             max_speed: 0.0,
             last_t: -1.0,
         }
@@ -68,9 +69,7 @@ impl Meter {
         if in_window {
             self.count += 1;
         }
-        if s.outputs.saturated {
-            self.saturated_steps += 1;
-        }
+        self.saturation.add(s);
         for w in s.state.rotor_speeds {
             self.max_speed = self.max_speed.max(w);
         }
@@ -153,7 +152,7 @@ pub fn run_one(campaign: &FaultSweep, fmu: &Fmu, p: &RunParams) -> RunRow {
         0.0
     };
     row.simulated_time = simulated;
-    row.saturated_time = meter.saturated_steps as f64 * h;
+    row.saturated_time = meter.saturation.saturated_steps() as f64 * h;
     row.max_rotor_speed = meter.max_speed;
     if let Some(v) = p.vehicle.and_then(|i| campaign.vehicle_variant(i)) {
         let ran = meter.last_t >= 0.0;
@@ -203,20 +202,4 @@ pub fn run_one(campaign: &FaultSweep, fmu: &Fmu, p: &RunParams) -> RunRow {
         }
     }
     row
-}
-
-/// Runs `f`, turning a panic into an error carrying its message, so one run that panics
-/// becomes that run's row and the campaign goes on.
-pub(crate) fn guarded<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(panic) => Err(format!(
-            "panic: {}",
-            panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("(no message)")
-        )),
-    }
 }

@@ -6,6 +6,9 @@ use std::path::{Path, PathBuf};
 use fmi_schema::fmi2::Causality;
 use serde::{Deserialize, Serialize};
 
+use super::common::{
+    field_errors, fingerprint, load_base, require_values, resolve_plant, SweepCheck,
+};
 use super::vehicles::{Profile, VehicleAxes, VehicleDetails, VehicleFields, VehicleVariant};
 use super::{err, CampaignError};
 use cosim::contract::{Allocation, StartValue};
@@ -268,16 +271,6 @@ impl IndexDigits {
     }
 }
 
-/// FNV-1a, 64 bit: a stable fingerprint (not a security measure).
-pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
 /// SplitMix64: well-spread seeds from (campaign seed, run index).
 fn run_seed(seed: u64, index: usize) -> u64 {
     let mut z = seed ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
@@ -293,24 +286,15 @@ impl FaultSweep {
         path: &Path,
         plant_override: Option<PlantKind>,
     ) -> Result<FaultSweep, CampaignError> {
-        let where_ = path.display().to_string();
-        let bad =
-            |field: &str, msg: String| CampaignError(format!("{where_}: field `{field}`: {msg}"));
-        let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
-        let mut base = Scenario::load(&base_path).map_err(|e| bad("base", e.to_string()))?;
+        let bad = field_errors(path);
+        let mut base = load_base(path, &file.base, &bad)?;
         if let Some(d) = file.duration {
             // The step is the base scenario's: whatever is wrong, the campaign's duration is.
             base.steps = step_count(d, base.file.step).map_err(|(_, m)| bad("duration", m))?;
             base.file.duration = d;
         }
         let duration = base.file.duration;
-        let plant = match (plant_override, &file.plant) {
-            (Some(k), _) => k,
-            (None, Some(name)) => name
-                .parse::<PlantKind>()
-                .map_err(|e| bad("plant", e.to_string()))?,
-            (None, None) => PlantKind::Ode,
-        };
+        let plant = resolve_plant(plant_override, file.plant.as_deref(), &bad)?;
         if !(file.transient.is_finite() && file.transient >= 0.0 && file.transient < duration) {
             return Err(bad(
                 "transient",
@@ -318,40 +302,32 @@ impl FaultSweep {
             ));
         }
         let s = &file.sweep;
-        let nonempty = |name: &str, len: usize| {
-            if len == 0 {
-                Err(bad(
-                    &format!("sweep.{name}"),
-                    "is empty: give at least one value".into(),
-                ))
-            } else {
-                Ok(())
-            }
-        };
-        nonempty("rotors", s.rotors.len())?;
-        nonempty("kinds", s.kinds.len())?;
-        nonempty("fault_times", s.fault_times.len())?;
-        nonempty("allocation", s.allocation.len())?;
-        nonempty("mass_scale", s.mass_scale.len())?;
-        nonempty("inertia_scale", s.inertia_scale.len())?;
-        for (i, &r) in s.rotors.iter().enumerate() {
-            if !(1..=4).contains(&r) {
-                return Err(bad(
-                    &format!("sweep.rotors[{i}]"),
-                    format!("{r}: allowed 1..=4"),
-                ));
-            }
-        }
+        require_values(
+            &[
+                ("rotors", s.rotors.len()),
+                ("kinds", s.kinds.len()),
+                ("fault_times", s.fault_times.len()),
+                ("allocation", s.allocation.len()),
+                ("mass_scale", s.mass_scale.len()),
+                ("inertia_scale", s.inertia_scale.len()),
+            ],
+            &bad,
+        )?;
+        let check = SweepCheck { bad: &bad };
+        check.each_indexed(
+            "rotors",
+            &s.rotors,
+            |r| (1..=4).contains(&r),
+            ": allowed 1..=4",
+        )?;
         let levels = s.loss_percent.values()?;
-        nonempty("loss_percent", levels.len())?;
-        for (i, &l) in levels.iter().enumerate() {
-            if !(l.is_finite() && (0.0..=100.0 + 1e-9).contains(&l)) {
-                return Err(bad(
-                    &format!("sweep.loss_percent[{i}]"),
-                    format!("{l} %: allowed [0, 100] %"),
-                ));
-            }
-        }
+        require_values(&[("loss_percent", levels.len())], &bad)?;
+        check.each_indexed(
+            "loss_percent",
+            &levels,
+            |l| l.is_finite() && (0.0..=100.0 + 1e-9).contains(&l),
+            " %: allowed [0, 100] %",
+        )?;
         for (i, k) in s.kinds.iter().enumerate() {
             if !k.uses_level() {
                 return Err(bad(
@@ -360,34 +336,28 @@ impl FaultSweep {
                 ));
             }
         }
-        for (i, &t) in s.fault_times.iter().enumerate() {
-            if !(t.is_finite() && t >= 0.0 && t <= duration) {
-                return Err(bad(
-                    &format!("sweep.fault_times[{i}]"),
-                    format!("{t} s: allowed [0, duration = {duration}] s"),
-                ));
-            }
-        }
-        for (i, &a) in s.allocation.iter().enumerate() {
-            if Allocation::from_code(a, "").is_err() {
-                return Err(bad(
-                    &format!("sweep.allocation[{i}]"),
-                    format!("{a}: allowed 0, 1, 2"),
-                ));
-            }
-        }
+        check.each_indexed(
+            "fault_times",
+            &s.fault_times,
+            |t| t.is_finite() && t >= 0.0 && t <= duration,
+            &format!(" s: allowed [0, duration = {duration}] s"),
+        )?;
+        check.each_indexed(
+            "allocation",
+            &s.allocation,
+            |a| Allocation::from_code(a, "").is_ok(),
+            ": allowed 0, 1, 2",
+        )?;
         for (name, list) in [
             ("mass_scale", &s.mass_scale),
             ("inertia_scale", &s.inertia_scale),
         ] {
-            for (i, &v) in list.iter().enumerate() {
-                if !(v.is_finite() && v > 0.0 && v <= 100.0) {
-                    return Err(bad(
-                        &format!("sweep.{name}[{i}]"),
-                        format!("{v}: allowed (0, 100]"),
-                    ));
-                }
-            }
+            check.each_indexed(
+                name,
+                list,
+                |v| v.is_finite() && v > 0.0 && v <= 100.0,
+                ": allowed (0, 100]",
+            )?;
         }
         if let Some(mc) = &s.monte_carlo {
             if !(1..=10_000_000).contains(&mc.draws) {
@@ -410,14 +380,12 @@ impl FaultSweep {
                 }
             }
         }
-        for (i, &t) in s.motor_time_constant.iter().enumerate() {
-            if !(t.is_finite() && (0.0..=10.0).contains(&t)) {
-                return Err(bad(
-                    &format!("sweep.motor_time_constant[{i}]"),
-                    format!("{t} s: allowed [0, 10] s (0 = ideal motors)"),
-                ));
-            }
-        }
+        check.each_indexed(
+            "motor_time_constant",
+            &s.motor_time_constant,
+            |t| t.is_finite() && (0.0..=10.0).contains(&t),
+            " s: allowed [0, 10] s (0 = ideal motors)",
+        )?;
         let motors: Vec<Option<f64>> = if s.motor_time_constant.is_empty() {
             vec![None]
         } else {
@@ -504,7 +472,7 @@ impl FaultSweep {
                 v.scenarios.iter().map(|s| &s.file).collect();
             definition["vehicles"] = serde_json::json!(files);
         }
-        let hash = format!("{:016x}", fnv1a(definition.to_string().as_bytes()));
+        let hash = fingerprint(&definition);
         Ok(FaultSweep {
             name,
             file,
