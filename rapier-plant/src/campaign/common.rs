@@ -82,6 +82,18 @@ pub(crate) fn resolve_plant(
     }
 }
 
+/// [`require_values`] of the fields of sweep `$sweep` listed, each named as it is spelt:
+/// `require_fields!(s, &bad; rotors, fault_times)`.
+macro_rules! require_fields {
+    ($sweep:expr, $bad:expr; $($field:ident),+ $(,)?) => {
+        $crate::campaign::common::require_values(
+            &[$((stringify!($field), $sweep.$field.len())),+],
+            $bad,
+        )
+    };
+}
+pub(crate) use require_fields;
+
 /// Refuses the first sweep dimension of `(name, length)` without a value.
 pub(crate) fn require_values(
     dimensions: &[(&str, usize)],
@@ -100,12 +112,14 @@ pub(crate) fn require_values(
 pub(crate) struct SweepCheck<'a, F: Fn(&str, String) -> CampaignError> {
     /// The file's error maker ([`field_errors`]).
     pub bad: &'a F,
+    /// Whether an error names the element (`sweep.<name>[<index>]`), not only the field.
+    pub indexed: bool,
 }
 
 impl<F: Fn(&str, String) -> CampaignError> SweepCheck<'_, F> {
     /// Refuses the first of `values` that `ok` does not allow, as `<value><allowed>`
     /// (`allowed` holds the unit and range, e.g. `" s: allowed [0, 1] s"`), naming the field
-    /// `sweep.<name>`.
+    /// `sweep.<name>`, or with [`Self::indexed`] the element, `sweep.<name>[<index>]`.
     pub(crate) fn each<T: Copy + Display>(
         &self,
         name: &str,
@@ -113,29 +127,15 @@ impl<F: Fn(&str, String) -> CampaignError> SweepCheck<'_, F> {
         ok: impl Fn(T) -> bool,
         allowed: &str,
     ) -> Result<(), CampaignError> {
-        self.first_refused(values, ok, allowed, |_| format!("sweep.{name}"))
-    }
-
-    /// As [`Self::each`], naming the element: `sweep.<name>[<index>]`.
-    pub(crate) fn each_indexed<T: Copy + Display>(
-        &self,
-        name: &str,
-        values: &[T],
-        ok: impl Fn(T) -> bool,
-        allowed: &str,
-    ) -> Result<(), CampaignError> {
-        self.first_refused(values, ok, allowed, |i| format!("sweep.{name}[{i}]"))
-    }
-
-    fn first_refused<T: Copy + Display>(
-        &self,
-        values: &[T],
-        ok: impl Fn(T) -> bool,
-        allowed: &str,
-        field: impl Fn(usize) -> String,
-    ) -> Result<(), CampaignError> {
         match values.iter().position(|&v| !ok(v)) {
-            Some(i) => Err((self.bad)(&field(i), format!("{}{allowed}", values[i]))),
+            Some(i) => {
+                let field = if self.indexed {
+                    format!("sweep.{name}[{i}]")
+                } else {
+                    format!("sweep.{name}")
+                };
+                Err((self.bad)(&field, format!("{}{allowed}", values[i])))
+            }
             None => Ok(()),
         }
     }

@@ -31,7 +31,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::common::{campaign_file, field_errors, fingerprint, schema, SweepCheck};
-use super::common::{load_base, require_values, resolve_plant, streamed_outcome, Saturation};
+use super::common::{load_base, require_fields, resolve_plant, streamed_outcome, Saturation};
 use super::CampaignError;
 use cosim::contract::StartValue;
 use cosim::scenario::Scenario;
@@ -185,16 +185,11 @@ impl Detection {
         let base = load_base(path, &file.base, &bad)?;
         let plant = resolve_plant(plant_override, file.plant.as_deref(), &bad)?;
         let s = &file.sweep;
-        require_values(
-            &[
-                ("rotors", s.rotors.len()),
-                ("loss_percent", s.loss_percent.len()),
-                ("motor_time_constant", s.motor_time_constant.len()),
-                ("mismatch", s.mismatch.len()),
-            ],
-            &bad,
-        )?;
-        let check = SweepCheck { bad: &bad };
+        require_fields!(s, &bad; rotors, loss_percent, motor_time_constant, mismatch)?;
+        let check = SweepCheck {
+            bad: &bad,
+            indexed: false,
+        };
         let rotor_ok = |r: usize| (1..=4).contains(&r);
         check.each("rotors", &s.rotors, rotor_ok, ": allowed 1..=4")?;
         let loss_ok = |l: f64| l > 0.0 && l <= 100.0;

@@ -7,7 +7,7 @@ use fmi_schema::fmi2::Causality;
 use serde::{Deserialize, Serialize};
 
 use super::common::{
-    field_errors, fingerprint, load_base, require_values, resolve_plant, SweepCheck,
+    field_errors, fingerprint, load_base, require_fields, require_values, resolve_plant, SweepCheck,
 };
 use super::vehicles::{Profile, VehicleAxes, VehicleDetails, VehicleFields, VehicleVariant};
 use super::{err, CampaignError};
@@ -302,19 +302,12 @@ impl FaultSweep {
             ));
         }
         let s = &file.sweep;
-        require_values(
-            &[
-                ("rotors", s.rotors.len()),
-                ("kinds", s.kinds.len()),
-                ("fault_times", s.fault_times.len()),
-                ("allocation", s.allocation.len()),
-                ("mass_scale", s.mass_scale.len()),
-                ("inertia_scale", s.inertia_scale.len()),
-            ],
-            &bad,
-        )?;
-        let check = SweepCheck { bad: &bad };
-        check.each_indexed(
+        require_fields!(s, &bad; rotors, kinds, fault_times, allocation, mass_scale, inertia_scale)?;
+        let check = SweepCheck {
+            bad: &bad,
+            indexed: true,
+        };
+        check.each(
             "rotors",
             &s.rotors,
             |r| (1..=4).contains(&r),
@@ -322,7 +315,7 @@ impl FaultSweep {
         )?;
         let levels = s.loss_percent.values()?;
         require_values(&[("loss_percent", levels.len())], &bad)?;
-        check.each_indexed(
+        check.each(
             "loss_percent",
             &levels,
             |l| l.is_finite() && (0.0..=100.0 + 1e-9).contains(&l),
@@ -336,13 +329,13 @@ impl FaultSweep {
                 ));
             }
         }
-        check.each_indexed(
+        check.each(
             "fault_times",
             &s.fault_times,
             |t| t.is_finite() && t >= 0.0 && t <= duration,
             &format!(" s: allowed [0, duration = {duration}] s"),
         )?;
-        check.each_indexed(
+        check.each(
             "allocation",
             &s.allocation,
             |a| Allocation::from_code(a, "").is_ok(),
@@ -352,7 +345,7 @@ impl FaultSweep {
             ("mass_scale", &s.mass_scale),
             ("inertia_scale", &s.inertia_scale),
         ] {
-            check.each_indexed(
+            check.each(
                 name,
                 list,
                 |v| v.is_finite() && v > 0.0 && v <= 100.0,
@@ -380,7 +373,7 @@ impl FaultSweep {
                 }
             }
         }
-        check.each_indexed(
+        check.each(
             "motor_time_constant",
             &s.motor_time_constant,
             |t| t.is_finite() && (0.0..=10.0).contains(&t),

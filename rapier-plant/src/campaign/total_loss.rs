@@ -28,7 +28,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::common::{campaign_file, field_errors, fingerprint, schema, SweepCheck};
-use super::common::{load_base, require_values, streamed_outcome, Saturation};
+use super::common::{load_base, require_fields, streamed_outcome, Saturation};
 use super::spec::IndexDigits;
 use super::CampaignError;
 use cosim::contract::StartValue;
@@ -219,17 +219,8 @@ impl TotalLoss {
             file.sweep.plants = vec![p];
         }
         let s = &file.sweep;
-        require_values(
-            &[
-                ("rotors", s.rotors.len()),
-                ("fault_times", s.fault_times.len()),
-                ("motor_time_constant", s.motor_time_constant.len()),
-                ("yaw_damping", s.yaw_damping.len()),
-                ("outer_loop", s.outer_loop.len()),
-                ("plants", s.plants.len()),
-            ],
-            &bad,
-        )?;
+        require_fields!(s, &bad;
+            rotors, fault_times, motor_time_constant, yaw_damping, outer_loop, plants)?;
         if s.detection_delay.is_empty() && !s.speed_detection {
             return Err(bad(
                 "sweep.detection_delay",
@@ -237,7 +228,10 @@ impl TotalLoss {
                     .into(),
             ));
         }
-        let check = SweepCheck { bad: &bad };
+        let check = SweepCheck {
+            bad: &bad,
+            indexed: false,
+        };
         let rotor_ok = |r: usize| (1..=4).contains(&r) || r == 13 || r == 24;
         let rotor_allowed = ": allowed 1..=4, or 13 / 24 (an opposing pair)";
         check.each("rotors", &s.rotors, rotor_ok, rotor_allowed)?;
