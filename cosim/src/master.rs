@@ -79,6 +79,15 @@ pub enum CosimError {
 /// Called after every communication step with the number of steps done.
 pub type Progress<'a> = &'a dyn Fn(usize);
 
+/// What a run reports while it goes (the default: nothing).
+#[derive(Clone, Copy, Default)]
+pub struct Watch<'a> {
+    /// FMU messages at this level or worse are echoed to stderr (`None`: FMU logging off).
+    pub echo_from: Option<ffi::Fmi2Status>,
+    /// Called after every communication step.
+    pub progress: Option<Progress<'a>>,
+}
+
 fn state_is_finite(s: &PlantState) -> bool {
     // Once per step, so without a branch per value and without a chain of dependent float
     // operations: each value's exponent bits tested on their own (all ones is ±inf or NaN),
@@ -117,18 +126,15 @@ fn inputs_from(
 }
 
 /// Runs `scenario` with `fmu` as the controller around `plant` (already built at the
-/// scenario's initial state). FMU messages at `echo_from` or worse are echoed to stderr.
+/// scenario's initial state), reporting as `watch` asks.
 pub fn run(
     fmu: &Fmu,
     plant: &mut dyn Plant,
     scenario: &Scenario,
-    echo_from: Option<ffi::Fmi2Status>,
-    progress: Option<Progress<'_>>,
+    watch: Watch<'_>,
 ) -> Result<RunRecord, CosimError> {
     let mut samples = Vec::with_capacity(scenario.steps);
-    let end = run_streaming(fmu, plant, scenario, echo_from, progress, &mut |s| {
-        samples.push(*s)
-    })?;
+    let end = run_streaming(fmu, plant, scenario, watch, &mut |s| samples.push(*s))?;
     Ok(RunRecord {
         samples,
         outcome: end.outcome,
@@ -151,10 +157,13 @@ pub fn run_streaming(
     fmu: &Fmu,
     plant: &mut dyn Plant,
     scenario: &Scenario,
-    echo_from: Option<ffi::Fmi2Status>,
-    progress: Option<Progress<'_>>,
+    watch: Watch<'_>,
     on_sample: &mut dyn FnMut(&Sample),
 ) -> Result<RunEnd, CosimError> {
+    let Watch {
+        echo_from,
+        progress,
+    } = watch;
     let ports = ControllerPorts::connect(fmu.info())?;
     let mut optional = OptionalPorts::connect(fmu.info());
     if !matches!(

@@ -74,7 +74,8 @@ fn closed_loop(c: &mut Criterion) {
         g.bench_function(BenchmarkId::from_parameter(kind.name()), |b| {
             b.iter(|| {
                 let mut plant = build_plant(kind, &sc.file.plant, &sc.file.initial_state).unwrap();
-                let record = cosim::run(&fmu, plant.as_mut(), &sc, None, None).unwrap();
+                let record =
+                    cosim::run(&fmu, plant.as_mut(), &sc, cosim::Watch::default()).unwrap();
                 assert_eq!(record.outcome, cosim::Outcome::Completed);
                 black_box(record.samples.len())
             })

@@ -201,7 +201,8 @@ fn closed_loop(fmu: &Fmu, sc: &Scenario, kind: PlantKind) -> Result<(f64, RunRec
     let mut plant = quadrotor_plant::build_plant(kind, &sc.file.plant, &sc.file.initial_state)
         .map_err(|e| e.to_string())?;
     let t0 = Instant::now();
-    let record = cosim::run(fmu, plant.as_mut(), sc, None, None).map_err(|e| e.to_string())?;
+    let record =
+        cosim::run(fmu, plant.as_mut(), sc, cosim::Watch::default()).map_err(|e| e.to_string())?;
     let wall = t0.elapsed().as_secs_f64();
     if let Outcome::Crashed { time, reason } = &record.outcome {
         return Err(format!(

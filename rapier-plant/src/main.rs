@@ -277,7 +277,11 @@ fn run_one_with_record(
             bar.set_position(done as u64);
         }
     };
-    let record = cosim::run(fmu, plant.as_mut(), scenario, common.fmu_log.0, Some(&tick))
+    let watch = cosim::Watch {
+        echo_from: common.fmu_log.0,
+        progress: Some(&tick),
+    };
+    let record = cosim::run(fmu, plant.as_mut(), scenario, watch)
         .map_err(|e| format!("scenario `{}`: {e}", scenario.name))?;
     bar.finish_and_clear();
     let m = metrics::measure(scenario, common.plant.name(), &record);

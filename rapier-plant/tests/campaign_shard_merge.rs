@@ -210,7 +210,7 @@ fn a_crash_is_recorded_and_measures_match_the_hosts_metrics() {
     let row = run_one(c, &fmu, &p);
     let sc = c.scenario(&p);
     let mut plant = build_plant(PlantKind::Ode, &sc.file.plant, &sc.file.initial_state).unwrap();
-    let rec = cosim::run(&fmu, plant.as_mut(), &sc, None, None).unwrap();
+    let rec = cosim::run(&fmu, plant.as_mut(), &sc, cosim::Watch::default()).unwrap();
     let window: Vec<_> = rec.samples.iter().filter(|s| s.t >= 1.0 - 5e-4).collect();
     let t: Vec<f64> = window.iter().map(|s| s.t).collect();
     let ours_peak = row.peaks().map(Option::unwrap);
@@ -252,7 +252,7 @@ fn a_crash_is_recorded_and_measures_match_the_hosts_metrics() {
         let sc = c.scenario(&c.params(i));
         let mut plant =
             build_plant(PlantKind::Ode, &sc.file.plant, &sc.file.initial_state).unwrap();
-        let rec = cosim::run(&fmu, plant.as_mut(), &sc, None, None).unwrap();
+        let rec = cosim::run(&fmu, plant.as_mut(), &sc, cosim::Watch::default()).unwrap();
         let flagged = rec.samples.iter().filter(|s| s.outputs.saturated).count();
         let theirs = flagged as f64 / rec.samples.len() as f64;
         assert!(

@@ -192,7 +192,7 @@ fn start_error(s: &cosim::scenario::Scenario) -> String {
     let fmu = host_common::load_fmu();
     let mut plant =
         quadrotor_plant::build_plant(PlantKind::Ode, &s.file.plant, &s.file.initial_state).unwrap();
-    cosim::run(&fmu, plant.as_mut(), s, None, None)
+    cosim::run(&fmu, plant.as_mut(), s, cosim::Watch::default())
         .map(|_| ())
         .unwrap_err()
         .to_string()

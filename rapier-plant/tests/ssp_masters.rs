@@ -41,7 +41,7 @@ fn gauss_seidel_ssp_equals_the_built_in_run() {
         &scenario.file.initial_state,
     )
     .unwrap();
-    let record = cosim::run(&fmu, plant.as_mut(), &scenario, None, None).unwrap();
+    let record = cosim::run(&fmu, plant.as_mut(), &scenario, cosim::Watch::default()).unwrap();
     assert_eq!(record.outcome, cosim::Outcome::Completed);
 
     let (stop, step) = (scenario.file.duration, scenario.file.step);

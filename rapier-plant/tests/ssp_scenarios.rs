@@ -85,7 +85,7 @@ fn compare(
     cut.steps = steps;
     let mut plant = build_plant(PlantKind::Rapier, &cut.file.plant, &cut.file.initial_state)
         .unwrap_or_else(|e| panic!("{}: {e}", scenario.name));
-    let record = cosim::run(fmu, plant.as_mut(), &cut, None, None)
+    let record = cosim::run(fmu, plant.as_mut(), &cut, cosim::Watch::default())
         .unwrap_or_else(|e| panic!("{}: {e}", scenario.name));
     assert_eq!(
         record.outcome,

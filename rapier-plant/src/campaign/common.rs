@@ -194,7 +194,7 @@ pub(crate) fn streamed_outcome(
     let end = guarded(|| {
         let mut plant = quadrotor_plant::build_plant(kind, &sc.file.plant, &sc.file.initial_state)
             .map_err(|e| e.to_string())?;
-        cosim::run_streaming(fmu, plant.as_mut(), sc, None, None, on_sample)
+        cosim::run_streaming(fmu, plant.as_mut(), sc, cosim::Watch::default(), on_sample)
             .map_err(|e| e.to_string())
     });
     match end {

@@ -142,9 +142,15 @@ pub fn run_one(campaign: &FaultSweep, fmu: &Fmu, p: &RunParams) -> RunRow {
         let mut plant =
             quadrotor_plant::build_plant(campaign.plant, &sc.file.plant, &sc.file.initial_state)
                 .map_err(|e| e.to_string())?;
-        cosim::run_streaming(fmu, plant.as_mut(), &sc, None, None, &mut |s| meter.add(s))
-            .map(|end| end.outcome)
-            .map_err(|e| format!("FMU error: {e}"))
+        cosim::run_streaming(
+            fmu,
+            plant.as_mut(),
+            &sc,
+            cosim::Watch::default(),
+            &mut |s| meter.add(s),
+        )
+        .map(|end| end.outcome)
+        .map_err(|e| format!("FMU error: {e}"))
     });
     let simulated = if meter.last_t >= 0.0 {
         meter.last_t + h

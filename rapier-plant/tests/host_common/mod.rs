@@ -55,7 +55,7 @@ pub fn scenario(name: &str) -> Scenario {
 /// Runs `scenario` with `fmu` around a fresh plant of `kind`.
 pub fn run(fmu: &Fmu, scenario: &Scenario, kind: PlantKind) -> (RunRecord, RunMetrics) {
     let mut plant = build_plant(kind, &scenario.file.plant, &scenario.file.initial_state).unwrap();
-    let record = cosim::run(fmu, plant.as_mut(), scenario, None, None).unwrap();
+    let record = cosim::run(fmu, plant.as_mut(), scenario, cosim::Watch::default()).unwrap();
     let m = metrics::measure(scenario, kind.name(), &record);
     (record, m)
 }
