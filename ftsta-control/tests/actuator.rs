@@ -2,7 +2,7 @@
 //! (`ω ← ρu + (ω − ρu)·e^(−h/τ)`, the exact solution for a held command) and the yaw torque they
 //! put on the airframe, drag `−Σ c_i·K_m·ω̄_i²` plus spin-up `−J_R·Σ c_i·Δω_i/h`.
 
-use ftsta_control::actuator::{shape_commands, ActuatorConfig, ActuatorState};
+use ftsta_control::actuator::{advance, prepare, ActuatorConfig, ActuatorState};
 use ftsta_control::{RotorGeometry, VehicleParams};
 
 const H: f64 = 1e-3;
@@ -24,9 +24,18 @@ fn simulate(
     let (mut speeds, mut torques) = (Vec::new(), Vec::new());
     let a = (-H / TAU).exp();
     for _ in 0..steps {
-        let (cmd, _) = shape_commands(
+        // The shaping of (L3), clipped rotor by rotor to [0, Ω_max].
+        let shaping = prepare(
             config, &params, &geometry, &mut state, &allocated, &[1.0; 4], &speed, TAU, H,
         );
+        let (cmd, limited) = if shaping.active {
+            let wanted = shaping.lag_compensate(&allocated);
+            let cmd = wanted.map(|u| u.clamp(0.0, params.omega_max));
+            (cmd, cmd != wanted)
+        } else {
+            (allocated, false)
+        };
+        advance(config, &mut state, &shaping, &cmd, limited, TAU, H);
         let applied = if config.delay_steps >= 1 { acting } else { cmd };
         acting = cmd;
         let mut yaw = 0.0;

@@ -119,7 +119,7 @@ pub(crate) struct SweepCheck<'a, F: Fn(&str, String) -> CampaignError> {
 impl<F: Fn(&str, String) -> CampaignError> SweepCheck<'_, F> {
     /// Refuses the first of `values` that `ok` does not allow, as `<value><allowed>`
     /// (`allowed` holds the unit and range, e.g. `" s: allowed [0, 1] s"`), naming the field
-    /// `sweep.<name>`, or with [`Self::indexed`] the element, `sweep.<name>[<index>]`.
+    /// `sweep.<name>`, or with `indexed` set the element, `sweep.<name>[<index>]`.
     pub(crate) fn each<T: Copy + Display>(
         &self,
         name: &str,
