@@ -226,8 +226,10 @@ pub struct RelaxedHoverConfig {
     /// schedule (see [`RelaxedHoverConfig::spin_fraction`]), nothing else.
     pub yaw_damping: f64,
     /// The axis tilt is scheduled on the spin: α·clamp(|r|/(spin_fraction·|r̄|), 0,
-    /// max_tilt_factor). Below that spin the vehicle is spinning up and keeps its axis
-    /// closer to body z, so the thrust does not throw it sideways before the spin can steer it.
+    /// max_tilt_factor), and at most α·max(0, G_b/(spin_fraction·Ḡ_b)) with G_b the gyroscopic
+    /// coefficient (crate docs, (R6)). Below that spin the vehicle is spinning up and keeps its
+    /// axis closer to body z, so the thrust does not throw it sideways before the spin can steer
+    /// it.
     pub spin_fraction: f64,
     /// Upper bound of the tilt schedule factor (≥ 1): a faster spin than planned tilts the axis
     /// further, which raises the opposite rotor's share and its reaction torque against the spin.
@@ -429,6 +431,9 @@ pub struct RelaxedHoverController {
     inertia_a: f64,
     /// Principal inertia about b = e_z × a, kg·m².
     inertia_b: f64,
+    /// Gyroscopic coefficient Ḡ_b = (I_a − I_z)·r̄ − h̄ of the nominal spin (h̄ from its rotor
+    /// speeds), N·m·s: the tilt schedule's bound (crate docs, eq. (R6)).
+    nominal_gyro: f64,
 }
 
 impl RelaxedHoverController {
@@ -444,7 +449,10 @@ impl RelaxedHoverController {
         let (arm, inertia_a) = arm_direction(params, &geometry, lost_rotor);
         // b = e_z × a is a principal axis too (the layout puts a on x or y).
         let inertia_b = arm[1] * arm[1] * params.inertia_x + arm[0] * arm[0] * params.inertia_y;
+        let h_nominal = params.rotor_inertia * geometry.net_rotor_speed(&eq.rotor_speeds);
+        let nominal_gyro = (inertia_a - params.inertia_z) * eq.body_rates[2] - h_nominal;
         Ok(RelaxedHoverController {
+            nominal_gyro,
             inertia_a,
             inertia_b,
             params: *params,
@@ -629,9 +637,20 @@ impl RelaxedHoverController {
         let opposite = (self.lost_rotor + 2) % 4;
         let pair_lost = !(k_live[opposite].is_finite() && k_live[opposite] > 0.0);
 
-        // Tilt schedule on the spin.
-        let frac = (r * self.nominal_spin.signum() / (c.spin_fraction * self.nominal_spin.abs()))
-            .clamp(0.0, c.max_tilt_factor);
+        let h = p.rotor_inertia * self.geometry.net_rotor_speed(&m.rotor_speeds);
+        let (ia, ib) = (self.inertia_a, self.inertia_b);
+        let iz = p.inertia_z;
+        let g_b = (ia - iz) * r - h;
+        // Tilt schedule on the spin, bounded by the gyroscopic coefficient (crate docs, eqs.
+        // (R5)–(R6)): leaning the axis away from the lost rotor needs τ_b = −tan α·r·G_b ≥ 0,
+        // so no lean while G_b has not yet taken the sign it has at the nominal spin, and a lean
+        // growing with G_b after it (the two-rotor mode keeps the spin schedule alone).
+        let mut frac = (r * self.nominal_spin.signum()
+            / (c.spin_fraction * self.nominal_spin.abs()))
+        .clamp(0.0, c.max_tilt_factor);
+        if !pair_lost && self.nominal_gyro.abs() > 1e-12 {
+            frac = frac.min((g_b / (c.spin_fraction * self.nominal_gyro)).max(0.0));
+        }
         let tilt = c.tilt * frac;
         let t = -tilt.tan();
         let norm = (1.0 + t * t).sqrt();
@@ -689,13 +708,9 @@ impl RelaxedHoverController {
         // either sign (the two side rotors) but τ_b = l·f_o ≥ 0 only (the opposite rotor):
         // Euler's equation along b, I_b ω̇_b = τ_b − ω_a·G with G = (I_a − I_z)·r − h, can
         // only be driven the other way through the gyroscopic term, by the rate ω_a.
-        let h = p.rotor_inertia * self.geometry.net_rotor_speed(&m.rotor_speeds);
         let (a, b) = (self.arm, [-self.arm[1], self.arm[0]]);
-        let (ia, ib) = (self.inertia_a, self.inertia_b);
-        let iz = p.inertia_z;
         let w_a = a[0] * w[0] + a[1] * w[1];
         let w_b = b[0] * w[0] + b[1] * w[1];
-        let g_b = (ia - iz) * r - h;
         let g_a = (iz - ib) * r + h;
         // Motor lag (crate docs, eqs. (R1)–(R3)): the torque the rotors make now, from their
         // measured speeds, keeps acting while the motors follow a new command, so the rates fed

@@ -132,3 +132,81 @@ fn the_quaternion_rotation_is_the_euler_rotation() {
         }
     }
 }
+
+/// The tilt schedule against the balance about b of Euler's equations written out in
+/// `tests/euler` (not the crate's G_b): leaning the axis away from the lost rotor at spin r needs
+/// τ_b = −tan α·r·G_b(r) ≥ 0 (crate docs, (R5)), so the schedule of (R6) gives no lean while G_b
+/// has the other sign than at the nominal spin, a lean ∝ G_b after it, and the spin schedule's
+/// α/spin_fraction at the nominal spin itself. Rotor 2 lost (a = −y, b = +x), γ = 2.75e-3 N·m·s,
+/// level, at the hold point, rotor speeds of the nominal spin. Tolerance 1e-12 rad: the expected
+/// tilt is the same few operations on the same numbers, so only rounding separates them.
+#[test]
+fn the_axis_leans_only_once_the_gyroscopic_term_can_hold_the_lean() {
+    use ftsta_control::relaxed_hover::{
+        HoverTarget, RelaxedHoverConfig, RelaxedHoverController, RelaxedHoverState,
+    };
+    use ftsta_control::signals::Measurements;
+    let p = VehicleParams::default();
+    let config = RelaxedHoverConfig {
+        yaw_damping: 2.75e-3,
+        ..RelaxedHoverConfig::default()
+    };
+    let lost = 1;
+    let rh = RelaxedHoverController::new(&p, &config, lost).unwrap();
+    let eq = equilibrium(&p, lost, config.tilt, config.yaw_damping).unwrap();
+    let speeds = eq.rotor_speeds;
+    let r_bar = eq.body_rates[2];
+    // G_b(r) = −I_b·∂ω̇_b/∂ω_a from the hand-written equations (ω_a = 1 rad/s along a = −y).
+    let g_b = |r: f64| {
+        let with = angular_acceleration(&p, speeds, [0.0, -1.0, r], 0.0)[0];
+        let without = angular_acceleration(&p, speeds, [0.0, 0.0, r], 0.0)[0];
+        -p.inertia_x * (with - without)
+    };
+    let g_bar = g_b(r_bar);
+    // G_b is affine in r: its zero between r = 0 and r̄.
+    let r0 = -g_b(0.0) / ((g_b(r_bar) - g_b(0.0)) / r_bar);
+    assert!(
+        r0 * r_bar > 0.0 && r0.abs() < r_bar.abs(),
+        "r0 {r0}, r̄ {r_bar}"
+    );
+    let f = config.spin_fraction;
+    let expected = |r: f64| {
+        let by_spin = (r / (f * r_bar)).clamp(0.0, config.max_tilt_factor);
+        config.tilt * by_spin.min((g_b(r) / (f * g_bar)).max(0.0))
+    };
+    let target = HoverTarget {
+        position: [0.0, 0.0, 2.0],
+        ..HoverTarget::default()
+    };
+    let tilt_at = |r: f64| {
+        let m = Measurements {
+            position: target.position,
+            body_rates: [0.0, 0.0, r],
+            rotor_speeds: speeds,
+            ..Measurements::default()
+        };
+        let mut state = RelaxedHoverState::default();
+        let k = [1.0, 0.0, 1.0, 1.0];
+        rh.step(&m, &target, &k, &mut state, 1e-3).scheduled_tilt
+    };
+    // Before the crossing the spin schedule alone would lean the axis; the bound holds it at 0.
+    let before = 0.6 * r0;
+    assert!(config.tilt * (before / (f * r_bar)) > 0.01);
+    assert_eq!(tilt_at(before), 0.0);
+    for r in [
+        before,
+        1.2 * r0,
+        0.5 * (r0 + r_bar),
+        0.9 * r_bar,
+        r_bar,
+        1.3 * r_bar,
+    ] {
+        let (got, want) = (tilt_at(r), expected(r));
+        assert!(
+            (got - want).abs() < 1e-12,
+            "r {r}: tilt {got}, expected {want}"
+        );
+    }
+    let nominal = config.tilt * (1.0 / f).min(config.max_tilt_factor);
+    assert!((tilt_at(r_bar) - nominal).abs() < 1e-12);
+}

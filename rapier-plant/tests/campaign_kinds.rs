@@ -129,10 +129,11 @@ fn a_total_loss_campaign_sharded_in_3_and_merged_equals_the_plain_run() {
     assert!(md.contains("6 runs:"), "{md}");
 }
 
-/// Rotor 2 lost at 0.5 s in position hold, k_ext handed over 50 ms late, 25 ms motors, no yaw
-/// damping, RK4 plant, 4 s: a cell of the total-loss campaign. Before the relaxed-hover rate loop
-/// accounted for the motor lag (crate docs of ftsta-control, (R1)–(R4)) this run reached the
-/// ground 1.2 s after the loss.
+/// Rotor 2 lost at 0.5 s in position hold, k_ext handed over 50 ms late, 25 ms motors, yaw
+/// damping 0 and 2.75e-3 N·m·s, RK4 plant, 4 s: cells of the total-loss campaign. Before the
+/// relaxed-hover rate loop accounted for the motor lag (crate docs of ftsta-control, (R1)–(R4))
+/// the run without damping reached the ground 1.2 s after the loss; before the tilt schedule was
+/// bounded by the gyroscopic coefficient ((R5)–(R6)) the damped one did, 1.65 s after it.
 #[test]
 fn rotor_2_lost_and_reported_50_ms_late_with_25_ms_motors_is_survived() {
     let tmp = tempfile::tempdir().unwrap();
@@ -149,7 +150,7 @@ fault_times = [0.5]
 speed_detection = false
 detection_delay = [0.05]
 motor_time_constant = [0.025]
-yaw_damping = [0.0]
+yaw_damping = [0.0, 2.75e-3]
 outer_loop = [1]
 plants = ["ode"]
 "#,
@@ -157,21 +158,26 @@ plants = ["ode"]
     );
     std::fs::write(&path, text).unwrap();
     let c = Campaign::load(&path, None).expect("valid campaign");
-    assert_eq!(c.len(), 1);
+    assert_eq!(c.len(), 2);
     let out = tmp.path().join("out");
     sweep(&c, &fmu(), &out, Some(1), None, false).unwrap();
     let mut r = csv::Reader::from_path(out.join("runs.csv")).unwrap();
     let header = r.headers().unwrap().clone();
-    let rec = r.records().next().unwrap().unwrap();
-    let get = |name: &str| &rec[header.iter().position(|h| h == name).unwrap()];
-    // The campaign's own targets within this run: no crash; altitude within 0.3 m from 3 s
-    // after the loss; horizontal excursion ≤ 2 m; commands within [0, Ω_max].
-    assert_eq!(get("outcome"), "completed", "{rec:?}");
-    let altitude: f64 = get("altitude_error").parse().unwrap();
-    let excursion: f64 = get("max_excursion").parse().unwrap();
-    assert!(altitude <= 0.3, "altitude error {altitude} m");
-    assert!(excursion <= 2.0, "excursion {excursion} m");
-    assert_eq!(get("commands_in_range"), "true");
+    let mut runs = 0;
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        runs += 1;
+        let get = |name: &str| &rec[header.iter().position(|h| h == name).unwrap()];
+        // The campaign's own targets within this run: no crash; altitude within 0.3 m from 3 s
+        // after the loss; horizontal excursion ≤ 2 m; commands within [0, Ω_max].
+        assert_eq!(get("outcome"), "completed", "{rec:?}");
+        let altitude: f64 = get("altitude_error").parse().unwrap();
+        let excursion: f64 = get("max_excursion").parse().unwrap();
+        assert!(altitude <= 0.3, "altitude error {altitude} m: {rec:?}");
+        assert!(excursion <= 2.0, "excursion {excursion} m: {rec:?}");
+        assert_eq!(get("commands_in_range"), "true");
+    }
+    assert_eq!(runs, 2);
 }
 
 #[test]
