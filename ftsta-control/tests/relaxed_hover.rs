@@ -187,7 +187,8 @@ fn the_axis_leans_only_once_the_gyroscopic_term_can_hold_the_lean() {
         };
         let mut state = RelaxedHoverState::default();
         let k = [1.0, 0.0, 1.0, 1.0];
-        rh.step(&m, &target, &k, &mut state, 1e-3).scheduled_tilt
+        rh.step_with_motor_lag(&m, &target, &k, &mut state, 1e-3, 0.0)
+            .scheduled_tilt
     };
     // Before the crossing the spin schedule alone would lean the axis; the bound holds it at 0.
     let before = 0.6 * r0;
