@@ -61,7 +61,8 @@ pub struct Fmu {
 unsafe impl Sync for Fmu {}
 unsafe impl Send for Fmu {}
 
-fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
+/// Unpacks the archive `fmu` into `dir`.
+pub(crate) fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
     let file = std::fs::File::open(fmu).map_err(|e| {
         format!(
             "cannot open the FMU {}: {e}. Run `cargo xtask fmu` first (or set FTSTA_FMU)",
@@ -216,6 +217,12 @@ pub fn install_logger(echo: bool) {
     if log::set_logger(&CountingLogger).is_ok() {
         log::set_max_level(log::LevelFilter::Trace);
     }
+}
+
+/// Counts one message the FMU logged through a callback of the runner's own (FMI 3.0's logger
+/// takes a plain message, no C shim needed).
+pub(crate) fn count_message() {
+    MESSAGES.fetch_add(1, Ordering::Relaxed);
 }
 
 /// Number of FMU messages logged so far in this process.

@@ -13,12 +13,12 @@ use crate::md::ModelDescription;
 /// Variable names by role, taken from the model description.
 #[derive(Debug, Clone)]
 pub struct Names {
-    inputs: Vec<String>,
-    outputs: Vec<String>,
-    real_params: Vec<String>,
-    int_params: Vec<String>,
-    bool_outputs: Vec<String>,
-    categories: Vec<String>,
+    pub(crate) inputs: Vec<String>,
+    pub(crate) outputs: Vec<String>,
+    pub(crate) real_params: Vec<String>,
+    pub(crate) int_params: Vec<String>,
+    pub(crate) bool_outputs: Vec<String>,
+    pub(crate) categories: Vec<String>,
     guid: String,
 }
 
@@ -63,11 +63,11 @@ impl Names {
     }
 }
 
-fn slot() -> impl Strategy<Value = usize> {
+pub(crate) fn slot() -> impl Strategy<Value = usize> {
     prop_oneof![8 => Just(0usize), 3 => Just(1usize), 1 => 2usize..SLOTS]
 }
 
-fn tame() -> impl Strategy<Value = Real> {
+pub(crate) fn tame() -> impl Strategy<Value = Real> {
     (-1.0f64..=1.0).prop_map(Real)
 }
 
@@ -87,16 +87,16 @@ pub fn wild() -> impl Strategy<Value = Real> {
     ]
 }
 
-fn real() -> impl Strategy<Value = Real> {
+pub(crate) fn real() -> impl Strategy<Value = Real> {
     prop_oneof![4 => tame(), 1 => wild()]
 }
 
-fn pick(names: &[String]) -> impl Strategy<Value = Var> {
+pub(crate) fn pick(names: &[String]) -> impl Strategy<Value = Var> {
     let names = names.to_vec();
     (0..names.len()).prop_map(move |i| Var::Name(names[i].clone()))
 }
 
-fn any_var(n: &Names) -> impl Strategy<Value = Var> {
+pub(crate) fn any_var(n: &Names) -> impl Strategy<Value = Var> {
     prop_oneof![
         3 => pick(&n.inputs),
         2 => pick(&n.outputs),
@@ -109,7 +109,7 @@ fn any_var(n: &Names) -> impl Strategy<Value = Var> {
     ]
 }
 
-fn step_size() -> impl Strategy<Value = Real> {
+pub(crate) fn step_size() -> impl Strategy<Value = Real> {
     prop_oneof![
         8 => (1e-4f64..0.05).prop_map(Real),
         1 => Just(Real(0.0)),
@@ -119,7 +119,7 @@ fn step_size() -> impl Strategy<Value = Real> {
     ]
 }
 
-fn time() -> impl Strategy<Value = Time> {
+pub(crate) fn time() -> impl Strategy<Value = Time> {
     prop_oneof![
         12 => Just(Time::Next),
         1 => prop_oneof![Just(Real(1e-3)), Just(Real(-1.0)), Just(Real(1e-12)), wild()].prop_map(Time::NextPlus),
@@ -127,7 +127,7 @@ fn time() -> impl Strategy<Value = Time> {
     ]
 }
 
-fn mutation() -> impl Strategy<Value = Mutation> {
+pub(crate) fn mutation() -> impl Strategy<Value = Mutation> {
     prop_oneof![
         4 => Just(Mutation::None),
         1 => (0usize..400).prop_map(Mutation::Truncate),

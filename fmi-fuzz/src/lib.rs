@@ -9,6 +9,8 @@
 //! - [`oracle`]: an independent model of the FMI 2.0.4 Co-Simulation state machine (§4.2.4)
 //!   that says which statuses each call may return in each state.
 //! - [`gen`]: proptest strategies for call sequences.
+//! - [`fmi3`]: the same for FMI 3.0 Co-Simulation (call format, executor, oracle, generator),
+//!   on the version-independent parts above (slots, values, records, state mutations).
 //! - [`model_data`]: the CBOR-aware mutations of a state's model data.
 //! - [`direct`]: plain in-process use of the C ABI (concurrency and soak tests).
 //!
@@ -41,6 +43,7 @@ pub mod calls;
 pub mod direct;
 #[cfg(feature = "official-headers")]
 pub mod exec;
+pub mod fmi3;
 #[cfg(feature = "official-headers")]
 pub mod fmu;
 pub mod gen;

@@ -6,7 +6,8 @@
 
 use std::collections::BTreeMap;
 
-/// Type of a scalar variable (the child element of `<ScalarVariable>`).
+/// Type of a scalar variable (the child element of `<ScalarVariable>`; FMI 3.0's `<Float64>`,
+/// `<Int32>`, `<Boolean>` and `<String>` are read as Real, Integer, Boolean and String).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum VarType {
     /// `<Real>`.
@@ -120,10 +121,15 @@ impl ModelDescription {
                 root.tag_name().name()
             ));
         }
+        // FMI 3.0 calls the GUID the instantiation token.
         let guid = root
             .attribute("guid")
-            .ok_or("fmiModelDescription/@guid is missing")?
+            .or_else(|| root.attribute("instantiationToken"))
+            .ok_or("fmiModelDescription/@guid (FMI 3: @instantiationToken) is missing")?
             .to_string();
+        let fmi3 = root
+            .attribute("fmiVersion")
+            .is_some_and(|v| v.starts_with('3'));
         let cs = root
             .children()
             .find(|n| n.has_tag_name("CoSimulation"))
@@ -132,9 +138,12 @@ impl ModelDescription {
             .attribute("modelIdentifier")
             .ok_or("CoSimulation/@modelIdentifier is missing")?
             .to_string();
+        // FMI 3.0 spells the state flags with a capital S.
+        let state_flag =
+            |fmi2: &str, fmi3_name: &str| flag(cs, if fmi3 { fmi3_name } else { fmi2 });
         let capabilities = Capabilities {
-            can_get_and_set_fmu_state: flag(cs, "canGetAndSetFMUstate")?,
-            can_serialize_fmu_state: flag(cs, "canSerializeFMUstate")?,
+            can_get_and_set_fmu_state: state_flag("canGetAndSetFMUstate", "canGetAndSetFMUState")?,
+            can_serialize_fmu_state: state_flag("canSerializeFMUstate", "canSerializeFMUState")?,
             provides_directional_derivative: flag(cs, "providesDirectionalDerivative")?,
             can_interpolate_inputs: flag(cs, "canInterpolateInputs")?,
             max_output_derivative_order: number(cs, "maxOutputDerivativeOrder", "CoSimulation")?
@@ -152,7 +161,12 @@ impl ModelDescription {
             .children()
             .find(|n| n.has_tag_name("ModelVariables"))
             .ok_or("no <ModelVariables> element")?;
-        for sv in mv.children().filter(|n| n.has_tag_name("ScalarVariable")) {
+        // FMI 2 wraps each variable in <ScalarVariable> with a type child; FMI 3 names the
+        // type by the element itself (<Float64 name=... start=.../>).
+        let elements = mv
+            .children()
+            .filter(|n| n.is_element() && (fmi3 || n.has_tag_name("ScalarVariable")));
+        for sv in elements {
             let name = sv
                 .attribute("name")
                 .ok_or("a ScalarVariable has no name")?
@@ -161,13 +175,16 @@ impl ModelDescription {
                 .attribute("valueReference")
                 .and_then(|s| s.parse().ok())
                 .ok_or_else(|| format!("`{name}` has no valid valueReference"))?;
-            let elem = sv
-                .children()
-                .find(|n| n.is_element())
-                .ok_or_else(|| format!("`{name}` has no type element"))?;
+            let elem = if fmi3 {
+                sv
+            } else {
+                sv.children()
+                    .find(|n| n.is_element())
+                    .ok_or_else(|| format!("`{name}` has no type element"))?
+            };
             let ty = match elem.tag_name().name() {
-                "Real" => VarType::Real,
-                "Integer" => VarType::Integer,
+                "Real" | "Float64" => VarType::Real,
+                "Integer" | "Int32" => VarType::Integer,
                 "Boolean" => VarType::Boolean,
                 "String" => VarType::String,
                 "Enumeration" => VarType::Enumeration,

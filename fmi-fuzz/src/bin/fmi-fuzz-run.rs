@@ -1,4 +1,4 @@
-//! `fmi-fuzz-run [--fmu PATH] [--rename FILE] [--quiet] [--log] [FILE...]`: replays FMI call
+//! `fmi-fuzz-run [--fmi3] [--fmu PATH] [--rename FILE] [--quiet] [--log] [FILE...]`: replays FMI call
 //! sequences against the FMU's shared library in this process and prints one JSON line per call
 //! (see `fmi_fuzz::calls::Record`).
 //!
@@ -7,7 +7,9 @@
 //! directory (default `$FTSTA_FMU`, else `target/fmu/FtStaController.fmu`). `--quiet` prints
 //! only the closing summary (for valgrind), `--log` echoes the FMU's messages on stderr.
 //! `--rename` renames the variables of every sequence (`fmi_fuzz::calls::Rename`: the generic
-//! corpus, written with the controller's names, against another FMU).
+//! corpus, written with the controller's names, against another FMU). `--fmi3` reads FMI 3.0
+//! sequences (`fmi_fuzz::fmi3::Sequence3`) and runs them against an FMI 3.0 FMU (`--fmu` then
+//! names it, e.g. `target/fmu/Reference-fmi3.fmu`); the records are the same.
 //! Exit status: 0 when every sequence ran to its end, 2 on bad arguments or input.
 
 use std::io::{BufWriter, Write};
@@ -16,17 +18,43 @@ use std::process::ExitCode;
 
 use fmi_fuzz::calls::{Rename, Sequence};
 use fmi_fuzz::exec::Executor;
+use fmi_fuzz::fmi3::exec::{Executor3, Fmu3};
+use fmi_fuzz::fmi3::Sequence3;
 use fmi_fuzz::fmu::{fmu_path, install_logger, Fmu};
 
 #[derive(serde::Deserialize)]
 #[serde(untagged)]
-enum OneOrMany {
-    One(Sequence),
-    Many(Vec<Sequence>),
+enum OneOrMany<S> {
+    One(S),
+    Many(Vec<S>),
 }
 
-impl OneOrMany {
-    fn into_vec(self) -> Vec<Sequence> {
+/// What both versions' sequences have for the reader.
+trait Named: serde::de::DeserializeOwned {
+    fn name_mut(&mut self) -> &mut String;
+    fn check(&self) -> Result<(), String>;
+}
+
+impl Named for Sequence {
+    fn name_mut(&mut self) -> &mut String {
+        &mut self.name
+    }
+    fn check(&self) -> Result<(), String> {
+        Sequence::check(self)
+    }
+}
+
+impl Named for Sequence3 {
+    fn name_mut(&mut self) -> &mut String {
+        &mut self.name
+    }
+    fn check(&self) -> Result<(), String> {
+        Sequence3::check(self)
+    }
+}
+
+impl<S> OneOrMany<S> {
+    fn into_vec(self) -> Vec<S> {
         match self {
             OneOrMany::One(s) => vec![s],
             OneOrMany::Many(v) => v,
@@ -34,22 +62,22 @@ impl OneOrMany {
     }
 }
 
-fn read_inputs(files: &[PathBuf]) -> Result<Vec<Sequence>, String> {
+fn read_inputs<S: Named>(files: &[PathBuf]) -> Result<Vec<S>, String> {
     let mut out = Vec::new();
     if files.is_empty() {
         let stdin = std::io::stdin().lock();
-        for item in serde_json::Deserializer::from_reader(stdin).into_iter::<OneOrMany>() {
+        for item in serde_json::Deserializer::from_reader(stdin).into_iter::<OneOrMany<S>>() {
             out.extend(item.map_err(|e| format!("stdin: {e}"))?.into_vec());
         }
     }
     for f in files {
         let text = std::fs::read_to_string(f).map_err(|e| format!("{}: {e}", f.display()))?;
-        let item: OneOrMany =
+        let item: OneOrMany<S> =
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", f.display()))?;
         let mut seqs = item.into_vec();
         for s in &mut seqs {
-            if s.name.is_empty() {
-                s.name = f.display().to_string();
+            if s.name_mut().is_empty() {
+                *s.name_mut() = f.display().to_string();
             }
         }
         out.extend(seqs);
@@ -66,6 +94,7 @@ fn run() -> Result<(), String> {
     let mut echo = false;
     let mut rename = None;
     let mut files = Vec::new();
+    let mut fmi3 = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -76,10 +105,11 @@ fn run() -> Result<(), String> {
                 ))?)
             }
             "--quiet" => quiet = true,
+            "--fmi3" => fmi3 = true,
             "--log" => echo = true,
             "-h" | "--help" => {
                 return Err(
-                    "usage: fmi-fuzz-run [--fmu PATH] [--rename FILE] [--quiet] [--log] [FILE...]"
+                    "usage: fmi-fuzz-run [--fmi3] [--fmu PATH] [--rename FILE] [--quiet] [--log] [FILE...]"
                         .into(),
                 )
             }
@@ -88,35 +118,48 @@ fn run() -> Result<(), String> {
         }
     }
     install_logger(echo);
-    let mut sequences = read_inputs(&files)?;
-    if let Some(r) = &rename {
-        sequences = sequences.iter().map(|s| r.apply(s)).collect();
-    }
-    let fmu = Fmu::open(&fmu)?;
     let stdout = std::io::stdout();
     let mut out = BufWriter::new(stdout.lock());
     let mut calls = 0usize;
-    {
-        let mut exec = Executor::new(&fmu);
-        for (k, seq) in sequences.iter().enumerate() {
-            exec.run(k, seq, &mut |rec| {
-                calls += usize::from(!rec.done);
-                if !quiet {
-                    let line = serde_json::to_string(&rec).expect("records serialize");
-                    // Flushed per line: after a crash the last line shows how far it got.
-                    let _ = writeln!(out, "{line}");
-                    let _ = out.flush();
-                }
-            });
+    let mut emit = |rec: fmi_fuzz::calls::Record| {
+        calls += usize::from(!rec.done);
+        if !quiet {
+            let line = serde_json::to_string(&rec).expect("records serialize");
+            // Flushed per line: after a crash the last line shows how far it got.
+            let _ = writeln!(out, "{line}");
+            let _ = out.flush();
         }
-    }
+    };
+    let count = if fmi3 {
+        if rename.is_some() {
+            return Err("--rename applies to FMI 2.0 sequences only".into());
+        }
+        let sequences: Vec<Sequence3> = read_inputs(&files)?;
+        let fmu = Fmu3::open(&fmu)?;
+        let mut exec = Executor3::new(&fmu);
+        for (k, seq) in sequences.iter().enumerate() {
+            exec.run(k, seq, &mut emit);
+        }
+        sequences.len()
+    } else {
+        let mut sequences: Vec<Sequence> = read_inputs(&files)?;
+        if let Some(r) = &rename {
+            sequences = sequences.iter().map(|s| r.apply(s)).collect();
+        }
+        let fmu = Fmu::open(&fmu)?;
+        {
+            let mut exec = Executor::new(&fmu);
+            for (k, seq) in sequences.iter().enumerate() {
+                exec.run(k, seq, &mut emit);
+            }
+        }
+        fmu.close_keeping_library();
+        sequences.len()
+    };
+    drop(emit);
     let _ = out.flush();
     drop(out);
-    fmu.close_keeping_library();
-    eprintln!(
-        "fmi-fuzz-run: replayed {} sequences, {calls} calls",
-        sequences.len()
-    );
+    eprintln!("fmi-fuzz-run: replayed {count} sequences, {calls} calls");
     Ok(())
 }
 

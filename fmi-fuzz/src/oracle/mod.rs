@@ -173,6 +173,18 @@ pub struct Summary {
     pub functions: BTreeSet<String>,
 }
 
+impl Summary {
+    /// Adds `other`'s counts and sets to these (the summary of several sequences).
+    pub fn absorb(&mut self, other: Summary) {
+        self.calls += other.calls;
+        for (n, m) in self.statuses.iter_mut().zip(other.statuses) {
+            *n += m;
+        }
+        self.kinds.extend(other.kinds);
+        self.functions.extend(other.functions);
+    }
+}
+
 /// The oracle for one sequence.
 pub struct Oracle<'a> {
     md: &'a ModelDescription,

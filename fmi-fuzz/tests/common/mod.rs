@@ -54,9 +54,20 @@ pub fn run_child(sequences: &[Sequence]) -> Result<Vec<Record>, String> {
 /// [`run_child`] against `fmu`.
 pub fn run_child_on(fmu: &Fmu, sequences: &[Sequence]) -> Result<Vec<Record>, String> {
     let input = serde_json::to_vec(sequences).expect("sequences serialize");
+    run_child_with(&[], &fmu.dir, input)
+}
+
+/// Runs `fmi-fuzz-run <args> --fmu <fmu_dir>` in a child process on `input` (JSON sequences
+/// of either version) and parses its records; Err says how it crashed or hung.
+pub fn run_child_with(
+    args: &[&str],
+    fmu_dir: &std::path::Path,
+    input: Vec<u8>,
+) -> Result<Vec<Record>, String> {
     let mut child = Command::new(env!("CARGO_BIN_EXE_fmi-fuzz-run"))
+        .args(args)
         .arg("--fmu")
-        .arg(&fmu.dir)
+        .arg(fmu_dir)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -126,13 +137,77 @@ pub fn run_and_check_on(fmu: &Fmu, sequences: &[Sequence]) -> Result<Summary, (u
     let mut total = Summary::default();
     for (k, seq) in sequences.iter().enumerate() {
         let mine: Vec<Record> = records.iter().filter(|r| r.seq == k).cloned().collect();
-        let s = Oracle::check(&fmu.md, seq, &mine).map_err(|e| (k, e))?;
-        total.calls += s.calls;
-        for i in 0..6 {
-            total.statuses[i] += s.statuses[i];
-        }
-        total.kinds.extend(s.kinds);
-        total.functions.extend(s.functions);
+        total.absorb(Oracle::check(&fmu.md, seq, &mine).map_err(|e| (k, e))?);
     }
     Ok(total)
+}
+
+/// A proptest campaign: `FMI_FUZZ_CASES` cases (default `default_cases`) of up to
+/// `FMI_FUZZ_BATCH` (default 6) sequences from `sequence`, seeded by `FMI_FUZZ_SEED`, each
+/// batch checked by `check` (a child process and an oracle); prints the totals under `label`
+/// and panics with the shrunk reproducer (corpus JSON) on a failure.
+pub fn campaign<S, G>(
+    label: &str,
+    default_cases: u64,
+    sequence: G,
+    check: impl Fn(&[S]) -> Result<Summary, (usize, String)>,
+) where
+    S: serde::Serialize + std::fmt::Debug + Clone,
+    G: proptest::strategy::Strategy<Value = S>,
+{
+    use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+    let cases = env_number("FMI_FUZZ_CASES", default_cases) as u32;
+    let batch = env_number("FMI_FUZZ_BATCH", 6).max(1) as usize;
+    let seed = env_number("FMI_FUZZ_SEED", 0x6d69_2066_757a_7a31);
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        max_shrink_iters: 2048,
+        ..Config::default()
+    };
+    let mut seed_bytes = [0u8; 32];
+    seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    let mut runner = TestRunner::new_with_rng(
+        config,
+        TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes),
+    );
+    let totals = std::cell::RefCell::new((0usize, Summary::default()));
+    let strategy = proptest::collection::vec(sequence, 1..=batch);
+    let result = runner.run(&strategy, |seqs: Vec<S>| match check(&seqs) {
+        Ok(s) => {
+            let mut t = totals.borrow_mut();
+            t.0 += seqs.len();
+            t.1.absorb(s);
+            Ok(())
+        }
+        Err((k, why)) => {
+            // A crash or hang cannot be pinned on one sequence: show the whole batch.
+            let culprit: Vec<&S> = if k < seqs.len() {
+                vec![&seqs[k]]
+            } else {
+                seqs.iter().collect()
+            };
+            let json = serde_json::to_string_pretty(&culprit).expect("serializes");
+            Err(TestCaseError::fail(format!(
+                "{why}\nreproducer (save under fmi-fuzz/corpus/ and replay with \
+                 `fmi-fuzz-run FILE`):\n{json}"
+            )))
+        }
+    });
+    let (sequences, s) = totals.into_inner();
+    println!(
+        "fuzz {label}: {cases} cases, {sequences} sequences, {} calls; statuses OK {} / \
+         Warning {} / Discard {} / Error {} / Fatal {}; {} functions; kinds: {}",
+        s.calls,
+        s.statuses[0],
+        s.statuses[1],
+        s.statuses[2],
+        s.statuses[3],
+        s.statuses[4],
+        s.functions.len(),
+        s.kinds.iter().copied().collect::<Vec<_>>().join(", ")
+    );
+    if let Err(e) = result {
+        panic!("{e}");
+    }
 }
