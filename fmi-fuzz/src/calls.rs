@@ -77,6 +77,16 @@ pub enum Var {
     Name(String),
 }
 
+impl Var {
+    /// Its value reference in `md`; an unknown name stands for a reference no variable has.
+    pub fn vr_in(&self, md: &crate::md::ModelDescription) -> u32 {
+        match self {
+            Var::Vr(r) => *r,
+            Var::Name(n) => md.by_name(n).map_or(u32::MAX, |v| v.vr),
+        }
+    }
+}
+
 /// The GUID passed to `fmi2Instantiate`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -665,6 +675,64 @@ impl Sequence {
             }
         }
         Ok(())
+    }
+}
+
+impl Record {
+    /// The record of call `index` of sequence `seq`, to `function`, before it returns.
+    pub fn of_call(seq: usize, index: usize, function: &str) -> Record {
+        Record {
+            seq,
+            index,
+            function: function.into(),
+            ..Record::default()
+        }
+    }
+
+    /// The last record of sequence `seq`, which has `calls` calls: every one ran.
+    pub fn done(seq: usize, calls: usize) -> Record {
+        Record {
+            seq,
+            index: calls,
+            done: true,
+            ..Record::default()
+        }
+    }
+
+    /// `why` prefixed with where it happened: the sequence, this record's call and function.
+    pub fn locate(&self, sequence: &str, why: String) -> String {
+        let housekeeping = if self.cleanup {
+            ", runner housekeeping"
+        } else {
+            ""
+        };
+        format!(
+            "sequence `{sequence}` call {} ({}{housekeeping}): {why}",
+            self.index, self.function
+        )
+    }
+
+    /// The record of a housekeeping call of the runner (`function` on instance slot `c`, state
+    /// slot `s` if any) serving call `index` of sequence `seq`.
+    pub fn cleanup(
+        (seq, index): (usize, usize),
+        function: &str,
+        status: Option<u32>,
+        messages: u64,
+        c: usize,
+        s: Option<usize>,
+    ) -> Record {
+        Record {
+            seq,
+            index,
+            function: function.into(),
+            status,
+            messages,
+            cleanup: true,
+            c: Some(c),
+            s,
+            ..Record::default()
+        }
     }
 }
 

@@ -54,6 +54,15 @@ fn ok(status: Status) -> bool {
     status == fmi2Status_fmi2OK || status == fmi2Status_fmi2Warning
 }
 
+/// The text of a C string the FMU returned (None for NULL).
+///
+/// # Safety
+/// `p` NULL or a NUL-terminated string.
+pub(crate) unsafe fn c_text(p: *const c_char) -> Option<String> {
+    // SAFETY: as the caller promises.
+    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+}
+
 /// Deterministic bytes for [`Mutation::Random`] (splitmix64).
 fn random_bytes(seed: u64, len: usize) -> Vec<u8> {
     let mut x = seed;
@@ -170,6 +179,56 @@ fn craft(blob: &[u8], f: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
     b
 }
 
+/// The version-specific half of an executor; [`run_sequence`] is the shared half.
+pub trait CallExecutor {
+    /// One call of the sequence format.
+    type Call;
+    /// Executes call `index` of sequence `seq`, emitting its record (and any housekeeping).
+    fn execute(
+        &mut self,
+        seq: usize,
+        index: usize,
+        call: &Self::Call,
+        emit: &mut dyn FnMut(Record),
+    );
+    /// Frees every instance left (its states first, reported as housekeeping of call `end`)
+    /// and forgets the blobs.
+    fn clear(&mut self, seq: usize, end: usize, emit: &mut dyn FnMut(Record));
+}
+
+/// Runs the calls of sequence `seq` on `x`, then empties every slot and emits the `done`
+/// record.
+pub fn run_sequence<X: CallExecutor>(
+    x: &mut X,
+    seq: usize,
+    calls: &[X::Call],
+    emit: &mut dyn FnMut(Record),
+) {
+    for (index, call) in calls.iter().enumerate() {
+        x.execute(seq, index, call, emit);
+    }
+    x.clear(seq, calls.len(), emit);
+    emit(Record::done(seq, calls.len()));
+}
+
+impl CallExecutor for Executor<'_> {
+    type Call = Call;
+
+    fn execute(&mut self, seq: usize, index: usize, call: &Call, emit: &mut dyn FnMut(Record)) {
+        self.call(seq, index, call, emit);
+    }
+
+    fn clear(&mut self, seq: usize, end: usize, emit: &mut dyn FnMut(Record)) {
+        for c in 0..SLOTS {
+            if self.instances[c].is_some() {
+                self.free_instance(c, seq, end, true, emit);
+            }
+        }
+        // States whose owner is gone cannot be freed through it; none should be left.
+        self.blobs = Default::default();
+    }
+}
+
 impl<'a> Executor<'a> {
     /// An executor with empty slots.
     pub fn new(fmu: &'a Fmu) -> Self {
@@ -188,13 +247,7 @@ impl<'a> Executor<'a> {
     }
 
     fn vrs(&self, vars: &[Var]) -> Vec<fmi2ValueReference> {
-        vars.iter()
-            .map(|v| match v {
-                Var::Vr(r) => *r,
-                // An unknown name stands for a reference no variable has.
-                Var::Name(n) => self.fmu.md.by_name(n).map_or(u32::MAX, |v| v.vr),
-            })
-            .collect()
+        vars.iter().map(|v| v.vr_in(&self.fmu.md)).collect()
     }
 
     /// Frees the states created by instance `c` through it, reporting each call.
@@ -210,17 +263,17 @@ impl<'a> Executor<'a> {
             let before = messages_logged();
             // SAFETY: a state this instance returned, not freed yet.
             let status = unsafe { api.fmi2FreeFMUstate(component, &mut state) };
+            let messages = messages_logged() - before;
             emit(Record {
-                seq,
-                index,
-                function: "fmi2FreeFMUstate".into(),
-                status: Some(status),
                 null_component: component.is_null(),
-                messages: messages_logged() - before,
-                cleanup: true,
-                c: Some(c),
-                s: Some(s),
-                ..Record::default()
+                ..Record::cleanup(
+                    (seq, index),
+                    "fmi2FreeFMUstate",
+                    Some(status),
+                    messages,
+                    c,
+                    Some(s),
+                )
             });
             // Whatever it answered, the slot is not used again (no double free).
             self.states[s] = None;
@@ -256,35 +309,13 @@ impl<'a> Executor<'a> {
     /// Runs `sequence` (number `seq` of the run), handing each record to `emit`; ends with
     /// every slot emptied and a `done` record.
     pub fn run(&mut self, seq: usize, sequence: &Sequence, emit: &mut dyn FnMut(Record)) {
-        for (index, call) in sequence.calls.iter().enumerate() {
-            self.call(seq, index, call, emit);
-        }
-        let end = sequence.calls.len();
-        for c in 0..SLOTS {
-            if self.instances[c].is_some() {
-                self.free_instance(c, seq, end, true, emit);
-            }
-        }
-        // States whose owner is gone cannot be freed through it; none should be left.
-        self.blobs = Default::default();
-        emit(Record {
-            seq,
-            index: end,
-            function: String::new(),
-            done: true,
-            ..Record::default()
-        });
+        run_sequence(self, seq, &sequence.calls, emit);
     }
 
     fn call(&mut self, seq: usize, index: usize, call: &Call, emit: &mut dyn FnMut(Record)) {
         let fmu = self.fmu;
         let api = &fmu.api;
-        let mut rec = Record {
-            seq,
-            index,
-            function: call.function().into(),
-            ..Record::default()
-        };
+        let mut rec = Record::of_call(seq, index, call.function());
         let before = messages_logged();
         let c_of = |c: &usize| self.component(*c);
         // SAFETY (all calls below): arrays have the length passed with them; pointers are NULL
@@ -292,15 +323,11 @@ impl<'a> Executor<'a> {
         let status: Option<Status> = unsafe {
             match call {
                 Call::GetTypesPlatform => {
-                    let p = api.fmi2GetTypesPlatform();
-                    rec.text =
-                        (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned());
+                    rec.text = c_text(api.fmi2GetTypesPlatform());
                     None
                 }
                 Call::GetVersion => {
-                    let p = api.fmi2GetVersion();
-                    rec.text =
-                        (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned());
+                    rec.text = c_text(api.fmi2GetVersion());
                     None
                 }
                 Call::Instantiate {

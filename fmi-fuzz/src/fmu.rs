@@ -61,8 +61,45 @@ pub struct Fmu {
 unsafe impl Sync for Fmu {}
 unsafe impl Send for Fmu {}
 
-/// Unpacks the archive `fmu` into `dir`.
-pub(crate) fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
+/// The FMU at `path` (an `.fmu`, unpacked into a temporary directory kept as long as the
+/// returned guard, or an unpacked directory), its model description and the path of its
+/// shared library.
+pub(crate) struct Unpacked {
+    pub(crate) dir: PathBuf,
+    pub(crate) temp: Option<tempfile::TempDir>,
+    pub(crate) md: ModelDescription,
+    pub(crate) binary: PathBuf,
+}
+
+/// Unpacks and describes the FMU at `path`; its library is in `binaries/<platform>`.
+pub(crate) fn unpacked(path: &Path, platform: &str) -> Result<Unpacked, String> {
+    let (dir, temp) = if path.is_dir() {
+        (path.to_path_buf(), None)
+    } else {
+        let temp = tempfile::Builder::new()
+            .prefix("fmi-fuzz-")
+            .tempdir()
+            .map_err(|e| format!("cannot create a temporary directory: {e}"))?;
+        unpack(path, temp.path())?;
+        (temp.path().to_path_buf(), Some(temp))
+    };
+    let md_path = dir.join("modelDescription.xml");
+    let xml = std::fs::read_to_string(&md_path)
+        .map_err(|e| format!("cannot read {}: {e}", md_path.display()))?;
+    let md = ModelDescription::parse(&xml)?;
+    let binary = dir
+        .join("binaries")
+        .join(platform)
+        .join(format!("{}.so", md.model_identifier));
+    Ok(Unpacked {
+        dir,
+        temp,
+        md,
+        binary,
+    })
+}
+
+fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
     let file = std::fs::File::open(fmu).map_err(|e| {
         format!(
             "cannot open the FMU {}: {e}. Run `cargo xtask fmu` first (or set FTSTA_FMU)",
@@ -79,23 +116,12 @@ pub(crate) fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
 impl Fmu {
     /// Opens an `.fmu` (unpacked into a temporary directory) or an unpacked FMU directory.
     pub fn open(path: &Path) -> Result<Fmu, String> {
-        let (dir, temp) = if path.is_dir() {
-            (path.to_path_buf(), None)
-        } else {
-            let temp = tempfile::Builder::new()
-                .prefix("fmi-fuzz-")
-                .tempdir()
-                .map_err(|e| format!("cannot create a temporary directory: {e}"))?;
-            unpack(path, temp.path())?;
-            (temp.path().to_path_buf(), Some(temp))
-        };
-        let md_path = dir.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&md_path)
-            .map_err(|e| format!("cannot read {}: {e}", md_path.display()))?;
-        let md = ModelDescription::parse(&xml)?;
-        let binary = dir
-            .join("binaries/linux64")
-            .join(format!("{}.so", md.model_identifier));
+        let Unpacked {
+            dir,
+            temp,
+            md,
+            binary,
+        } = unpacked(path, "linux64")?;
         // SAFETY: loading an FMU runs its initialisers; that is what an importer does.
         let api = unsafe { Fmi2Binding::new(&binary) }
             .map_err(|e| format!("cannot load {}: {e}", binary.display()))?;

@@ -59,21 +59,9 @@ fn corpus_dir() -> std::path::PathBuf {
 
 /// The sequences of `dir/*.json`, in file order (none if `dir` does not exist).
 fn sequences_in(dir: &Path) -> Vec<Sequence> {
-    if !dir.is_dir() {
-        return Vec::new();
-    }
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", dir.display()))
-        .map(|e| e.expect("dir entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
-    files
-        .iter()
-        .map(|p| {
-            let text = std::fs::read_to_string(p).expect("readable");
-            let s: Sequence = serde_json::from_str(&text)
-                .unwrap_or_else(|e| panic!("{}: not a sequence: {e}", p.display()));
+    common::json_files_in(dir)
+        .into_iter()
+        .map(|(_, s): (_, Sequence)| {
             s.check().unwrap_or_else(|e| panic!("{e}"));
             s
         })

@@ -47,25 +47,42 @@ fn corpus3(model_identifier: &str) -> Vec<Sequence3> {
     let dir: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("corpus")
         .join(format!("{model_identifier}-fmi3"));
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", dir.display()))
-        .map(|e| e.expect("dir entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
-    files
-        .iter()
-        .map(|p| {
-            let text = std::fs::read_to_string(p).expect("readable");
-            let mut s: Sequence3 = serde_json::from_str(&text)
-                .unwrap_or_else(|e| panic!("{}: not an FMI 3 sequence: {e}", p.display()));
+    let seqs: Vec<Sequence3> = common::json_files_in(&dir)
+        .into_iter()
+        .map(|(p, mut s): (_, Sequence3)| {
             if s.name.is_empty() {
                 s.name = p.display().to_string();
             }
             s.check().unwrap_or_else(|e| panic!("{e}"));
             s
         })
-        .collect()
+        .collect();
+    seqs
+}
+
+fn replay(model_identifier: &str) {
+    let fmu = fmu3_of(model_identifier);
+    let seqs = corpus3(model_identifier);
+    assert!(seqs.len() >= 4, "only {} corpus files", seqs.len());
+    let s = run_and_check3(fmu, &seqs).unwrap_or_else(|(k, e)| {
+        let name = seqs.get(k).map_or("(batch)", |s| s.name.as_str());
+        panic!("{model_identifier} FMI 3 corpus `{name}`: {e}")
+    });
+    let missing: Vec<&str> = REQUIRED_FUNCTIONS
+        .iter()
+        .chain(REQUIRED_KINDS)
+        .copied()
+        .filter(|k| !s.functions.contains(*k) && !s.kinds.contains(k))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "{model_identifier} FMI 3 corpus lacks {missing:?}"
+    );
+    println!(
+        "corpus {model_identifier}-fmi3: {} sequences, {}",
+        seqs.len(),
+        s.describe()
+    );
 }
 
 /// What every FMU's corpus must exercise (as the oracle classifies the calls).
@@ -80,6 +97,8 @@ const REQUIRED_KINDS: &[&str] = &[
     "non-positive-or-non-finite-step",
     "wrong-communication-point",
     "step-past-stop-time",
+    "step-end-overflow",
+    "rounded-communication-point",
     "bad-experiment-times",
     "null-fmu-state",
     "damaged-frame",
@@ -113,39 +132,6 @@ const REQUIRED_FUNCTIONS: &[&str] = &[
     "fmi3SerializeFMUState",
     "fmi3DeserializeFMUState",
 ];
-
-fn replay(model_identifier: &str) {
-    let fmu = fmu3_of(model_identifier);
-    let seqs = corpus3(model_identifier);
-    assert!(seqs.len() >= 4, "only {} corpus files", seqs.len());
-    let s = run_and_check3(fmu, &seqs).unwrap_or_else(|(k, e)| {
-        let name = seqs.get(k).map_or("(batch)", |s| s.name.as_str());
-        panic!("{model_identifier} FMI 3 corpus `{name}`: {e}")
-    });
-    let missing: Vec<&str> = REQUIRED_FUNCTIONS
-        .iter()
-        .chain(REQUIRED_KINDS)
-        .copied()
-        .filter(|k| !s.functions.contains(*k) && !s.kinds.contains(k))
-        .collect();
-    assert!(
-        missing.is_empty(),
-        "{model_identifier} FMI 3 corpus lacks {missing:?}"
-    );
-    println!(
-        "corpus {model_identifier}-fmi3: {} sequences, {} calls; statuses OK {} / Warning {} / \
-         Discard {} / Error {} / Fatal {}; {} functions; kinds: {}",
-        seqs.len(),
-        s.calls,
-        s.statuses[0],
-        s.statuses[1],
-        s.statuses[2],
-        s.statuses[3],
-        s.statuses[4],
-        s.functions.len(),
-        s.kinds.iter().copied().collect::<Vec<_>>().join(", ")
-    );
-}
 
 #[test]
 fn fmi3_corpus_replays_cleanly_on_the_controller() {

@@ -156,7 +156,6 @@ fn run() -> Result<(), String> {
         fmu.close_keeping_library();
         sequences.len()
     };
-    drop(emit);
     let _ = out.flush();
     drop(out);
     eprintln!("fmi-fuzz-run: replayed {count} sequences, {calls} calls");

@@ -3,16 +3,17 @@
 //! through their instance before it goes (housekeeping records with `cleanup`), so the oracle
 //! sees every call the FMU received.
 
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_void, CString};
 use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
 
+use fmi_sys::fmi3::Fmi3Binding as B;
 use fmi_sys::fmi3::*;
 
 use super::{Call3, Guid, Sequence3, Time, Var, SLOTS};
 use crate::calls::{Real, Record};
-use crate::exec::mutate;
-use crate::fmu::{count_message, messages_logged, unpack};
+use crate::exec::{c_text, mutate, run_sequence, CallExecutor};
+use crate::fmu::{count_message, messages_logged, unpacked, Unpacked};
 use crate::md::ModelDescription;
 
 /// An FMI 3.0 FMU ready to call.
@@ -40,26 +41,11 @@ pub fn fmu3_path_of(model_identifier: &str) -> PathBuf {
 impl Fmu3 {
     /// Opens an `.fmu` (unpacked into a temporary directory) or an unpacked FMU directory.
     pub fn open(path: &Path) -> Result<Fmu3, String> {
-        let (dir, temp) = if path.is_dir() {
-            (path.to_path_buf(), None)
-        } else {
-            let temp = tempfile::Builder::new()
-                .prefix("fmi-fuzz3-")
-                .tempdir()
-                .map_err(|e| format!("cannot create a temporary directory: {e}"))?;
-            unpack(path, temp.path())?;
-            (temp.path().to_path_buf(), Some(temp))
-        };
-        let md_path = dir.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&md_path)
-            .map_err(|e| format!("cannot read {}: {e}", md_path.display()))?;
-        let md = ModelDescription::parse(&xml)?;
-        let binary = dir
-            .join("binaries/x86_64-linux")
-            .join(format!("{}.so", md.model_identifier));
-        // SAFETY: loading an FMU runs its initialisers; that is what an importer does.
-        let api = unsafe { Fmi3Binding::new(&binary) }
-            .map_err(|e| format!("cannot load {}: {e}", binary.display()))?;
+        let fmu: Unpacked = unpacked(path, "x86_64-linux")?;
+        let binary = fmu.binary.display();
+        // SAFETY: loading an FMU runs its initialisers, as any importer does.
+        let api = unsafe { Fmi3Binding::new(&fmu.binary) }
+            .map_err(|e| format!("cannot load {binary}: {e}"))?;
         let present = [
             ("fmi3GetVersion", api.fmi3GetVersion.is_ok()),
             (
@@ -73,15 +59,15 @@ impl Fmu3 {
             ),
         ];
         if let Some((f, _)) = present.iter().find(|(_, ok)| !ok) {
-            return Err(format!("{} does not export {f}", binary.display()));
+            return Err(format!("{binary} does not export {f}"));
         }
-        let uri = format!("file://{}/", dir.join("resources").display());
+        let uri = format!("file://{}/", fmu.dir.join("resources").display());
         Ok(Fmu3 {
             api,
-            md,
+            md: fmu.md,
             resource_uri: CString::new(uri).map_err(|_| "FMU path contains NUL".to_string())?,
-            dir,
-            _temp: temp,
+            dir: fmu.dir,
+            _temp: fmu.temp,
         })
     }
 }
@@ -95,9 +81,17 @@ unsafe extern "C" fn log_message(
     count_message();
 }
 
+/// Runs FMI 3.0 sequences; every sequence starts from empty slots and ends with them emptied.
+pub struct Executor3<'a> {
+    fmu: &'a Fmu3,
+    instances: [Option<Instance>; SLOTS],
+    states: [Option<State>; SLOTS],
+    blobs: [Option<(Vec<u8>, f64)>; SLOTS],
+}
+
 struct Instance {
     ptr: fmi3Instance,
-    start: f64,
+    /// The end of the last step as the runner tracked it (`Time::Next`).
     clock: f64,
 }
 
@@ -108,26 +102,98 @@ struct State {
     clock: f64,
 }
 
-/// Runs FMI 3.0 sequences; every sequence starts from empty slots and ends with them emptied.
-pub struct Executor3<'a> {
-    fmu: &'a Fmu3,
-    instances: [Option<Instance>; SLOTS],
-    states: [Option<State>; SLOTS],
-    blobs: [Option<(Vec<u8>, f64)>; SLOTS],
+/// A `fmi3Set<Type>` of the binding.
+type Setter<T> = unsafe fn(
+    &Fmi3Binding,
+    fmi3Instance,
+    *const fmi3ValueReference,
+    usize,
+    *const T,
+    usize,
+) -> fmi3Status;
+
+/// A `fmi3Get<Type>` of the binding.
+type Getter<T> = unsafe fn(
+    &Fmi3Binding,
+    fmi3Instance,
+    *const fmi3ValueReference,
+    usize,
+    *mut T,
+    usize,
+) -> fmi3Status;
+
+/// Calls `set` with one value per reference.
+///
+/// # Safety
+/// `inst` NULL or live.
+unsafe fn set_values<T>(
+    api: &Fmi3Binding,
+    set: Setter<T>,
+    inst: fmi3Instance,
+    vr: &[u32],
+    values: &[T],
+) -> fmi3Status {
+    // SAFETY: both arrays have the length passed with them.
+    unsafe {
+        set(
+            api,
+            inst,
+            vr.as_ptr(),
+            vr.len(),
+            values.as_ptr(),
+            values.len(),
+        )
+    }
+}
+
+/// Calls `get` into a buffer of one `fill` per reference; the values when it succeeded.
+///
+/// # Safety
+/// `inst` NULL or live.
+unsafe fn get_values<T: Copy>(
+    api: &Fmi3Binding,
+    get: Getter<T>,
+    inst: fmi3Instance,
+    vr: &[u32],
+    fill: T,
+) -> (fmi3Status, Option<Vec<T>>) {
+    let mut v = vec![fill; vr.len()];
+    // SAFETY: both arrays have the length passed with them.
+    let st = unsafe { get(api, inst, vr.as_ptr(), vr.len(), v.as_mut_ptr(), v.len()) };
+    (st, good(st).then_some(v))
 }
 
 fn good(status: fmi3Status) -> bool {
     status == fmi3Status_fmi3OK || status == fmi3Status_fmi3Warning
 }
 
+impl CallExecutor for Executor3<'_> {
+    type Call = Call3;
+
+    fn execute(&mut self, seq: usize, index: usize, call: &Call3, emit: &mut dyn FnMut(Record)) {
+        self.call(seq, index, call, emit);
+    }
+
+    fn clear(&mut self, seq: usize, end: usize, emit: &mut dyn FnMut(Record)) {
+        let live: Vec<usize> = (0..SLOTS)
+            .filter(|&c| self.instances[c].is_some())
+            .collect();
+        for c in live {
+            self.free_instance(c, seq, end, emit);
+        }
+        self.blobs = Default::default();
+    }
+}
+
 impl<'a> Executor3<'a> {
-    /// An executor with empty slots.
+    /// Empty slots, ready for the first sequence.
     pub fn new(fmu: &'a Fmu3) -> Self {
+        let (instances, states, blobs) = Default::default();
         Executor3 {
+            instances,
+            states,
+            blobs,
             fmu,
-            instances: Default::default(),
-            states: [None; SLOTS],
-            blobs: Default::default(),
         }
     }
 
@@ -136,89 +202,100 @@ impl<'a> Executor3<'a> {
     }
 
     fn vrs(&self, vars: &[Var]) -> Vec<fmi3ValueReference> {
-        vars.iter()
-            .map(|v| match v {
-                Var::Vr(r) => *r,
-                Var::Name(n) => self.fmu.md.by_name(n).map_or(u32::MAX, |v| v.vr),
-            })
-            .collect()
+        vars.iter().map(|v| v.vr_in(&self.fmu.md)).collect()
+    }
+
+    /// `set` of `values` to `vars` on `inst` (NULL or live).
+    unsafe fn put<T>(
+        &self,
+        set: Setter<T>,
+        inst: fmi3Instance,
+        vars: &[Var],
+        values: &[T],
+    ) -> fmi3Status {
+        unsafe { set_values(&self.fmu.api, set, inst, &self.vrs(vars), values) }
+    }
+
+    /// `get` of `vars` on `inst` (NULL or live), the buffer prefilled with `fill`.
+    unsafe fn take<T: Copy>(
+        &self,
+        get: Getter<T>,
+        inst: fmi3Instance,
+        vars: &[Var],
+        fill: T,
+    ) -> (fmi3Status, Vec<T>) {
+        let (st, v) = unsafe { get_values(&self.fmu.api, get, inst, &self.vrs(vars), fill) };
+        (st, v.unwrap_or_default())
+    }
+
+    /// Frees state slot `s` through the instance that created it (a housekeeping call,
+    /// reported) and empties the slot.
+    fn free_state(&mut self, s: usize, at: (usize, usize), emit: &mut dyn FnMut(Record)) {
+        let Some(mut st) = self.states[s].take() else {
+            return;
+        };
+        let before = messages_logged();
+        // SAFETY: a live instance (its states are freed before it is) and a state it created.
+        let status = unsafe {
+            self.fmu
+                .api
+                .fmi3FreeFMUState(self.instance(st.owner), &mut st.ptr)
+        };
+        let messages = messages_logged() - before;
+        emit(Record::cleanup(
+            at,
+            "fmi3FreeFMUState",
+            Some(status),
+            messages,
+            st.owner,
+            Some(s),
+        ));
+    }
+
+    /// Frees the states instance `c` created, through it.
+    fn free_states_of(&mut self, c: usize, at: (usize, usize), emit: &mut dyn FnMut(Record)) {
+        for s in 0..SLOTS {
+            if self.states[s].is_some_and(|st| st.owner == c) {
+                self.free_state(s, at, emit);
+            }
+        }
     }
 
     /// Frees the states instance `c` created (through it), then the instance.
     fn free_instance(&mut self, c: usize, seq: usize, index: usize, emit: &mut dyn FnMut(Record)) {
-        let ptr = self.instance(c);
-        for s in 0..SLOTS {
-            let Some(mut st) = self.states[s].filter(|st| st.owner == c) else {
-                continue;
-            };
-            let before = messages_logged();
-            // SAFETY: a live instance and a state it created.
-            let status = unsafe { self.fmu.api.fmi3FreeFMUState(ptr, &mut st.ptr) };
-            self.states[s] = None;
-            emit(Record {
-                seq,
-                index,
-                function: "fmi3FreeFMUState".into(),
-                status: Some(status),
-                messages: messages_logged() - before,
-                cleanup: true,
-                c: Some(c),
-                s: Some(s),
-                ..Record::default()
-            });
-        }
+        self.free_states_of(c, (seq, index), emit);
         // SAFETY: a live instance, freed once (the slot is emptied).
-        unsafe { self.fmu.api.fmi3FreeInstance(ptr) };
+        unsafe { self.fmu.api.fmi3FreeInstance(self.instance(c)) };
         self.instances[c] = None;
-        emit(Record {
-            seq,
-            index,
-            function: "fmi3FreeInstance".into(),
-            cleanup: true,
-            c: Some(c),
-            ..Record::default()
-        });
+        emit(Record::cleanup(
+            (seq, index),
+            "fmi3FreeInstance",
+            None,
+            0,
+            c,
+            None,
+        ));
     }
 
     /// Runs `sequence` (number `seq` of the run), emitting one record per call and a last one
     /// with `done` set.
     pub fn run(&mut self, seq: usize, sequence: &Sequence3, emit: &mut dyn FnMut(Record)) {
-        for (index, call) in sequence.calls.iter().enumerate() {
-            self.call(seq, index, call, emit);
-        }
-        let end = sequence.calls.len();
-        for c in 0..SLOTS {
-            if self.instances[c].is_some() {
-                self.free_instance(c, seq, end, emit);
-            }
-        }
-        self.blobs = Default::default();
-        emit(Record {
-            seq,
-            index: end,
-            done: true,
-            ..Record::default()
-        });
+        run_sequence(self, seq, &sequence.calls, emit);
     }
 
     fn call(&mut self, seq: usize, index: usize, call: &Call3, emit: &mut dyn FnMut(Record)) {
-        let api = &self.fmu.api;
-        let mut rec = Record {
-            seq,
-            index,
-            function: call.function().into(),
-            ..Record::default()
-        };
-        let before = messages_logged();
         let inst = call.instance().map_or(null_mut(), |c| self.instance(c));
+        let before = messages_logged();
+        let mut rec = Record::of_call(seq, index, call.function());
+        // A copy of the reference, so that `self` stays free for the housekeeping below.
+        let fmu: &Fmu3 = self.fmu;
+        let api = &fmu.api;
         // SAFETY (all calls below): arrays have the length passed with them; pointers are NULL
         // or point to live objects of the right type; instances and states are NULL or live.
         let status: Option<fmi3Status> = unsafe {
             match call {
                 Call3::GetVersion => {
-                    let p = api.fmi3GetVersion();
-                    rec.text =
-                        (!p.is_null()).then(|| CStr::from_ptr(p).to_string_lossy().into_owned());
+                    rec.text = c_text(api.fmi3GetVersion());
                     None
                 }
                 Call3::Instantiate { c, token, logger } => {
@@ -249,37 +326,13 @@ impl<'a> Executor3<'a> {
                     );
                     rec.created = Some(!ptr.is_null());
                     if !ptr.is_null() {
-                        self.instances[*c] = Some(Instance {
-                            ptr,
-                            start: 0.0,
-                            clock: 0.0,
-                        });
+                        self.instances[*c] = Some(Instance { ptr, clock: 0.0 });
                     }
                     None
                 }
                 Call3::FreeInstance { c } => {
-                    if self.instances[*c].is_some() {
-                        // The states go first, through their instance (housekeeping).
-                        let ptr = self.instance(*c);
-                        for s in 0..SLOTS {
-                            if let Some(mut st) = self.states[s].filter(|st| st.owner == *c) {
-                                let b = messages_logged();
-                                let status = api.fmi3FreeFMUState(ptr, &mut st.ptr);
-                                self.states[s] = None;
-                                emit(Record {
-                                    seq,
-                                    index,
-                                    function: "fmi3FreeFMUState".into(),
-                                    status: Some(status),
-                                    messages: messages_logged() - b,
-                                    cleanup: true,
-                                    c: Some(*c),
-                                    s: Some(s),
-                                    ..Record::default()
-                                });
-                            }
-                        }
-                    }
+                    // The states go first, through their instance (housekeeping).
+                    self.free_states_of(*c, (seq, index), emit);
                     api.fmi3FreeInstance(inst);
                     self.instances[*c] = None;
                     None
@@ -303,11 +356,8 @@ impl<'a> Executor3<'a> {
                         stop.is_some(),
                         stop.map_or(0.0, |s| s.0),
                     );
-                    if good(st) {
-                        if let Some(i) = self.instances[*c].as_mut() {
-                            i.start = start.0;
-                            i.clock = start.0;
-                        }
+                    if let (true, Some(i)) = (good(st), self.instances[*c].as_mut()) {
+                        i.clock = start.0;
                     }
                     Some(st)
                 }
@@ -347,44 +397,26 @@ impl<'a> Executor3<'a> {
                 Call3::Reset { c } => {
                     let st = api.fmi3Reset(inst);
                     if let Some(i) = self.instances[*c].as_mut() {
-                        i.start = 0.0;
                         i.clock = 0.0;
                     }
                     Some(st)
                 }
                 Call3::GetFloat64 { vars, .. } => {
-                    let vr = self.vrs(vars);
-                    let mut v = vec![f64::NAN; vr.len()];
-                    let st =
-                        api.fmi3GetFloat64(inst, vr.as_ptr(), vr.len(), v.as_mut_ptr(), v.len());
-                    if good(st) {
-                        rec.reals = v.into_iter().map(Real).collect();
-                    }
+                    let (st, v) = self.take(B::fmi3GetFloat64, inst, vars, f64::NAN);
+                    rec.reals = v.into_iter().map(Real).collect();
                     Some(st)
                 }
                 Call3::SetFloat64 { vars, values, .. } => {
-                    let vr = self.vrs(vars);
                     let v: Vec<f64> = values.iter().map(|r| r.0).collect();
-                    Some(api.fmi3SetFloat64(inst, vr.as_ptr(), vr.len(), v.as_ptr(), v.len()))
+                    Some(self.put(B::fmi3SetFloat64, inst, vars, &v))
                 }
                 Call3::GetInt32 { vars, .. } => {
-                    let vr = self.vrs(vars);
-                    let mut v = vec![0i32; vr.len()];
-                    let st = api.fmi3GetInt32(inst, vr.as_ptr(), vr.len(), v.as_mut_ptr(), v.len());
-                    if good(st) {
-                        rec.ints = v.into_iter().map(i64::from).collect();
-                    }
+                    let (st, v) = self.take(B::fmi3GetInt32, inst, vars, 0);
+                    rec.ints = v.into_iter().map(i64::from).collect();
                     Some(st)
                 }
                 Call3::SetInt32 { vars, values, .. } => {
-                    let vr = self.vrs(vars);
-                    Some(api.fmi3SetInt32(
-                        inst,
-                        vr.as_ptr(),
-                        vr.len(),
-                        values.as_ptr(),
-                        values.len(),
-                    ))
+                    Some(self.put(B::fmi3SetInt32, inst, vars, values))
                 }
                 Call3::GetBoolean { vars, .. } => {
                     let vr = self.vrs(vars);
@@ -403,14 +435,7 @@ impl<'a> Executor3<'a> {
                     Some(st)
                 }
                 Call3::SetBoolean { vars, values, .. } => {
-                    let vr = self.vrs(vars);
-                    Some(api.fmi3SetBoolean(
-                        inst,
-                        vr.as_ptr(),
-                        vr.len(),
-                        values.as_ptr(),
-                        values.len(),
-                    ))
+                    Some(self.put(B::fmi3SetBoolean, inst, vars, values))
                 }
                 Call3::GetFMUState { c, s } => {
                     let mut ptr = self.states[*s]
@@ -418,23 +443,9 @@ impl<'a> Executor3<'a> {
                         .map_or(null_mut(), |st| st.ptr);
                     let st = api.fmi3GetFMUState(inst, &mut ptr);
                     if good(st) && !ptr.is_null() {
-                        if let Some(old) = self.states[*s].filter(|old| old.owner != *c) {
+                        if self.states[*s].is_some_and(|old| old.owner != *c) {
                             // The slot held another instance's state: freed through its owner.
-                            let mut p = old.ptr;
-                            let owner = self.instance(old.owner);
-                            let b = messages_logged();
-                            let status = api.fmi3FreeFMUState(owner, &mut p);
-                            emit(Record {
-                                seq,
-                                index,
-                                function: "fmi3FreeFMUState".into(),
-                                status: Some(status),
-                                messages: messages_logged() - b,
-                                cleanup: true,
-                                c: Some(old.owner),
-                                s: Some(*s),
-                                ..Record::default()
-                            });
+                            self.free_state(*s, (seq, index), emit);
                         }
                         let clock = self.instances[*c].as_ref().map_or(0.0, |i| i.clock);
                         self.states[*s] = Some(State {
@@ -494,21 +505,7 @@ impl<'a> Executor3<'a> {
                         api.fmi3DeserializeFMUState(inst, bytes.as_ptr(), bytes.len(), &mut ptr);
                     rec.size = Some(bytes.len());
                     if good(st) && !ptr.is_null() && mine.is_none() {
-                        if let Some(old) = self.states[*s] {
-                            let mut p = old.ptr;
-                            let owner = self.instance(old.owner);
-                            let status = api.fmi3FreeFMUState(owner, &mut p);
-                            emit(Record {
-                                seq,
-                                index,
-                                function: "fmi3FreeFMUState".into(),
-                                status: Some(status),
-                                cleanup: true,
-                                c: Some(old.owner),
-                                s: Some(*s),
-                                ..Record::default()
-                            });
-                        }
+                        self.free_state(*s, (seq, index), emit);
                     }
                     if good(st) && !ptr.is_null() {
                         self.states[*s] = Some(State {

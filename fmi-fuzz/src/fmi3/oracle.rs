@@ -33,21 +33,16 @@ use std::collections::BTreeMap;
 use super::{Call3, Guid, Mutation, Sequence3, Var, SLOTS};
 use crate::calls::Record;
 use crate::md::{ModelDescription, VarType, Variable};
-use crate::oracle::Summary;
-
-const OK: u32 = 0;
-const WARNING: u32 = 1;
-const DISCARD: u32 = 2;
-const ERROR: u32 = 3;
-const FATAL: u32 = 4;
-const A: u8 = 1 << OK | 1 << WARNING;
-const R: u8 = 1 << DISCARD | 1 << ERROR;
-const E: u8 = 1 << ERROR;
+use crate::oracle::{Summary, A, DISCARD, E, ERROR, FATAL, OK, R, WARNING};
 
 /// Largest |input| the model must take without refusing.
 const TAME_INPUT: f64 = 1.0;
 /// Largest step (s) the model must take without refusing.
 const TAME_STEP: f64 = 0.1;
+/// Relative rounding allowed on the communication point and on the end of a step against
+/// `stopTime` (the FMUs' documented tolerance; far above the rounding of a sum of a million
+/// steps, far below any real step).
+const ROUNDING: f64 = 1e-9;
 
 fn names(mask: u8) -> String {
     let all = [
@@ -179,19 +174,7 @@ impl<'a> Oracle3<'a> {
         };
         let mut next = 0usize;
         for rec in records {
-            let at = |why: String| {
-                format!(
-                    "sequence `{}` call {} ({}{}): {why}",
-                    seq.name,
-                    rec.index,
-                    rec.function,
-                    if rec.cleanup {
-                        ", runner housekeeping"
-                    } else {
-                        ""
-                    }
-                )
-            };
+            let at = |why: String| rec.locate(&seq.name, why);
             if rec.done {
                 if next != seq.calls.len() {
                     return Err(at(format!(
@@ -480,19 +463,32 @@ impl<'a> Oracle3<'a> {
 
     fn do_step(&mut self, c: usize, inst: &Inst, h: f64, rec: &Record) -> Result<(), String> {
         let t = rec.t.map_or(f64::NAN, |t| t.0);
+        // Importers sum step sizes, so a point within rounding of the expected one may be
+        // accepted; these FMUs document a relative 1e-9 for the point and for stopTime.
+        let rounding = |x: f64| ROUNDING * x.abs().max(1.0);
+        let near = (t - inst.clock).abs() <= rounding(inst.clock);
         let (e, why) = if !(h.is_finite() && h > 0.0) {
             self.kind("non-positive-or-non-finite-step");
             (R, "step size not positive and finite")
-        } else if t != inst.clock {
+        } else if !near {
             self.kind("wrong-communication-point");
             (
                 R,
                 "currentCommunicationPoint is not the end of the last step",
             )
-        } else if inst.stop.is_some_and(|stop| t + h > stop) {
+        } else if !(t + h).is_finite() {
+            self.kind("step-end-overflow");
+            (R, "the end of the step overflows")
+        } else if inst.stop.is_some_and(|stop| t + h > stop + rounding(stop)) {
             self.kind("step-past-stop-time");
             (R, "the step ends after stopTime")
-        } else if h > TAME_STEP || inst.wild || !(t + h).is_finite() {
+        } else if t != inst.clock {
+            self.kind("rounded-communication-point");
+            (
+                A | R,
+                "currentCommunicationPoint within rounding of the end of the last step",
+            )
+        } else if h > TAME_STEP || inst.wild {
             (A | R, "legal but large step or extreme inputs")
         } else {
             (A, "legal step")

@@ -31,16 +31,17 @@ use crate::md::{ModelDescription, VarType};
 
 mod values;
 
-const OK: u32 = 0;
-const WARNING: u32 = 1;
-const DISCARD: u32 = 2;
-const ERROR: u32 = 3;
-const FATAL: u32 = 4;
+// The status codes, the same in FMI 2.0 and 3.0 (3.0 drops Pending).
+pub(crate) const OK: u32 = 0;
+pub(crate) const WARNING: u32 = 1;
+pub(crate) const DISCARD: u32 = 2;
+pub(crate) const ERROR: u32 = 3;
+pub(crate) const FATAL: u32 = 4;
 
-/// Status sets as bit masks.
-const A: u8 = 1 << OK | 1 << WARNING;
-const R: u8 = 1 << DISCARD | 1 << ERROR;
-const E: u8 = 1 << ERROR;
+/// Status sets as bit masks: accepted, refused, error only.
+pub(crate) const A: u8 = 1 << OK | 1 << WARNING;
+pub(crate) const R: u8 = 1 << DISCARD | 1 << ERROR;
+pub(crate) const E: u8 = 1 << ERROR;
 
 fn status_name(s: u32) -> &'static str {
     [
@@ -174,6 +175,18 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// One line for a test's output: calls, statuses, functions and kinds.
+    pub fn describe(&self) -> String {
+        let [ok, warning, discard, error, fatal, ..] = self.statuses;
+        format!(
+            "{} calls; statuses OK {ok} / Warning {warning} / Discard {discard} / Error {error} / \
+             Fatal {fatal}; {} functions; kinds: {}",
+            self.calls,
+            self.functions.len(),
+            self.kinds.iter().copied().collect::<Vec<_>>().join(", ")
+        )
+    }
+
     /// Adds `other`'s counts and sets to these (the summary of several sequences).
     pub fn absorb(&mut self, other: Summary) {
         self.calls += other.calls;
@@ -257,19 +270,7 @@ impl<'a> Oracle<'a> {
         let mut next_index = 0usize;
         let mut done = false;
         for rec in records {
-            let where_ = |why: String| {
-                format!(
-                    "sequence `{}` call {} ({}{}): {why}",
-                    seq.name,
-                    rec.index,
-                    rec.function,
-                    if rec.cleanup {
-                        ", runner housekeeping"
-                    } else {
-                        ""
-                    }
-                )
-            };
+            let where_ = |why: String| rec.locate(&seq.name, why);
             if rec.done {
                 if rec.index != seq.calls.len() || next_index != seq.calls.len() {
                     return Err(where_(format!(

@@ -142,6 +142,31 @@ pub fn run_and_check_on(fmu: &Fmu, sequences: &[Sequence]) -> Result<Summary, (u
     Ok(total)
 }
 
+/// The JSON files of `dir`, in name order, each parsed as an `S` (none if `dir` does not
+/// exist); panics naming the file that does not parse.
+pub fn json_files_in<S: serde::de::DeserializeOwned>(
+    dir: &std::path::Path,
+) -> Vec<(std::path::PathBuf, S)> {
+    if !dir.is_dir() {
+        return Vec::new();
+    }
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", dir.display()))
+        .map(|e| e.expect("dir entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).expect("readable");
+            let s = serde_json::from_str(&text)
+                .unwrap_or_else(|e| panic!("{}: not a sequence: {e}", p.display()));
+            (p, s)
+        })
+        .collect()
+}
+
 /// A proptest campaign: `FMI_FUZZ_CASES` cases (default `default_cases`) of up to
 /// `FMI_FUZZ_BATCH` (default 6) sequences from `sequence`, seeded by `FMI_FUZZ_SEED`, each
 /// batch checked by `check` (a child process and an oracle); prints the totals under `label`
@@ -196,16 +221,8 @@ pub fn campaign<S, G>(
     });
     let (sequences, s) = totals.into_inner();
     println!(
-        "fuzz {label}: {cases} cases, {sequences} sequences, {} calls; statuses OK {} / \
-         Warning {} / Discard {} / Error {} / Fatal {}; {} functions; kinds: {}",
-        s.calls,
-        s.statuses[0],
-        s.statuses[1],
-        s.statuses[2],
-        s.statuses[3],
-        s.statuses[4],
-        s.functions.len(),
-        s.kinds.iter().copied().collect::<Vec<_>>().join(", ")
+        "fuzz {label}: {cases} cases, {sequences} sequences, {}",
+        s.describe()
     );
     if let Err(e) = result {
         panic!("{e}");
