@@ -141,6 +141,7 @@ pub fn sequence3(n: &Names) -> impl Strategy<Value = Sequence3> {
             calls.extend(pieces.into_iter().flatten());
             Sequence3 {
                 name: "proptest".into(),
+                description: String::new(),
                 calls,
             }
         })

@@ -304,6 +304,9 @@ pub struct Sequence3 {
     /// Name (the file name when empty).
     #[serde(default)]
     pub name: String,
+    /// What the sequence exercises and why (corpus files).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
     /// The calls, in order.
     pub calls: Vec<Call3>,
 }
