@@ -7,7 +7,6 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 
 use fmi_fuzz::fmi3::exec::{fmu3_path_of, Fmu3};
 use fmi_fuzz::fmi3::gen::sequence3;
@@ -17,16 +16,15 @@ use fmi_fuzz::fmu::MODEL_IDENTIFIERS;
 use fmi_fuzz::gen::Names;
 use fmi_fuzz::oracle::Summary;
 
-fn fmu3_of(model_identifier: &str) -> &'static Fmu3 {
-    static FMUS: [OnceLock<Fmu3>; 3] = [OnceLock::new(), OnceLock::new(), OnceLock::new()];
-    let k = MODEL_IDENTIFIERS
-        .iter()
-        .position(|m| *m == model_identifier)
-        .unwrap_or_else(|| panic!("no FMU `{model_identifier}` in this workspace"));
-    FMUS[k].get_or_init(|| {
-        Fmu3::open(&fmu3_path_of(model_identifier)).unwrap_or_else(|e| {
-            panic!("{e} (build it with `cargo xtask fmu --test-build --host-only`)")
-        })
+/// The FMI 3.0 FMU `model_identifier`, unpacked for this test alone: dropped (and its
+/// temporary directory removed) when the test ends, which a process-wide static never is.
+fn fmu3_of(model_identifier: &str) -> Fmu3 {
+    assert!(
+        MODEL_IDENTIFIERS.contains(&model_identifier),
+        "no FMU `{model_identifier}` in this workspace"
+    );
+    Fmu3::open(&fmu3_path_of(model_identifier)).unwrap_or_else(|e| {
+        panic!("{e} (build it with `cargo xtask fmu --test-build --host-only`)")
     })
 }
 
@@ -61,7 +59,7 @@ fn corpus3(model_identifier: &str) -> Vec<Sequence3> {
 }
 
 fn replay(model_identifier: &str) {
-    let fmu = fmu3_of(model_identifier);
+    let fmu = &fmu3_of(model_identifier);
     let seqs = corpus3(model_identifier);
     assert!(seqs.len() >= 4, "only {} corpus files", seqs.len());
     let s = run_and_check3(fmu, &seqs).unwrap_or_else(|(k, e)| {
@@ -149,7 +147,7 @@ fn fmi3_corpus_replays_cleanly_on_the_reference() {
 }
 
 fn fuzz3(model_identifier: &str) {
-    let fmu = fmu3_of(model_identifier);
+    let fmu = &fmu3_of(model_identifier);
     let names = Names::of(&fmu.md);
     let label = format!("{model_identifier}-fmi3");
     common::campaign(&label, 64, sequence3(&names), |seqs: &[Sequence3]| {

@@ -744,7 +744,8 @@ fn c_host(root: &Path, cargo: &str, fmu: &Path) -> Result<(Tally, String), Strin
 
 /// The FMUs whose corpus is replayed under memcheck, one runner process each: the controller
 /// with the generic corpus as written, the other two with it renamed
-/// (`fmi-fuzz/corpus/rename/<id>.json`) plus their own sequences (`fmi-fuzz/corpus/<id>/`).
+/// (`fmi-fuzz/corpus/rename/<id>.json`) plus their own sequences (`fmi-fuzz/corpus/<id>/`);
+/// and each one's FMI 3.0 archive with `fmi-fuzz/corpus/<id>-fmi3/`.
 const FUZZED_FMUS: [&str; 3] = ["FtStaController", "QuadrotorPlant", "Reference"];
 
 /// The `*.json` files of `dir`, sorted (none if it does not exist).
@@ -761,9 +762,9 @@ fn json_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(files)
 }
 
-/// Replays the fuzz corpus in one `fmi-fuzz-run` process per FMU under memcheck, with the C
-/// host's settings: zero errors and zero definite or indirect leaks, else exit code 99. The
-/// three processes are independent (each unpacks its own FMU), so they run at the same time
+/// Replays the fuzz corpus in one `fmi-fuzz-run` process per FMU and FMI version under
+/// memcheck, with the C host's settings: zero errors and zero definite or indirect leaks, else
+/// exit code 99. The six processes are independent (each unpacks its own FMU), so they run at the same time
 /// and their output is printed afterwards, one FMU after the other.
 fn fuzz_corpus_valgrind(root: &Path, fmu: &Path) -> Result<(Tally, String), String> {
     let runner = bin_dir().join("fmi-fuzz-run");
@@ -790,7 +791,24 @@ fn fuzz_corpus_valgrind(root: &Path, fmu: &Path) -> Result<(Tally, String), Stri
             files.extend(json_files(&corpus_dir.join(id))?);
         }
         cmd.args(&files).stdin(Stdio::null());
-        runs.push((id, files.len(), cmd));
+        runs.push((id.to_string(), files.len(), cmd));
+        // The FMI 3.0 archive of the same FMU with its own corpus (`corpus/<id>-fmi3/`).
+        let id3 = format!("{id}-fmi3");
+        let unpacked = crate::target_dir().join("fmi-fuzz").join(&id3);
+        unpack(
+            &crate::target_dir().join("fmu").join(format!("{id3}.fmu")),
+            &unpacked,
+        )?;
+        let files = json_files(&corpus_dir.join(&id3))?;
+        if files.is_empty() {
+            return Err(format!("no FMI 3 corpus files in fmi-fuzz/corpus/{id3}"));
+        }
+        let mut cmd = memcheck();
+        cmd.arg(&runner)
+            .args(["--fmi3", "--quiet", "--fmu"])
+            .arg(&unpacked);
+        cmd.args(&files).stdin(Stdio::null());
+        runs.push((id3, files.len(), cmd));
     }
     let outputs: Vec<_> = std::thread::scope(|scope| {
         let handles: Vec<_> = runs

@@ -396,11 +396,19 @@ impl<'a> Oracle3<'a> {
                 }
             }
             Call3::SerializeFMUState { s, b, .. } => {
-                let e = if self.states[*s].is_some() { A } else { R };
-                if e == R {
-                    self.kind("null-fmu-state");
-                }
-                self.verify(c, e, rec, "serialize a live state (NULL refused)")?;
+                let (e, why) = match &self.states[*s] {
+                    None => {
+                        self.kind("null-fmu-state");
+                        (R, "serialize NULL")
+                    }
+                    // A state belongs to the instance that made it (it may be freed with it).
+                    Some((_, owner)) if *owner != c => {
+                        self.kind("cross-instance-state");
+                        (A | R, "serialize another instance's state")
+                    }
+                    Some(_) => (A, "serialize a state of this instance"),
+                };
+                self.verify(c, e, rec, why)?;
                 if good {
                     if rec.size == Some(0) {
                         return Err("serialized state of 0 bytes".into());
