@@ -370,17 +370,7 @@ impl<'a> Oracle3<'a> {
                 }
             }
             Call3::SetFMUState { s, .. } => {
-                let (e, why) = match &self.states[*s] {
-                    None => {
-                        self.kind("null-fmu-state");
-                        (R, "NULL FMU state")
-                    }
-                    Some((_, owner)) if *owner != c => {
-                        self.kind("cross-instance-state");
-                        (A | R, "a state of another instance of the same FMU")
-                    }
-                    Some(_) => (A, "a state of this instance"),
-                };
+                let (e, why) = self.state_expect(c, *s);
                 self.verify(c, e, rec, why)?;
                 if good {
                     let (mut saved, _) = self.states[*s].clone().expect("checked");
@@ -396,18 +386,7 @@ impl<'a> Oracle3<'a> {
                 }
             }
             Call3::SerializeFMUState { s, b, .. } => {
-                let (e, why) = match &self.states[*s] {
-                    None => {
-                        self.kind("null-fmu-state");
-                        (R, "serialize NULL")
-                    }
-                    // A state belongs to the instance that made it (it may be freed with it).
-                    Some((_, owner)) if *owner != c => {
-                        self.kind("cross-instance-state");
-                        (A | R, "serialize another instance's state")
-                    }
-                    Some(_) => (A, "serialize a state of this instance"),
-                };
+                let (e, why) = self.state_expect(c, *s);
                 self.verify(c, e, rec, why)?;
                 if good {
                     if rec.size == Some(0) {
@@ -458,6 +437,23 @@ impl<'a> Oracle3<'a> {
             }
         }
         Ok(())
+    }
+
+    /// What instance `c` may answer when handed the FMU state of slot `s` (set or serialize).
+    fn state_expect(&mut self, c: usize, s: usize) -> (u8, &'static str) {
+        match &self.states[s] {
+            None => {
+                self.kind("null-fmu-state");
+                (R, "NULL FMU state")
+            }
+            // A state belongs to the instance that made it (and is freed with it): another
+            // instance may use it or refuse it.
+            Some((_, owner)) if *owner != c => {
+                self.kind("cross-instance-state");
+                (A | R, "a state of another instance of the same FMU")
+            }
+            Some(_) => (A, "a state of this instance"),
+        }
     }
 
     fn drop_instance(&mut self, c: usize) {
