@@ -27,12 +27,55 @@ pub fn fmu_of(model_identifier: &str) -> &'static Fmu {
         .iter()
         .position(|m| *m == model_identifier)
         .unwrap_or_else(|| panic!("no FMU `{model_identifier}` in this workspace"));
-    FMUS[k].get_or_init(
-        || match Fmu::open(&fmi_fuzz::fmu::fmu_path_of(model_identifier)) {
+    FMUS[k].get_or_init(|| {
+        let dir = unpacked_once(&fmi_fuzz::fmu::fmu_path_of(model_identifier));
+        match Fmu::open(&dir) {
             Ok(f) => f,
             Err(e) => panic!("{e}"),
-        },
-    )
+        }
+    })
+}
+
+/// The archive unpacked under cargo's tmp dir for tests, in a folder named by its size and
+/// modification time, shared by every test process that opens the same build. A static is
+/// never dropped, so a temporary directory held by one would outlive every run: each test
+/// binary left a copy of the FMU in /tmp. Unpacked beside and renamed into place, so that
+/// processes running in parallel never see a half-written folder.
+fn unpacked_once(archive: &std::path::Path) -> std::path::PathBuf {
+    let meta = std::fs::metadata(archive).unwrap_or_else(|e| {
+        panic!(
+            "cannot read {}: {e}. Run `cargo xtask fmu` first (or set FTSTA_FMU)",
+            archive.display()
+        )
+    });
+    let modified = meta
+        .modified()
+        .ok()
+        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+        .map_or(0, |d| d.as_nanos());
+    let stem = archive
+        .file_stem()
+        .map_or_else(|| "fmu".to_string(), |s| s.to_string_lossy().into_owned());
+    let root = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fmi-fuzz-unpacked");
+    let dir = root.join(format!("{stem}-{}-{modified}", meta.len()));
+    if dir.join("modelDescription.xml").is_file() {
+        return dir;
+    }
+    std::fs::create_dir_all(&root).expect("cannot create the unpack folder");
+    let staging = tempfile::Builder::new()
+        .prefix(".unpacking-")
+        .tempdir_in(&root)
+        .expect("cannot create a staging folder");
+    let file = std::fs::File::open(archive).expect("the archive was readable a moment ago");
+    zip::ZipArchive::new(file)
+        .and_then(|mut z| z.extract(staging.path()))
+        .unwrap_or_else(|e| panic!("cannot unpack {}: {e}", archive.display()));
+    let staged = staging.keep();
+    // Another process may have put the same build in place first: theirs is as good.
+    if std::fs::rename(&staged, &dir).is_err() {
+        let _ = std::fs::remove_dir_all(&staged);
+    }
+    dir
 }
 
 /// Timeout of one child process, s (`FMI_FUZZ_TIMEOUT`, default 20: a batch takes well under
