@@ -99,7 +99,8 @@ pub(crate) fn unpacked(path: &Path, platform: &str) -> Result<Unpacked, String> 
     })
 }
 
-fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
+/// Unpacks the FMU archive `fmu` into `dir`; errors say which archive and why.
+pub fn unpack(fmu: &Path, dir: &Path) -> Result<(), String> {
     let file = std::fs::File::open(fmu).map_err(|e| {
         format!(
             "cannot open the FMU {}: {e}. Run `cargo xtask fmu` first (or set FTSTA_FMU)",

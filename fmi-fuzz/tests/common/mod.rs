@@ -66,10 +66,9 @@ fn unpacked_once(archive: &std::path::Path) -> std::path::PathBuf {
         .prefix(".unpacking-")
         .tempdir_in(&root)
         .expect("cannot create a staging folder");
-    let file = std::fs::File::open(archive).expect("the archive was readable a moment ago");
-    zip::ZipArchive::new(file)
-        .and_then(|mut z| z.extract(staging.path()))
-        .unwrap_or_else(|e| panic!("cannot unpack {}: {e}", archive.display()));
+    if let Err(e) = fmi_fuzz::fmu::unpack(archive, staging.path()) {
+        panic!("{e}");
+    }
     let staged = staging.keep();
     // Another process may have put the same build in place first: theirs is as good.
     if std::fs::rename(&staged, &dir).is_err() {
