@@ -124,7 +124,8 @@ pub fn motor_gain(dt: f64, config: &EstimatorConfig) -> f64 {
 
 impl EstimatorState {
     /// Folds in one sample: `measured` speeds at the end of an interval of length `dt` over which
-    /// `commanded` was held. Rotors whose expected speed is below the minimum keep their estimate.
+    /// `commanded` was held. Rotors whose expected speed is below the minimum keep their estimate;
+    /// so do all four when no rotor's measured speed is positive.
     pub fn update(
         &mut self,
         config: &EstimatorConfig,
@@ -163,13 +164,21 @@ impl EstimatorState {
             self.expected_speed = *commanded;
             self.has_expected = true;
         }
+        // A sample in which no rotor turns says nothing about how the rotors share the thrust,
+        // which is all the allocator uses k for: either no measurement has arrived yet (an FMI
+        // master whose connections start at 0.0, as fmpy's do, hands the controller all-zero
+        // speeds on its first steps) or every motor has stopped, when no redistribution can
+        // help. Driving all four k toward 0 on it would only make the next allocation overdrive
+        // every rotor while the filter recovers. One rotor at 0 among turning ones is a loss
+        // and is estimated as such.
+        let any_turning = measured.iter().any(|&w| w > 0.0);
         for ((k, &expected), &meas) in self
             .k_hat
             .iter_mut()
             .zip(&self.expected_speed)
             .zip(measured)
         {
-            if expected > config.min_command_speed && expected > 0.0 {
+            if any_turning && expected > config.min_command_speed && expected > 0.0 {
                 // Bounded so one wild sample cannot drag the filter far.
                 let ratio = (meas.max(0.0) / expected).powi(2).min(MAX_RATIO);
                 *k = (*k + gain * (ratio - *k)).clamp(0.0, MAX_RATIO);

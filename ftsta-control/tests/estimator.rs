@@ -73,6 +73,25 @@ fn healthy_rotor_stays_at_one_under_noise_and_low_commands_hold_the_estimate() {
 }
 
 #[test]
+fn a_sample_with_no_rotor_turning_holds_the_estimate_but_one_stopped_rotor_is_a_loss() {
+    let cfg = EstimatorConfig::default();
+    let cmd = [380.0, 360.0, 350.0, 420.0];
+    // All four at 0 rad/s while commanded flight speeds (an FMI master's connections before
+    // the first exchange): nothing to learn about how the rotors share the thrust.
+    let mut est = EstimatorState::default();
+    est.update(&cfg, &cmd, &[0.0; 4], DT);
+    assert_eq!(est.k_hat, [1.0; 4]);
+    assert_eq!(est.effectiveness(&cfg), [1.0; 4]);
+    // Rotor 4 stopped, the others turning: a total loss, followed by the filter's analytic
+    // first step k̂ = 1 − (1 − e^(−dt/τ)) (exact to rounding, 1e-15).
+    let mut est = EstimatorState::default();
+    est.update(&cfg, &cmd, &[cmd[0], cmd[1], cmd[2], 0.0], DT);
+    let analytic = (-DT / cfg.time_constant).exp();
+    assert!((est.k_hat[3] - analytic).abs() < 1e-15, "{}", est.k_hat[3]);
+    assert_eq!(&est.k_hat[..3], &[1.0, 1.0, 1.0]);
+}
+
+#[test]
 fn bad_settings_name_the_field() {
     let zero_tau = EstimatorConfig {
         time_constant: 0.0,

@@ -21,9 +21,10 @@ the Rust host's run with the master that sequences the step as the tool does:
   `--master initialized-jacobi` (measured: the outputs equal libcosim's to 1e-11 over the first
   50 steps of PaperFault, the references' time a few ulp apart).
 
-The masters differ from each other by one step of lag, which moves the peaks of PaperFault
-(they lie in the first 30 ms, the fault acting from t = 0) by up to 0.23 pp on roll between
-libcosim and Gauss–Seidel; those figures are printed, not bounded. A parameter set not applied
+The three tools' peaks also lie within 0.1 pp of each other on every channel (fmpy, libcosim,
+and the Rust host with libcosim's algorithm). The Gauss–Seidel master has one step of lag less,
+which moves the peaks of PaperFault (they lie in the first 30 ms, the fault acting from t = 0)
+by up to 0.23 pp on roll against libcosim; those figures are printed, not bounded. A parameter set not applied
 (every FMU at its defaults: the references stay at 0) moves the peaks by tens of points.
 """
 
@@ -31,8 +32,8 @@ from __future__ import annotations
 
 import csv
 import functools
-import shutil
 import subprocess
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -55,6 +56,9 @@ ARCHIVES = list(PAPER_TABLE)
 # Largest difference of a channel's peak error to the Rust host's, percentage points, per tool
 # and the Rust master it is compared with (see the module documentation).
 AGREEMENT_PP = {"fmpy": ("jacobi", 0.1), "libcosim": ("initialized-jacobi", 0.1)}
+# Largest spread of a channel's peak error across the tools (fmpy, libcosim, the Rust host),
+# percentage points: the agreement a user moving the archive between tools is promised.
+TOOLS_AGREE_PP = 0.1
 
 
 @functools.lru_cache(maxsize=None)
@@ -122,25 +126,36 @@ def libcosim_run(unpacked: Path) -> dict[str, np.ndarray]:
     return {f"{component}.{variable}": v for (component, variable), v in samples.items()}
 
 
-@pytest.mark.parametrize("name", ARCHIVES)
-def test_libcosim_runs_the_archive_as_written(name, tmp_path):
-    unpacked = tmp_path / Path(name).stem
-    with zipfile.ZipFile(archive(name)) as z:
-        z.extractall(unpacked)
-    columns = libcosim_run(unpacked)
-    check_against_paper_and_rust("libcosim", name, peak_errors_pct(columns))
-    shutil.rmtree(unpacked, ignore_errors=True)
+@functools.lru_cache(maxsize=None)
+def libcosim_peaks(name: str) -> dict[str, float]:
+    """Peak errors of libcosim's run of the archive as written (run once per archive)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        unpacked = Path(tmp) / Path(name).stem
+        with zipfile.ZipFile(archive(name)) as z:
+            z.extractall(unpacked)
+        return peak_errors_pct(libcosim_run(unpacked))
 
 
-@pytest.mark.parametrize("name", ARCHIVES)
-def test_fmpy_runs_the_archive_with_its_system_level_set(name):
+@functools.lru_cache(maxsize=None)
+def fmpy_peaks(name: str) -> dict[str, float]:
+    """Peak errors of fmpy's `simulate_ssp` of the archive with its system-level set (run once
+    per archive)."""
     from fmpy.ssp.simulation import simulate_ssp
 
     path = archive(name)
     result = simulate_ssp(str(path), stop_time=STOP_TIME, step_size=STEP,
                           parameter_set=parameter_set(path))
-    columns = {n: result[n] for n in result.dtype.names if n != "time"}
-    check_against_paper_and_rust("fmpy", name, peak_errors_pct(columns))
+    return peak_errors_pct({n: result[n] for n in result.dtype.names if n != "time"})
+
+
+@pytest.mark.parametrize("name", ARCHIVES)
+def test_libcosim_runs_the_archive_as_written(name):
+    check_against_paper_and_rust("libcosim", name, libcosim_peaks(name))
+
+
+@pytest.mark.parametrize("name", ARCHIVES)
+def test_fmpy_runs_the_archive_with_its_system_level_set(name):
+    check_against_paper_and_rust("fmpy", name, fmpy_peaks(name))
 
 
 @pytest.mark.parametrize("name", ARCHIVES)
@@ -149,3 +164,26 @@ def test_the_rust_host_runs_the_archive_within_the_paper(name):
     peaks = rust_peaks(name, "gauss-seidel")
     for c in CHANNELS:
         assert peaks[c] <= bounds[c], (name, c, peaks[c], f"paper's {table}", bounds[c])
+
+
+@pytest.mark.parametrize("name", ARCHIVES)
+def test_the_tools_agree(name):
+    """fmpy, libcosim and the Rust host (with the master an SSP tool of this kind uses,
+    `initialized-jacobi`) within TOOLS_AGREE_PP of each other on every channel's peak: what a
+    user who moves the archive from one tool to another sees. fmpy's first step (every
+    connector at 0.0, so the controller steps once on a zero state and the plant holds 0 rad/s
+    for a step) is the largest part of the difference; the Gauss-Seidel master, one step of lag
+    less, is printed beside them and not bounded."""
+    runs = {
+        "fmpy": fmpy_peaks(name),
+        "libcosim": libcosim_peaks(name),
+        "Rust initialized-jacobi": rust_peaks(name, "initialized-jacobi"),
+    }
+    gs = rust_peaks(name, "gauss-seidel")
+    for c in CHANNELS:
+        print(f"{name} {c:>5}: " + ", ".join(f"{t} {p[c]:.4f} %" for t, p in runs.items())
+              + f"; Rust gauss-seidel {gs[c]:.4f} %")
+    for c in CHANNELS:
+        values = [p[c] for p in runs.values()]
+        spread = max(values) - min(values)
+        assert spread <= TOOLS_AGREE_PP, (name, c, {t: p[c] for t, p in runs.items()})
