@@ -4,7 +4,7 @@
 //! `official-headers`, libclang at build time).
 
 use fmi_sys::fmi3 as h;
-use fmu_controller::exports3::*;
+use fmu_controller_cdylib::exports3::*;
 
 const _: h::fmi3GetVersionTYPE = Some(fmi3GetVersion);
 const _: h::fmi3SetDebugLoggingTYPE = Some(fmi3SetDebugLogging);

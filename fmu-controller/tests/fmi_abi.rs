@@ -6,7 +6,7 @@ use std::mem::{align_of, offset_of, size_of};
 
 use fmi2_export::abi;
 use fmi_sys::fmi2 as h;
-use fmu_controller::exports::*;
+use fmu_controller_cdylib::exports::*;
 
 const _: h::fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
 const _: h::fmi2GetVersionTYPE = Some(fmi2GetVersion);

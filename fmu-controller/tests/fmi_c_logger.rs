@@ -7,7 +7,7 @@ mod fmi_common;
 use std::sync::Mutex;
 
 use fmi2_export::abi::*;
-use fmu_controller::exports::*;
+use fmu_controller_cdylib::exports::*;
 
 /// Messages the C logger forwarded to the `log` crate: (instance name, text).
 static RECEIVED: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());

@@ -9,7 +9,7 @@ use std::cell::Cell;
 use std::ffi::c_void;
 
 use fmi2_export::abi::*;
-use fmu_controller::exports::*;
+use fmu_controller_cdylib::exports::*;
 use ftsta_control::{ControllerConfig, FlightController};
 
 mod fmi_common;

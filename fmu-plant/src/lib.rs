@@ -4,21 +4,15 @@
 //! `FtStaController.fmu`.
 //!
 //! [`model`] is THE variable table (value reference = row index) and its mapping onto the
-//! library; [`exports`] are the 34 C functions. See docs/ssp.md for the SSP of the closed loop.
+//! library. The C functions of both FMI versions are the crate `fmu-plant-cdylib`
+//! (fmu-plant/cdylib/), so the host's SSP writer links the table and no exported symbol. See
+//! docs/ssp.md for the SSP of the closed loop.
 #![warn(missing_docs)]
 #![doc = include_str!("../../docs/workspace.md")]
 
 pub mod model;
 
-pub use model::{PlantParameters, QuadrotorPlantModel, FAULT_SLOTS, UNITS, VARIABLES};
-
-/// The 34 FMI 2.0 Co-Simulation functions of `QuadrotorPlant.so`.
-pub mod exports {
-    fmi2_export::fmi2_export_cs!(crate::model::QuadrotorPlantModel);
-}
-
-/// The FMI 3.0 Co-Simulation functions of `QuadrotorPlant`'s library (the same binary serves the FMI 2.0
-/// and the FMI 3.0 archive: the symbols differ by prefix).
-pub mod exports3 {
-    fmi2_export::fmi3_export_cs!(crate::model::QuadrotorPlantModel);
-}
+pub use model::{
+    fault_kind_code, motor_kind, PlantParameters, QuadrotorPlantModel, FAULT_SLOTS, UNITS,
+    VARIABLES,
+};

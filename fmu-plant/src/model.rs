@@ -112,7 +112,7 @@ pub struct FaultSlot {
     pub level: f64,
 }
 
-/// Fault kind codes of `fault[i].kind`.
+/// Fault kind codes of `fault[i].kind`: the code of a kind is its index.
 pub const FAULT_KINDS: [FaultKind; 4] = [
     FaultKind::Thrust,
     FaultKind::Speed,
@@ -120,13 +120,26 @@ pub const FAULT_KINDS: [FaultKind; 4] = [
     FaultKind::Loss,
 ];
 
+/// The `fault[i].kind` code of a library fault kind (its index in [`FAULT_KINDS`]).
+pub fn fault_kind_code(kind: FaultKind) -> i32 {
+    FAULT_KINDS.iter().position(|k| *k == kind).unwrap_or(0) as i32
+}
+
+/// Codes of `motor.kind`.
+pub mod motor_kind {
+    /// Speed = limited command at once (the paper's assumption).
+    pub const IDEAL: i32 = 0;
+    /// First-order lag with `motor.time_constant`.
+    pub const FIRST_ORDER: i32 = 1;
+}
+
 impl FaultSlot {
     /// The slot for a library fault event.
     pub fn from_event(e: &FaultEvent) -> Self {
         FaultSlot {
             rotor: e.rotor as i32,
             time: e.time,
-            kind: FAULT_KINDS.iter().position(|k| *k == e.kind).unwrap_or(0) as i32,
+            kind: fault_kind_code(e.kind),
             level: e.level.unwrap_or(0.0),
         }
     }
@@ -161,8 +174,10 @@ impl Default for PlantParameters {
     fn default() -> Self {
         let config = PlantConfig::default();
         let (motor_kind, motor_time_constant) = match config.motor {
-            MotorModel::FirstOrder { time_constant, .. } => (1, time_constant),
-            _ => (0, DEFAULT_MOTOR_TIME_CONSTANT),
+            MotorModel::FirstOrder { time_constant, .. } => {
+                (motor_kind::FIRST_ORDER, time_constant)
+            }
+            _ => (motor_kind::IDEAL, DEFAULT_MOTOR_TIME_CONSTANT),
         };
         let mut faults = [FaultSlot::default(); FAULT_SLOTS];
         for (slot, e) in faults.iter_mut().zip(&config.faults) {
@@ -227,7 +242,7 @@ impl PlantParameters {
             slew_limit,
         } = config.motor
         {
-            p.motor_kind = 1;
+            p.motor_kind = motor_kind::FIRST_ORDER;
             p.motor_time_constant = time_constant;
             p.motor_time_constant_down = time_constant_down.unwrap_or(0.0);
             p.motor_slew_limit = slew_limit.unwrap_or(0.0);
@@ -242,8 +257,8 @@ impl PlantParameters {
     pub fn plant_config(&self) -> Result<PlantConfig, String> {
         let mut c = self.config.clone();
         c.motor = match self.motor_kind {
-            0 => MotorModel::Ideal,
-            1 => MotorModel::FirstOrder {
+            motor_kind::IDEAL => MotorModel::Ideal,
+            motor_kind::FIRST_ORDER => MotorModel::FirstOrder {
                 time_constant: self.motor_time_constant,
                 time_constant_down: (self.motor_time_constant_down > 0.0)
                     .then_some(self.motor_time_constant_down),

@@ -77,10 +77,10 @@ impl Platform {
             && std::env::consts::ARCH == "x86_64"
     }
 
-    /// The cdylib file cargo writes for `package`.
-    pub fn library_file(&self, package: &str) -> String {
+    /// The cdylib file cargo writes for a library named `library` (a `[lib] name`).
+    pub fn library_file(&self, library: &str) -> String {
         let (prefix, suffix) = self.library_affixes;
-        format!("{prefix}{}{suffix}", package.replace('-', "_"))
+        format!("{prefix}{library}{suffix}")
     }
 
     /// The FMU binary's path inside an FMI 2.0 archive, if FMI 2.0 names this platform.
@@ -227,13 +227,13 @@ pub fn cdylib_command(
     cmd
 }
 
-/// Builds the cdylib of each of `packages` for each of `platforms` with cargo profile
-/// `profile` in target dir `dir`, in one cargo invocation (cargo builds several targets at once
+/// Builds the cdylib of each of `libraries` (cargo package, library name) for each of
+/// `platforms` with cargo profile `profile` in target dir `dir`, in one cargo invocation (cargo builds several targets at once
 /// and shares the host's build scripts and proc macros between them), and returns the
 /// libraries, one per package and platform. The build machine's own platform is built without
 /// `--target`, into the folder a plain `cargo build --profile PROFILE` uses.
 pub fn build_cdylibs(
-    packages: &[&str],
+    libraries: &[(&str, String)],
     platforms: &[&'static Platform],
     profile: &str,
     dir: &Path,
@@ -241,8 +241,9 @@ pub fn build_cdylibs(
     ensure_toolchains(platforms)?;
     let (host, cross): (Vec<&'static Platform>, Vec<&'static Platform>) =
         platforms.iter().partition(|p| p.is_host());
+    let packages: Vec<&str> = libraries.iter().map(|(p, _)| *p).collect();
     let build = |targets: &[&Platform]| {
-        crate::stage::run_checked(&mut cdylib_command(packages, targets, profile, dir))
+        crate::stage::run_checked(&mut cdylib_command(&packages, targets, profile, dir))
     };
     if !host.is_empty() {
         build(&[])?;
@@ -257,8 +258,8 @@ pub fn build_cdylibs(
         } else {
             dir.join(platform.triple).join(profile_dir(profile))
         };
-        for package in packages {
-            let path = out.join(platform.library_file(package));
+        for (package, library) in libraries {
+            let path = out.join(platform.library_file(library));
             if !path.is_file() {
                 return Err(format!(
                     "cargo built {package} for {} but left no {}",
@@ -299,7 +300,13 @@ mod tests {
             WINDOWS_X86_64.fmi3_binary("QuadrotorPlant"),
             "binaries/x86_64-windows/QuadrotorPlant.dll"
         );
-        assert_eq!(WINDOWS_X86_64.library_file("fmu-plant"), "fmu_plant.dll");
-        assert_eq!(LINUX_AARCH64.library_file("fmu-plant"), "libfmu_plant.so");
+        assert_eq!(
+            WINDOWS_X86_64.library_file("fmu_plant_cdylib"),
+            "fmu_plant_cdylib.dll"
+        );
+        assert_eq!(
+            LINUX_AARCH64.library_file("fmu_plant_cdylib"),
+            "libfmu_plant_cdylib.so"
+        );
     }
 }

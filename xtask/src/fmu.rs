@@ -12,8 +12,10 @@ use crate::{cargo, root, target_dir};
 
 /// One FMU of the workspace.
 pub struct FmuCrate {
-    /// Cargo package of the FMU (a cdylib).
+    /// Cargo package of the FMU's model and variable table (an rlib with the describe binary).
     pub package: &'static str,
+    /// Cargo package of the FMU's binary: a cdylib over [`Self::package`] with the C functions.
+    pub cdylib_package: &'static str,
     /// `modelIdentifier`: the archive's and the binary's name.
     pub model_identifier: &'static str,
     /// The package's binary that writes modelDescription.xml and documentation/index.html.
@@ -26,9 +28,14 @@ pub struct FmuCrate {
 }
 
 impl FmuCrate {
-    /// The cdylib cargo builds for the package.
+    /// The library name of [`Self::cdylib_package`] (cargo's default: the package name).
+    pub fn library_name(&self) -> String {
+        self.cdylib_package.replace('-', "_")
+    }
+
+    /// The cdylib cargo builds for the binary's package.
     fn library_file(&self) -> String {
-        format!("lib{}.so", self.package.replace('-', "_"))
+        format!("lib{}.so", self.library_name())
     }
 }
 
@@ -107,6 +114,7 @@ pub const CROSS_TEST_PROFILE: &str = "cross-test";
 pub const FMUS: &[FmuCrate] = &[
     FmuCrate {
         package: "fmu-controller",
+        cdylib_package: "fmu-controller-cdylib",
         model_identifier: "FtStaController",
         describe_bin: "fmu-controller-describe",
         committed_description: "modelDescription/modelDescription.xml",
@@ -114,6 +122,7 @@ pub const FMUS: &[FmuCrate] = &[
     },
     FmuCrate {
         package: "fmu-plant",
+        cdylib_package: "fmu-plant-cdylib",
         model_identifier: "QuadrotorPlant",
         describe_bin: "fmu-plant-describe",
         committed_description: "modelDescription/QuadrotorPlant/modelDescription.xml",
@@ -121,6 +130,7 @@ pub const FMUS: &[FmuCrate] = &[
     },
     FmuCrate {
         package: "fmu-reference",
+        cdylib_package: "fmu-reference-cdylib",
         model_identifier: "Reference",
         describe_bin: "fmu-reference-describe",
         committed_description: "modelDescription/Reference/modelDescription.xml",
@@ -158,7 +168,7 @@ pub fn build_release() -> Result<(), String> {
     let mut cmd = Command::new(cargo());
     cmd.current_dir(root()).args(["build", "--release"]);
     for fmu in FMUS {
-        cmd.args(["-p", fmu.package]);
+        cmd.args(["-p", fmu.package, "-p", fmu.cdylib_package]);
     }
     cmd.args(["-p", HOST_PACKAGE]);
     let status = cmd
@@ -301,7 +311,7 @@ fn check_build_machine() -> Result<(), String> {
 /// `build` (release, or [`CROSS_TEST_PROFILE`] for the test build).
 pub fn build_cross(build: Build) -> Result<Vec<BuiltLibrary>, String> {
     cross::build_cdylibs(
-        &fmu_packages(),
+        &fmu_libraries(),
         &cross::CROSS_PLATFORMS,
         build.cross_profile(),
         &build.cross_target_dir(),
@@ -311,16 +321,20 @@ pub fn build_cross(build: Build) -> Result<Vec<BuiltLibrary>, String> {
 /// The cargo command of [`build_cross`] alone (the Rust targets and linkers must be there:
 /// [`cross::ensure_toolchains`]), for a caller that runs it in the background.
 pub fn cross_command(build: Build) -> Command {
+    let packages: Vec<&str> = FMUS.iter().map(|f| f.cdylib_package).collect();
     cross::cdylib_command(
-        &fmu_packages(),
+        &packages,
         &cross::CROSS_PLATFORMS,
         build.cross_profile(),
         &build.cross_target_dir(),
     )
 }
 
-fn fmu_packages() -> Vec<&'static str> {
-    FMUS.iter().map(|f| f.package).collect()
+/// Each FMU's binary: its cdylib package and the library name.
+fn fmu_libraries() -> Vec<(&'static str, String)> {
+    FMUS.iter()
+        .map(|f| (f.cdylib_package, f.library_name()))
+        .collect()
 }
 
 /// The library of `fmu` for `platform` among `cross` (the build machine's own comes from
@@ -336,12 +350,12 @@ pub fn library_for(
     }
     cross
         .iter()
-        .find(|l| l.package == fmu.package && l.platform.triple == platform.triple)
+        .find(|l| l.package == fmu.cdylib_package && l.platform.triple == platform.triple)
         .map(|l| l.path.clone())
         .ok_or_else(|| {
             format!(
                 "no {} library of {} was built",
-                platform.triple, fmu.package
+                platform.triple, fmu.cdylib_package
             )
         })
 }

@@ -7,9 +7,11 @@
 //!   between files that are not parent and child module);
 //! - dependencies run one way: the plant library carries physics dependencies only and knows no
 //!   controller crate; FMU import knows no model; the simulation library meets the controller
-//!   only through FMU variables; no crate but an FMU crate links an FMU (whose `fmi2*` exports
-//!   are global symbols); the control method and the export layer know nothing of each other;
+//!   only through FMU variables; no crate links an FMU's binary (a `*-cdylib` crate, whose
+//!   `fmi2*`/`fmi3*` exports are global symbols); the control method and the export layer know nothing of each other;
 //!   the reference signals the host and the Reference FMU share depend on no workspace crate;
+//! - the C functions of an FMU are in its `*-cdylib` crate alone: no other crate's non-test
+//!   source invokes the export macros, so linking an FMU crate's table links no export;
 //! - no tracked file refers to anything a clone does not have (a `shared/` folder beside the
 //!   repository, a machine's paths, "this round" of a journal).
 //!
@@ -204,21 +206,60 @@ pub fn dependency_rules(g: &Graph) -> Vec<Violation> {
         "ftsta-control",
         "the export layer knows no quadrotor",
     );
-    // A crate that links an FMU crate links its fmi2* exports (global symbols).
-    let fmus: Vec<&String> = g.members.iter().filter(|m| m.starts_with("fmu-")).collect();
-    for m in g.members.iter().filter(|m| !m.starts_with("fmu-")) {
-        for f in &fmus {
+    // A crate that links an FMU's binary links its exports (global symbols): three FMUs in one
+    // program would define every fmi2* function three times.
+    let binaries: Vec<&String> = g.members.iter().filter(|m| is_fmu_binary(m)).collect();
+    for m in &g.members {
+        for f in &binaries {
             if g.deps.get(m).is_some_and(|d| d.contains(f)) {
                 v.push(Violation {
-                    rule: "only-fmu-crates-link-an-fmu",
+                    rule: "no-crate-links-an-fmu-binary",
                     what: format!(
-                        "`{m}` depends on the FMU crate `{f}`: it would link its fmi2* exports"
+                        "`{m}` depends on the FMU binary `{f}`: it would link its fmi2*/fmi3* exports"
                     ),
                 });
             }
         }
     }
     v
+}
+
+/// An FMU's binary crate: the cdylib with the C functions over an FMU crate's table.
+fn is_fmu_binary(package: &str) -> bool {
+    package.starts_with("fmu-") && package.ends_with("-cdylib")
+}
+
+/// The export macros, whose expansion is the `#[no_mangle]` C functions.
+const EXPORT_MACROS: [&str; 2] = ["fmi2_export_cs!(", "fmi3_export_cs!("];
+
+/// No non-test source file outside an FMU binary crate (`fmu-*/cdylib/`) invokes an export
+/// macro; the export layer's own documentation and tests may (and this check names them).
+pub fn exports_rule(files: &[(String, String)]) -> Vec<Violation> {
+    files
+        .iter()
+        .filter(|(p, _)| {
+            p.ends_with(".rs")
+                && !is_test_path(p)
+                && !p.starts_with("fmi2-export/")
+                && p != "xtask/src/layout.rs"
+                && !(p.starts_with("fmu-") && p.contains("/cdylib/"))
+        })
+        .flat_map(|(p, text)| {
+            text.lines()
+                .enumerate()
+                .filter(|(_, l)| {
+                    let code = l.split("//").next().unwrap_or("");
+                    EXPORT_MACROS.iter().any(|m| code.contains(m))
+                })
+                .map(move |(i, _)| Violation {
+                    rule: "exports-in-the-cdylib-alone",
+                    what: format!(
+                        "{p}:{}: invokes an export macro outside an FMU's cdylib crate",
+                        i + 1
+                    ),
+                })
+        })
+        .collect()
 }
 
 /// Lines of `text` that count: all of them, less a trailing `#[cfg(test)]` module.
@@ -422,6 +463,7 @@ pub fn check() -> Result<Vec<Violation>, String> {
     v.extend(file_size_rule(&files));
     v.extend(import_circle_rule(&files, &crate_dirs));
     v.extend(stands_alone_rule(&files));
+    v.extend(exports_rule(&files));
     Ok(v)
 }
 
@@ -499,6 +541,21 @@ mod tests {
         let v = import_circle_rule(&files, &["k".to_string()]);
         assert_eq!(v.len(), 1, "{v:?}");
         assert_eq!(v[0].what, "k/src/a.rs and k/src/b.rs import each other");
+    }
+
+    #[test]
+    fn an_export_macro_outside_a_cdylib_crate_is_found() {
+        let call = "fmi2_export::fmi2_export_cs!(M);\n";
+        let v = exports_rule(&[
+            file("fmu-a/src/lib.rs", &format!("// {call}pub mod m;\n{call}")),
+            file("fmu-a/cdylib/src/lib.rs", call),
+            file("fmu-a/tests/t.rs", call),
+        ]);
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert_eq!(
+            v[0].what,
+            "fmu-a/src/lib.rs:3: invokes an export macro outside an FMU's cdylib crate"
+        );
     }
 
     #[test]

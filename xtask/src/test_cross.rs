@@ -161,13 +161,13 @@ fn compile(
     run_plain(cmd.arg(root.join(source)).arg("-o").arg(out).args(r.libs))
 }
 
-/// The aarch64 cdylib of `package` that `cargo xtask fmu --test-build` built.
-fn aarch64_library(package: &str) -> PathBuf {
+/// The aarch64 cdylib named `library` that `cargo xtask fmu --test-build` built.
+fn aarch64_library(library: &str) -> PathBuf {
     crate::fmu::Build::Test
         .cross_target_dir()
         .join(LINUX_AARCH64.triple)
         .join(CROSS_TEST_PROFILE)
-        .join(LINUX_AARCH64.library_file(package))
+        .join(LINUX_AARCH64.library_file(library))
 }
 
 /// Puts the aarch64 library of the FMU `model_identifier` into the unpacked FMU `dir`.
@@ -176,7 +176,7 @@ fn add_aarch64_binary(dir: &Path, model_identifier: &str) -> Result<(), String> 
         .iter()
         .find(|f| f.model_identifier == model_identifier)
         .ok_or_else(|| format!("no FMU crate has the model identifier {model_identifier}"))?;
-    let from = aarch64_library(fmu.package);
+    let from = aarch64_library(&fmu.library_name());
     let to = dir.join(LINUX_AARCH64.fmi3_binary(model_identifier));
     fs::create_dir_all(to.parent().expect("has a parent"))
         .map_err(|e| format!("cannot create {}: {e}", to.display()))?;

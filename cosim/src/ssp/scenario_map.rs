@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use crate::contract::StartValue;
 use crate::scenario::{Reference, Scenario};
 use fmi_import::VarType;
-use quadrotor_plant::{FaultKind, InitialState, MotorModel, PlantConfig};
+use fmu_plant::{fault_kind_code, motor_kind};
+use fmu_reference::kind as reference_kind;
+use quadrotor_plant::{InitialState, MotorModel, PlantConfig};
 
 use super::*;
 
@@ -26,8 +28,8 @@ pub fn archive_name(scenario: &Scenario) -> String {
         .collect()
 }
 
-/// Number of fault-event slots of QuadrotorPlant.fmu (`fault[1..=4].*`).
-pub const PLANT_FAULT_SLOTS: usize = 4;
+/// Number of fault-event slots of QuadrotorPlant.fmu (`fault[1..=4].*`): the plant FMU's own.
+pub const PLANT_FAULT_SLOTS: usize = fmu_plant::FAULT_SLOTS;
 
 /// The QuadrotorPlant.fmu parameters of a plant configuration, initial state and noise seed,
 /// under the FMU's names (see its documentation). Every parameter the configuration decides is
@@ -72,6 +74,7 @@ pub fn plant_parameters(
     })?;
     let real = |n: &str, v: f64| (n.to_string(), StartValue::Real(v));
     let int = |n: &str, v: i64| (n.to_string(), StartValue::Integer(v));
+    let code = |c: i32| i64::from(c);
     let p = &config.params;
     let mut out = vec![
         real("mass", p.mass),
@@ -86,13 +89,13 @@ pub fn plant_parameters(
         real("gravity", p.gravity),
     ];
     match config.motor {
-        MotorModel::Ideal => out.push(int("motor.kind", 0)),
+        MotorModel::Ideal => out.push(int("motor.kind", code(motor_kind::IDEAL))),
         MotorModel::FirstOrder {
             time_constant,
             time_constant_down,
             slew_limit,
         } => {
-            out.push(int("motor.kind", 1));
+            out.push(int("motor.kind", code(motor_kind::FIRST_ORDER)));
             out.push(real("motor.time_constant", time_constant));
             out.push(real(
                 "motor.time_constant_down",
@@ -103,12 +106,7 @@ pub fn plant_parameters(
     }
     for (i, f) in config.faults.iter().enumerate() {
         let n = i + 1;
-        let kind = match f.kind {
-            FaultKind::Thrust => 0,
-            FaultKind::Speed => 1,
-            FaultKind::Stuck => 2,
-            FaultKind::Loss => 3,
-        };
+        let kind = code(fault_kind_code(f.kind));
         out.push(int(&format!("fault[{n}].rotor"), f.rotor as i64));
         out.push(real(&format!("fault[{n}].time"), f.time));
         out.push(int(&format!("fault[{n}].kind"), kind));
@@ -150,21 +148,21 @@ pub fn plant_parameters(
     Ok(out)
 }
 
-/// Largest number of samples of a Reference.fmu table.
-pub const REFERENCE_TABLE_POINTS: usize = 16;
+/// Largest number of samples of a Reference.fmu table: the reference FMU's own.
+pub const REFERENCE_TABLE_POINTS: usize = fmu_reference::TABLE_POINTS;
 
-/// The Reference.fmu parameters of one channel (`z`, `phi`, `theta`, `psi`, `x`, `y`): its kind code
-/// (0 constant, 1 step, 2 sine, 3 table) and the fields that kind uses.
+/// The Reference.fmu parameters of one channel (one of [`fmu_reference::CHANNEL_NAMES`]): its kind
+/// code ([`fmu_reference::kind`]) and the fields that kind uses.
 pub fn reference_parameters(
     r: &Reference,
     channel: &str,
 ) -> Result<Vec<(String, StartValue)>, SspError> {
     let real = |f: &str, v: f64| (format!("{channel}.{f}"), StartValue::Real(v));
-    let kind = |k: i64| (format!("{channel}.kind"), StartValue::Integer(k));
+    let kind = |k: i32| (format!("{channel}.kind"), StartValue::Integer(i64::from(k)));
     Ok(match r {
-        Reference::Constant(v) => vec![kind(0), real("value", *v)],
+        Reference::Constant(v) => vec![kind(reference_kind::CONSTANT), real("value", *v)],
         Reference::Step { from, to, time } => vec![
-            kind(1),
+            kind(reference_kind::STEP),
             real("from", *from),
             real("to", *to),
             real("time", *time),
@@ -175,7 +173,7 @@ pub fn reference_parameters(
             phase,
             offset,
         } => vec![
-            kind(2),
+            kind(reference_kind::SINE),
             real("amplitude", *amplitude),
             real("angular_frequency", *omega),
             real("phase", *phase),
@@ -189,7 +187,7 @@ pub fn reference_parameters(
                 )));
             }
             let mut out = vec![
-                kind(3),
+                kind(reference_kind::TABLE),
                 (
                     format!("{channel}.table_points"),
                     StartValue::Integer(t.len() as i64),
@@ -322,7 +320,7 @@ pub fn write_scenario_archive(
         .references
         .iter()
         .chain(&scenario.horizontal)
-        .zip(["z", "phi", "theta", "psi", "x", "y"])
+        .zip(fmu_reference::CHANNEL_NAMES)
     {
         reference_params.extend(reference_parameters(r, name)?);
     }
@@ -369,4 +367,156 @@ pub fn write_scenario_archive(
         &connections,
         &units,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi2_export::{Causality, Value};
+    use quadrotor_plant::{FaultEvent, FaultKind};
+
+    /// The FMU table's parameter of that name, with its FMI type; `None` when the table has no
+    /// parameter of that name.
+    fn table_type<M>(table: &[fmi2_export::Variable<M>], name: &str) -> Option<VarType> {
+        table
+            .iter()
+            .find(|v| v.name == name && v.causality == Causality::Parameter)
+            .map(|v| match v.value {
+                Value::Real { .. } => VarType::Real,
+                Value::Integer { .. } => VarType::Integer,
+                Value::Boolean { .. } => VarType::Boolean,
+            })
+    }
+
+    /// Each written name is a parameter of the table, of the type of the value written.
+    fn assert_in_table<M>(table: &[fmi2_export::Variable<M>], params: &[(String, StartValue)]) {
+        for (name, v) in params {
+            let written = match v {
+                StartValue::Real(_) => VarType::Real,
+                StartValue::Integer(_) => VarType::Integer,
+                StartValue::Boolean(_) => VarType::Boolean,
+            };
+            assert_eq!(table_type(table, name), Some(written), "`{name}` = {v}");
+        }
+    }
+
+    /// A plant configuration that uses every option the plant FMU holds: the first-order motor,
+    /// every fault slot (with and without a level), the ground.
+    fn every_option() -> PlantConfig {
+        let mut c = PlantConfig {
+            motor: MotorModel::FirstOrder {
+                time_constant: 0.03,
+                time_constant_down: Some(0.05),
+                slew_limit: Some(1e4),
+            },
+            ground: true,
+            ..PlantConfig::default()
+        };
+        let kinds = [
+            FaultKind::Thrust,
+            FaultKind::Speed,
+            FaultKind::Stuck,
+            FaultKind::Loss,
+        ];
+        c.faults = (1..=PLANT_FAULT_SLOTS)
+            .map(|rotor| {
+                let kind = kinds[(rotor - 1) % kinds.len()];
+                FaultEvent {
+                    time: rotor as f64,
+                    rotor,
+                    kind,
+                    level: kind.uses_level().then_some(0.5),
+                }
+            })
+            .collect();
+        c
+    }
+
+    #[test]
+    fn every_plant_name_written_is_a_parameter_of_the_plant_fmu_table() {
+        for config in [PlantConfig::default(), every_option()] {
+            let params = plant_parameters(&config, &InitialState::default(), 7).unwrap();
+            assert_in_table(&fmu_plant::VARIABLES, &params);
+        }
+    }
+
+    #[test]
+    fn the_plant_fmu_parameters_the_writer_leaves_out_are_the_run_options() {
+        // The writer names every parameter the scenario decides; what it leaves at the FMU's
+        // start value is the choice of integrator, which `rapier-plant ssp` makes per run, and
+        // the level of the stuck and loss faults (slots 3 and 4 here), which use none.
+        let params = plant_parameters(&every_option(), &InitialState::default(), 7).unwrap();
+        let missing: Vec<&str> = fmu_plant::VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .map(|v| v.name)
+            .filter(|n| !params.iter().any(|(p, _)| p == n))
+            .collect();
+        assert_eq!(missing, ["fault[3].level", "fault[4].level", "plant"]);
+    }
+
+    #[test]
+    fn the_fault_and_motor_codes_read_back_as_the_written_configuration() {
+        // The plant FMU's own reading of its parameters (its parameter struct and
+        // `plant_config`) gives back the motor model and fault kinds the writer encoded.
+        let config = every_option();
+        let params = plant_parameters(&config, &InitialState::default(), 7).unwrap();
+        let get = |name: &str| params.iter().find(|(n, _)| n == name).map(|(_, v)| *v);
+        let int = |name: &str| match get(name) {
+            Some(StartValue::Integer(i)) => i32::try_from(i).unwrap(),
+            other => panic!("`{name}`: {other:?}"),
+        };
+        let real = |name: &str| match get(name) {
+            Some(StartValue::Real(v)) => v,
+            _ => 0.0,
+        };
+        let mut faults = [fmu_plant::model::FaultSlot::default(); PLANT_FAULT_SLOTS];
+        for (i, slot) in faults.iter_mut().enumerate() {
+            let n = i + 1;
+            slot.rotor = int(&format!("fault[{n}].rotor"));
+            slot.time = real(&format!("fault[{n}].time"));
+            slot.kind = int(&format!("fault[{n}].kind"));
+            slot.level = real(&format!("fault[{n}].level"));
+        }
+        let p = fmu_plant::PlantParameters {
+            motor_kind: int("motor.kind"),
+            motor_time_constant: real("motor.time_constant"),
+            faults,
+            ..Default::default()
+        };
+        let back = p.plant_config().unwrap();
+        assert!(matches!(back.motor, MotorModel::FirstOrder { .. }));
+        let kinds: Vec<FaultKind> = back.faults.iter().map(|f| f.kind).collect();
+        let written: Vec<FaultKind> = config.faults.iter().map(|f| f.kind).collect();
+        assert_eq!(kinds, written);
+    }
+
+    #[test]
+    fn every_reference_name_written_is_a_parameter_of_the_reference_fmu_table() {
+        let table_len = REFERENCE_TABLE_POINTS;
+        let references = [
+            Reference::Constant(1.0),
+            Reference::Step {
+                from: 0.0,
+                to: 1.0,
+                time: 2.0,
+            },
+            Reference::Sine {
+                amplitude: 1.0,
+                omega: 2.0,
+                phase: 0.5,
+                offset: 0.1,
+            },
+            Reference::Table {
+                t: (0..table_len).map(|k| k as f64).collect(),
+                v: vec![0.5; table_len],
+            },
+        ];
+        for channel in fmu_reference::CHANNEL_NAMES {
+            for r in &references {
+                let params = reference_parameters(r, channel).unwrap();
+                assert_in_table(&fmu_reference::VARIABLES, &params);
+            }
+        }
+    }
 }

@@ -7,8 +7,10 @@ use std::sync::Mutex;
 
 use fmi2_export::abi::*;
 use fmi2_export::{Causality, Model, Value};
-pub use fmu_controller::exports::*;
 use fmu_controller::model::FtStaController;
+/// The FMU's 34 FMI 2.0 functions, called in-process: the crate `FtStaController.so` is built
+/// from.
+pub use fmu_controller_cdylib::exports::*;
 
 mod input_slot;
 pub use input_slot::input_slot;

@@ -4,13 +4,13 @@
 
 #![cfg(all(target_os = "linux", target_env = "gnu"))]
 
-#[path = "../../tests/rust/reload.rs"]
+#[path = "../../../tests/rust/reload.rs"]
 mod reload;
 
 #[test]
 fn reloading_the_library_strands_no_heap_memory() {
     reload::assert_reloading_strands_no_heap_memory(
-        "fmu_reference",
-        "{5d0c7a52-8f4e-4d1b-9a57-3c2e61f0b9a4}",
+        "fmu_plant_cdylib",
+        "{0e6b7c1f-2a4d-4f0e-8d53-7b9a1c2e4f60}",
     );
 }
