@@ -21,8 +21,8 @@ use crate::abi::fmi2OK;
 use crate::abi3::*;
 use crate::call::{arrays, call_as, check_set, text, variable, Instance, Refusal, Version};
 use crate::instance::{
-    check_n_values, do_step_as, free_instance_as, get_real_as, set_debug_logging_as, set_real_as,
-    setup, StepOutputs,
+    check_n_values, do_step_as, free_instance_as, get_real_as, leave_initialization,
+    reset_instance, set_debug_logging_as, set_real_as, setup, terminate_instance, StepOutputs,
 };
 use crate::logging::Logger;
 use crate::machine::{mask, MachineState};
@@ -176,24 +176,21 @@ pub unsafe fn enter_initialization_mode<M: Model>(
     }
 }
 
-/// `fmi3ExitInitializationMode`: validates the whole configuration; then step mode.
+/// `fmi3ExitInitializationMode`: validates the whole configuration; then step mode
+/// ([`leave_initialization`], as in FMI 2).
 ///
 /// # Safety
 /// `c` as for [`call_as`].
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
+    let name = "fmi3ExitInitializationMode";
     unsafe {
         call_as::<M>(
             V3,
             c,
-            "fmi3ExitInitializationMode",
+            name,
             mask::INITIALIZATION,
             String::new,
-            |inst| {
-                inst.model.exit_initialization().map_err(Refusal::error)?;
-                inst.time = inst.start_time;
-                inst.machine = MachineState::StepComplete;
-                Ok(fmi2OK)
-            },
+            leave_initialization,
         )
     }
 }
@@ -203,17 +200,15 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status 
 /// # Safety
 /// `c` as for [`call_as`].
 pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
+    let name = "fmi3Terminate";
     unsafe {
         call_as::<M>(
             V3,
             c,
-            "fmi3Terminate",
+            name,
             mask::TERMINATE,
             String::new,
-            |inst| {
-                inst.machine = MachineState::Terminated;
-                Ok(fmi2OK)
-            },
+            terminate_instance,
         )
     }
 }
@@ -230,10 +225,7 @@ pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
             "fmi3Reset",
             mask::ANY_BUT_FATAL,
             String::new,
-            |inst| {
-                inst.reset();
-                Ok(fmi2OK)
-            },
+            reset_instance,
         )
     }
 }

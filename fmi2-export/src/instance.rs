@@ -283,23 +283,42 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
     }
 }
 
-/// `fmi2ExitInitializationMode`: validates the whole configuration.
+/// What leaving initialization mode does in either FMI version, once the call is accepted:
+/// the model validates its whole configuration, time starts at the start time, and the instance
+/// can step.
+pub(crate) fn leave_initialization<M: Model>(inst: &mut Instance<M>) -> CallResult {
+    inst.model.exit_initialization().map_err(Refusal::error)?;
+    inst.time = inst.start_time;
+    inst.machine = MachineState::StepComplete;
+    Ok(fmi2OK)
+}
+
+/// What terminating does in either FMI version: the instance accepts no further step.
+pub(crate) fn terminate_instance<M: Model>(inst: &mut Instance<M>) -> CallResult {
+    inst.machine = MachineState::Terminated;
+    Ok(fmi2OK)
+}
+
+/// What a reset does in either FMI version: start values, time zero, internal state at rest,
+/// state `instantiated`.
+pub(crate) fn reset_instance<M: Model>(inst: &mut Instance<M>) -> CallResult {
+    inst.reset();
+    Ok(fmi2OK)
+}
+
+/// `fmi2ExitInitializationMode`: validates the whole configuration ([`leave_initialization`]).
 ///
 /// # Safety
 /// `c` as for [`call`].
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    let name = "fmi2ExitInitializationMode";
     unsafe {
         call::<M>(
             c,
-            "fmi2ExitInitializationMode",
+            name,
             mask::INITIALIZATION,
             String::new,
-            |inst| {
-                inst.model.exit_initialization().map_err(Refusal::error)?;
-                inst.time = inst.start_time;
-                inst.machine = MachineState::StepComplete;
-                Ok(fmi2OK)
-            },
+            leave_initialization,
         )
     }
 }
@@ -310,10 +329,13 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
 /// `c` as for [`call`].
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2Terminate", mask::TERMINATE, String::new, |inst| {
-            inst.machine = MachineState::Terminated;
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2Terminate",
+            mask::TERMINATE,
+            String::new,
+            terminate_instance,
+        )
     }
 }
 
@@ -323,10 +345,13 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
 /// `c` as for [`call`].
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2Reset", mask::ANY_BUT_FATAL, String::new, |inst| {
-            inst.reset();
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2Reset",
+            mask::ANY_BUT_FATAL,
+            String::new,
+            reset_instance,
+        )
     }
 }
 
