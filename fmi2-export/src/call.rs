@@ -131,6 +131,28 @@ impl<M: Model> Instance<M> {
         self.model = snapshot.model.clone();
     }
 
+    /// What leaving initialization mode does in either FMI version, once the call is
+    /// accepted: the model validates its whole configuration, time starts at the start time,
+    /// and the instance can step.
+    pub(crate) fn leave_initialization(&mut self) -> CallResult {
+        self.model.exit_initialization().map_err(Refusal::error)?;
+        self.time = self.start_time;
+        self.machine = MachineState::StepComplete;
+        Ok(fmi2OK)
+    }
+
+    /// What terminating does in either FMI version: the instance accepts no further step.
+    pub(crate) fn terminate(&mut self) -> CallResult {
+        self.machine = MachineState::Terminated;
+        Ok(fmi2OK)
+    }
+
+    /// A reset call in either FMI version ([`Instance::reset`]).
+    pub(crate) fn reset_call(&mut self) -> CallResult {
+        self.reset();
+        Ok(fmi2OK)
+    }
+
     /// Back to start values, time zero, internal state at rest, state `instantiated`.
     pub(crate) fn reset(&mut self) {
         self.model = M::new();

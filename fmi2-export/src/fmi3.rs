@@ -21,8 +21,8 @@ use crate::abi::fmi2OK;
 use crate::abi3::*;
 use crate::call::{arrays, call_as, check_set, text, variable, Instance, Refusal, Version};
 use crate::instance::{
-    check_n_values, do_step_as, free_instance_as, get_real_as, leave_initialization,
-    reset_instance, set_debug_logging_as, set_real_as, setup, terminate_instance, StepOutputs,
+    check_n_values, do_step_as, free_instance_as, get_real_as, set_debug_logging_as, set_real_as,
+    setup, StepOutputs,
 };
 use crate::logging::Logger;
 use crate::machine::{mask, MachineState};
@@ -177,7 +177,7 @@ pub unsafe fn enter_initialization_mode<M: Model>(
 }
 
 /// `fmi3ExitInitializationMode`: validates the whole configuration; then step mode
-/// ([`leave_initialization`], as in FMI 2).
+/// ([`Instance::leave_initialization`], as in FMI 2).
 ///
 /// # Safety
 /// `c` as for [`call_as`].
@@ -190,7 +190,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status 
             name,
             mask::INITIALIZATION,
             String::new,
-            leave_initialization,
+            Instance::leave_initialization,
         )
     }
 }
@@ -208,7 +208,7 @@ pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
             name,
             mask::TERMINATE,
             String::new,
-            terminate_instance,
+            Instance::terminate,
         )
     }
 }
@@ -225,7 +225,7 @@ pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
             "fmi3Reset",
             mask::ANY_BUT_FATAL,
             String::new,
-            reset_instance,
+            Instance::reset_call,
         )
     }
 }

@@ -283,30 +283,8 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
     }
 }
 
-/// What leaving initialization mode does in either FMI version, once the call is accepted:
-/// the model validates its whole configuration, time starts at the start time, and the instance
-/// can step.
-pub(crate) fn leave_initialization<M: Model>(inst: &mut Instance<M>) -> CallResult {
-    inst.model.exit_initialization().map_err(Refusal::error)?;
-    inst.time = inst.start_time;
-    inst.machine = MachineState::StepComplete;
-    Ok(fmi2OK)
-}
-
-/// What terminating does in either FMI version: the instance accepts no further step.
-pub(crate) fn terminate_instance<M: Model>(inst: &mut Instance<M>) -> CallResult {
-    inst.machine = MachineState::Terminated;
-    Ok(fmi2OK)
-}
-
-/// What a reset does in either FMI version: start values, time zero, internal state at rest,
-/// state `instantiated`.
-pub(crate) fn reset_instance<M: Model>(inst: &mut Instance<M>) -> CallResult {
-    inst.reset();
-    Ok(fmi2OK)
-}
-
-/// `fmi2ExitInitializationMode`: validates the whole configuration ([`leave_initialization`]).
+/// `fmi2ExitInitializationMode`: validates the whole configuration
+/// ([`Instance::leave_initialization`]).
 ///
 /// # Safety
 /// `c` as for [`call`].
@@ -318,7 +296,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
             name,
             mask::INITIALIZATION,
             String::new,
-            leave_initialization,
+            Instance::leave_initialization,
         )
     }
 }
@@ -334,7 +312,7 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
             "fmi2Terminate",
             mask::TERMINATE,
             String::new,
-            terminate_instance,
+            Instance::terminate,
         )
     }
 }
@@ -350,7 +328,7 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
             "fmi2Reset",
             mask::ANY_BUT_FATAL,
             String::new,
-            reset_instance,
+            Instance::reset_call,
         )
     }
 }
