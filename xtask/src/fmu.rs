@@ -170,35 +170,22 @@ pub fn build_release() -> Result<(), String> {
     for fmu in FMUS {
         cmd.args(["-p", fmu.package, "-p", fmu.cdylib_package]);
     }
-    cmd.args(["-p", HOST_PACKAGE]);
-    let status = cmd
-        .args(["--lib", "--bins"])
-        .status()
-        .map_err(|e| format!("cannot run cargo build: {e}"))?;
-    if !status.success() {
-        return Err(format!(
-            "cargo build --release of the FMU crates and the host failed: {status}"
-        ));
-    }
-    Ok(())
+    cmd.args(["-p", HOST_PACKAGE]).args(["--lib", "--bins"]);
+    crate::stage::run_checked(&mut cmd)
 }
 
 /// Runs the FMU's describe binary of `build` into `out` with `date`.
 pub(crate) fn describe(fmu: &FmuCrate, build: Build, date: &str, out: &Path) -> Result<(), String> {
     let bin = build.bin_dir().join(fmu.describe_bin);
-    let status = Command::new(&bin)
-        .current_dir(root())
-        .arg("--date")
-        .arg(date)
-        .arg("--out")
-        .arg(out)
-        .stdout(std::process::Stdio::null())
-        .status()
-        .map_err(|e| format!("cannot run {}: {e}", bin.display()))?;
-    if !status.success() {
-        return Err(format!("{} failed: {status}", fmu.describe_bin));
-    }
-    Ok(())
+    crate::stage::run_checked(
+        Command::new(&bin)
+            .current_dir(root())
+            .arg("--date")
+            .arg(date)
+            .arg("--out")
+            .arg(out)
+            .stdout(std::process::Stdio::null()),
+    )
 }
 
 /// The environment variable naming a folder of already built workspace binaries (the host

@@ -72,21 +72,16 @@ pub fn package_all(build: Build, cross: &[BuiltLibrary]) -> Result<(), String> {
     let ssp_dir = target_dir().join("ssp");
     for (scenario, name) in SSP_SCENARIOS {
         let out = ssp_dir.join(name);
-        let status = host_command(build)
-            .current_dir(root())
-            .arg("ssp-write")
-            .arg(root().join(scenario))
-            .arg("--fmu-dir")
-            .arg(&fmu_dir)
-            .arg("--out")
-            .arg(&out)
-            .status()
-            .map_err(|e| format!("cannot run rapier-plant: {e}"))?;
-        if !status.success() {
-            return Err(format!(
-                "rapier-plant ssp-write {scenario} failed: {status}"
-            ));
-        }
+        crate::stage::run_checked(
+            host_command(build)
+                .current_dir(root())
+                .arg("ssp-write")
+                .arg(root().join(scenario))
+                .arg("--fmu-dir")
+                .arg(&fmu_dir)
+                .arg("--out")
+                .arg(&out),
+        )?;
     }
     Ok(())
 }
