@@ -176,24 +176,21 @@ pub unsafe fn enter_initialization_mode<M: Model>(
     }
 }
 
-/// `fmi3ExitInitializationMode`: validates the whole configuration; then step mode.
+/// `fmi3ExitInitializationMode`: validates the whole configuration; then step mode
+/// ([`Instance::leave_initialization`], as in FMI 2).
 ///
 /// # Safety
 /// `c` as for [`call_as`].
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status {
+    let name = "fmi3ExitInitializationMode";
     unsafe {
         call_as::<M>(
             V3,
             c,
-            "fmi3ExitInitializationMode",
+            name,
             mask::INITIALIZATION,
             String::new,
-            |inst| {
-                inst.model.exit_initialization().map_err(Refusal::error)?;
-                inst.time = inst.start_time;
-                inst.machine = MachineState::StepComplete;
-                Ok(fmi2OK)
-            },
+            Instance::leave_initialization,
         )
     }
 }
@@ -203,17 +200,15 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi3Instance) -> fmi3Status 
 /// # Safety
 /// `c` as for [`call_as`].
 pub unsafe fn terminate<M: Model>(c: fmi3Instance) -> fmi3Status {
+    let name = "fmi3Terminate";
     unsafe {
         call_as::<M>(
             V3,
             c,
-            "fmi3Terminate",
+            name,
             mask::TERMINATE,
             String::new,
-            |inst| {
-                inst.machine = MachineState::Terminated;
-                Ok(fmi2OK)
-            },
+            Instance::terminate,
         )
     }
 }
@@ -230,10 +225,7 @@ pub unsafe fn reset<M: Model>(c: fmi3Instance) -> fmi3Status {
             "fmi3Reset",
             mask::ANY_BUT_FATAL,
             String::new,
-            |inst| {
-                inst.reset();
-                Ok(fmi2OK)
-            },
+            Instance::reset_call,
         )
     }
 }

@@ -283,23 +283,20 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Statu
     }
 }
 
-/// `fmi2ExitInitializationMode`: validates the whole configuration.
+/// `fmi2ExitInitializationMode`: validates the whole configuration
+/// ([`Instance::leave_initialization`]).
 ///
 /// # Safety
 /// `c` as for [`call`].
 pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    let name = "fmi2ExitInitializationMode";
     unsafe {
         call::<M>(
             c,
-            "fmi2ExitInitializationMode",
+            name,
             mask::INITIALIZATION,
             String::new,
-            |inst| {
-                inst.model.exit_initialization().map_err(Refusal::error)?;
-                inst.time = inst.start_time;
-                inst.machine = MachineState::StepComplete;
-                Ok(fmi2OK)
-            },
+            Instance::leave_initialization,
         )
     }
 }
@@ -310,10 +307,13 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status
 /// `c` as for [`call`].
 pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2Terminate", mask::TERMINATE, String::new, |inst| {
-            inst.machine = MachineState::Terminated;
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2Terminate",
+            mask::TERMINATE,
+            String::new,
+            Instance::terminate,
+        )
     }
 }
 
@@ -323,10 +323,13 @@ pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
 /// `c` as for [`call`].
 pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
-        call::<M>(c, "fmi2Reset", mask::ANY_BUT_FATAL, String::new, |inst| {
-            inst.reset();
-            Ok(fmi2OK)
-        })
+        call::<M>(
+            c,
+            "fmi2Reset",
+            mask::ANY_BUT_FATAL,
+            String::new,
+            Instance::reset_call,
+        )
     }
 }
 
