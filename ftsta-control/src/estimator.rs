@@ -34,6 +34,13 @@ pub struct EstimatorConfig {
     /// at or above the threshold a rotor once taken as faulty stays so.
     #[serde(default)]
     pub activation_hysteresis: f64,
+    /// With lagging motors (`motor_time_constant` > 0): estimate the speed per unit command ρ
+    /// by regressing the measured speed increments on the commands, (E1)–(E4) of the crate
+    /// docs, instead of comparing the measured speed with a healthy motor model started from
+    /// the first measurement. Off: the model comparison (a loss present before the first
+    /// sample is then seen only as fast as the motor's own lag, τ).
+    #[serde(default)]
+    pub lag_regression: bool,
 }
 
 impl Default for EstimatorConfig {
@@ -44,6 +51,7 @@ impl Default for EstimatorConfig {
             activation_threshold: 0.05,
             motor_time_constant: 0.0,
             activation_hysteresis: 0.0,
+            lag_regression: false,
         }
     }
 }
@@ -94,6 +102,18 @@ pub struct EstimatorState {
     /// Rotors currently taken as faulty (the allocator uses their k̂), updated with hysteresis.
     #[serde(default)]
     pub active: [bool; 4],
+    /// Sums of the regression (E2): Σ a^(N−j)·x_j·y_j per rotor.
+    #[serde(default)]
+    pub regression_xy: [f64; 4],
+    /// Sums of the regression (E2): Σ a^(N−j)·x_j² per rotor.
+    #[serde(default)]
+    pub regression_xx: [f64; 4],
+    /// The previous sample of the measured speeds, rad/s (for the increments of (E1)).
+    #[serde(default)]
+    pub last_measured: [f64; 4],
+    /// Whether `last_measured` holds a sample.
+    #[serde(default)]
+    pub has_measured: bool,
 }
 
 impl Default for EstimatorState {
@@ -103,6 +123,10 @@ impl Default for EstimatorState {
             expected_speed: [0.0; 4],
             has_expected: false,
             active: [false; 4],
+            regression_xy: [0.0; 4],
+            regression_xx: [0.0; 4],
+            last_measured: [0.0; 4],
+            has_measured: false,
         }
     }
 }
@@ -163,16 +187,20 @@ impl EstimatorState {
             self.expected_speed = *commanded;
             self.has_expected = true;
         }
-        for ((k, &expected), &meas) in self
-            .k_hat
-            .iter_mut()
-            .zip(&self.expected_speed)
-            .zip(measured)
-        {
-            if expected > config.min_command_speed && expected > 0.0 {
-                // Bounded so one wild sample cannot drag the filter far.
-                let ratio = (meas.max(0.0) / expected).powi(2).min(MAX_RATIO);
-                *k = (*k + gain * (ratio - *k)).clamp(0.0, MAX_RATIO);
+        if config.lag_regression && config.motor_time_constant > 0.0 {
+            self.update_regression(config, commanded, measured, gain, motor);
+        } else {
+            for ((k, &expected), &meas) in self
+                .k_hat
+                .iter_mut()
+                .zip(&self.expected_speed)
+                .zip(measured)
+            {
+                if expected > config.min_command_speed && expected > 0.0 {
+                    // Bounded so one wild sample cannot drag the filter far.
+                    let ratio = (meas.max(0.0) / expected).powi(2).min(MAX_RATIO);
+                    *k = (*k + gain * (ratio - *k)).clamp(0.0, MAX_RATIO);
+                }
             }
         }
         for (active, &k) in self.active.iter_mut().zip(&self.k_hat) {
@@ -182,6 +210,41 @@ impl EstimatorState {
             } else if loss < config.activation_threshold - config.activation_hysteresis {
                 *active = false;
             }
+        }
+    }
+
+    /// (E1)–(E4): the speed per unit command from the increments of the measured speeds,
+    /// `y = ω_m(t_j) − a·ω_m(t_{j−1}) = ρ·x`, `x = (1 − a)·u` (`motor` = 1 − a), by least squares
+    /// with the forgetting factor a, then k = ρ̂² through the estimator's low-pass (`gain`).
+    fn update_regression(
+        &mut self,
+        config: &EstimatorConfig,
+        commanded: &[f64; 4],
+        measured: &[f64; 4],
+        gain: f64,
+        motor: f64,
+    ) {
+        let a = 1.0 - motor;
+        if !self.has_measured {
+            // One sample gives no increment.
+            self.last_measured = measured.map(|w| w.max(0.0));
+            self.has_measured = true;
+            return;
+        }
+        for i in 0..4 {
+            let meas = measured[i].max(0.0);
+            if commanded[i] > config.min_command_speed {
+                let x = motor * commanded[i];
+                let y = meas - a * self.last_measured[i];
+                self.regression_xy[i] = a * self.regression_xy[i] + x * y;
+                self.regression_xx[i] = a * self.regression_xx[i] + x * x;
+                let rho = (self.regression_xy[i] / self.regression_xx[i]).max(0.0);
+                // Bounded so one wild sample cannot drag the filter far.
+                let ratio = (rho * rho).min(MAX_RATIO);
+                self.k_hat[i] =
+                    (self.k_hat[i] + gain * (ratio - self.k_hat[i])).clamp(0.0, MAX_RATIO);
+            }
+            self.last_measured[i] = meas;
         }
     }
 

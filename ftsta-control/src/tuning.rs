@@ -1,6 +1,6 @@
 //! The design rule that derives every actuator and filter setting of the realistic controller
 //! from the vehicle, the motor time constant, the step, the computation delay and the declared
-//! sensor noise (crate docs, "Settings derived from the vehicle", eqs. (D1)–(D8)).
+//! sensor noise (crate docs, "Settings derived from the vehicle", eqs. (D1)–(D9)).
 //!
 //! [`derive`] fills only the settings left at their defaults (0, off): a setting given
 //! explicitly keeps its value.
@@ -73,13 +73,15 @@ pub struct DerivedSettings {
     pub velocity_time_constant: f64,
     /// `estimator.activation_hysteresis` η (D7).
     pub activation_hysteresis: f64,
+    /// `estimator.lag_regression` (D9): on with lagging motors.
+    pub lag_regression: bool,
     /// Largest super-twisting gain k of roll, pitch and yaw that keeps the noise its switching
     /// term passes to the rotors within the headroom budget, rad/s³ (D8); ∞ with exact
     /// measurements or no headroom.
     pub attitude_gain_caps: [f64; 3],
 }
 
-/// Evaluates (D1)–(D8) for the configuration's vehicle, gains, motor time constant and delay, the
+/// Evaluates (D1)–(D9) for the configuration's vehicle, gains, motor time constant and delay, the
 /// step `h` (s) and the declared noise.
 pub fn rule(config: &ControllerConfig, noise: &NoiseFigures, h: f64) -> DerivedSettings {
     let p = &config.params;
@@ -165,6 +167,9 @@ pub fn rule(config: &ControllerConfig, noise: &NoiseFigures, h: f64) -> DerivedS
         position_time_constant,
         velocity_time_constant,
         activation_hysteresis,
+        // (D9) with lagging motors the loss is estimated from the speed increments (E1)–(E4),
+        // which need no assumption on the motors' state before the first sample.
+        lag_regression: tau > 0.0,
         attitude_gain_caps: attitude_gain_caps(config, noise, h, &filters),
     }
 }
@@ -284,6 +289,7 @@ pub fn derive(config: &ControllerConfig, noise: &NoiseFigures, h: f64) -> Contro
         }
     }
     c.actuator.spin_up_compensation |= r.spin_up_compensation;
+    c.estimator.lag_regression |= r.lag_regression;
     // (D8) caps a gain left at the paper's value; a gain set to anything else is explicit.
     let paper = crate::controller::Gains::default();
     let cap = |k: &mut f64, paper_k: f64, limit: f64| {
@@ -333,6 +339,11 @@ mod tests {
         assert!((r.velocity_time_constant - 1.0 / 30.0).abs() < 1e-12);
         // σ_k = 2·2/361.5·√(0.001/0.01) = 3.50e-3; 4σ_k = 0.0140.
         assert!((r.activation_hysteresis - 0.0140).abs() < 1e-4, "{r:?}");
+        // (D9) lagging motors: the regression estimator; ideal motors: the model comparison.
+        assert!(r.lag_regression && derive(&c, &n, 0.001).estimator.lag_regression);
+        let mut ideal = c;
+        ideal.estimator.motor_time_constant = 0.0;
+        assert!(!derive(&ideal, &n, 0.001).estimator.lag_regression);
     }
 
     #[test]

@@ -155,3 +155,93 @@ fn hysteresis_stops_noise_from_toggling_the_activation() {
     assert!(plain > 20, "{plain}");
     assert!(with <= 1, "{with}");
 }
+
+/// The true motor of (A1), τ·ω̇ = ρ·u − ω, integrated over one step by 200 explicit Euler
+/// sub-steps: a second computation of the motor, independent of the exact discretisation the
+/// estimator inverts (its error, of order (h/200)/(2τ) ≈ 6e-5 relative, is far inside the
+/// tolerances below).
+fn true_motor_step(w: f64, rho: f64, u: f64, tau: f64, h: f64) -> f64 {
+    let n = 200;
+    let dt = h / f64::from(n);
+    (0..n).fold(w, |w, _| w + dt * (rho * u - w) / tau)
+}
+
+/// A speed loss already present before the first sample (the rotor at a healthy rotor's
+/// hover speed, its true speed ratio ρ = √0.4): the regression (E1)–(E4) has no assumption on
+/// the motor's past, so k̂ is only as late as the estimator's low-pass; the model comparison
+/// starts its healthy model at the measured speed and sees the loss only as fast as the motor
+/// itself settles (τ = 40 ms).
+#[test]
+fn lag_regression_sees_a_loss_present_before_the_first_sample() {
+    let (tau, h, rho) = (0.04, 1e-3, 0.4f64.sqrt());
+    let run = |regression: bool| {
+        let config = EstimatorConfig {
+            motor_time_constant: tau,
+            lag_regression: regression,
+            ..EstimatorConfig::default()
+        };
+        let mut state = EstimatorState::default();
+        let mut w = 628.0;
+        state.update(&config, &[628.0; 4], &[w; 4], h);
+        let mut trace = Vec::new();
+        for _ in 0..25 {
+            w = true_motor_step(w, rho, 1000.0, tau, h);
+            state.update(&config, &[1000.0; 4], &[w; 4], h);
+            trace.push(state.k_hat[0]);
+        }
+        trace
+    };
+    let fast = run(true);
+    let slow = run(false);
+    // Independent expectation: the first sample only initialises; each later one feeds ρ² into
+    // the low-pass of T_e = 5 ms from k̂ = 1, so after n increments k̂ = 0.4 + 0.6·e^(−n·h/T_e).
+    // 2e-3 covers the Euler sub-steps of the true motor (ρ̂ to ~1e-4).
+    for (i, k) in fast.iter().enumerate() {
+        let n = (i + 1) as f64;
+        let expected = 0.4 + 0.6 * (-n * h / 0.005).exp();
+        assert!(
+            (k - expected).abs() < 2e-3,
+            "increment {n}: {k} vs {expected}"
+        );
+    }
+    // After 25 ms the model comparison is still above the true 0.4 by more than 0.1 (its
+    // speed mismatch (1 − ρ)·628·e^(−t/τ) has decayed only to 54 %).
+    assert!(slow[24] - 0.4 > 0.1, "{slow:?}");
+}
+
+/// (E3): at a constant command u the regression's ρ̂ − ρ is the newest sample's noise over u,
+/// white, so k̂ = ρ̂² through the low-pass of gain g has the standard deviation
+/// 2ρ·σ_Ω/u·√(g/(2 − g)), (D7)'s σ_k at hover. 20 000 samples correlated over about 1/g = 5.5
+/// steps estimate the standard deviation to about 2 %; the tolerance is 10 %.
+#[test]
+fn lag_regression_noise_is_the_tachometer_noise_over_the_command() {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let (tau, h, sigma, u) = (0.025, 1e-3, 2.0, 600.0);
+    let config = EstimatorConfig {
+        motor_time_constant: tau,
+        lag_regression: true,
+        ..EstimatorConfig::default()
+    };
+    let mut state = EstimatorState::default();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+    let normal = Normal::new(0.0, sigma).unwrap();
+    let mut samples = Vec::new();
+    for step in 0..21_000 {
+        state.update(&config, &[u; 4], &[u + normal.sample(&mut rng); 4], h);
+        if step >= 1_000 {
+            samples.push(state.k_hat[0]);
+        }
+    }
+    let n = samples.len() as f64;
+    let mean = samples.iter().sum::<f64>() / n;
+    let sd = (samples.iter().map(|k| (k - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let g = 1.0 - (-h / 0.005f64).exp();
+    let expected = 2.0 * sigma / u * (g / (2.0 - g)).sqrt();
+    assert!((sd / expected - 1.0).abs() < 0.1, "sd {sd} vs {expected}");
+    // Unbiased: E[ρ̂²] = 1 + σ²/u² ≈ 1 + 1e-5; 4 standard errors of the mean ≈ 4·sd/√(n/5.5).
+    assert!(
+        (mean - 1.0).abs() < 4.0 * sd / (n / 5.5).sqrt() + 2e-5,
+        "mean {mean}"
+    );
+}
