@@ -577,6 +577,8 @@ struct Compensation {
     speed_ratio: [f64; 4],
     /// Command gains of U1..U4: G, G, G and the yaw mode's G_z.
     gain: [f64; 4],
+    /// Share μ of the law's thrust change `U1* − U1_start` that is requested, (S6); 1 = all.
+    thrust_share: f64,
 }
 
 impl Compensation {
@@ -647,37 +649,50 @@ impl Law<'_> {
                 // and priorities act on the command sent (S1)–(S5).
                 // The overdrive of thrust, roll and pitch (gain 1 + λ·(G − 1) on them) is cut
                 // before yaw is given up (S5): the largest λ in [0, 1] at which nothing is.
-                let with_overdrive = |lambda: f64| {
+                let with = |lambda: f64, thrust_share: f64| {
                     let g = 1.0 + lambda * (shaping.gain - 1.0);
                     let compensation = Compensation {
                         start: shaping.start,
                         speed_ratio: shaping.speed_ratio,
                         gain: [g, g, g, shaping.yaw_gain],
+                        thrust_share,
                     };
                     self.compute(&filtered, state, Some(&compensation))
                 };
-                let full = with_overdrive(1.0);
-                eval = if !full.outputs.saturated || shaping.gain <= 1.0 {
+                // The largest x in [0, 1] at which `at(x)` meets every axis, given that x = 0
+                // does (`low`).
+                let largest_fitting = |low: Evaluation, at: &dyn Fn(f64) -> Evaluation| {
+                    let (mut lo, mut hi) = (0.0, 1.0);
+                    let mut best = low;
+                    for _ in 0..OVERDRIVE_BISECTION_STEPS {
+                        let mid = 0.5 * (lo + hi);
+                        let e = at(mid);
+                        if e.outputs.saturated {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                            best = e;
+                        }
+                    }
+                    best
+                };
+                let full = with(1.0, 1.0);
+                eval = if !full.outputs.saturated {
                     full
                 } else {
-                    let none = with_overdrive(0.0);
-                    if none.outputs.saturated {
-                        // A limit even without overdrive: thrust, roll and pitch first.
-                        full
+                    let none = with(0.0, 1.0);
+                    if !none.outputs.saturated {
+                        largest_fitting(none, &|lambda| with(lambda, 1.0))
                     } else {
-                        let (mut lo, mut hi) = (0.0, 1.0);
-                        let mut best = none;
-                        for _ in 0..OVERDRIVE_BISECTION_STEPS {
-                            let mid = 0.5 * (lo + hi);
-                            let e = with_overdrive(mid);
-                            if e.outputs.saturated {
-                                hi = mid;
-                            } else {
-                                lo = mid;
-                                best = e;
-                            }
+                        // (S6) a limit even without overdrive: the thrust change is cut before
+                        // an axis is given up, unless holding the thrust does not help either
+                        // (then thrust, roll and pitch first, as the allocator ranks them).
+                        let held = with(0.0, 0.0);
+                        if held.outputs.saturated {
+                            full
+                        } else {
+                            largest_fitting(held, &|mu| with(0.0, mu))
                         }
-                        best
                     }
                 };
                 eval.outputs.omega_cmd
@@ -731,6 +746,8 @@ impl Law<'_> {
             return self.allocator.allocate(request, k);
         };
         let u_start = c.start_controls(self.allocator.matrix(), k);
+        let mut request = *request;
+        request[0] = u_start[0] + c.thrust_share * (request[0] - u_start[0]);
         let compensated: [f64; 4] =
             std::array::from_fn(|j| u_start[j] + c.gain[j] * (request[j] - u_start[j]));
         let mut alloc = self.allocator.allocate(&compensated, k);
@@ -902,6 +919,7 @@ mod compensation_tests {
             start,
             speed_ratio: rho,
             gain,
+            thrust_share: 1.0,
         };
         let u_start = controls(&p, &k, &std::array::from_fn(|i| start[i] / rho[i]));
         let law = ctl.law();
@@ -978,6 +996,7 @@ mod compensation_tests {
                 start: shaping.start,
                 speed_ratio: shaping.speed_ratio,
                 gain: [g, g, g, shaping.yaw_gain],
+                thrust_share: 1.0,
             };
             let full = law.compute(&inputs, &state, Some(&at(shaping.gain)));
             let none = law.compute(&inputs, &state, Some(&at(1.0)));
@@ -1005,5 +1024,78 @@ mod compensation_tests {
             found > 0,
             "no roll step put the overdrive against the yaw limit"
         );
+    }
+
+    /// (S6): from hover with rotor 4 at k = 0.4, climb steps too large for four axes even
+    /// without overdrive, while holding the thrust fits: the thrust change is cut and no axis
+    /// is given up.
+    #[test]
+    fn the_thrust_change_yields_before_an_axis_is_given_up() {
+        let ctl = f450();
+        let law = ctl.law();
+        let cfg = *ctl.config();
+        let p = cfg.params;
+        let k = [1.0, 1.0, 1.0, 0.4];
+        let mut state = ControllerState::default();
+        state.estimator.k_hat = k;
+        let hover = (p.mass * p.gravity / (4.0 * p.thrust_coefficient)).sqrt();
+        let mut inputs = ControllerInputs::default();
+        inputs.measurements.position = [0.0, 0.0, 2.0];
+        inputs.measurements.rotor_speeds = [hover; 4];
+        let mut found = 0;
+        for dz in [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0] {
+            inputs.reference.value[0] = 2.0 + dz;
+            let mut s0 = state;
+            let primary = law.compute(&inputs, &s0, None);
+            let shaping = crate::actuator::prepare(
+                &cfg.actuator,
+                &p,
+                law.geometry,
+                &mut s0.actuator,
+                &primary.outputs.omega_cmd,
+                &k.map(f64::sqrt),
+                &inputs.measurements.rotor_speeds,
+                cfg.estimator.motor_time_constant,
+                1e-3,
+            );
+            let at = |thrust_share: f64| Compensation {
+                start: shaping.start,
+                speed_ratio: shaping.speed_ratio,
+                gain: [1.0, 1.0, 1.0, shaping.yaw_gain],
+                thrust_share,
+            };
+            let none = law.compute(&inputs, &state, Some(&at(1.0)));
+            let held = law.compute(&inputs, &state, Some(&at(0.0)));
+            if !none.outputs.saturated || held.outputs.saturated {
+                continue;
+            }
+            found += 1;
+            let mut s1 = state;
+            let got = law.compute_realistic(&inputs, &mut s1, 0.0, 1e-3);
+            assert!(!got.outputs.saturated, "{dz}: {:?}", got.outputs);
+            assert!(
+                got.outputs
+                    .omega_cmd
+                    .iter()
+                    .all(|w| (0.0..=p.omega_max).contains(w)),
+                "{dz}: {:?}",
+                got.outputs
+            );
+            // The thrust the command amounts to (B by hand) lies between the start thrust, the
+            // weight at hover, and the law's request (achieved + shortfall): cut, not dropped
+            // and not met. 1e-9 relative: rounding of sums of order 10 N.
+            let u = controls(&p, &k, &got.outputs.omega_cmd);
+            let weight = p.mass * p.gravity;
+            let requested = got.outputs.u[0] + got.shortfall[0];
+            assert!(u[0] > weight * (1.0 + 1e-9), "{dz}: {u:?}");
+            assert!(
+                u[0] < requested * (1.0 - 1e-9),
+                "{dz}: {u:?} vs {requested}"
+            );
+            assert!((u[0] - got.outputs.u[0]).abs() < 1e-9 * weight, "{dz}");
+            // Roll, pitch and yaw met: no shortfall on them.
+            assert_eq!(&got.shortfall[1..], &[0.0; 3], "{dz}");
+        }
+        assert!(found > 0, "no climb step put the thrust against a limit");
     }
 }
