@@ -646,7 +646,7 @@ impl Law<'_> {
                 shaped
             } else {
                 // A limit in the way: the compensation goes through the allocator, so its box
-                // and priorities act on the command sent (S1)–(S5).
+                // and priorities act on the command sent (S1)–(S6).
                 // The overdrive of thrust, roll and pitch (gain 1 + λ·(G − 1) on them) is cut
                 // before yaw is given up (S5): the largest λ in [0, 1] at which nothing is.
                 let with = |lambda: f64, thrust_share: f64| {
