@@ -564,6 +564,11 @@ impl FlightController {
     }
 }
 
+/// Yaw-rate error, rad/s, above which a given-up yaw axis brakes the spin instead of tracking
+/// the angle (G3): below it the precession torque of the spin is negligible, and a yaw axis
+/// that keeps tracking (|e_ψ| within 0.05 rad) stays below it.
+const SPIN_BRAKE_RATE: f64 = 0.5;
+
 /// Bisection steps on the overdrive factor λ of (S5): 2⁻¹² of the overdrive, finer than the
 /// noise it is made of.
 const OVERDRIVE_BISECTION_STEPS: usize = 12;
@@ -791,10 +796,13 @@ impl Law<'_> {
         let wdot_y = cphi * tdd + sphi * cth * sdd - sphi * phi_dot * theta_dot
             + cphi * cth * phi_dot * psi_dot
             - sphi * sth * theta_dot * psi_dot;
-        let wdot_z = -sphi * tdd + cphi * cth * sdd
-            - cphi * phi_dot * theta_dot
-            - sphi * cth * phi_dot * psi_dot
-            - cphi * sth * theta_dot * psi_dot;
+        let wdot_z_for = |sdd: f64| {
+            -sphi * tdd + cphi * cth * sdd
+                - cphi * phi_dot * theta_dot
+                - sphi * cth * phi_dot * psi_dot
+                - cphi * sth * theta_dot * psi_dot
+        };
+        let wdot_z = wdot_z_for(sdd);
         let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
         // Rotor angular momentum along body z, h = J_R·Σ spin_i·ω_i; its gyroscopic torque on the
         // body is −ω × (h·e_z).
@@ -806,12 +814,23 @@ impl Law<'_> {
         let mut request = [u1, tau_x, tau_y, tau_z];
         let k = self.effectiveness(inputs, state);
         let mut alloc = self.allocate(&request, &k, compensation);
+        let yaw_given_up = alloc.yaw_given_up;
+        // Yaw given up with the yaw rate off its reference by more than SPIN_BRAKE_RATE: the
+        // yaw torque left is spent on the rate alone, ψ̈ = ψ̈_d − λ_ψ·(ψ̇ − ψ̇_d) (G3), not on
+        // the wrapped angle, whose λ_ψ·e term asks for up to λ_ψ·π of spin; the spin costs
+        // roll and pitch torque ∝ ψ̇² (the crate docs, "Roll and pitch when yaw is given up").
+        let psi_rate_error = psi_dot - r.rate[3];
+        if yaw_given_up && psi_rate_error.abs() > SPIN_BRAKE_RATE {
+            let sdd_brake = r.accel[3] - self.config.gains.psi.lambda * psi_rate_error;
+            request[3] = iz * wdot_z_for(sdd_brake) + (iy - ix) * wx * wy;
+            alloc = self.allocate(&request, &k, compensation);
+        }
         // Yaw given up: ψ̈ will not be the one requested, and ṗ, q̇ carry ψ̈ through
         // −sθ·ψ̈ and sφ·cθ·ψ̈. Recompute the roll and pitch torques for the ψ̈ the allocated yaw
         // torque gives (from the r-row of Euler's equations and of ω̇ = E·η̈ + Ė·η̇), then
         // allocate again; the roll/pitch change moves the achievable yaw torque a little, so
         // the pass is repeated once with the new achieved yaw.
-        if alloc.yaw_given_up {
+        if yaw_given_up {
             for _ in 0..2 {
                 let wdot_z_achieved = (alloc.achieved[3] - (iy - ix) * wx * wy) / iz;
                 let sdd_achieved = (wdot_z_achieved
@@ -833,6 +852,8 @@ impl Law<'_> {
             p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
             p.drag_coefficient * p.omega_max.powi(2),
         ];
+        // The yaw integral's anti-windup answers the tracking request, not the brake of (G3).
+        request[3] = tau_z;
         let mut shortfall = [0.0; 4];
         for i in 0..4 {
             let d = request[i] - alloc.achieved[i];

@@ -247,3 +247,105 @@ fn refuses_nan_inputs_and_bad_steps_and_bad_config() {
         .to_string()
         .contains("continuous_exponent"));
 }
+
+/// Rotor thrusts F_i = k_i·K_f·ω_i² of a command, N.
+fn thrusts(p: &VehicleParams, k: &[f64; 4], w: &[f64; 4]) -> [f64; 4] {
+    std::array::from_fn(|i| k[i] * p.thrust_coefficient * w[i] * w[i])
+}
+
+/// The yaw torques, N·m, for which thrust `t`, roll torque `tx` and pitch torque `ty` are met
+/// with every rotor thrust in [0, k_i·K_f·Ω_max²], from the mixer inverted by hand (rotor 1 at
+/// −x, 2 at −y, 3 at +x, 4 at +y; 2 and 4 yaw positive): with c = K_m/K_f,
+/// F1,3 = (t − τz/c)/4 ± ty/(2l) and F4,2 = (t + τz/c)/4 ± tx/(2l), each affine in τz.
+fn feasible_yaw(p: &VehicleParams, k: &[f64; 4], t: f64, tx: f64, ty: f64) -> (f64, f64) {
+    let c = p.drag_coefficient / p.thrust_coefficient;
+    let l = p.arm_length;
+    // F_i = a_i + b_i·τz.
+    let a = [
+        t / 4.0 + ty / (2.0 * l),
+        t / 4.0 - tx / (2.0 * l),
+        t / 4.0 - ty / (2.0 * l),
+        t / 4.0 + tx / (2.0 * l),
+    ];
+    let b = [-1.0 / (4.0 * c), 1.0 / (4.0 * c), -1.0 / (4.0 * c), 1.0 / (4.0 * c)];
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for i in 0..4 {
+        let f_max = k[i] * p.thrust_coefficient * p.omega_max * p.omega_max;
+        let (e0, e1) = ((0.0 - a[i]) / b[i], (f_max - a[i]) / b[i]);
+        lo = lo.max(e0.min(e1));
+        hi = hi.min(e0.max(e1));
+    }
+    (lo, hi)
+}
+
+#[test]
+fn a_given_up_yaw_axis_brakes_the_spin_at_the_edge_of_the_feasible_yaw_torques() {
+    let p = VehicleParams::default();
+    let config = ControllerConfig {
+        allocation: AllocationMode::External,
+        ..ControllerConfig::default()
+    };
+    let ctl = FlightController::new(config).unwrap();
+    // Rotor 1 at k = 0.13, between the hover limit (1/8.39 = 0.119) and the four-axis limit at
+    // this tilt: its Ω_max gives 1.15 N of the ≈ 1.3 N a quarter of the thrust needs at
+    // φ = θ = 0.45 rad, so yaw is given up and the feasible yaw torques all spin the vehicle up.
+    let k = [0.13, 1.0, 1.0, 1.0];
+    let (phi, theta) = (0.45_f64, 0.45_f64);
+    let mut inputs = ControllerInputs {
+        k_ext: k,
+        ..ControllerInputs::default()
+    };
+    inputs.measurements.position = [0.0, 0.0, 2.0];
+    inputs.measurements.euler = [phi, theta, 0.0];
+    inputs.measurements.rotor_speeds = [p.hover_speed_squared().sqrt(); 4];
+    inputs.reference.value = [2.0, phi, theta, 3.0];
+    let torque_scale = p.drag_coefficient * p.omega_max * p.omega_max;
+    let mut picked = Vec::new();
+    // ψ̇ = 2 rad/s (above the brake rate) and 0.3 rad/s (below it), φ̇ = θ̇ = 0:
+    // body rates p = −sθ·ψ̇, q = sφ·cθ·ψ̇, r = cφ·cθ·ψ̇. The yaw error −3 rad makes the tracking
+    // law ask for more spin (s = ψ̇ + λ·e < 0); the brake asks for less.
+    for psi_dot in [2.0, 0.3] {
+        inputs.measurements.body_rates = [
+            -theta.sin() * psi_dot,
+            phi.sin() * theta.cos() * psi_dot,
+            phi.cos() * theta.cos() * psi_dot,
+        ];
+        let out = ctl.evaluate(&inputs).unwrap();
+        assert!(out.saturated, "{out:?}");
+        // The reported controls are those of the command (rounding of the 4×4 solve: 1e-9).
+        let f = thrusts(&p, &k, &out.omega_cmd);
+        let c = p.drag_coefficient / p.thrust_coefficient;
+        let l = p.arm_length;
+        let by_hand = [
+            f.iter().sum::<f64>(),
+            l * (f[3] - f[1]),
+            l * (f[0] - f[2]),
+            c * (-f[0] + f[1] - f[2] + f[3]),
+        ];
+        for j in 0..4 {
+            assert!(
+                (by_hand[j] - out.u[j]).abs() <= 1e-9 * by_hand[0],
+                "{j}: {by_hand:?} vs {:?}",
+                out.u
+            );
+        }
+        let (lo, hi) = feasible_yaw(&p, &k, out.u[0], out.u[1], out.u[2]);
+        // Thrust, roll and pitch met with a real choice of yaw torque left, all of it positive
+        // (spinning up): the test is about which end is taken.
+        assert!(lo > 0.0 && hi - lo > 0.01 * torque_scale, "{lo} {hi}");
+        picked.push((out.u[3], lo, hi));
+    }
+    // 1e-9 of the largest yaw torque: the rounding of the allocator's interval and of the solve
+    // by hand, far below the interval's width.
+    let tol = 1e-9 * torque_scale;
+    let (brake, lo, _) = picked[0];
+    assert!(
+        (brake - lo).abs() <= tol,
+        "spinning at 2 rad/s: the least spin-up torque {lo}, got {brake}"
+    );
+    let (track, _, hi) = picked[1];
+    assert!(
+        (track - hi).abs() <= tol,
+        "at 0.3 rad/s the tracking law keeps the angle's demand: {hi}, got {track}"
+    );
+}
