@@ -564,10 +564,15 @@ impl FlightController {
     }
 }
 
-/// Yaw-rate error, rad/s, above which a given-up yaw axis brakes the spin instead of tracking
-/// the angle (G3): below it the precession torque of the spin is negligible, and a yaw axis
-/// that keeps tracking (|e_ψ| within 0.05 rad) stays below it.
+/// Yaw-rate error, rad/s, above which a given-up, lost yaw axis brakes the spin instead of
+/// tracking the angle (G3): the precession torque (P1) of a slower spin is below 1e-3 of any
+/// vehicle file's roll and pitch authority.
 const SPIN_BRAKE_RATE: f64 = 0.5;
+
+/// Yaw error, rad, beyond which a given-up yaw axis counts as lost for (G3): eight times the
+/// tracking tolerance (0.05 rad), five times Table 3's ψ peak; the fault transients of the
+/// vehicles campaign stay below it (measured in the crate docs).
+const YAW_LOST_ANGLE: f64 = 0.4;
 
 /// Bisection steps on the overdrive factor λ of (S5): 2⁻¹² of the overdrive, finer than the
 /// noise it is made of.
@@ -815,12 +820,13 @@ impl Law<'_> {
         let k = self.effectiveness(inputs, state);
         let mut alloc = self.allocate(&request, &k, compensation);
         let yaw_given_up = alloc.yaw_given_up;
-        // Yaw given up with the yaw rate off its reference by more than SPIN_BRAKE_RATE: the
-        // yaw torque left is spent on the rate alone, ψ̈ = ψ̈_d − λ_ψ·(ψ̇ − ψ̇_d) (G3), not on
-        // the wrapped angle, whose λ_ψ·e term asks for up to λ_ψ·π of spin; the spin costs
-        // roll and pitch torque ∝ ψ̇² (the crate docs, "Roll and pitch when yaw is given up").
+        // Yaw given up, its angle lost and its rate off the reference: the yaw torque left is
+        // spent on the rate alone, ψ̈ = ψ̈_d − λ_ψ·(ψ̇ − ψ̇_d) (G3), not on the wrapped angle,
+        // whose λ_ψ·e term asks for up to λ_ψ·π of spin, and the spin costs roll and pitch
+        // torque ∝ ψ̇² (P1) (the crate docs, "Roll and pitch when yaw is given up").
         let psi_rate_error = psi_dot - r.rate[3];
-        if yaw_given_up && psi_rate_error.abs() > SPIN_BRAKE_RATE {
+        let yaw_lost = crate::angle::wrap_to_pi(psi - r.value[3]).abs() > YAW_LOST_ANGLE;
+        if yaw_given_up && yaw_lost && psi_rate_error.abs() > SPIN_BRAKE_RATE {
             let sdd_brake = r.accel[3] - self.config.gains.psi.lambda * psi_rate_error;
             request[3] = iz * wdot_z_for(sdd_brake) + (iy - ix) * wx * wy;
             alloc = self.allocate(&request, &k, compensation);

@@ -267,7 +267,12 @@ fn feasible_yaw(p: &VehicleParams, k: &[f64; 4], t: f64, tx: f64, ty: f64) -> (f
         t / 4.0 - ty / (2.0 * l),
         t / 4.0 + tx / (2.0 * l),
     ];
-    let b = [-1.0 / (4.0 * c), 1.0 / (4.0 * c), -1.0 / (4.0 * c), 1.0 / (4.0 * c)];
+    let b = [
+        -1.0 / (4.0 * c),
+        1.0 / (4.0 * c),
+        -1.0 / (4.0 * c),
+        1.0 / (4.0 * c),
+    ];
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     for i in 0..4 {
         let f_max = k[i] * p.thrust_coefficient * p.omega_max * p.omega_max;
