@@ -574,6 +574,11 @@ const SPIN_BRAKE_RATE: f64 = 0.5;
 /// vehicles campaign stay below it (measured in the crate docs).
 const YAW_LOST_ANGLE: f64 = 0.4;
 
+/// Yaw-rate error, rad/s, beyond which a given-up yaw axis counts as lost for (G3) whatever its
+/// angle: sixteen times the references' largest yaw rate (0.25 rad/s), where (P1) reaches 1–3 %
+/// of the vehicle files' roll and pitch authority.
+const YAW_LOST_RATE: f64 = 4.0;
+
 /// Bisection steps on the overdrive factor λ of (S5): 2⁻¹² of the overdrive, finer than the
 /// noise it is made of.
 const OVERDRIVE_BISECTION_STEPS: usize = 12;
@@ -820,12 +825,13 @@ impl Law<'_> {
         let k = self.effectiveness(inputs, state);
         let mut alloc = self.allocate(&request, &k, compensation);
         let yaw_given_up = alloc.yaw_given_up;
-        // Yaw given up, its angle lost and its rate off the reference: the yaw torque left is
+        // Yaw given up, lost (angle or rate) and its rate off the reference: the yaw torque left is
         // spent on the rate alone, ψ̈ = ψ̈_d − λ_ψ·(ψ̇ − ψ̇_d) (G3), not on the wrapped angle,
         // whose λ_ψ·e term asks for up to λ_ψ·π of spin, and the spin costs roll and pitch
         // torque ∝ ψ̇² (P1) (the crate docs, "Roll and pitch when yaw is given up").
         let psi_rate_error = psi_dot - r.rate[3];
-        let yaw_lost = crate::angle::wrap_to_pi(psi - r.value[3]).abs() > YAW_LOST_ANGLE;
+        let yaw_lost = crate::angle::wrap_to_pi(psi - r.value[3]).abs() > YAW_LOST_ANGLE
+            || psi_rate_error.abs() > YAW_LOST_RATE;
         if yaw_given_up && yaw_lost && psi_rate_error.abs() > SPIN_BRAKE_RATE {
             let sdd_brake = r.accel[3] - self.config.gains.psi.lambda * psi_rate_error;
             request[3] = iz * wdot_z_for(sdd_brake) + (iy - ix) * wx * wy;
