@@ -825,8 +825,8 @@ impl Law<'_> {
         let k = self.effectiveness(inputs, state);
         let mut alloc = self.allocate(&request, &k, compensation);
         let yaw_given_up = alloc.yaw_given_up;
-        // Yaw given up, lost (angle or rate) and its rate off the reference: the yaw torque left is
-        // spent on the rate alone, ψ̈ = ψ̈_d − λ_ψ·(ψ̇ − ψ̇_d) (G3), not on the wrapped angle,
+        // Yaw given up, lost (angle or rate) and its rate off the reference: the yaw torque left
+        // is spent on the rate alone, ψ̈ = ψ̈_d − λ_ψ·(ψ̇ − ψ̇_d) (G3), not on the wrapped angle,
         // whose λ_ψ·e term asks for up to λ_ψ·π of spin, and the spin costs roll and pitch
         // torque ∝ ψ̇² (P1) (the crate docs, "Roll and pitch when yaw is given up").
         let psi_rate_error = psi_dot - r.rate[3];
