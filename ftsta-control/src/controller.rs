@@ -564,6 +564,21 @@ impl FlightController {
     }
 }
 
+/// Yaw-rate error, rad/s, above which a given-up, lost yaw axis brakes the spin instead of
+/// tracking the angle (G3): the precession torque (P1) of a slower spin is below 1e-3 of any
+/// vehicle file's roll and pitch authority.
+const SPIN_BRAKE_RATE: f64 = 0.5;
+
+/// Yaw error, rad, beyond which a given-up yaw axis counts as lost for (G3): eight times the
+/// tracking tolerance (0.05 rad), five times Table 3's ψ peak; the fault transients of the
+/// vehicles campaign stay below it (measured in the crate docs).
+const YAW_LOST_ANGLE: f64 = 0.4;
+
+/// Yaw-rate error, rad/s, beyond which a given-up yaw axis counts as lost for (G3) whatever its
+/// angle: sixteen times the references' largest yaw rate (0.25 rad/s), where (P1) reaches 1–3 %
+/// of the vehicle files' roll and pitch authority.
+const YAW_LOST_RATE: f64 = 4.0;
+
 /// Bisection steps on the overdrive factor λ of (S5): 2⁻¹² of the overdrive, finer than the
 /// noise it is made of.
 const OVERDRIVE_BISECTION_STEPS: usize = 12;
@@ -808,10 +823,13 @@ impl Law<'_> {
         let wdot_y = cphi * tdd + sphi * cth * sdd - sphi * phi_dot * theta_dot
             + cphi * cth * phi_dot * psi_dot
             - sphi * sth * theta_dot * psi_dot;
-        let wdot_z = -sphi * tdd + cphi * cth * sdd
-            - cphi * phi_dot * theta_dot
-            - sphi * cth * phi_dot * psi_dot
-            - cphi * sth * theta_dot * psi_dot;
+        let wdot_z_for = |sdd: f64| {
+            -sphi * tdd + cphi * cth * sdd
+                - cphi * phi_dot * theta_dot
+                - sphi * cth * phi_dot * psi_dot
+                - cphi * sth * theta_dot * psi_dot
+        };
+        let wdot_z = wdot_z_for(sdd);
         let (ix, iy, iz) = (p.inertia_x, p.inertia_y, p.inertia_z);
         // Rotor angular momentum along body z, h = J_R·Σ spin_i·ω_i; its gyroscopic torque on the
         // body is −ω × (h·e_z).
@@ -823,12 +841,25 @@ impl Law<'_> {
         let mut request = [u1, tau_x, tau_y, tau_z];
         let k = self.effectiveness(inputs, state);
         let mut alloc = self.allocate(&request, &k, compensation);
+        let yaw_given_up = alloc.yaw_given_up;
+        // Yaw given up, lost (angle or rate) and its rate off the reference: the yaw torque left
+        // is spent on the rate alone, ψ̈ = ψ̈_d − λ_ψ·(ψ̇ − ψ̇_d) (G3), not on the wrapped angle,
+        // whose λ_ψ·e term asks for up to λ_ψ·π of spin, and the spin costs roll and pitch
+        // torque ∝ ψ̇² (P1) (the crate docs, "Roll and pitch when yaw is given up").
+        let psi_rate_error = psi_dot - r.rate[3];
+        let yaw_lost = crate::angle::wrap_to_pi(psi - r.value[3]).abs() > YAW_LOST_ANGLE
+            || psi_rate_error.abs() > YAW_LOST_RATE;
+        if yaw_given_up && yaw_lost && psi_rate_error.abs() > SPIN_BRAKE_RATE {
+            let sdd_brake = r.accel[3] - self.config.gains.psi.lambda * psi_rate_error;
+            request[3] = iz * wdot_z_for(sdd_brake) + (iy - ix) * wx * wy;
+            alloc = self.allocate(&request, &k, compensation);
+        }
         // Yaw given up: ψ̈ will not be the one requested, and ṗ, q̇ carry ψ̈ through
         // −sθ·ψ̈ and sφ·cθ·ψ̈. Recompute the roll and pitch torques for the ψ̈ the allocated yaw
         // torque gives (from the r-row of Euler's equations and of ω̇ = E·η̈ + Ė·η̇), then
         // allocate again; the roll/pitch change moves the achievable yaw torque a little, so
         // the pass is repeated once with the new achieved yaw.
-        if alloc.yaw_given_up {
+        if yaw_given_up {
             for _ in 0..2 {
                 let wdot_z_achieved = (alloc.achieved[3] - (iy - ix) * wx * wy) / iz;
                 let sdd_achieved = (wdot_z_achieved
@@ -850,6 +881,8 @@ impl Law<'_> {
             p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
             p.drag_coefficient * p.omega_max.powi(2),
         ];
+        // The yaw integral's anti-windup answers the tracking request, not the brake of (G3).
+        request[3] = tau_z;
         let mut shortfall = [0.0; 4];
         for i in 0..4 {
             let d = request[i] - alloc.achieved[i];
