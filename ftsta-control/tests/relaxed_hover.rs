@@ -211,3 +211,74 @@ fn the_axis_leans_only_once_the_gyroscopic_term_can_hold_the_lean() {
     let nominal = config.tilt * (1.0 / f).min(config.max_tilt_factor);
     assert!((tilt_at(r_bar) - nominal).abs() < 1e-12);
 }
+
+/// The difference between losing rotor 1/3 and rotor 2/4 is the inertia alone, not the sign of
+/// the rotor momentum h relative to the spin: the reflection x ↔ y maps the "+" layout onto
+/// itself (rotor 1 ↔ 2, 3 ↔ 4) and, being a reflection, reverses every spin direction, so rotor 2
+/// (clockwise, on −y) becomes a counter-clockwise rotor on −x, i.e. rotor 1. Body rates are a
+/// pseudovector: (p, q, r) → −(q, p, r). So the equilibrium with rotor 2 lost on a vehicle with
+/// (I_x, I_y) must be the mirror of the one with rotor 1 lost on the vehicle with (I_y, I_x) —
+/// checked here against that symmetry argument, not against the crate's balance. And in every
+/// equilibrium h = J_R Σ spin_i ω_i has the sign opposite to r (the side pair, which turns against
+/// the lost rotor, carries it), for both pairs.
+#[test]
+fn rotor_pairs_differ_by_the_inertia_alone() {
+    let p = VehicleParams::default();
+    let swapped = VehicleParams {
+        inertia_x: p.inertia_y,
+        inertia_y: p.inertia_x,
+        ..p
+    };
+    // The spin direction of each rotor in the "+" layout: 1 and 3 counter-clockwise (+1).
+    let spin = [1.0, -1.0, 1.0, -1.0];
+    for gamma in [0.0, 1e-3, 2.75e-3, 5e-3] {
+        for tilt_deg in [5.0f64, 10.0, 15.0] {
+            let tilt = tilt_deg.to_radians();
+            for (lost, image) in [(1usize, 0usize), (3, 2)] {
+                let eq = equilibrium(&p, lost, tilt, gamma).unwrap();
+                let mirror = equilibrium(&swapped, image, tilt, gamma).unwrap();
+                let [pr, qr, rr] = eq.body_rates;
+                let expected = [-qr, -pr, -rr];
+                // Both are bisections to rounding of the same residual, summed in another order
+                // (≈ 1e-16 relative): 1e-9 relative is far above that and far below any
+                // difference the inertia swap would leave (tens of per cent).
+                let scale = rr.abs().max(1.0);
+                for (got, want) in mirror.body_rates.iter().zip(expected) {
+                    assert!(
+                        (got - want).abs() < 1e-9 * scale,
+                        "γ {gamma}, tilt {tilt_deg}°, rotor {}: rates {:?}, mirror {:?}",
+                        lost + 1,
+                        eq.body_rates,
+                        mirror.body_rates
+                    );
+                }
+                let perm = [1usize, 0, 3, 2];
+                for (&w, &image_rotor) in eq.rotor_speeds.iter().zip(&perm) {
+                    let w_mirror = mirror.rotor_speeds[image_rotor];
+                    assert!(
+                        (w - w_mirror).abs() < 1e-9 * w.max(1.0),
+                        "{w} vs {w_mirror}"
+                    );
+                }
+                for e in [&eq, &mirror] {
+                    let h: f64 =
+                        (0..4).map(|i| spin[i] * e.rotor_speeds[i]).sum::<f64>() * p.rotor_inertia;
+                    assert!(
+                        h * e.body_rates[2] < 0.0,
+                        "rotor {} γ {gamma}: h = {h}, r = {}",
+                        e.lost_rotor + 1,
+                        e.body_rates[2]
+                    );
+                }
+            }
+        }
+    }
+    // The two pairs do differ on the real vehicle (I_x ≠ I_y): the test above is not vacuous.
+    let r2 = equilibrium(&p, 1, 10f64.to_radians(), 2.75e-3)
+        .unwrap()
+        .body_rates[2];
+    let r1 = equilibrium(&p, 0, 10f64.to_radians(), 2.75e-3)
+        .unwrap()
+        .body_rates[2];
+    assert!((r2.abs() - r1.abs()).abs() > 0.5, "r2 {r2}, r1 {r1}");
+}
