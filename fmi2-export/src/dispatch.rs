@@ -472,7 +472,7 @@ impl<M: Model> RealDispatch<M> {
             };
             let in_range = if b.finite_only {
                 // Bounds ±f64::MAX: `lo ≤ v ≤ hi` is exactly `v` finite.
-                vals.iter().fold(true, |ok, v| ok & v.is_finite())
+                crate::finite::all_finite(vals)
             } else {
                 let (Some(lo), Some(hi)) = (
                     self.lo.get(run.vr..run.vr + run.len),

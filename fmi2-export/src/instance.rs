@@ -711,6 +711,7 @@ impl StepOutputs {
 
 /// Refuses `nValues` of an FMI 3 array function that is not `nvr` (every variable here is a
 /// scalar); FMI 2 has no `nValues` (`None`).
+#[inline(always)]
 pub(crate) fn check_n_values(nvr: usize, n_values: Option<usize>) -> Result<(), Refusal> {
     match n_values {
         Some(n) if n != nvr => Err(Refusal::error(format!(

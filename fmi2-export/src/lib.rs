@@ -22,6 +22,7 @@ pub mod description3;
 pub mod dispatch;
 pub mod exports;
 pub mod exports3;
+pub mod finite;
 pub mod fmi3;
 pub mod fmu_state;
 pub mod instance;

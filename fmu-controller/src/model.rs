@@ -389,7 +389,8 @@ impl FtStaController {
                 &self.supervisor_state,
             )
             .map_err(|e| e.to_string())?;
-        non_finite_refusal(&outputs, self.controller.state())?;
+        // The attitude reference of an evaluation is not checked (only a step's is kept).
+        non_finite_refusal(&outputs, self.controller.state(), &[])?;
         self.set_outputs(outputs);
         self.extra = extra;
         self.outputs_stale = false;
@@ -527,17 +528,11 @@ impl Model for FtStaController {
         };
         // Finite inputs far outside any flight (e.g. an angle of -1.8e308 rad) can overflow to
         // ±inf inside the laws: refuse the step rather than hand out a non-finite command.
-        if let Err(e) = non_finite_refusal(&outputs, self.controller.state()) {
+        if let Err(e) =
+            non_finite_refusal(&outputs, self.controller.state(), &extra.attitude_reference)
+        {
             self.controller.set_state(before);
             return Err(e);
-        }
-        if !all_finite(&extra.attitude_reference) {
-            self.controller.set_state(before);
-            return Err(format!(
-                "these inputs give a non-finite attitude reference ({:?}): they are outside the \
-                 controller's numeric range; outputs and internal state are left as they were",
-                extra.attitude_reference
-            ));
         }
         self.supervisor_state = supervisor_state;
         self.extra = extra;
