@@ -10,7 +10,12 @@
 /// Accumulates [`FiniteCheck::add`]ed values; [`FiniteCheck::all_finite`] says whether every
 /// one of them was finite.
 #[derive(Debug, Clone, Copy)]
-pub struct FiniteCheck([f64; 4]);
+pub struct FiniteCheck {
+    /// The sums of whole pairs of values: lanes 0, 1 and 2, 3 each one SIMD register.
+    lanes: [f64; 4],
+    /// The sum of the values left over by pairs.
+    odd: f64,
+}
 
 impl Default for FiniteCheck {
     fn default() -> Self {
@@ -22,29 +27,66 @@ impl FiniteCheck {
     /// No value yet (all finite).
     #[inline(always)]
     pub const fn new() -> Self {
-        FiniteCheck([0.0; 4])
+        FiniteCheck {
+            lanes: [0.0; 4],
+            odd: 0.0,
+        }
     }
 
     /// Takes `values` into the check.
+    ///
+    /// On x86_64 with SSE2 intrinsics (part of the architecture): left to itself the compiler
+    /// vectorises the loop across chunks and shuffles every load into other lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub fn add(&mut self, values: &[f64]) {
+        use std::arch::x86_64::{
+            _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_setzero_pd, _mm_storeu_pd,
+        };
+        let chunks = values.chunks_exact(4);
+        let rest = chunks.remainder();
+        // SAFETY: SSE2 is part of x86_64; every load and store touches two values of `lanes`
+        // or of one chunk (four values) or of `rest` (checked to hold two).
+        unsafe {
+            let zero = _mm_setzero_pd();
+            let mut lo = _mm_loadu_pd(self.lanes.as_ptr());
+            let mut hi = _mm_loadu_pd(self.lanes.as_ptr().add(2));
+            for c in chunks {
+                lo = _mm_add_pd(lo, _mm_mul_pd(_mm_loadu_pd(c.as_ptr()), zero));
+                hi = _mm_add_pd(hi, _mm_mul_pd(_mm_loadu_pd(c.as_ptr().add(2)), zero));
+            }
+            if rest.len() >= 2 {
+                lo = _mm_add_pd(lo, _mm_mul_pd(_mm_loadu_pd(rest.as_ptr()), zero));
+            }
+            _mm_storeu_pd(self.lanes.as_mut_ptr(), lo);
+            _mm_storeu_pd(self.lanes.as_mut_ptr().add(2), hi);
+        }
+        if rest.len() % 2 == 1 {
+            self.odd += rest[rest.len() - 1] * 0.0;
+        }
+    }
+
+    /// Takes `values` into the check.
+    #[cfg(not(target_arch = "x86_64"))]
     #[inline(always)]
     pub fn add(&mut self, values: &[f64]) {
         let chunks = values.chunks_exact(4);
         let rest = chunks.remainder();
         for c in chunks {
-            for (lane, &v) in self.0.iter_mut().zip(c) {
+            for (lane, &v) in self.lanes.iter_mut().zip(c) {
                 *lane += v * 0.0;
             }
         }
-        for (lane, &v) in self.0.iter_mut().zip(rest) {
-            *lane += v * 0.0;
+        for &v in rest {
+            self.odd += v * 0.0;
         }
     }
 
     /// Whether every value taken was finite.
     #[inline(always)]
     pub fn all_finite(self) -> bool {
-        let [a, b, c, d] = self.0;
-        (a + b) + (c + d) == 0.0
+        let [a, b, c, d] = self.lanes;
+        (a + c) + (b + d) + self.odd == 0.0
     }
 }
 
