@@ -332,8 +332,8 @@ impl FtStaController {
     }
 
     /// Sets `outputs` and its mirror `output_block`.
-    fn set_outputs(&mut self, o: ControllerOutputs) {
-        self.outputs = o;
+    fn set_outputs(&mut self, o: &ControllerOutputs) {
+        self.outputs = *o;
         let b = &mut self.output_block;
         b[0..4].copy_from_slice(&o.omega_cmd);
         b[4..8].copy_from_slice(&o.u);
@@ -391,7 +391,7 @@ impl FtStaController {
             .map_err(|e| e.to_string())?;
         // The attitude reference of an evaluation is not checked (only a step's is kept).
         non_finite_refusal(&outputs, self.controller.state(), &[])?;
-        self.set_outputs(outputs);
+        self.set_outputs(&outputs);
         self.extra = extra;
         self.outputs_stale = false;
         Ok(())
@@ -468,7 +468,7 @@ impl Model for FtStaController {
         };
         model.blocks_from_inputs();
         let outputs = model.outputs;
-        model.set_outputs(outputs);
+        model.set_outputs(&outputs);
         model
     }
 
@@ -519,8 +519,9 @@ impl Model for FtStaController {
             &mut supervisor_state,
             h,
         );
-        let (outputs, extra) = match stepped {
-            Ok(o) => o,
+        // By reference: the results are copied once, into the model, after the checks.
+        let (outputs, extra) = match &stepped {
+            Ok((outputs, extra)) => (outputs, extra),
             Err(e) => {
                 self.controller.set_state(before);
                 return Err(e.to_string());
@@ -529,13 +530,13 @@ impl Model for FtStaController {
         // Finite inputs far outside any flight (e.g. an angle of -1.8e308 rad) can overflow to
         // ±inf inside the laws: refuse the step rather than hand out a non-finite command.
         if let Err(e) =
-            non_finite_refusal(&outputs, self.controller.state(), &extra.attitude_reference)
+            non_finite_refusal(outputs, self.controller.state(), &extra.attitude_reference)
         {
             self.controller.set_state(before);
             return Err(e);
         }
         self.supervisor_state = supervisor_state;
-        self.extra = extra;
+        self.extra = *extra;
         self.set_outputs(outputs);
         self.stepped = true;
         self.outputs_stale = false;
@@ -620,7 +621,7 @@ impl Model for FtStaController {
         };
         model.blocks_from_inputs();
         let outputs = model.outputs;
-        model.set_outputs(outputs);
+        model.set_outputs(&outputs);
         Ok(model)
     }
 
