@@ -389,7 +389,7 @@ impl FtStaController {
                 &self.supervisor_state,
             )
             .map_err(|e| e.to_string())?;
-        // The attitude reference of an evaluation is not checked (only a step's is kept).
+        // Only a step refuses a non-finite attitude reference; an evaluation never did.
         non_finite_refusal(&outputs, self.controller.state(), &[])?;
         self.set_outputs(&outputs);
         self.extra = extra;
