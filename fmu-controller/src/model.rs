@@ -332,8 +332,8 @@ impl FtStaController {
     }
 
     /// Sets `outputs` and its mirror `output_block`.
-    fn set_outputs(&mut self, o: ControllerOutputs) {
-        self.outputs = o;
+    fn set_outputs(&mut self, o: &ControllerOutputs) {
+        self.outputs = *o;
         let b = &mut self.output_block;
         b[0..4].copy_from_slice(&o.omega_cmd);
         b[4..8].copy_from_slice(&o.u);
@@ -389,8 +389,9 @@ impl FtStaController {
                 &self.supervisor_state,
             )
             .map_err(|e| e.to_string())?;
-        non_finite_refusal(&outputs, self.controller.state())?;
-        self.set_outputs(outputs);
+        // Only a step refuses a non-finite attitude reference; an evaluation never did.
+        non_finite_refusal(&outputs, self.controller.state(), &[])?;
+        self.set_outputs(&outputs);
         self.extra = extra;
         self.outputs_stale = false;
         Ok(())
@@ -467,7 +468,7 @@ impl Model for FtStaController {
         };
         model.blocks_from_inputs();
         let outputs = model.outputs;
-        model.set_outputs(outputs);
+        model.set_outputs(&outputs);
         model
     }
 
@@ -518,8 +519,9 @@ impl Model for FtStaController {
             &mut supervisor_state,
             h,
         );
-        let (outputs, extra) = match stepped {
-            Ok(o) => o,
+        // By reference: the results are copied once, into the model, after the checks.
+        let (outputs, extra) = match &stepped {
+            Ok((outputs, extra)) => (outputs, extra),
             Err(e) => {
                 self.controller.set_state(before);
                 return Err(e.to_string());
@@ -527,20 +529,14 @@ impl Model for FtStaController {
         };
         // Finite inputs far outside any flight (e.g. an angle of -1.8e308 rad) can overflow to
         // ±inf inside the laws: refuse the step rather than hand out a non-finite command.
-        if let Err(e) = non_finite_refusal(&outputs, self.controller.state()) {
+        if let Err(e) =
+            non_finite_refusal(outputs, self.controller.state(), &extra.attitude_reference)
+        {
             self.controller.set_state(before);
             return Err(e);
         }
-        if !all_finite(&extra.attitude_reference) {
-            self.controller.set_state(before);
-            return Err(format!(
-                "these inputs give a non-finite attitude reference ({:?}): they are outside the \
-                 controller's numeric range; outputs and internal state are left as they were",
-                extra.attitude_reference
-            ));
-        }
         self.supervisor_state = supervisor_state;
-        self.extra = extra;
+        self.extra = *extra;
         self.set_outputs(outputs);
         self.stepped = true;
         self.outputs_stale = false;
@@ -625,7 +621,7 @@ impl Model for FtStaController {
         };
         model.blocks_from_inputs();
         let outputs = model.outputs;
-        model.set_outputs(outputs);
+        model.set_outputs(&outputs);
         Ok(model)
     }
 
