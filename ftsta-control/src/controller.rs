@@ -579,6 +579,21 @@ const YAW_LOST_ANGLE: f64 = 0.4;
 /// of the vehicle files' roll and pitch authority.
 const YAW_LOST_RATE: f64 = 4.0;
 
+/// Full-scale control of each axis, [N, N·m, N·m, N·m]: the units in which a shortfall counts.
+fn axis_scale(p: &crate::params::VehicleParams) -> [f64; 4] {
+    [
+        p.mass * p.gravity,
+        p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
+        p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
+        p.drag_coefficient * p.omega_max.powi(2),
+    ]
+}
+
+/// Share of each axis's full-scale control (thrust m·g, roll and pitch K_T·Ω_max²·l, yaw
+/// K_m·Ω_max²) by which a thrust change may raise that axis's shortfall before (S7) cuts it:
+/// 1e-3, below a step's noise in the request, so the bisection stops on a real cost.
+const AXIS_COST_TOLERANCE: f64 = 1e-3;
+
 /// Bisection steps on the overdrive factor λ of (S5): 2⁻¹² of the overdrive, finer than the
 /// noise it is made of.
 const OVERDRIVE_BISECTION_STEPS: usize = 12;
@@ -594,6 +609,9 @@ struct Compensation {
     gain: [f64; 4],
     /// Share μ of the law's thrust change `U1* − U1_start` that is requested, (S6); 1 = all.
     thrust_share: f64,
+    /// Thrust, N, below which a cut thrust change is not taken, (S7): the request is at least
+    /// `min(U1*, thrust_floor)` (0: no floor, (S6)).
+    thrust_floor: f64,
 }
 
 impl Compensation {
@@ -664,16 +682,18 @@ impl Law<'_> {
                 // and priorities act on the command sent (S1)–(S6).
                 // The overdrive of thrust, roll and pitch (gain 1 + λ·(G − 1) on them) is cut
                 // before yaw is given up (S5): the largest λ in [0, 1] at which nothing is.
-                let with = |lambda: f64, thrust_share: f64| {
+                let with_floor = |lambda: f64, thrust_share: f64, thrust_floor: f64| {
                     let g = 1.0 + lambda * (shaping.gain - 1.0);
                     let compensation = Compensation {
                         start: shaping.start,
                         speed_ratio: shaping.speed_ratio,
                         gain: [g, g, g, shaping.yaw_gain],
                         thrust_share,
+                        thrust_floor,
                     };
                     self.compute(&filtered, state, Some(&compensation))
                 };
+                let with = |lambda: f64, thrust_share: f64| with_floor(lambda, thrust_share, 0.0);
                 // The largest x in [0, 1] at which `at(x)` meets every axis, given that x = 0
                 // does (`low`).
                 let largest_fitting = |low: Evaluation, at: &dyn Fn(f64) -> Evaluation| {
@@ -703,8 +723,24 @@ impl Law<'_> {
                         // an axis is given up, unless holding the thrust does not help either
                         // (then thrust, roll and pitch first, as the allocator ranks them).
                         let held = with(0.0, 0.0);
-                        if held.outputs.saturated {
+                        let psi_error = crate::angle::wrap_to_pi(
+                            filtered.measurements.euler[2] - filtered.reference.value[3],
+                        );
+                        if held.outputs.saturated && psi_error.abs() > YAW_LOST_ANGLE {
+                            // Yaw already lost (beyond the four-axis limit): a thrust cut to
+                            // protect it would only let the vehicle sink.
                             full
+                        } else if held.outputs.saturated {
+                            let k = self.effectiveness(&filtered, state);
+                            let start = Compensation {
+                                start: shaping.start,
+                                speed_ratio: shaping.speed_ratio,
+                                gain: [1.0; 4],
+                                thrust_share: 1.0,
+                                thrust_floor: 0.0,
+                            }
+                            .start_controls(self.allocator.matrix(), &k);
+                            self.cut_thrust_change_for_yaw(&filtered, start[3], &with_floor, full)
                         } else {
                             largest_fitting(held, &|mu| with(0.0, mu))
                         }
@@ -735,6 +771,49 @@ impl Law<'_> {
         eval
     }
 
+    /// (S7) An axis is given up even with the thrust held: the largest share μ of the law's
+    /// thrust change (with the overdrive λ = 1 on thrust, roll and pitch, and the thrust not cut
+    /// below `min(U1*, m·g/(cφ·cθ))`) at which the yaw torque, the spin-up reaction of the
+    /// commanded speed change included (S4), is no farther from the request than both the held
+    /// thrust's and the start speeds' own (`start_yaw`, U4 of (S1): the torque the airframe
+    /// gets when the speeds do not change, neither drag change nor spin-up reaction), and roll and pitch fall no further short than with
+    /// the held thrust. `full` (μ = 1) when it already meets that.
+    fn cut_thrust_change_for_yaw(
+        &self,
+        filtered: &ControllerInputs,
+        start_yaw: f64,
+        with_floor: &dyn Fn(f64, f64, f64) -> Evaluation,
+        full: Evaluation,
+    ) -> Evaluation {
+        let p = &self.config.params;
+        let [phi, theta, _] = filtered.measurements.euler;
+        let floor = p.mass * p.gravity / safe_cos(phi.cos() * theta.cos());
+        let base = with_floor(1.0, 0.0, floor);
+        let yaw_request = base.outputs.u[3] + base.shortfall[3];
+        let mut allowed = base.shortfall.map(f64::abs);
+        allowed[3] = allowed[3].max((yaw_request - start_yaw).abs());
+        let scale = axis_scale(p);
+        let no_worse = |e: &Evaluation| {
+            (1..4).all(|j| e.shortfall[j].abs() <= allowed[j] + AXIS_COST_TOLERANCE * scale[j])
+        };
+        if no_worse(&full) {
+            return full;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut best = base;
+        for _ in 0..OVERDRIVE_BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            let e = with_floor(1.0, mid, floor);
+            if no_worse(&e) {
+                lo = mid;
+                best = e;
+            } else {
+                hi = mid;
+            }
+        }
+        best
+    }
+
     /// The effectiveness the allocator uses for this sample.
     fn effectiveness(&self, inputs: &ControllerInputs, state: &ControllerState) -> [f64; 4] {
         match self.config.allocation {
@@ -762,7 +841,8 @@ impl Law<'_> {
         };
         let u_start = c.start_controls(self.allocator.matrix(), k);
         let mut request = *request;
-        request[0] = u_start[0] + c.thrust_share * (request[0] - u_start[0]);
+        request[0] = (u_start[0] + c.thrust_share * (request[0] - u_start[0]))
+            .max(request[0].min(c.thrust_floor));
         let compensated: [f64; 4] =
             std::array::from_fn(|j| u_start[j] + c.gain[j] * (request[j] - u_start[j]));
         let mut alloc = self.allocator.allocate(&compensated, k);
@@ -875,12 +955,7 @@ impl Law<'_> {
                 alloc = self.allocate(&request, &k, compensation);
             }
         }
-        let scale = [
-            p.mass * p.gravity,
-            p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
-            p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
-            p.drag_coefficient * p.omega_max.powi(2),
-        ];
+        let scale = axis_scale(p);
         // The yaw integral's anti-windup answers the tracking request, not the brake of (G3).
         request[3] = tau_z;
         let mut shortfall = [0.0; 4];
@@ -953,6 +1028,7 @@ mod compensation_tests {
             speed_ratio: rho,
             gain,
             thrust_share: 1.0,
+            thrust_floor: 0.0,
         };
         let u_start = controls(&p, &k, &std::array::from_fn(|i| start[i] / rho[i]));
         let law = ctl.law();
@@ -1030,6 +1106,7 @@ mod compensation_tests {
                 speed_ratio: shaping.speed_ratio,
                 gain: [g, g, g, shaping.yaw_gain],
                 thrust_share: 1.0,
+                thrust_floor: 0.0,
             };
             let full = law.compute(&inputs, &state, Some(&at(shaping.gain)));
             let none = law.compute(&inputs, &state, Some(&at(1.0)));
@@ -1096,6 +1173,7 @@ mod compensation_tests {
                 speed_ratio: shaping.speed_ratio,
                 gain: [1.0, 1.0, 1.0, shaping.yaw_gain],
                 thrust_share,
+                thrust_floor: 0.0,
             };
             let none = law.compute(&inputs, &state, Some(&at(1.0)));
             let held = law.compute(&inputs, &state, Some(&at(0.0)));
