@@ -679,7 +679,7 @@ impl Law<'_> {
                 shaped
             } else {
                 // A limit in the way: the compensation goes through the allocator, so its box
-                // and priorities act on the command sent (S1)–(S6).
+                // and priorities act on the command sent (S1)–(S7).
                 // The overdrive of thrust, roll and pitch (gain 1 + λ·(G − 1) on them) is cut
                 // before yaw is given up (S5): the largest λ in [0, 1] at which nothing is.
                 let with_floor = |lambda: f64, thrust_share: f64, thrust_floor: f64| {
@@ -1208,5 +1208,111 @@ mod compensation_tests {
             assert_eq!(&got.shortfall[1..], &[0.0; 3], "{dz}");
         }
         assert!(found > 0, "no climb step put the thrust against a limit");
+    }
+
+    /// (S7) on the 450-class frame's start (rotor 4 at k = 0.4, at rest while the references
+    /// start with rates): the yaw torque the command gives at the first instant, computed here
+    /// from the motor model (A1) alone, the drag of the start speeds plus the spin-up reaction
+    /// −J_R·Σ c_i·ω̇_i, is no farther from the law's request than the start speeds' own torque,
+    /// while the uncut thrust change (λ = μ = 1) turns it against the request.
+    #[test]
+    fn the_thrust_change_is_cut_where_its_spin_up_turns_yaw_against_the_request() {
+        let ctl = f450();
+        let law = ctl.law();
+        let cfg = *ctl.config();
+        let p = cfg.params;
+        let k = [1.0, 1.0, 1.0, 0.4];
+        let rho = k.map(f64::sqrt);
+        let mut state = ControllerState::default();
+        state.estimator.k_hat = k;
+        // The true vehicle's hover speeds (+10 % mass): the plant starts its rotors there.
+        let hover = (1.1 * p.mass * p.gravity / (4.0 * p.thrust_coefficient)).sqrt();
+        let mut inputs = ControllerInputs::default();
+        inputs.measurements.position = [0.0, 0.0, 2.0];
+        inputs.measurements.rotor_speeds = [hover; 4];
+        inputs.reference.value[0] = 2.0;
+        let mut found = 0;
+        for yaw_rate in [0.25, 0.5, 1.0, 2.0] {
+            inputs.reference.rate = [0.5, 0.0, 0.0, yaw_rate];
+            let tau = cfg.estimator.motor_time_constant;
+            // Yaw torque at the first instant of a command u from the start speeds ω (no delay):
+            // Σ s_i·(K_m·ω_i² + J_R·(ρ_i·u_i − ω_i)/τ), s_i the sign of rotor i's drag reaction
+            // (rotors 2 and 4 positive, as in `controls`).
+            let s = [-1.0, 1.0, -1.0, 1.0];
+            let w0 = inputs.measurements.rotor_speeds;
+            let yaw_now = |u: &[f64; 4]| -> f64 {
+                (0..4)
+                    .map(|i| {
+                        s[i] * (p.drag_coefficient * w0[i] * w0[i]
+                            + p.rotor_inertia * (rho[i] * u[i] - w0[i]) / tau)
+                    })
+                    .sum()
+            };
+            let mut s1 = state;
+            let got = law.compute_realistic(&inputs, &mut s1, 0.0, 1e-3);
+            let request = got.outputs.u[3] + got.shortfall[3];
+            // The speeds unchanged: ρ_i·u_i = ω_i, no reaction, the drag of the start speeds.
+            let unchanged: [f64; 4] = std::array::from_fn(|i| w0[i] / rho[i]);
+            let start = yaw_now(&unchanged);
+            let cut = yaw_now(&got.outputs.omega_cmd);
+            // The uncut command of (S5)-(S6) before (S7): λ = μ = 1.
+            let mut s0 = state;
+            let primary = law.compute(&inputs, &s0, None);
+            let shaping = crate::actuator::prepare(
+                &cfg.actuator,
+                &p,
+                law.geometry,
+                &mut s0.actuator,
+                &primary.outputs.omega_cmd,
+                &rho,
+                &w0,
+                tau,
+                1e-3,
+            );
+            let full = law.compute(
+                &inputs,
+                &state,
+                Some(&Compensation {
+                    start: shaping.start,
+                    speed_ratio: shaping.speed_ratio,
+                    gain: [shaping.gain, shaping.gain, shaping.gain, shaping.yaw_gain],
+                    thrust_share: 1.0,
+                    thrust_floor: 0.0,
+                }),
+            );
+            assert!(full.outputs.saturated, "{:?}", full.outputs);
+            // The case of (S7), not of (S6): even the held thrust (λ = 0, μ = 0) gives up an axis.
+            let held = law.compute(
+                &inputs,
+                &state,
+                Some(&Compensation {
+                    start: shaping.start,
+                    speed_ratio: shaping.speed_ratio,
+                    gain: [1.0, 1.0, 1.0, shaping.yaw_gain],
+                    thrust_share: 0.0,
+                    thrust_floor: 0.0,
+                }),
+            );
+            if !held.outputs.saturated {
+                continue;
+            }
+            found += 1;
+            let uncut = yaw_now(&full.outputs.omega_cmd);
+            // The cut command's torque lies within the start's distance from the request (measured
+            // 0.04 of 0.49 N·m off; no tolerance beyond rounding, 1e-9 N·m), the uncut one beyond it
+            // (−1.3 N·m: the spin-up of rotors 1 and 3).
+            assert!(
+                (cut - request).abs() <= (start - request).abs() + 1e-9,
+                "{yaw_rate}: {cut} {request} {start}"
+            );
+            assert!(
+                (uncut - request).abs() > (start - request).abs(),
+                "{yaw_rate}: {uncut} {request} {start}"
+            );
+            // The thrust is not cut below the weight support (at rest, level: m·g), 1e-9 relative.
+            let u = controls(&p, &k, &got.outputs.omega_cmd);
+            assert!(u[0] >= p.mass * p.gravity * (1.0 - 1e-9), "{u:?}");
+        }
+        assert!(found > 0, "no yaw rate put the held thrust against a limit");
     }
 }
