@@ -589,6 +589,16 @@ fn axis_scale(p: &crate::params::VehicleParams) -> [f64; 4] {
     ]
 }
 
+/// Altitude error, m, up to which (S7) lets the thrust change cost no yaw beyond the held
+/// thrust's: 2 cm, what the references' 0.5 m/s start builds in 40 ms (one motor time constant
+/// of the 450-class frame); measured in the crate docs against 1 and 4 cm.
+const STRICT_YAW_ALTITUDE_ERROR: f64 = 0.02;
+
+/// Yaw error, rad, up to which the same holds: 0.05 rad, the campaigns' yaw tracking tolerance;
+/// beyond it yaw is no longer tracked and the strict wait only costs altitude and roll (measured
+/// beyond the four-axis limit in the crate docs).
+const STRICT_YAW_ANGLE_ERROR: f64 = 0.05;
+
 /// Share of each axis's full-scale control (thrust m·g, roll and pitch K_T·Ω_max²·l, yaw
 /// K_m·Ω_max²) by which a thrust change may raise that axis's shortfall before (S7) cuts it:
 /// 1e-3, below a step's noise in the request, so the bisection stops on a real cost.
@@ -774,10 +784,12 @@ impl Law<'_> {
     /// (S7) An axis is given up even with the thrust held: the largest share μ of the law's
     /// thrust change (with the overdrive λ = 1 on thrust, roll and pitch, and the thrust not cut
     /// below `min(U1*, m·g/(cφ·cθ))`) at which the yaw torque, the spin-up reaction of the
-    /// commanded speed change included (S4), is no farther from the request than both the held
-    /// thrust's and the start speeds' own (`start_yaw`, U4 of (S1): the torque the airframe
-    /// gets when the speeds do not change, neither drag change nor spin-up reaction), and roll and pitch fall no further short than with
-    /// the held thrust. `full` (μ = 1) when it already meets that.
+    /// commanded speed change included (S4), is no farther from the request than the held
+    /// thrust's (while |z − z_d| ≤ [`STRICT_YAW_ALTITUDE_ERROR`] and |ψ − ψ_d| ≤
+    /// [`STRICT_YAW_ANGLE_ERROR`]), else than the larger of that and the start speeds' own
+    /// (`start_yaw`, U4 of (S1): the torque the airframe gets when the speeds do not change,
+    /// neither drag change nor spin-up reaction), and roll and pitch fall no further short than
+    /// with the held thrust. `full` (μ = 1) when it already meets that.
     fn cut_thrust_change_for_yaw(
         &self,
         filtered: &ControllerInputs,
@@ -791,7 +803,14 @@ impl Law<'_> {
         let base = with_floor(1.0, 0.0, floor);
         let yaw_request = base.outputs.u[3] + base.shortfall[3];
         let mut allowed = base.shortfall.map(f64::abs);
-        allowed[3] = allowed[3].max((yaw_request - start_yaw).abs());
+        // While altitude and yaw are still tracked the thrust change waits for yaw strictly (no
+        // yaw worse than with the thrust held); beyond, up to the start speeds' own torque.
+        let z_error = filtered.measurements.position[2] - filtered.reference.value[0];
+        let psi_error =
+            crate::angle::wrap_to_pi(filtered.measurements.euler[2] - filtered.reference.value[3]);
+        if z_error.abs() > STRICT_YAW_ALTITUDE_ERROR || psi_error.abs() > STRICT_YAW_ANGLE_ERROR {
+            allowed[3] = allowed[3].max((yaw_request - start_yaw).abs());
+        }
         let scale = axis_scale(p);
         let no_worse = |e: &Evaluation| {
             (1..4).all(|j| e.shortfall[j].abs() <= allowed[j] + AXIS_COST_TOLERANCE * scale[j])
