@@ -589,19 +589,13 @@ fn axis_scale(p: &crate::params::VehicleParams) -> [f64; 4] {
     ]
 }
 
-/// Altitude error, m, up to which (S7) lets the thrust change cost no yaw beyond the held
-/// thrust's: 2 cm, what the references' 0.5 m/s start builds in 40 ms (one motor time constant
-/// of the 450-class frame); measured in the crate docs against 1 and 4 cm.
+/// Errors up to which (S7) waits for yaw strictly, m and rad: 2 cm (the references' 0.5 m/s start
+/// over 40 ms, one motor τ of the 450-class frame) and 0.05 rad (the campaigns' yaw tolerance).
 const STRICT_YAW_ALTITUDE_ERROR: f64 = 0.02;
-
-/// Yaw error, rad, up to which the same holds: 0.05 rad, the campaigns' yaw tracking tolerance;
-/// beyond it yaw is no longer tracked and the strict wait only costs altitude and roll (measured
-/// beyond the four-axis limit in the crate docs).
 const STRICT_YAW_ANGLE_ERROR: f64 = 0.05;
 
-/// Share of each axis's full-scale control (thrust m·g, roll and pitch K_T·Ω_max²·l, yaw
-/// K_m·Ω_max²) by which a thrust change may raise that axis's shortfall before (S7) cuts it:
-/// 1e-3, below a step's noise in the request, so the bisection stops on a real cost.
+/// Shortfall increase, per axis full scale, that (S7) counts as a cost: 1e-3, below one step's
+/// noise in the request.
 const AXIS_COST_TOLERANCE: f64 = 1e-3;
 
 /// Bisection steps on the overdrive factor λ of (S5): 2⁻¹² of the overdrive, finer than the
@@ -733,24 +727,14 @@ impl Law<'_> {
                         // an axis is given up, unless holding the thrust does not help either
                         // (then thrust, roll and pitch first, as the allocator ranks them).
                         let held = with(0.0, 0.0);
-                        let psi_error = crate::angle::wrap_to_pi(
-                            filtered.measurements.euler[2] - filtered.reference.value[3],
-                        );
-                        if held.outputs.saturated && psi_error.abs() > YAW_LOST_ANGLE {
-                            // Yaw already lost (beyond the four-axis limit): a thrust cut to
-                            // protect it would only let the vehicle sink.
-                            full
-                        } else if held.outputs.saturated {
-                            let k = self.effectiveness(&filtered, state);
-                            let start = Compensation {
-                                start: shaping.start,
-                                speed_ratio: shaping.speed_ratio,
-                                gain: [1.0; 4],
-                                thrust_share: 1.0,
-                                thrust_floor: 0.0,
-                            }
-                            .start_controls(self.allocator.matrix(), &k);
-                            self.cut_thrust_change_for_yaw(&filtered, start[3], &with_floor, full)
+                        if held.outputs.saturated {
+                            self.cut_thrust_change_for_yaw(
+                                &filtered,
+                                state,
+                                &shaping,
+                                &with_floor,
+                                full,
+                            )
                         } else {
                             largest_fitting(held, &|mu| with(0.0, mu))
                         }
@@ -781,33 +765,42 @@ impl Law<'_> {
         eval
     }
 
-    /// (S7) An axis is given up even with the thrust held: the largest share μ of the law's
-    /// thrust change (with the overdrive λ = 1 on thrust, roll and pitch, and the thrust not cut
-    /// below `min(U1*, m·g/(cφ·cθ))`) at which the yaw torque, the spin-up reaction of the
-    /// commanded speed change included (S4), is no farther from the request than the held
-    /// thrust's (while |z − z_d| ≤ [`STRICT_YAW_ALTITUDE_ERROR`] and |ψ − ψ_d| ≤
-    /// [`STRICT_YAW_ANGLE_ERROR`]), else than the larger of that and the start speeds' own
-    /// (`start_yaw`, U4 of (S1): the torque the airframe gets when the speeds do not change,
-    /// neither drag change nor spin-up reaction), and roll and pitch fall no further short than
-    /// with the held thrust. `full` (μ = 1) when it already meets that.
+    /// (S7) of the crate docs: with an axis given up even at the held thrust, the largest share
+    /// of the thrust change whose yaw torque, spin-up reaction included, stays as close to the
+    /// request as the rule there says (`full` when yaw is already lost or μ = 1 meets it).
     fn cut_thrust_change_for_yaw(
         &self,
         filtered: &ControllerInputs,
-        start_yaw: f64,
+        state: &ControllerState,
+        shaping: &crate::actuator::Shaping,
         with_floor: &dyn Fn(f64, f64, f64) -> Evaluation,
         full: Evaluation,
     ) -> Evaluation {
+        let m = &filtered.measurements;
+        let psi_error = crate::angle::wrap_to_pi(m.euler[2] - filtered.reference.value[3]);
+        if psi_error.abs() > YAW_LOST_ANGLE {
+            // Yaw already lost (beyond the four-axis limit): a thrust cut to protect it would
+            // only let the vehicle sink.
+            return full;
+        }
+        let k = self.effectiveness(filtered, state);
+        let start_yaw = Compensation {
+            start: shaping.start,
+            speed_ratio: shaping.speed_ratio,
+            gain: [1.0; 4],
+            thrust_share: 1.0,
+            thrust_floor: 0.0,
+        }
+        .start_controls(self.allocator.matrix(), &k)[3];
         let p = &self.config.params;
-        let [phi, theta, _] = filtered.measurements.euler;
+        let [phi, theta, _] = m.euler;
         let floor = p.mass * p.gravity / safe_cos(phi.cos() * theta.cos());
         let base = with_floor(1.0, 0.0, floor);
         let yaw_request = base.outputs.u[3] + base.shortfall[3];
         let mut allowed = base.shortfall.map(f64::abs);
         // While altitude and yaw are still tracked the thrust change waits for yaw strictly (no
         // yaw worse than with the thrust held); beyond, up to the start speeds' own torque.
-        let z_error = filtered.measurements.position[2] - filtered.reference.value[0];
-        let psi_error =
-            crate::angle::wrap_to_pi(filtered.measurements.euler[2] - filtered.reference.value[3]);
+        let z_error = m.position[2] - filtered.reference.value[0];
         if z_error.abs() > STRICT_YAW_ALTITUDE_ERROR || psi_error.abs() > STRICT_YAW_ANGLE_ERROR {
             allowed[3] = allowed[3].max((yaw_request - start_yaw).abs());
         }
