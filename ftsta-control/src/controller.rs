@@ -579,6 +579,25 @@ const YAW_LOST_ANGLE: f64 = 0.4;
 /// of the vehicle files' roll and pitch authority.
 const YAW_LOST_RATE: f64 = 4.0;
 
+/// Full-scale control of each axis, [N, N·m, N·m, N·m]: the units in which a shortfall counts.
+fn axis_scale(p: &crate::params::VehicleParams) -> [f64; 4] {
+    [
+        p.mass * p.gravity,
+        p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
+        p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
+        p.drag_coefficient * p.omega_max.powi(2),
+    ]
+}
+
+/// Errors up to which (S7) waits for yaw strictly, m and rad: 2 cm (the references' 0.5 m/s start
+/// over 40 ms, one motor τ of the 450-class frame) and 0.05 rad (the campaigns' yaw tolerance).
+const STRICT_YAW_ALTITUDE_ERROR: f64 = 0.02;
+const STRICT_YAW_ANGLE_ERROR: f64 = 0.05;
+
+/// Shortfall increase, per axis full scale, that (S7) counts as a cost: 1e-3, below one step's
+/// noise in the request.
+const AXIS_COST_TOLERANCE: f64 = 1e-3;
+
 /// Bisection steps on the overdrive factor λ of (S5): 2⁻¹² of the overdrive, finer than the
 /// noise it is made of.
 const OVERDRIVE_BISECTION_STEPS: usize = 12;
@@ -594,6 +613,9 @@ struct Compensation {
     gain: [f64; 4],
     /// Share μ of the law's thrust change `U1* − U1_start` that is requested, (S6); 1 = all.
     thrust_share: f64,
+    /// Thrust, N, below which a cut thrust change is not taken, (S7): the request is at least
+    /// `min(U1*, thrust_floor)` (0: no floor, (S6)).
+    thrust_floor: f64,
 }
 
 impl Compensation {
@@ -661,19 +683,21 @@ impl Law<'_> {
                 shaped
             } else {
                 // A limit in the way: the compensation goes through the allocator, so its box
-                // and priorities act on the command sent (S1)–(S6).
+                // and priorities act on the command sent (S1)–(S7).
                 // The overdrive of thrust, roll and pitch (gain 1 + λ·(G − 1) on them) is cut
                 // before yaw is given up (S5): the largest λ in [0, 1] at which nothing is.
-                let with = |lambda: f64, thrust_share: f64| {
+                let with_floor = |lambda: f64, thrust_share: f64, thrust_floor: f64| {
                     let g = 1.0 + lambda * (shaping.gain - 1.0);
                     let compensation = Compensation {
                         start: shaping.start,
                         speed_ratio: shaping.speed_ratio,
                         gain: [g, g, g, shaping.yaw_gain],
                         thrust_share,
+                        thrust_floor,
                     };
                     self.compute(&filtered, state, Some(&compensation))
                 };
+                let with = |lambda: f64, thrust_share: f64| with_floor(lambda, thrust_share, 0.0);
                 // The largest x in [0, 1] at which `at(x)` meets every axis, given that x = 0
                 // does (`low`).
                 let largest_fitting = |low: Evaluation, at: &dyn Fn(f64) -> Evaluation| {
@@ -704,7 +728,13 @@ impl Law<'_> {
                         // (then thrust, roll and pitch first, as the allocator ranks them).
                         let held = with(0.0, 0.0);
                         if held.outputs.saturated {
-                            full
+                            self.cut_thrust_change_for_yaw(
+                                &filtered,
+                                state,
+                                &shaping,
+                                &with_floor,
+                                full,
+                            )
                         } else {
                             largest_fitting(held, &|mu| with(0.0, mu))
                         }
@@ -735,6 +765,67 @@ impl Law<'_> {
         eval
     }
 
+    /// (S7) of the crate docs: with an axis given up even at the held thrust, the largest share
+    /// of the thrust change whose yaw torque, spin-up reaction included, stays as close to the
+    /// request as the rule there says (`full` when yaw is already lost or μ = 1 meets it).
+    fn cut_thrust_change_for_yaw(
+        &self,
+        filtered: &ControllerInputs,
+        state: &ControllerState,
+        shaping: &crate::actuator::Shaping,
+        with_floor: &dyn Fn(f64, f64, f64) -> Evaluation,
+        full: Evaluation,
+    ) -> Evaluation {
+        let m = &filtered.measurements;
+        let psi_error = crate::angle::wrap_to_pi(m.euler[2] - filtered.reference.value[3]);
+        if psi_error.abs() > YAW_LOST_ANGLE {
+            // Yaw already lost (beyond the four-axis limit): a thrust cut to protect it would
+            // only let the vehicle sink.
+            return full;
+        }
+        let k = self.effectiveness(filtered, state);
+        let start_yaw = Compensation {
+            start: shaping.start,
+            speed_ratio: shaping.speed_ratio,
+            gain: [1.0; 4],
+            thrust_share: 1.0,
+            thrust_floor: 0.0,
+        }
+        .start_controls(self.allocator.matrix(), &k)[3];
+        let p = &self.config.params;
+        let [phi, theta, _] = m.euler;
+        let floor = p.mass * p.gravity / safe_cos(phi.cos() * theta.cos());
+        let base = with_floor(1.0, 0.0, floor);
+        let yaw_request = base.outputs.u[3] + base.shortfall[3];
+        let mut allowed = base.shortfall.map(f64::abs);
+        // While altitude and yaw are still tracked the thrust change waits for yaw strictly (no
+        // yaw worse than with the thrust held); beyond, up to the start speeds' own torque.
+        let z_error = m.position[2] - filtered.reference.value[0];
+        if z_error.abs() > STRICT_YAW_ALTITUDE_ERROR || psi_error.abs() > STRICT_YAW_ANGLE_ERROR {
+            allowed[3] = allowed[3].max((yaw_request - start_yaw).abs());
+        }
+        let scale = axis_scale(p);
+        let no_worse = |e: &Evaluation| {
+            (1..4).all(|j| e.shortfall[j].abs() <= allowed[j] + AXIS_COST_TOLERANCE * scale[j])
+        };
+        if no_worse(&full) {
+            return full;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut best = base;
+        for _ in 0..OVERDRIVE_BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            let e = with_floor(1.0, mid, floor);
+            if no_worse(&e) {
+                lo = mid;
+                best = e;
+            } else {
+                hi = mid;
+            }
+        }
+        best
+    }
+
     /// The effectiveness the allocator uses for this sample.
     fn effectiveness(&self, inputs: &ControllerInputs, state: &ControllerState) -> [f64; 4] {
         match self.config.allocation {
@@ -762,7 +853,8 @@ impl Law<'_> {
         };
         let u_start = c.start_controls(self.allocator.matrix(), k);
         let mut request = *request;
-        request[0] = u_start[0] + c.thrust_share * (request[0] - u_start[0]);
+        request[0] = (u_start[0] + c.thrust_share * (request[0] - u_start[0]))
+            .max(request[0].min(c.thrust_floor));
         let compensated: [f64; 4] =
             std::array::from_fn(|j| u_start[j] + c.gain[j] * (request[j] - u_start[j]));
         let mut alloc = self.allocator.allocate(&compensated, k);
@@ -875,12 +967,7 @@ impl Law<'_> {
                 alloc = self.allocate(&request, &k, compensation);
             }
         }
-        let scale = [
-            p.mass * p.gravity,
-            p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
-            p.thrust_coefficient * p.omega_max.powi(2) * p.arm_length,
-            p.drag_coefficient * p.omega_max.powi(2),
-        ];
+        let scale = axis_scale(p);
         // The yaw integral's anti-windup answers the tracking request, not the brake of (G3).
         request[3] = tau_z;
         let mut shortfall = [0.0; 4];
@@ -953,6 +1040,7 @@ mod compensation_tests {
             speed_ratio: rho,
             gain,
             thrust_share: 1.0,
+            thrust_floor: 0.0,
         };
         let u_start = controls(&p, &k, &std::array::from_fn(|i| start[i] / rho[i]));
         let law = ctl.law();
@@ -1030,6 +1118,7 @@ mod compensation_tests {
                 speed_ratio: shaping.speed_ratio,
                 gain: [g, g, g, shaping.yaw_gain],
                 thrust_share: 1.0,
+                thrust_floor: 0.0,
             };
             let full = law.compute(&inputs, &state, Some(&at(shaping.gain)));
             let none = law.compute(&inputs, &state, Some(&at(1.0)));
@@ -1096,6 +1185,7 @@ mod compensation_tests {
                 speed_ratio: shaping.speed_ratio,
                 gain: [1.0, 1.0, 1.0, shaping.yaw_gain],
                 thrust_share,
+                thrust_floor: 0.0,
             };
             let none = law.compute(&inputs, &state, Some(&at(1.0)));
             let held = law.compute(&inputs, &state, Some(&at(0.0)));
@@ -1130,5 +1220,111 @@ mod compensation_tests {
             assert_eq!(&got.shortfall[1..], &[0.0; 3], "{dz}");
         }
         assert!(found > 0, "no climb step put the thrust against a limit");
+    }
+
+    /// (S7) on the 450-class frame's start (rotor 4 at k = 0.4, at rest while the references
+    /// start with rates): the yaw torque the command gives at the first instant, computed here
+    /// from the motor model (A1) alone, the drag of the start speeds plus the spin-up reaction
+    /// −J_R·Σ c_i·ω̇_i, is no farther from the law's request than the start speeds' own torque,
+    /// while the uncut thrust change (λ = μ = 1) turns it against the request.
+    #[test]
+    fn the_thrust_change_is_cut_where_its_spin_up_turns_yaw_against_the_request() {
+        let ctl = f450();
+        let law = ctl.law();
+        let cfg = *ctl.config();
+        let p = cfg.params;
+        let k = [1.0, 1.0, 1.0, 0.4];
+        let rho = k.map(f64::sqrt);
+        let mut state = ControllerState::default();
+        state.estimator.k_hat = k;
+        // The true vehicle's hover speeds (+10 % mass): the plant starts its rotors there.
+        let hover = (1.1 * p.mass * p.gravity / (4.0 * p.thrust_coefficient)).sqrt();
+        let mut inputs = ControllerInputs::default();
+        inputs.measurements.position = [0.0, 0.0, 2.0];
+        inputs.measurements.rotor_speeds = [hover; 4];
+        inputs.reference.value[0] = 2.0;
+        let mut found = 0;
+        for yaw_rate in [0.25, 0.5, 1.0, 2.0] {
+            inputs.reference.rate = [0.5, 0.0, 0.0, yaw_rate];
+            let tau = cfg.estimator.motor_time_constant;
+            // Yaw torque at the first instant of a command u from the start speeds ω (no delay):
+            // Σ s_i·(K_m·ω_i² + J_R·(ρ_i·u_i − ω_i)/τ), s_i the sign of rotor i's drag reaction
+            // (rotors 2 and 4 positive, as in `controls`).
+            let s = [-1.0, 1.0, -1.0, 1.0];
+            let w0 = inputs.measurements.rotor_speeds;
+            let yaw_now = |u: &[f64; 4]| -> f64 {
+                (0..4)
+                    .map(|i| {
+                        s[i] * (p.drag_coefficient * w0[i] * w0[i]
+                            + p.rotor_inertia * (rho[i] * u[i] - w0[i]) / tau)
+                    })
+                    .sum()
+            };
+            let mut s1 = state;
+            let got = law.compute_realistic(&inputs, &mut s1, 0.0, 1e-3);
+            let request = got.outputs.u[3] + got.shortfall[3];
+            // The speeds unchanged: ρ_i·u_i = ω_i, no reaction, the drag of the start speeds.
+            let unchanged: [f64; 4] = std::array::from_fn(|i| w0[i] / rho[i]);
+            let start = yaw_now(&unchanged);
+            let cut = yaw_now(&got.outputs.omega_cmd);
+            // The uncut command of (S5)-(S6) before (S7): λ = μ = 1.
+            let mut s0 = state;
+            let primary = law.compute(&inputs, &s0, None);
+            let shaping = crate::actuator::prepare(
+                &cfg.actuator,
+                &p,
+                law.geometry,
+                &mut s0.actuator,
+                &primary.outputs.omega_cmd,
+                &rho,
+                &w0,
+                tau,
+                1e-3,
+            );
+            let full = law.compute(
+                &inputs,
+                &state,
+                Some(&Compensation {
+                    start: shaping.start,
+                    speed_ratio: shaping.speed_ratio,
+                    gain: [shaping.gain, shaping.gain, shaping.gain, shaping.yaw_gain],
+                    thrust_share: 1.0,
+                    thrust_floor: 0.0,
+                }),
+            );
+            assert!(full.outputs.saturated, "{:?}", full.outputs);
+            // The case of (S7), not of (S6): even the held thrust (λ = 0, μ = 0) gives up an axis.
+            let held = law.compute(
+                &inputs,
+                &state,
+                Some(&Compensation {
+                    start: shaping.start,
+                    speed_ratio: shaping.speed_ratio,
+                    gain: [1.0, 1.0, 1.0, shaping.yaw_gain],
+                    thrust_share: 0.0,
+                    thrust_floor: 0.0,
+                }),
+            );
+            if !held.outputs.saturated {
+                continue;
+            }
+            found += 1;
+            let uncut = yaw_now(&full.outputs.omega_cmd);
+            // The cut command's torque lies within the start's distance from the request (measured
+            // 0.04 of 0.49 N·m off; no tolerance beyond rounding, 1e-9 N·m), the uncut one beyond it
+            // (−1.3 N·m: the spin-up of rotors 1 and 3).
+            assert!(
+                (cut - request).abs() <= (start - request).abs() + 1e-9,
+                "{yaw_rate}: {cut} {request} {start}"
+            );
+            assert!(
+                (uncut - request).abs() > (start - request).abs(),
+                "{yaw_rate}: {uncut} {request} {start}"
+            );
+            // The thrust is not cut below the weight support (at rest, level: m·g), 1e-9 relative.
+            let u = controls(&p, &k, &got.outputs.omega_cmd);
+            assert!(u[0] >= p.mass * p.gravity * (1.0 - 1e-9), "{u:?}");
+        }
+        assert!(found > 0, "no yaw rate put the held thrust against a limit");
     }
 }
