@@ -827,6 +827,8 @@ impl Law<'_> {
     }
 
     /// The effectiveness the allocator uses for this sample.
+    // Inlined: it runs on every step of the paper's law, and (S7) calling it too made it a call.
+    #[inline(always)]
     fn effectiveness(&self, inputs: &ControllerInputs, state: &ControllerState) -> [f64; 4] {
         match self.config.allocation {
             AllocationMode::Nominal => [1.0; 4],
@@ -938,10 +940,13 @@ impl Law<'_> {
         // is spent on the rate alone, ψ̈ = ψ̈_d − λ_ψ·(ψ̇ − ψ̇_d) (G3), not on the wrapped angle,
         // whose λ_ψ·e term asks for up to λ_ψ·π of spin, and the spin costs roll and pitch
         // torque ∝ ψ̇² (P1) (the crate docs, "Roll and pitch when yaw is given up").
+        // Tested only with yaw given up: the wrapped angle costs an fmod on every step otherwise.
         let psi_rate_error = psi_dot - r.rate[3];
-        let yaw_lost = crate::angle::wrap_to_pi(psi - r.value[3]).abs() > YAW_LOST_ANGLE
-            || psi_rate_error.abs() > YAW_LOST_RATE;
-        if yaw_given_up && yaw_lost && psi_rate_error.abs() > SPIN_BRAKE_RATE {
+        let yaw_lost = || {
+            crate::angle::wrap_to_pi(psi - r.value[3]).abs() > YAW_LOST_ANGLE
+                || psi_rate_error.abs() > YAW_LOST_RATE
+        };
+        if yaw_given_up && psi_rate_error.abs() > SPIN_BRAKE_RATE && yaw_lost() {
             let sdd_brake = r.accel[3] - self.config.gains.psi.lambda * psi_rate_error;
             request[3] = iz * wdot_z_for(sdd_brake) + (iy - ix) * wx * wy;
             alloc = self.allocate(&request, &k, compensation);
