@@ -1001,6 +1001,29 @@ impl Law<'_> {
 mod compensation_tests {
     use super::*;
 
+    /// The lag compensation's shaping for the law's uncompensated command at `state` (a copy
+    /// of its actuator state advances), as `compute_realistic` prepares it, 1 ms step.
+    fn shaping_for(
+        law: &Law,
+        inputs: &ControllerInputs,
+        state: &ControllerState,
+        speed_ratio: &[f64; 4],
+    ) -> crate::actuator::Shaping {
+        let mut s0 = *state;
+        let primary = law.compute(inputs, &s0, None);
+        crate::actuator::prepare(
+            &law.config.actuator,
+            &law.config.params,
+            law.geometry,
+            &mut s0.actuator,
+            &primary.outputs.omega_cmd,
+            speed_ratio,
+            &inputs.measurements.rotor_speeds,
+            law.config.estimator.motor_time_constant,
+            1e-3,
+        )
+    }
+
     /// The 450-class frame of `vehicles/f450.toml` with 40 ms motors and the lag compensation
     /// at T_c = 6 ms, yaw mode shaped.
     fn f450() -> FlightController {
@@ -1104,20 +1127,8 @@ mod compensation_tests {
         // give up yaw while the uncompensated request does not (the case (S5) decides).
         for step in [0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2] {
             inputs.reference.value[1] = -step;
-            let mut s0 = state;
-            let k = law.effectiveness(&inputs, &s0);
-            let primary = law.compute(&inputs, &s0, None);
-            let shaping = crate::actuator::prepare(
-                &cfg.actuator,
-                &p,
-                law.geometry,
-                &mut s0.actuator,
-                &primary.outputs.omega_cmd,
-                &k.map(f64::sqrt),
-                &inputs.measurements.rotor_speeds,
-                cfg.estimator.motor_time_constant,
-                1e-3,
-            );
+            let k = law.effectiveness(&inputs, &state);
+            let shaping = shaping_for(&law, &inputs, &state, &k.map(f64::sqrt));
             let at = |g: f64| Compensation {
                 start: shaping.start,
                 speed_ratio: shaping.speed_ratio,
@@ -1172,19 +1183,7 @@ mod compensation_tests {
         let mut found = 0;
         for dz in [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0] {
             inputs.reference.value[0] = 2.0 + dz;
-            let mut s0 = state;
-            let primary = law.compute(&inputs, &s0, None);
-            let shaping = crate::actuator::prepare(
-                &cfg.actuator,
-                &p,
-                law.geometry,
-                &mut s0.actuator,
-                &primary.outputs.omega_cmd,
-                &k.map(f64::sqrt),
-                &inputs.measurements.rotor_speeds,
-                cfg.estimator.motor_time_constant,
-                1e-3,
-            );
+            let shaping = shaping_for(&law, &inputs, &state, &k.map(f64::sqrt));
             let at = |thrust_share: f64| Compensation {
                 start: shaping.start,
                 speed_ratio: shaping.speed_ratio,
@@ -1273,19 +1272,7 @@ mod compensation_tests {
             let start = yaw_now(&unchanged);
             let cut = yaw_now(&got.outputs.omega_cmd);
             // The uncut command of (S5)-(S6) before (S7): λ = μ = 1.
-            let mut s0 = state;
-            let primary = law.compute(&inputs, &s0, None);
-            let shaping = crate::actuator::prepare(
-                &cfg.actuator,
-                &p,
-                law.geometry,
-                &mut s0.actuator,
-                &primary.outputs.omega_cmd,
-                &rho,
-                &w0,
-                tau,
-                1e-3,
-            );
+            let shaping = shaping_for(&law, &inputs, &state, &rho);
             let full = law.compute(
                 &inputs,
                 &state,
