@@ -3,8 +3,8 @@
 //!
 //! `v * 0.0` is ±0 for a finite `v` and NaN for ±inf or NaN, and a sum of ±0 terms is ±0 (it
 //! cannot overflow) while one NaN term makes it NaN. So values are all finite exactly when the
-//! sum of their products with zero is zero. The sum is kept in four independent lanes, which
-//! the compiler holds in two SIMD registers: one multiply and one add per two values, no
+//! sum of their products with zero is zero. The sum is kept in four independent lanes, two
+//! SIMD registers (SSE2 intrinsics on x86-64, plain Rust elsewhere): one multiply and one add per two values, no
 //! compare or mask per value, no dependency chain longer than a quarter of the values.
 
 /// Accumulates [`FiniteCheck::add`]ed values; [`FiniteCheck::all_finite`] says whether every

@@ -7,6 +7,21 @@ use ftsta_control::{ControllerOutputs, ControllerState};
 
 pub(crate) use fmi2_export::finite::all_finite;
 
+/// The groups a step's results are checked in, with the names a refusal gives them, in the
+/// order it looks for the first non-finite one.
+#[inline(always)]
+fn groups<'a>(o: &'a ControllerOutputs, s: &'a ControllerState) -> [(&'static str, &'a [f64]); 7] {
+    [
+        ("omega_cmd", &o.omega_cmd),
+        ("u", &o.u),
+        ("s", &o.s),
+        ("k_est", &o.k_est),
+        ("super-twisting integrals", &s.sta_integral),
+        ("effectiveness estimate", &s.estimator.k_hat),
+        ("last rotor command", &s.last_omega_cmd),
+    ]
+}
+
 /// Err naming the first output group (or the state, or the attitude reference) that is not
 /// finite; `attitude_reference` may be empty (nothing of it to check).
 #[inline]
@@ -17,15 +32,7 @@ pub(crate) fn non_finite_refusal(
 ) -> Result<(), String> {
     // Every step passes here: one pass over all groups, the search by group only to name one.
     let mut check = FiniteCheck::new();
-    for group in [
-        &o.omega_cmd,
-        &o.u,
-        &o.s,
-        &o.k_est,
-        &s.sta_integral,
-        &s.estimator.k_hat,
-        &s.last_omega_cmd,
-    ] {
+    for (_, group) in groups(o, s) {
         check.add(group);
     }
     check.add(attitude_reference);
@@ -44,16 +51,7 @@ fn name_non_finite(
     s: &ControllerState,
     attitude_reference: &[f64],
 ) -> Result<(), String> {
-    let groups: [(&str, &[f64]); 7] = [
-        ("omega_cmd", &o.omega_cmd),
-        ("u", &o.u),
-        ("s", &o.s),
-        ("k_est", &o.k_est),
-        ("super-twisting integrals", &s.sta_integral),
-        ("effectiveness estimate", &s.estimator.k_hat),
-        ("last rotor command", &s.last_omega_cmd),
-    ];
-    if let Some((name, v)) = groups.iter().find(|(_, v)| !all_finite(v)) {
+    if let Some((name, v)) = groups(o, s).into_iter().find(|(_, v)| !all_finite(v)) {
         return Err(format!(
             "these inputs give a non-finite {name} ({v:?}): they are outside the controller's \
              numeric range; outputs and internal state are left as they were"
